@@ -1,0 +1,120 @@
+/* hexapod controller core: public API.
+ *
+ * Chen et al. 2014: chaos-controlled CPG -> post-processing + delay line ->
+ * per-leg trajectory -> contact-force feedback -> inverse kinematics.
+ * C99, no heap, no libm but sqrt, all state in hx_state (no globals). The
+ * pure-Python mirror in hexapod/reference/ gives the same bits.
+ *
+ * Legs, in this order everywhere: 0 RF, 1 RM, 2 RH, 3 LF, 4 LM, 5 LH.
+ * Leg frame: origin at the TC joint, y forward, z up, x away from the body
+ * (mirrored for left legs). Joint j of leg i is joints[3 i + j]:
+ *   j = 0 TC  rotation about z, 0 = coxa along +x, positive towards +y (forward);
+ *   j = 1 CTr femur elevation above the horizontal, positive up;
+ *   j = 2 FTi tibia angle relative to the femur's line, 0 = straight,
+ *         negative = flexed down (knee-up posture).
+ * joints[18] is the backbone joint, held at 0. Servo ID of joints[n] is n + 1. */
+#ifndef HX_H
+#define HX_H
+
+#define HX_LEGS 6
+#define HX_NJOINTS 19
+#define HX_PMAX 12
+#define HX_DELAY_LEN 127
+
+enum { HX_OK = 0, HX_EINVAL = -1 };
+enum { HX_MODEL_IK = 0, HX_MODEL_FORWARD = 1 };
+enum { HX_SWING_TENT = 0, HX_SWING_SEMICIRCLE = 1 };
+enum { HX_FLAG_IK_CLAMPED = 1u, HX_FLAG_SENSOR_REJECTED = 2u, HX_FLAG_CPG_RESTART = 4u };
+enum { HX_FB_NONE = 0, HX_FB_S1 = 1, HX_FB_S2 = 2, HX_FB_S3 = 3, HX_FB_S4 = 4 };
+
+/* One parameter set: controller constants and robot model (SPEC sections 2-7).
+ * hexapod/params.py mirrors it field for field, in this order. */
+typedef struct {
+    double dt;                       /* control step, s */
+    /* chaos-control CPG */
+    double w11, w12, w21, w22;
+    double theta1, theta2;
+    double cpg_rate;                 /* adaption rate lambda */
+    double mu_init;
+    /* post-processing and delay line */
+    double hyst_gain, hyst_offset;   /* u = gain (x1 - offset) once per window */
+    double hyst_self, hyst_steep;    /* a <- tanh(steep (self a + u)) */
+    int latch_reset;                 /* 1: jump o to -1/+1 when the latch flips (see SPEC notes) */
+    int tau, tau_l;                  /* delays in steps: ipsilateral, contralateral */
+    /* trajectory */
+    double stride, lift;             /* m */
+    int swing_profile;               /* HX_SWING_* */
+    /* kinematics */
+    int model;                       /* HX_MODEL_* */
+    double l1, l2, l3;               /* coxa, femur, tibia to the foot contact, m */
+    double neutral_x, neutral_y, neutral_z; /* neutral foot in the leg frame, m */
+    double tc_min, tc_max, ctr_min, ctr_max, fti_min, fti_max; /* joint limits, rad */
+    double fwd_k1, fwd_k2;           /* forward model: TC = k1 s, CTr = CTr0 + k2 z */
+    /* contact-force feedback */
+    int feedback;                    /* 0 off, 1 on */
+    double f_low, f_high;            /* thresholds, in units of the static per-leg load */
+    double r_fast, r_slow;           /* dz rates per step, in units of lift */
+    double d_pre;                    /* predefined depression */
+    double dz_min, dz_max;           /* dz clamp, in units of lift */
+    double gravity;                  /* m/s^2 */
+    /* robot model (SPEC 7) */
+    double body_length, body_width, body_height, body_mass;
+    double hip_x, hip_y;             /* TC joints at (+-hip_x, +hip_y / 0 / -hip_y) */
+    double coxa_mass, femur_mass, tibia_mass, foot_mass;
+    double servo_torque, servo_speed, servo_range; /* N m, rad/s, rad over servo_steps */
+    int servo_steps;
+    double foot_k, foot_c, foot_travel; /* foot spring N/m, damper N s/m, travel m */
+} hx_params;
+
+typedef struct {
+    double force[HX_LEGS];           /* foot forces, N; non-finite or negative = no reading */
+    double roll, pitch;              /* IMU, rad; unused by the paper's controller */
+} hx_inputs;
+
+typedef struct {
+    double joints[HX_NJOINTS];       /* joint targets, rad */
+    double foot[HX_LEGS][3];         /* foot targets in the leg frames, m */
+    double signal[HX_LEGS];          /* leg signals after the delay line, [-1, 1] */
+    double dz[HX_LEGS];              /* force-feedback z offset, units of lift */
+    int swing[HX_LEGS];              /* 1 swing, 0 stance */
+    int fb_state[HX_LEGS];           /* HX_FB_* */
+    double x1, x2, mu;               /* CPG outputs and control gain */
+    int period;                      /* current CPG period p */
+    unsigned flags;                  /* HX_FLAG_* */
+    unsigned ik_clamped;             /* bit i: leg i's target was out of reach */
+    unsigned sensor_rejected;        /* bit i: leg i's force reading was rejected */
+} hx_outputs;
+
+typedef struct {
+    hx_params par;
+    /* derived from par */
+    double inv_leg_load;             /* 6 / (m g) */
+    double ctr0, fti0;               /* neutral-posture joints, forward model */
+    /* CPG */
+    int p;
+    int cpg_phase;                   /* steps since restart, mod p + 1 */
+    int hist_idx;                    /* slot of x(t) in h1/h2 */
+    double x1, x2, mu;
+    double h1[HX_PMAX + 1], h2[HX_PMAX + 1];
+    /* post-processing */
+    int win, win_phase;              /* window W = 2p + 1, steps mod W */
+    double up, down;                 /* integrator slopes 2/W and 2/((p-1) W) */
+    double a, o;                     /* latch and integrator outputs */
+    double delay[HX_DELAY_LEN];
+    int head;                        /* slot of o(t) */
+    double sig_prev[HX_LEGS];
+    /* force feedback */
+    double dz[HX_LEGS];
+} hx_state;
+
+void hx_params_default(hx_params *par);
+int hx_params_check(const hx_params *par);            /* HX_OK or HX_EINVAL */
+int hx_init(hx_state *st, const hx_params *par, int period); /* HX_OK or HX_EINVAL */
+int hx_set_period(hx_state *st, int period);          /* no-op if unchanged; HX_EINVAL leaves st as it was */
+void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out);
+
+/* kinematics in one leg's frame; also used by tests and the simulation */
+unsigned hx_ik(const hx_params *par, const double foot[3], double q[3]); /* 1 if clamped */
+void hx_fk(const hx_params *par, const double q[3], double foot[3]);
+
+#endif

@@ -1,0 +1,182 @@
+/* The fixed-step pipeline: sensors -> CPG -> post-processing -> trajectory ->
+ * force feedback -> kinematics -> joint targets. Parameters and their checks. */
+#include "hx_math.h"
+#include "hx_stages.h"
+
+void hx_params_default(hx_params *par)
+{
+    hx_params d = {
+        .dt = 0.02,
+        .w11 = -22.0, .w12 = 5.9, .w21 = -6.6, .w22 = 0.0,
+        .theta1 = -3.4, .theta2 = 3.8,
+        .cpg_rate = 0.05, .mu_init = -1.0,
+        .hyst_gain = 8.0, .hyst_offset = 0.5, .hyst_self = 1.1, .hyst_steep = 5.0,
+        .latch_reset = 0,
+        .tau = 18, .tau_l = 90,
+        .stride = 0.10, .lift = 0.05, .swing_profile = HX_SWING_TENT,
+        .model = HX_MODEL_IK,
+        .l1 = 0.05, .l2 = 0.08, .l3 = 0.12,
+        .neutral_x = 0.13, .neutral_y = 0.0, .neutral_z = -0.10,
+        .tc_min = -1.2, .tc_max = 1.2, .ctr_min = -1.5, .ctr_max = 1.5,
+        .fti_min = -2.8, .fti_max = 0.0,
+        .fwd_k1 = 0.37, .fwd_k2 = 0.6,
+        .feedback = 1,
+        .f_low = 0.3, .f_high = 0.6, .r_fast = 0.3, .r_slow = 0.1, .d_pre = 0.0,
+        .dz_min = -0.5, .dz_max = 0.5,
+        .gravity = 9.81,
+        .body_length = 0.36, .body_width = 0.14, .body_height = 0.05, .body_mass = 1.6,
+        .hip_x = 0.07, .hip_y = 0.15,
+        .coxa_mass = 0.04, .femur_mass = 0.07, .tibia_mass = 0.05, .foot_mass = 0.01,
+        .servo_torque = 2.5, .servo_speed = 6.0, .servo_range = 0x1.4f1a6c638d03fp+2,
+        .servo_steps = 1024,
+        .foot_k = 1500.0, .foot_c = 20.0, .foot_travel = 0.01,
+    };
+    *par = d;
+}
+
+static int pos(double v) { return v > 0.0 && hx_isfinite(v); }
+static int nonneg(double v) { return v >= 0.0 && hx_isfinite(v); }
+
+int hx_params_check(const hx_params *par)
+{
+    const double *d[] = {
+        &par->w11, &par->w12, &par->w21, &par->w22, &par->theta1, &par->theta2,
+        &par->mu_init, &par->hyst_offset, &par->hyst_self, &par->neutral_x,
+        &par->neutral_y, &par->neutral_z, &par->tc_min, &par->tc_max, &par->ctr_min,
+        &par->ctr_max, &par->fti_min, &par->fti_max, &par->fwd_k1, &par->fwd_k2,
+        &par->f_low, &par->f_high, &par->d_pre, &par->dz_min, &par->dz_max,
+    };
+    unsigned i;
+    for (i = 0; i < sizeof d / sizeof d[0]; i++)
+        if (!hx_isfinite(*d[i]))
+            return HX_EINVAL;
+    if (!pos(par->dt) || !nonneg(par->cpg_rate) || !(par->mu_init < 0.0))
+        return HX_EINVAL;
+    if (!nonneg(par->hyst_gain) || !nonneg(par->hyst_steep))
+        return HX_EINVAL;
+    if (par->tau < 0 || par->tau_l < 0 || par->tau_l + 2 * par->tau > HX_DELAY_LEN - 1)
+        return HX_EINVAL;
+    if (!nonneg(par->stride) || !nonneg(par->lift))
+        return HX_EINVAL;
+    if (!nonneg(par->l1) || !pos(par->l2) || !pos(par->l3))
+        return HX_EINVAL;
+    if (!(par->tc_min <= par->tc_max && par->ctr_min <= par->ctr_max && par->fti_min <= par->fti_max))
+        return HX_EINVAL;
+    if (!(par->f_low <= par->f_high) || !nonneg(par->r_fast) || !nonneg(par->r_slow))
+        return HX_EINVAL;
+    if (!(par->dz_min <= 0.0 && 0.0 <= par->dz_max) || !pos(par->gravity))
+        return HX_EINVAL;
+    if (!pos(par->body_mass) || !nonneg(par->coxa_mass) || !nonneg(par->femur_mass) ||
+        !nonneg(par->tibia_mass) || !nonneg(par->foot_mass))
+        return HX_EINVAL;
+    if ((par->latch_reset != 0 && par->latch_reset != 1) ||
+        (par->feedback != 0 && par->feedback != 1) ||
+        (par->model != HX_MODEL_IK && par->model != HX_MODEL_FORWARD) ||
+        (par->swing_profile != HX_SWING_TENT && par->swing_profile != HX_SWING_SEMICIRCLE))
+        return HX_EINVAL;
+    return HX_OK;
+}
+
+static double total_mass(const hx_params *par)
+{
+    return par->body_mass +
+           HX_LEGS * (par->coxa_mass + par->femur_mass + par->tibia_mass + par->foot_mass);
+}
+
+int hx_init(hx_state *st, const hx_params *par, int period)
+{
+    double neutral[3], q[3];
+    if (hx_params_check(par) != HX_OK || period < 1 || period > HX_PMAX)
+        return HX_EINVAL;
+    st->par = *par;
+    st->inv_leg_load = (double)HX_LEGS / (total_mass(par) * par->gravity);
+    neutral[0] = par->neutral_x;
+    neutral[1] = par->neutral_y;
+    neutral[2] = par->neutral_z;
+    hx_ik(par, neutral, q);
+    st->ctr0 = q[1];
+    st->fti0 = q[2];
+    st->p = period;
+    hx_cpg_restart(st);
+    hx_post_set_period(st);
+    hx_post_reset(st);
+    for (int i = 0; i < HX_LEGS; i++)
+        st->dz[i] = 0.0;
+    return HX_OK;
+}
+
+int hx_set_period(hx_state *st, int period)
+{
+    if (period < 1 || period > HX_PMAX)
+        return HX_EINVAL;
+    if (period != st->p) { /* restart the CPG; latch, integrator and delay line go on */
+        st->p = period;
+        hx_cpg_restart(st);
+        hx_post_set_period(st);
+    }
+    return HX_OK;
+}
+
+static double clampd(double v, double lo, double hi)
+{
+    return v < lo ? lo : v > hi ? hi : v;
+}
+
+/* forward model (the paper's baseline): leg signal straight to the joints */
+static void forward_model(const hx_state *st, double s, double z, double q[3])
+{
+    const hx_params *par = &st->par;
+    q[0] = clampd(par->fwd_k1 * s, par->tc_min, par->tc_max);
+    q[1] = clampd(st->ctr0 + par->fwd_k2 * z, par->ctr_min, par->ctr_max);
+    q[2] = clampd(st->fti0, par->fti_min, par->fti_max);
+}
+
+void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
+{
+    const hx_params *par = &st->par;
+    unsigned flags = 0u;
+    int leg;
+
+    out->ik_clamped = 0u;
+    out->sensor_rejected = 0u;
+    if (hx_cpg_step(st))
+        flags |= HX_FLAG_CPG_RESTART;
+    hx_post_step(st, st->x1);
+
+    for (leg = 0; leg < HX_LEGS; leg++) {
+        double s = hx_post_signal(st, leg), ty, tz, z, f = in->force[leg];
+        double *foot = out->foot[leg], *q = &out->joints[3 * leg];
+        int swing = s > st->sig_prev[leg];
+        int valid = hx_isfinite(f) && f >= 0.0;
+
+        st->sig_prev[leg] = s;
+        if (!valid)
+            out->sensor_rejected |= 1u << leg;
+        hx_traj(par, s, swing, &ty, &tz);
+        out->fb_state[leg] = hx_force_step(st, leg, swing, valid, f);
+        z = tz + st->dz[leg];
+        if (par->model == HX_MODEL_IK) {
+            foot[0] = par->neutral_x;
+            foot[1] = par->neutral_y + ty * (0.5 * par->stride);
+            foot[2] = par->neutral_z + z * par->lift;
+            if (hx_ik(par, foot, q))
+                out->ik_clamped |= 1u << leg;
+        } else {
+            forward_model(st, s, z, q);
+            hx_fk(par, q, foot);
+        }
+        out->signal[leg] = s;
+        out->dz[leg] = st->dz[leg];
+        out->swing[leg] = swing;
+    }
+    out->joints[HX_NJOINTS - 1] = 0.0;
+    if (out->ik_clamped)
+        flags |= HX_FLAG_IK_CLAMPED;
+    if (out->sensor_rejected)
+        flags |= HX_FLAG_SENSOR_REJECTED;
+    out->flags = flags;
+    out->x1 = st->x1;
+    out->x2 = st->x2;
+    out->mu = st->mu;
+    out->period = st->p;
+}

@@ -1,0 +1,19 @@
+/* Own math functions of the core (no libm but sqrt): same bits on every target.
+ * Accuracy (tests/test_math.py): exp, tanh, atan2, asin, acos, sin, cos within
+ * 2 ulp of the correctly rounded result; sigmoid within 2.5 ulp. */
+#ifndef HX_MATH_H
+#define HX_MATH_H
+
+#define HX_PI 0x1.921fb54442d18p+1
+#define HX_TRIG_MAX 1.0e6 /* sincos domain; NaN outside (never used by the core) */
+
+double hx_exp(double x);
+double hx_tanh(double x);
+double hx_sigmoid(double a);
+double hx_atan2(double y, double x);
+double hx_asin(double x); /* arguments outside [-1, 1] are clamped */
+double hx_acos(double x); /* arguments outside [-1, 1] are clamped */
+void hx_sincos(double x, double *s, double *c);
+int hx_isfinite(double x);
+
+#endif

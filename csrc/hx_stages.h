@@ -1,0 +1,19 @@
+/* Pipeline stages, one file each, in the paper's order (internal to the core). */
+#ifndef HX_STAGES_H
+#define HX_STAGES_H
+
+#include "hx.h"
+
+void hx_cpg_restart(hx_state *st);
+int hx_cpg_step(hx_state *st);                       /* 1 if mu > 0 forced a restart */
+
+void hx_post_set_period(hx_state *st);
+void hx_post_reset(hx_state *st);
+void hx_post_step(hx_state *st, double x1);
+double hx_post_signal(const hx_state *st, int leg);
+
+void hx_traj(const hx_params *par, double s, int swing, double *ty, double *tz);
+
+int hx_force_step(hx_state *st, int leg, int swing, int valid, double force); /* HX_FB_* */
+
+#endif

@@ -1,0 +1,234 @@
+# cython: language_level=3, boundscheck=False, wraparound=False, initializedcheck=False
+"""Cython binding of the C controller core (csrc/). Same API as hexapod.reference."""
+from .outputs import StepOutput, check_forces, check_periods, empty_run
+from .params import Params, check_period
+
+IMPLEMENTATION = "c"
+
+cdef extern from "hx_math.h":
+    double hx_exp(double x)
+    double hx_tanh(double x)
+    double hx_sigmoid(double a)
+    double hx_atan2(double y, double x)
+    double hx_asin(double x)
+    double hx_acos(double x)
+    void hx_sincos(double x, double *s, double *c)
+
+cdef extern from "hx.h":
+    enum:
+        HX_LEGS
+        HX_NJOINTS
+        HX_OK
+
+    ctypedef struct hx_params:
+        double dt
+        double w11, w12, w21, w22
+        double theta1, theta2
+        double cpg_rate
+        double mu_init
+        double hyst_gain, hyst_offset
+        double hyst_self, hyst_steep
+        int latch_reset
+        int tau, tau_l
+        double stride, lift
+        int swing_profile
+        int model
+        double l1, l2, l3
+        double neutral_x, neutral_y, neutral_z
+        double tc_min, tc_max, ctr_min, ctr_max, fti_min, fti_max
+        double fwd_k1, fwd_k2
+        int feedback
+        double f_low, f_high
+        double r_fast, r_slow
+        double d_pre
+        double dz_min, dz_max
+        double gravity
+        double body_length, body_width, body_height, body_mass
+        double hip_x, hip_y
+        double coxa_mass, femur_mass, tibia_mass, foot_mass
+        double servo_torque, servo_speed, servo_range
+        int servo_steps
+        double foot_k, foot_c, foot_travel
+
+    ctypedef struct hx_inputs:
+        double force[6]
+        double roll, pitch
+
+    ctypedef struct hx_outputs:
+        double joints[19]
+        double foot[6][3]
+        double signal[6]
+        double dz[6]
+        int swing[6]
+        int fb_state[6]
+        double x1, x2, mu
+        int period
+        unsigned flags, ik_clamped, sensor_rejected
+
+    ctypedef struct hx_state:
+        int p
+
+    void hx_params_default(hx_params *par)
+    int hx_init(hx_state *st, const hx_params *par, int period) nogil
+    int hx_set_period(hx_state *st, int period) nogil
+    void hx_step(hx_state *st, const hx_inputs *inp, hx_outputs *out) nogil
+    unsigned hx_ik(const hx_params *par, const double foot[3], double q[3])
+    void hx_fk(const hx_params *par, const double q[3], double foot[3])
+
+
+cdef hx_params to_c(params) except *:
+    cdef hx_params par = params.validate().as_dict()
+    return par
+
+
+cdef class Controller:
+    """The locomotion controller: step(forces) -> StepOutput, or run() for a batch."""
+    cdef hx_state st
+    cdef hx_params par
+    cdef int initial_period
+    cdef readonly object params
+
+    def __init__(self, params=None, period=4):
+        self.params = params if params is not None else Params()
+        self.par = to_c(self.params)
+        self.initial_period = check_period(period)
+        self.reset()
+
+    @property
+    def period(self):
+        return self.st.p
+
+    def reset(self):
+        if hx_init(&self.st, &self.par, self.initial_period) != HX_OK:
+            raise ValueError("parameters rejected by the core")
+
+    def set_period(self, p):
+        hx_set_period(&self.st, check_period(p))
+
+    def step(self, forces, roll=0.0, pitch=0.0):
+        cdef hx_inputs inp
+        cdef hx_outputs out
+        cdef int i
+        f = [float(v) for v in forces]
+        if len(f) != HX_LEGS:
+            raise ValueError(f"forces must have {HX_LEGS} values, got {len(f)}")
+        for i in range(HX_LEGS):
+            inp.force[i] = f[i]
+        inp.roll = roll
+        inp.pitch = pitch
+        hx_step(&self.st, &inp, &out)
+        return StepOutput(
+            tuple([out.joints[i] for i in range(HX_NJOINTS)]),
+            tuple([(out.foot[i][0], out.foot[i][1], out.foot[i][2]) for i in range(HX_LEGS)]),
+            tuple([out.signal[i] for i in range(HX_LEGS)]),
+            tuple([out.dz[i] for i in range(HX_LEGS)]),
+            tuple([out.swing[i] for i in range(HX_LEGS)]),
+            tuple([out.fb_state[i] for i in range(HX_LEGS)]),
+            out.x1, out.x2, out.mu, out.period, out.flags, out.ik_clamped,
+            out.sensor_rejected)
+
+    def run(self, forces, periods=None):
+        """Step through forces[n, 6] (periods[n] optional); dict of numpy arrays."""
+        fa = check_forces(forces)
+        cdef Py_ssize_t n = fa.shape[0]
+        pa = check_periods(periods, n, self.st.p)
+        if n == 0:
+            return empty_run(0)
+        res = empty_run(n)
+        cdef const double[:, ::1] F = fa
+        cdef const int[::1] P = pa
+        cdef double[:, ::1] J = res["joints"]
+        cdef double[:, :, ::1] FT = res["foot"]
+        cdef double[:, ::1] SG = res["signal"]
+        cdef double[:, ::1] DZ = res["dz"]
+        cdef signed char[:, ::1] SW = res["swing"]
+        cdef signed char[:, ::1] FB = res["fb_state"]
+        cdef double[::1] X1 = res["x1"], X2 = res["x2"], MU = res["mu"]
+        cdef int[::1] PER = res["period"]
+        cdef unsigned char[::1] FL = res["flags"], CL = res["ik_clamped"]
+        cdef unsigned char[::1] RJ = res["sensor_rejected"]
+        cdef hx_inputs inp
+        cdef hx_outputs out
+        cdef Py_ssize_t t
+        cdef int i, j
+        inp.roll = 0.0
+        inp.pitch = 0.0
+        with nogil:
+            for t in range(n):
+                hx_set_period(&self.st, P[t])
+                for i in range(HX_LEGS):
+                    inp.force[i] = F[t, i]
+                hx_step(&self.st, &inp, &out)
+                for i in range(HX_NJOINTS):
+                    J[t, i] = out.joints[i]
+                for i in range(HX_LEGS):
+                    for j in range(3):
+                        FT[t, i, j] = out.foot[i][j]
+                    SG[t, i] = out.signal[i]
+                    DZ[t, i] = out.dz[i]
+                    SW[t, i] = <signed char>out.swing[i]
+                    FB[t, i] = <signed char>out.fb_state[i]
+                X1[t] = out.x1
+                X2[t] = out.x2
+                MU[t] = out.mu
+                PER[t] = out.period
+                FL[t] = <unsigned char>out.flags
+                CL[t] = <unsigned char>out.ik_clamped
+                RJ[t] = <unsigned char>out.sensor_rejected
+        return res
+
+
+def ik(params, foot):
+    """(joint angles, clamped) for a foot point in the leg frame."""
+    cdef hx_params par = to_c(params)
+    cdef double a[3]
+    cdef double q[3]
+    a[0], a[1], a[2] = [float(v) for v in foot]
+    hit = hx_ik(&par, a, q)
+    return (q[0], q[1], q[2]), bool(hit)
+
+
+def fk(params, q):
+    cdef hx_params par = to_c(params)
+    cdef double a[3]
+    cdef double f[3]
+    a[0], a[1], a[2] = [float(v) for v in q]
+    hx_fk(&par, a, f)
+    return (f[0], f[1], f[2])
+
+
+def params_default():
+    """The C core's defaults, as a dict of hx_params fields."""
+    cdef hx_params par
+    hx_params_default(&par)
+    return par
+
+
+def exp(double x):
+    return hx_exp(x)
+
+
+def tanh(double x):
+    return hx_tanh(x)
+
+
+def sigmoid(double a):
+    return hx_sigmoid(a)
+
+
+def atan2(double y, double x):
+    return hx_atan2(y, x)
+
+
+def asin(double x):
+    return hx_asin(x)
+
+
+def acos(double x):
+    return hx_acos(x)
+
+
+def sincos(double x):
+    cdef double s, c
+    hx_sincos(x, &s, &c)
+    return s, c

@@ -1,0 +1,73 @@
+"""What one controller step produces, and the arrays a batch run fills.
+
+Both controller implementations (C binding and reference) return these, so a
+test can compare them field by field.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from .params import LEGS, NJOINTS
+
+NLEGS = len(LEGS)
+
+# field -> (per-step shape, dtype) of a batch run's arrays
+RUN_FIELDS = {
+    "joints": ((NJOINTS,), np.float64),
+    "foot": ((NLEGS, 3), np.float64),
+    "signal": ((NLEGS,), np.float64),
+    "dz": ((NLEGS,), np.float64),
+    "swing": ((NLEGS,), np.int8),
+    "fb_state": ((NLEGS,), np.int8),
+    "x1": ((), np.float64),
+    "x2": ((), np.float64),
+    "mu": ((), np.float64),
+    "period": ((), np.int32),
+    "flags": ((), np.uint8),
+    "ik_clamped": ((), np.uint8),
+    "sensor_rejected": ((), np.uint8),
+}
+
+
+@dataclass(frozen=True)
+class StepOutput:
+    joints: tuple      # 19 joint targets, rad (backbone last, held at 0)
+    foot: tuple        # 6 foot targets (x, y, z) in the leg frames, m
+    signal: tuple      # 6 leg signals after the delay line
+    dz: tuple          # 6 force-feedback offsets, units of lift
+    swing: tuple       # 6 flags, 1 = swing
+    fb_state: tuple    # 6 feedback states, 0 none, 1-4 = S1-S4
+    x1: float
+    x2: float
+    mu: float
+    period: int
+    flags: int         # FLAG_* bits
+    ik_clamped: int    # bit i: leg i clamped
+    sensor_rejected: int  # bit i: leg i's reading rejected
+
+
+def empty_run(n):
+    return {k: np.zeros((n,) + shape, dtype) for k, (shape, dtype) in RUN_FIELDS.items()}
+
+
+def check_forces(forces):
+    """forces as a float64 array of shape (n, 6), or ValueError."""
+    a = np.asarray(forces, dtype=np.float64)
+    if a.ndim != 2 or a.shape[1] != NLEGS:
+        raise ValueError(f"forces must have shape (n, {NLEGS}), got {a.shape}")
+    return np.ascontiguousarray(a)
+
+
+def check_periods(periods, n, current):
+    """A per-step int32 period array of length n (all `current` if None), or ValueError."""
+    from .params import check_period
+    if periods is None:
+        return np.full(n, current, np.int32)
+    a = np.asarray(periods)
+    if a.shape != (n,):
+        raise ValueError(f"periods must have shape ({n},), got {a.shape}")
+    if a.dtype.kind not in "iu":
+        raise ValueError("periods must be integers")
+    for p in np.unique(a):
+        check_period(int(p))
+    return a.astype(np.int32)

@@ -1,0 +1,84 @@
+"""Pure-Python reference of the controller core, bit-identical to csrc/.
+
+Modules mirror csrc/ file for file (hx_math, hx_cpg, hx_post, hx_traj, hx_ik,
+hx_force, hx_ctrl). This package adds the same high-level API as the C binding.
+"""
+from ..outputs import StepOutput, check_forces, check_periods, empty_run
+from ..params import Params, check_period
+from . import hx_ik as _ik
+from . import hx_math as _m
+from .hx_ctrl import NLEGS, hx_init, hx_set_period, hx_step
+
+IMPLEMENTATION = "reference"
+
+
+def _init(params, period):
+    st = hx_init(params.validate(), check_period(period))
+    if st is None:  # Params.validate is stricter than the core's check
+        raise ValueError("parameters rejected by the core")
+    return st
+
+
+class Controller:
+    """The locomotion controller: step(forces) -> StepOutput, or run() for a batch."""
+
+    def __init__(self, params=None, period=4):
+        self.params = params if params is not None else Params()
+        self._initial_period = check_period(period)
+        self._st = _init(self.params, self._initial_period)
+
+    @property
+    def period(self):
+        return self._st.p
+
+    def reset(self):
+        self._st = _init(self.params, self._initial_period)
+
+    def set_period(self, p):
+        hx_set_period(self._st, check_period(p))
+
+    def step(self, forces, roll=0.0, pitch=0.0):
+        f = [float(v) for v in forces]
+        if len(f) != NLEGS:
+            raise ValueError(f"forces must have {NLEGS} values, got {len(f)}")
+        o = hx_step(self._st, f)
+        return StepOutput(tuple(o.joints), tuple(map(tuple, o.foot)), tuple(o.signal),
+                          tuple(o.dz), tuple(o.swing), tuple(o.fb_state), o.x1, o.x2, o.mu,
+                          o.period, o.flags, o.ik_clamped, o.sensor_rejected)
+
+    def run(self, forces, periods=None):
+        forces = check_forces(forces)
+        n = len(forces)
+        periods = check_periods(periods, n, self.period)
+        out = empty_run(n)
+        for t in range(n):
+            hx_set_period(self._st, int(periods[t]))
+            o = hx_step(self._st, forces[t].tolist())
+            out["joints"][t] = o.joints
+            out["foot"][t] = o.foot
+            for k in ("signal", "dz", "swing", "fb_state"):
+                out[k][t] = getattr(o, k)
+            for k in ("x1", "x2", "mu", "period", "flags", "ik_clamped", "sensor_rejected"):
+                out[k][t] = getattr(o, k)
+        return out
+
+
+def ik(params, foot):
+    """(joint angles, clamped) for a foot point in the leg frame."""
+    q, hit = _ik.hx_ik(params, tuple(float(v) for v in foot))
+    return q, bool(hit)
+
+
+def fk(params, q):
+    return _ik.hx_fk(params, tuple(float(v) for v in q))
+
+
+def params_default():
+    return Params().as_dict()
+
+
+exp, tanh, sigmoid, atan2, asin, acos, sincos = (
+    _m.hx_exp, _m.hx_tanh, _m.hx_sigmoid, _m.hx_atan2, _m.hx_asin, _m.hx_acos, _m.hx_sincos)
+
+__all__ = ["Controller", "ik", "fk", "params_default", "exp", "tanh", "sigmoid", "atan2",
+           "asin", "acos", "sincos", "IMPLEMENTATION"]

@@ -1,0 +1,154 @@
+"""The fixed-step pipeline and parameter checks: mirror of csrc/hx_ctrl.c."""
+from ..params import (FLAG_CPG_RESTART, FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, LEGS,
+                      MODEL_FORWARD, MODEL_IK, NJOINTS, PMAX, DELAY_LEN, Params,
+                      SWING_SEMICIRCLE, SWING_TENT)
+from .hx_cpg import hx_cpg_restart, hx_cpg_step
+from .hx_force import hx_force_step
+from .hx_ik import hx_fk, hx_ik
+from .hx_math import is_finite
+from .hx_post import hx_post_reset, hx_post_set_period, hx_post_signal, hx_post_step
+from .hx_traj import hx_traj
+
+NLEGS = len(LEGS)
+
+
+class State:
+    """hx_state: everything the controller remembers between steps."""
+
+    def __init__(self, par):
+        self.par = par
+        self.h1 = [0.0] * (PMAX + 1)
+        self.h2 = [0.0] * (PMAX + 1)
+        self.dz = [0.0] * NLEGS
+
+
+class Outputs:
+    """hx_outputs of one step."""
+    __slots__ = ("joints", "foot", "signal", "dz", "swing", "fb_state", "x1", "x2", "mu",
+                 "period", "flags", "ik_clamped", "sensor_rejected")
+
+
+def hx_params_default():
+    return Params()
+
+
+def _pos(v):
+    return v > 0.0 and is_finite(v)
+
+
+def _nonneg(v):
+    return v >= 0.0 and is_finite(v)
+
+
+def hx_params_check(par):
+    """True if the C core would accept par (the C check, not Params.validate)."""
+    for v in (par.w11, par.w12, par.w21, par.w22, par.theta1, par.theta2, par.mu_init,
+              par.hyst_offset, par.hyst_self, par.neutral_x, par.neutral_y, par.neutral_z,
+              par.tc_min, par.tc_max, par.ctr_min, par.ctr_max, par.fti_min, par.fti_max,
+              par.fwd_k1, par.fwd_k2, par.f_low, par.f_high, par.d_pre, par.dz_min,
+              par.dz_max):
+        if not is_finite(v):
+            return False
+    return (_pos(par.dt) and _nonneg(par.cpg_rate) and par.mu_init < 0.0
+            and _nonneg(par.hyst_gain) and _nonneg(par.hyst_steep)
+            and par.tau >= 0 and par.tau_l >= 0 and par.tau_l + 2 * par.tau <= DELAY_LEN - 1
+            and _nonneg(par.stride) and _nonneg(par.lift)
+            and _nonneg(par.l1) and _pos(par.l2) and _pos(par.l3)
+            and par.tc_min <= par.tc_max and par.ctr_min <= par.ctr_max
+            and par.fti_min <= par.fti_max
+            and par.f_low <= par.f_high and _nonneg(par.r_fast) and _nonneg(par.r_slow)
+            and par.dz_min <= 0.0 <= par.dz_max and _pos(par.gravity)
+            and _pos(par.body_mass) and _nonneg(par.coxa_mass) and _nonneg(par.femur_mass)
+            and _nonneg(par.tibia_mass) and _nonneg(par.foot_mass)
+            and par.latch_reset in (0, 1) and par.feedback in (0, 1)
+            and par.model in (MODEL_IK, MODEL_FORWARD)
+            and par.swing_profile in (SWING_TENT, SWING_SEMICIRCLE))
+
+
+def _total_mass(par):
+    return par.body_mass + NLEGS * (par.coxa_mass + par.femur_mass + par.tibia_mass
+                                    + par.foot_mass)
+
+
+def hx_init(par, period):
+    """A fresh State, or None where the C core returns HX_EINVAL."""
+    if not hx_params_check(par) or not 1 <= period <= PMAX:
+        return None
+    st = State(par)
+    st.inv_leg_load = float(NLEGS) / (_total_mass(par) * par.gravity)
+    q, _ = hx_ik(par, (par.neutral_x, par.neutral_y, par.neutral_z))
+    st.ctr0 = q[1]
+    st.fti0 = q[2]
+    st.p = period
+    hx_cpg_restart(st)
+    hx_post_set_period(st)
+    hx_post_reset(st)
+    return st
+
+
+def hx_set_period(st, period):
+    """False (state untouched) for an invalid period; restarts the CPG if it changes."""
+    if not 1 <= period <= PMAX:
+        return False
+    if period != st.p:  # restart the CPG; latch, integrator and delay line go on
+        st.p = period
+        hx_cpg_restart(st)
+        hx_post_set_period(st)
+    return True
+
+
+def _clamp(v, lo, hi):
+    return lo if v < lo else hi if v > hi else v
+
+
+def _forward_model(st, s, z):
+    par = st.par
+    return (_clamp(par.fwd_k1 * s, par.tc_min, par.tc_max),
+            _clamp(st.ctr0 + par.fwd_k2 * z, par.ctr_min, par.ctr_max),
+            _clamp(st.fti0, par.fti_min, par.fti_max))
+
+
+def hx_step(st, force):
+    par = st.par
+    out = Outputs()
+    flags = 0
+    clamped = rejected = 0
+    joints = [0.0] * NJOINTS
+    foot, signal, dzs, swings, fbs = [], [], [], [], []
+    if hx_cpg_step(st):
+        flags |= FLAG_CPG_RESTART
+    hx_post_step(st, st.x1)
+    for leg in range(NLEGS):
+        s = hx_post_signal(st, leg)
+        f = force[leg]
+        swing = s > st.sig_prev[leg]
+        valid = is_finite(f) and f >= 0.0
+        st.sig_prev[leg] = s
+        if not valid:
+            rejected |= 1 << leg
+        ty, tz = hx_traj(par, s, swing)
+        fbs.append(hx_force_step(st, leg, swing, valid, f))
+        z = tz + st.dz[leg]
+        if par.model == MODEL_IK:
+            ft = (par.neutral_x, par.neutral_y + ty * (0.5 * par.stride),
+                  par.neutral_z + z * par.lift)
+            q, hit = hx_ik(par, ft)
+            if hit:
+                clamped |= 1 << leg
+        else:
+            q = _forward_model(st, s, z)
+            ft = hx_fk(par, q)
+        joints[3 * leg:3 * leg + 3] = q
+        foot.append(ft)
+        signal.append(s)
+        dzs.append(st.dz[leg])
+        swings.append(int(swing))
+    if clamped:
+        flags |= FLAG_IK_CLAMPED
+    if rejected:
+        flags |= FLAG_SENSOR_REJECTED
+    out.joints, out.foot, out.signal, out.dz = joints, foot, signal, dzs
+    out.swing, out.fb_state = swings, fbs
+    out.x1, out.x2, out.mu, out.period = st.x1, st.x2, st.mu, st.p
+    out.flags, out.ik_clamped, out.sensor_rejected = flags, clamped, rejected
+    return out

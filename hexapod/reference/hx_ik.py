@@ -1,0 +1,56 @@
+"""Inverse and forward kinematics of one leg (SPEC 5): mirror of csrc/hx_ik.c."""
+import math
+
+from .hx_math import PI, hx_acos, hx_atan2, hx_sincos
+
+LMIN_EPS = 1e-6  # m: keeps L > 0 when femur and tibia are equal
+
+
+def _clamp(v, lo, hi, hit):
+    if v < lo:
+        return lo, True
+    if v > hi:
+        return hi, True
+    return v, hit
+
+
+def hx_ik(par, foot):
+    """Joint angles (TC, CTr, FTi) for a foot point in the leg frame, and whether clamped."""
+    x, y, z = foot
+    l2, l3 = par.l2, par.l3
+    lmax = l2 + l3
+    lmin = l2 - l3 if l2 > l3 else l3 - l2
+    hit = False
+    if lmin < LMIN_EPS:
+        lmin = LMIN_EPS
+    rr = math.sqrt(x * x + y * y) - par.l1  # horizontal distance from the CTr joint
+    ln = math.sqrt(rr * rr + z * z)
+    if ln > lmax:
+        s = lmax / ln
+        rr *= s
+        z *= s
+        ln = lmax
+        hit = True
+    elif ln < lmin:
+        if ln > 0.0:
+            s = lmin / ln
+            rr *= s
+            z *= s
+        else:
+            z = -lmin
+        ln = lmin
+        hit = True
+    alpha = hx_acos((l2 * l2 + l3 * l3 - ln * ln) / (2.0 * l2 * l3))
+    beta = hx_acos((ln * ln + l2 * l2 - l3 * l3) / (2.0 * l2 * ln))
+    q0, hit = _clamp(hx_atan2(y, x), par.tc_min, par.tc_max, hit)
+    q1, hit = _clamp(hx_atan2(z, rr) + beta, par.ctr_min, par.ctr_max, hit)
+    q2, hit = _clamp(alpha - PI, par.fti_min, par.fti_max, hit)
+    return (q0, q1, q2), hit
+
+
+def hx_fk(par, q):
+    s0, c0 = hx_sincos(q[0])
+    s1, c1 = hx_sincos(q[1])
+    s12, c12 = hx_sincos(q[1] + q[2])
+    r = par.l1 + par.l2 * c1 + par.l3 * c12
+    return (r * c0, r * s0, par.l2 * s1 + par.l3 * s12)
