@@ -2,7 +2,8 @@
  * Knee-up branch. cos/sin of the TC angle come from x/r, y/r, so the inverse
  * needs no trigonometry besides atan2 and acos. Out-of-reach targets are moved
  * to the nearest reachable point along the line from the CTr joint; joint
- * limits are clamped; both are reported, never NaN. */
+ * limits are clamped; a non-finite target becomes the neutral foot; all are
+ * reported, never NaN. */
 #include <math.h>
 
 #include "hx.h"
@@ -33,6 +34,12 @@ unsigned hx_ik(const hx_params *par, const double foot[3], double q[3])
 
     if (lmin < LMIN_EPS)
         lmin = LMIN_EPS;
+    if (!hx_isfinite(x) || !hx_isfinite(y) || !hx_isfinite(z)) { /* no target: neutral */
+        x = par->neutral_x;
+        y = par->neutral_y;
+        z = par->neutral_z;
+        hit = 1u;
+    }
     rr = sqrt(x * x + y * y) - par->l1; /* horizontal distance from the CTr joint */
     l = sqrt(rr * rr + z * z);
     if (l > lmax) {

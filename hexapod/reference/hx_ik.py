@@ -1,7 +1,7 @@
 """Inverse and forward kinematics of one leg (SPEC 5): mirror of csrc/hx_ik.c."""
 import math
 
-from .hx_math import PI, hx_acos, hx_atan2, hx_sincos
+from .hx_math import PI, hx_acos, hx_atan2, hx_sincos, is_finite
 
 LMIN_EPS = 1e-6  # m: keeps L > 0 when femur and tibia are equal
 
@@ -23,6 +23,9 @@ def hx_ik(par, foot):
     hit = False
     if lmin < LMIN_EPS:
         lmin = LMIN_EPS
+    if not (is_finite(x) and is_finite(y) and is_finite(z)):  # no target: neutral
+        x, y, z = par.neutral_x, par.neutral_y, par.neutral_z
+        hit = True
     rr = math.sqrt(x * x + y * y) - par.l1  # horizontal distance from the CTr joint
     ln = math.sqrt(rr * rr + z * z)
     if ln > lmax:
