@@ -29,7 +29,7 @@ unsigned hx_ik(const hx_params *par, const double foot[3], double q[3])
     double x = foot[0], y = foot[1], z = foot[2];
     double l2 = par->l2, l3 = par->l3;
     double lmax = l2 + l3, lmin = l2 > l3 ? l2 - l3 : l3 - l2;
-    double rr, l, alpha, beta;
+    double rr, l, alpha, beta, ctr;
     unsigned hit = 0u;
 
     if (lmin < LMIN_EPS)
@@ -62,7 +62,10 @@ unsigned hx_ik(const hx_params *par, const double foot[3], double q[3])
     alpha = hx_acos((l2 * l2 + l3 * l3 - l * l) / (2.0 * l2 * l3));
     beta = hx_acos((l * l + l2 * l2 - l3 * l3) / (2.0 * l2 * l));
     q[0] = clampd(hx_atan2(y, x), par->tc_min, par->tc_max, &hit);
-    q[1] = clampd(hx_atan2(z, rr) + beta, par->ctr_min, par->ctr_max, &hit);
+    ctr = hx_atan2(z, rr) + beta;
+    if (ctr > HX_PI) /* foot above and behind the CTr joint */
+        ctr -= 2.0 * HX_PI;
+    q[1] = clampd(ctr, par->ctr_min, par->ctr_max, &hit);
     q[2] = clampd(alpha - HX_PI, par->fti_min, par->fti_max, &hit);
     return hit;
 }

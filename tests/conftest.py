@@ -6,7 +6,7 @@ from hexapod import _core, reference
 CORES = {"c": _core, "ref": reference}
 
 
-@pytest.fixture(params=list(CORES), ids=list(CORES))
+@pytest.fixture(params=list(CORES), ids=list(CORES), scope="session")
 def core(request):
     """Each test taking `core` runs against the C binding and the reference."""
     return CORES[request.param]

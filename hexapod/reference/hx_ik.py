@@ -46,7 +46,10 @@ def hx_ik(par, foot):
     alpha = hx_acos((l2 * l2 + l3 * l3 - ln * ln) / (2.0 * l2 * l3))
     beta = hx_acos((ln * ln + l2 * l2 - l3 * l3) / (2.0 * l2 * ln))
     q0, hit = _clamp(hx_atan2(y, x), par.tc_min, par.tc_max, hit)
-    q1, hit = _clamp(hx_atan2(z, rr) + beta, par.ctr_min, par.ctr_max, hit)
+    ctr = hx_atan2(z, rr) + beta
+    if ctr > PI:  # foot above and behind the CTr joint
+        ctr -= 2.0 * PI
+    q1, hit = _clamp(ctr, par.ctr_min, par.ctr_max, hit)
     q2, hit = _clamp(alpha - PI, par.fti_min, par.fti_max, hit)
     return (q0, q1, q2), hit
 
