@@ -50,7 +50,7 @@ def scenario(draw):
     return par, p0, periods, forces
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(scenario())
 def test_c_equals_reference_bit_for_bit(case):
     par, p0, periods, forces = case
