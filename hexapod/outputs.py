@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import LEGS, NJOINTS
+from .params import LEGS, NJOINTS, check_period
 
 NLEGS = len(LEGS)
 
@@ -60,7 +60,6 @@ def check_forces(forces):
 
 def check_periods(periods, n, current):
     """A per-step int32 period array of length n (all `current` if None), or ValueError."""
-    from .params import check_period
     if periods is None:
         return np.full(n, current, np.int32)
     a = np.asarray(periods)

@@ -24,4 +24,5 @@ def assert_runs_identical(a, b):
         x, y = bits(a[k]), bits(b[k])
         if not np.array_equal(x, y):
             t = int(np.argwhere(x != y)[0][0])
-            raise AssertionError(f"field {k!r} differs first at step {t}: {a[k][t]!r} vs {b[k][t]!r}")
+            raise AssertionError(f"field {k!r} differs first at step {t}: "
+                                 f"{a[k][t]!r} vs {b[k][t]!r}")

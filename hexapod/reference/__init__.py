@@ -7,7 +7,7 @@ from ..outputs import StepOutput, check_forces, check_periods, empty_run
 from ..params import Params, check_period
 from . import hx_ik as _ik
 from . import hx_math as _m
-from .hx_ctrl import NLEGS, hx_init, hx_set_period, hx_step
+from .hx_ctrl import NLEGS, hx_init, hx_params_default, hx_set_period, hx_step
 
 IMPLEMENTATION = "reference"
 
@@ -74,7 +74,7 @@ def fk(params, q):
 
 
 def params_default():
-    return Params().as_dict()
+    return hx_params_default().as_dict()
 
 
 exp, tanh, sigmoid, atan2, asin, acos, sincos = (
