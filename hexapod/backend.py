@@ -1,0 +1,42 @@
+"""The robot-backend interface: what the run loop needs from a robot, simulated or real.
+
+A backend reads sensors, takes joint targets and advances one control step. The ODE
+simulation implements it (hexapod.sim.SimRobot); the servo bus will too.
+"""
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class Sensors:
+    forces: np.ndarray                 # six foot forces, N (NaN = no reading)
+    rpy: np.ndarray                    # IMU roll, pitch, yaw, rad
+    joints: np.ndarray                 # 19 measured joint angles, rad
+    extra: dict = field(default_factory=dict)  # backend-specific truth (sim: body pose...)
+
+
+class RobotBackend(ABC):
+    dt: float  # control step, s
+
+    @abstractmethod
+    def read_sensors(self) -> Sensors:
+        """The sensor state now."""
+
+    @abstractmethod
+    def write_targets(self, joints) -> None:
+        """19 joint targets, rad; rejects NaN or out-of-range values with ValueError."""
+
+    @abstractmethod
+    def advance(self) -> None:
+        """Let one control step of time pass."""
+
+    def close(self) -> None:
+        """Release the robot (torque off, free the world)."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

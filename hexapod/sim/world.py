@@ -1,0 +1,199 @@
+"""SimRobot: the ODE world with the robot and its terrain, as a robot backend.
+
+Per physics step: collide robot geoms against terrain geoms (dSpaceCollide2, a Python
+callback whose exceptions are re-raised after ODE returns), run the servo loops
+(velocity = clip(kp (target - angle), +-speed), torque-limited by FMax), step.
+Per control step (several physics steps): read the foot springs and the IMU.
+"""
+import ctypes as C
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..backend import RobotBackend, Sensors
+from ..params import LEGS, NJOINTS, Params
+from ..reference import ik
+from . import ode
+from .robot import RobotModel
+from .terrain import Terrain
+
+NLEGS = len(LEGS)
+MAX_CONTACTS = 4
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    physics_dt: float = 0.005       # s; dWorldStep at 5 ms holds the robot (docs/simulation.md)
+    stepper: str = "world"          # "world" (dWorldStep) or "quick" (dWorldQuickStep)
+    quick_iterations: int = 20
+    servo_kp: float = 60.0          # 1/s, position loop gain of the servo model
+    mu: float = 1.0                 # foot-ground friction
+    contact_erp: float = 0.2
+    contact_cfm: float = 1e-5
+    seed: int = 0                   # ODE's RNG (QuickStep's constraint order)
+
+
+def rpy_from_rotation(R):
+    """Roll (about y, forward), pitch (about x, right), yaw (about z) of a body frame
+    with y forward, x right, z up; ODE's R is row-major 3x4."""
+    r = np.array([[R[0], R[1], R[2]], [R[4], R[5], R[6]], [R[8], R[9], R[10]]])
+    fwd, right, up = r[:, 1], r[:, 0], r[:, 2]
+    yaw = math.atan2(-fwd[0], fwd[1])
+    pitch = math.asin(max(-1.0, min(1.0, fwd[2])))       # nose up positive
+    roll = math.atan2(-right[2], up[2])                   # right side down positive
+    return np.array([roll, pitch, yaw])
+
+
+class SimRobot(RobotBackend):
+    """The simulated robot standing at the origin on `terrain`."""
+
+    def __init__(self, params=None, terrain=None, config=None):
+        self.par = params if params is not None else Params()
+        self.terrain = terrain if terrain is not None else Terrain()
+        self.cfg = config if config is not None else SimConfig()
+        if self.cfg.stepper not in ("world", "quick"):
+            raise ValueError("stepper must be 'world' or 'quick'")
+        self.dt = self.par.dt
+        self.substeps = max(1, round(self.dt / self.cfg.physics_dt))
+        self.h = self.dt / self.substeps
+        L = self.L = ode.lib()
+        self.world = L.dWorldCreate()
+        L.dRandSetSeed(self.cfg.seed)
+        L.dWorldSetGravity(self.world, 0.0, 0.0, -self.par.gravity)
+        L.dWorldSetERP(self.world, 0.2)
+        L.dWorldSetCFM(self.world, 1e-9)
+        L.dWorldSetContactSurfaceLayer(self.world, 0.0005)
+        L.dWorldSetContactMaxCorrectingVel(self.world, 0.5)
+        L.dWorldSetQuickStepNumIterations(self.world, self.cfg.quick_iterations)
+        self.contacts = L.dJointGroupCreate(0)
+        self.robot_space = L.dSimpleSpaceCreate(None)
+        self.terrain_space = L.dHashSpaceCreate(None)
+        L.dCreatePlane(self.terrain_space, 0.0, 0.0, 1.0, 0.0)
+        for x, y, hgt in self.terrain.cells():
+            g = L.dCreateBox(self.terrain_space, self.terrain.cell, self.terrain.cell, hgt)
+            L.dGeomSetPosition(g, x, y, hgt / 2)
+        neutral = (self.par.neutral_x, self.par.neutral_y, self.par.neutral_z)
+        q0, _ = ik(self.par, neutral)
+        self.q_build = np.array([q0] * NLEGS)
+        height = -self.par.neutral_z + RobotModel.FOOT_RADIUS
+        self.model = RobotModel(L, self.world, self.robot_space, self.par, self.q_build,
+                                (0.0, 0.0, height), self.h)
+        self.joints = [j for leg in self.model.legs for j in leg.hinges] + [self.model.backbone]
+        self.offset = np.concatenate([self.q_build.ravel(), [0.0]])
+        lo = [self.par.tc_min, self.par.ctr_min, self.par.fti_min] * NLEGS + [-0.5]
+        hi = [self.par.tc_max, self.par.ctr_max, self.par.fti_max] * NLEGS + [0.5]
+        self.lo, self.hi = np.array(lo), np.array(hi)
+        for j, a, b in zip(self.joints, self.lo - self.offset, self.hi - self.offset):
+            L.dJointSetHingeParam(j, ode.PARAM_LO_STOP, a)
+            L.dJointSetHingeParam(j, ode.PARAM_HI_STOP, b)
+            L.dJointSetHingeParam(j, ode.PARAM_FMAX, self.par.servo_torque)
+        self.targets = self.offset.copy()
+        self._contact = ode.Contact()
+        s = self._contact.surface
+        s.mode = ode.CONTACT_SOFT_ERP | ode.CONTACT_SOFT_CFM | ode.CONTACT_APPROX1
+        s.mu, s.soft_erp, s.soft_cfm = self.cfg.mu, self.cfg.contact_erp, self.cfg.contact_cfm
+        self._geoms = (ode.ContactGeom * MAX_CONTACTS)()
+        self._error = None
+        self._callback = ode.NearCallback(self._near)  # kept alive with the world
+        self.time = 0.0
+        self.steps = 0
+
+    # --- physics --------------------------------------------------------------------
+    def _near(self, _data, g1, g2):
+        try:
+            L = self.L
+            n = L.dCollide(g1, g2, MAX_CONTACTS, self._geoms, C.sizeof(ode.ContactGeom))
+            if n:
+                b1, b2 = L.dGeomGetBody(g1), L.dGeomGetBody(g2)
+                for i in range(n):
+                    self._contact.geom = self._geoms[i]
+                    j = L.dJointCreateContact(self.world, self.contacts, C.byref(self._contact))
+                    L.dJointAttach(j, b1, b2)
+        except BaseException as e:  # never let an exception unwind through ODE
+            if self._error is None:
+                self._error = e
+
+    def _servo(self):
+        L, kp, vmax = self.L, self.cfg.servo_kp, self.par.servo_speed
+        get, setp = L.dJointGetHingeAngle, L.dJointSetHingeParam
+        for j, t in zip(self.joints, self.targets - self.offset):
+            v = kp * (t - get(j))
+            setp(j, ode.PARAM_VEL, vmax if v > vmax else -vmax if v < -vmax else v)
+
+    def physics_step(self):
+        L = self.L
+        L.dSpaceCollide2(self.robot_space, self.terrain_space, None, self._callback)
+        if self._error is not None:
+            err, self._error = self._error, None
+            L.dJointGroupEmpty(self.contacts)
+            raise err
+        self._servo()
+        step = L.dWorldStep if self.cfg.stepper == "world" else L.dWorldQuickStep
+        if not step(self.world, self.h):
+            raise ode.OdeError("ODE could not step the world (out of memory?)")
+        L.dJointGroupEmpty(self.contacts)
+
+    # --- backend interface ----------------------------------------------------------
+    def write_targets(self, joints):
+        q = np.asarray(joints, dtype=float)
+        if q.shape != (NJOINTS,):
+            raise ValueError(f"expected {NJOINTS} joint targets, got shape {q.shape}")
+        bad = ~np.isfinite(q) | (q < self.lo - 1e-9) | (q > self.hi + 1e-9)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ValueError(f"joint target {i} = {q[i]!r} is not finite or outside "
+                             f"[{self.lo[i]:.3f}, {self.hi[i]:.3f}]; not sent to ODE")
+        self.targets = q
+
+    def advance(self):
+        for _ in range(self.substeps):
+            self.physics_step()
+        self.time += self.dt
+        self.steps += 1
+        pos = self.body_position()
+        if not np.isfinite(pos).all() or np.abs(pos).max() > 1e3:
+            raise ode.OdeError(f"simulation diverged at t = {self.time:.3f} s "
+                               f"(body position {pos})")
+
+    def foot_forces(self):
+        """Spring force of each foot sensor, N (compression; the sensor reads no tension)."""
+        get = self.L.dJointGetSliderPosition
+        k = self.par.foot_k
+        return np.array([max(0.0, -k * get(leg.slider)) for leg in self.model.legs])
+
+    def joint_angles(self):
+        get = self.L.dJointGetHingeAngle
+        return np.array([get(j) for j in self.joints]) + self.offset
+
+    def body_position(self):
+        """Body centre: the backbone hinge point, the mean of the two halves' centres."""
+        a = self.L.dBodyGetPosition(self.model.halves[0])
+        b = self.L.dBodyGetPosition(self.model.halves[1])
+        return np.array([(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2])
+
+    def rpy(self):
+        return rpy_from_rotation(self.L.dBodyGetRotation(self.model.halves[0]))
+
+    def foot_positions(self):
+        get = self.L.dBodyGetPosition
+        return np.array([[get(leg.bodies[3])[i] for i in range(3)] for leg in self.model.legs])
+
+    def read_sensors(self):
+        return Sensors(forces=self.foot_forces(), rpy=self.rpy(), joints=self.joint_angles(),
+                       extra={"body": self.body_position(), "feet": self.foot_positions()})
+
+    def close(self):
+        if self.world is not None:
+            L = self.L
+            L.dJointGroupDestroy(self.contacts)
+            L.dSpaceDestroy(self.robot_space)
+            L.dSpaceDestroy(self.terrain_space)
+            L.dWorldDestroy(self.world)
+            self.world = None
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
