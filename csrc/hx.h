@@ -53,7 +53,7 @@ typedef struct {
     /* contact-force feedback */
     int feedback;                    /* 0 off, 1 on */
     double f_low, f_high;            /* thresholds, in units of the static per-leg load */
-    double r_fast, r_slow;           /* dz rates per step, in units of lift */
+    double r_fast, r_slow;           /* dz rates per step, in units of lift (tuned: docs/simulation.md) */
     double d_pre;                    /* predefined depression */
     double dz_min, dz_max;           /* dz clamp, in units of lift */
     double gravity;                  /* m/s^2 */

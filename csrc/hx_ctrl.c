@@ -21,7 +21,7 @@ void hx_params_default(hx_params *par)
         .fti_min = -2.8, .fti_max = 0.0,
         .fwd_k1 = 0.37, .fwd_k2 = 0.6,
         .feedback = 1,
-        .f_low = 0.3, .f_high = 0.6, .r_fast = 0.3, .r_slow = 0.1, .d_pre = 0.0,
+        .f_low = 0.3, .f_high = 0.6, .r_fast = 0.06, .r_slow = 0.02, .d_pre = 0.0,
         .dz_min = -0.5, .dz_max = 0.5,
         .gravity = 9.81,
         .body_length = 0.36, .body_width = 0.14, .body_height = 0.05, .body_mass = 1.6,

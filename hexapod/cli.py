@@ -1,10 +1,11 @@
-"""Command line: `hexapod gaits` (the controller alone, SPEC 3)."""
+"""Command line: `hexapod walk` (a simulated walk), `hexapod experiment` (the paper's
+section-4 experiments), `hexapod gaits` (the controller alone, SPEC 3)."""
 import argparse
 import json
 import os
 import sys
 
-from .params import GAITS, LEGS, PMAX, Params
+from .params import GAITS, LEGS, MODEL_FORWARD, MODEL_IK, PMAX, Params
 
 NAMES = {p: name for name, p in GAITS.items()}
 
@@ -61,6 +62,75 @@ def cmd_gaits(args):
     return 0
 
 
+def _walk_from_args(args):
+    from .sim import SimConfig, Terrain
+    from .walk import Walk
+
+    period = args.period if args.period is not None else GAITS[args.gait]
+    params = Params(feedback=0 if args.no_feedback else 1,
+                    model=MODEL_FORWARD if args.forward_model else MODEL_IK)
+    if (args.switch_to is None) != (args.at is None):
+        raise SystemExit("--switch-to and --at go together")
+    if args.at is not None and not 0 <= args.at < args.seconds:
+        raise SystemExit("--at must lie within the walk")
+    return Walk(period=period, seconds=args.seconds, terrain=Terrain(args.terrain, args.seed),
+                params=params, config=SimConfig(), switch_to=args.switch_to,
+                switch_at=args.at)
+
+
+def print_metrics(m, file=sys.stdout):
+    rows = [("forward distance", f"{m['forward_distance_m']:.3f} m"),
+            ("speed", f"{m['speed_m_s'] * 100:.1f} cm/s"),
+            ("lateral deviation", f"{m['lateral_deviation_m'] * 100:+.1f} cm "
+                                  f"(max {m['lateral_max_m'] * 100:.1f} cm)"),
+            ("heading drift", f"{m['heading_drift_deg']:+.1f} deg"),
+            ("straightness", f"{m['straightness']:.4f}"),
+            ("lateral sway rms", f"{m['lateral_sway_rms_m'] * 1000:.1f} mm"),
+            ("body height", f"{m['height_mean_m'] * 1000:.1f} mm, sd {m['height_sd_m'] * 1000:.2f} mm"),
+            ("roll / pitch / yaw rms", f"{m['roll_rms_deg']:.2f} / {m['pitch_rms_deg']:.2f} / "
+                                       f"{m['yaw_rms_deg']:.2f} deg"),
+            ("duty factor", " ".join(f"{leg} {d:.2f}" for leg, d in zip(LEGS, m["duty_factor"]))),
+            ("gait agreement", f"{m['gait_agreement'] * 100:.1f} % of leg-steps "
+                               "(controller vs foot sensors)"),
+            ("stance slip", f"{m['stance_slip_mm_s']:.1f} mm/s"),
+            ("fell", "no" if not m["fell"] else f"YES at {m['fall_time_s']:.2f} s")]
+    w = max(len(r[0]) for r in rows)
+    for k, v in rows:
+        print(f"  {k:<{w}}  {v}", file=file)
+
+
+def cmd_walk(args):
+    from . import plots
+    from .run import save_log
+    from .walk import simulate
+
+    w = _walk_from_args(args)
+    label = f"p={w.period} {w.terrain.kind}"
+    log, m = simulate(w, progress=None if not args.json else False, label=label)
+    if args.out:
+        os.makedirs(args.out, exist_ok=True)
+        meta = {"walk": w, "metrics": m}
+        save_log(os.path.join(args.out, "log.npz"), log, meta)
+        with open(os.path.join(args.out, "metrics.json"), "w") as f:
+            json.dump(m, f, indent=2)
+        title = f"p = {w.period} ({NAMES.get(w.period, '-')}), {w.terrain.kind}" + (
+            f" seed {w.terrain.seed}" if w.terrain.kind == "rough" else "")
+        files = plots.walk_report(log, w.params, m, args.out, title)
+    if args.json:
+        print(json.dumps(m))
+        return 0
+    print(f"walk: p = {w.period} ({NAMES.get(w.period, '-')}), {w.terrain.kind} ground"
+          + (f" (seed {w.terrain.seed})" if w.terrain.kind == "rough" else "")
+          + f", {w.seconds:g} s, feedback {'on' if w.params.feedback else 'off'}, "
+          + ("forward model" if w.params.model else "inverse kinematics")
+          + (f", switch to p = {w.switch_to} at {w.switch_at:g} s" if w.switch_to else ""))
+    print_metrics(m)
+    if args.out:
+        print(f"\nlog, metrics and plots in {args.out}/: log.npz metrics.json "
+              + " ".join(files.values()))
+    return 0
+
+
 def _period(s):
     p = int(s)
     if not 1 <= p <= PMAX:
@@ -79,6 +149,21 @@ def main(argv=None):
     g.add_argument("--json", action="store_true", help="print the table as JSON")
     g.add_argument("--pure", action="store_true", help="use the pure-Python reference")
     g.set_defaults(func=cmd_gaits)
+
+    w = sub.add_parser("walk", help="a simulated walk on ODE, with its report and plots")
+    w.add_argument("--gait", choices=sorted(GAITS), default="tripod")
+    w.add_argument("--period", type=_period, help="CPG period (overrides --gait)")
+    w.add_argument("--terrain", choices=["flat", "rough"], default="flat")
+    w.add_argument("--seed", type=int, default=0, help="rough-terrain seed")
+    w.add_argument("--seconds", type=float, default=10.0)
+    w.add_argument("--no-feedback", action="store_true", help="force feedback off")
+    w.add_argument("--forward-model", action="store_true",
+                   help="the paper's baseline: leg signals straight to joints, no IK")
+    w.add_argument("--switch-to", type=_period, help="switch to this period ...")
+    w.add_argument("--at", type=float, help="... at this time (s)")
+    w.add_argument("--out", default="out/walk", help="directory for log and plots ('' for none)")
+    w.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
+    w.set_defaults(func=cmd_walk)
     args = ap.parse_args(argv)
     return args.func(args)
 

@@ -65,8 +65,8 @@ class Params:
     feedback: int = 1
     f_low: float = 0.3
     f_high: float = 0.6
-    r_fast: float = 0.3
-    r_slow: float = 0.1
+    r_fast: float = 0.06   # the paper says 0.3 / 0.1; tuned in the simulation,
+    r_slow: float = 0.02   # see docs/simulation.md
     d_pre: float = 0.0
     dz_min: float = -0.5
     dz_max: float = 0.5

@@ -31,3 +31,58 @@ def gait_diagram(panels, path, dt=None):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def walk_report(log, params, metrics, outdir, title):
+    """The walk's figures: gait diagram (controller vs foot sensors), body path, body
+    height, roll/pitch/yaw, one foot's z trace. Returns the file names written."""
+    import os
+
+    import numpy as np
+
+    from .metrics import measured_stance
+
+    t = log["t"]
+    files = {}
+    stance = measured_stance(log, params)
+    n = min(len(t), 300)
+    gait_diagram([(f"{title}: controller swing (last {n} steps)", log["swing"][-n:]),
+                  ("swing measured by the foot sensors (force <= F_L x static load)",
+                   (~stance[-n:]).astype(np.int8))],
+                 os.path.join(outdir, "gait.png"), dt=params.dt)
+    files["gait"] = "gait.png"
+
+    fig, ax = plt.subplots(figsize=(5, 6))
+    ax.plot(log["body"][:, 0], log["body"][:, 1], lw=1)
+    ax.plot(log["body"][0, 0], log["body"][0, 1], "go", label="start")
+    ax.plot(log["body"][-1, 0], log["body"][-1, 1], "rs", label="end")
+    ax.set_xlabel("x (m, right)")
+    ax.set_ylabel("y (m, forward)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title(f"body path: {metrics['forward_distance_m']:.2f} m, "
+                 f"straightness {metrics['straightness']:.3f}", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(outdir, "path.png"), dpi=110)
+    plt.close(fig)
+    files["path"] = "path.png"
+
+    def series(name, ys, labels, ylabel):
+        fig, ax = plt.subplots(figsize=(9, 3))
+        for y, lab in zip(ys, labels):
+            ax.plot(t, y, lw=0.8, label=lab)
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel(ylabel)
+        ax.legend(fontsize=8, loc="upper right")
+        ax.set_title(title, fontsize=9, loc="left")
+        fig.tight_layout()
+        fig.savefig(os.path.join(outdir, name + ".png"), dpi=110)
+        plt.close(fig)
+        files[name] = name + ".png"
+
+    series("height", [log["body"][:, 2] * 1000], ["body centre z"], "height (mm)")
+    series("attitude", [np.degrees(log["rpy"][:, i]) for i in range(3)],
+           ["roll", "pitch", "yaw"], "angle (deg)")
+    series("foot_z", [log["feet"][:, 0, 2] * 1000, log["forces"][:, 0]],
+           ["RF foot z (mm, world)", "RF foot force (N)"], "mm / N")
+    return files

@@ -5,7 +5,7 @@ import pytest
 from hexapod import Params
 from hexapod.params import FB_NONE, FB_S1, FB_S2, FB_S3, FB_S4
 
-P = Params()
+P = Params(r_fast=0.3, r_slow=0.1)  # the paper's rates: round numbers to follow
 LOAD = P.total_mass * P.gravity / 6  # static per-leg load, N
 
 

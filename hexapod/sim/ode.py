@@ -124,8 +124,12 @@ class OdeError(RuntimeError):
 
 
 def _message(kind):
+    seen = set()
+
     def handler(num, msg, _ap):  # the format arguments are not expanded (va_list)
-        sys.stderr.write(f"ODE {kind} {num}: {msg.decode(errors='replace')}\n")
+        if (num, msg) not in seen:  # once per process: ODE repeats some every step
+            seen.add((num, msg))
+            sys.stderr.write(f"ODE {kind} {num} (shown once): {msg.decode(errors='replace')}\n")
     return MessageFunction(handler)
 
 

@@ -1,0 +1,66 @@
+"""Walk metrics from a run log (hexapod.run): distance, speed, straightness, body
+height and attitude, gait measured from the foot forces, slip, falls."""
+import math
+
+import numpy as np
+
+from .params import LEGS
+
+
+def measured_stance(log, params):
+    """Stance as the foot sensors see it: force above F_L times the static leg load."""
+    load = params.total_mass * params.gravity / len(LEGS)
+    return log["forces"] > params.f_low * load
+
+
+def walk_metrics(log, params, terrain, start, gait_period=None):
+    """Metrics over steps start..end; gait_period (steps) samples the path once per cycle."""
+    dt = params.dt
+    body = log["body"][start:]
+    rpy = log["rpy"][start:]
+    n = len(body)
+    if n < 2:
+        raise ValueError("walk too short for metrics (need at least 2 steps after settling)")
+    T = (n - 1) * dt
+    d = body[-1, :2] - body[0, :2]
+    every = max(1, gait_period or 1)
+    samples = body[::every, :2]
+    if len(samples) < 2 or not np.array_equal(samples[-1], body[-1, :2]):
+        samples = np.vstack([samples, body[-1, :2]])
+    path = float(np.sum(np.linalg.norm(np.diff(samples, axis=0), axis=1)))
+    ground = np.array([terrain.height(x, y) for x, y in body[:, :2]])
+    height = body[:, 2] - ground
+    stance_f = measured_stance(log, params)[start:]
+    swing_c = log["swing"][start:].astype(bool)
+    feet = log["feet"][start:]
+    foot_v = np.linalg.norm(np.diff(feet[:, :, :2], axis=0), axis=2) / dt
+    st = stance_f[1:] & stance_f[:-1]
+    tilt = np.abs(rpy[:, :2]).max(axis=1)
+    fallen = (height < params.body_height / 2 + 0.005) | (tilt > math.radians(45))
+    yaw = np.unwrap(rpy[:, 2])
+
+    def rms(a):
+        return float(np.sqrt(np.mean((a - a.mean()) ** 2)))
+
+    return {
+        "seconds": T,
+        "forward_distance_m": float(body[-1, 1] - log["body"][0, 1]),
+        "speed_m_s": float(d[1] / T),
+        "lateral_deviation_m": float(body[-1, 0] - body[0, 0]),
+        "lateral_max_m": float(np.abs(body[:, 0] - body[0, 0]).max()),
+        "heading_drift_deg": math.degrees(yaw[-1] - yaw[0]),
+        "straightness": float(np.linalg.norm(d) / path) if path > 0 else 1.0,
+        "lateral_sway_rms_m": rms(body[:, 0] - np.polyval(np.polyfit(np.arange(n), body[:, 0], 1),
+                                                          np.arange(n))),
+        "height_mean_m": float(height.mean()),
+        "height_sd_m": float(height.std()),
+        "roll_rms_deg": math.degrees(rms(rpy[:, 0])),
+        "pitch_rms_deg": math.degrees(rms(rpy[:, 1])),
+        "yaw_rms_deg": math.degrees(rms(yaw)),
+        "duty_factor": [float(v) for v in stance_f.mean(axis=0)],
+        "gait_agreement": float(np.mean(stance_f == ~swing_c)),
+        "gait_agreement_per_leg": [float(v) for v in np.mean(stance_f == ~swing_c, axis=0)],
+        "stance_slip_mm_s": float(foot_v[st].mean() * 1000) if st.any() else 0.0,
+        "fell": bool(fallen.any()),
+        "fall_time_s": float(np.flatnonzero(fallen)[0] * dt) if fallen.any() else None,
+    }

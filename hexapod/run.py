@@ -1,0 +1,103 @@
+"""The loop that joins a controller to a robot backend, and the log it records.
+
+Each control step: read sensors -> controller step -> write joint targets -> advance.
+The log holds, per step, what went in and out and (for the simulation) the truth.
+"""
+import sys
+import time
+from dataclasses import asdict
+
+import numpy as np
+
+from .params import NJOINTS
+
+NLEGS = 6
+
+
+class Progress:
+    """A one-line progress bar on stderr; enabled=None: only when stderr is a terminal."""
+
+    def __init__(self, total, label, enabled=None):
+        self.total, self.label = total, label
+        self.enabled = sys.stderr.isatty() if enabled is None else enabled
+        self.t0 = time.perf_counter()
+        self.last = -1
+
+    def update(self, k):
+        if not self.enabled:
+            return
+        pct = int(100 * (k + 1) / self.total)
+        if pct != self.last:
+            self.last = pct
+            el = time.perf_counter() - self.t0
+            bar = "#" * (pct // 4) + "." * (25 - pct // 4)
+            sys.stderr.write(f"\r{self.label} [{bar}] {pct:3d}%  {el:5.1f} s")
+            sys.stderr.flush()
+
+    def done(self):
+        if self.enabled:
+            sys.stderr.write("\n")
+
+
+def run(controller, backend, steps, schedule=None, progress=False, label="walk",
+        blend=0, start=None):
+    """Run `steps` control steps; schedule is {step: period} for gait switches. For the
+    first `blend` steps the targets sent move linearly from `start` (the robot's pose)
+    to the controller's, so a controller that has already settled takes over smoothly.
+    Returns the log: a dict of numpy arrays, one row per step."""
+    schedule = dict(schedule or {})
+    log = {
+        "t": np.zeros(steps), "period": np.zeros(steps, np.int32),
+        "forces": np.zeros((steps, NLEGS)), "rpy": np.zeros((steps, 3)),
+        "joints_measured": np.zeros((steps, NJOINTS)), "joints_target": np.zeros((steps, NJOINTS)),
+        "swing": np.zeros((steps, NLEGS), np.int8), "fb_state": np.zeros((steps, NLEGS), np.int8),
+        "dz": np.zeros((steps, NLEGS)), "signal": np.zeros((steps, NLEGS)),
+        "foot_target": np.zeros((steps, NLEGS, 3)), "flags": np.zeros(steps, np.uint8),
+        "body": np.full((steps, 3), np.nan), "feet": np.full((steps, NLEGS, 3), np.nan),
+    }
+    bar = Progress(steps, label, enabled=progress) if progress is not False else None
+    for k in range(steps):
+        if k in schedule:
+            controller.set_period(schedule[k])
+        s = backend.read_sensors()
+        out = controller.step(s.forces, roll=float(s.rpy[0]), pitch=float(s.rpy[1]))
+        target = np.asarray(out.joints)
+        if k < blend:
+            a = (k + 1) / blend
+            target = (1 - a) * start + a * target
+        backend.write_targets(target)
+        log["t"][k] = k * backend.dt
+        log["period"][k] = out.period
+        log["forces"][k] = s.forces
+        log["rpy"][k] = s.rpy
+        log["joints_measured"][k] = s.joints
+        log["joints_target"][k] = target
+        log["swing"][k] = out.swing
+        log["fb_state"][k] = out.fb_state
+        log["dz"][k] = out.dz
+        log["signal"][k] = out.signal
+        log["foot_target"][k] = out.foot
+        log["flags"][k] = out.flags
+        if "body" in s.extra:
+            log["body"][k] = s.extra["body"]
+            log["feet"][k] = s.extra["feet"]
+        backend.advance()
+        if bar:
+            bar.update(k)
+    if bar:
+        bar.done()
+    return log
+
+
+def save_log(path, log, meta):
+    """The full log as .npz, with the run's settings as a JSON string."""
+    import json
+    np.savez_compressed(path, meta=json.dumps(meta, default=_jsonable), **log)
+
+
+def _jsonable(o):
+    if hasattr(o, "__dataclass_fields__"):
+        return asdict(o)
+    if isinstance(o, np.generic):
+        return o.item()
+    raise TypeError(type(o))
