@@ -131,6 +131,26 @@ def cmd_walk(args):
     return 0
 
 
+def cmd_experiment(args):
+    from .experiments import experiment
+
+    names = ["gaits", "ik", "feedback-flat", "feedback-rough", "transition"] \
+        if args.name == "all" else [args.name]
+    results = {}
+    for name in names:
+        if not args.json:
+            print(f"running {name} ...", file=sys.stderr, flush=True)
+        summary, text, fig = experiment(name, seeds=args.seeds, seconds=args.seconds,
+                                        outdir=args.out)
+        results[name] = {"summary": summary, "figure": fig}
+        if not args.json:
+            print(text)
+            print(f"figure: {fig}\n")
+    if args.json:
+        print(json.dumps(results))
+    return 0
+
+
 def _period(s):
     p = int(s)
     if not 1 <= p <= PMAX:
@@ -164,6 +184,15 @@ def main(argv=None):
     w.add_argument("--out", default="out/walk", help="directory for log and plots ('' for none)")
     w.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     w.set_defaults(func=cmd_walk)
+
+    e = sub.add_parser("experiment", help="the paper's section-4 experiments (SPEC 8)")
+    e.add_argument("name", choices=["gaits", "ik", "feedback-flat", "feedback-rough",
+                                     "transition", "all"])
+    e.add_argument("--seeds", type=int, default=10, help="rough-terrain seeds (default 10)")
+    e.add_argument("--seconds", type=float, default=10.0, help="length of each walk")
+    e.add_argument("--out", default="out/experiments", help="directory for the figures")
+    e.add_argument("--json", action="store_true")
+    e.set_defaults(func=cmd_experiment)
     args = ap.parse_args(argv)
     return args.func(args)
 

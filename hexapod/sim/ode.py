@@ -92,6 +92,7 @@ _SIGNATURES = {
     "dBodyGetPosition": (P(dReal), [ID]),
     "dBodyGetRotation": (P(dReal), [ID]),
     "dBodyGetLinearVel": (P(dReal), [ID]),
+    "dBodySetLinearVel": (None, [ID, dReal, dReal, dReal]),
     "dBodyGetPosRelPoint": (None, [ID, dReal, dReal, dReal, P(dReal)]),
     "dBodyGetRelPointVel": (None, [ID, dReal, dReal, dReal, P(dReal)]),
     "dMassSetBoxTotal": (None, [P(Mass), dReal, dReal, dReal, dReal]),

@@ -49,11 +49,22 @@ class SimRobot(RobotBackend):
     """The simulated robot standing at the origin on `terrain`."""
 
     def __init__(self, params=None, terrain=None, config=None):
-        self.par = params if params is not None else Params()
+        self.par = (params if params is not None else Params()).validate()
+        for name in ("coxa_mass", "femur_mass", "tibia_mass", "foot_mass", "body_length",
+                     "body_width", "body_height", "foot_k", "servo_torque", "servo_speed"):
+            if not getattr(self.par, name) > 0:  # ODE would abort the process on these
+                raise ValueError(f"{name} must be > 0 for the simulation")
+        if self.par.foot_c < 0:
+            raise ValueError("foot_c must be >= 0")
         self.terrain = terrain if terrain is not None else Terrain()
         self.cfg = config if config is not None else SimConfig()
-        if self.cfg.stepper not in ("world", "quick"):
+        c = self.cfg
+        if c.stepper not in ("world", "quick"):
             raise ValueError("stepper must be 'world' or 'quick'")
+        if not (0 < c.physics_dt <= self.par.dt and c.quick_iterations >= 1
+                and c.servo_kp > 0 and c.mu >= 0 and 0 < c.contact_erp <= 1
+                and c.contact_cfm >= 0):
+            raise ValueError(f"invalid simulation settings: {c}")
         self.dt = self.par.dt
         self.substeps = max(1, round(self.dt / self.cfg.physics_dt))
         self.h = self.dt / self.substeps
@@ -121,8 +132,20 @@ class SimRobot(RobotBackend):
             v = kp * (t - get(j))
             setp(j, ode.PARAM_VEL, vmax if v > vmax else -vmax if v < -vmax else v)
 
+    def _check_state(self):
+        """ODE aborts on a NaN state, so look before each step. One body suffices: a
+        step couples the whole robot, so a NaN it produces is everywhere after it."""
+        v = self.L.dBodyGetLinearVel(self.model.halves[0])
+        p = self.L.dBodyGetPosition(self.model.halves[0])
+        if not all(-1e3 < x < 1e3 for x in (v[0], v[1], v[2], p[0], p[1], p[2])):
+            raise ode.OdeError(f"simulation diverged at t = {self.time:.3f} s (body at "
+                               f"{p[0]:.3g}, {p[1]:.3g}, {p[2]:.3g}, velocity "
+                               f"{v[0]:.3g}, {v[1]:.3g}, {v[2]:.3g}); stopped before ODE "
+                               "stepped a broken state")
+
     def physics_step(self):
         L = self.L
+        self._check_state()
         L.dSpaceCollide2(self.robot_space, self.terrain_space, None, self._callback)
         if self._error is not None:
             err, self._error = self._error, None
@@ -151,10 +174,7 @@ class SimRobot(RobotBackend):
             self.physics_step()
         self.time += self.dt
         self.steps += 1
-        pos = self.body_position()
-        if not np.isfinite(pos).all() or np.abs(pos).max() > 1e3:
-            raise ode.OdeError(f"simulation diverged at t = {self.time:.3f} s "
-                               f"(body position {pos})")
+        self._check_state()
 
     def foot_forces(self):
         """Spring force of each foot sensor, N (compression; the sensor reads no tension)."""

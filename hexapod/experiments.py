@@ -1,0 +1,157 @@
+"""The paper's section-4 experiments (SPEC 8) in the simulation, each a side-by-side
+comparison with a figure. Random terrain is averaged over seeds (mean and sd)."""
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from .params import MODEL_FORWARD, Params
+from .sim import Terrain, call_isolated
+from .walk import Walk, simulate
+
+KEYS = [("speed_m_s", "speed", 100, "cm/s", 2), ("straightness", "straightness", 1, "", 4),
+        ("lateral_deviation_m", "lateral dev", 100, "cm", 2),
+        ("lateral_sway_rms_m", "sway rms", 1000, "mm", 2),
+        ("heading_drift_deg", "heading", 1, "deg", 2),
+        ("height_sd_m", "height sd", 1000, "mm", 2), ("roll_rms_deg", "roll rms", 1, "deg", 2),
+        ("pitch_rms_deg", "pitch rms", 1, "deg", 2),
+        ("gait_agreement", "gait agree", 100, "%", 1)]
+
+
+def _metrics_only(w):
+    return simulate(w)[1]
+
+
+def run_walks(walks, jobs=2):
+    """Metrics of each walk, each in its own process (see sim.isolated), two at a time."""
+    with ThreadPoolExecutor(jobs) as ex:
+        return list(ex.map(lambda w: call_isolated(_metrics_only, w), walks))
+
+
+def summarize(groups):
+    """{label: [metrics, ...]} -> {label: {key: (mean, sd), 'falls': n, 'n': n}}."""
+    out = {}
+    for label, ms in groups.items():
+        row = {k: (float(np.mean([m[k] for m in ms])), float(np.std([m[k] for m in ms])))
+               for k, *_ in KEYS}
+        row["falls"] = sum(m["fell"] for m in ms)
+        row["n"] = len(ms)
+        out[label] = row
+    return out
+
+
+def format_table(summary, keys=None):
+    keys = keys or [k for k, *_ in KEYS]
+    meta = {k: (name, scale, unit, digits) for k, name, scale, unit, digits in KEYS}
+    labels = list(summary)
+    w = max(14, *(len(label) for label in labels))
+    lines = [f"{'':<{w}} " + " ".join(
+        f"{meta[k][0] + (' ' + meta[k][2] if meta[k][2] else ''):>20}" for k in keys) + "  falls"]
+    for label in labels:
+        r = summary[label]
+        cells = []
+        for k in keys:
+            m, s = r[k]
+            _, sc, _, d = meta[k]
+            cells.append(f"{m * sc:>9.{d}f}" + (f" ({s * sc:.{d}f})" if r["n"] > 1 else ""))
+        lines.append(f"{label:<{w}} " + " ".join(f"{c:>20}" for c in cells)
+                     + f"  {r['falls']}/{r['n']}")
+    return "\n".join(lines)
+
+
+def bar_figure(summary, keys, path, title):
+    from . import plots  # noqa: F401  (selects the Agg backend)
+    import matplotlib.pyplot as plt
+
+    meta = {k: (name, scale, unit) for k, name, scale, unit, _ in KEYS}
+    fig, axes = plt.subplots(1, len(keys), figsize=(3.2 * len(keys), 3.2), squeeze=False)
+    labels = list(summary)
+    for ax, k in zip(axes[0], keys):
+        name, sc, unit = meta[k]
+        m = [summary[lab][k][0] * sc for lab in labels]
+        s = [summary[lab][k][1] * sc for lab in labels]
+        ax.bar(range(len(labels)), m, yerr=s, capsize=4, color="0.55")
+        ax.set_xticks(range(len(labels)), labels, rotation=30, ha="right", fontsize=8)
+        ax.set_title(f"{name} ({unit})" if unit else name, fontsize=9)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def experiment(name, seeds=10, seconds=10.0, outdir="out/experiments"):
+    """Run one experiment; returns (summary, text, figure path)."""
+    os.makedirs(outdir, exist_ok=True)
+    fig = os.path.join(outdir, f"{name}.png")
+    if name == "gaits":
+        ps = [1, 4, 5, 6, 8, 9]
+        ms = run_walks([Walk(period=p, seconds=seconds) for p in ps])
+        summary = summarize({f"p = {p}": [m] for p, m in zip(ps, ms)})
+        keys = ["speed_m_s", "gait_agreement", "straightness", "height_sd_m"]
+        title = "gaits on flat ground: speed falls as p rises; p = 1 stands still"
+    elif name == "ik":
+        groups = {}
+        for p in (4, 8):
+            for label, model in (("IK", 0), ("forward model", MODEL_FORWARD)):
+                w = Walk(period=p, seconds=seconds, params=Params(model=model))
+                groups[f"p={p} {label}"] = run_walks([w])
+        summary = summarize(groups)
+        keys = ["straightness", "lateral_sway_rms_m", "lateral_deviation_m", "roll_rms_deg"]
+        title = "inverse kinematics vs forward model, flat ground (paper Fig. 12)"
+    elif name in ("feedback-flat", "feedback-rough"):
+        rough = name == "feedback-rough"
+        groups = {}
+        for p in (4, 8):
+            for label, fb in (("feedback on", 1), ("feedback off", 0)):
+                terrains = ([Terrain("rough", s) for s in range(seeds)] if rough
+                            else [Terrain()])
+                groups[f"p={p} {label}"] = run_walks(
+                    [Walk(period=p, seconds=seconds, terrain=t, params=Params(feedback=fb))
+                     for t in terrains])
+        summary = summarize(groups)
+        keys = ["straightness", "height_sd_m", "roll_rms_deg", "pitch_rms_deg"]
+        title = (f"force feedback on rough ground, {seeds} seeds (paper Figs 13-16)" if rough
+                 else "force feedback on flat ground (paper video II)")
+    elif name == "transition":
+        return transition(seconds=max(seconds, 16.0), outdir=outdir)
+    else:
+        raise ValueError(f"unknown experiment {name!r}")
+    bar_figure(summary, keys, fig, title)
+    return summary, title + "\n" + format_table(summary), fig
+
+
+def transition(seconds=16.0, outdir="out/experiments"):
+    """6 -> 8 while walking: compare the two seconds around the switch with steady walking."""
+    from . import plots
+    from .params import LEGS
+    at = seconds / 2
+    w = Walk(period=6, seconds=seconds, switch_to=8, switch_at=at)
+    log, m = call_isolated(simulate, w)
+    dt = w.params.dt
+    k = int(at / dt)
+    win = int(2.0 / dt)
+
+    def stats(sl):
+        z = log["body"][sl, 2]
+        rp = np.degrees(np.abs(log["rpy"][sl, :2])).max()
+        return {"height_min_mm": float(z.min() * 1000), "height_sd_mm": float(z.std() * 1000),
+                "max_tilt_deg": float(rp)}
+    before = stats(slice(k - 3 * win, k - win))
+    around = stats(slice(k - win // 2, k + 3 * win // 2))
+    after = stats(slice(len(log["t"]) - 2 * win, None))
+    summary = {"before (steady p=6)": before, "switch (-1 s .. +3 s)": around,
+               "after (p=8)": after, "fell": m["fell"]}
+    lines = ["gait transition 6 -> 8 at %.1f s while walking (paper Fig. 4)" % at,
+             f"{'':<24} {'min height mm':>14} {'height sd mm':>13} {'max tilt deg':>13}"]
+    for label in ("before (steady p=6)", "switch (-1 s .. +3 s)", "after (p=8)"):
+        r = summary[label]
+        lines.append(f"{label:<24} {r['height_min_mm']:>14.1f} {r['height_sd_mm']:>13.2f} "
+                     f"{r['max_tilt_deg']:>13.2f}")
+    lines.append(f"fell: {'yes' if m['fell'] else 'no'}")
+    fig = os.path.join(outdir, "transition.png")
+    sl = slice(k - win, k + 4 * win)
+    plots.gait_diagram([(f"controller swing, switch 6 -> 8 at step {win}", log["swing"][sl]),
+                        ("swing measured by the foot sensors",
+                         (log["forces"][sl] <= w.params.f_low * w.params.total_mass
+                          * w.params.gravity / len(LEGS)).astype(np.int8))], fig, dt=dt)
+    return summary, "\n".join(lines), fig

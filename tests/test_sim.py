@@ -1,0 +1,135 @@
+"""The ODE simulation: standing, determinism, gaits measured from the foot sensors,
+walking, bad input. Needs Debian's libode8 (installed by make setup / .ci/run)."""
+import hashlib
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from hexapod import Params
+from hexapod.sim import OdeError, SimConfig, SimRobot, Terrain, call_isolated
+from hexapod.walk import Walk, simulate
+
+P = Params()
+
+
+def test_standing_weight_and_height():
+    with SimRobot(P) as robot:
+        for _ in range(100):
+            robot.advance()
+        forces = robot.foot_forces()
+        z = robot.body_position()[2]
+    weight = P.total_mass * P.gravity
+    assert abs(forces.sum() - weight) <= 0.05 * weight
+    assert np.all(forces > 0)
+    predicted = -P.neutral_z + 0.01  # kinematics of the neutral posture + foot radius
+    assert abs(z - predicted) <= 0.005
+
+
+def log_digest(log):
+    h = hashlib.sha256()
+    for k in sorted(log):
+        h.update(k.encode())
+        h.update(np.ascontiguousarray(log[k]).tobytes())
+    return h.hexdigest()
+
+
+def short_walk():
+    return Walk(period=5, seconds=2.0, terrain=Terrain("rough", seed=3))
+
+
+def test_deterministic_in_process_and_across_processes():
+    a = log_digest(simulate(short_walk())[0])
+    b = log_digest(simulate(short_walk())[0])
+    code = ("from tests.test_sim import short_walk, log_digest; from hexapod.walk import simulate;"
+            " print(log_digest(simulate(short_walk())[0]))")
+    c = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert a == b == c.stdout.strip()
+
+
+GAIT_WALKS = {}
+
+
+def walk_of(p):
+    if p not in GAIT_WALKS:
+        GAIT_WALKS[p] = simulate(Walk(period=p, seconds=8.0))
+    return GAIT_WALKS[p]
+
+
+@pytest.mark.parametrize("p", [4, 5, 6, 8, 9])
+def test_gait_from_foot_forces_matches_controller(p):
+    _, m = walk_of(p)
+    assert m["gait_agreement"] >= 0.90, m["gait_agreement_per_leg"]
+
+
+def test_every_gait_walks_forward_slower_as_p_rises():
+    speeds = []
+    for p in (4, 5, 6, 8, 9):
+        _, m = walk_of(p)
+        assert not m["fell"] and m["forward_distance_m"] > 0.1 and m["straightness"] > 0.98
+        speeds.append(m["speed_m_s"])
+    assert all(a > b for a, b in zip(speeds, speeds[1:])), speeds
+    _, m1 = simulate(Walk(period=1, seconds=3.0))
+    assert abs(m1["forward_distance_m"]) < 0.002 and not m1["fell"]
+
+
+def test_rough_terrain_is_seeded():
+    a, b, c = Terrain("rough", 1).cells(), Terrain("rough", 1).cells(), Terrain("rough", 2).cells()
+    assert np.array_equal(a, b) and not np.array_equal(a, c)
+    assert a[:, 2].max() <= 0.035 and a[:, 2].min() > 0
+    assert np.all(np.hypot(a[:, 0], a[:, 1]) >= Terrain().start_patch)  # flat start patch
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, 3.0])
+def test_bad_joint_targets_never_reach_ode(bad):
+    with SimRobot(P) as robot:
+        q = robot.offset.copy()
+        q[4] = bad
+        with pytest.raises(ValueError, match="joint target 4"):
+            robot.write_targets(q)
+        with pytest.raises(ValueError):
+            robot.write_targets(q[:5])
+        robot.advance()  # the previous targets stay in force
+        assert np.isfinite(robot.body_position()).all()
+
+
+def test_nan_state_stops_with_an_error():
+    """A state gone NaN (as after a numerical blow-up) stops the run, never logged."""
+    with SimRobot(P) as robot:
+        robot.advance()
+        robot.L.dBodySetLinearVel(robot.model.halves[0], math.nan, 0.0, 0.0)
+        with pytest.raises(OdeError, match="diverged"):
+            robot.advance()
+
+
+def test_invalid_model_refused_before_ode():
+    with pytest.raises(ValueError, match="coxa_mass"):
+        SimRobot(Params(coxa_mass=0.0))
+    with pytest.raises(ValueError):
+        SimRobot(P, config=SimConfig(physics_dt=0.0))
+
+
+def _provoke_ode_abort():
+    import ctypes
+    from hexapod.sim import ode
+    L = ode.lib()
+    body = L.dBodyCreate(L.dWorldCreate())
+    L.dBodySetMass(body, ctypes.byref(ode.Mass()))  # zero mass: ODE asserts and aborts
+    return "not reached"
+
+
+def test_ode_abort_does_not_take_the_caller_down():
+    with pytest.raises(OdeError, match="died"):
+        call_isolated(_provoke_ode_abort)
+    assert call_isolated(lambda: 42) == 42
+    with pytest.raises(ZeroDivisionError):
+        call_isolated(lambda: 1 / 0)
+
+
+def test_exception_in_collision_callback_is_reraised():
+    with SimRobot(P) as robot:
+        robot._contact = None  # the next contact fails inside ODE's callback
+        with pytest.raises(AttributeError):
+            robot.physics_step()
