@@ -3,7 +3,7 @@
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
-SYSTEM_PACKAGES := gcc make
+SYSTEM_PACKAGES := gcc make libode8
 STAMP := $(VENV)/.installed
 
 .PHONY: setup system-packages test demo bench clean
@@ -15,7 +15,7 @@ system-packages:
 	if [ -n "$$missing" ]; then \
 		echo "installing system packages: $$missing"; \
 		SUDO=$$([ "$$(id -u)" = 0 ] || echo sudo); \
-		$$SUDO apt-get update -q && $$SUDO apt-get install -y -q $$missing; \
+		$$SUDO apt-get update -q && $$SUDO apt-get install -y -q --no-install-recommends $$missing; \
 	fi
 
 $(STAMP): pyproject.toml setup.py hexapod/_core.pyx $(wildcard csrc/*.c csrc/*.h)
@@ -29,10 +29,12 @@ test: setup
 	$(BIN)/python -m pytest -q
 
 demo: setup
+	$(BIN)/hexapod walk --gait tripod --seconds 20 --out out/walk
 	$(BIN)/hexapod gaits --out out/gaits
 
 bench: setup
 	$(BIN)/python bench/controller.py
+	$(BIN)/python bench/sim.py
 
 clean:
 	rm -rf build out *.egg-info hexapod/_core.c hexapod/*.so

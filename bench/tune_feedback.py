@@ -47,7 +47,8 @@ def main():
     for n, *_ in SETTINGS:
         for p in args.periods:
             for kind in ("flat", "rough"):
-                sel = [r for r in rows if r["setting"] == n and r["p"] == p and r["terrain"] == kind]
+                sel = [r for r in rows
+                       if r["setting"] == n and r["p"] == p and r["terrain"] == kind]
                 a = {k: np.array([r[k] for r in sel]) for k in KEYS}
 
                 def ms(k, scale=1.0, fmt="{:.2f}"):

@@ -10,6 +10,12 @@ from .params import GAITS, LEGS, MODEL_FORWARD, MODEL_IK, PMAX, Params
 NAMES = {p: name for name, p in GAITS.items()}
 
 
+def _steppers():
+    from .sim import SimConfig
+    return {"world": SimConfig(),
+            "quick": SimConfig(stepper="quick", physics_dt=0.005, quick_iterations=100)}
+
+
 def _core(pure):
     if pure:
         from . import reference as core
@@ -63,7 +69,7 @@ def cmd_gaits(args):
 
 
 def _walk_from_args(args):
-    from .sim import SimConfig, Terrain
+    from .sim import Terrain
     from .walk import Walk
 
     period = args.period if args.period is not None else GAITS[args.gait]
@@ -74,7 +80,7 @@ def _walk_from_args(args):
     if args.at is not None and not 0 <= args.at < args.seconds:
         raise SystemExit("--at must lie within the walk")
     return Walk(period=period, seconds=args.seconds, terrain=Terrain(args.terrain, args.seed),
-                params=params, config=SimConfig(), switch_to=args.switch_to,
+                params=params, config=_steppers()[args.stepper], switch_to=args.switch_to,
                 switch_at=args.at)
 
 
@@ -86,7 +92,8 @@ def print_metrics(m, file=sys.stdout):
             ("heading drift", f"{m['heading_drift_deg']:+.1f} deg"),
             ("straightness", f"{m['straightness']:.4f}"),
             ("lateral sway rms", f"{m['lateral_sway_rms_m'] * 1000:.1f} mm"),
-            ("body height", f"{m['height_mean_m'] * 1000:.1f} mm, sd {m['height_sd_m'] * 1000:.2f} mm"),
+            ("body height", f"{m['height_mean_m'] * 1000:.1f} mm, "
+                            f"sd {m['height_sd_m'] * 1000:.2f} mm"),
             ("roll / pitch / yaw rms", f"{m['roll_rms_deg']:.2f} / {m['pitch_rms_deg']:.2f} / "
                                        f"{m['yaw_rms_deg']:.2f} deg"),
             ("duty factor", " ".join(f"{leg} {d:.2f}" for leg, d in zip(LEGS, m["duty_factor"]))),
@@ -181,6 +188,9 @@ def main(argv=None):
                    help="the paper's baseline: leg signals straight to joints, no IK")
     w.add_argument("--switch-to", type=_period, help="switch to this period ...")
     w.add_argument("--at", type=float, help="... at this time (s)")
+    w.add_argument("--stepper", choices=["world", "quick"], default="world",
+                   help="dWorldStep 5 ms (default, accurate) or QuickStep 5 ms x 100 "
+                        "iterations (faster, 1.6 mm more sag; docs/simulation.md)")
     w.add_argument("--out", default="out/walk", help="directory for log and plots ('' for none)")
     w.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     w.set_defaults(func=cmd_walk)

@@ -1,0 +1,99 @@
+"""Simulation speed: real-time factor of a walk, and where the time goes, measured side
+by side in one run: the full walk (Python servo loop, collision callback, bindings) with
+ODE's solver and collider calls timed inside it, then bare dWorldStep calls on the
+same world. `--json` for one JSON object."""
+import argparse
+import json
+import time
+
+import numpy as np
+
+from hexapod import Controller, Params
+from hexapod.sim import SimConfig, SimRobot, Terrain
+from hexapod.walk import WARMUP
+
+
+class Timed:
+    """Wraps a ctypes function, adding the time spent inside it to a counter."""
+
+    def __init__(self, fn, acc, key):
+        self.fn, self.acc, self.key = fn, acc, key
+
+    def __call__(self, *a):
+        t = time.perf_counter()
+        r = self.fn(*a)
+        self.acc[self.key] += time.perf_counter() - t
+        return r
+
+
+def walk_timing(terrain, cfg, seconds):
+    par = Params()
+    ctl = Controller(par, 4)
+    ctl.run(np.full((WARMUP, 6), par.total_mass * par.gravity / 6))
+    robot = SimRobot(par, terrain, cfg)
+    acc = {"solver": 0.0, "collider": 0.0}
+    L = robot.L
+    step_name = "dWorldStep" if cfg.stepper == "world" else "dWorldQuickStep"
+    originals = {n: getattr(L, n) for n in (step_name, "dCollide", "dSpaceCollide2")}
+    steps = int(seconds / par.dt)
+    try:
+        setattr(L, step_name, Timed(originals[step_name], acc, "solver"))
+        # dSpaceCollide2 includes our Python callback; dCollide inside it is ODE's own work
+        setattr(L, "dCollide", Timed(originals["dCollide"], acc, "collider"))
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            s = robot.read_sensors()
+            robot.write_targets(ctl.step(s.forces).joints)
+            robot.advance()
+        total = time.perf_counter() - t0
+    finally:
+        for n, f in originals.items():
+            setattr(L, n, f)
+    # bare ODE on the same world: the solver alone, with the contacts of the last step
+    L.dSpaceCollide2(robot.robot_space, robot.terrain_space, None, robot._callback)
+    fn = originals[step_name]
+    n_bare = robot.substeps * 100
+    t0 = time.perf_counter()
+    for _ in range(n_bare):
+        fn(robot.world, robot.h)
+    bare = (time.perf_counter() - t0) / n_bare
+    robot.close()
+    sub = steps * robot.substeps
+    return {
+        "terrain": terrain.kind, "stepper": cfg.stepper, "physics_dt": cfg.physics_dt,
+        "seconds_simulated": seconds, "wall_s": total,
+        "real_time_factor": seconds / total,
+        "us_per_control_step": total / steps * 1e6,
+        "us_per_physics_step": total / sub * 1e6,
+        "solver_us_per_physics_step": acc["solver"] / sub * 1e6,
+        "collider_us_per_physics_step": acc["collider"] / sub * 1e6,
+        "bare_solver_us_per_physics_step": bare * 1e6,
+        "share_outside_ode": 1.0 - (acc["solver"] + acc["collider"]) / total,
+        "real_time_factor_if_ode_only": seconds / ((acc["solver"] + acc["collider"])),
+    }
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    rows = [walk_timing(Terrain(), SimConfig(), args.seconds),
+            walk_timing(Terrain("rough", 0), SimConfig(), args.seconds),
+            walk_timing(Terrain(), SimConfig(stepper="quick", physics_dt=0.005,
+                                             quick_iterations=100), args.seconds)]
+    if args.json:
+        print(json.dumps(rows, indent=1))
+        return
+    print(f"{'terrain':<6} {'stepper':<14} {'RTF':>5} {'us/phys step':>12} {'solver':>7} "
+          f"{'bare solver':>11} {'collider':>8} {'outside ODE':>11}")
+    for r in rows:
+        st = f"{r['stepper']} {r['physics_dt'] * 1000:g} ms"
+        print(f"{r['terrain']:<6} {st:<14} {r['real_time_factor']:>5.1f} "
+              f"{r['us_per_physics_step']:>12.0f} {r['solver_us_per_physics_step']:>7.0f} "
+              f"{r['bare_solver_us_per_physics_step']:>11.0f} "
+              f"{r['collider_us_per_physics_step']:>8.1f} {r['share_outside_ode'] * 100:>10.1f}%")
+
+
+if __name__ == "__main__":
+    main()
