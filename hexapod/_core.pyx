@@ -232,3 +232,6 @@ def sincos(double x):
     cdef double s, c
     hx_sincos(x, &s, &c)
     return s, c
+
+
+include "_dxl.pxi"

@@ -1,0 +1,40 @@
+"""The Dynamixel codec: csrc/dxl.c through the binding, or hexapod/reference/dxl.py when
+HEXAPOD_PUREPYTHON=1. Both have this API and give the same bytes."""
+import os
+
+from .reference.dxl import (ACTION, BROADCAST, BULK_READ, BULK_WRITE, CLEAR,  # noqa: F401
+                            FAST_SYNC_READ, MAX_PACKET, PING, READ, REBOOT, REG_WRITE, RESET,
+                            STATUS, SYNC_READ, SYNC_WRITE, WRITE, Packet)
+
+if os.environ.get("HEXAPOD_PUREPYTHON") == "1":
+    from .reference.dxl import (Decoder, action, bulk_read, bulk_write, crc16,  # noqa: F401
+                                encode, encode_status, ping, read, reboot, reg_write, reset,
+                                sync_read, sync_write, write)
+    IMPLEMENTATION = "reference"
+else:
+    from . import _core as _c
+
+    IMPLEMENTATION = "c"
+    crc16 = _c.dxl_crc16_
+    encode = _c.dxl_encode_
+    encode_status = _c.dxl_encode_status_
+    read = _c.dxl_read_
+    reset = _c.dxl_reset_
+    reboot = _c.dxl_reboot_
+    sync_write = _c.dxl_sync_write_
+    sync_read = _c.dxl_sync_read_
+    bulk_read = _c.dxl_bulk_read_
+    bulk_write = _c.dxl_bulk_write_
+    Decoder = _c.DxlDecoder
+
+    def ping(proto, ident):
+        return encode(proto, ident, PING)
+
+    def action(proto, ident):
+        return encode(proto, ident, ACTION)
+
+    def write(proto, ident, addr, data):
+        return _c.dxl_write_(proto, ident, addr, data)
+
+    def reg_write(proto, ident, addr, data):
+        return _c.dxl_write_(proto, ident, addr, data, reg=True)
