@@ -4,6 +4,7 @@ import argparse
 import json
 import os
 import sys
+import time
 
 from .params import GAITS, LEGS, MODEL_FORWARD, MODEL_IK, PMAX, Params
 
@@ -158,6 +159,87 @@ def cmd_experiment(args):
     return 0
 
 
+def cmd_emulate(args):
+    from .bus.emulator import Emulator
+
+    em = Emulator(args.protocol, args.baud, pace=args.pace)
+    print(em.path, flush=True)
+    kind = "RX-28, Protocol 1.0" if args.protocol == 1 else "XM430, Protocol 2.0"
+    paced = ", paced" if args.pace else ""
+    print(f"serving 19 servos ({kind}) and the foot-sensor node (ID 100) at {args.baud} "
+          f"baud{paced}; Ctrl-C stops", file=sys.stderr, flush=True)
+    try:
+        em.serve()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        em.stop()
+    return 0
+
+
+def _open_bus(args):
+    from .bus.master import ServoBus
+    return ServoBus(args.port, args.baud, args.protocol, timeout=args.timeout)
+
+
+def cmd_bus_scan(args):
+    from .bus import tables as T
+    from .bus.master import BusError
+
+    names = {T.RX28.model: "RX-28", T.XM430.model: "XM430-W350", T.NODE_MODEL: "foot-sensor node"}
+    try:
+        with _open_bus(args) as bus:
+            found = bus.scan(range(args.first, args.last + 1))
+    except BusError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    for ident, model in found:
+        print(f"  ID {ident:3d}  model {model:5d}  {names.get(model, '')}")
+    print(f"{len(found)} device(s) answered on {args.port}")
+    return 0
+
+
+def cmd_bench(args):
+    from . import Controller
+    from .bus import calibration
+    from .bus.master import BusError
+    from .bus.robot import BusRobot
+    from .run import run
+
+    cal = (calibration.Calibration.load(args.calibration) if args.calibration
+           else calibration.default(args.protocol))
+    period = args.period if args.period is not None else GAITS[args.gait]
+    try:
+        bus = _open_bus(args)
+    except BusError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    robot = BusRobot(bus, cal, Params(), realtime=True)
+    ctl = Controller(Params(), period)
+    steps = int(round(args.seconds / robot.dt))
+    t0 = time.monotonic()
+    try:
+        print(f"torque on (ramp {args.ramp:g} s) ...", file=sys.stderr, flush=True)
+        robot.start(args.ramp)
+        log = run(ctl, robot, steps, progress=None, label=f"bench p={period}")
+        el = time.monotonic() - t0 - args.ramp
+        print(f"{steps} ticks in {el:.2f} s ({steps / el:.1f} Hz, target {1 / robot.dt:g} Hz); "
+              f"bus: {bus.stats}; targets clamped {robot.clamped} times; "
+              f"sensor readings rejected in {int((log['flags'] & 2 != 0).sum())} ticks"
+              + (f"; servo faults {robot.faults}" if robot.faults else ""))
+        return 0
+    except KeyboardInterrupt:
+        print("\ninterrupted", file=sys.stderr)
+        return 130
+    except BusError as e:
+        print(f"bus error: {e}", file=sys.stderr)
+        return 1
+    finally:
+        robot.close()  # every servo torque off, whatever happened
+        bus.close()
+        print("torque off", file=sys.stderr)
+
+
 def _period(s):
     p = int(s)
     if not 1 <= p <= PMAX:
@@ -203,6 +285,35 @@ def main(argv=None):
     e.add_argument("--out", default="out/experiments", help="directory for the figures")
     e.add_argument("--json", action="store_true")
     e.set_defaults(func=cmd_experiment)
+
+    em = sub.add_parser("emulate", help="a virtual servo bus on a pseudo-terminal")
+    em.add_argument("--protocol", type=int, choices=[1, 2], default=1)
+    em.add_argument("--baud", type=int, default=1_000_000)
+    em.add_argument("--pace", action="store_true", help="deliver bytes at the wire rate")
+    em.set_defaults(func=cmd_emulate)
+
+    def bus_args(sp):
+        sp.add_argument("--port", required=True)
+        sp.add_argument("--protocol", type=int, choices=[1, 2], default=1)
+        sp.add_argument("--baud", type=int, default=1_000_000)
+        sp.add_argument("--timeout", type=float, default=0.02, help="s per reply")
+
+    b = sub.add_parser("bus", help="servo bus tools")
+    bsub = b.add_subparsers(dest="bus_cmd", required=True)
+    sc = bsub.add_parser("scan", help="ping every ID and list who answers")
+    bus_args(sc)
+    sc.add_argument("--first", type=int, default=0)
+    sc.add_argument("--last", type=int, default=252)
+    sc.set_defaults(func=cmd_bus_scan)
+
+    bn = sub.add_parser("bench", help="run the controller on real servos (or the emulator)")
+    bus_args(bn)
+    bn.add_argument("--gait", choices=sorted(GAITS), default="tripod")
+    bn.add_argument("--period", type=_period)
+    bn.add_argument("--seconds", type=float, default=10.0)
+    bn.add_argument("--ramp", type=float, default=1.0, help="torque ramp at start, s")
+    bn.add_argument("--calibration", help="joint map JSON (default: IDs 1-19, centred)")
+    bn.set_defaults(func=cmd_bench)
     args = ap.parse_args(argv)
     return args.func(args)
 

@@ -1,0 +1,22 @@
+/* The foot-sensor node's control table (a Dynamixel-style device, ID 100, answering
+ * PING, READ and WRITE in both protocols). Defined in hexapod/bus/tables.py; this copy
+ * is proven equal by tests/test_bus.py. Little-endian registers. */
+#ifndef FOOTNODE_H
+#define FOOTNODE_H
+
+#define NODE_ID 100
+#define NODE_MODEL 0x4858           /* "HX" */
+#define NODE_FIRMWARE 1
+#define NODE_ADDR_MODEL_NUMBER 0    /* 2 bytes */
+#define NODE_ADDR_FIRMWARE_VERSION 2
+#define NODE_ADDR_ID 3
+#define NODE_ADDR_BAUD_RATE 4
+#define NODE_ADDR_RETURN_DELAY 5
+#define NODE_ADDR_STATUS_RETURN_LEVEL 6
+#define NODE_ADDR_FORCES 24         /* six uint16, RF RM RH LF LM LH, 0.01 N */
+#define NODE_ADDR_RPY 36            /* three int16, 1e-4 rad */
+#define NODE_SENSORS_LEN 18         /* forces and attitude in one read */
+#define NODE_SIZE 42
+#define NODE_FORCE_NONE 0xFFFF      /* no reading */
+
+#endif

@@ -1,0 +1,406 @@
+"""A servo bus on a pseudo-terminal: 19 virtual servos (RX-28 on Protocol 1.0, XM430 on
+2.0) and the foot-sensor node, for DynamixelSDK, our ServoBus and the firmware to talk
+to. It blocks in select() between packets (no busy-wait), honours status return level,
+broadcast and return delay, and with pace=True delivers each reply when the wire would
+have (10 bits a byte at the chosen baud, one talker at a time). Faults can be injected:
+dropped or corrupted replies, missing IDs, servo error bits. Bad input never kills it.
+"""
+import math
+import os
+import random
+import select
+import threading
+import time
+import tty
+from dataclasses import dataclass, field
+
+from .. import dxl
+from . import tables as T
+
+SERVO_IDS = tuple(range(1, 20))
+
+
+@dataclass
+class Faults:
+    drop_rate: float = 0.0        # probability that a reply is not sent
+    corrupt_rate: float = 0.0     # probability that one byte of a reply is flipped
+    drop_next: int = 0            # the next n replies are not sent
+    corrupt_next: int = 0         # the next n replies get a wrong checksum
+    missing: set = field(default_factory=set)   # IDs that do not answer at all
+    errors: dict = field(default_factory=dict)  # ID -> P1 error bits / P2 hardware bits
+    seed: int = 0
+
+
+class Device:
+    """A control table with the behaviour the bus master sees."""
+
+    def __init__(self, ident, size):
+        self.table = bytearray(size)
+        self.ident = ident
+        self.pending = None  # REG_WRITE
+
+    def get(self, item):
+        return int.from_bytes(self.table[item.addr:item.addr + item.size], "little")
+
+    def set(self, item, value):
+        self.table[item.addr:item.addr + item.size] = int(value).to_bytes(item.size, "little",
+                                                                          signed=value < 0)
+
+    def update(self, now):
+        """Advance internal state to `now`."""
+
+    def writable(self, addr, n):
+        return True
+
+    def error(self, protocol):
+        return 0
+
+
+class Servo(Device):
+    TAU = 0.03  # s, first-order response of the position loop
+
+    def __init__(self, ident, spec):
+        super().__init__(ident, spec.size)
+        self.spec = spec
+        s = spec
+        self.set(s.model_number, s.model)
+        self.set(s.firmware, 40)
+        self.set(s.id, ident)
+        self.set(s.baud_rate, T.BAUD_CODES[s.protocol][1_000_000])
+        self.set(s.return_delay, 250)
+        self.set(s.status_return_level, 2)
+        self.set(s.limit_low, 0)
+        self.set(s.limit_high, 1023 if s.protocol == 1 else 4095)
+        self.set(s.torque_limit, s.torque_max)
+        self.set(s.goal_position, s.centre)
+        self.set(s.present_voltage, 120)
+        self.set(s.present_temperature, 35)
+        self.pos = float(s.centre)
+        self.t = time.monotonic()
+        self.limit_error = False
+        self.vmax = 6.0 * s.ticks_per_rad()  # 6 rad/s
+
+    def update(self, now):
+        dt, self.t = now - self.t, now
+        s = self.spec
+        if self.get(s.torque_enable) and dt > 0:
+            goal = self.get(s.goal_position)
+            for _ in range(min(200, max(1, math.ceil(dt / 0.002)))):
+                h = min(dt, 0.002)
+                v = max(-self.vmax, min(self.vmax, (goal - self.pos) / self.TAU))
+                self.pos += v * h
+                dt -= h
+                if dt <= 0:
+                    break
+            load = max(-1023, min(1023, int(4 * (goal - self.pos))))
+            self.set(s.present_load, (load if load >= 0 else 1024 - load)
+                     if s.protocol == 1 else (load & 0xFFFF))
+        self.set(s.present_position, max(0, int(round(self.pos))))
+
+    def writable(self, addr, n):
+        eeprom_end = 24 if self.spec.protocol == 1 else 64
+        return addr + n <= self.spec.size and (addr >= eeprom_end
+                                               or not self.get(self.spec.torque_enable))
+
+    def after_write(self, addr, n):
+        s = self.spec
+        if addr <= s.goal_position.addr < addr + n:
+            goal = self.get(s.goal_position)
+            lo, hi = self.get(s.limit_low), self.get(s.limit_high)
+            self.limit_error = not lo <= goal <= hi
+            if self.limit_error:  # an RX-28 keeps its old goal and flags angle limit
+                self.set(s.goal_position, min(max(goal, lo), hi))
+
+    def error(self, protocol):
+        return (1 << 1) if (protocol == 1 and self.limit_error) else 0
+
+
+class FootNode(Device):
+    def __init__(self):
+        super().__init__(T.NODE_ID, T.NODE_SIZE)
+        self.set(T.NODE_MODEL_NUMBER, T.NODE_MODEL)
+        self.set(T.NODE_FIRMWARE_VERSION, T.NODE_FIRMWARE)
+        self.set(T.NODE_ID_ITEM, T.NODE_ID)
+        self.set(T.NODE_BAUD_RATE, 1)
+        self.set(T.NODE_RETURN_DELAY, 0)
+        self.set(T.NODE_STATUS_RETURN_LEVEL, 1)
+        self.sensors(6 * [0.0], [0.0, 0.0, 0.0])
+        self.source = None  # optional callable() -> (forces, rpy)
+
+    def sensors(self, forces, rpy):
+        a = T.NODE_SENSORS.addr
+        self.table[a:a + T.NODE_SENSORS.size] = T.encode_sensors(forces, rpy)
+
+    def update(self, now):
+        if self.source is not None:
+            self.sensors(*self.source())
+
+    def writable(self, addr, n):
+        return addr + n <= T.NODE_FORCES.addr  # the sensor registers are read-only
+
+
+class Emulator:
+    """The virtual bus. start() serves in a thread; serve() in the calling thread."""
+
+    def __init__(self, protocol=1, baud=1_000_000, pace=False, faults=None, ids=SERVO_IDS):
+        if protocol not in (1, 2):
+            raise ValueError("protocol must be 1 or 2")
+        self.protocol, self.baud, self.pace = protocol, baud, pace
+        self.faults = faults if faults is not None else Faults()
+        self.rng = random.Random(self.faults.seed)
+        spec = T.TABLES[protocol]
+        self.devices = {i: Servo(i, spec) for i in ids}
+        self.node = FootNode()
+        self.devices[T.NODE_ID] = self.node
+        self.master, self.slave = os.openpty()
+        tty.setraw(self.slave)
+        tty.setraw(self.master)
+        self.path = os.ttyname(self.slave)
+        self.decoder = dxl.Decoder(protocol)
+        self.stats = {"packets": 0, "replies": 0, "dropped": 0, "corrupted": 0, "errors": 0}
+        self.wire_free = 0.0
+        self._stop = threading.Event()
+        self._thread = None
+
+    # --- running ---------------------------------------------------------------------
+    def start(self):
+        self._thread = threading.Thread(target=self.serve, name="dxl-emulator", daemon=True)
+        self._thread.start()
+        return self
+
+    def stop(self):
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+        for fd in (self.master, self.slave):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+
+    def __enter__(self):
+        return self.start()
+
+    def __exit__(self, *exc):
+        self.stop()
+
+    def serve(self):
+        while not self._stop.is_set():
+            ready, _, _ = select.select([self.master], [], [], 0.05)
+            if not ready:
+                continue
+            try:
+                data = os.read(self.master, 4096)
+            except OSError:
+                return
+            now = time.monotonic()
+            try:
+                for pkt in self.decoder.feed(data):
+                    self.stats["packets"] += 1
+                    self.handle(pkt, now)
+            except Exception:  # never die from what the bus master sends
+                self.stats["errors"] += 1
+
+    def wire(self, n):
+        return 10.0 * n / self.baud
+
+    # --- replies -----------------------------------------------------------------------
+    def send(self, dev, err, params, request_len):
+        f = self.faults
+        if dev.ident in f.missing:
+            return
+        pkt = bytearray(dxl.encode_status(self.protocol, dev.ident, err, params))
+        if f.drop_next > 0 or self.rng.random() < f.drop_rate:
+            f.drop_next = max(0, f.drop_next - 1)
+            self.stats["dropped"] += 1
+            return
+        if f.corrupt_next > 0:  # the checksum byte: a complete packet that fails its check
+            f.corrupt_next -= 1
+            pkt[-1] ^= 0x5A
+            self.stats["corrupted"] += 1
+        elif self.rng.random() < f.corrupt_rate:  # anywhere, header and length included
+            pkt[self.rng.randrange(2, len(pkt))] ^= 1 << self.rng.randrange(8)
+            self.stats["corrupted"] += 1
+        delay = dev.get(dev.spec.return_delay if isinstance(dev, Servo) else T.NODE_RETURN_DELAY)
+        if self.pace:  # the reply starts when the request is in plus the return delay
+            self.wire_free += 2e-6 * delay + self.wire(len(pkt))
+            wait = self.wire_free - time.monotonic()
+            if wait > 0:
+                time.sleep(wait)
+        elif delay:
+            time.sleep(2e-6 * delay)
+        os.write(self.master, bytes(pkt))
+        self.stats["replies"] += 1
+
+    def status_level(self, dev):
+        item = dev.spec.status_return_level if isinstance(dev, Servo) else \
+            T.NODE_STATUS_RETURN_LEVEL
+        return dev.get(item)
+
+    def err_of(self, dev, code=0):
+        """ERR byte: P1 bits (angle limit, injected), P2 error number + alert bit."""
+        injected = self.faults.errors.get(dev.ident, 0)
+        if self.protocol == 1:
+            return dev.error(1) | injected | code
+        if injected and isinstance(dev, Servo):
+            dev.set(dev.spec.hardware_error, injected)
+        return code | (0x80 if injected else 0)
+
+    def reply(self, dev, inst, params=b"", code=0, n_req=0):
+        level = self.status_level(dev)
+        if inst == dxl.PING or (inst in (dxl.READ, dxl.SYNC_READ, dxl.BULK_READ) and level >= 1) \
+                or level >= 2:
+            self.send(dev, self.err_of(dev, code), params, n_req)
+
+    def handle(self, pkt, now):
+        p, P2 = pkt.params, self.protocol == 2
+        if self.pace:  # the request itself occupies the wire
+            self.wire_free = max(now, self.wire_free) + self.wire(len(p) + (10 if P2 else 6))
+
+        def field(off):
+            return (p[off] | p[off + 1] << 8, off + 2) if P2 else (p[off], off + 1)
+
+        if pkt.id == dxl.BROADCAST:
+            self.broadcast(pkt, field)
+            return
+        dev = self.devices.get(pkt.id)
+        if dev is None or pkt.id in self.faults.missing:
+            return
+        dev.update(now)
+        self.instruction(dev, pkt, field)
+
+    def instruction(self, dev, pkt, field):
+        p, P2, inst = pkt.params, self.protocol == 2, pkt.inst
+        range_err = 7 if P2 else 1 << 3  # P2 "access", P1 "range"
+        if inst == dxl.PING:  # P2 answers with model number and firmware version
+            fw = dev.spec.firmware if isinstance(dev, Servo) else T.NODE_FIRMWARE_VERSION
+            body = bytes(dev.table[0:2]) + bytes([dev.get(fw)]) if P2 else b""
+            self.reply(dev, inst, body)
+        elif inst == dxl.READ:
+            addr, k = field(0)
+            n, _ = field(k)
+            if addr + n > len(dev.table):
+                self.reply(dev, inst, code=range_err)
+            else:
+                self.reply(dev, inst, bytes(dev.table[addr:addr + n]))
+        elif inst in (dxl.WRITE, dxl.REG_WRITE):
+            addr, k = field(0)
+            data = p[k:]
+            if not dev.writable(addr, len(data)):
+                self.reply(dev, inst, code=range_err)
+                return
+            if inst == dxl.REG_WRITE:
+                dev.pending = (addr, data)
+            else:
+                self.apply(dev, addr, data)
+            self.reply(dev, inst)
+        elif inst == dxl.ACTION:
+            self.action(dev)
+            self.reply(dev, inst)
+        elif inst in (dxl.RESET, dxl.REBOOT):
+            if isinstance(dev, Servo):
+                if P2:
+                    dev.set(dev.spec.hardware_error, 0)
+                if inst == dxl.RESET:
+                    dev.set(dev.spec.torque_enable, 0)
+            self.reply(dev, inst)
+        else:
+            self.reply(dev, inst, code=2 if P2 else 1 << 6)  # instruction error
+
+    def apply(self, dev, addr, data):
+        dev.table[addr:addr + len(data)] = data
+        if isinstance(dev, Servo):
+            dev.after_write(addr, len(data))
+            new_id = dev.get(dev.spec.id)
+            if new_id != dev.ident and new_id not in self.devices:
+                del self.devices[dev.ident]
+                dev.ident = new_id
+                self.devices[new_id] = dev
+
+    def action(self, dev):
+        if dev.pending is not None:
+            self.apply(dev, *dev.pending)
+            dev.pending = None
+
+    def broadcast(self, pkt, field):
+        p, P2, inst = pkt.params, self.protocol == 2, pkt.inst
+        now = time.monotonic()
+        if inst == dxl.SYNC_WRITE:
+            addr, k = field(0)
+            n, k = field(k)
+            while k + 1 + n <= len(p):
+                dev = self.devices.get(p[k])
+                if dev is not None and dev.writable(addr, n):
+                    dev.update(now)
+                    self.apply(dev, addr, p[k + 1:k + 1 + n])
+                k += 1 + n
+        elif inst == dxl.BULK_WRITE and P2:
+            k = 0
+            while k + 5 <= len(p):
+                dev = self.devices.get(p[k])
+                addr, n = p[k + 1] | p[k + 2] << 8, p[k + 3] | p[k + 4] << 8
+                if dev is not None and dev.writable(addr, n):
+                    self.apply(dev, addr, p[k + 5:k + 5 + n])
+                k += 5 + n
+        elif inst == dxl.SYNC_READ and P2:
+            addr, n = p[0] | p[1] << 8, p[2] | p[3] << 8
+            for ident in p[4:]:
+                self.read_for(ident, addr, n, now)
+        elif inst == dxl.BULK_READ:
+            if P2:
+                entries = [(p[k], p[k + 1] | p[k + 2] << 8, p[k + 3] | p[k + 4] << 8)
+                           for k in range(0, len(p) - 4, 5)]
+            else:
+                entries = [(p[k + 1], p[k + 2], p[k]) for k in range(1, len(p) - 2, 3)]
+            for ident, addr, n in entries:
+                self.read_for(ident, addr, n, now)
+        elif inst == dxl.ACTION:
+            for dev in list(self.devices.values()):
+                self.action(dev)
+        elif inst == dxl.PING and P2:
+            for ident in sorted(self.devices):
+                dev = self.devices[ident]
+                self.instruction(dev, pkt._replace(id=ident), field)
+        elif inst == dxl.WRITE:
+            addr, k = field(0)
+            for dev in list(self.devices.values()):
+                if dev.writable(addr, len(p) - k):
+                    dev.update(now)
+                    self.apply(dev, addr, p[k:])
+
+    def read_for(self, ident, addr, n, now):
+        dev = self.devices.get(ident)
+        if dev is None or addr + n > len(dev.table):
+            return
+        dev.update(now)
+        self.reply(dev, dxl.READ, bytes(dev.table[addr:addr + n]))
+
+
+class EmulatorProcess:
+    """The emulator in its own process (`hexapod emulate`), for clients that spin (the
+    SDK polls in a loop holding the GIL, which would starve an emulator thread)."""
+
+    def __init__(self, protocol=1, baud=1_000_000, pace=False):
+        import subprocess
+        import sys
+        cmd = [sys.executable, "-m", "hexapod.cli", "emulate", "--protocol", str(protocol),
+               "--baud", str(baud)] + (["--pace"] if pace else [])
+        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                                     text=True)
+        self.path = self.proc.stdout.readline().strip()
+        if not self.path.startswith("/dev/"):
+            self.proc.kill()
+            raise RuntimeError("the emulator process did not start")
+
+    def stop(self):
+        self.proc.terminate()
+        try:
+            self.proc.wait(timeout=5)
+        except Exception:
+            self.proc.kill()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.stop()

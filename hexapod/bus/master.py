@@ -1,0 +1,198 @@
+"""ServoBus: a Dynamixel bus master over pyserial, Protocol 1.0 or 2.0.
+
+Every transaction flushes stale input, sends one packet and waits for the status of the
+addressed servo until its timeout; a reply with a bad checksum or none at all is retried
+a bounded number of times, then raises. Servo error bits raise ServoError with names.
+"""
+import os
+import select
+import time
+
+import serial
+
+from .. import dxl
+from . import tables as T
+
+
+class BusError(Exception):
+    """Anything that went wrong on the bus."""
+
+
+class BusTimeout(BusError):
+    pass
+
+
+class BusChecksumError(BusError):
+    pass
+
+
+class ServoError(BusError):
+    def __init__(self, ident, protocol, err, data=b""):
+        self.ident, self.err, self.data = ident, err, data
+        self.names = T.error_names(protocol, err)
+        super().__init__(f"servo {ident} reports {', '.join(self.names) or hex(err)} "
+                         f"(error byte 0x{err:02x})")
+
+
+class ServoBus:
+    def __init__(self, port, baudrate=1_000_000, protocol=1, timeout=0.02, retries=2,
+                 echo=False):
+        if protocol not in (1, 2):
+            raise ValueError("protocol must be 1 or 2")
+        if timeout <= 0 or retries < 0:
+            raise ValueError("timeout must be > 0 and retries >= 0")
+        self.protocol, self.timeout, self.retries, self.echo = protocol, timeout, retries, echo
+        try:
+            self.ser = serial.Serial(port, baudrate, timeout=timeout, write_timeout=1.0)
+        except serial.SerialException as e:
+            raise BusError(f"cannot open {port}: {e}") from None
+        self.decoder = dxl.Decoder(protocol)
+        self._early = []  # replies that came with an adapter's echo
+        self.stats = {"sent": 0, "retries": 0, "timeouts": 0, "bad_crc": 0}
+
+    def close(self):
+        self.ser.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # --- transport: select() and os.read on the port's fd (pyserial reconfigures the port
+    # on every timeout change, which costs more than the whole transaction) -----------
+    def _send(self, pkt):
+        self.ser.reset_input_buffer()
+        self.decoder = dxl.Decoder(self.protocol)  # nothing stale can answer this request
+        fd, view = self.ser.fileno(), memoryview(pkt)
+        while view:
+            try:
+                view = view[os.write(fd, view):]
+            except BlockingIOError:
+                if not select.select([], [fd], [], 1.0)[1]:
+                    raise BusTimeout("the port does not take data (1 s)") from None
+        self.stats["sent"] += 1
+        if self.echo:  # adapters that hear themselves: swallow our own bytes
+            self._read_exact(len(pkt))
+
+    def _chunks(self, deadline):
+        """Bytes as they arrive until the deadline."""
+        fd = self.ser.fileno()
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return
+            ready, _, _ = select.select([fd], [], [], left)
+            if ready:
+                data = os.read(fd, 4096)
+                if not data:
+                    return
+                yield data
+
+    def _read_exact(self, n):
+        got = b""
+        for chunk in self._chunks(time.monotonic() + self.timeout):
+            got += chunk
+            if len(got) >= n:
+                break
+        for pkt in self.decoder.feed(got[n:]):  # anything after the echo is the reply
+            self._early.append(pkt)
+        return got[:n]
+
+    def _receive(self, ids):
+        """Status packets from `ids`, in any order, until all came or the timeout."""
+        want, got = set(ids), {}
+        bad0 = self.decoder.bad_crc
+        pending, self._early = self._early, []
+        for pkt in pending:
+            if pkt.id in want:
+                got[pkt.id] = pkt
+        if want - set(got):
+            for chunk in self._chunks(time.monotonic() + self.timeout):
+                for pkt in self.decoder.feed(chunk):
+                    if pkt.id in want and (self.protocol == 1 or pkt.inst == dxl.STATUS):
+                        got[pkt.id] = pkt
+                if not want - set(got):
+                    break
+        return got, self.decoder.bad_crc - bad0
+
+    def transact(self, pkt, ids):
+        """Send pkt, return {id: status} for ids (retrying), or raise BusTimeout /
+        BusChecksumError / ServoError."""
+        for attempt in range(self.retries + 1):
+            self._send(pkt)
+            got, bad = self._receive(ids)
+            if len(got) == len(ids):
+                break
+            self.stats["bad_crc"] += bad
+            if attempt < self.retries:
+                self.stats["retries"] += 1
+        else:
+            missing = sorted(set(ids) - set(got))
+            if bad:
+                raise BusChecksumError(f"corrupted reply from servo(s) {missing} "
+                                       f"after {self.retries + 1} attempts")
+            self.stats["timeouts"] += 1
+            raise BusTimeout(f"no reply from servo(s) {missing} within {self.timeout * 1000:.0f}"
+                             f" ms ({self.retries + 1} attempts)")
+        for ident in ids:
+            err = got[ident].inst if self.protocol == 1 else got[ident].error
+            if err:
+                raise ServoError(ident, self.protocol, err, got[ident].params)
+        return got
+
+    # --- instructions ------------------------------------------------------------------
+    def ping(self, ident):
+        """Model number of servo `ident` (BusTimeout if it does not answer)."""
+        pkt = self.transact(dxl.ping(self.protocol, ident), [ident])[ident]
+        if self.protocol == 2:
+            return int.from_bytes(pkt.params[:2], "little")
+        return int.from_bytes(self.read(ident, 0, 2), "little")
+
+    def scan(self, ids=range(0, 253)):
+        """(id, model number) of every servo that answers."""
+        found = []
+        for ident in ids:
+            try:
+                found.append((ident, self.ping(ident)))
+            except BusTimeout:
+                pass
+        return found
+
+    def read(self, ident, addr, length):
+        pkt = self.transact(dxl.read(self.protocol, ident, addr, length), [ident])[ident]
+        if len(pkt.params) != length:
+            raise BusError(f"servo {ident} sent {len(pkt.params)} bytes, asked for {length}")
+        return pkt.params
+
+    def read_int(self, ident, item):
+        return int.from_bytes(self.read(ident, item.addr, item.size), "little")
+
+    def write(self, ident, addr, data):
+        """Write and wait for the status (broadcast: no status)."""
+        pkt = dxl.write(self.protocol, ident, addr, bytes(data))
+        if ident == dxl.BROADCAST:
+            self._send(pkt)
+        else:
+            self.transact(pkt, [ident])
+
+    def write_int(self, ident, item, value):
+        self.write(ident, item.addr, int(value).to_bytes(item.size, "little"))
+
+    def sync_write(self, addr, length, values):
+        """values: {id: bytes of `length`}; one packet, no reply."""
+        ids = list(values)
+        self._send(dxl.sync_write(self.protocol, addr, length, ids,
+                                  b"".join(bytes(values[i]) for i in ids)))
+
+    def sync_read(self, addr, length, ids):
+        """{id: bytes} of `length` at `addr` from each of ids (Protocol 2.0)."""
+        if self.protocol != 2:
+            raise BusError("SYNC_READ is a Protocol 2.0 instruction")
+        got = self.transact(dxl.sync_read(addr, length, list(ids)), list(ids))
+        return {i: got[i].params for i in ids}
+
+    def bulk_read(self, entries):
+        """entries: (id, addr, length); {id: bytes} (P1: MX-series servos only)."""
+        got = self.transact(dxl.bulk_read(self.protocol, list(entries)), [e[0] for e in entries])
+        return {e[0]: got[e[0]].params for e in entries}

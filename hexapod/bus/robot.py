@@ -1,0 +1,94 @@
+"""BusRobot: the robot-backend interface over the servo bus. Per tick: one SYNC_WRITE of
+all goals, one READ of the foot-sensor node, one servo's state read round-robin; then
+wait for the next tick. start() ramps the torque up; close() turns every servo off."""
+import time
+
+import numpy as np
+
+from ..backend import RobotBackend, Sensors
+from ..params import NJOINTS, Params
+from . import tables as T
+from .master import BusError, ServoError
+
+
+class BusRobot(RobotBackend):
+    def __init__(self, bus, calibration, params=None, realtime=True):
+        if bus.protocol != calibration.protocol:
+            raise ValueError("bus and calibration speak different protocols")
+        self.bus, self.cal = bus, calibration
+        self.par = params if params is not None else Params()
+        self.dt = self.par.dt
+        self.realtime = realtime
+        self.tab = calibration.table
+        self.ids = [j.servo_id for j in calibration.joints]
+        self.joints = np.full(NJOINTS, np.nan)     # last measured, round-robin
+        self.forces = np.full(6, np.nan)
+        self.rpy = np.zeros(3)
+        self.faults = {}                           # servo id -> last error names
+        self.clamped = 0
+        self._rr = 0
+        self._next = time.monotonic()
+
+    def start(self, ramp_s=1.0):
+        """Torque on with a ramp of the torque limit from 0 to full."""
+        tab = self.tab
+        for i in self.ids:
+            self.bus.write_int(i, tab.torque_limit, 0)
+        self.bus.sync_write(tab.torque_enable.addr, 1, {i: b"\x01" for i in self.ids})
+        steps = max(1, int(ramp_s / 0.05))
+        for k in range(1, steps + 1):
+            v = int(tab.torque_max * k / steps)
+            self.bus.sync_write(tab.torque_limit.addr, tab.torque_limit.size,
+                                {i: v.to_bytes(tab.torque_limit.size, "little") for i in self.ids})
+            time.sleep(ramp_s / steps)
+        self._next = time.monotonic()
+
+    def write_targets(self, joints):
+        ticks, clamped = self.cal.to_ticks(np.asarray(joints, float))
+        self.clamped += clamped
+        size = self.tab.goal_position.size
+        self.bus.sync_write(self.tab.goal_position.addr, size,
+                            {i: t.to_bytes(size, "little") for i, t in zip(self.ids, ticks)})
+
+    def _poll(self):
+        try:
+            raw = self.bus.read(T.NODE_ID, T.NODE_SENSORS.addr, T.NODE_SENSORS.size)
+            f, rpy = T.decode_sensors(raw)
+            self.forces, self.rpy = np.array(f), np.array(rpy)
+        except BusError:
+            self.forces = np.full(6, np.nan)  # no reading: the controller flags it
+        ident = self.ids[self._rr]
+        k = self._rr
+        self._rr = (self._rr + 1) % len(self.ids)
+        try:
+            pos = self.bus.read_int(ident, self.tab.present_position)
+            self.joints[k] = self.cal.to_rad(ident, pos)
+            self.faults.pop(ident, None)
+        except ServoError as e:
+            self.faults[ident] = e.names
+            if {"overheating", "overload", "hardware alert"} & set(e.names):
+                self.bus.write_int(ident, self.tab.torque_enable, 0)  # protect it
+        except BusError:
+            self.joints[k] = np.nan
+
+    def advance(self):
+        self._poll()
+        if self.realtime:
+            self._next += self.dt
+            wait = self._next - time.monotonic()
+            if wait > 0:
+                time.sleep(wait)
+            else:
+                self._next = time.monotonic()  # late: do not try to catch up
+
+    def read_sensors(self):
+        return Sensors(forces=self.forces.copy(), rpy=self.rpy.copy(), joints=self.joints.copy())
+
+    def torque_off(self):
+        self.bus.write(0xFE, self.tab.torque_enable.addr, b"\x00")
+
+    def close(self):
+        try:
+            self.torque_off()
+        except (BusError, OSError):
+            pass

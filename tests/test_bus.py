@@ -1,0 +1,236 @@
+"""The servo bus: the emulator against ROBOTIS' DynamixelSDK and against our ServoBus,
+in both protocols; faults; the foot-sensor node's one table; BusRobot."""
+import os
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hexapod import Controller, Params
+from hexapod.bus import calibration, tables as T
+from hexapod.bus.emulator import Emulator, EmulatorProcess
+from hexapod.bus.master import BusChecksumError, BusTimeout, ServoBus, ServoError
+from hexapod.bus.robot import BusRobot
+from hexapod.run import run
+
+sdk = pytest.importorskip("dynamixel_sdk")
+# The SDK's own default (16 ms latency timer, 34 ms per missing reply): on a loaded
+# 2-core machine its 4 ms timeout with LATENCY_TIMER = 1 (as in bench/bus.py) is too
+# tight for an emulator in another process.
+sdk.port_handler.LATENCY_TIMER = 16
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(params=[1, 2], ids=["P1", "P2"])
+def emu(request):
+    with Emulator(request.param) as em:
+        yield em
+
+
+@pytest.fixture(params=[1, 2], ids=["P1", "P2"])
+def emu_process(request):
+    """The SDK spins holding the GIL: give the emulator its own process."""
+    with EmulatorProcess(request.param) as em:
+        em.protocol = request.param
+        yield em
+
+
+def test_sdk_talks_to_the_emulator(emu_process):
+    emu = emu_process
+    proto, tab = emu.protocol, T.TABLES[emu.protocol]
+    port = sdk.PortHandler(emu.path)
+    assert port.openPort()
+    ph = sdk.PacketHandler(float(proto))
+    try:
+        model, comm, err = ph.ping(port, 1)
+        assert comm == sdk.COMM_SUCCESS and err == 0 and model == tab.model
+        _, comm, _ = ph.ping(port, 42)
+        assert comm == sdk.COMM_RX_TIMEOUT
+        val, comm, err = ph.read2ByteTxRx(port, 5, tab.model_number.addr)
+        assert (val, comm, err) == (tab.model, 0, 0)
+        assert ph.write1ByteTxRx(port, 5, tab.torque_enable.addr, 1) == (0, 0)
+        gsw = sdk.GroupSyncWrite(port, ph, tab.goal_position.addr, tab.goal_position.size)
+        for i in range(1, 20):
+            gsw.addParam(i, list((tab.centre + 7 * i).to_bytes(tab.goal_position.size, "little")))
+        assert gsw.txPacket() == sdk.COMM_SUCCESS
+        # SYNC_WRITE has no reply: synchronise with a read before checking its effect
+        val, comm, _ = ph.read2ByteTxRx(port, 9, tab.goal_position.addr)
+        assert comm == 0 and val == tab.centre + 63
+        gbr = sdk.GroupBulkRead(port, ph)
+        gbr.addParam(3, tab.goal_position.addr, 2)
+        gbr.addParam(T.NODE_ID, T.NODE_MODEL_NUMBER.addr, 2)
+        if proto == 1:  # SDK bug: GroupBulkRead.txPacket passes an extra argument in P1
+            gbr.makeParam()
+            assert ph.bulkReadTx(port, gbr.param, 6) == 0 and gbr.rxPacket() == 0
+        else:
+            assert gbr.txRxPacket() == sdk.COMM_SUCCESS
+        assert gbr.getData(3, tab.goal_position.addr, 2) == tab.centre + 21
+        assert gbr.getData(T.NODE_ID, T.NODE_MODEL_NUMBER.addr, 2) == T.NODE_MODEL
+        if proto == 2:
+            gsr = sdk.GroupSyncRead(port, ph, tab.goal_position.addr, 4)
+            for i in (2, 4, 6):
+                gsr.addParam(i)
+            assert gsr.txRxPacket() == sdk.COMM_SUCCESS
+            assert [gsr.getData(i, tab.goal_position.addr, 4) for i in (2, 4, 6)] == \
+                [tab.centre + 14, tab.centre + 28, tab.centre + 42]
+    finally:
+        port.closePort()
+
+
+def test_servobus_against_the_emulator(emu):
+    proto, tab = emu.protocol, T.TABLES[emu.protocol]
+    with ServoBus(emu.path, protocol=proto) as bus:
+        assert bus.ping(1) == tab.model and bus.ping(T.NODE_ID) == T.NODE_MODEL
+        assert [i for i, _ in bus.scan(range(0, 22))] == list(range(1, 20))
+        bus.write_int(2, tab.torque_enable, 1)
+        bus.write_int(2, tab.goal_position, tab.centre + 60)
+        time.sleep(0.15)
+        assert abs(bus.read_int(2, tab.present_position) - (tab.centre + 60)) <= 2
+        size = tab.goal_position.size
+        bus.sync_write(tab.goal_position.addr, size,
+                       {i: (tab.centre - i).to_bytes(size, "little") for i in range(1, 20)})
+        got = bus.bulk_read([(4, tab.goal_position.addr, 2), (T.NODE_ID, 24, 18)])
+        assert int.from_bytes(got[4], "little") == tab.centre - 4 and len(got[T.NODE_ID]) == 18
+        if proto == 2:
+            r = bus.sync_read(tab.goal_position.addr, 4, [7, 8])
+            assert {k: int.from_bytes(v, "little") for k, v in r.items()} == \
+                {7: tab.centre - 7, 8: tab.centre - 8}
+
+
+def test_foot_node_sensor_registers(emu):
+    emu.node.sensors([1.0, 2.5, 0.0, np.nan, 650.0, 4.2], [0.1, -0.2, 3.0])
+    with ServoBus(emu.path, protocol=emu.protocol) as bus:
+        f, rpy = T.decode_sensors(bus.read(T.NODE_ID, T.NODE_SENSORS.addr, T.NODE_SENSORS.size))
+    assert np.allclose(f, [1.0, 2.5, 0.0, np.nan, 650.0, 4.2], equal_nan=True)
+    assert np.allclose(rpy, [0.1, -0.2, 3.0])
+
+
+def test_missing_servo_times_out_within_the_timeout(emu):
+    emu.faults.missing.add(3)
+    with ServoBus(emu.path, protocol=emu.protocol, timeout=0.03, retries=1) as bus:
+        t0 = time.monotonic()
+        with pytest.raises(BusTimeout, match=r"\[3\]"):
+            bus.read(3, 0, 2)
+        assert time.monotonic() - t0 < 2 * 0.03 + 0.05
+        assert bus.ping(4) == T.TABLES[emu.protocol].model  # the bus goes on
+
+
+def test_corrupted_reply_is_detected_and_retried(emu):
+    with ServoBus(emu.path, protocol=emu.protocol, retries=2) as bus:
+        emu.faults.corrupt_next = 1
+        assert bus.read(1, 0, 2)  # second attempt succeeds
+        assert bus.stats["retries"] == 1 and emu.stats["corrupted"] == 1
+        emu.faults.corrupt_next = 3
+        with pytest.raises(BusChecksumError):
+            bus.read(1, 0, 2)
+
+
+def test_servo_errors_are_named(emu):
+    proto, tab = emu.protocol, T.TABLES[emu.protocol]
+    with ServoBus(emu.path, protocol=proto) as bus:
+        emu.faults.errors[5] = 1 << 2 if proto == 1 else 1 << 5  # overheating / overload
+        with pytest.raises(ServoError) as e:
+            bus.read(5, 0, 2)
+        assert e.value.names == (["overheating"] if proto == 1 else ["hardware alert"])
+        if proto == 2:
+            assert T.P2_HARDWARE[(bus.read_int(6, tab.hardware_error) or 32).bit_length() - 1]
+        del emu.faults.errors[5]
+        if proto == 1:  # an out-of-range goal: angle limit
+            bus.write_int(6, tab.limit_high, 800)
+            with pytest.raises(ServoError, match="angle limit"):
+                bus.write_int(6, tab.goal_position, 900)
+
+
+def test_emulator_survives_garbage(emu):
+    rng = np.random.default_rng(0)
+    fd = os.open(emu.path, os.O_RDWR | os.O_NOCTTY)
+    try:
+        for _ in range(50):
+            os.write(fd, rng.integers(0, 256, 200, dtype=np.uint8).tobytes())
+            os.write(fd, b"\xff\xff\xfd\x00\x01\xff\xff" + b"\xff" * 50)
+    finally:
+        os.close(fd)
+    time.sleep(0.1)
+    with ServoBus(emu.path, protocol=emu.protocol) as bus:
+        assert bus.ping(1) == T.TABLES[emu.protocol].model
+    assert emu._thread.is_alive()
+
+
+def test_node_table_has_one_definition():
+    h = (ROOT / "csrc" / "footnode.h").read_text()
+
+    def define(name):
+        return int(re.search(rf"#define {name} (0x[0-9A-Fa-f]+|\d+)", h).group(1), 0)
+    assert define("NODE_ID") == T.NODE_ID and define("NODE_MODEL") == T.NODE_MODEL
+    assert define("NODE_ADDR_FORCES") == T.NODE_FORCES.addr
+    assert define("NODE_ADDR_RPY") == T.NODE_RPY.addr
+    assert define("NODE_SENSORS_LEN") == T.NODE_SENSORS.size
+    assert define("NODE_SIZE") == T.NODE_SIZE and define("NODE_FORCE_NONE") == T.FORCE_NONE
+    for name, item in [("MODEL_NUMBER", T.NODE_MODEL_NUMBER),
+                       ("FIRMWARE_VERSION", T.NODE_FIRMWARE_VERSION), ("ID", T.NODE_ID_ITEM),
+                       ("BAUD_RATE", T.NODE_BAUD_RATE), ("RETURN_DELAY", T.NODE_RETURN_DELAY),
+                       ("STATUS_RETURN_LEVEL", T.NODE_STATUS_RETURN_LEVEL)]:
+        assert define(f"NODE_ADDR_{name}") == item.addr
+
+
+def test_calibration_roundtrip_and_limits(tmp_path):
+    cal = calibration.default(1)
+    cal.save(tmp_path / "cal.json")
+    assert calibration.Calibration.load(tmp_path / "cal.json") == cal
+    ticks, clamped = cal.to_ticks([0.0] * 18 + [5.0])
+    assert ticks[:18] == [512] * 18 and clamped == 1
+    with pytest.raises(ValueError):
+        cal.to_ticks([np.nan] * 19)
+    (tmp_path / "bad.json").write_text('{"protocol": 1}')
+    with pytest.raises(ValueError):
+        calibration.Calibration.load(tmp_path / "bad.json")
+
+
+def test_busrobot_runs_the_controller_and_leaves_torque_off(emu):
+    tab = T.TABLES[emu.protocol]
+    load = Params().total_mass * Params().gravity / 6
+    emu.node.sensors([load] * 6, [0.0, 0.0, 0.0])
+    bus = ServoBus(emu.path, protocol=emu.protocol)
+    robot = BusRobot(bus, calibration.default(emu.protocol), realtime=False)
+    robot.start(ramp_s=0.05)
+    assert all(d.get(tab.torque_enable) for i, d in emu.devices.items() if i != T.NODE_ID)
+    ctl = Controller(Params(), 4)
+    interrupted = False
+    try:
+        steps = 0
+        log = run(ctl, robot, 60, progress=False)
+        steps = len(log["t"])
+        raise KeyboardInterrupt  # as Ctrl-C would
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        robot.close()
+    assert interrupted and steps == 60
+    time.sleep(0.05)
+    assert not any(d.get(tab.torque_enable) for i, d in emu.devices.items() if i != T.NODE_ID)
+    assert np.allclose(log["forces"][1:], load, atol=0.01)  # the node's readings came through
+    sent = [emu.devices[i].get(tab.goal_position) for i in range(1, 19)]
+    want, _ = robot.cal.to_ticks(log["joints_target"][-1])
+    assert sent == want[:18]
+    bus.close()
+
+
+def test_noisy_bus_never_hangs(emu):
+    """Random corruption anywhere (header, length, data) and dropped replies: every
+    call returns or raises a BusError within its bounded time."""
+    from hexapod.bus.master import BusError
+    emu.faults.corrupt_rate, emu.faults.drop_rate = 0.3, 0.1
+    ok = failed = 0
+    with ServoBus(emu.path, protocol=emu.protocol, timeout=0.02, retries=3) as bus:
+        t0 = time.monotonic()
+        for k in range(100):
+            try:
+                bus.read(1 + k % 19, 0, 2)
+                ok += 1
+            except BusError:
+                failed += 1
+        elapsed = time.monotonic() - t0
+    assert ok + failed == 100 and ok > 80
+    assert elapsed < 100 * 4 * 0.02 + 1.0
