@@ -133,6 +133,8 @@ def test_finds_every_packet_between_garbage(proto, good, junk):
     """Garbage without 0xFF cannot start a header: every packet is found, in order."""
     stream, want = b"", []
     for (i, inst, prm), j in zip(good, junk):
+        if proto == 2 and inst == R.STATUS:
+            continue  # an "instruction" 0x55 is a status packet in P2
         try:
             pkt = R.encode(proto, i, inst, prm)
         except ValueError:
