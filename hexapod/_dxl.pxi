@@ -183,6 +183,9 @@ cdef class DxlDecoder:
     def next(self):
         return self._packet() if dxl_next(&self.d, &self.pkt) else None
 
+    def feed_byte(self, uint8_t byte):
+        return self._packet() if dxl_feed(&self.d, byte, &self.pkt) else None
+
     def feed(self, data):
         cdef const uint8_t[:] b = bytes(data)
         cdef Py_ssize_t i

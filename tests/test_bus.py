@@ -100,10 +100,10 @@ def test_servobus_against_the_emulator(emu):
 
 
 def test_foot_node_sensor_registers(emu):
-    emu.node.sensors([1.0, 2.5, 0.0, np.nan, 650.0, 4.2], [0.1, -0.2, 3.0])
+    emu.node.sensors([1.0, -2.5, 0.0, np.nan, 650.0, 4.2], [0.1, -0.2, 3.0])
     with ServoBus(emu.path, protocol=emu.protocol) as bus:
         f, rpy = T.decode_sensors(bus.read(T.NODE_ID, T.NODE_SENSORS.addr, T.NODE_SENSORS.size))
-    assert np.allclose(f, [1.0, 2.5, 0.0, np.nan, 650.0, 4.2], equal_nan=True)
+    assert np.allclose(f, [1.0, -2.5, 0.0, np.nan, np.nan, 4.2], equal_nan=True)  # 650: range
     assert np.allclose(rpy, [0.1, -0.2, 3.0])
 
 
@@ -167,7 +167,9 @@ def test_node_table_has_one_definition():
     assert define("NODE_ADDR_FORCES") == T.NODE_FORCES.addr
     assert define("NODE_ADDR_RPY") == T.NODE_RPY.addr
     assert define("NODE_SENSORS_LEN") == T.NODE_SENSORS.size
-    assert define("NODE_SIZE") == T.NODE_SIZE and define("NODE_FORCE_NONE") == T.FORCE_NONE
+    assert define("NODE_SIZE") == T.NODE_SIZE
+    assert int(re.search(r"#define NODE_FORCE_NONE \((-\d+)\)", h).group(1)) == T.FORCE_NONE
+    assert float(re.search(r"#define NODE_FORCE_UNIT (\S+)", h).group(1)) == T.FORCE_UNIT
     for name, item in [("MODEL_NUMBER", T.NODE_MODEL_NUMBER),
                        ("FIRMWARE_VERSION", T.NODE_FIRMWARE_VERSION), ("ID", T.NODE_ID_ITEM),
                        ("BAUD_RATE", T.NODE_BAUD_RATE), ("RETURN_DELAY", T.NODE_RETURN_DELAY),

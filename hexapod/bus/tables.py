@@ -98,12 +98,12 @@ NODE_ID_ITEM = Item(3, 1)
 NODE_BAUD_RATE = Item(4, 1)
 NODE_RETURN_DELAY = Item(5, 1)
 NODE_STATUS_RETURN_LEVEL = Item(6, 1)
-NODE_FORCES = Item(24, 12)     # six uint16, leg order RF RM RH LF LM LH
+NODE_FORCES = Item(24, 12)     # six int16, leg order RF RM RH LF LM LH
 NODE_RPY = Item(36, 6)         # roll, pitch, yaw: three int16
 NODE_SENSORS = Item(24, 18)    # forces and attitude in one read
 NODE_SIZE = 42
-FORCE_UNIT = 0.01              # N per count (0 .. 655.34 N)
-FORCE_NONE = 0xFFFF            # no reading (sensor fault, out of range)
+FORCE_UNIT = 0.01              # N per count (-327.67 .. 327.67 N; load cells drift below 0)
+FORCE_NONE = -32768            # no reading (sensor fault, out of range)
 ANGLE_UNIT = 1e-4              # rad per count (+-3.2767 rad)
 
 
@@ -111,9 +111,8 @@ def encode_sensors(forces, rpy):
     """The node's sensor registers from forces (N, NaN = no reading) and rpy (rad)."""
     out = bytearray()
     for f in forces:
-        c = FORCE_NONE if not (f == f and 0.0 <= f < FORCE_NONE * FORCE_UNIT) else int(
-            round(f / FORCE_UNIT))
-        out += min(c, FORCE_NONE).to_bytes(2, "little")
+        c = int(round(f / FORCE_UNIT)) if f == f and abs(f) <= 32767 * FORCE_UNIT else FORCE_NONE
+        out += c.to_bytes(2, "little", signed=True)
     for a in rpy:
         c = int(round(a / ANGLE_UNIT)) if a == a else 0
         out += max(-32768, min(32767, c)).to_bytes(2, "little", signed=True)
@@ -126,7 +125,7 @@ def decode_sensors(raw):
         raise ValueError(f"expected {NODE_SENSORS.size} sensor bytes, got {len(raw)}")
     forces = []
     for i in range(6):
-        c = int.from_bytes(raw[2 * i:2 * i + 2], "little")
+        c = int.from_bytes(raw[2 * i:2 * i + 2], "little", signed=True)
         forces.append(math.nan if c == FORCE_NONE else c * FORCE_UNIT)
     rpy = [int.from_bytes(raw[12 + 2 * i:14 + 2 * i], "little", signed=True) * ANGLE_UNIT
            for i in range(3)]

@@ -278,14 +278,18 @@ class Decoder:
             del self.buf[:1]
         return None
 
+    def feed_byte(self, byte):
+        """One byte in; the packet it completed, or None (dxl_feed)."""
+        if len(self.buf) == MAX_PACKET:
+            self.skipped += 1
+            del self.buf[:1]
+        self.buf.append(byte)
+        return self.next()
+
     def feed(self, data):
         out = []
         for byte in bytes(data):
-            if len(self.buf) == MAX_PACKET:
-                self.skipped += 1
-                del self.buf[:1]
-            self.buf.append(byte)
-            pkt = self.next()
+            pkt = self.feed_byte(byte)
             if pkt is not None:
                 out.append(pkt)
                 while (pkt := self.next()) is not None:

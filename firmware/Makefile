@@ -1,0 +1,64 @@
+# The hexapod firmware: the controller core of ../csrc and main.c, for one board.
+#   make                      BOARD=lpc1752 (the robot): build/lpc1752/hexapod.{elf,bin}
+#   make BOARD=mps2_an385     QEMU's Cortex-M3; TICKS=N runs N scripted ticks and exits
+#   make BOARD=host           the same loop on the host against a scripted board
+#   make size | run | clean
+BOARD ?= lpc1752
+TICKS ?= 0
+BUILD := build/$(BOARD)$(if $(filter-out 0,$(TICKS)),-t$(TICKS))
+CORE := $(wildcard ../csrc/hx_*.c) ../csrc/dxl.c
+SRC := main.c $(CORE) boards/$(BOARD)/board.c
+WARN := -Wall -Wextra -Werror
+CFLAGS_COMMON := -std=c99 -O2 -ffp-contract=off -fno-math-errno $(WARN) \
+	-I../csrc -Iboards/common -DTICKS=$(TICKS)
+
+ifeq ($(BOARD),host)
+CC := gcc
+CFLAGS := $(CFLAGS_COMMON) $(HOST_CFLAGS)
+LDLIBS := -lm
+OUT := $(BUILD)/hexapod
+else
+CC := arm-none-eabi-gcc
+OBJCOPY := arm-none-eabi-objcopy
+SIZE := arm-none-eabi-size
+CPU := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
+CFLAGS := $(CFLAGS_COMMON) $(CPU) -ffunction-sections -fdata-sections -ffreestanding \
+	-fstack-usage
+LDFLAGS := $(CPU) -nostartfiles -Wl,--gc-sections -Wl,-Map=$(BUILD)/hexapod.map \
+	-Lboards/common -T boards/$(BOARD)/$(BOARD).ld
+# sqrt and the soft-float routines from newlib/libgcc; nothing else from libm
+LDLIBS := -lm -lc -lgcc
+SRC += boards/common/startup.c
+OUT := $(BUILD)/hexapod.elf
+endif
+
+OBJ := $(patsubst %.c,$(BUILD)/%.o,$(notdir $(SRC)))
+vpath %.c $(sort $(dir $(SRC)))
+
+.PHONY: all size run clean
+all: $(OUT)$(if $(filter lpc1752,$(BOARD)), $(BUILD)/hexapod.bin)
+
+$(BUILD)/%.o: %.c | $(BUILD)
+	$(CC) $(CFLAGS) -c $< -o $@
+
+$(BUILD):
+	mkdir -p $@
+
+$(OUT): $(OBJ)
+	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
+$(BUILD)/hexapod.bin: $(OUT)
+	$(OBJCOPY) -O binary $< $@
+	python3 tools/lpc_checksum.py $@
+
+size: $(OUT)
+	$(SIZE) $(OUT)
+
+# QEMU: the bus on stdin/stdout is left to the caller; this target just boots it
+run: $(OUT)
+	timeout 10 qemu-system-arm -M mps2-an385 -display none -monitor none \
+		-semihosting-config enable=on,target=native -kernel $(OUT) \
+		-serial null -serial stdio
+
+clean:
+	rm -rf build

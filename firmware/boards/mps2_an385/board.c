@@ -1,0 +1,129 @@
+/* QEMU's mps2-an385 (Cortex-M3): CMSDK UART0 is the servo bus, UART1 the command and
+ * telemetry channel; the foot forces come from the foot-sensor node on the bus. SysTick
+ * runs free at 25 MHz (one count = 40 instructions under -icount shift=0) for cost.
+ * TICKS > 0 (a build option) runs that many ticks back to back, reading every reply
+ * without a timeout, then exits through semihosting: the scripted runs of the tests.
+ * TICKS = 0 runs forever at the real tick rate. Memory is held to the LPC1752's. */
+#include "board.h"
+
+#ifndef TICKS
+#define TICKS 0
+#endif
+
+#define UART0 0x40004000u
+#define UART1 0x40005000u
+#define REG(a) (*(volatile uint32_t *)(a))
+#define UART_DATA(u) REG((u) + 0x00)
+#define UART_STATE(u) REG((u) + 0x04)
+#define UART_CTRL(u) REG((u) + 0x08)
+#define UART_BAUDDIV(u) REG((u) + 0x10)
+#define SYST_CSR REG(0xE000E010u)
+#define SYST_RVR REG(0xE000E014u)
+#define SYST_CVR REG(0xE000E018u)
+#define CLOCK 25000000u
+#define TICK_COUNTS (CLOCK / 50u) /* 20 ms */
+#define STALL_TICKS 5u
+
+static volatile uint32_t wraps;
+static uint32_t ticks_done, next_tick, last_kick;
+
+void board_systick(void) { wraps++; }
+
+static void uart_init(uint32_t u, uint32_t baud)
+{
+    UART_BAUDDIV(u) = CLOCK / baud;
+    UART_CTRL(u) = 3u; /* TX and RX enable */
+}
+
+void board_init(void)
+{
+    uart_init(UART0, 1000000u);
+    uart_init(UART1, 115200u);
+    SYST_RVR = 0xFFFFFFu;
+    SYST_CVR = 0;
+    SYST_CSR = 7u; /* enable, interrupt on wrap, processor clock */
+    next_tick = board_cycles();
+}
+
+uint32_t board_cycles(void)
+{
+    uint32_t w, v;
+    do {
+        w = wraps;
+        v = SYST_CVR;
+    } while (w != wraps);
+    return (w << 24) + (0xFFFFFFu - v);
+}
+
+uint32_t board_cycles_scale(void) { return 40u; } /* instructions per 25 MHz count */
+
+int board_tick_wait(void)
+{
+    if (TICKS)
+        return ticks_done++ < (uint32_t)TICKS;
+    next_tick += TICK_COUNTS;
+    while ((int32_t)(board_cycles() - next_tick) < 0)
+        ;
+    return 1;
+}
+
+static void putc_uart(uint32_t u, uint8_t c)
+{
+    while (UART_STATE(u) & 1u) /* TX full */
+        ;
+    UART_DATA(u) = c;
+}
+
+void board_bus_write(const uint8_t *p, size_t n)
+{
+    while (n--)
+        putc_uart(UART0, *p++);
+}
+
+int board_bus_getc(uint8_t *c, uint32_t timeout_us)
+{
+    uint32_t t0 = board_cycles(), limit = timeout_us * (CLOCK / 1000000u);
+    while (!(UART_STATE(UART0) & 2u)) /* RX full */
+        if (!TICKS && board_cycles() - t0 > limit)
+            return 0;
+    *c = (uint8_t)UART_DATA(UART0);
+    return 1;
+}
+
+int board_forces(double force[6])
+{
+    (void)force;
+    return 0; /* on the bus: the foot-sensor node */
+}
+
+int board_cmd_getc(uint8_t *c)
+{
+    if (!(UART_STATE(UART1) & 2u))
+        return 0;
+    *c = (uint8_t)UART_DATA(UART1);
+    return 1;
+}
+
+void board_cmd_write(const char *s, size_t n)
+{
+    while (n--)
+        putc_uart(UART1, (uint8_t)*s++);
+}
+
+void board_watchdog_kick(void) { last_kick = board_cycles(); }
+
+int board_stalled(void)
+{
+    return !TICKS && board_cycles() - last_kick > STALL_TICKS * TICK_COUNTS;
+}
+
+void board_exit(int code)
+{
+    /* semihosting SYS_EXIT_EXTENDED: ADP_Stopped_ApplicationExit with the status */
+    volatile uint32_t block[2] = {0x20026u, (uint32_t)code};
+    register uint32_t r0 __asm__("r0") = 0x20u;
+    register volatile uint32_t *r1 __asm__("r1") = block;
+    __asm__ volatile("bkpt 0xab" : : "r"(r0), "r"(r1) : "memory");
+    for (;;)
+        ;
+}

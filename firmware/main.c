@@ -1,0 +1,314 @@
+/* The board-independent control loop of the hexapod firmware.
+ *
+ * Every tick: read the foot forces (board ADC, or the foot-sensor node on the bus),
+ * step the controller, send all 19 goal positions in one Protocol 1.0 SYNC_WRITE, read
+ * one servo's state (round-robin) and cut the torque of a leg whose servo reports
+ * overload or overheating; then serve the command channel and stream telemetry.
+ * hexapod/firmware_model.py mirrors this loop in Python, byte for byte on the bus. */
+#include <stddef.h>
+#include <stdint.h>
+
+#include "board.h"
+#include "dxl.h"
+#include "footnode.h"
+#include "hx.h"
+
+#define PROTO 1
+#define NSERVOS HX_NJOINTS
+#define ADDR_TORQUE_ENABLE 24          /* RX-28 control table */
+#define ADDR_GOAL_POSITION 30
+#define ADDR_PRESENT_POSITION 36
+#define ERR_OVERHEATING (1u << 2)
+#define ERR_OVERLOAD (1u << 5)
+#define TICKS_PER_RAD 0x1.86c1d8ed13414p+7 /* 1023 / (300 deg in rad), as in Python */
+#define CENTRE 512.0
+#define REPLY_TIMEOUT_US 3000u
+
+static hx_params par;
+static hx_state st;
+static hx_inputs in;
+static hx_outputs out;
+static dxl_decoder dec;
+static dxl_packet pkt;
+static uint8_t tx[DXL_MAX_PACKET];
+static double stance[NSERVOS];         /* safe stance: the neutral posture */
+static uint32_t tick;
+static unsigned leg_fault;             /* bit i: leg i's torque was cut */
+static int running = 1, telemetry;
+static uint32_t cost_sum[HX_PMAX + 1], cost_max[HX_PMAX + 1], cost_n[HX_PMAX + 1];
+
+/* --- small text output (no printf: it would pull in most of newlib) ------------------ */
+static void put(const char *s)
+{
+    size_t n = 0;
+    while (s[n])
+        n++;
+    board_cmd_write(s, n);
+}
+
+static void put_u(uint32_t v)
+{
+    char b[11];
+    int i = 10;
+    b[i] = 0;
+    do {
+        b[--i] = (char)('0' + v % 10);
+        v /= 10;
+    } while (v);
+    put(b + i);
+}
+
+/* --- the bus ----------------------------------------------------------------------------- */
+/* send a request and wait for the status of `id`; 1 if it came */
+static int request(int n, uint8_t id)
+{
+    uint8_t c;
+    if (n <= 0)
+        return 0;
+    board_bus_write(tx, (size_t)n);
+    while (board_bus_getc(&c, REPLY_TIMEOUT_US))
+        if (dxl_feed(&dec, c, &pkt) && pkt.id == id)
+            return 1;
+    return 0;
+}
+
+static double nan_value(void)
+{
+    union { uint64_t u; double d; } v;
+    v.u = 0x7FF8000000000000ull; /* one fixed pattern, never 0/0's */
+    return v.d;
+}
+
+static void read_forces(void)
+{
+    int i;
+    if (board_forces(in.force))
+        return;
+    if (request(dxl_read(PROTO, tx, sizeof tx, NODE_ID, NODE_ADDR_FORCES, NODE_SENSORS_LEN),
+                NODE_ID) &&
+        pkt.inst == 0 && pkt.nparams == NODE_SENSORS_LEN) {
+        for (i = 0; i < HX_LEGS; i++) {
+            int16_t raw = (int16_t)(pkt.params[2 * i] | pkt.params[2 * i + 1] << 8);
+            in.force[i] = raw == NODE_FORCE_NONE ? nan_value() : raw * NODE_FORCE_UNIT;
+        }
+    } else {
+        for (i = 0; i < HX_LEGS; i++) /* no node: no readings, the controller flags them */
+            in.force[i] = nan_value();
+    }
+}
+
+/* joint angle -> RX-28 position: centred, clamped to the servo's range before the
+ * conversion to an integer (an out-of-range float-to-int cast is undefined) */
+static uint16_t to_ticks(double q)
+{
+    double t = CENTRE + q * TICKS_PER_RAD;
+    if (!(t >= 0.0))
+        t = 0.0; /* also NaN */
+    if (t > 1023.0)
+        t = 1023.0;
+    return (uint16_t)(t + 0.5);
+}
+
+static void send_goals(const double *q)
+{
+    uint8_t ids[NSERVOS], data[2 * NSERVOS];
+    int i, n;
+    for (i = 0; i < NSERVOS; i++) {
+        uint16_t t = to_ticks(q[i]);
+        ids[i] = (uint8_t)(i + 1);
+        data[2 * i] = (uint8_t)(t & 0xFF);
+        data[2 * i + 1] = (uint8_t)(t >> 8);
+    }
+    n = dxl_sync_write(PROTO, tx, sizeof tx, ADDR_GOAL_POSITION, 2, ids, data, NSERVOS);
+    if (n > 0)
+        board_bus_write(tx, (size_t)n);
+}
+
+static void torque(uint8_t id, uint8_t on)
+{
+    int n = dxl_write(PROTO, tx, sizeof tx, id, ADDR_TORQUE_ENABLE, &on, 1);
+    if (n > 0)
+        board_bus_write(tx, (size_t)n); /* its status is skipped by the next request */
+}
+
+/* one servo's state per tick; a leg whose servo overheats or is overloaded goes limp */
+static void check_servo(void)
+{
+    uint8_t id = (uint8_t)(tick % NSERVOS + 1);
+    int leg = (id - 1) / 3, j;
+    if (!request(dxl_read(PROTO, tx, sizeof tx, id, ADDR_PRESENT_POSITION, 2), id))
+        return;
+    if ((pkt.inst & (ERR_OVERHEATING | ERR_OVERLOAD)) && id <= 18 && !(leg_fault >> leg & 1)) {
+        leg_fault |= 1u << leg;
+        for (j = 0; j < 3; j++)
+            torque((uint8_t)(3 * leg + j + 1), 0);
+        put("F leg ");
+        put_u((uint32_t)leg);
+        put(" torque off\n");
+    }
+}
+
+/* --- the command channel: "g<p>" gait period, "s" stop, "r" run, "t" telemetry on/off;
+ * "@<tick> <command>" runs the command at that tick (scripts stay deterministic) --- */
+static char line[32];
+static int line_n;
+#define NSCHED 8
+static struct { uint32_t tick; char cmd[24]; } sched[NSCHED]; /* in order of arrival */
+static int sched_n;
+
+static uint32_t parse_u(const char **s)
+{
+    uint32_t v = 0;
+    while (**s >= '0' && **s <= '9')
+        v = v * 10u + (uint32_t)(*(*s)++ - '0');
+    return v;
+}
+
+static void command(const char *s)
+{
+    if (s[0] == '@') {
+        int i = 0;
+        uint32_t at;
+        s++;
+        at = parse_u(&s);
+        while (*s == ' ')
+            s++;
+        if (sched_n == NSCHED) {
+            put("error: schedule full\n");
+            return;
+        }
+        sched[sched_n].tick = at;
+        while (s[i] && i < (int)sizeof sched[0].cmd - 1) {
+            sched[sched_n].cmd[i] = s[i];
+            i++;
+        }
+        sched[sched_n++].cmd[i] = 0;
+    } else if (s[0] == 'g') {
+        const char *p = s + 1;
+        uint32_t v = parse_u(&p);
+        if (v <= HX_PMAX && hx_set_period(&st, (int)v) == HX_OK) {
+            put("ok p=");
+            put_u(v);
+            put("\n");
+        } else {
+            put("error: period 1..12\n");
+        }
+    } else if (s[0] == 's') {
+        running = 0;
+        put("stopped\n");
+    } else if (s[0] == 'r') {
+        running = 1;
+        put("running\n");
+    } else if (s[0] == 't') {
+        telemetry = !telemetry;
+    } else if (s[0]) {
+        put("error: unknown command\n");
+    }
+}
+
+static void serve_commands(void)
+{
+    uint8_t c;
+    while (board_cmd_getc(&c)) {
+        if (c == '\n' || c == '\r') {
+            line[line_n] = 0;
+            command(line);
+            line_n = 0;
+        } else if (line_n < (int)sizeof line - 1) {
+            line[line_n++] = (char)c;
+        }
+    }
+    while (sched_n > 0 && tick >= sched[0].tick) {
+        char cmd[24];
+        int i;
+        for (i = 0; i < (int)sizeof cmd; i++)
+            cmd[i] = sched[0].cmd[i];
+        for (i = 1; i < sched_n; i++)
+            sched[i - 1] = sched[i];
+        sched_n--;
+        command(cmd);
+    }
+}
+
+static void report(void)
+{
+    int p;
+    extern uint32_t stack_high_water(void) __attribute__((weak));
+    for (p = 1; p <= HX_PMAX && board_cycles_scale(); p++) {
+        if (!cost_n[p])
+            continue;
+        put("C p=");
+        put_u((uint32_t)p);
+        put(" steps=");
+        put_u(cost_n[p]);
+        put(" mean=");
+        put_u(cost_sum[p] / cost_n[p] * board_cycles_scale());
+        put(" max=");
+        put_u(cost_max[p] * board_cycles_scale());
+        put("\n");
+    }
+    if (stack_high_water) {
+        put("S stack=");
+        put_u(stack_high_water());
+        put("\n");
+    }
+}
+
+int main(void)
+{
+    double neutral[3], q[3];
+    int i;
+    board_init();
+    hx_params_default(&par);
+    if (hx_init(&st, &par, 4) != HX_OK)
+        board_exit(2);
+    dxl_decoder_init(&dec, PROTO);
+    neutral[0] = par.neutral_x;
+    neutral[1] = par.neutral_y;
+    neutral[2] = par.neutral_z;
+    hx_ik(&par, neutral, q);
+    for (i = 0; i < NSERVOS - 1; i++)
+        stance[i] = q[i % 3];
+    stance[NSERVOS - 1] = 0.0;
+    for (i = 1; i <= NSERVOS; i++)
+        torque((uint8_t)i, 1);
+    put("hexapod firmware: p=4\n");
+
+    while (board_tick_wait()) {
+        board_watchdog_kick();
+        if (board_stalled()) { /* the loop missed ticks: stand still, wait for "r" */
+            running = 0;
+            put("W stall: safe stance\n");
+        }
+        read_forces();
+        if (running) {
+            uint32_t c0 = board_cycles(), c;
+            hx_step(&st, &in, &out);
+            c = board_cycles() - c0;
+            cost_sum[st.p] += c;
+            cost_n[st.p]++;
+            if (c > cost_max[st.p])
+                cost_max[st.p] = c;
+            send_goals(out.joints);
+        } else {
+            send_goals(stance);
+        }
+        check_servo();
+        serve_commands();
+        if (telemetry) {
+            put("T ");
+            put_u(tick);
+            put(" p=");
+            put_u((uint32_t)st.p);
+            put(" flags=");
+            put_u(out.flags);
+            put(" faults=");
+            put_u(leg_fault);
+            put("\n");
+        }
+        tick++;
+    }
+    report();
+    board_exit(0);
+    return 0;
+}
