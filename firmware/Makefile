@@ -2,10 +2,11 @@
 #   make                      BOARD=lpc1752 (the robot): build/lpc1752/hexapod.{elf,bin}
 #   make BOARD=mps2_an385     QEMU's Cortex-M3; TICKS=N runs N scripted ticks and exits
 #   make BOARD=host           the same loop on the host against a scripted board
+#   make BOARD=host BUILD=build/host-ubsan HOST_CFLAGS=-fsanitize=...   a checked host build
 #   make size | run | clean
 BOARD ?= lpc1752
 TICKS ?= 0
-BUILD := build/$(BOARD)$(if $(filter-out 0,$(TICKS)),-t$(TICKS))
+BUILD ?= build/$(BOARD)$(if $(filter-out 0,$(TICKS)),-t$(TICKS))
 CORE := $(wildcard ../csrc/hx_*.c) ../csrc/dxl.c
 SRC := main.c $(CORE) boards/$(BOARD)/board.c
 WARN := -Wall -Wextra -Werror
@@ -15,6 +16,7 @@ CFLAGS_COMMON := -std=c99 -O2 -ffp-contract=off -fno-math-errno $(WARN) \
 ifeq ($(BOARD),host)
 CC := gcc
 CFLAGS := $(CFLAGS_COMMON) $(HOST_CFLAGS)
+LDFLAGS := $(HOST_CFLAGS)
 LDLIBS := -lm
 OUT := $(BUILD)/hexapod
 else

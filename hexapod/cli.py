@@ -240,6 +240,34 @@ def cmd_bench(args):
         print("torque off", file=sys.stderr)
 
 
+def cmd_firmware(args):
+    from . import firmware as fw
+
+    try:
+        if args.action == "build":
+            for board in args.board or ["lpc1752"]:
+                print(f"{board}: {fw.build(board)}")
+        elif args.action == "size":
+            elf = fw.build("lpc1752")
+            s = fw.size(elf)
+            print(f"LPC1752 image {elf}: flash {s.flash} B of 65536 ({s.flash / 655.36:.1f} %), "
+                  f"RAM {s.ram} B of 16352 ({s.ram / 163.52:.1f} %; the rest is stack)")
+        else:  # run: the mps2 build in QEMU on a scripted walk
+            import numpy as np
+            from .firmware_model import script
+            from .params import Params
+            p = Params()
+            load = p.total_mass * p.gravity / 6
+            elf = fw.build("mps2_an385", ticks=args.ticks)
+            r = fw.run_qemu(elf, script(np.full((args.ticks, 6), load)), args.commands)
+            print(r.telemetry, end="")
+            print(f"{len(r.bus)} bytes on the bus; QEMU exit status {r.returncode}")
+    except fw.FirmwareError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def _period(s):
     p = int(s)
     if not 1 <= p <= PMAX:
@@ -314,6 +342,14 @@ def main(argv=None):
     bn.add_argument("--ramp", type=float, default=1.0, help="torque ramp at start, s")
     bn.add_argument("--calibration", help="joint map JSON (default: IDs 1-19, centred)")
     bn.set_defaults(func=cmd_bench)
+
+    fw = sub.add_parser("firmware", help="build, size or run (in QEMU) the firmware")
+    fw.add_argument("action", choices=["build", "size", "run"])
+    fw.add_argument("--board", action="append", choices=["lpc1752", "mps2_an385", "host"],
+                    help="for build (repeatable; default lpc1752)")
+    fw.add_argument("--ticks", type=int, default=500, help="for run: scripted ticks")
+    fw.add_argument("--commands", default="t\n", help="for run: command-channel input")
+    fw.set_defaults(func=cmd_firmware)
     args = ap.parse_args(argv)
     return args.func(args)
 

@@ -25,7 +25,10 @@
 #define STALL_TICKS 5u
 
 static volatile uint32_t wraps;
-static uint32_t ticks_done, next_tick, last_kick;
+#if TICKS
+static uint32_t ticks_done;
+#endif
+static uint32_t next_tick, last_kick;
 
 void board_systick(void) { wraps++; }
 
@@ -59,12 +62,14 @@ uint32_t board_cycles_scale(void) { return 40u; } /* instructions per 25 MHz cou
 
 int board_tick_wait(void)
 {
-    if (TICKS)
-        return ticks_done++ < (uint32_t)TICKS;
+#if TICKS
+    return ticks_done++ < (uint32_t)TICKS;
+#else
     next_tick += TICK_COUNTS;
     while ((int32_t)(board_cycles() - next_tick) < 0)
         ;
     return 1;
+#endif
 }
 
 static void putc_uart(uint32_t u, uint8_t c)

@@ -1,0 +1,123 @@
+"""The firmware: both boards build warning-free, the LPC1752 image is bootable and fits,
+and the mps2 build in QEMU puts on its bus exactly the bytes of the host build and of
+the Python model of the loop. Needs the ARM toolchain and QEMU (installed by .ci/run)."""
+import shutil
+import struct
+import subprocess
+
+import numpy as np
+import pytest
+
+from hexapod import firmware as fw
+from hexapod.firmware_model import Firmware, script
+from hexapod.params import Params
+
+pytestmark = pytest.mark.skipif(
+    shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
+    reason="needs gcc-arm-none-eabi and qemu-system-arm (.ci/run installs them)")
+
+CRP_LOCKS = {0x12345678, 0x87654321, 0x43218765, 0x4E697370}
+TICKS = 2400
+P = Params()
+LOAD = P.total_mass * P.gravity / 6
+
+
+def scenario():
+    """2400 ticks: gait changes, feedback events, NaN and negative readings, servo faults,
+    stop and run, an invalid command."""
+    rng = np.random.default_rng(2024)
+    f = rng.uniform(0.5, 2.5, (TICKS, 6)) * LOAD
+    f[rng.random(f.shape) < 0.15] = 0.0                 # feet in the air: S1
+    f[400:460, 1] = 5 * LOAD                            # a hard step: S3
+    f[rng.random(f.shape) < 0.02] = np.nan              # no reading
+    f[rng.random(f.shape) < 0.02] = -0.37               # load cells below zero
+    f[1000:1010] = np.nan                               # the node's sensors all out
+    errors = {700: 1 << 5, 1500: 1 << 2, 1501: 1 << 1}  # overload, overheating, angle limit
+    commands = "".join(f"@{t} {c}\n" for t, c in [(300, "g5"), (600, "g6"), (900, "g8"),
+                                                 (1200, "g9"), (1500, "s"), (1550, "r"),
+                                                 (1800, "g4"), (2100, "g0")])
+    return script(f, servo_errors=errors), commands
+
+
+@pytest.fixture(scope="module")
+def images():
+    return {"mps2": fw.build("mps2_an385", ticks=TICKS), "host": fw.build("host"),
+            "lpc": fw.build("lpc1752")}
+
+
+def test_both_boards_build_warning_free(images):
+    for board in ("lpc1752", "mps2_an385"):
+        r = subprocess.run(["make", "-C", str(fw.FIRMWARE), f"BOARD={board}",
+                            f"BUILD=build/check-{board}", "-B"], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        assert "warning" not in (r.stdout + r.stderr).lower()
+
+
+def test_lpc_image_boots_and_fits(images):
+    elf = images["lpc"]
+    s = fw.size(elf)
+    assert s.flash <= 64 * 1024
+    assert s.ram + 2048 <= 16 * 1024 - 32  # the stack reserve, the boot ROM's 32 bytes
+    image = (elf.parent / "hexapod.bin").read_bytes()
+    assert len(image) <= 64 * 1024
+    words = struct.unpack_from("<8I", image)
+    assert sum(words) & 0xFFFFFFFF == 0, "vector checksum (word 7) invalid"
+    assert words[0] == 0x10000000 + 16 * 1024 - 32  # initial SP: top of RAM below IAP area
+    crp = struct.unpack_from("<I", image, 0x2FC)[0]
+    assert crp not in CRP_LOCKS and crp == 0xFFFFFFFF
+    syms = nm(elf)
+    assert syms["crp_word"] == 0x2FC
+    assert syms["_estack"] - syms["_sstack"] >= 2048
+
+
+def nm(elf):
+    out = subprocess.run(["arm-none-eabi-nm", str(elf)], capture_output=True, text=True,
+                         check=True).stdout
+    return {line.split()[-1]: int(line.split()[0], 16) for line in out.splitlines()
+            if len(line.split()) == 3}
+
+
+def test_no_heap_no_libm_but_sqrt(images):
+    for elf in (images["lpc"], images["mps2"]):
+        syms = set(nm(elf))
+        assert not syms & {"malloc", "free", "calloc", "realloc", "_sbrk", "_malloc_r"}
+        libm = {"exp", "expf", "tanh", "tanhf", "sin", "sinf", "cos", "cosf", "atan", "atan2",
+                "atan2f", "acos", "acosf", "asin", "asinf", "pow", "log", "sqrtf"}
+        assert not syms & libm, syms & libm
+        assert "sqrt" in syms and "_impure_ptr" not in syms
+
+
+def test_qemu_host_and_python_put_the_same_bytes_on_the_bus(images):
+    bus_in, commands = scenario()
+    py = Firmware().run(bus_in, commands, TICKS)
+    host = fw.run_host(images["host"], bus_in, commands, TICKS)
+    qemu = fw.run_qemu(images["mps2"], bus_in, commands)
+    assert qemu.returncode == 0 and host.returncode == 0, qemu.telemetry + host.telemetry
+    assert len(py) > 100_000
+    assert host.bus == py, first_difference(host.bus, py)
+    assert qemu.bus == py, first_difference(qemu.bus, py)
+    # the scenario did what it says
+    for t in ("F leg 5 torque off", "ok p=9", "stopped", "running", "error: period"):
+        assert t in qemu.telemetry
+    assert set(qemu.costs()) == {4, 5, 6, 8, 9}
+
+
+def first_difference(a, b):
+    k = next((i for i in range(min(len(a), len(b))) if a[i] != b[i]), min(len(a), len(b)))
+    return f"first difference at byte {k} of {len(a)} / {len(b)}"
+
+
+def test_ubsan_host_run(tmp_path):
+    """The loop with undefined-behaviour checks, float-to-int overflow included, on
+    inputs at the edges (huge and NaN forces, every error bit)."""
+    exe = fw.build("host", extra=["BUILD=build/host-ubsan", "HOST_CFLAGS=-fsanitize=undefined,"
+                                  "float-cast-overflow -fno-sanitize-recover=all"])
+    f = np.full((600, 6), LOAD)
+    f[::3] = 327.67
+    f[1::3] = -327.67
+    f[2::7] = np.nan
+    bus_in = script(f, servo_errors={t: 0x7F for t in range(0, 600, 5)})
+    r = fw.run_host(exe, bus_in, "@100 g12\n@200 g1\n@300 g7\n", 600)
+    assert r.returncode == 0, r.telemetry
+    assert "runtime error" not in r.telemetry
+    assert r.bus == Firmware().run(bus_in, "@100 g12\n@200 g1\n@300 g7\n", 600)
