@@ -3,10 +3,10 @@
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
-SYSTEM_PACKAGES := gcc make libode8
+SYSTEM_PACKAGES := gcc make libode8 gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
 STAMP := $(VENV)/.installed
 
-.PHONY: setup system-packages test demo bench clean
+.PHONY: setup system-packages test demo bench firmware clean
 
 setup: $(STAMP)
 
@@ -35,6 +35,13 @@ demo: setup
 bench: setup
 	$(BIN)/python bench/controller.py
 	$(BIN)/python bench/sim.py
+	$(BIN)/python bench/bus.py
+	$(BIN)/python bench/firmware.py
+
+firmware:
+	$(MAKE) -C firmware BOARD=lpc1752
+	$(MAKE) -C firmware BOARD=mps2_an385
 
 clean:
 	rm -rf build out *.egg-info hexapod/_core.c hexapod/*.so
+	$(MAKE) -C firmware clean

@@ -1,6 +1,6 @@
 /* Inverse and forward kinematics of one leg (paper 2.4, eqs 13-19; SPEC 5).
- * Knee-up branch. cos/sin of the TC angle come from x/r, y/r, so the inverse
- * needs no trigonometry besides atan2 and acos. Out-of-reach targets are moved
+ * Knee-up branch, in three atan2 and two square roots (no acos, no division but
+ * atan2's own): cheap on a soft-float Cortex-M3. Out-of-reach targets are moved
  * to the nearest reachable point along the line from the CTr joint; joint
  * limits are clamped; a non-finite target becomes the neutral foot; all are
  * reported, never NaN. */
@@ -28,8 +28,8 @@ unsigned hx_ik(const hx_params *par, const double foot[3], double q[3])
 {
     double x = foot[0], y = foot[1], z = foot[2];
     double l2 = par->l2, l3 = par->l3;
-    double lmax = l2 + l3, lmin = l2 > l3 ? l2 - l3 : l3 - l2;
-    double rr, l, alpha, beta, ctr;
+    double lmax = l2 + l3, lmin = l2 > l3 ? l2 - l3 : l3 - l2, d = lmin;
+    double rr, l_sq, k16, s, cb, ca;
     unsigned hit = 0u;
 
     if (lmin < LMIN_EPS)
@@ -41,32 +41,35 @@ unsigned hx_ik(const hx_params *par, const double foot[3], double q[3])
         hit = 1u;
     }
     rr = sqrt(x * x + y * y) - par->l1; /* horizontal distance from the CTr joint */
-    l = sqrt(rr * rr + z * z);
-    if (l > lmax) {
-        double s = lmax / l;
-        rr *= s;
-        z *= s;
-        l = lmax;
+    l_sq = rr * rr + z * z;             /* squared distance CTr joint - foot */
+    if (l_sq > lmax * lmax) {
+        double f = lmax / sqrt(l_sq);
+        rr *= f;
+        z *= f;
+        l_sq = lmax * lmax;
         hit = 1u;
-    } else if (l < lmin) {
-        if (l > 0.0) {
-            double s = lmin / l;
-            rr *= s;
-            z *= s;
+    } else if (l_sq < lmin * lmin) {
+        if (l_sq > 0.0) {
+            double f = lmin / sqrt(l_sq);
+            rr *= f;
+            z *= f;
         } else {
             z = -lmin;
         }
-        l = lmin;
+        l_sq = lmin * lmin;
         hit = 1u;
     }
-    alpha = hx_acos((l2 * l2 + l3 * l3 - l * l) / (2.0 * l2 * l3));
-    beta = hx_acos((l * l + l2 * l2 - l3 * l3) / (2.0 * l2 * l));
+    /* the femur-tibia-reach triangle of area K: s = 4K (Heron, as a product of two
+     * non-negative factors) = 2 l2 L sin(beta) = 2 l2 l3 sin(alpha), and the cosines
+     * on the same scales: cb = 2 l2 L cos(beta), ca = 2 l2 l3 cos(alpha) */
+    k16 = (lmax * lmax - l_sq) * (l_sq - d * d);
+    s = sqrt(k16 > 0.0 ? k16 : 0.0);
+    cb = l_sq + l2 * l2 - l3 * l3;
+    ca = l2 * l2 + l3 * l3 - l_sq;
     q[0] = clampd(hx_atan2(y, x), par->tc_min, par->tc_max, &hit);
-    ctr = hx_atan2(z, rr) + beta;
-    if (ctr > HX_PI) /* foot above and behind the CTr joint */
-        ctr -= 2.0 * HX_PI;
-    q[1] = clampd(ctr, par->ctr_min, par->ctr_max, &hit);
-    q[2] = clampd(alpha - HX_PI, par->fti_min, par->fti_max, &hit);
+    /* CTr = gamma + beta: the direction to the foot turned up by beta, in one atan2 */
+    q[1] = clampd(hx_atan2(z * cb + rr * s, rr * cb - z * s), par->ctr_min, par->ctr_max, &hit);
+    q[2] = clampd(hx_atan2(-s, -ca), par->fti_min, par->fti_max, &hit); /* alpha - pi */
     return hit;
 }
 

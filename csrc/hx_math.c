@@ -146,18 +146,15 @@ static double atan_kernel(double u)
     return u + u * v * horner(ATAN_P, 9, v);
 }
 
-/* atan(t) for 0 <= t <= 1: three intervals, each reduced to |u| <= 0.25 */
-static double atan01(double t)
+/* atan(n / d) for 0 <= n <= d, d > 0: three intervals, each reduced with one division
+ * to |u| <= 0.25 */
+static double atan_ratio(double n, double d)
 {
-    double u;
-    if (t < 0.25)
-        return atan_kernel(t);
-    if (t < 0.75) { /* atan t = atan(1/2) + atan((t - 1/2) / (1 + t/2)) */
-        u = (t - 0.5) / (1.0 + 0.5 * t);
-        return ATAN_HALF + (atan_kernel(u) + ATAN_HALF_LO);
-    }
-    u = (t - 1.0) / (t + 1.0); /* atan t = pi/4 + atan((t - 1) / (t + 1)) */
-    return PIO4 + (atan_kernel(u) + PIO4_LO);
+    if (n < 0.25 * d)
+        return atan_kernel(n / d);
+    if (n < 0.75 * d) /* atan t = atan(1/2) + atan((t - 1/2) / (1 + t/2)) */
+        return ATAN_HALF + (atan_kernel((n - 0.5 * d) / (d + 0.5 * n)) + ATAN_HALF_LO);
+    return PIO4 + (atan_kernel((n - d) / (n + d)) + PIO4_LO); /* pi/4 + atan((t-1)/(t+1)) */
 }
 
 static int sign_bit(double x)
@@ -174,14 +171,14 @@ double hx_atan2(double y, double x)
         return x + y;
     ax = x < 0.0 ? -x : x;
     ay = y < 0.0 ? -y : y;
-    if (ax == HUGE_VAL && ay == HUGE_VAL)
-        a = PIO4;
+    if (ax == HUGE_VAL || ay == HUGE_VAL) /* keep inf / inf out of the ratios */
+        a = ax == ay ? PIO4 : ay == HUGE_VAL ? PIO2 : 0.0;
     else if (ay == 0.0 && ax == 0.0)
         a = 0.0;
     else if (ay <= ax)
-        a = atan01(ay / ax);
+        a = atan_ratio(ay, ax);
     else
-        a = PIO2 - (atan01(ax / ay) - PIO2_LO);
+        a = PIO2 - (atan_ratio(ax, ay) - PIO2_LO);
     if (sign_bit(x))
         a = HX_PI - (a - PI_LO);
     return sign_bit(y) ? -a : a;

@@ -1,7 +1,7 @@
 """Inverse and forward kinematics of one leg (SPEC 5): mirror of csrc/hx_ik.c."""
 import math
 
-from .hx_math import PI, hx_acos, hx_atan2, hx_sincos, is_finite
+from .hx_math import hx_atan2, hx_sincos, is_finite
 
 LMIN_EPS = 1e-6  # m: keeps L > 0 when femur and tibia are equal
 
@@ -20,6 +20,7 @@ def hx_ik(par, foot):
     l2, l3 = par.l2, par.l3
     lmax = l2 + l3
     lmin = l2 - l3 if l2 > l3 else l3 - l2
+    d = lmin
     hit = False
     if lmin < LMIN_EPS:
         lmin = LMIN_EPS
@@ -27,30 +28,31 @@ def hx_ik(par, foot):
         x, y, z = par.neutral_x, par.neutral_y, par.neutral_z
         hit = True
     rr = math.sqrt(x * x + y * y) - par.l1  # horizontal distance from the CTr joint
-    ln = math.sqrt(rr * rr + z * z)
-    if ln > lmax:
-        s = lmax / ln
-        rr *= s
-        z *= s
-        ln = lmax
+    l_sq = rr * rr + z * z
+    if l_sq > lmax * lmax:
+        f = lmax / math.sqrt(l_sq)
+        rr *= f
+        z *= f
+        l_sq = lmax * lmax
         hit = True
-    elif ln < lmin:
-        if ln > 0.0:
-            s = lmin / ln
-            rr *= s
-            z *= s
+    elif l_sq < lmin * lmin:
+        if l_sq > 0.0:
+            f = lmin / math.sqrt(l_sq)
+            rr *= f
+            z *= f
         else:
             z = -lmin
-        ln = lmin
+        l_sq = lmin * lmin
         hit = True
-    alpha = hx_acos((l2 * l2 + l3 * l3 - ln * ln) / (2.0 * l2 * l3))
-    beta = hx_acos((ln * ln + l2 * l2 - l3 * l3) / (2.0 * l2 * ln))
+    # the femur-tibia-reach triangle of area K: s = 4K (Heron) = 2 l2 L sin(beta)
+    # = 2 l2 l3 sin(alpha); cb, ca: the cosines on the same scales
+    k16 = (lmax * lmax - l_sq) * (l_sq - d * d)
+    s = math.sqrt(k16 if k16 > 0.0 else 0.0)
+    cb = l_sq + l2 * l2 - l3 * l3
+    ca = l2 * l2 + l3 * l3 - l_sq
     q0, hit = _clamp(hx_atan2(y, x), par.tc_min, par.tc_max, hit)
-    ctr = hx_atan2(z, rr) + beta
-    if ctr > PI:  # foot above and behind the CTr joint
-        ctr -= 2.0 * PI
-    q1, hit = _clamp(ctr, par.ctr_min, par.ctr_max, hit)
-    q2, hit = _clamp(alpha - PI, par.fti_min, par.fti_max, hit)
+    q1, hit = _clamp(hx_atan2(z * cb + rr * s, rr * cb - z * s), par.ctr_min, par.ctr_max, hit)
+    q2, hit = _clamp(hx_atan2(-s, -ca), par.fti_min, par.fti_max, hit)  # alpha - pi
     return (q0, q1, q2), hit
 
 

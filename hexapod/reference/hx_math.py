@@ -145,15 +145,13 @@ def atan_kernel(u):
     return u + u * v * horner(ATAN_P, v)
 
 
-def atan01(t):
-    """atan(t) for 0 <= t <= 1: three intervals, each reduced to |u| <= 0.25."""
-    if t < 0.25:
-        return atan_kernel(t)
-    if t < 0.75:  # atan t = atan(1/2) + atan((t - 1/2) / (1 + t/2))
-        u = (t - 0.5) / (1.0 + 0.5 * t)
-        return ATAN_HALF + (atan_kernel(u) + ATAN_HALF_LO)
-    u = (t - 1.0) / (t + 1.0)  # atan t = pi/4 + atan((t - 1) / (t + 1))
-    return PIO4 + (atan_kernel(u) + PIO4_LO)
+def atan_ratio(n, d):
+    """atan(n / d) for 0 <= n <= d, d > 0: three intervals, one division each."""
+    if n < 0.25 * d:
+        return atan_kernel(n / d)
+    if n < 0.75 * d:  # atan t = atan(1/2) + atan((t - 1/2) / (1 + t/2))
+        return ATAN_HALF + (atan_kernel((n - 0.5 * d) / (d + 0.5 * n)) + ATAN_HALF_LO)
+    return PIO4 + (atan_kernel((n - d) / (n + d)) + PIO4_LO)  # pi/4 + atan((t-1)/(t+1))
 
 
 def sign_bit(x):
@@ -165,14 +163,14 @@ def hx_atan2(y, x):
         return x + y
     ax = -x if x < 0.0 else x
     ay = -y if y < 0.0 else y
-    if ax == INF and ay == INF:
-        a = PIO4
+    if ax == INF or ay == INF:  # keep inf / inf out of the ratios
+        a = PIO4 if ax == ay else PIO2 if ay == INF else 0.0
     elif ay == 0.0 and ax == 0.0:
         a = 0.0
     elif ay <= ax:
-        a = atan01(ay / ax)
+        a = atan_ratio(ay, ax)
     else:
-        a = PIO2 - (atan01(ax / ay) - PIO2_LO)
+        a = PIO2 - (atan_ratio(ax, ay) - PIO2_LO)
     if sign_bit(x):
         a = PI - (a - PI_LO)
     return -a if sign_bit(y) else a
