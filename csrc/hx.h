@@ -85,9 +85,14 @@ typedef struct {
     unsigned sensor_rejected;        /* bit i: leg i's force reading was rejected */
 } hx_outputs;
 
+typedef struct {                     /* leg geometry derived from hx_params, for the IK */
+    double lmax, lmin, lmax_sq, lmin_sq, d_sq, cb0, ca0;
+} hx_ik_geom;
+
 typedef struct {
     hx_params par;
     /* derived from par */
+    hx_ik_geom geom;
     double inv_leg_load;             /* 6 / (m g) */
     double ctr0, fti0;               /* neutral-posture joints, forward model */
     /* CPG */

@@ -89,11 +89,12 @@ int hx_init(hx_state *st, const hx_params *par, int period)
     if (hx_params_check(par) != HX_OK || period < 1 || period > HX_PMAX)
         return HX_EINVAL;
     st->par = *par;
+    hx_ik_geom_init(par, &st->geom);
     st->inv_leg_load = (double)HX_LEGS / (total_mass(par) * par->gravity);
     neutral[0] = par->neutral_x;
     neutral[1] = par->neutral_y;
     neutral[2] = par->neutral_z;
-    hx_ik(par, neutral, q);
+    hx_ik_solve(par, &st->geom, neutral, q);
     st->ctr0 = q[1];
     st->fti0 = q[2];
     st->p = period;
@@ -159,7 +160,7 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
             foot[0] = par->neutral_x;
             foot[1] = par->neutral_y + ty * (0.5 * par->stride);
             foot[2] = par->neutral_z + z * par->lift;
-            if (hx_ik(par, foot, q))
+            if (hx_ik_solve(par, &st->geom, foot, q))
                 out->ik_clamped |= 1u << leg;
         } else {
             forward_model(st, s, z, q);

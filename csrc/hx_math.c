@@ -29,22 +29,22 @@ static const double PIO2_1 = 0x1.921fb54400000p+0;
 static const double PIO2_2 = 0x1.0b4611a600000p-34;
 static const double PIO2_3 = 0x1.3198a2e037073p-69;
 
-static const double EXPM1_P[12] = {
-    0x1.0000000000001p-1, 0x1.555555555555ep-3, 0x1.5555555555890p-5,
-    0x1.111111110ed94p-7, 0x1.6c16c16a12646p-10, 0x1.a01a01a90cfa7p-13,
-    0x1.a01a0ef551c87p-16, 0x1.71de3ecf826dfp-19, 0x1.27c1f0e5be32cp-22,
-    0x1.ada2e48996240p-26, 0x1.5e748ed3cf7f6p-29, 0x1.c9bccf72b0fa1p-32,
+static const double EXPM1_P[10] = {
+    0x1.0000000000003p-1, 0x1.5555555555560p-3, 0x1.555555555369cp-5,
+    0x1.111111110e9dep-7, 0x1.6c16c17ad846ep-10, 0x1.a01a01b591319p-13,
+    0x1.a019b0f8da440p-16, 0x1.71dde2f050574p-19, 0x1.289a6f4d141dap-22,
+    0x1.af948a0cb8abbp-26,
 };
-static const double TANH_P[12] = {
-    -0x1.5555555555558p-2, 0x1.1111111110ea9p-3, -0x1.ba1ba1b9ce4eep-5,
-    0x1.664f4864b5ecap-6, -0x1.226e2f50d9de5p-7, 0x1.d6d26008a1db2p-9,
-    -0x1.7d87b8ce9b13fp-10, 0x1.33ff78e32470ap-11, -0x1.dfb649bc783f0p-13,
-    0x1.276cca15cd49cp-14, 0x1.586a12a1a2100p-23, -0x1.aaf5be3cbc318p-17,
+static const double TANH_P[11] = {
+    -0x1.5555555555556p-2, 0x1.1111111111087p-3, -0x1.ba1ba1ba0bfdcp-5,
+    0x1.664f487c676d4p-6, -0x1.226e33f5da56fp-7, 0x1.d6d370f5803dap-9,
+    -0x1.7d9b5a872c155p-10, 0x1.34e8dad3f3b2dp-11, -0x1.edb3cb1bc8d21p-13,
+    0x1.6a5c05a2f24d0p-14, -0x1.688f0b8135a52p-16,
 };
-static const double ATAN_P[9] = {
-    -0x1.5555555555559p-2, 0x1.9999999999a50p-3, -0x1.24924924a9d01p-3,
-    0x1.c71c71df4e46bp-4, -0x1.745d1bb3e3010p-4, 0x1.3b13c5801b84fp-4,
-    -0x1.10fdcd7df2a5fp-4, 0x1.dca5bd829a7b2p-5, -0x1.6735d29b23d56p-5,
+static const double ATAN_P[8] = {
+    -0x1.5555555555555p-2, 0x1.9999999994083p-3, -0x1.2492491d4cdc6p-3,
+    0x1.c71c6a825a81cp-4, -0x1.745b4cd70897cp-4, 0x1.3ad60ceaa3200p-4,
+    -0x1.0c6e9966497bfp-4, 0x1.82da8c1edbc5ap-5,
 };
 static const double ASIN_P[13] = {
     0x1.5555555555568p-3, 0x1.333333332ba5dp-4, 0x1.6db6db77fd858p-5,
@@ -64,6 +64,24 @@ static const double COS_P[7] = {
     0x1.128af8e4c9156p-43,
 };
 
+/* bit-level helpers: exact, and on a soft-float target far cheaper than float compares */
+static uint64_t bits(double x)
+{
+    union { double d; uint64_t u; } v;
+    v.d = x;
+    return v.u;
+}
+
+static double from_bits(uint64_t u)
+{
+    union { double d; uint64_t u; } v;
+    v.u = u;
+    return v.d;
+}
+
+#define SIGN 0x8000000000000000ull
+#define INF_BITS 0x7FF0000000000000ull
+
 /* c[0] + c[1] v + ... evaluated from the highest power down */
 static double horner(const double *c, int n, double v)
 {
@@ -74,18 +92,13 @@ static double horner(const double *c, int n, double v)
     return acc;
 }
 
-int hx_isfinite(double x) { return x - x == 0.0; }
+int hx_isfinite(double x) { return (bits(x) & INF_BITS) != INF_BITS; }
 
 /* nearest integer (ties away from zero); callers guarantee |t| < 2^30 */
 static int round_to_int(double t) { return t >= 0.0 ? (int)(t + 0.5) : (int)(t - 0.5); }
 
 /* 2^k for -1022 <= k <= 1023, built from its bit pattern */
-static double pow2(int k)
-{
-    union { double d; uint64_t u; } v;
-    v.u = (uint64_t)(k + 1023) << 52;
-    return v.d;
-}
+static double pow2(int k) { return from_bits((uint64_t)(k + 1023) << 52); }
 
 /* x * 2^k for -1080 <= k <= 1024 in at most two exact power-of-two steps */
 static double scale2(double x, int k)
@@ -98,7 +111,7 @@ static double scale2(double x, int k)
 }
 
 /* exp(r) - 1 for |r| <= ln2/2 */
-static double expm1_kernel(double r) { return r + r * r * horner(EXPM1_P, 12, r); }
+static double expm1_kernel(double r) { return r + r * r * horner(EXPM1_P, 10, r); }
 
 double hx_exp(double x)
 {
@@ -119,7 +132,7 @@ double hx_exp(double x)
 static double tanh_kernel(double x)
 {
     double v = x * x;
-    return x + x * v * horner(TANH_P, 12, v);
+    return x + x * v * horner(TANH_P, 11, v);
 }
 
 double hx_tanh(double x)
@@ -143,7 +156,7 @@ double hx_sigmoid(double a) { return 1.0 / (1.0 + hx_exp(-a)); }
 static double atan_kernel(double u)
 {
     double v = u * u;
-    return u + u * v * horner(ATAN_P, 9, v);
+    return u + u * v * horner(ATAN_P, 8, v);
 }
 
 /* atan(n / d) for 0 <= n <= d, d > 0: three intervals, each reduced with one division
@@ -157,31 +170,25 @@ static double atan_ratio(double n, double d)
     return PIO4 + (atan_kernel((n - d) / (n + d)) + PIO4_LO); /* pi/4 + atan((t-1)/(t+1)) */
 }
 
-static int sign_bit(double x)
-{
-    union { double d; uint64_t u; } v;
-    v.d = x;
-    return (int)(v.u >> 63);
-}
-
+/* non-negative doubles order as their bit patterns do, so the case analysis below
+ * runs on integers; the results are those of the float comparisons they replace */
 double hx_atan2(double y, double x)
 {
-    double ax, ay, a;
-    if (x != x || y != y)
+    uint64_t bx = bits(x), by = bits(y), ux = bx & ~SIGN, uy = by & ~SIGN;
+    double ax = from_bits(ux), ay = from_bits(uy), a;
+    if (ux > INF_BITS || uy > INF_BITS) /* NaN */
         return x + y;
-    ax = x < 0.0 ? -x : x;
-    ay = y < 0.0 ? -y : y;
-    if (ax == HUGE_VAL || ay == HUGE_VAL) /* keep inf / inf out of the ratios */
-        a = ax == ay ? PIO4 : ay == HUGE_VAL ? PIO2 : 0.0;
-    else if (ay == 0.0 && ax == 0.0)
+    if (ux == INF_BITS || uy == INF_BITS) /* keep inf / inf out of the ratios */
+        a = ux == uy ? PIO4 : uy == INF_BITS ? PIO2 : 0.0;
+    else if ((ux | uy) == 0)
         a = 0.0;
-    else if (ay <= ax)
+    else if (uy <= ux)
         a = atan_ratio(ay, ax);
     else
         a = PIO2 - (atan_ratio(ax, ay) - PIO2_LO);
-    if (sign_bit(x))
+    if (bx & SIGN)
         a = HX_PI - (a - PI_LO);
-    return sign_bit(y) ? -a : a;
+    return by & SIGN ? -a : a;
 }
 
 /* asin(x) for |x| <= 0.56 */

@@ -11,7 +11,7 @@ CORE := $(wildcard ../csrc/hx_*.c) ../csrc/dxl.c
 SRC := main.c $(CORE) boards/$(BOARD)/board.c
 WARN := -Wall -Wextra -Werror
 CFLAGS_COMMON := -std=c99 -O2 -ffp-contract=off -fno-math-errno $(WARN) \
-	-I../csrc -Iboards/common -DTICKS=$(TICKS)
+	-I../csrc -Iboards/common -DTICKS=$(TICKS) -MMD -MP
 
 ifeq ($(BOARD),host)
 CC := gcc
@@ -52,6 +52,8 @@ $(OUT): $(OBJ)
 $(BUILD)/hexapod.bin: $(OUT)
 	$(OBJCOPY) -O binary $< $@
 	python3 tools/lpc_checksum.py $@
+
+-include $(OBJ:.o=.d)
 
 size: $(OUT)
 	$(SIZE) $(OUT)

@@ -34,13 +34,13 @@ def fit(resid, lo, hi, deg, nodes=400):
 KERNELS = {
     # expm1(r) = r + r^2 * P(r),            |r| <= ln2/2
     "EXPM1": (lambda r: (mp.expm1(r) - r) / r**2 if r else mp.mpf(1) / 2,
-              -0.35, 0.35, 11),
+              -0.35, 0.35, 9),
     # tanh(x) = x + x^3 * P(x^2),           |x| <= 0.55
     "TANH": (lambda v: (mp.tanh(mp.sqrt(v)) / mp.sqrt(v) - 1) / v if v else -mp.mpf(1) / 3,
-             0.0, 0.3025, 11),
+             0.0, 0.3025, 10),
     # atan(u) = u + u^3 * P(u^2),           |u| <= 0.25
     "ATAN": (lambda v: (mp.atan(mp.sqrt(v)) / mp.sqrt(v) - 1) / v if v else -mp.mpf(1) / 3,
-             0.0, 0.0625, 8),
+             0.0, 0.0625, 7),
     # asin(x) = x + x^3 * P(x^2),           |x| <= 0.56
     "ASIN": (lambda v: (mp.asin(mp.sqrt(v)) / mp.sqrt(v) - 1) / v if v else mp.mpf(1) / 6,
              0.0, 0.3136, 12),

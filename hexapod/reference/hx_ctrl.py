@@ -4,7 +4,7 @@ from ..params import (FLAG_CPG_RESTART, FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, L
                       SWING_SEMICIRCLE, SWING_TENT)
 from .hx_cpg import hx_cpg_restart, hx_cpg_step
 from .hx_force import hx_force_step
-from .hx_ik import hx_fk, hx_ik
+from .hx_ik import hx_fk, hx_ik_geom_init, hx_ik_solve
 from .hx_math import is_finite
 from .hx_post import hx_post_reset, hx_post_set_period, hx_post_signal, hx_post_step
 from .hx_traj import hx_traj
@@ -75,8 +75,9 @@ def hx_init(par, period):
     if not hx_params_check(par) or not 1 <= period <= PMAX:
         return None
     st = State(par)
+    st.geom = hx_ik_geom_init(par)
     st.inv_leg_load = float(NLEGS) / (_total_mass(par) * par.gravity)
-    q, _ = hx_ik(par, (par.neutral_x, par.neutral_y, par.neutral_z))
+    q, _ = hx_ik_solve(par, st.geom, (par.neutral_x, par.neutral_y, par.neutral_z))
     st.ctr0 = q[1]
     st.fti0 = q[2]
     st.p = period
@@ -132,7 +133,7 @@ def hx_step(st, force):
         if par.model == MODEL_IK:
             ft = (par.neutral_x, par.neutral_y + ty * (0.5 * par.stride),
                   par.neutral_z + z * par.lift)
-            q, hit = hx_ik(par, ft)
+            q, hit = hx_ik_solve(par, st.geom, ft)
             if hit:
                 clamped |= 1 << leg
         else:

@@ -33,19 +33,19 @@ PIO2_3 = H("0x1.3198a2e037073p-69")
 TRIG_MAX = 1.0e6  # outside [-TRIG_MAX, TRIG_MAX] (never used by the core) sincos is NaN
 
 EXPM1_P = tuple(map(H, (
-    "0x1.0000000000001p-1", "0x1.555555555555ep-3", "0x1.5555555555890p-5",
-    "0x1.111111110ed94p-7", "0x1.6c16c16a12646p-10", "0x1.a01a01a90cfa7p-13",
-    "0x1.a01a0ef551c87p-16", "0x1.71de3ecf826dfp-19", "0x1.27c1f0e5be32cp-22",
-    "0x1.ada2e48996240p-26", "0x1.5e748ed3cf7f6p-29", "0x1.c9bccf72b0fa1p-32")))
+    "0x1.0000000000003p-1", "0x1.5555555555560p-3", "0x1.555555555369cp-5",
+    "0x1.111111110e9dep-7", "0x1.6c16c17ad846ep-10", "0x1.a01a01b591319p-13",
+    "0x1.a019b0f8da440p-16", "0x1.71dde2f050574p-19", "0x1.289a6f4d141dap-22",
+    "0x1.af948a0cb8abbp-26")))
 TANH_P = tuple(map(H, (
-    "-0x1.5555555555558p-2", "0x1.1111111110ea9p-3", "-0x1.ba1ba1b9ce4eep-5",
-    "0x1.664f4864b5ecap-6", "-0x1.226e2f50d9de5p-7", "0x1.d6d26008a1db2p-9",
-    "-0x1.7d87b8ce9b13fp-10", "0x1.33ff78e32470ap-11", "-0x1.dfb649bc783f0p-13",
-    "0x1.276cca15cd49cp-14", "0x1.586a12a1a2100p-23", "-0x1.aaf5be3cbc318p-17")))
+    "-0x1.5555555555556p-2", "0x1.1111111111087p-3", "-0x1.ba1ba1ba0bfdcp-5",
+    "0x1.664f487c676d4p-6", "-0x1.226e33f5da56fp-7", "0x1.d6d370f5803dap-9",
+    "-0x1.7d9b5a872c155p-10", "0x1.34e8dad3f3b2dp-11", "-0x1.edb3cb1bc8d21p-13",
+    "0x1.6a5c05a2f24d0p-14", "-0x1.688f0b8135a52p-16")))
 ATAN_P = tuple(map(H, (
-    "-0x1.5555555555559p-2", "0x1.9999999999a50p-3", "-0x1.24924924a9d01p-3",
-    "0x1.c71c71df4e46bp-4", "-0x1.745d1bb3e3010p-4", "0x1.3b13c5801b84fp-4",
-    "-0x1.10fdcd7df2a5fp-4", "0x1.dca5bd829a7b2p-5", "-0x1.6735d29b23d56p-5")))
+    "-0x1.5555555555555p-2", "0x1.9999999994083p-3", "-0x1.2492491d4cdc6p-3",
+    "0x1.c71c6a825a81cp-4", "-0x1.745b4cd70897cp-4", "0x1.3ad60ceaa3200p-4",
+    "-0x1.0c6e9966497bfp-4", "0x1.82da8c1edbc5ap-5")))
 ASIN_P = tuple(map(H, (
     "0x1.5555555555568p-3", "0x1.333333332ba5dp-4", "0x1.6db6db77fd858p-5",
     "0x1.f1c716f047999p-6", "0x1.6e8c66d284580p-6", "0x1.1c3e9e1c10aecp-6",
@@ -161,8 +161,8 @@ def sign_bit(x):
 def hx_atan2(y, x):
     if x != x or y != y:
         return x + y
-    ax = -x if x < 0.0 else x
-    ay = -y if y < 0.0 else y
+    ax = math.fabs(x)  # +0.0 for -0.0: atan2(-0.0, 1) is -0.0
+    ay = math.fabs(y)
     if ax == INF or ay == INF:  # keep inf / inf out of the ratios
         a = PIO4 if ax == ay else PIO2 if ay == INF else 0.0
     elif ay == 0.0 and ax == 0.0:
