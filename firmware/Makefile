@@ -3,14 +3,16 @@
 #   make BOARD=mps2_an385     QEMU's Cortex-M3; TICKS=N runs N scripted ticks and exits
 #   make BOARD=host           the same loop on the host against a scripted board
 #   make BOARD=host BUILD=build/host-ubsan HOST_CFLAGS=-fsanitize=...   a checked host build
+#   make OPT=-O3 ...          another optimisation level (same bits: -ffp-contract=off)
 #   make size | run | clean
 BOARD ?= lpc1752
 TICKS ?= 0
+OPT ?= -O2
 BUILD ?= build/$(BOARD)$(if $(filter-out 0,$(TICKS)),-t$(TICKS))
 CORE := $(wildcard ../csrc/hx_*.c) ../csrc/dxl.c
 SRC := main.c $(CORE) boards/$(BOARD)/board.c
 WARN := -Wall -Wextra -Werror
-CFLAGS_COMMON := -std=c99 -O2 -ffp-contract=off -fno-math-errno $(WARN) \
+CFLAGS_COMMON := -std=c99 $(OPT) -ffp-contract=off -fno-math-errno $(WARN) \
 	-I../csrc -Iboards/common -DTICKS=$(TICKS) -MMD -MP
 
 ifeq ($(BOARD),host)

@@ -18,13 +18,15 @@ class FirmwareError(RuntimeError):
     pass
 
 
-def build(board="lpc1752", ticks=0, extra=()):
-    """make BOARD=board TICKS=ticks; the path of the image (ELF, or the host program)."""
-    cmd = ["make", "-s", "-C", str(FIRMWARE), f"BOARD={board}", f"TICKS={ticks}", *extra]
+def build(board="lpc1752", ticks=0, variant="", make_vars=()):
+    """make BOARD=board TICKS=ticks into build/<board>[-t<ticks>][-<variant>] with extra
+    make variables; the path of the image (ELF, or the host program)."""
+    sub = board + (f"-t{ticks}" if ticks else "") + (f"-{variant}" if variant else "")
+    cmd = ["make", "-s", "-C", str(FIRMWARE), f"BOARD={board}", f"TICKS={ticks}",
+           f"BUILD=build/{sub}", *make_vars]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise FirmwareError(f"firmware build failed ({' '.join(cmd)}):\n{r.stdout}{r.stderr}")
-    sub = f"{board}-t{ticks}" if ticks else board
     return FIRMWARE / "build" / sub / ("hexapod" if board == "host" else "hexapod.elf")
 
 

@@ -110,8 +110,11 @@ def first_difference(a, b):
 def test_ubsan_host_run(tmp_path):
     """The loop with undefined-behaviour checks, float-to-int overflow included, on
     inputs at the edges (huge and NaN forces, every error bit)."""
-    exe = fw.build("host", extra=["BUILD=build/host-ubsan", "HOST_CFLAGS=-fsanitize=undefined,"
-                                  "float-cast-overflow -fno-sanitize-recover=all"])
+    exe = fw.build("host", variant="ubsan", make_vars=[
+        "HOST_CFLAGS=-fsanitize=undefined,float-cast-overflow -fno-sanitize-recover=all"])
+    assert exe.parent.name == "host-ubsan"
+    syms = subprocess.run(["nm", str(exe)], capture_output=True, text=True).stdout
+    assert "__ubsan_handle" in syms  # the checked build, not the plain one
     f = np.full((600, 6), LOAD)
     f[::3] = 327.67
     f[1::3] = -327.67

@@ -130,6 +130,7 @@ def test_ode_abort_does_not_take_the_caller_down():
 
 def test_exception_in_collision_callback_is_reraised():
     with SimRobot(P) as robot:
+        robot.advance()  # feet in contact
         robot._contact = None  # the next contact fails inside ODE's callback
         with pytest.raises(AttributeError):
             robot.physics_step()

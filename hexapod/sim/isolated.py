@@ -1,11 +1,13 @@
 """Run a simulation in a child process, so that ODE aborting (its assertions and its
 error handler end the process; they cannot be caught) costs the child, not the caller."""
+import faulthandler
 import multiprocessing
 
 from .ode import OdeError
 
 
 def _child(conn, fn, args, kwargs):
+    faulthandler.disable()  # an ODE abort is expected here, not a crash report
     try:
         conn.send((True, fn(*args, **kwargs)))
     except BaseException as e:  # sent back and re-raised in the parent

@@ -1,0 +1,58 @@
+"""Firmware cost on the Cortex-M3, measured in QEMU (mps2-an385, -icount shift=0, SysTick
+read around each hx_step: one count = 40 instructions, +-40): instructions per
+controller step, mean and max over at least one gait cycle for each p; flash and RAM of
+the LPC1752 image; the stack high-water mark. `--json` for one JSON object."""
+import argparse
+import json
+
+import numpy as np
+
+from hexapod import firmware as fw
+from hexapod.firmware_model import script
+from hexapod.params import Params
+
+PERIODS = (4, 5, 6, 8, 9)
+GOAL = 60_000
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--ticks-per-gait", type=int, default=400,
+                    help="ticks at each p (>= the slowest gait cycle, 171 steps)")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    n = args.ticks_per_gait * len(PERIODS)
+    p = Params()
+    load = p.total_mass * p.gravity / 6
+    rng = np.random.default_rng(0)
+    forces = rng.uniform(0.3, 2.5, (n, 6)) * load  # feedback in every state
+    forces[rng.random(forces.shape) < 0.2] = 0.0
+    commands = "".join(f"@{k * args.ticks_per_gait} g{q}\n" for k, q in enumerate(PERIODS))
+    elf = fw.build("mps2_an385", ticks=n)
+    run = fw.run_qemu(elf, script(forces), commands)
+    if run.returncode != 0:
+        raise SystemExit(f"QEMU exit status {run.returncode}:\n{run.telemetry}")
+    sizes = fw.size(fw.build("lpc1752"))
+    costs = run.costs()
+    out = {"instructions_per_step": {str(q): {"steps": c[0], "mean": c[1], "max": c[2]}
+                                     for q, c in sorted(costs.items())},
+           "goal_instructions": GOAL,
+           "lpc1752_flash_bytes": sizes.flash, "lpc1752_ram_bytes": sizes.ram,
+           "stack_high_water_bytes": run.stack(),
+           "ms_per_step_at_100MHz_cpi_1": max(c[2] for c in costs.values()) / 1e5}
+    if args.json:
+        print(json.dumps(out, indent=1))
+        return
+    print(f"{'p':>3} {'steps':>6} {'mean instr':>11} {'max instr':>10}")
+    for q, c in sorted(costs.items()):
+        print(f"{q:>3} {c[0]:>6} {c[1]:>11,} {c[2]:>10,}")
+    worst = max(c[2] for c in costs.values())
+    print(f"\nworst step {worst:,} instructions: {worst / GOAL:.2f} x the {GOAL:,} goal; "
+          f"{worst / 1e5:.2f} ms at 100 MHz if CPI were 1 (flash wait states make it more), "
+          f"{worst / 1e5 / 20 * 100:.1f} % of the 20 ms tick")
+    print(f"LPC1752 image: flash {sizes.flash:,} B of 65,536; RAM {sizes.ram:,} B of 16,352 "
+          f"(+ stack); stack high-water {run.stack()} B")
+
+
+if __name__ == "__main__":
+    main()
