@@ -205,7 +205,7 @@ class Emulator:
         return 10.0 * n / self.baud
 
     # --- replies -----------------------------------------------------------------------
-    def send(self, dev, err, params, request_len):
+    def send(self, dev, err, params):
         f = self.faults
         if dev.ident in f.missing:
             return
@@ -246,11 +246,11 @@ class Emulator:
             dev.set(dev.spec.hardware_error, injected)
         return code | (0x80 if injected else 0)
 
-    def reply(self, dev, inst, params=b"", code=0, n_req=0):
+    def reply(self, dev, inst, params=b"", code=0):
         level = self.status_level(dev)
         if inst == dxl.PING or (inst in (dxl.READ, dxl.SYNC_READ, dxl.BULK_READ) and level >= 1) \
                 or level >= 2:
-            self.send(dev, self.err_of(dev, code), params, n_req)
+            self.send(dev, self.err_of(dev, code), params)
 
     def handle(self, pkt, now):
         p, P2 = pkt.params, self.protocol == 2

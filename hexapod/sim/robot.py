@@ -23,8 +23,6 @@ class Leg:
     bodies: list        # coxa, femur, tibia, foot
     hinges: list        # TC, CTr, FTi
     slider: int
-    foot_geom: int
-    axis_tibia: np.ndarray  # unit vector knee -> foot at build time (body frame)
 
 
 def leg_points(par, leg, q):
@@ -138,7 +136,7 @@ class RobotModel:
         L.dJointSetSliderParam(slider, ode.PARAM_HI_STOP, 0.0)
         L.dJointSetSliderParam(slider, ode.PARAM_STOP_ERP, h * k / (h * k + c))
         L.dJointSetSliderParam(slider, ode.PARAM_STOP_CFM, 1.0 / (h * k + c))
-        return Leg([coxa, femur, tibia, fb], hinges, slider, geom, axis)
+        return Leg([coxa, femur, tibia, fb], hinges, slider)
 
     @property
     def total_mass(self):
