@@ -194,7 +194,8 @@ def cmd_bus_scan(args):
         print(f"error: {e}", file=sys.stderr)
         return 1
     for ident, model in found:
-        print(f"  ID {ident:3d}  model {model:5d}  {names.get(model, '')}")
+        shown = f"{model:5d}" if model is not None else "    ?"
+        print(f"  ID {ident:3d}  model {shown}  {names.get(model, '')}")
     print(f"{len(found)} device(s) answered on {args.port}")
     return 0
 

@@ -236,3 +236,32 @@ def test_noisy_bus_never_hangs(emu):
         elapsed = time.monotonic() - t0
     assert ok + failed == 100 and ok > 80
     assert elapsed < 100 * 4 * 0.02 + 1.0
+
+
+def test_echoing_adapter():
+    with Emulator(1, echo=True) as em:
+        with ServoBus(em.path, protocol=1, echo=True) as bus:
+            assert bus.ping(7) == T.RX28.model and len(bus.read(7, 36, 2)) == 2
+            bus.write_int(7, T.RX28.torque_enable, 1)
+        with ServoBus(em.path, protocol=1, timeout=0.02, retries=0) as bus:
+            # without the option, P1 cannot tell its own PING from a status: the echo
+            # FF FF 07 02 01 reads as servo 7 reporting error bit 0
+            with pytest.raises(ServoError, match="input voltage"):
+                bus.ping(7)
+
+
+def test_status_return_level(emu):
+    tab = T.TABLES[emu.protocol]
+    with ServoBus(emu.path, protocol=emu.protocol, timeout=0.02, retries=0) as bus:
+        bus.status_return_level = 1
+        bus.write_int(3, tab.status_return_level, 1)  # answer PING and READ only
+        bus.write_int(3, tab.torque_enable, 1)  # no wait for a status that never comes
+        assert bus.read_int(3, tab.torque_enable) == 1
+        bus.status_return_level = 2
+        with pytest.raises(BusTimeout):  # a master expecting a status waits in vain
+            bus.write_int(3, tab.torque_enable, 0)
+        bus.status_return_level = 1
+        bus.write_int(3, tab.status_return_level, 0)  # PING only
+        with pytest.raises(BusTimeout):
+            bus.read(3, 0, 2)
+        assert bus.ping(3) == (tab.model if emu.protocol == 2 else None)  # P1: no model read

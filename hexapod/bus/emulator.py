@@ -142,10 +142,12 @@ class FootNode(Device):
 class Emulator:
     """The virtual bus. start() serves in a thread; serve() in the calling thread."""
 
-    def __init__(self, protocol=1, baud=1_000_000, pace=False, faults=None, ids=SERVO_IDS):
+    def __init__(self, protocol=1, baud=1_000_000, pace=False, faults=None, ids=SERVO_IDS,
+                 echo=False):
         if protocol not in (1, 2):
             raise ValueError("protocol must be 1 or 2")
         self.protocol, self.baud, self.pace = protocol, baud, pace
+        self.echo = echo  # like a USB-RS485 adapter that hears what it sends
         self.faults = faults if faults is not None else Faults()
         self.rng = random.Random(self.faults.seed)
         spec = T.TABLES[protocol]
@@ -194,6 +196,8 @@ class Emulator:
             except OSError:
                 return
             now = time.monotonic()
+            if self.echo:
+                os.write(self.master, data)
             try:
                 for pkt in self.decoder.feed(data):
                     self.stats["packets"] += 1

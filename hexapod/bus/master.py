@@ -36,12 +36,13 @@ class ServoError(BusError):
 
 class ServoBus:
     def __init__(self, port, baudrate=1_000_000, protocol=1, timeout=0.02, retries=2,
-                 echo=False):
+                 echo=False, status_return_level=2):
         if protocol not in (1, 2):
             raise ValueError("protocol must be 1 or 2")
         if timeout <= 0 or retries < 0:
             raise ValueError("timeout must be > 0 and retries >= 0")
         self.protocol, self.timeout, self.retries, self.echo = protocol, timeout, retries, echo
+        self.status_return_level = status_return_level  # of the servos: 2 = answer writes
         try:
             self.ser = serial.Serial(port, baudrate, timeout=timeout, write_timeout=1.0)
         except serial.SerialException as e:
@@ -143,11 +144,15 @@ class ServoBus:
 
     # --- instructions ------------------------------------------------------------------
     def ping(self, ident):
-        """Model number of servo `ident` (BusTimeout if it does not answer)."""
+        """Model number of servo `ident` (BusTimeout if it does not answer; None if it
+        answers PING but not READ, as a P1 servo at status return level 0 does)."""
         pkt = self.transact(dxl.ping(self.protocol, ident), [ident])[ident]
         if self.protocol == 2:
             return int.from_bytes(pkt.params[:2], "little")
-        return int.from_bytes(self.read(ident, 0, 2), "little")
+        try:
+            return int.from_bytes(self.read(ident, 0, 2), "little")
+        except BusTimeout:
+            return None
 
     def scan(self, ids=range(0, 253)):
         """(id, model number) of every servo that answers."""
@@ -169,9 +174,10 @@ class ServoBus:
         return int.from_bytes(self.read(ident, item.addr, item.size), "little")
 
     def write(self, ident, addr, data):
-        """Write and wait for the status (broadcast: no status)."""
+        """Write and wait for the status (broadcast, or servos set not to answer writes:
+        no status)."""
         pkt = dxl.write(self.protocol, ident, addr, bytes(data))
-        if ident == dxl.BROADCAST:
+        if ident == dxl.BROADCAST or self.status_return_level < 2:
             self._send(pkt)
         else:
             self.transact(pkt, [ident])
