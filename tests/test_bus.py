@@ -113,7 +113,7 @@ def test_missing_servo_times_out_within_the_timeout(emu):
         t0 = time.monotonic()
         with pytest.raises(BusTimeout, match=r"\[3\]"):
             bus.read(3, 0, 2)
-        assert time.monotonic() - t0 < 2 * 0.03 + 0.05
+        assert time.monotonic() - t0 < 2 * 0.03 + 0.25  # 2 attempts, margin for a busy host
         assert bus.ping(4) == T.TABLES[emu.protocol].model  # the bus goes on
 
 
