@@ -30,3 +30,31 @@ def test_pure_python_switch():
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                              env={**os.environ, "HEXAPOD_PUREPYTHON": env}, check=True)
         assert out.stdout.strip() == want
+
+
+def test_walk_json_and_report(tmp_path, capsys):
+    assert main(["walk", "--gait", "tetrapod", "--seconds", "3", "--terrain", "rough",
+                 "--seed", "4", "--switch-to", "6", "--at", "1.5", "--json",
+                 "--out", str(tmp_path)]) == 0
+    m = json.loads(capsys.readouterr().out)
+    assert m["forward_distance_m"] > 0.05 and not m["fell"]
+    for f in ("log.npz", "metrics.json", "gait.png", "path.png", "height.png",
+              "attitude.png", "foot_z.png"):
+        assert (tmp_path / f).stat().st_size > 0
+
+
+def test_walk_rejects_bad_switch():
+    import pytest
+    with pytest.raises(SystemExit):
+        main(["walk", "--seconds", "2", "--switch-to", "8"])
+    with pytest.raises(SystemExit):
+        main(["walk", "--seconds", "2", "--switch-to", "8", "--at", "5"])
+
+
+def test_experiment_gaits_short(tmp_path, capsys):
+    assert main(["experiment", "gaits", "--seconds", "2", "--json", "--out",
+                 str(tmp_path)]) == 0
+    res = json.loads(capsys.readouterr().out)["gaits"]["summary"]
+    speeds = [res[f"p = {p}"]["speed_m_s"][0] for p in (4, 5, 6, 8, 9)]
+    assert speeds == sorted(speeds, reverse=True) and abs(res["p = 1"]["speed_m_s"][0]) < 1e-3
+    assert (tmp_path / "gaits.png").stat().st_size > 0
