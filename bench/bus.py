@@ -76,15 +76,18 @@ def wire_model(proto, baud):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--n", type=int, default=500)
+    ap.add_argument("--n", type=int, default=500, help="round trips per measurement")
+    ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     rows = []
     for proto in (1, 2):
         with EmulatorProcess(proto) as em:
             zero_delays(em.path, proto)
-            r_ours = ours(em.path, proto, args.n)
-            r_sdk = theirs(em.path, proto, args.n)
+            r_ours = r_sdk = 0.0
+            for _ in range(args.rounds):  # alternate, keep the best of each: less noise
+                r_ours = max(r_ours, ours(em.path, proto, args.n))
+                r_sdk = max(r_sdk, theirs(em.path, proto, args.n))
         with EmulatorProcess(proto, baud=1_000_000, pace=True) as em:
             mean, best = cycle(em.path, proto, max(50, args.n // 5))
         model, nbytes = wire_model(proto, 1_000_000)

@@ -139,6 +139,16 @@ class FootNode(Device):
         return addr + n <= T.NODE_FORCES.addr  # the sensor registers are read-only
 
 
+def _fine_timer_slack():
+    """Linux rounds sleeps up by the thread's timer slack (50 us by default), which is
+    most of a paced reply's error; ask for 1 us. Harmless where it is not supported."""
+    try:
+        import ctypes
+        ctypes.CDLL(None).prctl(29, 1000, 0, 0, 0)  # PR_SET_TIMERSLACK, ns
+    except (OSError, AttributeError):
+        pass
+
+
 class Emulator:
     """The virtual bus. start() serves in a thread; serve() in the calling thread."""
 
@@ -187,6 +197,8 @@ class Emulator:
         self.stop()
 
     def serve(self):
+        if self.pace:
+            _fine_timer_slack()
         while not self._stop.is_set():
             ready, _, _ = select.select([self.master], [], [], 0.05)
             if not ready:
