@@ -2,6 +2,8 @@
 (seeded), leaving a flat patch where the robot starts."""
 from dataclasses import dataclass
 
+from functools import lru_cache
+
 import numpy as np
 
 
@@ -17,18 +19,7 @@ class Terrain:
 
     def cells(self):
         """(x centre, y centre, height) of every raised cell; empty for flat ground."""
-        if self.kind == "flat":
-            return np.zeros((0, 3))
-        if self.kind != "rough":
-            raise ValueError(f"terrain must be 'flat' or 'rough', got {self.kind!r}")
-        rng = np.random.default_rng(self.seed)
-        xs = np.arange(self.x_range[0] + self.cell / 2, self.x_range[1], self.cell)
-        ys = np.arange(self.y_range[0] + self.cell / 2, self.y_range[1], self.cell)
-        gx, gy = np.meshgrid(xs, ys, indexing="ij")
-        h = rng.uniform(0.0, self.max_height, gx.shape)
-        h[np.hypot(gx, gy) < self.start_patch] = 0.0
-        keep = h > 0
-        return np.stack([gx[keep], gy[keep], h[keep]], axis=1)
+        return _cells(self)
 
     def height(self, x, y):
         """Ground height under (x, y)."""
@@ -38,3 +29,24 @@ class Terrain:
         i = np.flatnonzero((np.abs(c[:, 0] - x) <= self.cell / 2)
                            & (np.abs(c[:, 1] - y) <= self.cell / 2))
         return float(c[i, 2].max()) if len(i) else 0.0
+
+
+@lru_cache(maxsize=64)
+def _cells(t):
+    """Terrain.cells, computed once per terrain (read-only array)."""
+    if t.kind == "flat":
+        out = np.zeros((0, 3))
+        out.setflags(write=False)
+        return out
+    if t.kind != "rough":
+        raise ValueError(f"terrain must be 'flat' or 'rough', got {t.kind!r}")
+    rng = np.random.default_rng(t.seed)
+    xs = np.arange(t.x_range[0] + t.cell / 2, t.x_range[1], t.cell)
+    ys = np.arange(t.y_range[0] + t.cell / 2, t.y_range[1], t.cell)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    h = rng.uniform(0.0, t.max_height, gx.shape)
+    h[np.hypot(gx, gy) < t.start_patch] = 0.0
+    keep = h > 0
+    out = np.stack([gx[keep], gy[keep], h[keep]], axis=1)
+    out.setflags(write=False)
+    return out
