@@ -105,6 +105,7 @@ typedef struct {
     int win, win_phase;              /* window W = 2p + 1, steps mod W */
     double up, down;                 /* integrator slopes 2/W and 2/((p-1) W) */
     double a, o;                     /* latch and integrator outputs */
+    double g_in, g_out;              /* last argument and value of the latch's tanh */
     double delay[HX_DELAY_LEN];
     int head;                        /* slot of o(t) */
     double sig_prev[HX_LEGS];

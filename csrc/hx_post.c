@@ -19,6 +19,8 @@ void hx_post_reset(hx_state *st)
     int i;
     st->a = 0.0;
     st->o = 0.0;
+    st->g_in = 0.0;
+    st->g_out = 0.0; /* tanh(0) */
     for (i = 0; i < HX_DELAY_LEN; i++)
         st->delay[i] = 0.0;
     st->head = 0;
@@ -30,7 +32,16 @@ void hx_post_step(hx_state *st, double x1)
 {
     const hx_params *par = &st->par;
     double u = st->win_phase == 0 ? par->hyst_gain * (x1 - par->hyst_offset) : 0.0;
-    double a = hx_tanh(par->hyst_steep * (par->hyst_self * st->a + u));
+    double s = par->hyst_steep * (par->hyst_self * st->a + u), a;
+
+    /* between kicks the latch sits at a fixed point of its map: the same argument
+     * again gives the same value, so keep the last one (a third of a step's cost on
+     * the Cortex-M3) */
+    if (s != st->g_in) {
+        st->g_in = s;
+        st->g_out = hx_tanh(s);
+    }
+    a = st->g_out;
 
     st->win_phase = st->win_phase + 1 == st->win ? 0 : st->win_phase + 1;
     if (par->latch_reset && (a - st->a > 0.5 || st->a - a > 0.5))

@@ -16,6 +16,8 @@ def hx_post_set_period(st):
 def hx_post_reset(st):
     st.a = 0.0
     st.o = 0.0
+    st.g_in = 0.0
+    st.g_out = 0.0  # tanh(0)
     st.delay = [0.0] * DELAY_LEN
     st.head = 0
     st.sig_prev = [0.0] * len(LEGS)
@@ -24,7 +26,11 @@ def hx_post_reset(st):
 def hx_post_step(st, x1):
     par = st.par
     u = par.hyst_gain * (x1 - par.hyst_offset) if st.win_phase == 0 else 0.0
-    a = hx_tanh(par.hyst_steep * (par.hyst_self * st.a + u))
+    s = par.hyst_steep * (par.hyst_self * st.a + u)
+    if s != st.g_in:  # between kicks the latch repeats its argument: keep the value
+        st.g_in = s
+        st.g_out = hx_tanh(s)
+    a = st.g_out
     st.win_phase = 0 if st.win_phase + 1 == st.win else st.win_phase + 1
     if par.latch_reset and (a - st.a > 0.5 or st.a - a > 0.5):
         st.o = -1.0 if a > 0.0 else 1.0
