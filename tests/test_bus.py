@@ -134,9 +134,10 @@ def test_servo_errors_are_named(emu):
         with pytest.raises(ServoError) as e:
             bus.read(5, 0, 2)
         assert e.value.names == (["overheating"] if proto == 1 else ["hardware alert"])
-        if proto == 2:
-            assert T.P2_HARDWARE[(bus.read_int(6, tab.hardware_error) or 32).bit_length() - 1]
         del emu.faults.errors[5]
+        if proto == 2:  # the alert's cause stays in the hardware error status register
+            assert bus.read_int(5, tab.hardware_error) == 1 << 5
+            assert T.P2_HARDWARE[5] == "overload"
         if proto == 1:  # an out-of-range goal: angle limit
             bus.write_int(6, tab.limit_high, 800)
             with pytest.raises(ServoError, match="angle limit"):
