@@ -1,5 +1,6 @@
 """Command line: `hexapod walk` (a simulated walk), `hexapod experiment` (the paper's
-section-4 experiments), `hexapod gaits` (the controller alone, SPEC 3)."""
+section-4 experiments), `hexapod gaits` (the controller alone, SPEC 3), `hexapod
+emulate` / `bus scan` / `bench` (the servo bus), `hexapod firmware` (the firmware)."""
 import argparse
 import json
 import os
@@ -80,6 +81,9 @@ def _walk_from_args(args):
         raise SystemExit("--switch-to and --at go together")
     if args.at is not None and not 0 <= args.at < args.seconds:
         raise SystemExit("--at must lie within the walk")
+    if not args.seconds >= 2.0:
+        raise SystemExit("--seconds must be at least 2 (1.5 s of hand-over and settling "
+                         "are left out of the metrics)")
     return Walk(period=period, seconds=args.seconds, terrain=Terrain(args.terrain, args.seed),
                 params=params, config=_steppers()[args.stepper], switch_to=args.switch_to,
                 switch_at=args.at)
@@ -144,6 +148,8 @@ def cmd_experiment(args):
 
     names = ["gaits", "ik", "feedback-flat", "feedback-rough", "transition"] \
         if args.name == "all" else [args.name]
+    if not args.seconds >= 2.0 or args.seeds < 1:
+        raise SystemExit("--seconds must be at least 2 and --seeds at least 1")
     results = {}
     for name in names:
         if not args.json:
