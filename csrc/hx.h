@@ -38,7 +38,7 @@ typedef struct {
     double mu_init;
     /* post-processing and delay line */
     double hyst_gain, hyst_offset;   /* u = gain (x1 - offset) once per window */
-    double hyst_self, hyst_steep;    /* a <- tanh(steep (self a + u)) */
+    double hyst_self, hyst_steep;    /* a <- tanh of steep (self a + u) */
     int latch_reset;                 /* 1: jump o to -1/+1 when the latch flips (see SPEC notes) */
     int tau, tau_l;                  /* delays in steps: ipsilateral, contralateral */
     /* trajectory */

@@ -14,7 +14,7 @@ static const double PIO2 = 0x1.921fb54442d18p+0;
 static const double PIO2_LO = 0x1.1a62633145c07p-54;
 static const double PIO4 = 0x1.921fb54442d18p-1;
 static const double PIO4_LO = 0x1.1a62633145c07p-55;
-static const double ATAN_HALF = 0x1.dac670561bb4fp-2; /* atan(0.5) */
+static const double ATAN_HALF = 0x1.dac670561bb4fp-2; /* arctan 1/2 */
 static const double ATAN_HALF_LO = 0x1.a2b7f222f65e2p-56;
 
 /* exp: x = k ln2 + r, ln2 split so that k * LN2_HI is exact for |k| < 2^11 */
@@ -144,7 +144,7 @@ double hx_tanh(double x)
         t = 1.0;
     else if (ax <= 0.55)
         t = tanh_kernel(ax);
-    else /* tanh a = 1 - 2 / (exp(2a) + 1), no cancellation for a > 0.55 */
+    else /* tanh a = 1 - 2 / (e^(2a) + 1), no cancellation for a > 0.55 */
         t = 1.0 - 2.0 / (hx_exp(2.0 * ax) + 1.0);
     return x < 0.0 ? -t : t;
 }
@@ -165,9 +165,9 @@ static double atan_ratio(double n, double d)
 {
     if (n < 0.25 * d)
         return atan_kernel(n / d);
-    if (n < 0.75 * d) /* atan t = atan(1/2) + atan((t - 1/2) / (1 + t/2)) */
+    if (n < 0.75 * d) /* arctan t = arctan 1/2 + arctan((t - 1/2) / (1 + t/2)) */
         return ATAN_HALF + (atan_kernel((n - 0.5 * d) / (d + 0.5 * n)) + ATAN_HALF_LO);
-    return PIO4 + (atan_kernel((n - d) / (n + d)) + PIO4_LO); /* pi/4 + atan((t-1)/(t+1)) */
+    return PIO4 + (atan_kernel((n - d) / (n + d)) + PIO4_LO); /* pi/4 + arctan((t-1)/(t+1)) */
 }
 
 /* non-negative doubles order as their bit patterns do, so the case analysis below
@@ -206,9 +206,9 @@ double hx_asin(double x)
     ax = x < 0.0 ? -x : x;
     if (ax > 1.0)
         ax = 1.0;
-    if (ax <= 0.56) { /* above, 2 asin(s) < 1 keeps the subtraction below exact-ish */
+    if (ax <= 0.56) { /* above, 2 arcsin s < 1 keeps the subtraction below nearly exact */
         a = asin_kernel(ax);
-    } else { /* asin a = pi/2 - 2 asin(sqrt((1 - a) / 2)) */
+    } else { /* arcsin a = pi/2 - 2 arcsin(sqrt((1 - a) / 2)) */
         s = sqrt((1.0 - ax) * 0.5);
         a = PIO2 - (2.0 * asin_kernel(s) - PIO2_LO);
     }
@@ -228,9 +228,9 @@ double hx_acos(double x)
         return PIO2 - (asin_kernel(x) - PIO2_LO);
     s = sqrt((1.0 - (x > 0.0 ? x : -x)) * 0.5);
     a = 2.0 * asin_kernel(s);
-    if (x > 0.0) /* acos x = 2 asin(sqrt((1 - x) / 2)) */
+    if (x > 0.0) /* arccos x = 2 arcsin(sqrt((1 - x) / 2)) */
         return a;
-    return HX_PI - (a - PI_LO); /* acos x = pi - 2 asin(sqrt((1 + x) / 2)) */
+    return HX_PI - (a - PI_LO); /* arccos x = pi - 2 arcsin(sqrt((1 + x) / 2)) */
 }
 
 static double sin_kernel(double r)

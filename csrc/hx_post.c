@@ -20,7 +20,7 @@ void hx_post_reset(hx_state *st)
     st->a = 0.0;
     st->o = 0.0;
     st->g_in = 0.0;
-    st->g_out = 0.0; /* tanh(0) */
+    st->g_out = 0.0; /* the tanh of 0 */
     for (i = 0; i < HX_DELAY_LEN; i++)
         st->delay[i] = 0.0;
     st->head = 0;

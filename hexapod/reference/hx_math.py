@@ -189,7 +189,7 @@ def hx_asin(x):
     ax = -x if x < 0.0 else x
     if ax > 1.0:
         ax = 1.0
-    if ax <= 0.56:  # above, 2 asin(s) < 1 keeps the subtraction below exact-ish
+    if ax <= 0.56:  # above, 2 arcsin s < 1 keeps the subtraction below nearly exact
         a = asin_kernel(ax)
     else:  # asin a = pi/2 - 2 asin(sqrt((1 - a) / 2))
         s = math.sqrt((1.0 - ax) * 0.5)
