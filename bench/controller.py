@@ -30,7 +30,7 @@ def main():
 
     rng = np.random.default_rng(0)
     par = Params()
-    load = par.total_mass * par.gravity / 6
+    load = par.leg_load
     forces = rng.uniform(0.0, 2.0 * load, (args.steps, 6))
     periods = np.repeat(np.array([4, 5, 6, 8, 9], np.int32), -(-args.steps // 5))[:args.steps]
 

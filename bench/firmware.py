@@ -23,7 +23,7 @@ def main():
     args = ap.parse_args()
     n = args.ticks_per_gait * len(PERIODS)
     p = Params()
-    load = p.total_mass * p.gravity / 6
+    load = p.leg_load
     rng = np.random.default_rng(0)
     forces = rng.uniform(0.3, 2.5, (n, 6)) * load  # feedback in every state
     forces[rng.random(forces.shape) < 0.2] = 0.0

@@ -6,11 +6,10 @@ import argparse
 import json
 import time
 
-import numpy as np
 
-from hexapod import Controller, Params
+from hexapod import Params
 from hexapod.sim import SimConfig, SimRobot, Terrain
-from hexapod.walk import WARMUP
+from hexapod.walk import settled_controller
 
 
 class Timed:
@@ -28,8 +27,7 @@ class Timed:
 
 def walk_timing(terrain, cfg, seconds):
     par = Params()
-    ctl = Controller(par, 4)
-    ctl.run(np.full((WARMUP, 6), par.total_mass * par.gravity / 6))
+    ctl = settled_controller(par, 4)
     robot = SimRobot(par, terrain, cfg)
     acc = {"solver": 0.0, "collider": 0.0}
     L = robot.L

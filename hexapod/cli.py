@@ -264,7 +264,7 @@ def cmd_firmware(args):
             from .firmware_model import script
             from .params import Params
             p = Params()
-            load = p.total_mass * p.gravity / 6
+            load = p.leg_load
             elf = fw.build("mps2_an385", ticks=args.ticks)
             r = fw.run_qemu(elf, script(np.full((args.ticks, 6), load)), args.commands)
             print(r.telemetry, end="")

@@ -5,6 +5,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from .metrics import measured_stance
 from .params import MODEL_FORWARD, Params
 from .sim import Terrain, call_isolated
 from .walk import Walk, simulate
@@ -123,7 +124,6 @@ def experiment(name, seeds=10, seconds=10.0, outdir="out/experiments"):
 def transition(seconds=16.0, outdir="out/experiments"):
     """6 -> 8 while walking: compare the two seconds around the switch with steady walking."""
     from . import plots
-    from .params import LEGS
     at = seconds / 2
     w = Walk(period=6, seconds=seconds, switch_to=8, switch_at=at)
     log, m = call_isolated(simulate, w)
@@ -152,6 +152,5 @@ def transition(seconds=16.0, outdir="out/experiments"):
     sl = slice(k - win, k + 4 * win)
     plots.gait_diagram([(f"controller swing, switch 6 -> 8 at step {win}", log["swing"][sl]),
                         ("swing measured by the foot sensors",
-                         (log["forces"][sl] <= w.params.f_low * w.params.total_mass
-                          * w.params.gravity / len(LEGS)).astype(np.int8))], fig, dt=dt)
+                         (~measured_stance(log, w.params)[sl]).astype(np.int8))], fig, dt=dt)
     return summary, "\n".join(lines), fig

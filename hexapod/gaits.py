@@ -6,9 +6,7 @@ length per leg, and which legs swing together, in order.
 """
 import numpy as np
 
-from .params import LEGS, Params
-
-NLEGS = len(LEGS)
+from .params import LEGS, NLEGS, Params
 
 
 def gait_period(p):

@@ -4,13 +4,10 @@ import math
 
 import numpy as np
 
-from .params import LEGS
-
 
 def measured_stance(log, params):
     """Stance as the foot sensors see it: force above F_L times the static leg load."""
-    load = params.total_mass * params.gravity / len(LEGS)
-    return log["forces"] > params.f_low * load
+    return log["forces"] > params.f_low * params.leg_load
 
 
 def walk_metrics(log, params, terrain, start, gait_period=None):

@@ -7,9 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import LEGS, NJOINTS, check_period
-
-NLEGS = len(LEGS)
+from .params import NJOINTS, NLEGS, check_period
 
 # field -> (per-step shape, dtype) of a batch run's arrays
 RUN_FIELDS = {

@@ -8,6 +8,7 @@ import math
 import operator
 
 LEGS = ("RF", "RM", "RH", "LF", "LM", "LH")
+NLEGS = len(LEGS)
 JOINTS = ("TC", "CTr", "FTi")
 NJOINTS = 19  # 18 leg joints + backbone
 PMAX = 12
@@ -92,8 +93,13 @@ class Params:
 
     @property
     def total_mass(self):
-        return self.body_mass + len(LEGS) * (
+        return self.body_mass + NLEGS * (
             self.coxa_mass + self.femur_mass + self.tibia_mass + self.foot_mass)
+
+    @property
+    def leg_load(self):
+        """Static load of one leg standing on all six, N: the unit of the feedback's F."""
+        return self.total_mass * self.gravity / NLEGS
 
     def replace(self, **changes):
         return replace(self, **changes)

@@ -3,15 +3,14 @@
 Each control step: read sensors -> controller step -> write joint targets -> advance.
 The log holds, per step, what went in and out and (for the simulation) the truth.
 """
+import json
 import sys
 import time
 from dataclasses import asdict
 
 import numpy as np
 
-from .params import NJOINTS
-
-NLEGS = 6
+from .params import NJOINTS, NLEGS
 
 
 class Progress:
@@ -91,7 +90,6 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
 
 def save_log(path, log, meta):
     """The full log as .npz, with the run's settings as a JSON string."""
-    import json
     np.savez_compressed(path, meta=json.dumps(meta, default=_jsonable), **log)
 
 

@@ -5,7 +5,7 @@ import numpy as np
 
 from . import Controller
 from .metrics import walk_metrics
-from .params import LEGS, Params
+from .params import NLEGS, Params
 from .run import run
 from .sim import SimConfig, SimRobot, Terrain
 
@@ -26,12 +26,17 @@ class Walk:
     warmup: int = WARMUP
 
 
+def settled_controller(params, period, warmup=WARMUP):
+    """A controller run in open loop on static loads until its gait has settled."""
+    ctl = Controller(params, period)
+    ctl.run(np.full((warmup, NLEGS), params.leg_load))
+    return ctl
+
+
 def simulate(w, progress=False, label="walk"):
     """Run the walk; returns (log, metrics)."""
     par = w.params
-    ctl = Controller(par, w.period)
-    load = par.total_mass * par.gravity / len(LEGS)
-    ctl.run(np.full((w.warmup, len(LEGS)), load))
+    ctl = settled_controller(par, w.period, w.warmup)
     steps = int(round(w.seconds / par.dt))
     schedule = {}
     if w.switch_to is not None:

@@ -1,5 +1,5 @@
 """The fixed-step pipeline and parameter checks: mirror of csrc/hx_ctrl.c."""
-from ..params import (FLAG_CPG_RESTART, FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, LEGS,
+from ..params import (FLAG_CPG_RESTART, FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, NLEGS,
                       MODEL_FORWARD, MODEL_IK, NJOINTS, PMAX, DELAY_LEN, Params,
                       SWING_SEMICIRCLE, SWING_TENT)
 from .hx_cpg import hx_cpg_restart, hx_cpg_step
@@ -8,8 +8,6 @@ from .hx_ik import hx_fk, hx_ik_geom_init, hx_ik_solve
 from .hx_math import is_finite
 from .hx_post import hx_post_reset, hx_post_set_period, hx_post_signal, hx_post_step
 from .hx_traj import hx_traj
-
-NLEGS = len(LEGS)
 
 
 class State:

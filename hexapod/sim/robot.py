@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import LEGS
+from ..params import NLEGS
 from . import ode
 
 RIGHT = (0, 1, 2)
@@ -80,7 +80,7 @@ class RobotModel:
         L.dJointSetHingeAnchor(self.backbone, ox, oy, oz)
         L.dJointSetHingeAxis(self.backbone, 1.0, 0.0, 0.0)
         self.legs = [self._leg(world, space, leg, np.asarray(origin), physics_dt)
-                     for leg in range(len(LEGS))]
+                     for leg in range(NLEGS)]
 
     def _body(self, world, pos):
         b = self.L.dBodyCreate(world)

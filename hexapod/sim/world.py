@@ -12,13 +12,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..backend import RobotBackend, Sensors
-from ..params import LEGS, NJOINTS, Params
+from ..params import NJOINTS, NLEGS, Params
 from ..reference import ik
 from . import ode
 from .robot import RobotModel
 from .terrain import Terrain
 
-NLEGS = len(LEGS)
 MAX_CONTACTS = 4
 
 
