@@ -61,7 +61,6 @@ class Firmware:
         self.sched = []
         self.line = ""
         self.forces = [0.0] * 6
-        self.last = None
 
     # the bus
     def write(self, pkt):
@@ -81,9 +80,7 @@ class Firmware:
         p = self.request(dxl.read(PROTO, T.NODE_ID, T.NODE_FORCES.addr, T.NODE_SENSORS.size),
                          T.NODE_ID)
         if p is not None and p.inst == 0 and len(p.params) == T.NODE_SENSORS.size:
-            for i in range(6):
-                raw = int.from_bytes(p.params[2 * i:2 * i + 2], "little", signed=True)
-                self.forces[i] = math.nan if raw == T.FORCE_NONE else raw * T.FORCE_UNIT
+            self.forces = T.decode_sensors(p.params)[0]
         else:
             self.forces = [math.nan] * 6
 

@@ -88,9 +88,7 @@ def test_servobus_against_the_emulator(emu):
         bus.write_int(2, tab.goal_position, tab.centre + 60)
         time.sleep(0.15)
         assert abs(bus.read_int(2, tab.present_position) - (tab.centre + 60)) <= 2
-        size = tab.goal_position.size
-        bus.sync_write(tab.goal_position.addr, size,
-                       {i: (tab.centre - i).to_bytes(size, "little") for i in range(1, 20)})
+        bus.sync_write_int(tab.goal_position, {i: tab.centre - i for i in range(1, 20)})
         got = bus.bulk_read([(4, tab.goal_position.addr, 2), (T.NODE_ID, 24, 18)])
         assert int.from_bytes(got[4], "little") == tab.centre - 4 and len(got[T.NODE_ID]) == 18
         if proto == 2:

@@ -191,6 +191,11 @@ class ServoBus:
         self._send(dxl.sync_write(self.protocol, addr, length, ids,
                                   b"".join(bytes(values[i]) for i in ids)))
 
+    def sync_write_int(self, item, values):
+        """values: {id: int} for control-table item `item`; one packet, no reply."""
+        self.sync_write(item.addr, item.size,
+                        {i: int(v).to_bytes(item.size, "little") for i, v in values.items()})
+
     def sync_read(self, addr, length, ids):
         """{id: bytes} of `length` at `addr` from each of ids (Protocol 2.0)."""
         if self.protocol != 2:

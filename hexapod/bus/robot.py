@@ -32,23 +32,19 @@ class BusRobot(RobotBackend):
     def start(self, ramp_s=1.0):
         """Torque on with a ramp of the torque limit from 0 to full."""
         tab = self.tab
-        for i in self.ids:
-            self.bus.write_int(i, tab.torque_limit, 0)
-        self.bus.sync_write(tab.torque_enable.addr, 1, {i: b"\x01" for i in self.ids})
+        self.bus.sync_write_int(tab.torque_limit, dict.fromkeys(self.ids, 0))
+        self.bus.sync_write_int(tab.torque_enable, dict.fromkeys(self.ids, 1))
         steps = max(1, int(ramp_s / 0.05))
         for k in range(1, steps + 1):
-            v = int(tab.torque_max * k / steps)
-            self.bus.sync_write(tab.torque_limit.addr, tab.torque_limit.size,
-                                {i: v.to_bytes(tab.torque_limit.size, "little") for i in self.ids})
+            self.bus.sync_write_int(tab.torque_limit,
+                                    dict.fromkeys(self.ids, tab.torque_max * k // steps))
             time.sleep(ramp_s / steps)
         self._next = time.monotonic()
 
     def write_targets(self, joints):
         ticks, clamped = self.cal.to_ticks(np.asarray(joints, float))
         self.clamped += clamped
-        size = self.tab.goal_position.size
-        self.bus.sync_write(self.tab.goal_position.addr, size,
-                            {i: t.to_bytes(size, "little") for i, t in zip(self.ids, ticks)})
+        self.bus.sync_write_int(self.tab.goal_position, dict(zip(self.ids, ticks)))
 
     def _poll(self):
         try:
