@@ -250,6 +250,8 @@ void dxl_decoder_init(dxl_decoder *d, int proto)
     d->proto = proto;
 }
 
+void dxl_decoder_set_gap(dxl_decoder *d, uint32_t gap) { d->gap = gap; }
+
 static void drop(dxl_decoder *d, uint16_t k)
 {
     memmove(d->buf, d->buf + k, (size_t)(d->n - k));
@@ -366,8 +368,13 @@ int dxl_next(dxl_decoder *d, dxl_packet *out)
     return 0;
 }
 
-int dxl_feed(dxl_decoder *d, uint8_t byte, dxl_packet *out)
+int dxl_feed(dxl_decoder *d, uint8_t byte, uint32_t now, dxl_packet *out)
 {
+    if (d->gap && d->n > 0 && (uint32_t)(now - d->last) >= d->gap) {
+        d->gaps++; /* the held bytes were a packet cut short: nothing of them can continue */
+        d->n = 0;
+    }
+    d->last = now;
     if (d->n == DXL_MAX_PACKET) { /* cannot happen with bounded frames; stay safe */
         d->skipped++;
         drop(d, 1);

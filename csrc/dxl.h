@@ -4,7 +4,9 @@
  * negative DXL_E* code (buffer too small, bad argument); nothing is written past cap.
  * The decoder takes bytes one at a time, resynchronises after garbage, checks the
  * checksum (P1) or CRC-16 (P2), removes P2 byte stuffing and bounds every length.
- * No heap; the Python mirror (hexapod/reference/dxl.py) behaves byte for byte alike. */
+ * A gap rule resynchronises on silence as real masters and servos do: the caller gives
+ * each byte's time (any unit, its own clock: the codec knows no time) and a bound; a
+ * packet with two bytes the bound or more apart is dropped. No heap; the Python mirror (hexapod/reference/dxl.py) behaves byte for byte alike. */
 #ifndef DXL_H
 #define DXL_H
 
@@ -70,11 +72,17 @@ typedef struct {
     uint32_t skipped;      /* bytes dropped while looking for a header */
     uint32_t bad_crc;      /* complete packets with a wrong checksum / CRC */
     uint32_t overlong;     /* headers announcing more than DXL_MAX_PACKET */
+    uint32_t gap;          /* two bytes of a packet are less than this apart; 0: no rule */
+    uint32_t last;         /* time of the last byte held */
+    uint32_t gaps;         /* partial packets dropped by the gap rule */
 } dxl_decoder;
 
 void dxl_decoder_init(dxl_decoder *d, int proto);
-/* one byte in; 1 if it completed a packet (in *out), else 0 */
-int dxl_feed(dxl_decoder *d, uint8_t byte, dxl_packet *out);
+/* the gap rule: held bytes are dropped when the next byte comes `gap` or more time
+ * units after the last (uint32 arithmetic, so the caller's clock may wrap); 0: off */
+void dxl_decoder_set_gap(dxl_decoder *d, uint32_t gap);
+/* one byte in at time `now`; 1 if it completed a packet (in *out), else 0 */
+int dxl_feed(dxl_decoder *d, uint8_t byte, uint32_t now, dxl_packet *out);
 /* 1 while packets complete in the held bytes remain (after a resync), else 0 */
 int dxl_next(dxl_decoder *d, dxl_packet *out);
 

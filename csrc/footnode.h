@@ -13,6 +13,7 @@
 #define NODE_ADDR_BAUD_RATE 4
 #define NODE_ADDR_RETURN_DELAY 5
 #define NODE_ADDR_STATUS_RETURN_LEVEL 6
+#define NODE_STATUS_RETURN_DEFAULT 1 /* answers PING and READ, never writes */
 #define NODE_ADDR_FORCES 24         /* six int16, RF RM RH LF LM LH, 0.01 N */
 #define NODE_ADDR_RPY 36            /* three int16, 1e-4 rad */
 #define NODE_SENSORS_LEN 18         /* forces and attitude in one read */

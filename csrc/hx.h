@@ -20,6 +20,7 @@
 #define HX_NJOINTS 19
 #define HX_PMAX 12
 #define HX_DELAY_LEN 127
+#define HX_MAX_LENGTH 10.0 /* m: no leg, stride or foot position is longer (hx_params_check) */
 
 enum { HX_OK = 0, HX_EINVAL = -1 };
 enum { HX_MODEL_IK = 0, HX_MODEL_FORWARD = 1 };

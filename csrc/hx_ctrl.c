@@ -36,6 +36,9 @@ void hx_params_default(hx_params *par)
 
 static int pos(double v) { return v > 0.0 && hx_isfinite(v); }
 static int nonneg(double v) { return v >= 0.0 && hx_isfinite(v); }
+/* a length a robot can have: beyond it squares and sums of lengths in the IK lose all
+ * precision or overflow, and the joint targets would not be finite */
+static int length(double v) { return v >= -HX_MAX_LENGTH && v <= HX_MAX_LENGTH; }
 
 int hx_params_check(const hx_params *par)
 {
@@ -59,6 +62,10 @@ int hx_params_check(const hx_params *par)
     if (!nonneg(par->stride) || !nonneg(par->lift))
         return HX_EINVAL;
     if (!nonneg(par->l1) || !pos(par->l2) || !pos(par->l3))
+        return HX_EINVAL;
+    if (!length(par->stride) || !length(par->lift) || !length(par->l1) || !length(par->l2) ||
+        !length(par->l3) || !length(par->neutral_x) || !length(par->neutral_y) ||
+        !length(par->neutral_z))
         return HX_EINVAL;
     if (!(par->tc_min <= par->tc_max && par->ctr_min <= par->ctr_max && par->fti_min <= par->fti_max))
         return HX_EINVAL;

@@ -59,15 +59,20 @@ static void put_u(uint32_t v)
 }
 
 /* --- the bus ----------------------------------------------------------------------------- */
-/* send a request and wait for the status of `id`; 1 if it came */
+/* send a request and wait for the status of `id`; 1 if it came. The decoder's clock
+ * counts bus turns: a packet begun before our request cannot continue after it, so its
+ * bytes are dropped (the gap rule) instead of swallowing the reply. */
+static uint32_t bus_turn;
+
 static int request(int n, uint8_t id)
 {
     uint8_t c;
     if (n <= 0)
         return 0;
     board_bus_write(tx, (size_t)n);
+    bus_turn++;
     while (board_bus_getc(&c, REPLY_TIMEOUT_US))
-        if (dxl_feed(&dec, c, &pkt) && pkt.id == id)
+        if (dxl_feed(&dec, c, bus_turn, &pkt) && pkt.id == id)
             return 1;
     return 0;
 }
@@ -148,62 +153,107 @@ static void check_servo(void)
     }
 }
 
-/* --- the command channel: "g<p>" gait period, "s" stop, "r" run, "t" telemetry on/off;
- * "@<tick> <command>" runs the command at that tick (scripts stay deterministic) --- */
-static char line[32];
-static int line_n;
+/* --- the command channel: "g<p>" gait period 1..12, "s" stop, "r" run, "t" telemetry
+ * on/off; "@<tick> <command>" runs the command at that tick (scripts stay deterministic).
+ * A line is one whole command or it is refused whole: numbers range-checked, nothing
+ * after the command, lines over LINE_MAX characters dropped. Scheduled commands run in
+ * tick order, whatever order they came in. --------------------------------------------- */
+#define LINE_MAX 31
 #define NSCHED 8
-static struct { uint32_t tick; char cmd[24]; } sched[NSCHED]; /* in order of arrival */
+typedef struct { char kind; uint32_t arg; } cmd_t;
+static char line[LINE_MAX + 1];
+static int line_n, line_long;
+static struct { uint32_t tick; cmd_t cmd; } sched[NSCHED]; /* sorted by tick */
 static int sched_n;
 
-static uint32_t parse_u(const char **s)
+/* decimal digits at *s, at most max; 0 if none or too large */
+static int parse_u(const char **s, uint32_t max, uint32_t *v)
 {
-    uint32_t v = 0;
-    while (**s >= '0' && **s <= '9')
-        v = v * 10u + (uint32_t)(*(*s)++ - '0');
-    return v;
+    const char *p = *s;
+    *v = 0;
+    if (*p < '0' || *p > '9')
+        return 0;
+    while (*p >= '0' && *p <= '9') {
+        uint32_t d = (uint32_t)(*p++ - '0');
+        if (*v > (max - d) / 10u)
+            return 0;
+        *v = *v * 10u + d;
+    }
+    *s = p;
+    return 1;
 }
 
-static void command(const char *s)
+/* one command (no schedule prefix), the whole of s; an error message or NULL */
+static const char *parse_cmd(const char *s, cmd_t *c)
 {
-    if (s[0] == '@') {
-        int i = 0;
-        uint32_t at;
+    c->kind = s[0];
+    c->arg = 0;
+    if (s[0] == 'g') {
         s++;
-        at = parse_u(&s);
-        while (*s == ' ')
-            s++;
-        if (sched_n == NSCHED) {
-            put("error: schedule full\n");
-            return;
-        }
-        sched[sched_n].tick = at;
-        while (s[i] && i < (int)sizeof sched[0].cmd - 1) {
-            sched[sched_n].cmd[i] = s[i];
-            i++;
-        }
-        sched[sched_n++].cmd[i] = 0;
-    } else if (s[0] == 'g') {
-        const char *p = s + 1;
-        uint32_t v = parse_u(&p);
-        if (v <= HX_PMAX && hx_set_period(&st, (int)v) == HX_OK) {
+        if (!parse_u(&s, HX_PMAX, &c->arg) || c->arg < 1 || *s)
+            return "error: period 1..12\n";
+        return 0;
+    }
+    if ((s[0] == 's' || s[0] == 'r' || s[0] == 't') && !s[1])
+        return 0;
+    return "error: unknown command\n";
+}
+
+static void execute(const cmd_t *c)
+{
+    if (c->kind == 'g') {
+        if (hx_set_period(&st, (int)c->arg) == HX_OK) {
             put("ok p=");
-            put_u(v);
+            put_u(c->arg);
             put("\n");
         } else {
             put("error: period 1..12\n");
         }
-    } else if (s[0] == 's') {
+    } else if (c->kind == 's') {
         running = 0;
         put("stopped\n");
-    } else if (s[0] == 'r') {
+    } else if (c->kind == 'r') {
         running = 1;
         put("running\n");
-    } else if (s[0] == 't') {
+    } else if (c->kind == 't') {
         telemetry = !telemetry;
-    } else if (s[0]) {
-        put("error: unknown command\n");
     }
+}
+
+static void command(const char *s)
+{
+    cmd_t c;
+    const char *err;
+    uint32_t at = 0;
+    int i, scheduled = s[0] == '@';
+    if (!s[0])
+        return;
+    if (scheduled) {
+        s++;
+        if (!parse_u(&s, 0xFFFFFFFFu, &at) || *s != ' ') {
+            put("error: @<tick> <command>\n");
+            return;
+        }
+        while (*s == ' ')
+            s++;
+    }
+    if ((err = parse_cmd(s, &c)) != 0) {
+        put(err);
+        return;
+    }
+    if (!scheduled) {
+        execute(&c);
+        return;
+    }
+    if (sched_n == NSCHED) {
+        put("error: schedule full\n");
+        return;
+    }
+    for (i = sched_n; i > 0 && sched[i - 1].tick > at; i--) /* after equal ticks */
+        sched[i] = sched[i - 1];
+    sched[i].tick = at;
+    sched[i].cmd = c;
+    sched_n++;
 }
 
 static void serve_commands(void)
@@ -212,21 +262,24 @@ static void serve_commands(void)
     while (board_cmd_getc(&c)) {
         if (c == '\n' || c == '\r') {
             line[line_n] = 0;
-            command(line);
-            line_n = 0;
-        } else if (line_n < (int)sizeof line - 1) {
+            if (line_long)
+                put("error: line too long\n");
+            else
+                command(line);
+            line_n = line_long = 0;
+        } else if (line_n < LINE_MAX) {
             line[line_n++] = (char)c;
+        } else {
+            line_long = 1;
         }
     }
     while (sched_n > 0 && tick >= sched[0].tick) {
-        char cmd[24];
+        cmd_t c = sched[0].cmd;
         int i;
-        for (i = 0; i < (int)sizeof cmd; i++)
-            cmd[i] = sched[0].cmd[i];
         for (i = 1; i < sched_n; i++)
             sched[i - 1] = sched[i];
         sched_n--;
-        command(cmd);
+        execute(&c);
     }
 }
 

@@ -15,7 +15,7 @@ cdef extern from "dxl.h":
         uint8_t params[512]
     ctypedef struct dxl_decoder:
         int proto
-        uint32_t skipped, bad_crc, overlong
+        uint32_t skipped, bad_crc, overlong, gap, gaps
     uint16_t dxl_crc16(uint16_t crc, const uint8_t *data, size_t n)
     int dxl_encode(int proto, uint8_t *buf, size_t cap, uint8_t id, uint8_t inst,
                    const uint8_t *params, size_t n)
@@ -40,7 +40,8 @@ cdef extern from "dxl.h":
                                           const uint16_t *addrs, const uint16_t *lens,
                                           const uint8_t *data, size_t n)
     void dxl_decoder_init(dxl_decoder *d, int proto)
-    int dxl_feed(dxl_decoder *d, uint8_t byte, dxl_packet *out)
+    void dxl_decoder_set_gap(dxl_decoder *d, uint32_t gap)
+    int dxl_feed(dxl_decoder *d, uint8_t byte, uint32_t now, dxl_packet *out)
     int dxl_next(dxl_decoder *d, dxl_packet *out)
 
 
@@ -154,15 +155,18 @@ def dxl_bulk_write_(entries):
 
 
 cdef class DxlDecoder:
-    """The C decoder: feed(bytes) -> the complete good packets (same as reference.dxl)."""
+    """The C decoder: feed(bytes, now) -> the complete good packets (same as
+    reference.dxl, gap rule included)."""
     cdef dxl_decoder d
     cdef dxl_packet pkt
     cdef readonly int proto
 
-    def __init__(self, proto):
+    def __init__(self, proto, gap=0):
         _ref._proto(proto)
+        _ref._gap(gap)
         self.proto = proto
         dxl_decoder_init(&self.d, proto)
+        dxl_decoder_set_gap(&self.d, gap)
 
     @property
     def skipped(self):
@@ -176,6 +180,10 @@ cdef class DxlDecoder:
     def overlong(self):
         return self.d.overlong
 
+    @property
+    def gaps(self):
+        return self.d.gaps
+
     cdef object _packet(self):
         return _ref.Packet(self.pkt.id, self.pkt.inst, self.pkt.error,
                            self.pkt.params[:self.pkt.nparams])
@@ -183,15 +191,15 @@ cdef class DxlDecoder:
     def next(self):
         return self._packet() if dxl_next(&self.d, &self.pkt) else None
 
-    def feed_byte(self, uint8_t byte):
-        return self._packet() if dxl_feed(&self.d, byte, &self.pkt) else None
+    def feed_byte(self, uint8_t byte, uint32_t now=0):
+        return self._packet() if dxl_feed(&self.d, byte, now, &self.pkt) else None
 
-    def feed(self, data):
+    def feed(self, data, uint32_t now=0):
         cdef const uint8_t[:] b = bytes(data)
         cdef Py_ssize_t i
         out = []
         for i in range(b.shape[0]):
-            if dxl_feed(&self.d, b[i], &self.pkt):
+            if dxl_feed(&self.d, b[i], now, &self.pkt):
                 out.append(self._packet())
                 while dxl_next(&self.d, &self.pkt):
                     out.append(self._packet())

@@ -1,8 +1,13 @@
 """Command line: `hexapod walk` (a simulated walk), `hexapod experiment` (the paper's
 section-4 experiments), `hexapod gaits` (the controller alone, SPEC 3), `hexapod
-emulate` / `bus scan` / `bench` (the servo bus), `hexapod firmware` (the firmware)."""
+emulate` / `bus scan` / `bench` (the servo bus), `hexapod firmware` (the firmware).
+
+Every argument and input file is checked before any work starts; a bad one ends the
+command with one line naming it and exit status 2. Other failures print one line and
+exit 1; --debug (or HEXAPOD_DEBUG=1) shows the traceback instead."""
 import argparse
 import json
+import math
 import os
 import sys
 import time
@@ -10,6 +15,48 @@ import time
 from .params import GAITS, LEGS, MODEL_FORWARD, MODEL_IK, PMAX, Params
 
 NAMES = {p: name for name, p in GAITS.items()}
+MAX_SECONDS = 3600.0     # a simulated walk: an hour of robot time is already hours of CPU
+MAX_GAIT_STEPS = 200_000  # about 90 MB of controller output
+MAX_FIRMWARE_TICKS = 100_000
+
+
+class UsageError(Exception):
+    """A bad argument or input file: one line, exit status 2."""
+
+
+def number(lo=None, hi=None, integer=False, lo_open=False):
+    """An argparse type: a finite number (an integer if asked) within [lo, hi] ((lo, hi]
+    with lo_open), with an error that names the range."""
+    kind = "an integer" if integer else "a number"
+    f = "{:d}".format if integer else "{:g}".format
+    rng = (f" in {'(' if lo_open else '['}{f(lo)}, {f(hi)}]" if lo is not None and hi is not None
+           else f" > {f(lo)}" if lo_open else f" >= {f(lo)}" if lo is not None else "")
+
+    def parse(text):
+        try:
+            v = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {kind}{rng}") from None
+        if not math.isfinite(v) or (lo is not None and (v <= lo if lo_open else v < lo)) \
+                or (hi is not None and v > hi):
+            raise argparse.ArgumentTypeError(f"{text} is out of range: {kind}{rng}")
+        return v
+    return parse
+
+
+def out_dir(path):
+    """Make the output directory now (before hours of simulation), or a UsageError."""
+    if not path:
+        return path
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise UsageError(f"--out {path}: exists and is not a directory")
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as e:
+        raise UsageError(f"--out {path}: cannot create it ({e.strerror})") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise UsageError(f"--out {path}: not writable")
+    return path
 
 
 def _steppers():
@@ -35,6 +82,7 @@ def ascii_diagram(swing):
 def cmd_gaits(args):
     from . import gaits, plots
 
+    out_dir(args.out)
     core = _core(args.pure)
     periods = args.period or [4, 5, 6, 8, 9]
     rows, panels = [], []
@@ -78,12 +126,11 @@ def _walk_from_args(args):
     params = Params(feedback=0 if args.no_feedback else 1,
                     model=MODEL_FORWARD if args.forward_model else MODEL_IK)
     if (args.switch_to is None) != (args.at is None):
-        raise SystemExit("--switch-to and --at go together")
-    if args.at is not None and not 0 <= args.at < args.seconds:
-        raise SystemExit("--at must lie within the walk")
-    if not args.seconds >= 2.0:
-        raise SystemExit("--seconds must be at least 2 (1.5 s of hand-over and settling "
-                         "are left out of the metrics)")
+        raise UsageError("--switch-to and --at go together")
+    if args.at is not None and not args.at < args.seconds:
+        raise UsageError(f"--at {args.at:g}: must lie within the walk (< --seconds "
+                         f"{args.seconds:g})")
+    out_dir(args.out)
     return Walk(period=period, seconds=args.seconds, terrain=Terrain(args.terrain, args.seed),
                 params=params, config=_steppers()[args.stepper], switch_to=args.switch_to,
                 switch_at=args.at)
@@ -148,8 +195,7 @@ def cmd_experiment(args):
 
     names = ["gaits", "ik", "feedback-flat", "feedback-rough", "transition"] \
         if args.name == "all" else [args.name]
-    if not args.seconds >= 2.0 or args.seeds < 1:
-        raise SystemExit("--seconds must be at least 2 and --seeds at least 1")
+    out_dir(args.out)
     results = {}
     for name in names:
         if not args.json:
@@ -166,16 +212,25 @@ def cmd_experiment(args):
 
 
 def cmd_emulate(args):
+    import signal
+    import threading
+
     from .bus.emulator import Emulator
 
-    em = Emulator(args.protocol, args.baud, pace=args.pace)
-    print(em.path, flush=True)
+    if args.link and os.path.lexists(args.link) and not os.path.islink(args.link):
+        raise UsageError(f"--link {args.link}: exists and is not a symlink")
+    em = Emulator(args.protocol, args.baud, pace=args.pace, link=args.link)
+    print(args.link or em.path, flush=True)
     kind = "RX-28, Protocol 1.0" if args.protocol == 1 else "XM430, Protocol 2.0"
     paced = ", paced" if args.pace else ""
     print(f"serving 19 servos ({kind}) and the foot-sensor node (ID 100) at {args.baud} "
-          f"baud{paced}; Ctrl-C stops", file=sys.stderr, flush=True)
+          f"baud{paced} on {em.path}; SIGUSR1 unplugs and replugs the adapter; Ctrl-C stops",
+          file=sys.stderr, flush=True)
+    unplug = threading.Event()
+    signal.signal(signal.SIGUSR1, lambda *_: unplug.set())
+    signal.signal(signal.SIGTERM, lambda *_: em._stop.set())
     try:
-        em.serve()
+        em.serve(unplug)
     except KeyboardInterrupt:
         pass
     finally:
@@ -192,59 +247,99 @@ def cmd_bus_scan(args):
     from .bus import tables as T
     from .bus.master import BusError
 
+    if args.first > args.last:
+        raise UsageError(f"--first {args.first} is above --last {args.last}")
     names = {T.RX28.model: "RX-28", T.XM430.model: "XM430-W350", T.NODE_MODEL: "foot-sensor node"}
+    found = 0
     try:
         with _open_bus(args) as bus:
-            found = bus.scan(range(args.first, args.last + 1))
+            for ident, model in bus.scan(range(args.first, args.last + 1)):
+                found += 1
+                shown = f"{model:5d}" if model is not None else "    ?"
+                print(f"  ID {ident:3d}  model {shown}  {names.get(model, '')}", flush=True)
     except BusError as e:
-        print(f"error: {e}", file=sys.stderr)
+        print(f"error: {e} ({found} device(s) found before)", file=sys.stderr)
         return 1
-    for ident, model in found:
-        shown = f"{model:5d}" if model is not None else "    ?"
-        print(f"  ID {ident:3d}  model {shown}  {names.get(model, '')}")
-    print(f"{len(found)} device(s) answered on {args.port}")
+    print(f"{found} device(s) answered on {args.port}")
     return 0
+
+
+def _say(msg):
+    """A line on stderr that cannot fail (the terminal may be gone: SIGHUP)."""
+    try:
+        print(msg, file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass
+
+
+def load_calibration(path, protocol):
+    from .bus import calibration
+    if not path:
+        return calibration.default(protocol)
+    try:
+        cal = calibration.Calibration.load(path)
+    except ValueError as e:
+        raise UsageError(f"--calibration {e}") from None
+    if cal.protocol != protocol:
+        raise UsageError(f"--calibration {path}: written for protocol {cal.protocol}, "
+                         f"the bus speaks --protocol {protocol}")
+    return cal
 
 
 def cmd_bench(args):
     from . import Controller
-    from .bus import calibration
-    from .bus.master import BusError
+    from .bus.master import BusClosed, BusError
     from .bus.robot import BusRobot
+    from .bus.signals import StopOnSignal, Stopped
     from .run import run
 
-    cal = (calibration.Calibration.load(args.calibration) if args.calibration
-           else calibration.default(args.protocol))
+    cal = load_calibration(args.calibration, args.protocol)
     period = args.period if args.period is not None else GAITS[args.gait]
     try:
         bus = _open_bus(args)
     except BusError as e:
-        print(f"error: {e}", file=sys.stderr)
+        _say(f"error: {e}")
         return 1
     robot = BusRobot(bus, cal, Params(), realtime=True)
     ctl = Controller(Params(), period)
     steps = int(round(args.seconds / robot.dt))
-    t0 = time.monotonic()
-    try:
-        print(f"torque on (ramp {args.ramp:g} s) ...", file=sys.stderr, flush=True)
-        robot.start(args.ramp)
-        log = run(ctl, robot, steps, progress=None, label=f"bench p={period}")
-        el = time.monotonic() - t0 - args.ramp
-        print(f"{steps} ticks in {el:.2f} s ({steps / el:.1f} Hz, target {1 / robot.dt:g} Hz); "
-              f"bus: {bus.stats}; targets clamped {robot.clamped} times; "
-              f"sensor readings rejected in {int((log['flags'] & 2 != 0).sum())} ticks"
-              + (f"; servo faults {robot.faults}" if robot.faults else ""))
-        return 0
-    except KeyboardInterrupt:
-        print("\ninterrupted", file=sys.stderr)
-        return 130
-    except BusError as e:
-        print(f"bus error: {e}", file=sys.stderr)
-        return 1
-    finally:
-        robot.close()  # every servo torque off, whatever happened
-        bus.close()
-        print("torque off", file=sys.stderr)
+    code = 0
+    with StopOnSignal() as stop:
+        try:
+            missing = robot.check()
+            if missing:
+                raise BusError(
+                    f"servo(s) {missing} do not answer (protocol {args.protocol}, "
+                    f"{args.baud} baud): check power, wiring, IDs, protocol and baud")
+            _say(f"torque on (ramp {args.ramp:g} s) ...")
+            robot.start(args.ramp)
+            t0 = time.monotonic()
+            log = run(ctl, robot, steps, progress=None, label=f"bench p={period}")
+            el = time.monotonic() - t0
+            _say(f"{steps} ticks in {el:.2f} s ({steps / el:.1f} Hz, target {1 / robot.dt:g} "
+                 f"Hz); bus: {bus.stats}; targets clamped {robot.clamped} times; sensor "
+                 f"readings rejected in {int((log['flags'] & 2 != 0).sum())} ticks"
+                 + (f"; servo faults {robot.faults}" if robot.faults else ""))
+            if robot.read_failures * 2 > robot.reads:
+                _say(f"error: {robot.read_failures} of {robot.reads} servo reads failed")
+                code = 1
+        except Stopped as e:
+            _say(f"\n{e}")
+            code = 128 + e.signum
+        except BusClosed as e:
+            _say(f"error: port lost: {e}")
+            code = 1
+        except BusError as e:
+            _say(f"bus error: {e}")
+            code = 1
+        finally:
+            stop.hold()  # nothing interrupts what follows
+            report = robot.close()  # every servo torque off, whatever happened
+            bus.close()
+            _say(str(report))
+            if not report.safe and code == 0:
+                code = 1
+    return code
 
 
 def cmd_firmware(args):
@@ -275,20 +370,28 @@ def cmd_firmware(args):
     return 0
 
 
-def _period(s):
-    p = int(s)
-    if not 1 <= p <= PMAX:
-        raise argparse.ArgumentTypeError(f"period must be in 1..{PMAX}")
-    return p
+_period = number(1, PMAX, integer=True)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(prog="hexapod", description=__doc__)
-    sub = ap.add_subparsers(dest="cmd", required=True)
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (the usage is a --help away)."""
+
+    def error(self, message):
+        _say(f"{self.prog}: error: {message} (see {self.prog} --help)")
+        sys.exit(2)
+
+
+def build_parser():
+    ap = Parser(prog="hexapod", description=__doc__,
+                formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--debug", action="store_true",
+                    help="show tracebacks (also HEXAPOD_DEBUG=1)")
+    sub = ap.add_subparsers(dest="cmd", required=True, parser_class=Parser)
     g = sub.add_parser("gaits", help="gait table and diagram of the controller alone (SPEC 3)")
     g.add_argument("--period", type=_period, action="append",
                    help="CPG period (repeatable; default 4 5 6 8 9)")
-    g.add_argument("--steps", type=int, default=3000, help="steps from reset (default 3000)")
+    g.add_argument("--steps", type=number(400, MAX_GAIT_STEPS, integer=True), default=3000,
+                   help="steps from reset (default 3000)")
     g.add_argument("--out", default="out/gaits", help="directory for gaits.png ('' for none)")
     g.add_argument("--json", action="store_true", help="print the table as JSON")
     g.add_argument("--pure", action="store_true", help="use the pure-Python reference")
@@ -298,13 +401,16 @@ def main(argv=None):
     w.add_argument("--gait", choices=sorted(GAITS), default="tripod")
     w.add_argument("--period", type=_period, help="CPG period (overrides --gait)")
     w.add_argument("--terrain", choices=["flat", "rough"], default="flat")
-    w.add_argument("--seed", type=int, default=0, help="rough-terrain seed")
-    w.add_argument("--seconds", type=float, default=10.0)
+    w.add_argument("--seed", type=number(0, 2**32 - 1, integer=True), default=0,
+                   help="rough-terrain seed")
+    w.add_argument("--seconds", type=number(2.0, MAX_SECONDS), default=10.0,
+                   help="length of the walk; at least 2 (1.5 s of hand-over and settling "
+                        "are left out of the metrics)")
     w.add_argument("--no-feedback", action="store_true", help="force feedback off")
     w.add_argument("--forward-model", action="store_true",
                    help="the paper's baseline: leg signals straight to joints, no IK")
     w.add_argument("--switch-to", type=_period, help="switch to this period ...")
-    w.add_argument("--at", type=float, help="... at this time (s)")
+    w.add_argument("--at", type=number(0.0, MAX_SECONDS), help="... at this time (s)")
     w.add_argument("--stepper", choices=["world", "quick"], default="world",
                    help="dWorldStep 5 ms (default, accurate) or QuickStep 5 ms x 100 "
                         "iterations (faster, 1.6 mm more sag; docs/simulation.md)")
@@ -315,38 +421,45 @@ def main(argv=None):
     e = sub.add_parser("experiment", help="the paper's section-4 experiments (SPEC 8)")
     e.add_argument("name", choices=["gaits", "ik", "feedback-flat", "feedback-rough",
                                      "transition", "all"])
-    e.add_argument("--seeds", type=int, default=10, help="rough-terrain seeds (default 10)")
-    e.add_argument("--seconds", type=float, default=10.0, help="length of each walk")
+    e.add_argument("--seeds", type=number(1, 1000, integer=True), default=10,
+                   help="rough-terrain seeds (default 10)")
+    e.add_argument("--seconds", type=number(2.0, MAX_SECONDS), default=10.0,
+                   help="length of each walk")
     e.add_argument("--out", default="out/experiments", help="directory for the figures")
     e.add_argument("--json", action="store_true")
     e.set_defaults(func=cmd_experiment)
 
     em = sub.add_parser("emulate", help="a virtual servo bus on a pseudo-terminal")
     em.add_argument("--protocol", type=int, choices=[1, 2], default=1)
-    em.add_argument("--baud", type=int, default=1_000_000)
+    em.add_argument("--baud", type=number(1200, 10_500_000, integer=True), default=1_000_000)
     em.add_argument("--pace", action="store_true", help="deliver bytes at the wire rate")
+    em.add_argument("--link", help="also reach the port by this symlink, kept across "
+                                   "an unplug (SIGUSR1), as udev's /dev/serial/by-id")
     em.set_defaults(func=cmd_emulate)
 
     def bus_args(sp):
         sp.add_argument("--port", required=True)
         sp.add_argument("--protocol", type=int, choices=[1, 2], default=1)
-        sp.add_argument("--baud", type=int, default=1_000_000)
-        sp.add_argument("--timeout", type=float, default=0.02, help="s per reply")
+        sp.add_argument("--baud", type=number(1200, 10_500_000, integer=True),
+                        default=1_000_000)
+        sp.add_argument("--timeout", type=number(0.0, 10.0, lo_open=True), default=0.02,
+                        help="s per reply (default 0.02)")
 
     b = sub.add_parser("bus", help="servo bus tools")
     bsub = b.add_subparsers(dest="bus_cmd", required=True)
     sc = bsub.add_parser("scan", help="ping every ID and list who answers")
     bus_args(sc)
-    sc.add_argument("--first", type=int, default=0)
-    sc.add_argument("--last", type=int, default=252)
+    sc.add_argument("--first", type=number(0, 252, integer=True), default=0)
+    sc.add_argument("--last", type=number(0, 252, integer=True), default=252)
     sc.set_defaults(func=cmd_bus_scan)
 
     bn = sub.add_parser("bench", help="run the controller on real servos (or the emulator)")
     bus_args(bn)
     bn.add_argument("--gait", choices=sorted(GAITS), default="tripod")
     bn.add_argument("--period", type=_period)
-    bn.add_argument("--seconds", type=float, default=10.0)
-    bn.add_argument("--ramp", type=float, default=1.0, help="torque ramp at start, s")
+    bn.add_argument("--seconds", type=number(0.0, 86400.0, lo_open=True), default=10.0)
+    bn.add_argument("--ramp", type=number(0.0, 60.0), default=1.0,
+                    help="torque ramp at start, s")
     bn.add_argument("--calibration", help="joint map JSON (default: IDs 1-19, centred)")
     bn.set_defaults(func=cmd_bench)
 
@@ -354,11 +467,33 @@ def main(argv=None):
     fw.add_argument("action", choices=["build", "size", "run"])
     fw.add_argument("--board", action="append", choices=["lpc1752", "mps2_an385", "host"],
                     help="for build (repeatable; default lpc1752)")
-    fw.add_argument("--ticks", type=int, default=500, help="for run: scripted ticks")
+    fw.add_argument("--ticks", type=number(1, MAX_FIRMWARE_TICKS, integer=True), default=500,
+                    help="for run: scripted ticks")
     fw.add_argument("--commands", default="t\n", help="for run: command-channel input")
     fw.set_defaults(func=cmd_firmware)
-    args = ap.parse_args(argv)
-    return args.func(args)
+    return ap
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    debug = args.debug or os.environ.get("HEXAPOD_DEBUG") == "1"
+    prog = f"hexapod {args.cmd}"
+    try:
+        return args.func(args)
+    except UsageError as e:
+        _say(f"{prog}: error: {e}")
+        return 2
+    except KeyboardInterrupt:
+        _say("interrupted")
+        return 130
+    except BrokenPipeError:  # `| head`: the reader has all it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
+    except Exception as e:
+        if debug:
+            raise
+        _say(f"{prog}: error: {e or type(e).__name__} (--debug shows the traceback)")
+        return 1
 
 
 if __name__ == "__main__":

@@ -17,6 +17,8 @@ ERR_OVERHEATING, ERR_OVERLOAD = 1 << 2, 1 << 5
 TICKS_PER_RAD = 1023 / math.radians(300.0)
 CENTRE = 512.0
 NSCHED = 8
+LINE_MAX = 31
+U32 = 0xFFFFFFFF
 
 
 def script(forces, rpy=None, servo_errors=None, positions=None):
@@ -52,14 +54,17 @@ class Firmware:
         self.st = hx_init(self.par, 4)
         q, _ = hx_ik(self.par, (self.par.neutral_x, self.par.neutral_y, self.par.neutral_z))
         self.stance = [q[i % 3] for i in range(NJOINTS - 1)] + [0.0]
-        self.dec = dxl.Decoder(PROTO)
+        self.dec = dxl.Decoder(PROTO, gap=1)
+        self.bus_turn = 0
         self.tx = bytearray()
         self.tick = 0
         self.leg_fault = 0
         self.running = True
         self.telemetry = False
-        self.sched = []
+        self.sched = []  # (tick, command), sorted by tick
         self.line = ""
+        self.line_long = False
+        self.out = []    # what the command channel printed
         self.forces = [0.0] * 6
 
     # the bus
@@ -68,10 +73,11 @@ class Firmware:
 
     def request(self, pkt, ident):
         self.write(pkt)
+        self.bus_turn = (self.bus_turn + 1) & U32
         while self.pos < len(self.bus_in):
             c = self.bus_in[self.pos]
             self.pos += 1
-            p = self.dec.feed_byte(c)
+            p = self.dec.feed_byte(c, self.bus_turn)
             if p is not None and p.id == ident:
                 return p
         return None
@@ -102,44 +108,85 @@ class Firmware:
             self.leg_fault |= 1 << leg
             for j in range(3):
                 self.torque(3 * leg + j + 1, 0)
+            self.out.append(f"F leg {leg} torque off")
 
     # the command channel
     @staticmethod
-    def parse_u(s, k):
-        """Digits from s[k] on as C's uint32 arithmetic reads them; (value, next index)."""
-        v = 0
-        while k < len(s) and "0" <= s[k] <= "9":
-            v = (v * 10 + ord(s[k]) - 48) & 0xFFFFFFFF
-            k += 1
-        return v, k
+    def parse_u(s, k, top):
+        """Decimal digits from s[k] on, at most top; (value, next index), or None if there
+        are none or they exceed top (main.c's parse_u)."""
+        j = k
+        while j < len(s) and "0" <= s[j] <= "9":
+            j += 1
+        if j == k or int(s[k:j]) > top:
+            return None
+        return int(s[k:j]), j
+
+    @classmethod
+    def parse_cmd(cls, s):
+        """(kind, arg) of one whole command, or the error main.c prints."""
+        if s.startswith("g"):
+            r = cls.parse_u(s, 1, 12)
+            if r is None or r[0] < 1 or r[1] != len(s):
+                return "error: period 1..12"
+            return "g", r[0]
+        if s in ("s", "r", "t"):
+            return s, 0
+        return "error: unknown command"
+
+    def execute(self, c):
+        kind, arg = c
+        if kind == "g":
+            hx_set_period(self.st, arg)
+            self.out.append(f"ok p={arg}")
+        elif kind == "s":
+            self.running = False
+            self.out.append("stopped")
+        elif kind == "r":
+            self.running = True
+            self.out.append("running")
+        elif kind == "t":
+            self.telemetry = not self.telemetry
 
     def command(self, s):
+        if not s:
+            return
+        at = None
         if s.startswith("@"):
-            at, k = self.parse_u(s, 1)
-            if len(self.sched) < NSCHED:
-                self.sched.append((at, s[k:].lstrip(" ")[:23]))
-        elif s.startswith("g"):
-            v, _ = self.parse_u(s, 1)
-            if 1 <= v <= 12:
-                hx_set_period(self.st, v)
-        elif s.startswith("s"):
-            self.running = False
-        elif s.startswith("r"):
-            self.running = True
-        elif s.startswith("t"):
-            self.telemetry = not self.telemetry
+            r = self.parse_u(s, 1, U32)
+            if r is None or r[1] == len(s) or s[r[1]] != " ":
+                self.out.append("error: @<tick> <command>")
+                return
+            at, s = r[0], s[r[1]:].lstrip(" ")
+        c = self.parse_cmd(s)
+        if isinstance(c, str):
+            self.out.append(c)
+        elif at is None:
+            self.execute(c)
+        elif len(self.sched) == NSCHED:
+            self.out.append("error: schedule full")
+        else:
+            k = len(self.sched)
+            while k > 0 and self.sched[k - 1][0] > at:  # after equal ticks
+                k -= 1
+            self.sched.insert(k, (at, c))
 
     def serve_commands(self):
         while self.cmd_pos < len(self.cmd_in):
             c = self.cmd_in[self.cmd_pos]
             self.cmd_pos += 1
             if c in "\r\n":
-                self.command(self.line)
-                self.line = ""
-            elif len(self.line) < 31:
+                if self.line_long:
+                    self.out.append("error: line too long")
+                else:
+                    self.command(self.line)
+                self.line, self.line_long = "", False
+            elif len(self.line) < LINE_MAX:
                 self.line += c
+            else:
+                self.line_long = True
         while self.sched and self.tick >= self.sched[0][0]:
-            self.command(self.sched.pop(0)[1])
+            self.execute(self.sched.pop(0)[1])
 
     def run(self, bus_in, commands="", ticks=0):
         self.bus_in, self.pos = bytes(bus_in), 0

@@ -13,6 +13,7 @@ JOINTS = ("TC", "CTr", "FTi")
 NJOINTS = 19  # 18 leg joints + backbone
 PMAX = 12
 DELAY_LEN = 127
+MAX_LENGTH = 10.0  # m (hx_params_check)
 
 MODEL_IK, MODEL_FORWARD = 0, 1
 SWING_TENT, SWING_SEMICIRCLE = 0, 1

@@ -167,6 +167,7 @@ def test_node_table_has_one_definition():
     assert define("NODE_ADDR_RPY") == T.NODE_RPY.addr
     assert define("NODE_SENSORS_LEN") == T.NODE_SENSORS.size
     assert define("NODE_SIZE") == T.NODE_SIZE
+    assert define("NODE_STATUS_RETURN_DEFAULT") == T.NODE_STATUS_RETURN_DEFAULT
     assert int(re.search(r"#define NODE_FORCE_NONE \((-\d+)\)", h).group(1)) == T.FORCE_NONE
     assert float(re.search(r"#define NODE_FORCE_UNIT (\S+)", h).group(1)) == T.FORCE_UNIT
     for name, item in [("MODEL_NUMBER", T.NODE_MODEL_NUMBER),
@@ -243,10 +244,10 @@ def test_echoing_adapter():
             assert bus.ping(7) == T.RX28.model and len(bus.read(7, 36, 2)) == 2
             bus.write_int(7, T.RX28.torque_enable, 1)
         with ServoBus(em.path, protocol=1, timeout=0.02, retries=0) as bus:
-            # without the option, P1 cannot tell its own PING from a status: the echo
-            # FF FF 07 02 01 reads as servo 7 reporting error bit 0
-            with pytest.raises(ServoError, match="input voltage"):
-                bus.ping(7)
+            # without the option the master still knows its own request when it hears it
+            # (FF FF 07 02 01 would read as servo 7 reporting "input voltage")
+            assert bus.ping(7) == T.RX28.model and len(bus.read(7, 36, 2)) == 2
+            assert bus.stats["echoes"] == 3 and bus.stats["retries"] == 0
 
 
 def test_status_return_level(emu):

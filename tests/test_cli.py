@@ -43,12 +43,12 @@ def test_walk_json_and_report(tmp_path, capsys):
         assert (tmp_path / f).stat().st_size > 0
 
 
-def test_walk_rejects_bad_switch():
-    import pytest
-    with pytest.raises(SystemExit):
-        main(["walk", "--seconds", "2", "--switch-to", "8"])
-    with pytest.raises(SystemExit):
-        main(["walk", "--seconds", "2", "--switch-to", "8", "--at", "5"])
+def test_walk_rejects_bad_switch(capsys):
+    assert main(["walk", "--seconds", "2", "--switch-to", "8"]) == 2
+    assert main(["walk", "--seconds", "2", "--switch-to", "8", "--at", "5"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert err == ["hexapod walk: error: --switch-to and --at go together",
+                   "hexapod walk: error: --at 5: must lie within the walk (< --seconds 2)"]
 
 
 def test_experiment_gaits_short(tmp_path, capsys):

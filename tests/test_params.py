@@ -46,6 +46,7 @@ def test_header_constants_match_python():
                        ("HX_MODEL_FORWARD", P.MODEL_FORWARD),
                        ("HX_SWING_SEMICIRCLE", P.SWING_SEMICIRCLE), ("HX_FB_S4", P.FB_S4)]:
         assert int(re.search(rf"{c_name} = (\d+)", h).group(1)) == py
+    assert float(re.search(r"#define HX_MAX_LENGTH (\S+)", h).group(1)) == P.MAX_LENGTH
 
 
 @pytest.mark.parametrize("change", [

@@ -24,14 +24,19 @@ class Calibration:
     joints: tuple
 
     def __post_init__(self):
+        if self.protocol not in T.TABLES:
+            raise ValueError(f"protocol must be 1 or 2, not {self.protocol!r}")
+        names = joint_names()
         if len(self.joints) != NJOINTS:
             raise ValueError(f"calibration needs {NJOINTS} joints, has {len(self.joints)}")
+        for k, (j, name) in enumerate(zip(self.joints, names)):
+            if j.name != name:
+                raise ValueError(f"joint {k} is {j.name!r}, expected {name!r} "
+                                 f"(the joints in the order {', '.join(names)})")
+            _check_joint(j, self.table)
         ids = [j.servo_id for j in self.joints]
         if len(set(ids)) != len(ids):
             raise ValueError(f"servo IDs repeat in the calibration: {ids}")
-        for j in self.joints:
-            if j.sign not in (1, -1) or not j.lo <= j.hi or not 0 <= j.servo_id <= 252:
-                raise ValueError(f"bad calibration entry {j}")
 
     @property
     def table(self):
@@ -69,12 +74,45 @@ class Calibration:
 
     @classmethod
     def load(cls, path):
-        with open(path) as f:
-            d = json.load(f)
+        """The calibration in a JSON file; ValueError naming the file and what is wrong."""
+        try:
+            with open(path) as f:
+                d = json.load(f)
+        except OSError as e:
+            raise ValueError(f"{path}: cannot read it ({e.strerror})") from None
+        except (json.JSONDecodeError, UnicodeDecodeError) as e:
+            raise ValueError(f"{path}: not JSON ({e})") from None
         try:
             return cls(d["protocol"], tuple(Joint(**j) for j in d["joints"]))
-        except (KeyError, TypeError) as e:
-            raise ValueError(f"{path}: not a calibration file ({e})") from None
+        except (KeyError, TypeError, AttributeError) as e:
+            raise ValueError(f"{path}: not a calibration file ({type(e).__name__}: {e})") \
+                from None
+        except ValueError as e:
+            raise ValueError(f"{path}: {e}") from None
+
+
+def _check_joint(j, tab):
+    for field in ("servo_id", "zero", "sign"):
+        if type(getattr(j, field)) is not int:
+            raise ValueError(f"joint {j.name}: {field} must be an integer, "
+                             f"not {getattr(j, field)!r}")
+    for field in ("lo", "hi"):
+        v = getattr(j, field)
+        if type(v) not in (int, float) or not math.isfinite(v):
+            raise ValueError(f"joint {j.name}: {field} must be a finite number (rad), not {v!r}")
+    if j.sign not in (1, -1):
+        raise ValueError(f"joint {j.name}: sign must be 1 or -1, not {j.sign}")
+    if not j.lo <= j.hi:
+        raise ValueError(f"joint {j.name}: limits inverted (lo {j.lo} > hi {j.hi})")
+    if not 0 <= j.servo_id <= 252 or j.servo_id == T.NODE_ID:
+        raise ValueError(f"joint {j.name}: servo ID {j.servo_id} must be in 0..252 and not "
+                         f"{T.NODE_ID} (the foot-sensor node)")
+    if not 0 <= j.zero <= tab.ticks:
+        raise ValueError(f"joint {j.name}: zero {j.zero} outside the servo's 0..{tab.ticks}")
+
+
+def joint_names():
+    return [f"{leg}.{JOINTS[j]}" for leg in LEGS for j in range(3)] + ["backbone"]
 
 
 def default(protocol, params=None):
@@ -83,7 +121,8 @@ def default(protocol, params=None):
     p = params if params is not None else Params()
     lims = [(p.tc_min, p.tc_max), (p.ctr_min, p.ctr_max), (p.fti_min, p.fti_max)]
     centre = T.TABLES[protocol].centre
-    joints = [Joint(f"{leg}.{JOINTS[j]}", 3 * i + j + 1, centre, 1, *lims[j])
-              for i, leg in enumerate(LEGS) for j in range(3)]
-    joints.append(Joint("backbone", 19, centre, 1, -0.5, 0.5))
+    names = joint_names()
+    joints = [Joint(names[3 * i + j], 3 * i + j + 1, centre, 1, *lims[j])
+              for i in range(len(LEGS)) for j in range(3)]
+    joints.append(Joint(names[-1], 19, centre, 1, -0.5, 0.5))
     return Calibration(protocol, tuple(joints))

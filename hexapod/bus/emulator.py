@@ -3,7 +3,9 @@
 to. It blocks in select() between packets (no busy-wait), honours status return level,
 broadcast and return delay, and with pace=True delivers each reply when the wire would
 have (10 bits a byte at the chosen baud, one talker at a time). Faults can be injected:
-dropped or corrupted replies, missing IDs, servo error bits. Bad input never kills it.
+dropped or corrupted replies, missing IDs, servo error bits, an unplugged adapter. Bad
+input never kills it: each packet is served on its own, a malformed request gets the
+protocol's error status, and a packet cut short by silence is dropped (the gap rule).
 """
 import math
 import os
@@ -18,6 +20,7 @@ from .. import dxl
 from . import tables as T
 
 SERVO_IDS = tuple(range(1, 20))
+GAP_S = 0.01  # a packet whose bytes are this far apart is dropped (see docs/bus.md)
 
 
 @dataclass
@@ -123,7 +126,7 @@ class FootNode(Device):
         self.set(T.NODE_ID_ITEM, T.NODE_ID)
         self.set(T.NODE_BAUD_RATE, 1)
         self.set(T.NODE_RETURN_DELAY, 0)
-        self.set(T.NODE_STATUS_RETURN_LEVEL, 1)
+        self.set(T.NODE_STATUS_RETURN_LEVEL, T.NODE_STATUS_RETURN_DEFAULT)
         self.sensors(6 * [0.0], [0.0, 0.0, 0.0])
         self.source = None  # optional callable() -> (forces, rpy)
 
@@ -153,7 +156,7 @@ class Emulator:
     """The virtual bus. start() serves in a thread; serve() in the calling thread."""
 
     def __init__(self, protocol=1, baud=1_000_000, pace=False, faults=None, ids=SERVO_IDS,
-                 echo=False):
+                 echo=False, link=None, gap_s=GAP_S):
         if protocol not in (1, 2):
             raise ValueError("protocol must be 1 or 2")
         self.protocol, self.baud, self.pace = protocol, baud, pace
@@ -164,15 +167,42 @@ class Emulator:
         self.devices = {i: Servo(i, spec) for i in ids}
         self.node = FootNode()
         self.devices[T.NODE_ID] = self.node
+        self.link = link  # a symlink to the port, kept pointing at it across unplug()
+        self.gap_us = int(gap_s * 1e6)
+        self.stats = {"packets": 0, "replies": 0, "dropped": 0, "corrupted": 0, "errors": 0,
+                      "malformed": 0, "unplugged": 0}
+        self.wire_free = 0.0
+        self._stop = threading.Event()
+        self._thread = None
+        self._plug()
+
+    def _plug(self):
         self.master, self.slave = os.openpty()
         tty.setraw(self.slave)
         tty.setraw(self.master)
         self.path = os.ttyname(self.slave)
-        self.decoder = dxl.Decoder(protocol)
-        self.stats = {"packets": 0, "replies": 0, "dropped": 0, "corrupted": 0, "errors": 0}
-        self.wire_free = 0.0
-        self._stop = threading.Event()
-        self._thread = None
+        self.decoder = dxl.Decoder(self.protocol, gap=self.gap_us)
+        if self.link:
+            tmp = f"{self.link}.new"
+            if os.path.lexists(tmp):
+                os.unlink(tmp)
+            os.symlink(self.path, tmp)
+            os.replace(tmp, self.link)
+
+    def _close_fds(self):
+        for fd in (self.master, self.slave):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+
+    def unplug(self, away_s=0.3):
+        """The adapter pulled out and put back: the client's port dies (it must open the
+        port again, by the link's name); the servos keep their state."""
+        self._close_fds()
+        self.stats["unplugged"] += 1
+        time.sleep(away_s)
+        self._plug()
 
     # --- running ---------------------------------------------------------------------
     def start(self):
@@ -184,11 +214,7 @@ class Emulator:
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=2.0)
-        for fd in (self.master, self.slave):
-            try:
-                os.close(fd)
-            except OSError:
-                pass
+        self._close_fds()
 
     def __enter__(self):
         return self.start()
@@ -196,26 +222,33 @@ class Emulator:
     def __exit__(self, *exc):
         self.stop()
 
-    def serve(self):
+    def serve(self, unplug_requested=None):
+        """Serve until stop(); unplug_requested: an Event that asks for unplug()."""
         if self.pace:
             _fine_timer_slack()
         while not self._stop.is_set():
-            ready, _, _ = select.select([self.master], [], [], 0.05)
-            if not ready:
-                continue
+            if unplug_requested is not None and unplug_requested.is_set():
+                unplug_requested.clear()
+                self.unplug()
             try:
+                ready, _, _ = select.select([self.master], [], [], 0.05)
+                if not ready:
+                    continue
                 data = os.read(self.master, 4096)
             except OSError:
-                return
+                if self._stop.is_set():
+                    return
+                time.sleep(0.01)  # between unplug() and the new port
+                continue
             now = time.monotonic()
             if self.echo:
                 os.write(self.master, data)
-            try:
-                for pkt in self.decoder.feed(data):
-                    self.stats["packets"] += 1
+            for pkt in self.decoder.feed(data, int(now * 1e6) & 0xFFFFFFFF):
+                self.stats["packets"] += 1
+                try:
                     self.handle(pkt, now)
-            except Exception:  # never die from what the bus master sends
-                self.stats["errors"] += 1
+                except Exception:  # never die from what the bus master sends
+                    self.stats["errors"] += 1
 
     def wire(self, n):
         return 10.0 * n / self.baud
@@ -288,6 +321,12 @@ class Emulator:
     def instruction(self, dev, pkt, field):
         p, P2, inst = pkt.params, self.protocol == 2, pkt.inst
         range_err = 7 if P2 else 1 << 3  # P2 "access", P1 "range"
+        short = {dxl.READ: 4 if P2 else 2, dxl.WRITE: 3 if P2 else 2,
+                 dxl.REG_WRITE: 3 if P2 else 2}.get(inst, 0)
+        if len(p) < short:  # P2 "data length", P1 "instruction" (it has no length error)
+            self.stats["malformed"] += 1
+            self.reply(dev, inst, code=5 if P2 else 1 << 6)
+            return
         if inst == dxl.PING:  # P2 answers with model number and firmware version
             fw = dev.spec.firmware if isinstance(dev, Servo) else T.NODE_FIRMWARE_VERSION
             body = bytes(dev.table[0:2]) + bytes([dev.get(fw)]) if P2 else b""

@@ -3,9 +3,13 @@
 Every transaction flushes stale input, sends one packet and waits for the status of the
 addressed servo until its timeout; a reply with a bad checksum or none at all is retried
 a bounded number of times, then raises. Servo error bits raise ServoError with names.
+A port that goes away (adapter unplugged) raises BusClosed from every call; reopen()
+tries the same path again (an adapter that comes back under the same name).
 """
+import math
 import os
 import select
+import termios
 import time
 
 import serial
@@ -26,6 +30,10 @@ class BusChecksumError(BusError):
     pass
 
 
+class BusClosed(BusError):
+    """The port is gone (unplugged adapter, closed pseudo-terminal): nothing can be sent."""
+
+
 class ServoError(BusError):
     def __init__(self, ident, protocol, err, data=b""):
         self.ident, self.err, self.data = ident, err, data
@@ -39,20 +47,52 @@ class ServoBus:
                  echo=False, status_return_level=2):
         if protocol not in (1, 2):
             raise ValueError("protocol must be 1 or 2")
-        if timeout <= 0 or retries < 0:
-            raise ValueError("timeout must be > 0 and retries >= 0")
+        if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
+            raise ValueError(f"timeout must be a finite number of seconds > 0, got {timeout!r}")
+        if not (isinstance(retries, int) and retries >= 0):
+            raise ValueError(f"retries must be an integer >= 0, got {retries!r}")
+        self.port, self.baudrate = port, baudrate
         self.protocol, self.timeout, self.retries, self.echo = protocol, timeout, retries, echo
         self.status_return_level = status_return_level  # of the servos: 2 = answer writes
-        try:
-            self.ser = serial.Serial(port, baudrate, timeout=timeout, write_timeout=1.0)
-        except serial.SerialException as e:
-            raise BusError(f"cannot open {port}: {e}") from None
+        self.ser = self._open()
         self.decoder = dxl.Decoder(protocol)
         self._early = []  # replies that came with an adapter's echo
-        self.stats = {"sent": 0, "retries": 0, "timeouts": 0, "bad_crc": 0}
+        self._request = None  # our last request decoded: what an echo of it looks like
+        self.stats = {"sent": 0, "retries": 0, "timeouts": 0, "bad_crc": 0, "echoes": 0}
+
+    def _open(self):
+        try:
+            return serial.Serial(self.port, self.baudrate, timeout=self.timeout,
+                                 write_timeout=1.0)
+        except (serial.SerialException, OSError, ValueError) as e:
+            raise BusError(f"cannot open {self.port}: {e}") from None
 
     def close(self):
-        self.ser.close()
+        try:
+            self.ser.close()
+        except (OSError, termios.error, serial.SerialException):
+            pass  # a port that is gone is closed enough
+
+    def reopen(self, wait_s=2.0):
+        """Open the same port again, trying for up to wait_s (an adapter unplugged and
+        back, or a link that points to a new device); BusClosed if it does not come."""
+        self.close()
+        deadline = time.monotonic() + wait_s
+        while True:
+            try:
+                self.ser = self._open()
+                self.decoder = dxl.Decoder(self.protocol)
+                return
+            except BusError as e:
+                if time.monotonic() >= deadline:
+                    raise BusClosed(f"{self.port} is gone and did not come back within "
+                                    f"{wait_s:g} s ({e})") from None
+                time.sleep(0.05)
+
+    def answers_writes(self, ident):
+        """Whether `ident` sends a status after a write (the foot-sensor node never does)."""
+        level = T.NODE_STATUS_RETURN_DEFAULT if ident == T.NODE_ID else self.status_return_level
+        return level >= 2
 
     def __enter__(self):
         return self
@@ -62,33 +102,54 @@ class ServoBus:
 
     # --- transport: select() and os.read on the port's fd (pyserial reconfigures the port
     # on every timeout change, which costs more than the whole transaction) -----------
+    def _lost(self, e):
+        return BusClosed(f"{self.port}: the port is gone ({e})")
+
     def _send(self, pkt):
-        self.ser.reset_input_buffer()
+        try:
+            self.ser.reset_input_buffer()
+            fd = self.ser.fileno()
+        except (termios.error, OSError, serial.SerialException, ValueError) as e:
+            raise self._lost(e) from None
         self.decoder = dxl.Decoder(self.protocol)  # nothing stale can answer this request
-        fd, view = self.ser.fileno(), memoryview(pkt)
+        self._request = None
+        view = memoryview(pkt)
         while view:
             try:
                 view = view[os.write(fd, view):]
             except BlockingIOError:
                 if not select.select([], [fd], [], 1.0)[1]:
                     raise BusTimeout("the port does not take data (1 s)") from None
+            except OSError as e:
+                raise self._lost(e) from None
         self.stats["sent"] += 1
         if self.echo:  # adapters that hear themselves: swallow our own bytes
             self._read_exact(len(pkt))
+        elif self.protocol == 1:  # a P1 request and a status look alike: know our echo
+            self._request = dxl.Decoder(1).feed(pkt)[0]
 
     def _chunks(self, deadline):
-        """Bytes as they arrive until the deadline."""
-        fd = self.ser.fileno()
+        """Bytes as they arrive until the deadline. A read that finds nothing (another
+        program took the bytes) waits on; a port that went away raises BusClosed."""
+        try:
+            fd = self.ser.fileno()
+        except (serial.SerialException, ValueError) as e:
+            raise self._lost(e) from None
         while True:
             left = deadline - time.monotonic()
             if left <= 0:
                 return
-            ready, _, _ = select.select([fd], [], [], left)
-            if ready:
-                data = os.read(fd, 4096)
-                if not data:
-                    return
+            try:
+                ready, _, _ = select.select([fd], [], [], left)
+                data = os.read(fd, 4096) if ready else b""
+            except BlockingIOError:
+                continue
+            except (OSError, ValueError) as e:
+                raise self._lost(e) from None
+            if data:
                 yield data
+            elif ready:
+                time.sleep(0.0005)  # readable yet empty: do not spin
 
     def _read_exact(self, n):
         got = b""
@@ -111,7 +172,10 @@ class ServoBus:
         if want - set(got):
             for chunk in self._chunks(time.monotonic() + self.timeout):
                 for pkt in self.decoder.feed(chunk):
-                    if pkt.id in want and (self.protocol == 1 or pkt.inst == dxl.STATUS):
+                    if pkt == self._request:  # our own request heard back: not a status
+                        self._request = None
+                        self.stats["echoes"] += 1
+                    elif pkt.id in want and (self.protocol == 1 or pkt.inst == dxl.STATUS):
                         got[pkt.id] = pkt
                 if not want - set(got):
                     break
@@ -120,6 +184,8 @@ class ServoBus:
     def transact(self, pkt, ids):
         """Send pkt, return {id: status} for ids (retrying), or raise BusTimeout /
         BusChecksumError / ServoError."""
+        if len(set(ids)) != len(ids):
+            raise ValueError(f"servo IDs repeat in one request: {list(ids)}")
         for attempt in range(self.retries + 1):
             self._send(pkt)
             got, bad = self._receive(ids)
@@ -155,14 +221,13 @@ class ServoBus:
             return None
 
     def scan(self, ids=range(0, 253)):
-        """(id, model number) of every servo that answers."""
-        found = []
+        """(id, model number) of every servo that answers, as they answer (a generator:
+        what was found stays found if the port goes away later)."""
         for ident in ids:
             try:
-                found.append((ident, self.ping(ident)))
-            except BusTimeout:
+                yield ident, self.ping(ident)
+            except (BusTimeout, BusChecksumError):
                 pass
-        return found
 
     def read(self, ident, addr, length):
         pkt = self.transact(dxl.read(self.protocol, ident, addr, length), [ident])[ident]
@@ -177,7 +242,7 @@ class ServoBus:
         """Write and wait for the status (broadcast, or servos set not to answer writes:
         no status)."""
         pkt = dxl.write(self.protocol, ident, addr, bytes(data))
-        if ident == dxl.BROADCAST or self.status_return_level < 2:
+        if ident == dxl.BROADCAST or not self.answers_writes(ident):
             self._send(pkt)
         else:
             self.transact(pkt, [ident])

@@ -1,14 +1,40 @@
 """BusRobot: the robot-backend interface over the servo bus. Per tick: one SYNC_WRITE of
 all goals, one READ of the foot-sensor node, one servo's state read round-robin; then
-wait for the next tick. start() ramps the torque up; close() turns every servo off."""
+wait for the next tick. check() finds who answers, start() ramps the torque up, close()
+turns every servo off and reads back that it is (on a lost port, after opening it again
+where it comes back)."""
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..backend import RobotBackend, Sensors
 from ..params import NJOINTS, Params
 from . import tables as T
-from .master import BusError, ServoError
+from .master import BusClosed, BusError, ServoError
+
+
+@dataclass
+class TorqueReport:
+    """What close() could verify: servos read back with torque off / still on / not read."""
+    off: list
+    on: list
+    unknown: list
+    error: str = ""   # why some could not be read (a lost port), or ""
+
+    @property
+    def safe(self):
+        return not self.on and not self.unknown
+
+    def __str__(self):
+        if self.safe:
+            return f"torque off, verified on all {len(self.off)} servos"
+        parts = [f"torque off on {len(self.off)}"]
+        if self.on:
+            parts.append(f"STILL ON: servo(s) {self.on}")
+        if self.unknown:
+            parts.append(f"not verified: servo(s) {self.unknown}")
+        return ", ".join(parts) + (f" ({self.error})" if self.error else "")
 
 
 class BusRobot(RobotBackend):
@@ -26,8 +52,22 @@ class BusRobot(RobotBackend):
         self.rpy = np.zeros(3)
         self.faults = {}                           # servo id -> last error names
         self.clamped = 0
+        self.reads = self.read_failures = 0        # round-robin servo reads
         self._rr = 0
         self._next = time.monotonic()
+
+    def check(self):
+        """The servo IDs of the joint map that do not answer a PING (before any torque
+        goes on: a wrong protocol, baud or ID shows here, not as a limp robot)."""
+        missing = []
+        for ident in self.ids:
+            try:
+                self.bus.ping(ident)
+            except (BusClosed, ServoError):
+                raise
+            except BusError:
+                missing.append(ident)
+        return missing
 
     def start(self, ramp_s=1.0):
         """Torque on with a ramp of the torque limit from 0 to full."""
@@ -56,6 +96,7 @@ class BusRobot(RobotBackend):
         ident = self.ids[self._rr]
         k = self._rr
         self._rr = (self._rr + 1) % len(self.ids)
+        self.reads += 1
         try:
             pos = self.bus.read_int(ident, self.tab.present_position)
             self.joints[k] = self.cal.to_rad(ident, pos)
@@ -64,7 +105,10 @@ class BusRobot(RobotBackend):
             self.faults[ident] = e.names
             if {"overheating", "overload", "hardware alert"} & set(e.names):
                 self.bus.write_int(ident, self.tab.torque_enable, 0)  # protect it
+        except BusClosed:
+            raise
         except BusError:
+            self.read_failures += 1
             self.joints[k] = np.nan
 
     def advance(self):
@@ -81,10 +125,38 @@ class BusRobot(RobotBackend):
         return Sensors(forces=self.forces.copy(), rpy=self.rpy.copy(), joints=self.joints.copy())
 
     def torque_off(self):
-        self.bus.write(0xFE, self.tab.torque_enable.addr, b"\x00")
+        """One broadcast, twice (the second after a pause, in case the first landed on a
+        servo still holding a partial packet); then each servo's torque read back."""
+        for k in range(2):
+            self.bus.write(0xFE, self.tab.torque_enable.addr, b"\x00")
+            if k == 0:
+                time.sleep(0.025)
+        rep = TorqueReport([], [], [])
+        for ident in self.ids:
+            try:
+                (rep.on if self.bus.read_int(ident, self.tab.torque_enable) else rep.off
+                 ).append(ident)
+            except BusClosed:
+                raise
+            except BusError:
+                rep.unknown.append(ident)
+        return rep
 
-    def close(self):
-        try:
-            self.torque_off()
-        except (BusError, OSError):
-            pass
+    def close(self, reopen_s=2.0):
+        """Every servo's torque off, whatever state the bus is in; a TorqueReport. A lost
+        port is opened again (for up to reopen_s) to send the torque-off."""
+        for attempt in range(2):
+            try:
+                return self.torque_off()
+            except BusClosed as e:
+                err = str(e)
+                if attempt == 0:
+                    try:
+                        self.bus.reopen(reopen_s)
+                    except BusClosed as e2:
+                        err = str(e2)
+                        break
+            except BusError as e:
+                err = str(e)
+                break
+        return TorqueReport([], [], list(self.ids), err)

@@ -98,6 +98,7 @@ NODE_ID_ITEM = Item(3, 1)
 NODE_BAUD_RATE = Item(4, 1)
 NODE_RETURN_DELAY = Item(5, 1)
 NODE_STATUS_RETURN_LEVEL = Item(6, 1)
+NODE_STATUS_RETURN_DEFAULT = 1  # the node answers PING and READ, never writes
 NODE_FORCES = Item(24, 12)     # six int16, leg order RF RM RH LF LM LH
 NODE_RPY = Item(36, 6)         # roll, pitch, yaw: three int16
 NODE_SENSORS = Item(24, 18)    # forces and attitude in one read

@@ -2,7 +2,7 @@
 
 Encoders return the packet as bytes (ValueError where the C returns DXL_E*); the
 Decoder takes any byte stream and returns the good packets in it, resynchronising
-after garbage exactly as the C decoder does.
+after garbage and on gaps in time (the caller's clock) exactly as the C decoder does.
 """
 from collections import namedtuple
 
@@ -70,6 +70,11 @@ def _u16(*vals):
     for v in vals:
         if not 0 <= v <= 0xFFFF:
             raise ValueError(f"{v} does not fit 16 bits")
+
+
+def _gap(gap):
+    if not (isinstance(gap, int) and 0 <= gap <= 0xFFFFFFFF):
+        raise ValueError(f"gap must be an integer in 0..2**32-1 (0: no gap rule), got {gap!r}")
 
 
 def _proto(proto):
@@ -195,13 +200,17 @@ def bulk_write(entries):
 
 
 class Decoder:
-    """Byte-stream decoder for one protocol; feed() returns the complete good packets."""
+    """Byte-stream decoder for one protocol; feed() returns the complete good packets.
+    gap: two bytes of one packet come less than `gap` time units apart (the caller's
+    clock, given to feed); held bytes that old are dropped. 0: no gap rule."""
 
-    def __init__(self, proto):
+    def __init__(self, proto, gap=0):
         _proto(proto)
-        self.proto = proto
+        _gap(gap)
+        self.proto, self.gap = proto, gap
         self.buf = bytearray()
-        self.skipped = self.bad_crc = self.overlong = 0
+        self.skipped = self.bad_crc = self.overlong = self.gaps = 0
+        self.last = 0
 
     def _frame1(self):
         b, n = self.buf, len(self.buf)
@@ -278,18 +287,23 @@ class Decoder:
             del self.buf[:1]
         return None
 
-    def feed_byte(self, byte):
-        """One byte in; the packet it completed, or None (dxl_feed)."""
+    def feed_byte(self, byte, now=0):
+        """One byte in at time `now` (uint32); the packet it completed, or None (dxl_feed)."""
+        if self.gap and self.buf and (now - self.last) & 0xFFFFFFFF >= self.gap:
+            self.gaps += 1  # the held bytes were a packet cut short
+            self.buf.clear()
+        self.last = now
         if len(self.buf) == MAX_PACKET:
             self.skipped += 1
             del self.buf[:1]
         self.buf.append(byte)
         return self.next()
 
-    def feed(self, data):
+    def feed(self, data, now=0):
+        """Bytes that arrived together at time `now`; the packets they completed."""
         out = []
         for byte in bytes(data):
-            pkt = self.feed_byte(byte)
+            pkt = self.feed_byte(byte, now)
             if pkt is not None:
                 out.append(pkt)
                 while (pkt := self.next()) is not None:

@@ -1,6 +1,6 @@
 """The fixed-step pipeline and parameter checks: mirror of csrc/hx_ctrl.c."""
 from ..params import (FLAG_CPG_RESTART, FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, NLEGS,
-                      MODEL_FORWARD, MODEL_IK, NJOINTS, PMAX, DELAY_LEN, Params,
+                      MODEL_FORWARD, MODEL_IK, NJOINTS, PMAX, DELAY_LEN, MAX_LENGTH, Params,
                       SWING_SEMICIRCLE, SWING_TENT)
 from .hx_cpg import hx_cpg_restart, hx_cpg_step
 from .hx_force import hx_force_step
@@ -38,6 +38,10 @@ def _nonneg(v):
     return v >= 0.0 and is_finite(v)
 
 
+def _length(v):
+    return -MAX_LENGTH <= v <= MAX_LENGTH
+
+
 def hx_params_check(par):
     """True if the C core would accept par (the C check, not Params.validate)."""
     for v in (par.w11, par.w12, par.w21, par.w22, par.theta1, par.theta2, par.mu_init,
@@ -52,6 +56,8 @@ def hx_params_check(par):
             and par.tau >= 0 and par.tau_l >= 0 and par.tau_l + 2 * par.tau <= DELAY_LEN - 1
             and _nonneg(par.stride) and _nonneg(par.lift)
             and _nonneg(par.l1) and _pos(par.l2) and _pos(par.l3)
+            and all(_length(v) for v in (par.stride, par.lift, par.l1, par.l2, par.l3,
+                                         par.neutral_x, par.neutral_y, par.neutral_z))
             and par.tc_min <= par.tc_max and par.ctr_min <= par.ctr_max
             and par.fti_min <= par.fti_max
             and par.f_low <= par.f_high and _nonneg(par.r_fast) and _nonneg(par.r_slow)

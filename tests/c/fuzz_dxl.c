@@ -45,7 +45,7 @@ int main(void)
             if (kind == 0)
                 sent++;
             for (i = 0; i < (unsigned)len; i++) {
-                if (dxl_feed(&d, pkt[i], &out)) {
+                if (dxl_feed(&d, pkt[i], 0, &out)) {
                     do {
                         found++;
                         if (out.nparams > DXL_MAX_PARAMS)

@@ -1,0 +1,47 @@
+"""Signals for anything that powers servos: SIGINT, SIGTERM and SIGHUP all end the run
+the same way (an exception in the main thread, so the torque-off in its `finally` runs),
+and once the clean-up has begun, no further signal can interrupt it (a second Ctrl-C,
+a service manager's repeated SIGTERM)."""
+import signal
+
+SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+class Stopped(BaseException):
+    """A signal asked the run to end (BaseException, like KeyboardInterrupt: an
+    `except Exception` on the way cannot swallow it)."""
+
+    def __init__(self, signum):
+        self.signum = signum
+        self.name = signal.Signals(signum).name
+        super().__init__(f"stopped by {self.name}")
+
+
+class StopOnSignal:
+    """with StopOnSignal() as stop: ... run ... ; stop.hold() before cleaning up."""
+
+    def __init__(self):
+        self.holding = False
+        self.received = []
+        self._old = {}
+
+    def _handler(self, signum, frame):
+        self.received.append(signum)
+        if not self.holding:
+            self.holding = True  # from here on: noted, never raised
+            raise Stopped(signum)
+
+    def hold(self):
+        """From now on signals are noted, not raised: the clean-up runs to its end."""
+        self.holding = True
+
+    def __enter__(self):
+        for s in SIGNALS:
+            self._old[s] = signal.signal(s, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        self.holding = True
+        for s, h in self._old.items():
+            signal.signal(s, h)
+        return False
