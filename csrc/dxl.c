@@ -256,6 +256,7 @@ static void drop(dxl_decoder *d, uint16_t k)
 {
     memmove(d->buf, d->buf + k, (size_t)(d->n - k));
     d->n = (uint16_t)(d->n - k);
+    d->cut = (uint16_t)(d->cut > k ? d->cut - k : 0);
 }
 
 /* P1 at buf[0]: -1 not a packet here, 0 incomplete, else its length (checksum good) */
@@ -351,6 +352,8 @@ int dxl_next(dxl_decoder *d, dxl_packet *out)
 {
     while (d->n > 0) {
         int t = d->proto == 1 ? frame1(d) : frame2(d);
+        if (d->cut && (t == 0 || t > (int)d->cut))
+            t = -1; /* begun before a gap, not complete before it: cut short */
         if (t == 0)
             return 0;
         if (t < 0) {
@@ -371,8 +374,8 @@ int dxl_next(dxl_decoder *d, dxl_packet *out)
 int dxl_feed(dxl_decoder *d, uint8_t byte, uint32_t now, dxl_packet *out)
 {
     if (d->gap && d->n > 0 && (uint32_t)(now - d->last) >= d->gap) {
-        d->gaps++; /* the held bytes were a packet cut short: nothing of them can continue */
-        d->n = 0;
+        d->gaps++; /* no packet continues across the gap; whole ones before it still count */
+        d->cut = d->n;
     }
     d->last = now;
     if (d->n == DXL_MAX_PACKET) { /* cannot happen with bounded frames; stay safe */

@@ -6,7 +6,8 @@
  * checksum (P1) or CRC-16 (P2), removes P2 byte stuffing and bounds every length.
  * A gap rule resynchronises on silence as real masters and servos do: the caller gives
  * each byte's time (any unit, its own clock: the codec knows no time) and a bound; a
- * packet with two bytes the bound or more apart is dropped. No heap; the Python mirror (hexapod/reference/dxl.py) behaves byte for byte alike. */
+ * packet with two bytes the bound or more apart is dropped (the held bytes before the
+ * gap are searched again for whole packets). No heap; the Python mirror (hexapod/reference/dxl.py) behaves byte for byte alike. */
 #ifndef DXL_H
 #define DXL_H
 
@@ -74,12 +75,12 @@ typedef struct {
     uint32_t overlong;     /* headers announcing more than DXL_MAX_PACKET */
     uint32_t gap;          /* two bytes of a packet are less than this apart; 0: no rule */
     uint32_t last;         /* time of the last byte held */
-    uint32_t gaps;         /* partial packets dropped by the gap rule */
+    uint16_t cut;          /* the first `cut` held bytes came before a gap */
+    uint32_t gaps;         /* gaps that cut held bytes short */
 } dxl_decoder;
 
 void dxl_decoder_init(dxl_decoder *d, int proto);
-/* the gap rule: held bytes are dropped when the next byte comes `gap` or more time
- * units after the last (uint32 arithmetic, so the caller's clock may wrap); 0: off */
+/* the gap rule: no packet continues across a silence of `gap` or more time units (uint32 arithmetic, so the caller's clock may wrap); 0: off */
 void dxl_decoder_set_gap(dxl_decoder *d, uint32_t gap);
 /* one byte in at time `now`; 1 if it completed a packet (in *out), else 0 */
 int dxl_feed(dxl_decoder *d, uint8_t byte, uint32_t now, dxl_packet *out);

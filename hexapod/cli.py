@@ -477,7 +477,7 @@ def build_parser():
 def main(argv=None):
     args = build_parser().parse_args(argv)
     debug = args.debug or os.environ.get("HEXAPOD_DEBUG") == "1"
-    prog = f"hexapod {args.cmd}"
+    prog = f"hexapod {args.cmd}" + (f" {args.bus_cmd}" if args.cmd == "bus" else "")
     try:
         return args.func(args)
     except UsageError as e:

@@ -125,6 +125,49 @@ def test_decoders_survive_any_stream_and_agree(proto, junk, good, chunk):
 
 
 @settings(max_examples=300, deadline=None)
+@given(st.sampled_from([1, 2]), st.binary(min_size=1, max_size=400),
+       st.lists(st.integers(0, 2**32 - 1), min_size=1, max_size=60),
+       st.sampled_from([0, 1, 7, 1000, 2**32 - 1]), st.integers(1, 9))
+def test_decoders_agree_on_the_gap_rule(proto, junk, times, gap, chunk):
+    """The same bytes at the same (wrapping, arbitrary) times give the same packets and
+    counts in C and Python, whatever the bound."""
+    stream = junk + R.ping(proto, 3) + junk[:20] + R.read(proto, 5, 36, 2)
+    c, r = C.Decoder(proto, gap=gap), R.Decoder(proto, gap=gap)
+    got_c, got_r = [], []
+    for n, k in enumerate(range(0, len(stream), chunk)):
+        now = times[n % len(times)]
+        got_c += c.feed(stream[k:k + chunk], now)
+        got_r += r.feed(stream[k:k + chunk], now)
+    assert got_c == got_r
+    assert (c.skipped, c.bad_crc, c.overlong, c.gaps) == (r.skipped, r.bad_crc, r.overlong,
+                                                         r.gaps)
+
+
+@pytest.mark.parametrize("proto", [1, 2])
+def test_stray_header_recovers_within_one_packet(proto):
+    """Half a header that announces a long packet swallows what follows (252 bytes in
+    P1, 480 in P2) unless a gap separates them; with the gap rule the very next packet
+    is found, and a packet cut by a gap is dropped."""
+    stray = b"\xff\xff\x05\xff" if proto == 1 else b"\xff\xff\xfd\x00\x05\xe0\x01"
+    pings = [R.ping(proto, i) for i in range(1, 6)]
+    for m in CODECS:
+        d = m.Decoder(proto)
+        d.feed(stray, 0)
+        assert d.feed(b"".join(pings), 10_000) == []  # no gap rule: all five swallowed
+        d = m.Decoder(proto, gap=5_000)
+        d.feed(stray, 0)
+        assert [p.id for p in d.feed(b"".join(pings), 10_000)] == [1, 2, 3, 4, 5]
+        assert d.gaps == 1
+        d.feed(pings[0][:4], 20_000)  # bytes just under the bound apart: one packet
+        assert [p.id for p in d.feed(pings[0][4:], 24_999)] == [1] and d.gaps == 1
+        d.feed(pings[0][:4], 30_000)  # a packet cut in two by silence: dropped
+        assert [p.id for p in d.feed(pings[0][4:] + pings[1], 35_000)] == [2]
+        assert d.gaps == 2
+        with pytest.raises(ValueError):
+            m.Decoder(proto, gap=-1)
+
+
+@settings(max_examples=300, deadline=None)
 @given(st.sampled_from([1, 2]), st.lists(st.tuples(st.integers(0, 252), st.integers(0, 255),
                                                   payload), min_size=1, max_size=5),
        st.lists(st.binary(max_size=20).map(lambda b: b.replace(b"\xff", b"")), min_size=5,

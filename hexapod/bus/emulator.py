@@ -435,17 +435,24 @@ class EmulatorProcess:
     """The emulator in its own process (`hexapod emulate`), for clients that spin (the
     SDK polls in a loop holding the GIL, which would starve an emulator thread)."""
 
-    def __init__(self, protocol=1, baud=1_000_000, pace=False):
+    def __init__(self, protocol=1, baud=1_000_000, pace=False, link=None):
         import subprocess
         import sys
         cmd = [sys.executable, "-m", "hexapod.cli", "emulate", "--protocol", str(protocol),
-               "--baud", str(baud)] + (["--pace"] if pace else [])
+               "--baud", str(baud)] + (["--pace"] if pace else []) + (
+            ["--link", str(link)] if link else [])
+        self.protocol = protocol
         self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                                      text=True)
         self.path = self.proc.stdout.readline().strip()
-        if not self.path.startswith("/dev/"):
+        if not (self.path and os.path.exists(self.path)):
             self.proc.kill()
             raise RuntimeError("the emulator process did not start")
+
+    def unplug(self):
+        """The adapter out and back in 0.3 s (the port is then reached by the link)."""
+        import signal
+        self.proc.send_signal(signal.SIGUSR1)
 
     def stop(self):
         self.proc.terminate()

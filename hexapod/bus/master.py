@@ -58,7 +58,8 @@ class ServoBus:
         self.decoder = dxl.Decoder(protocol)
         self._early = []  # replies that came with an adapter's echo
         self._request = None  # our last request decoded: what an echo of it looks like
-        self.stats = {"sent": 0, "retries": 0, "timeouts": 0, "bad_crc": 0, "echoes": 0}
+        self.stats = {"sent": 0, "retries": 0, "timeouts": 0, "bad_crc": 0, "echoes": 0,
+                      "stray": 0}
 
     def _open(self):
         try:
@@ -161,34 +162,40 @@ class ServoBus:
             self._early.append(pkt)
         return got[:n]
 
-    def _receive(self, ids):
-        """Status packets from `ids`, in any order, until all came or the timeout."""
+    def _receive(self, ids, nparams=None):
+        """Status packets from `ids`, in any order, until all came or the timeout. With
+        nparams, a status without error carrying another number of bytes is not the
+        answer (another program on the line, or a late reply to an earlier request)."""
         want, got = set(ids), {}
         bad0 = self.decoder.bad_crc
-        pending, self._early = self._early, []
-        for pkt in pending:
-            if pkt.id in want:
-                got[pkt.id] = pkt
-        if want - set(got):
-            for chunk in self._chunks(time.monotonic() + self.timeout):
-                for pkt in self.decoder.feed(chunk):
-                    if pkt == self._request:  # our own request heard back: not a status
-                        self._request = None
-                        self.stats["echoes"] += 1
-                    elif pkt.id in want and (self.protocol == 1 or pkt.inst == dxl.STATUS):
+
+        def take(packets):
+            for pkt in packets:
+                if pkt == self._request:  # our own request heard back: not a status
+                    self._request = None
+                    self.stats["echoes"] += 1
+                elif pkt.id in want and (self.protocol == 1 or pkt.inst == dxl.STATUS):
+                    err = pkt.inst if self.protocol == 1 else pkt.error
+                    if nparams is None or err or len(pkt.params) == nparams:
                         got[pkt.id] = pkt
-                if not want - set(got):
+                    else:
+                        self.stats["stray"] += 1
+            return not want - set(got)
+        pending, self._early = self._early, []
+        if not take(pending):
+            for chunk in self._chunks(time.monotonic() + self.timeout):
+                if take(self.decoder.feed(chunk)):
                     break
         return got, self.decoder.bad_crc - bad0
 
-    def transact(self, pkt, ids):
+    def transact(self, pkt, ids, nparams=None):
         """Send pkt, return {id: status} for ids (retrying), or raise BusTimeout /
-        BusChecksumError / ServoError."""
+        BusChecksumError / ServoError. nparams: the bytes a good answer carries."""
         if len(set(ids)) != len(ids):
             raise ValueError(f"servo IDs repeat in one request: {list(ids)}")
         for attempt in range(self.retries + 1):
             self._send(pkt)
-            got, bad = self._receive(ids)
+            got, bad = self._receive(ids, nparams)
             if len(got) == len(ids):
                 break
             self.stats["bad_crc"] += bad
@@ -230,7 +237,8 @@ class ServoBus:
                 pass
 
     def read(self, ident, addr, length):
-        pkt = self.transact(dxl.read(self.protocol, ident, addr, length), [ident])[ident]
+        pkt = self.transact(dxl.read(self.protocol, ident, addr, length), [ident],
+                            length)[ident]
         if len(pkt.params) != length:
             raise BusError(f"servo {ident} sent {len(pkt.params)} bytes, asked for {length}")
         return pkt.params
@@ -265,7 +273,7 @@ class ServoBus:
         """{id: bytes} of `length` at `addr` from each of ids (Protocol 2.0)."""
         if self.protocol != 2:
             raise BusError("SYNC_READ is a Protocol 2.0 instruction")
-        got = self.transact(dxl.sync_read(addr, length, list(ids)), list(ids))
+        got = self.transact(dxl.sync_read(addr, length, list(ids)), list(ids), length)
         return {i: got[i].params for i in ids}
 
     def bulk_read(self, entries):

@@ -202,7 +202,8 @@ def bulk_write(entries):
 class Decoder:
     """Byte-stream decoder for one protocol; feed() returns the complete good packets.
     gap: two bytes of one packet come less than `gap` time units apart (the caller's
-    clock, given to feed); held bytes that old are dropped. 0: no gap rule."""
+    clock, given to feed); no packet continues across a longer silence, and the bytes
+    held before it are searched again for whole packets. 0: no gap rule."""
 
     def __init__(self, proto, gap=0):
         _proto(proto)
@@ -211,6 +212,7 @@ class Decoder:
         self.buf = bytearray()
         self.skipped = self.bad_crc = self.overlong = self.gaps = 0
         self.last = 0
+        self.cut = 0  # the first `cut` held bytes came before a gap
 
     def _frame1(self):
         b, n = self.buf, len(self.buf)
@@ -276,26 +278,32 @@ class Decoder:
         """The next complete packet among the held bytes, or None."""
         while self.buf:
             t = self._frame1() if self.proto == 1 else self._frame2()
+            if self.cut and (t == 0 or t > self.cut):
+                t = -1  # begun before a gap, not complete before it: cut short
             if t == 0:
                 return None
             if t > 0:
                 pkt = self._unpack(t)
                 if pkt is not None:
-                    del self.buf[:t]
+                    self._drop(t)
                     return pkt
             self.skipped += 1
-            del self.buf[:1]
+            self._drop(1)
         return None
+
+    def _drop(self, k):
+        del self.buf[:k]
+        self.cut = max(0, self.cut - k)
 
     def feed_byte(self, byte, now=0):
         """One byte in at time `now` (uint32); the packet it completed, or None (dxl_feed)."""
         if self.gap and self.buf and (now - self.last) & 0xFFFFFFFF >= self.gap:
-            self.gaps += 1  # the held bytes were a packet cut short
-            self.buf.clear()
+            self.gaps += 1  # no packet continues across the gap
+            self.cut = len(self.buf)
         self.last = now
         if len(self.buf) == MAX_PACKET:
             self.skipped += 1
-            del self.buf[:1]
+            self._drop(1)
         self.buf.append(byte)
         return self.next()
 
