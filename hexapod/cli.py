@@ -66,11 +66,8 @@ def _steppers():
 
 
 def _core(pure):
-    if pure:
-        from . import reference as core
-    else:
-        from . import _core as core
-    return core
+    from . import core, reference
+    return reference if pure else core
 
 
 def ascii_diagram(swing):
@@ -384,6 +381,8 @@ class Parser(argparse.ArgumentParser):
 def build_parser():
     ap = Parser(prog="hexapod", description=__doc__,
                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    from . import __version__
+    ap.add_argument("--version", action="version", version=f"hexapod {__version__}")
     ap.add_argument("--debug", action="store_true",
                     help="show tracebacks (also HEXAPOD_DEBUG=1)")
     sub = ap.add_subparsers(dest="cmd", required=True, parser_class=Parser)

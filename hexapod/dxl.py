@@ -1,19 +1,19 @@
 """The Dynamixel codec: csrc/dxl.c through the binding, or hexapod/reference/dxl.py when
-HEXAPOD_PUREPYTHON=1. Both have this API and give the same bytes."""
-import os
+HEXAPOD_PUREPYTHON=1 (or the extension is missing). Both have this API and give the
+same bytes."""
+from ._select import c_extension
 
 from .reference.dxl import (ACTION, BROADCAST, BULK_READ, BULK_WRITE, CLEAR,  # noqa: F401
                             FAST_SYNC_READ, MAX_PACKET, PING, READ, REBOOT, REG_WRITE, RESET,
                             STATUS, SYNC_READ, SYNC_WRITE, WRITE, Packet)
 
-if os.environ.get("HEXAPOD_PUREPYTHON") == "1":
+_c = c_extension()
+if _c is None:
     from .reference.dxl import (Decoder, action, bulk_read, bulk_write, crc16,  # noqa: F401
                                 encode, encode_status, ping, read, reboot, reg_write, reset,
                                 sync_read, sync_write, write)
     IMPLEMENTATION = "reference"
 else:
-    from . import _core as _c
-
     IMPLEMENTATION = "c"
     crc16 = _c.dxl_crc16_
     encode = _c.dxl_encode_

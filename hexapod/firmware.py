@@ -9,8 +9,6 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-FIRMWARE = ROOT / "firmware"
 QEMU = "qemu-system-arm"
 
 
@@ -18,16 +16,34 @@ class FirmwareError(RuntimeError):
     pass
 
 
+def source_tree():
+    """The checkout the firmware is built from: this package's own tree (editable install,
+    or run from the checkout), or $HEXAPOD_SOURCE. An installed wheel has no firmware/ or
+    csrc/: the firmware is built from sources, for a board, with a cross compiler."""
+    for root in (os.environ.get("HEXAPOD_SOURCE"), Path(__file__).resolve().parent.parent):
+        if root and (Path(root) / "firmware" / "Makefile").is_file() and (
+                Path(root) / "csrc" / "hx.h").is_file():
+            return Path(root)
+    raise FirmwareError("the firmware is built from a source checkout (firmware/ and csrc/), "
+                        "which this installation does not have: clone the repository and "
+                        "run from it, or set HEXAPOD_SOURCE to its path")
+
+
 def build(board="lpc1752", ticks=0, variant="", make_vars=()):
     """make BOARD=board TICKS=ticks into build/<board>[-t<ticks>][-<variant>] with extra
     make variables; the path of the image (ELF, or the host program)."""
     sub = board + (f"-t{ticks}" if ticks else "") + (f"-{variant}" if variant else "")
-    cmd = ["make", "-s", "-C", str(FIRMWARE), f"BOARD={board}", f"TICKS={ticks}",
+    fw = source_tree() / "firmware"
+    cmd = ["make", "-s", "-C", str(fw), f"BOARD={board}", f"TICKS={ticks}",
            f"BUILD=build/{sub}", *make_vars]
-    r = subprocess.run(cmd, capture_output=True, text=True)
+    try:
+        r = subprocess.run(cmd, capture_output=True, text=True)
+    except FileNotFoundError:
+        raise FirmwareError("`make` not found: install make (and gcc-arm-none-eabi for the "
+                            "boards)") from None
     if r.returncode != 0:
         raise FirmwareError(f"firmware build failed ({' '.join(cmd)}):\n{r.stdout}{r.stderr}")
-    return FIRMWARE / "build" / sub / ("hexapod" if board == "host" else "hexapod.elf")
+    return fw / "build" / sub / ("hexapod" if board == "host" else "hexapod.elf")
 
 
 @dataclass
@@ -46,8 +62,11 @@ class Sizes:
 
 
 def size(elf):
-    r = subprocess.run(["arm-none-eabi-size", str(elf)], capture_output=True, text=True,
-                       check=True)
+    try:
+        r = subprocess.run(["arm-none-eabi-size", str(elf)], capture_output=True, text=True,
+                           check=True)
+    except FileNotFoundError:
+        raise FirmwareError("arm-none-eabi-size not found: install gcc-arm-none-eabi") from None
     text, data, bss = map(int, r.stdout.splitlines()[1].split()[:3])
     return Sizes(text, data, bss)
 

@@ -1,5 +1,6 @@
 """Bad sensor input is flagged and never reaches the outputs as NaN."""
 import math
+from dataclasses import fields
 
 import numpy as np
 import pytest
@@ -44,3 +45,31 @@ def test_step_wants_six_forces(core):
 def test_empty_batch(core):
     res = core.Controller(Params(), 4).run(np.zeros((0, 6)))
     assert res["joints"].shape == (0, 19)
+
+
+HUGE = [1e160, -1e160, 1e300, -1e300]
+
+
+@pytest.mark.parametrize("name", [f.name for f in fields(Params)
+                                  if isinstance(getattr(Params(), f.name), float)])
+def test_absurd_parameters_are_refused_or_harmless(core, name):
+    """Any one float parameter at +-1e160 or +-1e300: the core refuses the set, or every
+    output stays finite (link lengths or a stride of 1e160 once gave NaN joint targets)."""
+    for v in HUGE:
+        try:
+            ctl = core.Controller(Params(**{name: v}), 4)
+        except ValueError:
+            continue
+        res = ctl.run(np.full((300, 6), 4.3), periods=np.repeat([4, 8], 150))
+        for k, out in res.items():
+            if out.dtype == np.float64:
+                assert np.isfinite(out).all(), (name, v, k)
+
+
+def test_lengths_at_the_bound_are_accepted_beyond_refused(core):
+    from hexapod.params import MAX_LENGTH
+    core.Controller(Params(stride=MAX_LENGTH), 4)
+    with pytest.raises(ValueError):
+        core.Controller(Params(stride=math.nextafter(MAX_LENGTH, math.inf)), 4)
+    with pytest.raises(ValueError):
+        core.Controller(Params(neutral_y=-math.nextafter(MAX_LENGTH, math.inf)), 4)

@@ -109,6 +109,23 @@ def test_bench_port_gone_for_good(proto):
     assert "not verified: servo(s) [1, 2" in lines[-1]
 
 
+def test_bench_fails_when_most_servo_reads_fail():
+    """Servos that answered at the start fall silent (their reply line broken, they still
+    listen): the run is a failure, said so, the torque-off reaches them, and bench says
+    it could not verify it."""
+    with Emulator(1) as em:
+        p = subprocess.Popen(HEXAPOD + ["bench", "--port", em.path, "--seconds", "1",
+                                        "--ramp", "0"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        assert p.stderr.readline().startswith("torque on")
+        em.faults.missing = set(range(1, 20))
+        code, err = finish(p)
+        em.faults.missing = set()
+        assert code == 1 and "servo reads failed" in err, err
+        assert "not verified: servo(s) [1, 2, 3" in err
+        assert powered(em.path, 1) == []
+
+
 def test_bench_on_the_wrong_protocol_fails_before_torque():
     with EmulatorProcess(1) as em:
         r = subprocess.run(HEXAPOD + ["bench", "--port", em.path, "--protocol", "2",
@@ -337,12 +354,25 @@ def test_broken_pipe_and_ctrl_c_print_no_traceback():
     assert "Traceback" not in err
 
 
-def test_debug_shows_the_traceback(tmp_path):
-    env = {**os.environ, "HEXAPOD_DEBUG": "1"}
-    r = subprocess.run(HEXAPOD + ["firmware", "size"], capture_output=True, text=True,
-                       env={**env, "PATH": "/nonexistent"}, timeout=60)
-    assert r.returncode == 1 and "Traceback" in r.stderr
+def test_debug_shows_the_traceback(monkeypatch, capsys):
+    """An unexpected error: one line, or with HEXAPOD_DEBUG=1 (or --debug) the exception."""
+    from hexapod import cli
+
+    def broken(args):
+        raise RuntimeError("something unforeseen")
+    monkeypatch.setattr(cli, "cmd_gaits", broken)
+    assert cli.main(["gaits"]) == 1
+    assert capsys.readouterr().err == ("hexapod gaits: error: something unforeseen "
+                                       "(--debug shows the traceback)\n")
+    with pytest.raises(RuntimeError):
+        cli.main(["--debug", "gaits"])
+    monkeypatch.setenv("HEXAPOD_DEBUG", "1")
+    with pytest.raises(RuntimeError):
+        cli.main(["gaits"])
+
+
+def test_firmware_without_tools_says_what_is_missing():
     r = subprocess.run(HEXAPOD + ["firmware", "size"], capture_output=True, text=True,
                        env={**os.environ, "PATH": "/nonexistent"}, timeout=60)
-    assert r.returncode == 1 and "Traceback" not in r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1
+    assert r.returncode == 1 and r.stderr.strip() == (
+        "error: `make` not found: install make (and gcc-arm-none-eabi for the boards)")

@@ -35,8 +35,14 @@ def scenario():
     errors = {700: 1 << 5, 1500: 1 << 2, 1501: 1 << 1}  # overload, overheating, angle limit
     commands = "".join(f"@{t} {c}\n" for t, c in [(300, "g5"), (600, "g6"), (900, "g8"),
                                                  (1200, "g9"), (1500, "s"), (1550, "r"),
-                                                 (1800, "g4"), (2100, "g0")])
+                                                 (2100, "g0")]) + HOSTILE + "@1800 g4\n"
     return script(f, servo_errors=errors), commands
+
+
+# Lines that once acted (wrapped numbers, prefixes, cut-off lines, far-future schedules
+# blocking later ones): every one is refused whole now, or runs in tick order.
+HOSTILE = ("g4294967300\nstatus\nreset\ng5" + " " * 40 + "\n@4294967296 g5\n@12 g5 x\n"
+           "g 5\n@abc g5\n@ g5\ntt\n@4000000000 s\n@2200 g8\n")
 
 
 @pytest.fixture(scope="module")
@@ -47,7 +53,7 @@ def images():
 
 def test_both_boards_build_warning_free(images):
     for board in ("lpc1752", "mps2_an385"):
-        r = subprocess.run(["make", "-C", str(fw.FIRMWARE), f"BOARD={board}",
+        r = subprocess.run(["make", "-C", str(fw.source_tree() / "firmware"), f"BOARD={board}",
                             f"BUILD=build/check-{board}", "-B"], capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
         assert "warning" not in (r.stdout + r.stderr).lower()
@@ -96,10 +102,40 @@ def test_qemu_host_and_python_put_the_same_bytes_on_the_bus(images):
     assert len(py) > 100_000
     assert host.bus == py, first_difference(host.bus, py)
     assert qemu.bus == py, first_difference(qemu.bus, py)
+    model = Firmware()
+    model.run(bus_in, commands, TICKS)
+    assert responses(qemu.telemetry) == responses(host.telemetry) == model.out
     # the scenario did what it says
     for t in ("F leg 5 torque off", "ok p=9", "stopped", "running", "error: period"):
         assert t in qemu.telemetry
     assert set(qemu.costs()) == {4, 5, 6, 8, 9}
+
+
+def responses(telemetry):
+    """The command channel's answers (no banner, telemetry, cost or stack lines)."""
+    return [line for line in telemetry.splitlines()
+            if not line.startswith(("hexapod firmware", "T ", "C ", "S ", "W "))]
+
+
+def test_command_channel_is_strict(images):
+    """Each hostile line gets its error and changes nothing; the schedule runs in tick
+    order whatever order it came in; QEMU, the host build and the model answer alike."""
+    ticks = 120
+    bus_in = script(np.full((ticks, 6), LOAD))
+    commands = HOSTILE + "@90 g6\n@30 s\n@60 r\n@30 t\n@31 t\n"
+    model = Firmware()
+    py = model.run(bus_in, commands, ticks)
+    host = fw.run_host(images["host"], bus_in, commands, ticks)
+    assert host.bus == py, first_difference(host.bus, py)
+    assert responses(host.telemetry) == model.out == [
+        "error: period 1..12", "error: unknown command", "error: unknown command",
+        "error: line too long", "error: @<tick> <command>", "error: period 1..12",
+        "error: period 1..12", "error: @<tick> <command>", "error: @<tick> <command>",
+        "error: unknown command", "stopped", "running", "ok p=6"]
+    # telemetry on at 30, off at 31: exactly one T line, for tick 30
+    assert [t for t in host.telemetry.splitlines() if t.startswith("T ")] == [
+        "T 30 p=4 flags=0 faults=0"]
+    assert model.st.p == 6 and model.running
 
 
 def first_difference(a, b):

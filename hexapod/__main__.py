@@ -1,0 +1,6 @@
+"""`python -m hexapod`: the command line."""
+import sys
+
+from .cli import main
+
+sys.exit(main())

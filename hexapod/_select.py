@@ -1,0 +1,25 @@
+"""Which implementation backs the public API: the C core through its binding, or the
+pure-Python reference (HEXAPOD_PUREPYTHON=1, or, with one warning, when the extension
+is missing: a source tree that was never built, a platform without a compiler)."""
+import os
+import warnings
+
+_warned = False
+
+
+def c_extension():
+    """The compiled module hexapod._core, or None where the reference must serve."""
+    global _warned
+    if os.environ.get("HEXAPOD_PUREPYTHON") == "1":
+        return None
+    try:
+        from . import _core
+    except ImportError as e:
+        if not _warned:
+            _warned = True
+            warnings.warn(f"hexapod: the C extension is not available ({e}); using the "
+                          "pure-Python reference (the same results, about 100x slower). "
+                          "Build it with `make build` or `pip install .`.",
+                          RuntimeWarning, stacklevel=3)
+        return None
+    return _core
