@@ -1,38 +1,53 @@
-# make setup: system packages when missing, a venv, editable install with test extras.
-# Every target that needs the package depends on setup, so each works on a fresh clone.
+# make demo: what the demo needs (gcc, make, libode8; a venv with the package).
+# make test: that, plus the ARM toolchain, QEMU and the test extras; then the suite, and
+# the slow tests (the package built and installed in a fresh venv).
+# Every target that needs the package sets it up, so each works on a fresh clone.
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
-SYSTEM_PACKAGES := gcc make libode8 gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
-STAMP := $(VENV)/.installed
+DEMO_PACKAGES := gcc make libode8
+TEST_PACKAGES := $(DEMO_PACKAGES) git gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
+SOURCES := pyproject.toml setup.py hexapod/_core.pyx hexapod/_dxl.pxi $(wildcard csrc/*.c csrc/*.h)
 
-.PHONY: setup system-packages test demo bench firmware clean
+.PHONY: setup setup-test test demo bench build firmware clean
 
-setup: $(STAMP)
+setup: $(VENV)/.installed
+setup-test: $(VENV)/.installed-test
 
-system-packages:
-	@missing=$$(for p in $(SYSTEM_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
+define system_packages
+	@missing=$$(for p in $(1); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
 	if [ -n "$$missing" ]; then \
 		echo "installing system packages: $$missing"; \
 		SUDO=$$([ "$$(id -u)" = 0 ] || echo sudo); \
 		$$SUDO apt-get update -q && $$SUDO apt-get install -y -q --no-install-recommends $$missing; \
 	fi
+endef
 
-$(STAMP): pyproject.toml setup.py hexapod/_core.pyx $(wildcard csrc/*.c csrc/*.h)
-	$(MAKE) system-packages
+$(VENV)/.installed: $(SOURCES)
+	$(call system_packages,$(DEMO_PACKAGES))
 	[ -x $(BIN)/python ] || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e .
+	touch $@
+
+$(VENV)/.installed-test: $(VENV)/.installed
+	$(call system_packages,$(TEST_PACKAGES))
 	$(BIN)/python -m pip install -q -e '.[test]'
 	touch $@
 
-test: setup
+test: setup-test
 	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -m slow
 
 demo: setup
 	$(BIN)/hexapod walk --gait tripod --seconds 20 --out out/walk
 	$(BIN)/hexapod gaits --out out/gaits
 
-bench: setup
+# after a change in csrc/ or the binding: recompile and relink the extension in place
+build: setup-test
+	$(BIN)/python setup.py -q build_ext --inplace
+
+bench: setup-test
 	$(BIN)/python bench/controller.py
 	$(BIN)/python bench/sim.py
 	$(BIN)/python bench/bus.py
@@ -43,5 +58,5 @@ firmware:
 	$(MAKE) -C firmware BOARD=mps2_an385
 
 clean:
-	rm -rf build out *.egg-info hexapod/_core.c hexapod/*.so
+	rm -rf build out *.egg-info hexapod/_core.c hexapod/*.so dist
 	$(MAKE) -C firmware clean

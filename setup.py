@@ -22,7 +22,8 @@ class BuildWithCore(build_ext):
 setup(
     ext_modules=cythonize(
         [Extension("hexapod._core", ["hexapod/_core.pyx"], include_dirs=["csrc"],
-                   extra_compile_args=BINDING_FLAGS)],
+                   extra_compile_args=BINDING_FLAGS,
+                   depends=sorted(glob("csrc/*.c") + glob("csrc/*.h")))],  # rebuild on change
         compiler_directives={"language_level": 3}),
     cmdclass={"build_ext": BuildWithCore},
 )

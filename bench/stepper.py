@@ -9,7 +9,7 @@ import numpy as np
 
 from hexapod import Params
 from hexapod.sim import SimConfig, SimRobot
-from hexapod.walk import Walk, simulate
+from hexapod.sim.walk import Walk, run_walk
 
 CASES = [("world", 0.005, 20), ("world", 0.0025, 20), ("world", 0.01, 20),
          ("quick", 0.005, 20), ("quick", 0.005, 100), ("quick", 0.002, 20),
@@ -36,7 +36,7 @@ def main():
         cfg = SimConfig(stepper=stepper, physics_dt=h, quick_iterations=it)
         z, fsum = standing_height(cfg)
         t0 = time.perf_counter()
-        log, m = simulate(Walk(period=4, seconds=args.seconds, config=cfg))
+        log, m = run_walk(Walk(period=4, seconds=args.seconds, config=cfg))
         wall = time.perf_counter() - t0
         err = log["joints_measured"][100:, :18] - log["joints_target"][100:, :18]
         rows.append({"stepper": stepper, "physics_dt": h, "iterations": it,

@@ -9,7 +9,7 @@ import numpy as np
 
 from hexapod import Params
 from hexapod.sim import Terrain
-from hexapod.walk import Walk, simulate
+from hexapod.sim.walk import Walk, run_walk
 
 SETTINGS = [("off", 0, 0.3, 0.1), ("paper 0.3/0.1", 1, 0.3, 0.1), ("0.12/0.04", 1, 0.12, 0.04),
             ("0.06/0.02", 1, 0.06, 0.02), ("0.03/0.01", 1, 0.03, 0.01),
@@ -21,7 +21,7 @@ KEYS = ["gait_agreement", "height_sd_m", "roll_rms_deg", "pitch_rms_deg", "strai
 def one(job):
     name, fb, rf, rs, p, kind, seed, seconds = job
     par = Params(feedback=fb, r_fast=rf, r_slow=rs)
-    _, m = simulate(Walk(period=p, seconds=seconds, params=par, terrain=Terrain(kind, seed)))
+    _, m = run_walk(Walk(period=p, seconds=seconds, params=par, terrain=Terrain(kind, seed)))
     return {"setting": name, "p": p, "terrain": kind, "seed": seed, "fell": m["fell"],
             **{k: m[k] for k in KEYS}}
 

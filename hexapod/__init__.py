@@ -16,5 +16,18 @@ if core is None:
 Controller = core.Controller
 IMPLEMENTATION = core.IMPLEMENTATION
 
-__all__ = ["__version__", "Controller", "IMPLEMENTATION", "Params", "StepOutput", "RUN_FIELDS", "GAITS",
+
+def __getattr__(name):
+    """The simulation's public names, imported when first used (they load libode)."""
+    if name in ("simulate", "Result", "Walk"):
+        from .sim import walk
+        return getattr(walk, name)
+    if name in ("SimRobot", "SimConfig", "Terrain"):
+        from . import sim
+        return getattr(sim, name)
+    raise AttributeError(f"module 'hexapod' has no attribute {name!r}")
+
+
+__all__ = ["__version__", "simulate", "Result", "Walk", "SimRobot", "SimConfig", "Terrain",
+           "Controller", "IMPLEMENTATION", "Params", "StepOutput", "RUN_FIELDS", "GAITS",
            "LEGS", "JOINTS", "NJOINTS", "PMAX", "core"]

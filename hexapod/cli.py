@@ -117,7 +117,7 @@ def cmd_gaits(args):
 
 def _walk_from_args(args):
     from .sim import Terrain
-    from .walk import Walk
+    from .sim.walk import Walk
 
     period = args.period if args.period is not None else GAITS[args.gait]
     params = Params(feedback=0 if args.no_feedback else 1,
@@ -128,6 +128,8 @@ def _walk_from_args(args):
         raise UsageError(f"--at {args.at:g}: must lie within the walk (< --seconds "
                          f"{args.seconds:g})")
     out_dir(args.out)
+    if args.video and not args.out:
+        raise UsageError("--video needs --out (the video is made from the saved log)")
     return Walk(period=period, seconds=args.seconds, terrain=Terrain(args.terrain, args.seed),
                 params=params, config=_steppers()[args.stepper], switch_to=args.switch_to,
                 switch_at=args.at)
@@ -158,11 +160,11 @@ def print_metrics(m, file=sys.stdout):
 def cmd_walk(args):
     from . import plots
     from .run import save_log
-    from .walk import simulate
+    from .sim.walk import run_walk
 
     w = _walk_from_args(args)
     label = f"p={w.period} {w.terrain.kind}"
-    log, m = simulate(w, progress=None if not args.json else False, label=label)
+    log, m = run_walk(w, progress=None if not args.json else False, label=label)
     if args.out:
         os.makedirs(args.out, exist_ok=True)
         meta = {"walk": w, "metrics": m}
@@ -172,6 +174,9 @@ def cmd_walk(args):
         title = f"p = {w.period} ({NAMES.get(w.period, '-')}), {w.terrain.kind}" + (
             f" seed {w.terrain.seed}" if w.terrain.kind == "rough" else "")
         files = plots.walk_report(log, w.params, m, args.out, title)
+        if args.video:
+            files["video"] = os.path.basename(_video(log, w.params, w.terrain, os.path.join(
+                args.out, "walk.mp4"), title, quiet=args.json))
     if args.json:
         print(json.dumps(m))
         return 0
@@ -187,8 +192,36 @@ def cmd_walk(args):
     return 0
 
 
+def _video(log, params, terrain, path, title, quiet=False):
+    from tqdm import tqdm
+
+    from .video import render
+    with tqdm(total=1, desc="video", unit="frame", disable=quiet or None,
+              leave=False) as bar:
+        def progress(done, total):
+            bar.total = total
+            bar.update(done - bar.n)
+        return render(log, params, terrain, path, title=title, progress=progress)
+
+
+def cmd_replay(args):
+    from .video import load_log
+    try:
+        log, params, terrain, meta = load_log(args.log)
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise UsageError(f"{args.log}: {e}") from None
+    walk = meta.get("walk", {})
+    p = walk.get("period", int(log["period"][0]))
+    title = f"p = {p} ({NAMES.get(p, '-')}), {terrain.kind}" + (
+        f" seed {terrain.seed}" if terrain.kind == "rough" else "") + " (replay)"
+    out = args.video or os.path.join(args.log if os.path.isdir(args.log)
+                                     else os.path.dirname(args.log) or ".", "walk.mp4")
+    print(f"video: {_video(log, params, terrain, out, title)}")
+    return 0
+
+
 def cmd_experiment(args):
-    from .experiments import experiment
+    from .sim.experiments import experiment
 
     names = ["gaits", "ik", "feedback-flat", "feedback-rough", "transition"] \
         if args.name == "all" else [args.name]
@@ -353,7 +386,7 @@ def cmd_firmware(args):
                   f"RAM {s.ram} B of 16352 ({s.ram / 163.52:.1f} %; the rest is stack)")
         else:  # run: the mps2 build in QEMU on a scripted walk
             import numpy as np
-            from .firmware_model import script
+            from .firmware.model import script
             from .params import Params
             p = Params()
             load = p.leg_load
@@ -415,7 +448,16 @@ def build_parser():
                         "iterations (faster, 1.6 mm more sag; docs/simulation.md)")
     w.add_argument("--out", default="out/walk", help="directory for log and plots ('' for none)")
     w.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
+    w.add_argument("--video", action="store_true",
+                   help="also write walk.mp4 (25 fps, real time) in --out, rendered from "
+                        "the saved log")
     w.set_defaults(func=cmd_walk)
+
+    rp = sub.add_parser("replay", help="a walk's video, rendered from its saved log")
+    rp.add_argument("log", help="a walk's --out directory or its log.npz")
+    rp.add_argument("--video", help="the video file (default: walk.mp4 beside the log; "
+                                    "a .gif needs no ffmpeg)")
+    rp.set_defaults(func=cmd_replay)
 
     e = sub.add_parser("experiment", help="the paper's section-4 experiments (SPEC 8)")
     e.add_argument("name", choices=["gaits", "ik", "feedback-flat", "feedback-rough",

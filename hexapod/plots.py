@@ -40,7 +40,7 @@ def walk_report(log, params, metrics, outdir, title):
 
     import numpy as np
 
-    from .metrics import measured_stance
+    from .sim.metrics import measured_stance
 
     t = log["t"]
     files = {}

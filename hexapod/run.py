@@ -52,7 +52,11 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
         "swing": np.zeros((steps, NLEGS), np.int8), "fb_state": np.zeros((steps, NLEGS), np.int8),
         "dz": np.zeros((steps, NLEGS)), "signal": np.zeros((steps, NLEGS)),
         "foot_target": np.zeros((steps, NLEGS, 3)), "flags": np.zeros(steps, np.uint8),
+        # the simulation's truth (NaN for real robots): body centre, feet, and for
+        # drawing the legs' joints and the two body halves' poses, all world frame
         "body": np.full((steps, 3), np.nan), "feet": np.full((steps, NLEGS, 3), np.nan),
+        "skeleton": np.full((steps, NLEGS, 4, 3), np.nan),
+        "halves": np.full((steps, 2, 3, 4), np.nan),
     }
     bar = Progress(steps, label, enabled=progress) if progress is not False else None
     for k in range(steps):
@@ -77,9 +81,8 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
         log["signal"][k] = out.signal
         log["foot_target"][k] = out.foot
         log["flags"][k] = out.flags
-        if "body" in s.extra:
-            log["body"][k] = s.extra["body"]
-            log["feet"][k] = s.extra["feet"]
+        for key, value in s.extra.items():
+            log[key][k] = value
         backend.advance()
         if bar:
             bar.update(k)

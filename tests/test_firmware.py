@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from hexapod import firmware as fw
-from hexapod.firmware_model import Firmware, script
+from hexapod.firmware.model import Firmware, script
 from hexapod.params import Params
 
 pytestmark = pytest.mark.skipif(

@@ -69,8 +69,9 @@ def test_installed_wheel_runs_outside_the_tree(installed):
 
 def test_without_the_extension_the_reference_serves_with_one_warning(installed):
     tmp, py, _ = installed
-    site = Path(sh(py, "-c", "import hexapod, os; print(os.path.dirname(hexapod.__file__))")
-                .stdout.strip())
+    site = Path(sh(py, "-c", "import hexapod, os; print(os.path.dirname(hexapod.__file__))",
+                   cwd=tmp).stdout.strip())
+    assert str(tmp / "venv") in str(site)  # never the checkout's own extension
     for so in site.glob("_core*.so"):
         so.unlink()
     code = ("import warnings, numpy as np\n"

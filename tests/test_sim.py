@@ -10,7 +10,7 @@ import pytest
 
 from hexapod import Params
 from hexapod.sim import OdeError, SimConfig, SimRobot, Terrain, call_isolated
-from hexapod.walk import Walk, simulate
+from hexapod.sim.walk import Walk, run_walk
 
 P = Params()
 
@@ -41,10 +41,10 @@ def short_walk():
 
 
 def test_deterministic_in_process_and_across_processes():
-    a = log_digest(simulate(short_walk())[0])
-    b = log_digest(simulate(short_walk())[0])
-    code = ("from tests.test_sim import short_walk, log_digest; from hexapod.walk import simulate;"
-            " print(log_digest(simulate(short_walk())[0]))")
+    a = log_digest(run_walk(short_walk())[0])
+    b = log_digest(run_walk(short_walk())[0])
+    code = ("from tests.test_sim import short_walk, log_digest; from hexapod.sim.walk import run_walk;"
+            " print(log_digest(run_walk(short_walk())[0]))")
     c = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert a == b == c.stdout.strip()
 
@@ -54,7 +54,7 @@ GAIT_WALKS = {}
 
 def walk_of(p):
     if p not in GAIT_WALKS:
-        GAIT_WALKS[p] = simulate(Walk(period=p, seconds=8.0))
+        GAIT_WALKS[p] = run_walk(Walk(period=p, seconds=8.0))
     return GAIT_WALKS[p]
 
 
@@ -71,7 +71,7 @@ def test_every_gait_walks_forward_slower_as_p_rises():
         assert not m["fell"] and m["forward_distance_m"] > 0.1 and m["straightness"] > 0.98
         speeds.append(m["speed_m_s"])
     assert all(a > b for a, b in zip(speeds, speeds[1:])), speeds
-    _, m1 = simulate(Walk(period=1, seconds=3.0))
+    _, m1 = run_walk(Walk(period=1, seconds=3.0))
     assert abs(m1["forward_distance_m"]) < 0.002 and not m1["fell"]
 
 

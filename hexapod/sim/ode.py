@@ -110,6 +110,7 @@ _SIGNATURES = {
     "dJointSetHingeAxis": (None, [ID, dReal, dReal, dReal]),
     "dJointSetHingeParam": (None, [ID, C.c_int, dReal]),
     "dJointGetHingeAngle": (dReal, [ID]),
+    "dJointGetHingeAnchor": (None, [ID, P(dReal)]),
     "dJointGetHingeAngleRate": (dReal, [ID]),
     "dJointSetSliderAxis": (None, [ID, dReal, dReal, dReal]),
     "dJointSetSliderParam": (None, [ID, C.c_int, dReal]),

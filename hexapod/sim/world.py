@@ -198,9 +198,30 @@ class SimRobot(RobotBackend):
         get = self.L.dBodyGetPosition
         return np.array([[get(leg.bodies[3])[i] for i in range(3)] for leg in self.model.legs])
 
+    def skeleton(self):
+        """World points per leg: TC, CTr and FTi hinge anchors and the foot (for drawing)."""
+        out = np.empty((NLEGS, 4, 3))
+        anchor = (ode.dReal * 4)()
+        for i, leg in enumerate(self.model.legs):
+            for k, h in enumerate(leg.hinges):
+                self.L.dJointGetHingeAnchor(h, anchor)
+                out[i, k] = anchor[:3]
+            out[i, 3] = self.L.dBodyGetPosition(leg.bodies[3])[:3]
+        return out
+
+    def halves_pose(self):
+        """Per body half (front, hind): its rotation (3x3) beside its centre, 3x4."""
+        out = np.empty((2, 3, 4))
+        for k, b in enumerate(self.model.halves):
+            R, p = self.L.dBodyGetRotation(b), self.L.dBodyGetPosition(b)
+            out[k, :, :3] = np.array(R[:12]).reshape(3, 4)[:, :3]
+            out[k, :, 3] = p[:3]
+        return out
+
     def read_sensors(self):
         return Sensors(forces=self.foot_forces(), rpy=self.rpy(), joints=self.joint_angles(),
-                       extra={"body": self.body_position(), "feet": self.foot_positions()})
+                       extra={"body": self.body_position(), "feet": self.foot_positions(),
+                              "skeleton": self.skeleton(), "halves": self.halves_pose()})
 
     def close(self):
         if self.world is not None:

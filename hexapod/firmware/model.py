@@ -5,11 +5,11 @@ import math
 
 import numpy as np
 
-from .bus import tables as T
-from .params import NJOINTS, Params
-from .reference import dxl
-from .reference.hx_ctrl import hx_init, hx_set_period, hx_step
-from .reference.hx_ik import hx_ik
+from ..bus import tables as T
+from ..params import NJOINTS, Params
+from ..reference import dxl
+from ..reference.hx_ctrl import hx_init, hx_set_period, hx_step
+from ..reference.hx_ik import hx_ik
 
 PROTO = 1
 ADDR_TORQUE_ENABLE, ADDR_GOAL_POSITION, ADDR_PRESENT_POSITION = 24, 30, 36

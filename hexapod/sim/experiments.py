@@ -6,9 +6,10 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from .metrics import measured_stance
-from .params import MODEL_FORWARD, Params
-from .sim import Terrain, call_isolated
-from .walk import Walk, simulate
+from ..params import MODEL_FORWARD, Params
+from .isolated import call_isolated
+from .terrain import Terrain
+from .walk import Walk, run_walk
 
 KEYS = [("speed_m_s", "speed", 100, "cm/s", 2), ("straightness", "straightness", 1, "", 4),
         ("lateral_deviation_m", "lateral dev", 100, "cm", 2),
@@ -20,7 +21,7 @@ KEYS = [("speed_m_s", "speed", 100, "cm/s", 2), ("straightness", "straightness",
 
 
 def _metrics_only(w):
-    return simulate(w)[1]
+    return run_walk(w)[1]
 
 
 def run_walks(walks, jobs=2):
@@ -61,7 +62,7 @@ def format_table(summary, keys=None):
 
 
 def bar_figure(summary, keys, path, title):
-    from . import plots  # noqa: F401  (selects the Agg backend)
+    from .. import plots  # noqa: F401  (selects the Agg backend)
     import matplotlib.pyplot as plt
 
     meta = {k: (name, scale, unit) for k, name, scale, unit, _ in KEYS}
@@ -123,10 +124,10 @@ def experiment(name, seeds=10, seconds=10.0, outdir="out/experiments"):
 
 def transition(seconds=16.0, outdir="out/experiments"):
     """6 -> 8 while walking: compare the two seconds around the switch with steady walking."""
-    from . import plots
+    from .. import plots
     at = seconds / 2
     w = Walk(period=6, seconds=seconds, switch_to=8, switch_at=at)
-    log, m = call_isolated(simulate, w)
+    log, m = call_isolated(run_walk, w)
     dt = w.params.dt
     k = int(at / dt)
     win = int(2.0 / dt)

@@ -20,7 +20,7 @@ def source_tree():
     """The checkout the firmware is built from: this package's own tree (editable install,
     or run from the checkout), or $HEXAPOD_SOURCE. An installed wheel has no firmware/ or
     csrc/: the firmware is built from sources, for a board, with a cross compiler."""
-    for root in (os.environ.get("HEXAPOD_SOURCE"), Path(__file__).resolve().parent.parent):
+    for root in (os.environ.get("HEXAPOD_SOURCE"), Path(__file__).resolve().parents[2]):
         if root and (Path(root) / "firmware" / "Makefile").is_file() and (
                 Path(root) / "csrc" / "hx.h").is_file():
             return Path(root)

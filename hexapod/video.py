@@ -1,0 +1,163 @@
+"""The robot's walk as a video, rendered from a saved log (never from inside the
+simulation loop, so a replay is the walk, frame for frame, however often it is made).
+
+Each frame: the two body halves as boxes, each leg as sticks through its joints, the
+feet coloured by contact (the foot sensor's reading), the terrain's cells near the
+robot, a time stamp and the gait; the camera follows the body. matplotlib draws (one
+figure, its artists updated per frame), imageio-ffmpeg encodes H.264; without ffmpeg,
+Pillow writes a GIF.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .params import GAITS, Params
+from .sim.terrain import Terrain
+
+NAMES = {p: n for n, p in GAITS.items()}
+CONTACT_N = 0.5       # N on the foot sensor that counts as ground contact
+VIEW = 0.35           # m: half the width of the view around the body
+SWING, STANCE = "#d62728", "#2ca02c"
+
+
+def load_log(path):
+    """(log arrays, params, terrain, metadata) from a walk's log.npz or its directory."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "log.npz"
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such log (a walk writes log.npz in its --out)")
+    with np.load(path, allow_pickle=False) as z:
+        log = {k: z[k] for k in z.files if k != "meta"}
+        meta = json.loads(str(z["meta"])) if "meta" in z.files else {}
+    walk = meta.get("walk", {})
+    params = Params(**walk["params"]) if "params" in walk else Params()
+    t = walk.get("terrain", {})
+    terrain = Terrain(**{k: tuple(v) if isinstance(v, list) else v for k, v in t.items()})
+    if "skeleton" not in log or not np.isfinite(log["skeleton"]).any():
+        raise ValueError(f"{path}: the log has no simulated skeleton to draw (a walk "
+                         "recorded by an older version, or on a real robot)")
+    return log, params, terrain, meta
+
+
+def _box(pose, size):
+    """The six faces of a box (size: x, y, z extents) at a 3x4 pose [R | centre]."""
+    R, c = pose[:, :3], pose[:, 3]
+    h = np.asarray(size) / 2
+    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    w = c + (corners * h) @ R.T
+    faces = [(0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4),
+             (1, 3, 7, 5)]
+    return [w[list(f)] for f in faces]
+
+
+def _cells_near(terrain, x, y, r):
+    """Top and side faces, and their shades, of the raised cells within r of (x, y)."""
+    c = terrain.cells()
+    if not len(c):
+        return [], []
+    near = c[(np.abs(c[:, 0] - x) < r) & (np.abs(c[:, 1] - y) < r)]
+    faces, shades = [], []
+    a = terrain.cell / 2
+    for cx, cy, h in near:
+        x0, x1, y0, y1 = cx - a, cx + a, cy - a, cy + a
+        faces.append(np.array([[x0, y0, h], [x1, y0, h], [x1, y1, h], [x0, y1, h]]))
+        shades.append(0.55 + 0.4 * h / terrain.max_height)
+        for p, q in (((x0, y0), (x1, y0)), ((x1, y0), (x1, y1)), ((x1, y1), (x0, y1)),
+                     ((x0, y1), (x0, y0))):
+            faces.append(np.array([[*p, 0], [*q, 0], [*q, h], [*p, h]]))
+            shades.append(0.4 + 0.3 * h / terrain.max_height)
+    return faces, shades
+
+
+def frames_of(log, dt, fps):
+    """Log rows to show: real time at fps (every dt-step row whose time has come)."""
+    n = len(log["t"])
+    return np.unique(np.round(np.arange(0.0, n * dt, 1.0 / fps) / dt).astype(int).clip(0, n - 1))
+
+
+def render(log, params, terrain, out, fps=25, size=(960, 720), title="", progress=None):
+    """Write the video `out` (.mp4, or .gif); returns its path (a .gif if no ffmpeg)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    out = Path(out)
+    rows = frames_of(log, params.dt, fps)
+    writer, out = _writer(out, fps)
+    dpi = 100
+    fig = plt.figure(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi)
+    ax = fig.add_axes([0, 0, 1, 1], projection="3d", computed_zorder=False)
+    ax.set_proj_type("persp", focal_length=0.5)
+    ax.view_init(elev=24, azim=-62)
+    ax.set_box_aspect((1, 1, 0.45))
+    ax.set_axis_off()
+    # drawn in this order (the robot is always above the ground it stands on)
+    floor = Poly3DCollection([], facecolor=(0.93, 0.92, 0.88), edgecolor="0.35",
+                             linewidth=0.3, zorder=0)
+    ax.add_collection3d(floor)
+    trail, = ax.plot([], [], [], color="#888888", lw=1.0, ls="--", zorder=0.5)
+    cells = Poly3DCollection([], edgecolor="0.35", linewidth=0.3, zorder=1)
+    ax.add_collection3d(cells)
+    body = Poly3DCollection([], facecolor="#4a6fa5", edgecolor="#1d2f4a", linewidth=0.8,
+                            alpha=0.95, zorder=3)
+    ax.add_collection3d(body)
+    legs = [ax.plot([], [], [], color="#222222", lw=2.5, solid_capstyle="round", zorder=2)[0]
+            for _ in range(6)]
+    feet = ax.scatter([], [], [], s=60, depthshade=False, zorder=4)
+    stamp = fig.text(0.02, 0.96, "", fontsize=13, family="monospace", va="top")
+    fig.text(0.02, 0.90, title, fontsize=11, va="top")
+    fig.text(0.98, 0.03, "feet: green = contact, red = in the air", fontsize=10,
+             ha="right", color="0.3")
+    half = (params.body_width, params.body_length / 2, params.body_height)
+    skel, halves, forces, centre = log["skeleton"], log["halves"], log["forces"], log["body"]
+    last_cells = None
+    try:
+        for n, k in enumerate(rows):
+            cx, cy, cz = centre[k]
+            cell_key = (round(cx / terrain.cell), round(cy / terrain.cell))
+            if cell_key != last_cells:  # the terrain under the view, when the view moves on
+                last_cells = cell_key
+                faces, shades = _cells_near(terrain, cx, cy, VIEW - terrain.cell / 2)
+                v = VIEW
+                floor.set_verts([np.array([[cx - v, cy - v, 0], [cx + v, cy - v, 0],
+                                           [cx + v, cy + v, 0], [cx - v, cy + v, 0]])])
+                cells.set_verts(faces)
+                cells.set_facecolor([(s, s * 0.95, s * 0.85) for s in shades])
+            body.set_verts(_box(halves[k, 0], half) + _box(halves[k, 1], half))
+            for i, line in enumerate(legs):
+                line.set_data_3d(*skel[k, i].T)
+            f = skel[k, :, 3]
+            feet._offsets3d = (f[:, 0], f[:, 1], f[:, 2])
+            contact = np.nan_to_num(forces[k], nan=0.0) > CONTACT_N
+            feet.set_color([STANCE if c else SWING for c in contact])
+            trail.set_data_3d(centre[:k + 1, 0], centre[:k + 1, 1], np.zeros(k + 1))
+            ax.set_xlim(cx - VIEW, cx + VIEW)
+            ax.set_ylim(cy - VIEW, cy + VIEW)
+            ax.set_zlim(0.0, 0.9 * VIEW)
+            stamp.set_text(f"t = {log['t'][k]:6.2f} s   p = {int(log['period'][k])} "
+                           f"({NAMES.get(int(log['period'][k]), '-')})")
+            fig.canvas.draw()
+            writer.append_data(np.asarray(fig.canvas.buffer_rgba())[:, :, :3])
+            if progress is not None:
+                progress(n + 1, len(rows))
+    finally:
+        writer.close()
+        plt.close(fig)
+    return out
+
+
+def _writer(out, fps):
+    import imageio.v2 as imageio
+    if out.suffix.lower() != ".gif":
+        try:
+            import imageio_ffmpeg  # noqa: F401  (brings its own ffmpeg binary)
+            return imageio.get_writer(out, fps=fps, codec="libx264", quality=7,
+                                      macro_block_size=8, ffmpeg_log_level="error"), out
+        except ImportError:
+            out = out.with_suffix(".gif")
+    return imageio.get_writer(out, mode="I", duration=1000 / fps, loop=0), out
