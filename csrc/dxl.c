@@ -1,4 +1,4 @@
-/* Dynamixel Protocol 1.0 / 2.0 codec (see dxl.h). Facts: ../shared/PROTOCOL.md. */
+/* Dynamixel Protocol 1.0 / 2.0 codec (see dxl.h). Protocol facts: docs/bus.md. */
 #include "dxl.h"
 
 #include <string.h>

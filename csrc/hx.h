@@ -28,7 +28,7 @@ enum { HX_SWING_TENT = 0, HX_SWING_SEMICIRCLE = 1 };
 enum { HX_FLAG_IK_CLAMPED = 1u, HX_FLAG_SENSOR_REJECTED = 2u, HX_FLAG_CPG_RESTART = 4u };
 enum { HX_FB_NONE = 0, HX_FB_S1 = 1, HX_FB_S2 = 2, HX_FB_S3 = 3, HX_FB_S4 = 4 };
 
-/* One parameter set: controller constants and robot model (SPEC sections 2-7).
+/* One parameter set: controller constants and robot model (docs/spec.md, sections 2-7).
  * hexapod/params.py mirrors it field for field, in this order. */
 typedef struct {
     double dt;                       /* control step, s */
@@ -40,7 +40,7 @@ typedef struct {
     /* post-processing and delay line */
     double hyst_gain, hyst_offset;   /* u = gain (x1 - offset) once per window */
     double hyst_self, hyst_steep;    /* a <- tanh of steep (self a + u) */
-    int latch_reset;                 /* 1: jump o to -1/+1 when the latch flips (see SPEC notes) */
+    int latch_reset;                 /* 1: jump o to -1/+1 when the latch flips (docs/spec.md section 3) */
     int tau, tau_l;                  /* delays in steps: ipsilateral, contralateral */
     /* trajectory */
     double stride, lift;             /* m */
@@ -58,7 +58,7 @@ typedef struct {
     double d_pre;                    /* predefined depression */
     double dz_min, dz_max;           /* dz clamp, in units of lift */
     double gravity;                  /* m/s^2 */
-    /* robot model (SPEC 7) */
+    /* robot model (docs/spec.md section 7) */
     double body_length, body_width, body_height, body_mass;
     double hip_x, hip_y;             /* TC joints at (+-hip_x, +hip_y / 0 / -hip_y) */
     double coxa_mass, femur_mass, tibia_mass, foot_mass;

@@ -1,4 +1,4 @@
-/* Chaos-control CPG (paper 2.1, eqs 1-4; SPEC 2).
+/* Chaos-control CPG (paper 2.1, eqs 1-4; docs/spec.md section 2).
  * Two sigmoid neurons run p free steps, then one controlled step: the control
  * input c = mu W (x(t) - x(t-p)) pushes the chaotic map onto a period-p orbit. */
 #include "hx_math.h"

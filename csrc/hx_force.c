@@ -1,4 +1,4 @@
-/* Contact-force feedback (paper 2.5, Figs 6-7; SPEC 6). In stance the foot is
+/* Contact-force feedback (paper 2.5, Figs 6-7; docs/spec.md section 6). In stance the foot is
  * pushed down until it feels load and held there; in swing, with no reading, or
  * with feedback off, the offset returns to the predefined trajectory no faster
  * than the swing itself moves (2/W per step), so the foot target never jumps. */

@@ -1,4 +1,4 @@
-/* Inverse and forward kinematics of one leg (paper 2.4, eqs 13-19; SPEC 5).
+/* Inverse and forward kinematics of one leg (paper 2.4, eqs 13-19; docs/spec.md section 5).
  * Knee-up branch, in three atan2 and two square roots (no acos, no division but
  * atan2's own): cheap on a soft-float Cortex-M3. Out-of-reach targets are moved
  * to the nearest reachable point along the line from the CTr joint; joint

@@ -1,4 +1,4 @@
-/* Post-processing and delay line (paper 2.2, eq 5; SPEC 3).
+/* Post-processing and delay line (paper 2.2, eq 5; docs/spec.md section 3).
  * Once per window W = 2p + 1 the CPG output kicks a hysteresis latch; an
  * integrator rises -1 -> +1 in one window while the latch is high (swing) and
  * falls back over p - 1 windows (stance). A delay line spreads it over the legs. */

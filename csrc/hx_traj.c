@@ -1,4 +1,4 @@
-/* Foot trajectory (paper 2.3, eqs 6-8; SPEC 4), normalised: ty = s in [-1, 1],
+/* Foot trajectory (paper 2.3, eqs 6-8; docs/spec.md section 4), normalised: ty = s in [-1, 1],
  * tz in [0, 1] lifts the foot during swing (tent of eq 8, or a semicircle). */
 #include <math.h>
 

@@ -1,6 +1,10 @@
-"""Command line: `hexapod walk` (a simulated walk), `hexapod experiment` (the paper's
-section-4 experiments), `hexapod gaits` (the controller alone, SPEC 3), `hexapod
-emulate` / `bus scan` / `bench` (the servo bus), `hexapod firmware` (the firmware).
+"""hexapod: the adaptive locomotion controller of Chen et al. 2014, its simulation, its
+servo bus and its firmware.
+
+  walk, replay        a simulated walk (report, plots, video) and its video again
+  experiment, gaits   the paper's experiments; the controller's gait table
+  emulate, bus, bench the servo bus: a virtual one, tools, the controller on servos
+  firmware            build, size, or run in QEMU
 
 Every argument and input file is checked before any work starts; a bad one ends the
 command with one line naming it and exit status 2. Other failures print one line and
@@ -18,6 +22,14 @@ NAMES = {p: name for name, p in GAITS.items()}
 MAX_SECONDS = 3600.0     # a simulated walk: an hour of robot time is already hours of CPU
 MAX_GAIT_STEPS = 200_000  # about 90 MB of controller output
 MAX_FIRMWARE_TICKS = 100_000
+
+
+def emit_json(command, settings, results):
+    """The one JSON shape of every --json output (docs/cli.md)."""
+    from . import __version__
+    from .run import _jsonable
+    print(json.dumps({"command": command, "version": __version__, "settings": settings,
+                      "results": results}, default=_jsonable))
 
 
 class UsageError(Exception):
@@ -99,7 +111,8 @@ def cmd_gaits(args):
         png = os.path.join(args.out, "gaits.png")
         plots.gait_diagram(panels, png, dt=Params().dt)
     if args.json:
-        print(json.dumps({"implementation": core.IMPLEMENTATION, "gaits": rows}, indent=2))
+        emit_json("gaits", {"periods": periods, "steps": args.steps,
+                            "implementation": core.IMPLEMENTATION}, {"gaits": rows})
         return 0
     print(f"{'p':>3} {'gait':<11} {'period':>6} {'swing':>5}  {'steps to periodic':>17}  "
           "who swings together (in order)")
@@ -178,7 +191,7 @@ def cmd_walk(args):
             files["video"] = os.path.basename(_video(log, w.params, w.terrain, os.path.join(
                 args.out, "walk.mp4"), title, quiet=args.json))
     if args.json:
-        print(json.dumps(m))
+        emit_json("walk", w, m)
         return 0
     print(f"walk: p = {w.period} ({NAMES.get(w.period, '-')}), {w.terrain.kind} ground"
           + (f" (seed {w.terrain.seed})" if w.terrain.kind == "rough" else "")
@@ -237,7 +250,8 @@ def cmd_experiment(args):
             print(text)
             print(f"figure: {fig}\n")
     if args.json:
-        print(json.dumps(results))
+        emit_json("experiment", {"names": names, "seeds": args.seeds,
+                                 "seconds": args.seconds}, results)
     return 0
 
 
@@ -314,6 +328,19 @@ def load_calibration(path, protocol):
         raise UsageError(f"--calibration {path}: written for protocol {cal.protocol}, "
                          f"the bus speaks --protocol {protocol}")
     return cal
+
+
+def cmd_bus_calibration(args):
+    from .bus import calibration
+    if os.path.exists(args.file):
+        raise UsageError(f"{args.file}: exists; not overwritten")
+    try:
+        calibration.default(args.protocol).save(args.file)
+    except OSError as e:
+        raise UsageError(f"{args.file}: cannot write it ({e.strerror})") from None
+    print(f"default joint map for protocol {args.protocol} written to {args.file}: set each "
+          "joint's servo_id, zero (servo units at joint angle 0), sign and limits (rad)")
+    return 0
 
 
 def cmd_bench(args):
@@ -411,107 +438,161 @@ class Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
+class Help(argparse.RawDescriptionHelpFormatter):
+    """Each option's default after its sentence (where it has one); descriptions kept as
+    written."""
+
+    def _get_help_string(self, action):
+        h = action.help or ""
+        if action.default not in (None, False, argparse.SUPPRESS) and "%(default)" not in h \
+                and action.option_strings:
+            h += " (default: %(default)s)"
+        return h
+
+
 def build_parser():
-    ap = Parser(prog="hexapod", description=__doc__,
-                formatter_class=argparse.RawDescriptionHelpFormatter)
     from . import __version__
+    ap = Parser(prog="hexapod", description=__doc__, formatter_class=Help)
     ap.add_argument("--version", action="version", version=f"hexapod {__version__}")
     ap.add_argument("--debug", action="store_true",
                     help="show tracebacks (also HEXAPOD_DEBUG=1)")
-    sub = ap.add_subparsers(dest="cmd", required=True, parser_class=Parser)
-    g = sub.add_parser("gaits", help="gait table and diagram of the controller alone (SPEC 3)")
-    g.add_argument("--period", type=_period, action="append",
-                   help="CPG period (repeatable; default 4 5 6 8 9)")
-    g.add_argument("--steps", type=number(400, MAX_GAIT_STEPS, integer=True), default=3000,
-                   help="steps from reset (default 3000)")
-    g.add_argument("--out", default="out/gaits", help="directory for gaits.png ('' for none)")
-    g.add_argument("--json", action="store_true", help="print the table as JSON")
-    g.add_argument("--pure", action="store_true", help="use the pure-Python reference")
-    g.set_defaults(func=cmd_gaits)
+    sub = ap.add_subparsers(dest="cmd", required=True, parser_class=Parser, metavar="COMMAND")
 
-    w = sub.add_parser("walk", help="a simulated walk on ODE, with its report and plots")
-    w.add_argument("--gait", choices=sorted(GAITS), default="tripod")
-    w.add_argument("--period", type=_period, help="CPG period (overrides --gait)")
-    w.add_argument("--terrain", choices=["flat", "rough"], default="flat")
+    def cmd(name, help, func):
+        sp = sub.add_parser(name, help=help, description=help[0].upper() + help[1:] + ".",
+                            formatter_class=Help)
+        sp.set_defaults(func=func)
+        return sp
+
+    def json_arg(sp):
+        sp.add_argument("--json", action="store_true",
+                        help="print {command, version, settings, results} as one JSON "
+                             "object instead of the text report (docs/cli.md)")
+
+    g = cmd("gaits", "the gait table and diagram of the controller alone, no robot "
+                     "(docs/spec.md section 3)", cmd_gaits)
+    g.add_argument("--period", type=_period, action="append", metavar="P",
+                   help="a CPG period 1..12; repeat the option for several "
+                        "(default: 4, 5, 6, 8 and 9)")
+    g.add_argument("--steps", type=number(400, MAX_GAIT_STEPS, integer=True), default=3000,
+                   help="controller steps from reset, per period")
+    g.add_argument("--out", default="out/gaits", help="directory for gaits.png ('' for none)")
+    json_arg(g)
+    g.add_argument("--pure", action="store_true", help="use the pure-Python reference")
+
+    w = cmd("walk", "a simulated walk on ODE, with its report, plots and video", cmd_walk)
+    w.add_argument("--gait", choices=sorted(GAITS), default="tripod",
+                   help="the gait, by name (4 tripod, 5 tetrapod, 6 transition, 8 wave-fast, "
+                        "9 wave-slow)")
+    w.add_argument("--period", type=_period, metavar="P",
+                   help="the CPG period 1..12 instead of --gait")
+    w.add_argument("--terrain", choices=["flat", "rough"], default="flat",
+                   help="flat ground, or 10 cm cells 0-3.5 cm high (seeded)")
     w.add_argument("--seed", type=number(0, 2**32 - 1, integer=True), default=0,
-                   help="rough-terrain seed")
+                   help="the rough terrain's seed")
     w.add_argument("--seconds", type=number(2.0, MAX_SECONDS), default=10.0,
-                   help="length of the walk; at least 2 (1.5 s of hand-over and settling "
-                        "are left out of the metrics)")
-    w.add_argument("--no-feedback", action="store_true", help="force feedback off")
+                   help="length of the walk, s; at least 2 (the first 1.5 s, hand-over "
+                        "and settling, are left out of the metrics)")
+    w.add_argument("--no-feedback", action="store_true", help="contact-force feedback off")
     w.add_argument("--forward-model", action="store_true",
                    help="the paper's baseline: leg signals straight to joints, no IK")
-    w.add_argument("--switch-to", type=_period, help="switch to this period ...")
-    w.add_argument("--at", type=number(0.0, MAX_SECONDS), help="... at this time (s)")
+    w.add_argument("--switch-to", type=_period, metavar="P",
+                   help="change the gait to this period during the walk (with --at)")
+    w.add_argument("--at", type=number(0.0, MAX_SECONDS), metavar="T",
+                   help="when --switch-to happens, s from the start")
     w.add_argument("--stepper", choices=["world", "quick"], default="world",
-                   help="dWorldStep 5 ms (default, accurate) or QuickStep 5 ms x 100 "
-                        "iterations (faster, 1.6 mm more sag; docs/simulation.md)")
-    w.add_argument("--out", default="out/walk", help="directory for log and plots ('' for none)")
-    w.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
+                   help="dWorldStep 5 ms (accurate) or QuickStep 5 ms x 100 iterations "
+                        "(faster, 1.6 mm more sag; docs/simulation.md)")
+    w.add_argument("--out", default="out/walk",
+                   help="directory for log.npz, metrics.json and the plots ('' for none)")
+    json_arg(w)
     w.add_argument("--video", action="store_true",
-                   help="also write walk.mp4 (25 fps, real time) in --out, rendered from "
+                   help="also write walk.mp4 in --out (25 fps, real time), rendered from "
                         "the saved log")
-    w.set_defaults(func=cmd_walk)
 
-    rp = sub.add_parser("replay", help="a walk's video, rendered from its saved log")
-    rp.add_argument("log", help="a walk's --out directory or its log.npz")
-    rp.add_argument("--video", help="the video file (default: walk.mp4 beside the log; "
-                                    "a .gif needs no ffmpeg)")
-    rp.set_defaults(func=cmd_replay)
+    rp = cmd("replay", "a walk's video, rendered from its saved log", cmd_replay)
+    rp.add_argument("log", help="a walk's --out directory, or its log.npz")
+    rp.add_argument("--video", metavar="FILE",
+                    help="the video to write (default: walk.mp4 beside the log; a .gif "
+                         "needs no ffmpeg)")
 
-    e = sub.add_parser("experiment", help="the paper's section-4 experiments (SPEC 8)")
+    e = cmd("experiment", "the paper's section-4 experiments side by side, with figures "
+                          "(docs/spec.md section 8)", cmd_experiment)
     e.add_argument("name", choices=["gaits", "ik", "feedback-flat", "feedback-rough",
-                                     "transition", "all"])
+                                     "transition", "all"], help="which experiment")
     e.add_argument("--seeds", type=number(1, 1000, integer=True), default=10,
-                   help="rough-terrain seeds (default 10)")
+                   help="rough-terrain seeds per configuration")
     e.add_argument("--seconds", type=number(2.0, MAX_SECONDS), default=10.0,
-                   help="length of each walk")
+                   help="length of each walk, s")
     e.add_argument("--out", default="out/experiments", help="directory for the figures")
-    e.add_argument("--json", action="store_true")
-    e.set_defaults(func=cmd_experiment)
+    json_arg(e)
 
-    em = sub.add_parser("emulate", help="a virtual servo bus on a pseudo-terminal")
-    em.add_argument("--protocol", type=int, choices=[1, 2], default=1)
-    em.add_argument("--baud", type=number(1200, 10_500_000, integer=True), default=1_000_000)
-    em.add_argument("--pace", action="store_true", help="deliver bytes at the wire rate")
-    em.add_argument("--link", help="also reach the port by this symlink, kept across "
-                                   "an unplug (SIGUSR1), as udev's /dev/serial/by-id")
-    em.set_defaults(func=cmd_emulate)
+    em = cmd("emulate", "a virtual servo bus on a pseudo-terminal: 19 servos and the "
+                        "foot-sensor node (prints the port's path)", cmd_emulate)
+    em.add_argument("--protocol", type=int, choices=[1, 2], default=1,
+                    help="Dynamixel protocol: 1 (RX-28 servos) or 2 (XM430)")
+    em.add_argument("--baud", type=number(1200, 10_500_000, integer=True), default=1_000_000,
+                    help="the wire's bit rate (for --pace)")
+    em.add_argument("--pace", action="store_true",
+                    help="deliver each reply when a real wire would have")
+    em.add_argument("--link", metavar="PATH",
+                    help="also reach the port by this symlink, kept across an unplug "
+                         "(SIGUSR1), as udev's /dev/serial/by-id")
 
     def bus_args(sp):
-        sp.add_argument("--port", required=True)
-        sp.add_argument("--protocol", type=int, choices=[1, 2], default=1)
+        sp.add_argument("--port", required=True,
+                        help="the serial port (a USB-RS485 adapter, or `hexapod emulate`'s)")
+        sp.add_argument("--protocol", type=int, choices=[1, 2], default=1,
+                        help="Dynamixel protocol 1 or 2")
         sp.add_argument("--baud", type=number(1200, 10_500_000, integer=True),
-                        default=1_000_000)
+                        default=1_000_000, help="bit rate")
         sp.add_argument("--timeout", type=number(0.0, 10.0, lo_open=True), default=0.02,
-                        help="s per reply (default 0.02)")
+                        help="s to wait for each reply")
 
-    b = sub.add_parser("bus", help="servo bus tools")
-    bsub = b.add_subparsers(dest="bus_cmd", required=True)
-    sc = bsub.add_parser("scan", help="ping every ID and list who answers")
+    b = cmd("bus", "servo bus tools: scan, calibration", None)
+    bsub = b.add_subparsers(dest="bus_cmd", required=True, parser_class=Parser,
+                            metavar="TOOL")
+    sc = bsub.add_parser("scan", help="ping every ID in a range and list who answers",
+                         formatter_class=Help)
     bus_args(sc)
-    sc.add_argument("--first", type=number(0, 252, integer=True), default=0)
-    sc.add_argument("--last", type=number(0, 252, integer=True), default=252)
+    sc.add_argument("--first", type=number(0, 252, integer=True), default=0,
+                    help="first ID to ping")
+    sc.add_argument("--last", type=number(0, 252, integer=True), default=252,
+                    help="last ID to ping")
     sc.set_defaults(func=cmd_bus_scan)
+    ca = bsub.add_parser("calibration", help="write the default joint map (servo IDs 1-19, "
+                                             "centred, the parameter set's limits) to edit",
+                         formatter_class=Help)
+    ca.add_argument("file", help="the JSON file to write (refuses to overwrite)")
+    ca.add_argument("--protocol", type=int, choices=[1, 2], default=1,
+                    help="Dynamixel protocol of the servos")
+    ca.set_defaults(func=cmd_bus_calibration)
 
-    bn = sub.add_parser("bench", help="run the controller on real servos (or the emulator)")
+    bn = cmd("bench", "the controller on real servos (or the emulator) at 50 Hz; torque "
+                      "off and verified however it ends", cmd_bench)
     bus_args(bn)
-    bn.add_argument("--gait", choices=sorted(GAITS), default="tripod")
-    bn.add_argument("--period", type=_period)
-    bn.add_argument("--seconds", type=number(0.0, 86400.0, lo_open=True), default=10.0)
+    bn.add_argument("--gait", choices=sorted(GAITS), default="tripod", help="the gait")
+    bn.add_argument("--period", type=_period, metavar="P",
+                    help="the CPG period 1..12 instead of --gait")
+    bn.add_argument("--seconds", type=number(0.0, 86400.0, lo_open=True), default=10.0,
+                    help="how long to walk, s")
     bn.add_argument("--ramp", type=number(0.0, 60.0), default=1.0,
-                    help="torque ramp at start, s")
-    bn.add_argument("--calibration", help="joint map JSON (default: IDs 1-19, centred)")
-    bn.set_defaults(func=cmd_bench)
+                    help="s over which the torque limit rises from 0 at the start")
+    bn.add_argument("--calibration", metavar="FILE",
+                    help="the joint map, JSON (`hexapod bus calibration` writes one; "
+                         "default: IDs 1-19, centred)")
 
-    fw = sub.add_parser("firmware", help="build, size or run (in QEMU) the firmware")
-    fw.add_argument("action", choices=["build", "size", "run"])
+    fw = cmd("firmware", "build, size or run (in QEMU) the firmware, from a source "
+                         "checkout", cmd_firmware)
+    fw.add_argument("action", choices=["build", "size", "run"],
+                    help="build the images, print the LPC1752 image's size, or boot the "
+                         "mps2-an385 image in QEMU on a scripted walk")
     fw.add_argument("--board", action="append", choices=["lpc1752", "mps2_an385", "host"],
-                    help="for build (repeatable; default lpc1752)")
+                    help="for build: the board; repeat for several (default: lpc1752)")
     fw.add_argument("--ticks", type=number(1, MAX_FIRMWARE_TICKS, integer=True), default=500,
-                    help="for run: scripted ticks")
-    fw.add_argument("--commands", default="t\n", help="for run: command-channel input")
-    fw.set_defaults(func=cmd_firmware)
+                    help="for run: scripted control ticks")
+    fw.add_argument("--commands", default="t\n",
+                    help="for run: what to send on the command channel (docs/firmware.md)")
     return ap
 
 

@@ -1,4 +1,4 @@
-"""The gait table of SPEC 3, measured from the controller alone (no robot).
+"""The gait table of docs/spec.md section 3, measured from the controller alone (no robot).
 
 For a period p: run from reset with no force readings' influence (feedback
 off), find when the swing/stance pattern becomes periodic, the period, swing

@@ -1,4 +1,4 @@
-"""The parameter set: controller constants and robot model (SPEC sections 2-7).
+"""The parameter set: controller constants and robot model (docs/spec.md, sections 2-7).
 
 Mirrors `hx_params` in csrc/hx.h field for field and in the same order;
 tests/test_params.py proves the C defaults equal these.
@@ -73,7 +73,7 @@ class Params:
     dz_min: float = -0.5
     dz_max: float = 0.5
     gravity: float = 9.81
-    # robot model (SPEC 7)
+    # robot model (docs/spec.md section 7)
     body_length: float = 0.36
     body_width: float = 0.14
     body_height: float = 0.05

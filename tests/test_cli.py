@@ -11,7 +11,8 @@ def test_gaits_json_and_png(tmp_path, capsys):
     assert main(["gaits", "--period", "4", "--period", "1", "--json", "--out",
                  str(tmp_path)]) == 0
     doc = json.loads(capsys.readouterr().out)
-    rows = {r["period"]: r for r in doc["gaits"]}
+    assert doc["command"] == "gaits" and doc["settings"]["periods"] == [4, 1]
+    rows = {r["period"]: r for r in doc["results"]["gaits"]}
     assert rows[4]["measured_period"] == 36 and rows[4]["swing_steps"] == [9] * 6
     assert rows[1]["stands_still"]
     png = tmp_path / "gaits.png"
@@ -36,7 +37,9 @@ def test_walk_json_and_report(tmp_path, capsys):
     assert main(["walk", "--gait", "tetrapod", "--seconds", "3", "--terrain", "rough",
                  "--seed", "4", "--switch-to", "6", "--at", "1.5", "--json",
                  "--out", str(tmp_path)]) == 0
-    m = json.loads(capsys.readouterr().out)
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["command"] == "walk" and doc["settings"]["terrain"]["seed"] == 4
+    m = doc["results"]
     assert m["forward_distance_m"] > 0.05 and not m["fell"]
     for f in ("log.npz", "metrics.json", "gait.png", "path.png", "height.png",
               "attitude.png", "foot_z.png"):
@@ -54,7 +57,7 @@ def test_walk_rejects_bad_switch(capsys):
 def test_experiment_gaits_short(tmp_path, capsys):
     assert main(["experiment", "gaits", "--seconds", "2", "--json", "--out",
                  str(tmp_path)]) == 0
-    res = json.loads(capsys.readouterr().out)["gaits"]["summary"]
+    res = json.loads(capsys.readouterr().out)["results"]["gaits"]["summary"]
     speeds = [res[f"p = {p}"]["speed_m_s"][0] for p in (4, 5, 6, 8, 9)]
     assert speeds == sorted(speeds, reverse=True) and abs(res["p = 1"]["speed_m_s"][0]) < 1e-3
     assert (tmp_path / "gaits.png").stat().st_size > 0

@@ -1,4 +1,4 @@
-"""SPEC 3: the gait table, reproduced from reset by the controller alone."""
+"""docs/spec.md section 3: the gait table, reproduced from reset by the controller alone."""
 import numpy as np
 import pytest
 
@@ -12,7 +12,7 @@ TABLE = {
     8: (17, [{"RH"}, {"RM"}, {"RF"}, {"LH"}, {"LM"}, {"LF"}], 346),
     9: (19, [{"RH"}, {"RM"}, {"RF"}, {"LH"}, {"LM"}, {"LF"}], 505),
 }
-MARGIN = 1.1  # steps-to-periodic may exceed SPEC's "about" figure by 10%
+MARGIN = 1.1  # steps-to-periodic may exceed the spec's "about" figure by 10%
 
 
 @pytest.mark.parametrize("p", sorted(TABLE))
@@ -34,7 +34,7 @@ def test_p1_stands_still(core):
 
 @pytest.mark.parametrize("p", [2, 3, 7, 10])
 def test_unusable_periods_give_no_steady_gait(p):
-    """SPEC 3: p = 2 never switches; 3, 7 and 10 give no gait with equal legs."""
+    """docs/spec.md section 3: p = 2 never switches; 3, 7 and 10 give no gait with equal legs."""
     from hexapod import _core
     row, _ = gaits.analyze(_core, p, steps=4000)
     clean = (row["measured_period"] == gaits.gait_period(p)
@@ -56,8 +56,8 @@ def test_switch_6_to_8_is_smooth_and_periodic(core, switch_at):
 
 
 def test_latch_reset_variant_jumps():
-    """Why latch_reset is off by default: SPEC 3's integrator reset, taken literally,
-    makes the leg signals jump after a gait switch (SPEC promises <= 2/13)."""
+    """Why latch_reset is off by default: docs/spec.md section 3's integrator reset, taken literally,
+    makes the leg signals jump after a gait switch (docs/spec.md promises <= 2/13)."""
     from hexapod import _core
     periods = np.full(2200, 6, np.int32)
     periods[1000:] = 8

@@ -1,4 +1,4 @@
-"""SPEC 5: FK(IK(p)) = p over the reachable workspace; unreachable targets clamped."""
+"""docs/spec.md section 5: FK(IK(p)) = p over the reachable workspace; unreachable targets clamped."""
 import math
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Chaos-control CPG (paper 2.1, eqs 1-4; SPEC 2): mirror of csrc/hx_cpg.c."""
+"""Chaos-control CPG (paper 2.1, eqs 1-4; docs/spec.md section 2): mirror of csrc/hx_cpg.c."""
 from ..params import PMAX
 from .hx_math import hx_sigmoid
 

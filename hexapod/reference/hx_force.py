@@ -1,4 +1,4 @@
-"""Contact-force feedback (paper 2.5; SPEC 6): mirror of csrc/hx_force.c."""
+"""Contact-force feedback (paper 2.5; docs/spec.md section 6): mirror of csrc/hx_force.c."""
 from ..params import FB_NONE, FB_S1, FB_S2, FB_S3, FB_S4
 
 

@@ -1,4 +1,4 @@
-"""Inverse and forward kinematics of one leg (SPEC 5): mirror of csrc/hx_ik.c."""
+"""Inverse and forward kinematics of one leg (docs/spec.md section 5): mirror of csrc/hx_ik.c."""
 import math
 
 from .hx_math import hx_atan2, hx_sincos, is_finite

@@ -1,4 +1,4 @@
-"""Foot trajectory (paper 2.3, eqs 6-8; SPEC 4): mirror of csrc/hx_traj.c."""
+"""Foot trajectory (paper 2.3, eqs 6-8; docs/spec.md section 4): mirror of csrc/hx_traj.c."""
 import math
 
 from ..params import SWING_SEMICIRCLE

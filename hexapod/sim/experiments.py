@@ -1,4 +1,4 @@
-"""The paper's section-4 experiments (SPEC 8) in the simulation, each a side-by-side
+"""The paper's section-4 experiments (docs/spec.md section 8) in the simulation, each a side-by-side
 comparison with a figure. Random terrain is averaged over seeds (mean and sd)."""
 import os
 from concurrent.futures import ThreadPoolExecutor

@@ -1,7 +1,7 @@
 /* NXP LPC1752 (Cortex-M3, 100 MHz, no FPU): UART1 in RS-485 mode with automatic
  * direction control at 1 Mbps is the servo bus, UART0 (115200) the command channel,
  * ADC channels 0-5 the six foot sensors, SysTick the 20 ms control tick.
- * Register facts: ../shared/FIRMWARE.md, cross-read from public LPC17xx headers; check
+ * Register values: docs/firmware.md, cross-read from public LPC17xx headers; check
  * against NXP UM10360 before trusting them on hardware.
  *
  * Foot-sensor calibration: each load cell's amplifier gives 0.33 V at no load and

@@ -1,0 +1,58 @@
+"""Watching a walk: the public simulate(), the video rendered from a saved log, replay."""
+import imageio.v2 as imageio
+import numpy as np
+import pytest
+
+import hexapod
+from hexapod import video
+from hexapod.cli import main
+
+
+@pytest.fixture(scope="module")
+def walk(tmp_path_factory):
+    out = tmp_path_factory.mktemp("walk")
+    r = hexapod.simulate(period=5, terrain="rough", seed=2, seconds=1.2, isolated=True)
+    r.save(out)
+    return r, out
+
+
+def test_simulate_is_public_and_isolated(walk):
+    r, out = walk
+    assert r.log["t"].shape == (60,) and r.walk.terrain.seed == 2
+    assert r.metrics["forward_distance_m"] > 0.0
+    # the truth the video draws: the six legs' joints and the two body halves
+    assert np.isfinite(r.log["skeleton"]).all() and r.log["skeleton"].shape == (60, 6, 4, 3)
+    assert np.allclose(r.log["skeleton"][:, :, 3], r.log["feet"])
+    hips = r.log["skeleton"][0, :, 0]
+    assert (hips[:3, 0] > 0).all() and (hips[3:, 0] < 0).all()  # RF RM RH right (+x)
+    assert hips[0, 1] > hips[1, 1] > hips[2, 1]                  # front to hind
+
+
+def test_video_from_the_log(walk, tmp_path):
+    r, out = walk
+    log, params, terrain, meta = video.load_log(out)
+    assert terrain == r.walk.terrain and params == r.walk.params
+    a = video.render(log, params, terrain, tmp_path / "a.mp4", fps=25)
+    frames = np.array([f for f in imageio.get_reader(a)])
+    assert frames.shape == (30, 720, 960, 3)   # 1.2 s in real time at 25 fps
+    assert np.abs(frames[0].astype(int) - frames[-1]).mean() > 0.5  # it moves
+    b = video.render(log, params, terrain, tmp_path / "b.mp4", fps=25)
+    assert np.array_equal(frames, np.array([f for f in imageio.get_reader(b)]))
+
+
+def test_replay_command_and_gif(walk, tmp_path, capsys):
+    _, out = walk
+    assert main(["replay", str(out / "log.npz"), "--video", str(tmp_path / "w.gif")]) == 0
+    assert capsys.readouterr().out.strip().endswith("w.gif")
+    gif = imageio.mimread(tmp_path / "w.gif")
+    assert len(gif) == 30
+    assert main(["replay", str(tmp_path / "nothing")]) == 2
+    assert "no such log" in capsys.readouterr().err
+
+
+def test_replay_refuses_a_log_without_a_skeleton(walk, tmp_path, capsys):
+    r, _ = walk
+    log = dict(r.log, skeleton=np.full_like(r.log["skeleton"], np.nan))
+    hexapod.Result(r.walk, log, r.metrics).save(tmp_path)
+    assert main(["replay", str(tmp_path)]) == 2
+    assert "no simulated skeleton" in capsys.readouterr().err
