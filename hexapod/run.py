@@ -4,38 +4,12 @@ Each control step: read sensors -> controller step -> write joint targets -> adv
 The log holds, per step, what went in and out and (for the simulation) the truth.
 """
 import json
-import sys
-import time
 from dataclasses import asdict
 
 import numpy as np
+from tqdm import tqdm
 
 from .params import NJOINTS, NLEGS
-
-
-class Progress:
-    """A one-line progress bar on stderr; enabled=None: only when stderr is a terminal."""
-
-    def __init__(self, total, label, enabled=None):
-        self.total, self.label = total, label
-        self.enabled = sys.stderr.isatty() if enabled is None else enabled
-        self.t0 = time.perf_counter()
-        self.last = -1
-
-    def update(self, k):
-        if not self.enabled:
-            return
-        pct = int(100 * (k + 1) / self.total)
-        if pct != self.last:
-            self.last = pct
-            el = time.perf_counter() - self.t0
-            bar = "#" * (pct // 4) + "." * (25 - pct // 4)
-            sys.stderr.write(f"\r{self.label} [{bar}] {pct:3d}%  {el:5.1f} s")
-            sys.stderr.flush()
-
-    def done(self):
-        if self.enabled:
-            sys.stderr.write("\n")
 
 
 def run(controller, backend, steps, schedule=None, progress=False, label="walk",
@@ -58,7 +32,9 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
         "skeleton": np.full((steps, NLEGS, 4, 3), np.nan),
         "halves": np.full((steps, 2, 3, 4), np.nan),
     }
-    bar = Progress(steps, label, enabled=progress) if progress is not False else None
+    # progress: None = a bar when stderr is a terminal, True always, False never
+    bar = tqdm(total=steps, desc=label, unit="step", leave=False,
+               disable=None if progress is None else not progress)
     for k in range(steps):
         if k in schedule:
             controller.set_period(schedule[k])
@@ -84,10 +60,8 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
         for key, value in s.extra.items():
             log[key][k] = value
         backend.advance()
-        if bar:
-            bar.update(k)
-    if bar:
-        bar.done()
+        bar.update()
+    bar.close()
     return log
 
 

@@ -134,3 +134,17 @@ def test_exception_in_collision_callback_is_reraised():
         robot._contact = None  # the next contact fails inside ODE's callback
         with pytest.raises(AttributeError):
             robot.physics_step()
+
+
+def test_ode_messages_are_formatted_once(capfd):
+    """ODE's messages arrive as a format and a va_list: shown expanded, once each."""
+    import ctypes
+    import platform
+
+    from hexapod.sim import ode
+    L = ode.lib()
+    for v in (-1.25e-9, -3e-9):
+        L.dll.dMessage(4711, b"LCP internal error, s <= 0 (s=%.4e)", ctypes.c_double(v))
+    err = capfd.readouterr().err
+    want = "(s=-1.2500e-09)" if platform.machine() == "x86_64" else "(s=%.4e)"
+    assert err == f"ODE message 4711 (shown once): LCP internal error, s <= 0 {want}\n"

@@ -4,6 +4,7 @@ import os
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
+from tqdm import tqdm
 
 from .metrics import measured_stance
 from ..params import MODEL_FORWARD, Params
@@ -24,10 +25,16 @@ def _metrics_only(w):
     return run_walk(w)[1]
 
 
-def run_walks(walks, jobs=2):
-    """Metrics of each walk, each in its own process (see sim.isolated), two at a time."""
-    with ThreadPoolExecutor(jobs) as ex:
-        return list(ex.map(lambda w: call_isolated(_metrics_only, w), walks))
+def run_walks(walks, jobs=2, label="walks"):
+    """Metrics of each walk, each in its own process (see sim.isolated), two at a time,
+    with a progress bar on a terminal."""
+    with ThreadPoolExecutor(jobs) as ex, tqdm(total=len(walks), desc=label, unit="walk",
+                                             leave=False) as bar:
+        def one(w):
+            m = call_isolated(_metrics_only, w)
+            bar.update()
+            return m
+        return list(ex.map(one, walks))
 
 
 def summarize(groups):
@@ -87,7 +94,7 @@ def experiment(name, seeds=10, seconds=10.0, outdir="out/experiments"):
     fig = os.path.join(outdir, f"{name}.png")
     if name == "gaits":
         ps = [1, 4, 5, 6, 8, 9]
-        ms = run_walks([Walk(period=p, seconds=seconds) for p in ps])
+        ms = run_walks([Walk(period=p, seconds=seconds) for p in ps], label=name)
         summary = summarize({f"p = {p}": [m] for p, m in zip(ps, ms)})
         keys = ["speed_m_s", "gait_agreement", "straightness", "height_sd_m"]
         title = "gaits on flat ground: speed falls as p rises; p = 1 stands still"
@@ -96,7 +103,7 @@ def experiment(name, seeds=10, seconds=10.0, outdir="out/experiments"):
         for p in (4, 8):
             for label, model in (("IK", 0), ("forward model", MODEL_FORWARD)):
                 w = Walk(period=p, seconds=seconds, params=Params(model=model))
-                groups[f"p={p} {label}"] = run_walks([w])
+                groups[f"p={p} {label}"] = run_walks([w], label=f"{name} p={p} {label}")
         summary = summarize(groups)
         keys = ["straightness", "lateral_sway_rms_m", "lateral_deviation_m", "roll_rms_deg"]
         title = "inverse kinematics vs forward model, flat ground (paper Fig. 12)"
@@ -109,7 +116,7 @@ def experiment(name, seeds=10, seconds=10.0, outdir="out/experiments"):
                             else [Terrain()])
                 groups[f"p={p} {label}"] = run_walks(
                     [Walk(period=p, seconds=seconds, terrain=t, params=Params(feedback=fb))
-                     for t in terrains])
+                     for t in terrains], label=f"{name} p={p} {label}")
         summary = summarize(groups)
         keys = ["straightness", "height_sd_m", "roll_rms_deg", "pitch_rms_deg"]
         title = (f"force feedback on rough ground, {seeds} seeds (paper Figs 13-16)" if rough

@@ -125,13 +125,34 @@ class OdeError(RuntimeError):
     """A failure of the simulation (divergence, bad configuration, ODE refused)."""
 
 
+def _formatter():
+    """vsnprintf from the C library, to expand ODE's messages with their own va_list: on
+    x86-64 a va_list argument is a pointer, which ctypes can pass on. Elsewhere (ARM64
+    passes it by value) the format is shown as it is."""
+    import platform
+    if platform.machine() not in ("x86_64", "AMD64"):
+        return None
+    try:
+        f = C.CDLL(None).vsnprintf
+    except (OSError, AttributeError):
+        return None
+    f.restype, f.argtypes = C.c_int, [C.c_char_p, C.c_size_t, C.c_char_p, C.c_void_p]
+    return f
+
+
 def _message(kind):
     seen = set()
+    vsnprintf = _formatter()
 
-    def handler(num, msg, _ap):  # the format arguments are not expanded (va_list)
+    def handler(num, msg, ap):
+        text = msg.decode(errors="replace")
+        if vsnprintf is not None and ap:
+            buf = C.create_string_buffer(512)
+            if vsnprintf(buf, len(buf), msg, ap) >= 0:
+                text = buf.value.decode(errors="replace")
         if (num, msg) not in seen:  # once per process: ODE repeats some every step
             seen.add((num, msg))
-            sys.stderr.write(f"ODE {kind} {num} (shown once): {msg.decode(errors='replace')}\n")
+            sys.stderr.write(f"ODE {kind} {num} (shown once): {text}\n")
     return MessageFunction(handler)
 
 
