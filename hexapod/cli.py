@@ -148,8 +148,19 @@ def _walk_from_args(args):
                 switch_at=args.at)
 
 
+def walk_title(w):
+    """p, gait name(s), terrain: the walk's one-line name in plots and videos."""
+    gait = f"p = {w.period} ({NAMES.get(w.period, '-')})"
+    if w.switch_to is not None:
+        gait += f" -> {w.switch_to} ({NAMES.get(w.switch_to, '-')}) at {w.switch_at:g} s"
+    return f"{gait}, {w.terrain.kind}" + (f" seed {w.terrain.seed}"
+                                          if w.terrain.kind == "rough" else "")
+
+
 def print_metrics(m, file=sys.stdout):
-    rows = [("forward distance", f"{m['forward_distance_m']:.3f} m"),
+    rows = [("metrics over", f"t = {m['window_s'][0]:.2f} .. {m['window_s'][1]:.2f} s "
+                             "(hand-over and settling left out)"),
+            ("forward distance", f"{m['forward_distance_m']:.3f} m"),
             ("speed", f"{m['speed_m_s'] * 100:.1f} cm/s"),
             ("lateral deviation", f"{m['lateral_deviation_m'] * 100:+.1f} cm "
                                   f"(max {m['lateral_max_m'] * 100:.1f} cm)"),
@@ -184,9 +195,8 @@ def cmd_walk(args):
         save_log(os.path.join(args.out, "log.npz"), log, meta)
         with open(os.path.join(args.out, "metrics.json"), "w") as f:
             json.dump(m, f, indent=2)
-        title = f"p = {w.period} ({NAMES.get(w.period, '-')}), {w.terrain.kind}" + (
-            f" seed {w.terrain.seed}" if w.terrain.kind == "rough" else "")
-        files = plots.walk_report(log, w.params, m, args.out, title)
+        title = walk_title(w)
+        files = plots.walk_report(log, w.params, m, args.out, title, terrain=w.terrain)
         if args.video:
             files["video"] = os.path.basename(_video(log, w.params, w.terrain, os.path.join(
                 args.out, "walk.mp4"), title, quiet=args.json))

@@ -33,9 +33,14 @@ def gait_diagram(panels, path, dt=None):
     plt.close(fig)
 
 
-def walk_report(log, params, metrics, outdir, title):
-    """The walk's figures: gait diagram (controller vs foot sensors), body path, body
-    height, roll/pitch/yaw, one foot's z trace. Returns the file names written."""
+ZOOM_S = 3.0  # s: fast signals (feet, joints, CPG) are shown over the walk's last seconds
+FB_COLOURS = {1: "#fdd0a2", 2: "#e5f5e0", 3: "#c6dbef", 4: "#dadaeb"}  # S1..S4
+FB_NAMES = {1: "S1 fast depress", 2: "S2 hold", 3: "S3 slow elevate", 4: "S4 slow depress"}
+
+
+def walk_report(log, params, metrics, outdir, title, terrain=None):
+    """The walk's figures (docs/simulation.md lists what each shows). Returns
+    {name: file name} of those written."""
     import os
 
     import numpy as np
@@ -44,45 +49,157 @@ def walk_report(log, params, metrics, outdir, title):
 
     t = log["t"]
     files = {}
+
+    def save(fig, name):
+        fig.savefig(os.path.join(outdir, name + ".png"), dpi=110)
+        plt.close(fig)
+        files[name] = name + ".png"
+
     stance = measured_stance(log, params)
     n = min(len(t), 300)
-    gait_diagram([(f"{title}: controller swing (last {n} steps)", log["swing"][-n:]),
+    gait_diagram([(f"{title}: controller swing, last {n} steps (black bars: swing)",
+                   log["swing"][-n:]),
                   ("swing measured by the foot sensors (force <= F_L x static load)",
                    (~stance[-n:]).astype(np.int8))],
                  os.path.join(outdir, "gait.png"), dt=params.dt)
     files["gait"] = "gait.png"
 
-    fig, ax = plt.subplots(figsize=(5, 6))
-    ax.plot(log["body"][:, 0], log["body"][:, 1], lw=1)
-    ax.plot(log["body"][0, 0], log["body"][0, 1], "go", label="start")
-    ax.plot(log["body"][-1, 0], log["body"][-1, 1], "rs", label="end")
-    ax.set_xlabel("x (m, right)")
-    ax.set_ylabel("y (m, forward)")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_title(f"body path: {metrics['forward_distance_m']:.2f} m, "
-                 f"straightness {metrics['straightness']:.3f}", fontsize=9)
-    ax.legend(fontsize=8)
+    # the path: to scale over the ground, and its sideways part stretched
+    body = log["body"]
+    fig, (top, side) = plt.subplots(1, 2, figsize=(10, 6), width_ratios=[1, 1.2])
+    if terrain is not None and terrain.kind == "rough":
+        im = top.imshow(terrain_grid(terrain), origin="lower", cmap="YlOrBr", vmin=0,
+                        vmax=terrain.max_height * 1000, interpolation="nearest",
+                        extent=(*terrain.x_range, *terrain.y_range))
+        fig.colorbar(im, ax=top, label="cell height (mm)", shrink=0.6)
+        top.set_xlim(body[:, 0].min() - 0.3, body[:, 0].max() + 0.3)
+        top.set_ylim(body[:, 1].min() - 0.3, body[:, 1].max() + 0.3)
+    top.plot(body[:, 0], body[:, 1], lw=1.2, color="C0")
+    top.plot(*body[0, :2], "go", label="start")
+    top.plot(*body[-1, :2], "rs", label="end")
+    top.set_aspect("equal", adjustable="box")
+    top.set_xlabel("x (m, right)")
+    top.set_ylabel("y (m, forward)")
+    top.set_title("top view, to scale", fontsize=9)
+    top.legend(fontsize=8, loc="lower right")
+    side.plot((body[:, 0] - body[0, 0]) * 100, body[:, 1] - body[0, 1], lw=1.2)
+    side.axvline(0, color="0.6", lw=0.8)
+    side.set_xlabel("sideways from the start (cm): stretched")
+    side.set_ylabel("forward from the start (m)")
+    side.set_title(f"lateral deviation {metrics['lateral_deviation_m'] * 100:+.1f} cm, "
+                   f"heading {metrics['heading_drift_deg']:+.1f} deg", fontsize=9)
+    fig.suptitle(f"{title}: {metrics['forward_distance_m']:.2f} m in the window, "
+                 f"straightness {metrics['straightness']:.3f}", fontsize=10)
     fig.tight_layout()
-    fig.savefig(os.path.join(outdir, "path.png"), dpi=110)
-    plt.close(fig)
-    files["path"] = "path.png"
+    save(fig, "path")
 
-    def series(name, ys, labels, ylabel):
-        fig, ax = plt.subplots(figsize=(9, 3))
-        for y, lab in zip(ys, labels):
-            ax.plot(t, y, lw=0.8, label=lab)
+    def series(name, rows, ylabel, zoom=False, ylines=()):
+        k = slice(max(0, len(t) - int(ZOOM_S / params.dt)), None) if zoom else slice(None)
+        fig, ax = plt.subplots(figsize=(10, 3.2))
+        for y, lab in rows:
+            ax.plot(t[k], y[k], lw=0.9, label=lab)
+        for y in ylines:
+            ax.axhline(y, color="0.6", lw=0.7, ls="--")
         ax.set_xlabel("time (s)")
         ax.set_ylabel(ylabel)
-        ax.legend(fontsize=8, loc="upper right")
-        ax.set_title(title, fontsize=9, loc="left")
+        ax.legend(fontsize=8, loc="upper right", ncol=min(3, len(rows)))
+        ax.set_title(title + (f", last {ZOOM_S:g} s" if zoom else ""), fontsize=9, loc="left")
         fig.tight_layout()
-        fig.savefig(os.path.join(outdir, name + ".png"), dpi=110)
-        plt.close(fig)
-        files[name] = name + ".png"
+        save(fig, name)
 
-    series("height", [log["body"][:, 2] * 1000], ["body centre z"], "height (mm)")
-    series("attitude", [np.degrees(log["rpy"][:, i]) for i in range(3)],
-           ["roll", "pitch", "yaw"], "angle (deg)")
-    series("foot_z", [log["feet"][:, 0, 2] * 1000, log["forces"][:, 0]],
-           ["RF foot z (mm, world)", "RF foot force (N)"], "mm / N")
+    series("height", [(body[:, 2] * 1000, "body centre z above z = 0")], "height (mm)")
+    series("attitude", [(np.degrees(log["rpy"][:, i]), lab) for i, lab in
+                        enumerate(("roll (about y)", "pitch (about x)", "yaw (about z)"))],
+           "angle (deg)")
+
+    # one foot: height and force, each on its own axis
+    k = slice(max(0, len(t) - int(ZOOM_S / params.dt)), None)
+    fig, (az, af) = plt.subplots(2, 1, figsize=(10, 4.5), sharex=True)
+    az.plot(t[k], log["feet"][k, 0, 2] * 1000, lw=0.9)
+    az.set_ylabel("RF foot z (mm, world)")
+    af.plot(t[k], log["forces"][k, 0], lw=0.9, color="C1")
+    af.axhline(params.f_low * params.leg_load, color="0.6", ls="--", lw=0.7)
+    af.set_ylabel("RF force (N)")
+    af.set_xlabel("time (s)")
+    _shade_swing(az, t[k], log["swing"][k, 0])
+    _shade_swing(af, t[k], log["swing"][k, 0])
+    az.set_title(f"{title}, last {ZOOM_S:g} s (grey: the controller's swing; dashed: F_L)",
+                 fontsize=9, loc="left")
+    fig.tight_layout()
+    save(fig, "foot_z")
+
+    # all six foot forces, the feedback state behind each
+    fig, axes = plt.subplots(6, 1, figsize=(10, 9), sharex=True)
+    for i, ax in enumerate(axes):
+        fb = log["fb_state"][k, i]
+        for state, colour in FB_COLOURS.items():
+            on = fb == state
+            ax.fill_between(t[k], 0, 1, where=on, color=colour, transform=ax.get_xaxis_transform(),
+                            step="mid", linewidth=0, label=FB_NAMES[state] if i == 0 else None)
+        ax.plot(t[k], log["forces"][k, i], lw=0.9, color="k")
+        for f in (params.f_low, params.f_high):
+            ax.axhline(f * params.leg_load, color="0.5", ls="--", lw=0.6)
+        ax.set_ylabel(f"{LEGS[i]} (N)")
+    axes[-1].set_xlabel("time (s)")
+    axes[0].set_title(f"{title}: foot forces, last {ZOOM_S:g} s; behind them the feedback "
+                      "state (white: swing or off); dashed: F_L and F_H", fontsize=9,
+                      loc="left")
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=4, fontsize=8)
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    save(fig, "forces")
+
+    # joint targets against the servos' measured angles, RF and LH
+    fig, axes = plt.subplots(3, 2, figsize=(10, 6.5), sharex=True)
+    for col, leg in enumerate((0, 5)):
+        for j, name in enumerate(("TC", "CTr", "FTi")):
+            ax = axes[j, col]
+            q = 3 * leg + j
+            ax.plot(t[k], np.degrees(log["joints_target"][k, q]), lw=1.0, label="target")
+            ax.plot(t[k], np.degrees(log["joints_measured"][k, q]), lw=1.0, ls="--",
+                    label="measured")
+            ax.set_ylabel(f"{LEGS[leg]} {name} (deg)")
+    axes[0, 0].legend(fontsize=8)
+    for ax in axes[-1]:
+        ax.set_xlabel("time (s)")
+    fig.suptitle(f"{title}: joint targets and measured angles, last {ZOOM_S:g} s",
+                 fontsize=10)
+    fig.tight_layout()
+    save(fig, "joints")
+
+    # the CPG's state and the six leg signals it becomes
+    fig, (ax, am, al) = plt.subplots(3, 1, figsize=(10, 7), sharex=True,
+                                     height_ratios=[1, 0.6, 1.4])
+    ax.plot(t[k], log["cpg"][k, 0], lw=0.9, label="x1")
+    ax.plot(t[k], log["cpg"][k, 1], lw=0.9, label="x2")
+    ax.set_ylabel("neuron outputs")
+    ax.legend(fontsize=8, loc="upper right")
+    am.plot(t[k], log["cpg"][k, 2], lw=0.9, color="C2")
+    am.set_ylabel("mu")
+    for i in range(6):
+        al.plot(t[k], log["signal"][k, i], lw=0.9, label=LEGS[i])
+    al.set_ylabel("leg signal")
+    al.set_xlabel("time (s)")
+    al.legend(fontsize=8, ncol=6, loc="upper right")
+    ax.set_title(f"{title}: CPG state and leg signals (rising = swing), last {ZOOM_S:g} s",
+                 fontsize=9, loc="left")
+    fig.tight_layout()
+    save(fig, "cpg")
     return files
+
+
+def terrain_grid(terrain):
+    """The terrain's cell heights (mm) as an image: rows y, columns x, over its ranges."""
+    import numpy as np
+    nx = int(round((terrain.x_range[1] - terrain.x_range[0]) / terrain.cell))
+    ny = int(round((terrain.y_range[1] - terrain.y_range[0]) / terrain.cell))
+    grid = np.zeros((ny, nx))
+    for x, y, h in terrain.cells():
+        i = int((y - terrain.y_range[0]) // terrain.cell)
+        j = int((x - terrain.x_range[0]) // terrain.cell)
+        grid[i, j] = h * 1000
+    return grid
+
+
+def _shade_swing(ax, t, swing):
+    ax.fill_between(t, 0, 1, where=swing.astype(bool), color="0.85", step="mid",
+                    transform=ax.get_xaxis_transform(), linewidth=0)

@@ -26,6 +26,7 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
         "swing": np.zeros((steps, NLEGS), np.int8), "fb_state": np.zeros((steps, NLEGS), np.int8),
         "dz": np.zeros((steps, NLEGS)), "signal": np.zeros((steps, NLEGS)),
         "foot_target": np.zeros((steps, NLEGS, 3)), "flags": np.zeros(steps, np.uint8),
+        "cpg": np.zeros((steps, 3)),  # x1, x2, mu
         # the simulation's truth (NaN for real robots): body centre, feet, and for
         # drawing the legs' joints and the two body halves' poses, all world frame
         "body": np.full((steps, 3), np.nan), "feet": np.full((steps, NLEGS, 3), np.nan),
@@ -57,6 +58,7 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
         log["signal"][k] = out.signal
         log["foot_target"][k] = out.foot
         log["flags"][k] = out.flags
+        log["cpg"][k] = out.x1, out.x2, out.mu
         for key, value in s.extra.items():
             log[key][k] = value
         backend.advance()

@@ -79,10 +79,15 @@ def bar_figure(summary, keys, path, title):
         name, sc, unit = meta[k]
         m = [summary[lab][k][0] * sc for lab in labels]
         s = [summary[lab][k][1] * sc for lab in labels]
-        ax.bar(range(len(labels)), m, yerr=s, capsize=4, color="0.55")
+        many = [summary[lab]["n"] > 1 for lab in labels]
+        ax.bar(range(len(labels)), m, color="0.55",  # an sd only where there is one
+               yerr=[v if n else 0.0 for v, n in zip(s, many)] if any(many) else None,
+               capsize=4)
         ax.set_xticks(range(len(labels)), labels, rotation=30, ha="right", fontsize=8)
         ax.set_title(f"{name} ({unit})" if unit else name, fontsize=9)
-    fig.suptitle(title, fontsize=10)
+    n = {summary[lab]["n"] for lab in labels}
+    fig.suptitle(title + ("" if n == {1} else "  (bars: mean, whiskers: sd over seeds)"),
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -118,7 +123,8 @@ def experiment(name, seeds=10, seconds=10.0, outdir="out/experiments"):
                     [Walk(period=p, seconds=seconds, terrain=t, params=Params(feedback=fb))
                      for t in terrains], label=f"{name} p={p} {label}")
         summary = summarize(groups)
-        keys = ["straightness", "height_sd_m", "roll_rms_deg", "pitch_rms_deg"]
+        keys = ["straightness", "height_sd_m", "roll_rms_deg", "pitch_rms_deg",
+                "gait_agreement"]
         title = (f"force feedback on rough ground, {seeds} seeds (paper Figs 13-16)" if rough
                  else "force feedback on flat ground (paper video II)")
     elif name == "transition":

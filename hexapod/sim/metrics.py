@@ -11,7 +11,9 @@ def measured_stance(log, params):
 
 
 def walk_metrics(log, params, terrain, start, gait_period=None):
-    """Metrics over steps start..end; gait_period (steps) samples the path once per cycle."""
+    """Metrics over one window, steps start..end (all of them: distances, speeds, rms
+    values; `window_s` gives its times, `seconds` its length); gait_period (steps) samples
+    the path once per cycle for straightness."""
     dt = params.dt
     body = log["body"][start:]
     rpy = log["rpy"][start:]
@@ -39,9 +41,11 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
     def rms(a):
         return float(np.sqrt(np.mean((a - a.mean()) ** 2)))
 
+    t = log["t"]
     return {
+        "window_s": [float(t[start]), float(t[-1])],
         "seconds": T,
-        "forward_distance_m": float(body[-1, 1] - log["body"][0, 1]),
+        "forward_distance_m": float(d[1]),
         "speed_m_s": float(d[1] / T),
         "lateral_deviation_m": float(body[-1, 0] - body[0, 0]),
         "lateral_max_m": float(np.abs(body[:, 0] - body[0, 0]).max()),
@@ -59,5 +63,5 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
         "gait_agreement_per_leg": [float(v) for v in np.mean(stance_f == ~swing_c, axis=0)],
         "stance_slip_mm_s": float(foot_v[st].mean() * 1000) if st.any() else 0.0,
         "fell": bool(fallen.any()),
-        "fall_time_s": float(np.flatnonzero(fallen)[0] * dt) if fallen.any() else None,
+        "fall_time_s": float(t[start + np.flatnonzero(fallen)[0]]) if fallen.any() else None,
     }
