@@ -40,7 +40,7 @@ test: setup-test
 	$(BIN)/python -m pytest -q -m slow
 
 demo: setup
-	$(BIN)/hexapod walk --gait tripod --seconds 20 --out out/walk
+	$(BIN)/hexapod walk --gait tripod --seconds 20 --out out/walk --video
 	$(BIN)/hexapod gaits --out out/gaits
 
 # after a change in csrc/ or the binding: recompile and relink the extension in place

@@ -24,6 +24,6 @@ setup(
         [Extension("hexapod._core", ["hexapod/_core.pyx"], include_dirs=["csrc"],
                    extra_compile_args=BINDING_FLAGS,
                    depends=sorted(glob("csrc/*.c") + glob("csrc/*.h")))],  # rebuild on change
-        compiler_directives={"language_level": 3}),
+        compiler_directives={"language_level": 3, "embedsignature": True}),
     cmdclass={"build_ext": BuildWithCore},
 )

@@ -89,6 +89,8 @@ cdef class Controller:
     cdef readonly object params
 
     def __init__(self, params=None, period=4):
+        """params: a Params (default Params()); period: the CPG period 1..12 (4 tripod,
+        5 tetrapod, 6 transition, 8/9 wave). ValueError if the core refuses params."""
         self.params = params if params is not None else Params()
         self.par = to_c(self.params)
         self.initial_period = check_period(period)
@@ -96,16 +98,23 @@ cdef class Controller:
 
     @property
     def period(self):
+        """The current CPG period."""
         return self.st.p
 
     def reset(self):
+        """Back to the state after construction (CPG, latch, delay line, feedback)."""
         if hx_init(&self.st, &self.par, self.initial_period) != HX_OK:
             raise ValueError("parameters rejected by the core")
 
     def set_period(self, p):
+        """Change the gait: restarts the CPG, keeps latch, integrator and delay line
+        (docs/spec.md section 2); the current period again changes nothing."""
         hx_set_period(&self.st, check_period(p))
 
     def step(self, forces, roll=0.0, pitch=0.0):
+        """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading) and
+        the IMU's roll and pitch (rad; unused by the paper's controller) in, a StepOutput
+        out (19 joint targets in rad, foot targets, leg signals, flags: outputs.py)."""
         cdef hx_inputs inp
         cdef hx_outputs out
         cdef int i
@@ -128,7 +137,8 @@ cdef class Controller:
             out.sensor_rejected)
 
     def run(self, forces, periods=None):
-        """Step through forces[n, 6] (periods[n] optional); dict of numpy arrays."""
+        """Step through forces[n, 6] (N), with periods[n] (a gait schedule) if given; a
+        dict of numpy arrays, one row per step, the fields of outputs.RUN_FIELDS."""
         fa = check_forces(forces)
         cdef Py_ssize_t n = fa.shape[0]
         pa = check_periods(periods, n, self.st.p)

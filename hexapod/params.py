@@ -3,9 +3,10 @@
 Mirrors `hx_params` in csrc/hx.h field for field and in the same order;
 tests/test_params.py proves the C defaults equal these.
 """
-from dataclasses import asdict, dataclass, fields, replace
 import math
 import operator
+from dataclasses import asdict, dataclass, field, fields, replace
+from enum import IntEnum
 
 LEGS = ("RF", "RM", "RH", "LF", "LM", "LH")
 NLEGS = len(LEGS)
@@ -15,82 +16,111 @@ PMAX = 12
 DELAY_LEN = 127
 MAX_LENGTH = 10.0  # m (hx_params_check)
 
-MODEL_IK, MODEL_FORWARD = 0, 1
-SWING_TENT, SWING_SEMICIRCLE = 0, 1
 FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, FLAG_CPG_RESTART = 1, 2, 4
 FB_NONE, FB_S1, FB_S2, FB_S3, FB_S4 = range(5)
 
 GAITS = {"tripod": 4, "tetrapod": 5, "transition": 6, "wave-fast": 8, "wave-slow": 9}
 
 
+class Model(IntEnum):
+    """How joint targets are made: inverse kinematics, or the paper's forward model."""
+    IK = 0
+    FORWARD = 1
+
+
+class SwingProfile(IntEnum):
+    """The swing's height profile: the paper's tent (eq. 8) or a semicircle."""
+    TENT = 0
+    SEMICIRCLE = 1
+
+
+MODEL_IK, MODEL_FORWARD = Model.IK, Model.FORWARD
+SWING_TENT, SWING_SEMICIRCLE = SwingProfile.TENT, SwingProfile.SEMICIRCLE
+
+
+def _p(default, unit, doc):
+    """A parameter: its default, unit ("" for none) and meaning (Params.describe())."""
+    return field(default=default, metadata={"unit": unit, "doc": doc})
+
+
 @dataclass(frozen=True)
 class Params:
-    dt: float = 0.02
-    # chaos-control CPG
-    w11: float = -22.0
-    w12: float = 5.9
-    w21: float = -6.6
-    w22: float = 0.0
-    theta1: float = -3.4
-    theta2: float = 3.8
-    cpg_rate: float = 0.05
-    mu_init: float = -1.0
-    # post-processing and delay line
-    hyst_gain: float = 8.0
-    hyst_offset: float = 0.5
-    hyst_self: float = 1.1
-    hyst_steep: float = 5.0
-    latch_reset: int = 0
-    tau: int = 18
-    tau_l: int = 90
-    # trajectory
-    stride: float = 0.10
-    lift: float = 0.05
-    swing_profile: int = SWING_TENT
-    # kinematics
-    model: int = MODEL_IK
-    l1: float = 0.05
-    l2: float = 0.08
-    l3: float = 0.12
-    neutral_x: float = 0.13
-    neutral_y: float = 0.0
-    neutral_z: float = -0.10
-    tc_min: float = -1.2
-    tc_max: float = 1.2
-    ctr_min: float = -1.5
-    ctr_max: float = 1.5
-    fti_min: float = -2.8
-    fti_max: float = 0.0
-    fwd_k1: float = 0.37
-    fwd_k2: float = 0.6
-    # contact-force feedback
-    feedback: int = 1
-    f_low: float = 0.3
-    f_high: float = 0.6
-    r_fast: float = 0.06   # the paper says 0.3 / 0.1; tuned in the simulation,
-    r_slow: float = 0.02   # see docs/simulation.md
-    d_pre: float = 0.0
-    dz_min: float = -0.5
-    dz_max: float = 0.5
-    gravity: float = 9.81
-    # robot model (docs/spec.md section 7)
-    body_length: float = 0.36
-    body_width: float = 0.14
-    body_height: float = 0.05
-    body_mass: float = 1.6
-    hip_x: float = 0.07
-    hip_y: float = 0.15
-    coxa_mass: float = 0.04
-    femur_mass: float = 0.07
-    tibia_mass: float = 0.05
-    foot_mass: float = 0.01
-    servo_torque: float = 2.5
-    servo_speed: float = 6.0
-    servo_range: float = math.radians(300.0)
-    servo_steps: int = 1024
-    foot_k: float = 1500.0
-    foot_c: float = 20.0
-    foot_travel: float = 0.01
+    """One parameter set: controller constants and robot model, field for field the C
+    struct `hx_params` (docs/spec.md; `Params.describe()` lists units and meanings)."""
+    dt: float = _p(0.02, "s", "control step")
+    # chaos-control CPG (docs/spec.md section 2)
+    w11: float = _p(-22.0, "", "CPG weight, neuron 1 to itself")
+    w12: float = _p(5.9, "", "CPG weight, neuron 2 to 1")
+    w21: float = _p(-6.6, "", "CPG weight, neuron 1 to 2")
+    w22: float = _p(0.0, "", "CPG weight, neuron 2 to itself")
+    theta1: float = _p(-3.4, "", "CPG bias, neuron 1")
+    theta2: float = _p(3.8, "", "CPG bias, neuron 2")
+    cpg_rate: float = _p(0.05, "", "adaption rate lambda of the control gain mu")
+    mu_init: float = _p(-1.0, "", "control gain mu after a (re)start; must be < 0")
+    # post-processing and delay line (section 3)
+    hyst_gain: float = _p(8.0, "", "hysteresis input gain: u = gain (x1 - offset)")
+    hyst_offset: float = _p(0.5, "", "hysteresis input offset")
+    hyst_self: float = _p(1.1, "", "hysteresis self-connection")
+    hyst_steep: float = _p(5.0, "", "steepness of the latch's tanh")
+    latch_reset: bool = _p(False, "", "jump the integrator to -1/+1 when the latch flips "
+                                      "(the published variant; off: docs/controller.md)")
+    tau: int = _p(18, "steps", "delay between neighbouring legs on one side")
+    tau_l: int = _p(90, "steps", "delay between the two sides")
+    # trajectory (section 4)
+    stride: float = _p(0.10, "m", "step length: the foot swings stride/2 each side of neutral")
+    lift: float = _p(0.05, "m", "swing height")
+    swing_profile: SwingProfile = _p(SwingProfile.TENT, "", "swing height profile")
+    # kinematics (section 5)
+    model: Model = _p(Model.IK, "", "inverse kinematics, or the forward-model baseline")
+    l1: float = _p(0.05, "m", "coxa length (TC to CTr)")
+    l2: float = _p(0.08, "m", "femur length (CTr to FTi)")
+    l3: float = _p(0.12, "m", "tibia length (FTi to the foot's contact point)")
+    neutral_x: float = _p(0.13, "m", "neutral foot, leg frame x (away from the body)")
+    neutral_y: float = _p(0.0, "m", "neutral foot, leg frame y (forward)")
+    neutral_z: float = _p(-0.10, "m", "neutral foot, leg frame z (up)")
+    tc_min: float = _p(-1.2, "rad", "TC joint lower limit")
+    tc_max: float = _p(1.2, "rad", "TC joint upper limit")
+    ctr_min: float = _p(-1.5, "rad", "CTr joint lower limit")
+    ctr_max: float = _p(1.5, "rad", "CTr joint upper limit")
+    fti_min: float = _p(-2.8, "rad", "FTi joint lower limit")
+    fti_max: float = _p(0.0, "rad", "FTi joint upper limit")
+    fwd_k1: float = _p(0.37, "rad", "forward model: TC = k1 s")
+    fwd_k2: float = _p(0.6, "rad", "forward model: CTr = CTr0 + k2 (tz + dz)")
+    # contact-force feedback (section 6)
+    feedback: bool = _p(True, "", "contact-force feedback on")
+    f_low: float = _p(0.3, "leg loads", "F_L: at or below it a foot has no ground (S1)")
+    f_high: float = _p(0.6, "leg loads", "F_H: at or above it a foot is overloaded (S3)")
+    # the paper says 0.3 / 0.1; tuned in the simulation, see docs/simulation.md
+    r_fast: float = _p(0.06, "lifts/step", "R_FAST: fast depression rate")
+    r_slow: float = _p(0.02, "lifts/step", "R_SLOW: slow elevation/depression rate")
+    d_pre: float = _p(0.0, "lifts", "D_PRE: the predefined depression")
+    dz_min: float = _p(-0.5, "lifts", "lowest feedback offset")
+    dz_max: float = _p(0.5, "lifts", "highest feedback offset")
+    gravity: float = _p(9.81, "m/s^2", "gravity (for the static leg load)")
+    # robot model (section 7)
+    body_length: float = _p(0.36, "m", "body length (both halves)")
+    body_width: float = _p(0.14, "m", "body width")
+    body_height: float = _p(0.05, "m", "body height")
+    body_mass: float = _p(1.6, "kg", "body mass (both halves)")
+    hip_x: float = _p(0.07, "m", "TC joints at x = +-hip_x")
+    hip_y: float = _p(0.15, "m", "TC joints at y = +hip_y (front), 0, -hip_y (hind)")
+    coxa_mass: float = _p(0.04, "kg", "coxa mass")
+    femur_mass: float = _p(0.07, "kg", "femur mass")
+    tibia_mass: float = _p(0.05, "kg", "tibia mass")
+    foot_mass: float = _p(0.01, "kg", "foot mass")
+    servo_torque: float = _p(2.5, "N m", "servo torque limit")
+    servo_speed: float = _p(6.0, "rad/s", "servo speed limit")
+    servo_range: float = _p(math.radians(300.0), "rad", "servo range over servo_steps")
+    servo_steps: int = _p(1024, "", "servo position steps over servo_range")
+    foot_k: float = _p(1500.0, "N/m", "foot sensor spring stiffness")
+    foot_c: float = _p(20.0, "N s/m", "foot sensor spring damping")
+    foot_travel: float = _p(0.01, "m", "foot sensor travel (not modelled as a stop)")
+
+    @classmethod
+    def describe(cls):
+        """One line per field: name, default, unit, meaning."""
+        return "\n".join(f"{f.name:<14} {f.default!s:>10} {f.metadata['unit']:<11} "
+                         f"{f.metadata['doc']}" for f in fields(cls))
 
     @property
     def total_mass(self):
@@ -102,17 +132,17 @@ class Params:
         """Static load of one leg standing on all six, N: the unit of the feedback's F."""
         return self.total_mass * self.gravity / NLEGS
 
-    def replace(self, **changes):
+    def replace(self, **changes) -> "Params":
         return replace(self, **changes)
 
-    def as_dict(self):
+    def as_dict(self) -> dict:
         return asdict(self)
 
-    def validate(self):
+    def validate(self) -> "Params":
         """Raise ValueError naming the first bad field (the C core only says 'invalid')."""
         for f in fields(self):
             v = getattr(self, f.name)
-            if f.type is int:
+            if f.type in (int, bool, Model, SwingProfile):
                 if isinstance(v, float) or not isinstance(v, int):
                     raise ValueError(f"{f.name} must be an int, got {v!r}")
             elif not isinstance(v, (int, float)) or not math.isfinite(v):

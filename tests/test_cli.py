@@ -42,7 +42,7 @@ def test_walk_json_and_report(tmp_path, capsys):
     m = doc["results"]
     assert m["forward_distance_m"] > 0.05 and not m["fell"]
     for f in ("log.npz", "metrics.json", "gait.png", "path.png", "height.png",
-              "attitude.png", "foot_z.png"):
+              "attitude.png", "foot_z.png", "forces.png", "joints.png", "cpg.png"):
         assert (tmp_path / f).stat().st_size > 0
 
 

@@ -30,8 +30,9 @@ def test_c_defaults_equal_python_defaults():
     py = Params().as_dict()
     assert list(py) == header_fields()          # same fields, same order as hx_params
     assert set(c) == set(py)                    # and the binding declares them all
-    for name, v in py.items():
-        assert c[name] == v and type(c[name]) is type(v), name
+    for name, v in py.items():  # Python's bools and enums are the C struct's ints
+        assert c[name] == v and type(c[name]) is (float if type(v) is float else int), name
+        assert isinstance(v, float) == isinstance(c[name], float), name
 
 
 def test_header_constants_match_python():

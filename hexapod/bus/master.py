@@ -6,8 +6,11 @@ a bounded number of times, then raises. Servo error bits raise ServoError with n
 A port that goes away (adapter unplugged) raises BusClosed from every call; reopen()
 tries the same path again (an adapter that comes back under the same name).
 """
+from __future__ import annotations
+
 import math
 import os
+from collections.abc import Iterator
 import select
 import termios
 import time
@@ -43,8 +46,9 @@ class ServoError(BusError):
 
 
 class ServoBus:
-    def __init__(self, port, baudrate=1_000_000, protocol=1, timeout=0.02, retries=2,
-                 echo=False, status_return_level=2):
+    def __init__(self, port: str, baudrate: int = 1_000_000, protocol: int = 1,
+                 timeout: float = 0.02, retries: int = 2, echo: bool = False,
+                 status_return_level: int = 2):
         if protocol not in (1, 2):
             raise ValueError("protocol must be 1 or 2")
         if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
@@ -68,13 +72,13 @@ class ServoBus:
         except (serial.SerialException, OSError, ValueError) as e:
             raise BusError(f"cannot open {self.port}: {e}") from None
 
-    def close(self):
+    def close(self) -> None:
         try:
             self.ser.close()
         except (OSError, termios.error, serial.SerialException):
             pass  # a port that is gone is closed enough
 
-    def reopen(self, wait_s=2.0):
+    def reopen(self, wait_s: float = 2.0) -> None:
         """Open the same port again, trying for up to wait_s (an adapter unplugged and
         back, or a link that points to a new device); BusClosed if it does not come."""
         self.close()
@@ -90,7 +94,7 @@ class ServoBus:
                                     f"{wait_s:g} s ({e})") from None
                 time.sleep(0.05)
 
-    def answers_writes(self, ident):
+    def answers_writes(self, ident: int) -> bool:
         """Whether `ident` sends a status after a write (the foot-sensor node never does)."""
         level = T.NODE_STATUS_RETURN_DEFAULT if ident == T.NODE_ID else self.status_return_level
         return level >= 2
@@ -188,7 +192,7 @@ class ServoBus:
                     break
         return got, self.decoder.bad_crc - bad0
 
-    def transact(self, pkt, ids, nparams=None):
+    def transact(self, pkt: bytes, ids: list[int], nparams: int | None = None) -> dict:
         """Send pkt, return {id: status} for ids (retrying), or raise BusTimeout /
         BusChecksumError / ServoError. nparams: the bytes a good answer carries."""
         if len(set(ids)) != len(ids):
@@ -216,7 +220,7 @@ class ServoBus:
         return got
 
     # --- instructions ------------------------------------------------------------------
-    def ping(self, ident):
+    def ping(self, ident: int) -> int | None:
         """Model number of servo `ident` (BusTimeout if it does not answer; None if it
         answers PING but not READ, as a P1 servo at status return level 0 does)."""
         pkt = self.transact(dxl.ping(self.protocol, ident), [ident])[ident]
@@ -227,7 +231,7 @@ class ServoBus:
         except BusTimeout:
             return None
 
-    def scan(self, ids=range(0, 253)):
+    def scan(self, ids=range(0, 253)) -> Iterator[tuple[int, int | None]]:
         """(id, model number) of every servo that answers, as they answer (a generator:
         what was found stays found if the port goes away later)."""
         for ident in ids:
@@ -236,17 +240,17 @@ class ServoBus:
             except (BusTimeout, BusChecksumError):
                 pass
 
-    def read(self, ident, addr, length):
+    def read(self, ident: int, addr: int, length: int) -> bytes:
         pkt = self.transact(dxl.read(self.protocol, ident, addr, length), [ident],
                             length)[ident]
         if len(pkt.params) != length:
             raise BusError(f"servo {ident} sent {len(pkt.params)} bytes, asked for {length}")
         return pkt.params
 
-    def read_int(self, ident, item):
+    def read_int(self, ident: int, item: T.Item) -> int:
         return int.from_bytes(self.read(ident, item.addr, item.size), "little")
 
-    def write(self, ident, addr, data):
+    def write(self, ident: int, addr: int, data: bytes) -> None:
         """Write and wait for the status (broadcast, or servos set not to answer writes:
         no status)."""
         pkt = dxl.write(self.protocol, ident, addr, bytes(data))
@@ -255,28 +259,28 @@ class ServoBus:
         else:
             self.transact(pkt, [ident])
 
-    def write_int(self, ident, item, value):
+    def write_int(self, ident: int, item: T.Item, value: int) -> None:
         self.write(ident, item.addr, int(value).to_bytes(item.size, "little"))
 
-    def sync_write(self, addr, length, values):
+    def sync_write(self, addr: int, length: int, values: dict[int, bytes]) -> None:
         """values: {id: bytes of `length`}; one packet, no reply."""
         ids = list(values)
         self._send(dxl.sync_write(self.protocol, addr, length, ids,
                                   b"".join(bytes(values[i]) for i in ids)))
 
-    def sync_write_int(self, item, values):
+    def sync_write_int(self, item: T.Item, values: dict[int, int]) -> None:
         """values: {id: int} for control-table item `item`; one packet, no reply."""
         self.sync_write(item.addr, item.size,
                         {i: int(v).to_bytes(item.size, "little") for i, v in values.items()})
 
-    def sync_read(self, addr, length, ids):
+    def sync_read(self, addr: int, length: int, ids) -> dict[int, bytes]:
         """{id: bytes} of `length` at `addr` from each of ids (Protocol 2.0)."""
         if self.protocol != 2:
             raise BusError("SYNC_READ is a Protocol 2.0 instruction")
         got = self.transact(dxl.sync_read(addr, length, list(ids)), list(ids), length)
         return {i: got[i].params for i in ids}
 
-    def bulk_read(self, entries):
+    def bulk_read(self, entries) -> dict[int, bytes]:
         """entries: (id, addr, length); {id: bytes} (P1: MX-series servos only)."""
         got = self.transact(dxl.bulk_read(self.protocol, list(entries)), [e[0] for e in entries])
         return {e[0]: got[e[0]].params for e in entries}

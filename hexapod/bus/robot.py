@@ -3,6 +3,8 @@ all goals, one READ of the foot-sensor node, one servo's state read round-robin;
 wait for the next tick. check() finds who answers, start() ramps the torque up, close()
 turns every servo off and reads back that it is (on a lost port, after opening it again
 where it comes back)."""
+from __future__ import annotations
+
 import time
 from dataclasses import dataclass
 
@@ -56,7 +58,7 @@ class BusRobot(RobotBackend):
         self._rr = 0
         self._next = time.monotonic()
 
-    def check(self):
+    def check(self) -> list[int]:
         """The servo IDs of the joint map that do not answer a PING (before any torque
         goes on: a wrong protocol, baud or ID shows here, not as a limp robot)."""
         missing = []
@@ -69,7 +71,7 @@ class BusRobot(RobotBackend):
                 missing.append(ident)
         return missing
 
-    def start(self, ramp_s=1.0):
+    def start(self, ramp_s: float = 1.0) -> None:
         """Torque on with a ramp of the torque limit from 0 to full."""
         tab = self.tab
         self.bus.sync_write_int(tab.torque_limit, dict.fromkeys(self.ids, 0))
@@ -124,7 +126,7 @@ class BusRobot(RobotBackend):
     def read_sensors(self):
         return Sensors(forces=self.forces.copy(), rpy=self.rpy.copy(), joints=self.joints.copy())
 
-    def torque_off(self):
+    def torque_off(self) -> TorqueReport:
         """One broadcast, twice (the second after a pause, in case the first landed on a
         servo still holding a partial packet); then each servo's torque read back."""
         for k in range(2):
@@ -142,7 +144,7 @@ class BusRobot(RobotBackend):
                 rep.unknown.append(ident)
         return rep
 
-    def close(self, reopen_s=2.0):
+    def close(self, reopen_s: float = 2.0) -> TorqueReport:
         """Every servo's torque off, whatever state the bus is in; a TorqueReport. A lost
         port is opened again (for up to reopen_s) to send the torque-off."""
         for attempt in range(2):

@@ -23,21 +23,30 @@ class Controller:
     """The locomotion controller: step(forces) -> StepOutput, or run() for a batch."""
 
     def __init__(self, params=None, period=4):
+        """params: a Params (default Params()); period: the CPG period 1..12 (4 tripod,
+        5 tetrapod, 6 transition, 8/9 wave). ValueError if the core refuses params."""
         self.params = params if params is not None else Params()
         self._initial_period = check_period(period)
         self._st = _init(self.params, self._initial_period)
 
     @property
     def period(self):
+        """The current CPG period."""
         return self._st.p
 
     def reset(self):
+        """Back to the state after construction (CPG, latch, delay line, feedback)."""
         self._st = _init(self.params, self._initial_period)
 
     def set_period(self, p):
+        """Change the gait: restarts the CPG, keeps latch, integrator and delay line
+        (docs/spec.md section 2); the current period again changes nothing."""
         hx_set_period(self._st, check_period(p))
 
     def step(self, forces, roll=0.0, pitch=0.0):
+        """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading) and
+        the IMU's roll and pitch (rad; unused by the paper's controller) in, a StepOutput
+        out (19 joint targets in rad, foot targets, leg signals, flags: outputs.py)."""
         f = [float(v) for v in forces]
         if len(f) != NLEGS:
             raise ValueError(f"forces must have {NLEGS} values, got {len(f)}")
@@ -47,6 +56,8 @@ class Controller:
                           o.period, o.flags, o.ik_clamped, o.sensor_rejected)
 
     def run(self, forces, periods=None):
+        """Step through forces[n, 6] (N), with periods[n] (a gait schedule) if given; a
+        dict of numpy arrays, one row per step, the fields of outputs.RUN_FIELDS."""
         forces = check_forces(forces)
         n = len(forces)
         periods = check_periods(periods, n, self.period)

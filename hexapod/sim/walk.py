@@ -7,6 +7,8 @@ transient (0.89 m in 10 s instead of 1.56 m for the tripod). Then BLEND steps ha
 from the standing pose to the controller's targets, and SETTLE more are left out of the
 metrics.
 """
+from __future__ import annotations
+
 import json
 import os
 from dataclasses import dataclass, field
@@ -34,19 +36,19 @@ class Walk:
     terrain: Terrain = field(default_factory=Terrain)
     params: Params = field(default_factory=Params)
     config: SimConfig = field(default_factory=SimConfig)
-    switch_to: int = None
-    switch_at: float = None  # s after the start
+    switch_to: int | None = None
+    switch_at: float | None = None  # s after the start
     warmup: int = WARMUP
 
 
-def settled_controller(params, period, warmup=WARMUP):
+def settled_controller(params: Params, period: int, warmup: int = WARMUP):
     """A controller run in open loop on static loads until its gait has settled."""
     ctl = Controller(params, period)
     ctl.run(np.full((warmup, NLEGS), params.leg_load))
     return ctl
 
 
-def run_walk(w, progress=False, label="walk"):
+def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
     """Run the walk in this process; returns (log, metrics)."""
     par = w.params
     ctl = settled_controller(par, w.period, w.warmup)
@@ -71,7 +73,7 @@ class Result:
     log: dict
     metrics: dict
 
-    def save(self, outdir):
+    def save(self, outdir: str) -> tuple[str, str]:
         """log.npz (with the settings) and metrics.json in outdir; the paths."""
         from ..run import save_log
         os.makedirs(outdir, exist_ok=True)

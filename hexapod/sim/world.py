@@ -5,6 +5,8 @@ callback whose exceptions are re-raised after ODE returns), run the servo loops
 (velocity = clip(kp (target - angle), +-speed), torque-limited by FMax), step.
 Per control step (several physics steps): read the foot springs and the IMU.
 """
+from __future__ import annotations
+
 import ctypes as C
 import math
 from dataclasses import dataclass
@@ -47,7 +49,8 @@ def rpy_from_rotation(R):
 class SimRobot(RobotBackend):
     """The simulated robot standing at the origin on `terrain`."""
 
-    def __init__(self, params=None, terrain=None, config=None):
+    def __init__(self, params: Params | None = None, terrain: Terrain | None = None,
+                 config: SimConfig | None = None):
         self.par = (params if params is not None else Params()).validate()
         for name in ("coxa_mass", "femur_mass", "tibia_mass", "foot_mass", "body_length",
                      "body_width", "body_height", "foot_k", "servo_torque", "servo_speed"):
@@ -157,7 +160,7 @@ class SimRobot(RobotBackend):
         L.dJointGroupEmpty(self.contacts)
 
     # --- backend interface ----------------------------------------------------------
-    def write_targets(self, joints):
+    def write_targets(self, joints) -> None:
         q = np.asarray(joints, dtype=float)
         if q.shape != (NJOINTS,):
             raise ValueError(f"expected {NJOINTS} joint targets, got shape {q.shape}")
@@ -168,37 +171,37 @@ class SimRobot(RobotBackend):
                              f"[{self.lo[i]:.3f}, {self.hi[i]:.3f}]; not sent to ODE")
         self.targets = q
 
-    def advance(self):
+    def advance(self) -> None:
         for _ in range(self.substeps):
             self.physics_step()
         self.time += self.dt
         self.steps += 1
         self._check_state()
 
-    def foot_forces(self):
+    def foot_forces(self) -> np.ndarray:
         """Spring force of each foot sensor, N (compression; the sensor reads no tension)."""
         get = self.L.dJointGetSliderPosition
         k = self.par.foot_k
         return np.array([max(0.0, -k * get(leg.slider)) for leg in self.model.legs])
 
-    def joint_angles(self):
+    def joint_angles(self) -> np.ndarray:
         get = self.L.dJointGetHingeAngle
         return np.array([get(j) for j in self.joints]) + self.offset
 
-    def body_position(self):
+    def body_position(self) -> np.ndarray:
         """Body centre: the backbone hinge point, the mean of the two halves' centres."""
         a = self.L.dBodyGetPosition(self.model.halves[0])
         b = self.L.dBodyGetPosition(self.model.halves[1])
         return np.array([(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2])
 
-    def rpy(self):
+    def rpy(self) -> np.ndarray:
         return rpy_from_rotation(self.L.dBodyGetRotation(self.model.halves[0]))
 
-    def foot_positions(self):
+    def foot_positions(self) -> np.ndarray:
         get = self.L.dBodyGetPosition
         return np.array([[get(leg.bodies[3])[i] for i in range(3)] for leg in self.model.legs])
 
-    def skeleton(self):
+    def skeleton(self) -> np.ndarray:
         """World points per leg: TC, CTr and FTi hinge anchors and the foot (for drawing)."""
         out = np.empty((NLEGS, 4, 3))
         anchor = (ode.dReal * 4)()
@@ -209,7 +212,7 @@ class SimRobot(RobotBackend):
             out[i, 3] = self.L.dBodyGetPosition(leg.bodies[3])[:3]
         return out
 
-    def halves_pose(self):
+    def halves_pose(self) -> np.ndarray:
         """Per body half (front, hind): its rotation (3x3) beside its centre, 3x4."""
         out = np.empty((2, 3, 4))
         for k, b in enumerate(self.model.halves):
@@ -218,12 +221,12 @@ class SimRobot(RobotBackend):
             out[k, :, 3] = p[:3]
         return out
 
-    def read_sensors(self):
+    def read_sensors(self) -> Sensors:
         return Sensors(forces=self.foot_forces(), rpy=self.rpy(), joints=self.joint_angles(),
                        extra={"body": self.body_position(), "feet": self.foot_positions(),
                               "skeleton": self.skeleton(), "halves": self.halves_pose()})
 
-    def close(self):
+    def close(self) -> None:
         if self.world is not None:
             L = self.L
             L.dJointGroupDestroy(self.contacts)
