@@ -326,6 +326,10 @@ int main(void)
     for (i = 1; i <= NSERVOS; i++)
         torque((uint8_t)i, 1);
     put("hexapod firmware: p=4\n");
+    if (board_watchdog_reset()) { /* the loop stopped: do not walk off again by itself */
+        running = 0;
+        put("W watchdog reset: safe stance\n");
+    }
 
     while (board_tick_wait()) {
         board_watchdog_kick();

@@ -26,6 +26,9 @@ uint32_t board_cycles_scale(void);
  * without a kick and board_stalled() reports a stall (then clears it) */
 void board_watchdog_kick(void);
 int board_stalled(void);
+/* 1 if the last reset was the hardware watchdog's (the loop then starts in the safe
+ * stance and waits for "r"); 0 on boards without one */
+int board_watchdog_reset(void);
 void board_exit(int code);
 
 #endif

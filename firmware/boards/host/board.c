@@ -63,6 +63,8 @@ void board_cmd_write(const char *s, size_t n) { fwrite(s, 1, n, stdout); }
 uint32_t board_cycles(void) { return 0; }
 uint32_t board_cycles_scale(void) { return 0; }
 void board_watchdog_kick(void) {}
+int board_watchdog_reset(void) { return 0; }
+
 int board_stalled(void) { return 0; }
 
 void board_exit(int code)

@@ -117,6 +117,8 @@ void board_cmd_write(const char *s, size_t n)
 
 void board_watchdog_kick(void) { last_kick = board_cycles(); }
 
+int board_watchdog_reset(void) { return 0; }
+
 int board_stalled(void)
 {
     return !TICKS && board_cycles() - last_kick > STALL_TICKS * TICK_COUNTS;
