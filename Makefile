@@ -9,7 +9,7 @@ DEMO_PACKAGES := gcc make libode8
 TEST_PACKAGES := $(DEMO_PACKAGES) git gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
 SOURCES := pyproject.toml setup.py hexapod/_core.pyx hexapod/_dxl.pxi $(wildcard csrc/*.c csrc/*.h)
 
-.PHONY: setup setup-test test demo bench build firmware clean
+.PHONY: setup setup-test test demo bench build firmware mutate clean
 
 setup: $(VENV)/.installed
 setup-test: $(VENV)/.installed-test
@@ -43,9 +43,12 @@ demo: setup
 	$(BIN)/hexapod walk --gait tripod --seconds 20 --out out/walk --video
 	$(BIN)/hexapod gaits --out out/gaits
 
-# after a change in csrc/ or the binding: recompile and relink the extension in place
-build: setup-test
+# after a change in csrc/ or the binding: recompile what changed and relink, in place
+# (the editable install then holds the new build: its stamps are renewed)
+build:
+	[ -f $(VENV)/.installed-test ] || $(MAKE) setup-test
 	$(BIN)/python setup.py -q build_ext --inplace
+	touch $(VENV)/.installed $(VENV)/.installed-test
 
 bench: setup-test
 	$(BIN)/python bench/controller.py
@@ -60,3 +63,7 @@ firmware:
 clean:
 	rm -rf build out *.egg-info hexapod/_core.c hexapod/*.so dist
 	$(MAKE) -C firmware clean
+
+# mutation testing (not part of every run; docs/testing.md): score and survivors
+mutate: setup-test
+	$(BIN)/python tools/mutate.py

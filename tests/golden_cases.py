@@ -1,0 +1,48 @@
+"""The fixed inputs of the golden-output test (tests/test_golden.py, tools/golden.py)."""
+import hashlib
+
+import numpy as np
+
+from hexapod import Params
+
+STEPS = 800
+
+
+def forces(seed, steps=STEPS):
+    """Loads that drive every feedback state: around the static load, feet in the air,
+    hard steps, and readings that are not readings (NaN, inf, negative)."""
+    rng = np.random.default_rng(seed)
+    load = Params().leg_load
+    f = rng.uniform(0.0, 2.2, (steps, 6)) * load
+    f[rng.random(f.shape) < 0.1] = 0.0
+    f[rng.random(f.shape) < 0.02] = np.nan
+    f[rng.random(f.shape) < 0.01] = -0.5
+    f[rng.random(f.shape) < 0.01] = np.inf
+    return f
+
+
+def schedule(*pairs, steps=STEPS):
+    """Periods per step: (from step, period), ..."""
+    p = np.zeros(steps, np.int32)
+    for start, period in pairs:
+        p[start:] = period
+    return p
+
+
+CASES = {
+    **{f"p{p}": (Params(), p, forces(p), None) for p in (1, 4, 5, 6, 8, 9)},
+    "switch-6-8": (Params(), 6, forces(68), schedule((0, 6), (400, 8))),
+    "switch-4-9-5": (Params(), 4, forces(495), schedule((0, 4), (250, 9), (550, 5))),
+    "forward-model": (Params(model=1), 4, forces(40), None),
+    "semicircle": (Params(swing_profile=1), 5, forces(50), None),
+    "no-feedback": (Params(feedback=False), 8, forces(80), None),
+    "latch-reset": (Params(latch_reset=True), 6, forces(60), schedule((0, 6), (300, 8))),
+    "paper-rates": (Params(r_fast=0.3, r_slow=0.1), 5, forces(51), None),
+}
+
+
+def digests(core, params, period, f, periods):
+    """{field: sha256 of its bytes} of core.Controller(params, period).run(f, periods)."""
+    res = core.Controller(params, period).run(f, periods)
+    return {k: hashlib.sha256(np.ascontiguousarray(v).tobytes()).hexdigest()
+            for k, v in sorted(res.items())}
