@@ -265,3 +265,61 @@ def test_status_return_level(emu):
         with pytest.raises(BusTimeout):
             bus.read(3, 0, 2)
         assert bus.ping(3) == (tab.model if emu.protocol == 2 else None)  # P1: no model read
+
+
+def test_a_late_reply_cannot_answer_the_next_request(emu):
+    """A status that arrives after its request gave up (a slow servo, a retry) sits in
+    the input; the master flushes it before the next request, so that request gets its
+    own answer, not the stale one."""
+    from hexapod.reference import dxl as R
+    tab = T.TABLES[emu.protocol]
+    stale = R.encode_status(emu.protocol, 3, 0,
+                            (777).to_bytes(tab.present_position.size, "little"))
+    with ServoBus(emu.path, protocol=emu.protocol, timeout=0.05, retries=0) as bus:
+        real = bus.read_int(3, tab.present_position)
+        assert real != 777
+        os.write(emu.master, stale)  # the servo's late reply, already in our input
+        time.sleep(0.05)
+        assert bus.read_int(3, tab.present_position) == real
+
+
+def test_a_missing_servo_costs_exactly_its_attempts(emu):
+    """(retries + 1) x timeout: not less (a reply could still come), not twice that
+    (the margin above is 250 ms, for a busy machine)."""
+    with ServoBus(emu.path, protocol=emu.protocol, timeout=0.2, retries=1) as bus:
+        t0 = time.monotonic()
+        with pytest.raises(BusTimeout):
+            bus.ping(42)
+        elapsed = time.monotonic() - t0
+        assert bus.stats["retries"] == 1 and bus.stats["sent"] == 2
+    assert 0.4 <= elapsed < 0.65
+
+
+def test_return_delay_is_in_2_us_units(emu):
+    """Return delay 250 (RX-28 / XM430 units of 2 us) adds 0.5 ms to a round trip:
+    medians of 40 reads each way, so scheduling noise cancels."""
+    tab = T.TABLES[emu.protocol]
+    with ServoBus(emu.path, protocol=emu.protocol, timeout=0.05) as bus:
+        def median_rt(delay):
+            bus.write_int(5, tab.return_delay, delay)
+            times = []
+            for _ in range(40):
+                t0 = time.perf_counter()
+                bus.read(5, tab.present_position.addr, 2)
+                times.append(time.perf_counter() - t0)
+            return float(np.median(times))
+        extra = median_rt(250) - median_rt(0)
+    assert 0.35e-3 < extra < 0.8e-3, extra
+
+
+def test_calibration_sign_and_zero():
+    """A joint mounted the other way round (sign -1) with its zero off centre: ticks
+    and back, both directions."""
+    cal = calibration.default(1)
+    j = cal.joints[4]
+    flipped = calibration.Joint(j.name, j.servo_id, 600, -1, j.lo, j.hi)
+    cal = calibration.Calibration(1, cal.joints[:4] + (flipped,) + cal.joints[5:])
+    k = T.RX28.ticks_per_rad()
+    ticks, _ = cal.to_ticks([0.0] * 4 + [0.3] + [0.0] * 14)
+    assert ticks[4] == round(600 - 0.3 * k)
+    assert cal.to_rad(j.servo_id, ticks[4]) == pytest.approx(0.3, abs=0.5 / k)

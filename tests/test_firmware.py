@@ -1,6 +1,7 @@
 """The firmware: both boards build warning-free, the LPC1752 image is bootable and fits,
 and the mps2 build in QEMU puts on its bus exactly the bytes of the host build and of
 the Python model of the loop. Needs the ARM toolchain and QEMU (installed by .ci/run)."""
+import math
 import shutil
 import struct
 import subprocess
@@ -112,9 +113,10 @@ def test_qemu_host_and_python_put_the_same_bytes_on_the_bus(images):
 
 
 def responses(telemetry):
-    """The command channel's answers (no banner, telemetry, cost or stack lines)."""
+    """The command channel's answers and warnings (no banner, telemetry, cost or stack
+    lines)."""
     return [line for line in telemetry.splitlines()
-            if not line.startswith(("hexapod firmware", "T ", "C ", "S ", "W "))]
+            if not line.startswith(("hexapod firmware", "T ", "C ", "S "))]
 
 
 def test_command_channel_is_strict(images):
@@ -160,3 +162,27 @@ def test_ubsan_host_run(tmp_path):
     assert r.returncode == 0, r.telemetry
     assert "runtime error" not in r.telemetry
     assert r.bus == Firmware().run(bus_in, "@100 g12\n@200 g1\n@300 g7\n", 600)
+
+
+def test_a_stall_stops_the_robot_in_the_safe_stance(images):
+    """The stall handler, reached on the host board (HX_STALL_AT): from that tick the
+    goals are the safe stance until `r`; host and model put the same bytes out."""
+    ticks, stall = 120, 40
+    bus_in = script(np.full((ticks, 6), LOAD))
+    host = fw.run_host(images["host"], bus_in, "@90 r\n", ticks, stall_at=stall)
+    model = Firmware()
+    py = model.run(bus_in, "@90 r\n", ticks, stall_at=stall)
+    assert host.bus == py, first_difference(host.bus, py)
+    assert "W stall: safe stance" in host.telemetry
+    assert responses(host.telemetry) == model.out == ["W stall: safe stance", "running"]
+    free = Firmware().run(bus_in, "", ticks)
+    assert py != free  # the stall changed what the servos were sent
+
+
+def test_model_goal_ticks_round_and_clamp():
+    from hexapod.firmware.model import to_ticks
+    assert to_ticks(0.0) == 512
+    assert to_ticks(10.0) == 1023 and to_ticks(math.inf) == 1023
+    assert to_ticks(-10.0) == 0 and to_ticks(math.nan) == 0
+    from hexapod.firmware.model import TICKS_PER_RAD
+    assert to_ticks(0.6 / TICKS_PER_RAD) == 513 and to_ticks(0.4 / TICKS_PER_RAD) == 512

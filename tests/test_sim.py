@@ -148,3 +148,20 @@ def test_ode_messages_are_formatted_once(capfd):
     err = capfd.readouterr().err
     want = "(s=-1.2500e-09)" if platform.machine() == "x86_64" else "(s=%.4e)"
     assert err == f"ODE message 4711 (shown once): LCP internal error, s <= 0 {want}\n"
+
+
+@pytest.mark.parametrize("axis,index,sign", [("y", 0, 1), ("x", 1, 1), ("z", 2, 1)])
+def test_imu_conventions(axis, index, sign):
+    """Roll: about the forward axis (y), right side down positive; pitch: about x, nose
+    up positive; yaw: about z, turning left positive (docs/spec.md section 1)."""
+    from hexapod.sim.world import rpy_from_rotation
+    a = 0.2
+    c, s = math.cos(a), math.sin(a)
+    R = {"y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],  # x -> (c, 0, -s): right side down
+         "x": [[1, 0, 0], [0, c, -s], [0, s, c]],  # y -> (0, c, s): nose up
+         "z": [[c, -s, 0], [s, c, 0], [0, 0, 1]]}[axis]
+    flat = [v for row in R for v in (*row, 0.0)]
+    rpy = rpy_from_rotation(flat)
+    want = np.zeros(3)
+    want[index] = sign * a
+    assert rpy == pytest.approx(want, abs=1e-12)

@@ -21,7 +21,8 @@ CTRL_C, CTRL_PY = "csrc/hx_ctrl.c", "hexapod/reference/hx_ctrl.py"
 DXL_C, DXL_PY = "csrc/dxl.c", "hexapod/reference/dxl.py"
 CORE_TESTS = ["tests/test_golden.py", "tests/test_identity.py", "tests/test_gaits.py",
               "tests/test_cpg.py", "tests/test_force.py", "tests/test_kinematics.py",
-              "tests/test_trajectory.py", "tests/test_params.py", "tests/test_bad_input.py"]
+              "tests/test_trajectory.py", "tests/test_boundaries.py", "tests/test_params.py",
+              "tests/test_bad_input.py"]
 BUS_TESTS = ["tests/test_dxl.py", "tests/test_bus.py", "tests/test_faults.py"]
 SIM_TESTS = ["tests/test_sim.py", "tests/test_metrics.py", "tests/test_video.py"]
 FW_TESTS = ["tests/test_firmware.py"]
@@ -42,17 +43,21 @@ MUTATIONS = [
       both(CPG_C, "if (st->mu > 0.0) {", "if (st->mu >= 0.0) {",
            CPG_PY, "if st.mu > 0.0:", "if st.mu >= 0.0:"), CORE_TESTS),
     M("cpg-timing-both", "both", "control event every p steps (the paper's wording)",
-      both(CPG_C, "st->cpg_phase = st->cpg_phase == p ? 0 : st->cpg_phase + 1;",
-           "st->cpg_phase = st->cpg_phase == p - 1 ? p : (st->cpg_phase == p ? 0 : st->cpg_phase + 1);",
-           CPG_PY, "st.cpg_phase = 0 if st.cpg_phase == p else st.cpg_phase + 1",
-           "st.cpg_phase = p if st.cpg_phase == p - 1 else (0 if st.cpg_phase == p else st.cpg_phase + 1)"),
+      [(CPG_C, "if (st->cpg_phase == p) {", "if (st->cpg_phase == p - 1) {"),
+       (CPG_C, "st->cpg_phase = st->cpg_phase == p ? 0 :", "st->cpg_phase = st->cpg_phase == p - 1 ? 0 :"),
+       (CPG_PY, "if st.cpg_phase == p:", "if st.cpg_phase == p - 1:"),
+       (CPG_PY, "st.cpg_phase = 0 if st.cpg_phase == p else", "st.cpg_phase = 0 if st.cpg_phase == p - 1 else")],
       CORE_TESTS),
     M("cpg-theta-c", "C", "neuron 2 takes theta1 (C only)",
       [(CPG_C, "n2 = hx_sigmoid(par->theta2 +", "n2 = hx_sigmoid(par->theta1 +")], CORE_TESTS),
     # --- post-processing and delay line (section 3) ---------------------------------
-    M("post-offset-both", "both", "hysteresis offset read with the wrong sign",
-      both(POST_C, "par->hyst_gain * (x1 - par->hyst_offset)", "par->hyst_gain * (x1 + par->hyst_offset - 1.0)",
-           POST_PY, "par.hyst_gain * (x1 - par.hyst_offset)", "par.hyst_gain * (x1 + par.hyst_offset - 1.0)"),
+    M("post-offset-both", "both", "hysteresis input with its sign flipped",
+      both(POST_C, "par->hyst_gain * (x1 - par->hyst_offset)", "par->hyst_gain * (par->hyst_offset - x1)",
+           POST_PY, "par.hyst_gain * (x1 - par.hyst_offset)", "par.hyst_gain * (par.hyst_offset - x1)"),
+      CORE_TESTS),
+    M("post-offset-shift-both", "both", "hysteresis offset shifted by 0.05",
+      both(POST_C, "par->hyst_gain * (x1 - par->hyst_offset)", "par->hyst_gain * (x1 - par->hyst_offset - 0.05)",
+           POST_PY, "par.hyst_gain * (x1 - par.hyst_offset)", "par.hyst_gain * (x1 - par.hyst_offset - 0.05)"),
       CORE_TESTS),
     M("post-window-both", "both", "window W = 2p instead of 2p + 1",
       both(POST_C, "st->win = 2 * p + 1;", "st->win = 2 * p;",

@@ -110,13 +110,15 @@ def run_qemu(elf, bus_in, commands="", timeout=120):
         return Run((d / "bus.out").read_bytes(), (d / "cmd.out").read_text(), r.returncode)
 
 
-def run_host(exe, bus_in, commands="", ticks=0, timeout=120):
+def run_host(exe, bus_in, commands="", ticks=0, timeout=120, stall_at=None):
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
         (d / "bus.in").write_bytes(bus_in)
         (d / "cmd.in").write_text(commands)
         env = dict(os.environ, HX_BUS_IN=str(d / "bus.in"), HX_BUS_OUT=str(d / "bus.out"),
                    HX_CMD_IN=str(d / "cmd.in"), HX_TICKS=str(ticks))
+        if stall_at is not None:
+            env["HX_STALL_AT"] = str(stall_at)
         r = subprocess.run([str(exe)], env=env, capture_output=True, text=True,
                            timeout=timeout)
         return Run((d / "bus.out").read_bytes(), r.stdout + r.stderr, r.returncode)

@@ -188,12 +188,17 @@ class Firmware:
         while self.sched and self.tick >= self.sched[0][0]:
             self.execute(self.sched.pop(0)[1])
 
-    def run(self, bus_in, commands="", ticks=0):
+    def run(self, bus_in, commands="", ticks=0, stall_at=None):
+        """stall_at: the tick at which the board reports a stall (the host board's
+        HX_STALL_AT)."""
         self.bus_in, self.pos = bytes(bus_in), 0
         self.cmd_in, self.cmd_pos = commands, 0
         for i in range(1, NJOINTS + 1):
             self.torque(i, 1)
         for _ in range(ticks):
+            if self.tick == stall_at:  # the loop missed ticks: safe stance, wait for "r"
+                self.running = False
+                self.out.append("W stall: safe stance")
             self.read_forces()
             if self.running:
                 out = hx_step(self.st, self.forces)
