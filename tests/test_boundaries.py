@@ -57,6 +57,10 @@ def test_delay_line_holds_exactly_its_length(core):
     core.Controller(P.replace(tau=18, tau_l=DELAY_LEN - 1 - 36), 4)   # the longest lag
     with pytest.raises(ValueError):
         core.Controller(P.replace(tau=18, tau_l=DELAY_LEN - 36), 4)
+    # the core's own check, behind Params.validate (the firmware has only the core's)
+    from hexapod.reference.hx_ctrl import hx_params_check
+    assert hx_params_check(P.replace(tau=18, tau_l=DELAY_LEN - 1 - 36))
+    assert not hx_params_check(P.replace(tau=18, tau_l=DELAY_LEN - 36))
 
 
 def test_s4_at_exactly_the_predefined_depression(core):

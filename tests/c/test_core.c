@@ -52,6 +52,12 @@ int main(void)
     bad = par;
     bad.tau = 100; /* tau_l + 2 tau beyond the delay line */
     CHECK(hx_init(&copy, &bad, 4) == HX_EINVAL);
+    bad = par; /* the longest lag the line holds, and one more */
+    bad.tau = 18;
+    bad.tau_l = HX_DELAY_LEN - 1 - 36;
+    CHECK(hx_params_check(&bad) == HX_OK);
+    bad.tau_l = HX_DELAY_LEN - 36;
+    CHECK(hx_params_check(&bad) == HX_EINVAL);
     bad = par;
     bad.f_low = 0.0 * (1.0 / 0.0); /* NaN */
     CHECK(hx_init(&copy, &bad, 4) == HX_EINVAL);
