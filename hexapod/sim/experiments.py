@@ -29,7 +29,7 @@ def run_walks(walks, jobs=2, label="walks"):
     """Metrics of each walk, each in its own process (see sim.isolated), two at a time,
     with a progress bar on a terminal."""
     with ThreadPoolExecutor(jobs) as ex, tqdm(total=len(walks), desc=label, unit="walk",
-                                             leave=False) as bar:
+                                             leave=False, disable=None) as bar:
         def one(w):
             m = call_isolated(_metrics_only, w)
             bar.update()
