@@ -282,7 +282,7 @@ def cmd_emulate(args):
           file=sys.stderr, flush=True)
     unplug = threading.Event()
     signal.signal(signal.SIGUSR1, lambda *_: unplug.set())
-    signal.signal(signal.SIGTERM, lambda *_: em._stop.set())
+    signal.signal(signal.SIGTERM, lambda *_: em.stop())
     try:
         em.serve(unplug)
     except KeyboardInterrupt:
