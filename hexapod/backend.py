@@ -11,6 +11,7 @@ import numpy as np
 
 @dataclass
 class Sensors:
+    """What a backend's sensors read in one step."""
     forces: np.ndarray                 # six foot forces, N (NaN = no reading)
     rpy: np.ndarray                    # IMU roll, pitch, yaw, rad
     joints: np.ndarray                 # 19 measured joint angles, rad
@@ -18,6 +19,7 @@ class Sensors:
 
 
 class RobotBackend(ABC):
+    """The interface the run loop drives: the simulation and the servo bus implement it."""
     dt: float  # control step, s
 
     @abstractmethod

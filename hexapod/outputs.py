@@ -29,6 +29,7 @@ RUN_FIELDS = {
 
 @dataclass(frozen=True)
 class StepOutput:
+    """One controller step's outputs (both builds)."""
     joints: tuple      # 19 joint targets, rad (backbone last, held at 0)
     foot: tuple        # 6 foot targets (x, y, z) in the leg frames, m
     signal: tuple      # 6 leg signals after the delay line
@@ -45,6 +46,7 @@ class StepOutput:
 
 
 def empty_run(n):
+    """Zeroed arrays for an n-step batch run, one per RUN_FIELDS entry."""
     return {k: np.zeros((n,) + shape, dtype) for k, (shape, dtype) in RUN_FIELDS.items()}
 
 

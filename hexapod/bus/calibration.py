@@ -10,6 +10,7 @@ from . import tables as T
 
 @dataclass(frozen=True)
 class Joint:
+    """One joint's entry in the joint map."""
     name: str
     servo_id: int
     zero: int        # servo position units at joint angle 0
@@ -20,6 +21,7 @@ class Joint:
 
 @dataclass(frozen=True)
 class Calibration:
+    """The joint map of all 19 joints, checked on construction (ValueError names the entry)."""
     protocol: int
     joints: tuple
 
@@ -40,6 +42,7 @@ class Calibration:
 
     @property
     def table(self):
+        """The servos' control table (RX-28 for protocol 1, XM430 for 2)."""
         return T.TABLES[self.protocol]
 
     def to_ticks(self, joints):
@@ -58,16 +61,19 @@ class Calibration:
         return out, clamped
 
     def to_rad(self, ident, ticks):
+        """Joint angle (rad) of servo `ident` at position `ticks`."""
         j = self.by_id(ident)
         return j.sign * (ticks - j.zero) / self.table.ticks_per_rad()
 
     def by_id(self, ident):
+        """The Joint driven by servo `ident` (KeyError if none)."""
         for j in self.joints:
             if j.servo_id == ident:
                 return j
         raise KeyError(ident)
 
     def save(self, path):
+        """Write the map as JSON (load() reads it back)."""
         with open(path, "w") as f:
             json.dump({"protocol": self.protocol, "joints": [asdict(j) for j in self.joints]},
                       f, indent=1)
@@ -112,6 +118,7 @@ def _check_joint(j, tab):
 
 
 def joint_names():
+    """The 19 joint names in output order: RF.TC, RF.CTr, RF.FTi, ..., backbone."""
     return [f"{leg}.{JOINTS[j]}" for leg in LEGS for j in range(3)] + ["backbone"]
 
 

@@ -25,6 +25,7 @@ GAP_S = 0.01  # a packet whose bytes are this far apart is dropped (see docs/bus
 
 @dataclass
 class Faults:
+    """Faults to inject into the emulated bus (set or change them while it serves)."""
     drop_rate: float = 0.0        # probability that a reply is not sent
     corrupt_rate: float = 0.0     # probability that one byte of a reply is flipped
     drop_next: int = 0            # the next n replies are not sent
@@ -60,6 +61,7 @@ class Device:
 
 
 class Servo(Device):
+    """An RX-28 (P1) or XM430 (P2) with a first-order position response."""
     TAU = 0.03  # s, first-order response of the position loop
 
     def __init__(self, ident, spec):
@@ -119,6 +121,7 @@ class Servo(Device):
 
 
 class FootNode(Device):
+    """The foot-sensor node (ID 100): six forces and the IMU, read-only."""
     def __init__(self):
         super().__init__(T.NODE_ID, T.NODE_SIZE)
         self.set(T.NODE_MODEL_NUMBER, T.NODE_MODEL)
@@ -206,6 +209,7 @@ class Emulator:
 
     # --- running ---------------------------------------------------------------------
     def start(self):
+        """Serve in a daemon thread; returns self."""
         self._thread = threading.Thread(target=self.serve, name="dxl-emulator", daemon=True)
         self._thread.start()
         return self

@@ -26,10 +26,12 @@ class BusError(Exception):
 
 
 class BusTimeout(BusError):
+    """No reply within the timeout, after every retry."""
     pass
 
 
 class BusChecksumError(BusError):
+    """Replies came, but none with a good checksum / CRC."""
     pass
 
 
@@ -38,6 +40,7 @@ class BusClosed(BusError):
 
 
 class ServoError(BusError):
+    """A servo answered with error bits set (names in .names, its reply in .data)."""
     def __init__(self, ident, protocol, err, data=b""):
         self.ident, self.err, self.data = ident, err, data
         self.names = T.error_names(protocol, err)
@@ -46,6 +49,7 @@ class ServoError(BusError):
 
 
 class ServoBus:
+    """A Dynamixel bus master on one serial port (module docstring); a context manager."""
     def __init__(self, port: str, baudrate: int = 1_000_000, protocol: int = 1,
                  timeout: float = 0.02, retries: int = 2, echo: bool = False,
                  status_return_level: int = 2):
@@ -73,6 +77,7 @@ class ServoBus:
             raise BusError(f"cannot open {self.port}: {e}") from None
 
     def close(self) -> None:
+        """Close the port (a port that is already gone is fine)."""
         try:
             self.ser.close()
         except (OSError, termios.error, serial.SerialException):
@@ -241,6 +246,7 @@ class ServoBus:
                 pass
 
     def read(self, ident: int, addr: int, length: int) -> bytes:
+        """`length` bytes of servo `ident`'s control table at `addr`."""
         pkt = self.transact(dxl.read(self.protocol, ident, addr, length), [ident],
                             length)[ident]
         if len(pkt.params) != length:
@@ -248,6 +254,7 @@ class ServoBus:
         return pkt.params
 
     def read_int(self, ident: int, item: T.Item) -> int:
+        """A control-table item (tables.py) as an unsigned integer."""
         return int.from_bytes(self.read(ident, item.addr, item.size), "little")
 
     def write(self, ident: int, addr: int, data: bytes) -> None:
@@ -260,6 +267,7 @@ class ServoBus:
             self.transact(pkt, [ident])
 
     def write_int(self, ident: int, item: T.Item, value: int) -> None:
+        """Write a control-table item as an integer of its size."""
         self.write(ident, item.addr, int(value).to_bytes(item.size, "little"))
 
     def sync_write(self, addr: int, length: int, values: dict[int, bytes]) -> None:

@@ -26,6 +26,7 @@ class TorqueReport:
 
     @property
     def safe(self):
+        """True when every servo was read back with its torque off."""
         return not self.on and not self.unknown
 
     def __str__(self):
@@ -40,6 +41,7 @@ class TorqueReport:
 
 
 class BusRobot(RobotBackend):
+    """The robot backend over a ServoBus and a joint map (module docstring)."""
     def __init__(self, bus, calibration, params=None, realtime=True):
         if bus.protocol != calibration.protocol:
             raise ValueError("bus and calibration speak different protocols")
@@ -84,6 +86,7 @@ class BusRobot(RobotBackend):
         self._next = time.monotonic()
 
     def write_targets(self, joints):
+        """All 19 goals in one SYNC_WRITE, clamped to the joint limits."""
         ticks, clamped = self.cal.to_ticks(np.asarray(joints, float))
         self.clamped += clamped
         self.bus.sync_write_int(self.tab.goal_position, dict(zip(self.ids, ticks)))
@@ -114,6 +117,7 @@ class BusRobot(RobotBackend):
             self.joints[k] = np.nan
 
     def advance(self):
+        """Read the sensors and one servo, then wait for the next 20 ms tick."""
         self._poll()
         if self.realtime:
             self._next += self.dt
@@ -124,6 +128,7 @@ class BusRobot(RobotBackend):
                 self._next = time.monotonic()  # late: do not try to catch up
 
     def read_sensors(self):
+        """The last readings: forces (NaN = none), roll/pitch/yaw, joint angles."""
         return Sensors(forces=self.forces.copy(), rpy=self.rpy.copy(), joints=self.joints.copy())
 
     def torque_off(self) -> TorqueReport:

@@ -7,12 +7,14 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Item:
+    """A control-table item: address and size in bytes."""
     addr: int
     size: int
 
 
 @dataclass(frozen=True)
 class ServoTable:
+    """The control-table items and ranges of one servo model."""
     name: str
     protocol: int
     model: int
@@ -40,6 +42,7 @@ class ServoTable:
     torque_max: int             # full value of torque_limit
 
     def ticks_per_rad(self):
+        """Position units per radian."""
         return self.ticks / self.span
 
 

@@ -13,6 +13,7 @@ QEMU = "qemu-system-arm"
 
 
 class FirmwareError(RuntimeError):
+    """A firmware build or run failed, or a tool it needs is missing."""
     pass
 
 
@@ -48,6 +49,7 @@ def build(board="lpc1752", ticks=0, variant="", make_vars=()):
 
 @dataclass
 class Sizes:
+    """Section sizes of an image (bytes)."""
     text: int
     data: int
     bss: int
@@ -62,6 +64,7 @@ class Sizes:
 
 
 def size(elf):
+    """Sizes of an ARM image (arm-none-eabi-size)."""
     try:
         r = subprocess.run(["arm-none-eabi-size", str(elf)], capture_output=True, text=True,
                            check=True)
@@ -73,6 +76,7 @@ def size(elf):
 
 @dataclass
 class Run:
+    """A scripted firmware run's outputs."""
     bus: bytes            # everything the firmware sent on the servo bus
     telemetry: str        # the command channel's output
     returncode: int
@@ -111,6 +115,7 @@ def run_qemu(elf, bus_in, commands="", timeout=120):
 
 
 def run_host(exe, bus_in, commands="", ticks=0, timeout=120, stall_at=None):
+    """The host build on a scripted bus (bus_in), commands and ticks; stall_at makes the board report a stall at that tick."""
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
         (d / "bus.in").write_bytes(bus_in)

@@ -9,6 +9,7 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Terrain:
+    """The ground: flat, or seeded rough cells (heights uniform in 0..max_height)."""
     kind: str = "flat"          # "flat" or "rough"
     seed: int = 0
     cell: float = 0.10          # m, side of one cell

@@ -25,6 +25,7 @@ MAX_CONTACTS = 4
 
 @dataclass(frozen=True)
 class SimConfig:
+    """The simulator's own settings: stepper, physics step, contact and servo-model constants (docs/simulation.md)."""
     physics_dt: float = 0.005       # s; dWorldStep at 5 ms holds the robot (docs/simulation.md)
     stepper: str = "world"          # "world" (dWorldStep) or "quick" (dWorldQuickStep)
     quick_iterations: int = 20
@@ -146,6 +147,7 @@ class SimRobot(RobotBackend):
                                "stepped a broken state")
 
     def physics_step(self):
+        """One physics step: servo motors, collisions, ODE's step."""
         L = self.L
         self._check_state()
         L.dSpaceCollide2(self.robot_space, self.terrain_space, None, self._callback)
@@ -161,6 +163,7 @@ class SimRobot(RobotBackend):
 
     # --- backend interface ----------------------------------------------------------
     def write_targets(self, joints) -> None:
+        """The 19 joint targets (rad) the servo models follow from now on."""
         q = np.asarray(joints, dtype=float)
         if q.shape != (NJOINTS,):
             raise ValueError(f"expected {NJOINTS} joint targets, got shape {q.shape}")
@@ -172,6 +175,7 @@ class SimRobot(RobotBackend):
         self.targets = q
 
     def advance(self) -> None:
+        """One control period (dt) of physics."""
         for _ in range(self.substeps):
             self.physics_step()
         self.time += self.dt
@@ -185,6 +189,7 @@ class SimRobot(RobotBackend):
         return np.array([max(0.0, -k * get(leg.slider)) for leg in self.model.legs])
 
     def joint_angles(self) -> np.ndarray:
+        """The 19 joint angles (rad), measured."""
         get = self.L.dJointGetHingeAngle
         return np.array([get(j) for j in self.joints]) + self.offset
 
@@ -195,9 +200,11 @@ class SimRobot(RobotBackend):
         return np.array([(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2])
 
     def rpy(self) -> np.ndarray:
+        """The front body half's roll, pitch, yaw (rad), as the IMU reads them."""
         return rpy_from_rotation(self.L.dBodyGetRotation(self.model.halves[0]))
 
     def foot_positions(self) -> np.ndarray:
+        """The six feet's centres, world frame (m)."""
         get = self.L.dBodyGetPosition
         return np.array([[get(leg.bodies[3])[i] for i in range(3)] for leg in self.model.legs])
 
@@ -222,11 +229,13 @@ class SimRobot(RobotBackend):
         return out
 
     def read_sensors(self) -> Sensors:
+        """What the robot's sensors read, and the simulation's truth in .extra."""
         return Sensors(forces=self.foot_forces(), rpy=self.rpy(), joints=self.joint_angles(),
                        extra={"body": self.body_position(), "feet": self.foot_positions(),
                               "skeleton": self.skeleton(), "halves": self.halves_pose()})
 
     def close(self) -> None:
+        """Free the ODE world (also on leaving the with block)."""
         if self.world is not None:
             L = self.L
             L.dJointGroupDestroy(self.contacts)
