@@ -115,7 +115,8 @@ def run_qemu(elf, bus_in, commands="", timeout=120):
 
 
 def run_host(exe, bus_in, commands="", ticks=0, timeout=120, stall_at=None):
-    """The host build on a scripted bus (bus_in), commands and ticks; stall_at makes the board report a stall at that tick."""
+    """The host build on a scripted bus (bus_in), commands and ticks; stall_at makes the
+    board report a stall at that tick."""
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
         (d / "bus.in").write_bytes(bus_in)

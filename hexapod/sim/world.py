@@ -25,7 +25,8 @@ MAX_CONTACTS = 4
 
 @dataclass(frozen=True)
 class SimConfig:
-    """The simulator's own settings: stepper, physics step, contact and servo-model constants (docs/simulation.md)."""
+    """The simulator's own settings: stepper, physics step, contact and servo-model
+    constants (docs/simulation.md)."""
     physics_dt: float = 0.005       # s; dWorldStep at 5 ms holds the robot (docs/simulation.md)
     stepper: str = "world"          # "world" (dWorldStep) or "quick" (dWorldQuickStep)
     quick_iterations: int = 20
