@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tools"))
 from mutations import MUTATIONS  # noqa: E402
 
-PY = str(ROOT / ".venv" / "bin" / "python")
+PY = sys.executable  # the Python that has the package and pytest (make mutate: .venv)
 SUITE_TIMEOUT = 600
 
 
