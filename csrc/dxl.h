@@ -7,7 +7,8 @@
  * A gap rule resynchronises on silence as real masters and servos do: the caller gives
  * each byte's time (any unit, its own clock: the codec knows no time) and a bound; a
  * packet with two bytes the bound or more apart is dropped (the held bytes before the
- * gap are searched again for whole packets). No heap; the Python mirror (hexapod/reference/dxl.py) behaves byte for byte alike. */
+ * gap are searched again for whole packets). No heap; the Python mirror
+ * (hexapod/reference/dxl.py) behaves byte for byte alike. */
 #ifndef DXL_H
 #define DXL_H
 
@@ -80,7 +81,8 @@ typedef struct {
 } dxl_decoder;
 
 void dxl_decoder_init(dxl_decoder *d, int proto);
-/* the gap rule: no packet continues across a silence of `gap` or more time units (uint32 arithmetic, so the caller's clock may wrap); 0: off */
+/* the gap rule: no packet continues across a silence of `gap` or more time units
+ * (uint32 arithmetic, so the caller's clock may wrap); 0: off */
 void dxl_decoder_set_gap(dxl_decoder *d, uint32_t gap);
 /* one byte in at time `now`; 1 if it completed a packet (in *out), else 0 */
 int dxl_feed(dxl_decoder *d, uint8_t byte, uint32_t now, dxl_packet *out);

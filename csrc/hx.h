@@ -40,7 +40,7 @@ typedef struct {
     /* post-processing and delay line */
     double hyst_gain, hyst_offset;   /* u = gain (x1 - offset) once per window */
     double hyst_self, hyst_steep;    /* a <- tanh of steep (self a + u) */
-    int latch_reset;                 /* 1: jump o to -1/+1 when the latch flips (docs/spec.md section 3) */
+    int latch_reset;                 /* 1: jump o to -1/+1 on a latch flip (docs/spec.md) */
     int tau, tau_l;                  /* delays in steps: ipsilateral, contralateral */
     /* trajectory */
     double stride, lift;             /* m */
@@ -54,7 +54,7 @@ typedef struct {
     /* contact-force feedback */
     int feedback;                    /* 0 off, 1 on */
     double f_low, f_high;            /* thresholds, in units of the static per-leg load */
-    double r_fast, r_slow;           /* dz rates per step, in units of lift (tuned: docs/simulation.md) */
+    double r_fast, r_slow;           /* dz per step, units of lift (docs/simulation.md) */
     double d_pre;                    /* predefined depression */
     double dz_min, dz_max;           /* dz clamp, in units of lift */
     double gravity;                  /* m/s^2 */

@@ -148,13 +148,13 @@ def _walk_from_args(args):
                 switch_at=args.at)
 
 
-def walk_title(w):
-    """p, gait name(s), terrain: the walk's one-line name in plots and videos."""
-    gait = f"p = {w.period} ({NAMES.get(w.period, '-')})"
-    if w.switch_to is not None:
-        gait += f" -> {w.switch_to} ({NAMES.get(w.switch_to, '-')}) at {w.switch_at:g} s"
-    return f"{gait}, {w.terrain.kind}" + (f" seed {w.terrain.seed}"
-                                          if w.terrain.kind == "rough" else "")
+def walk_title(period, terrain, switch_to=None, switch_at=None):
+    """p, gait name(s), terrain: a walk's one-line name in plots and videos."""
+    gait = f"p = {period} ({NAMES.get(period, '-')})"
+    if switch_to is not None:
+        gait += f" -> {switch_to} ({NAMES.get(switch_to, '-')}) at {switch_at:g} s"
+    return f"{gait}, {terrain.kind}" + (f" seed {terrain.seed}" if terrain.kind == "rough"
+                                        else "")
 
 
 def print_metrics(m, file=sys.stdout):
@@ -183,19 +183,14 @@ def print_metrics(m, file=sys.stdout):
 
 def cmd_walk(args):
     from . import plots
-    from .run import save_log
-    from .sim.walk import run_walk
+    from .sim.walk import Result, run_walk
 
     w = _walk_from_args(args)
     label = f"p={w.period} {w.terrain.kind}"
     log, m = run_walk(w, progress=None if not args.json else False, label=label)
-    if args.out:
-        os.makedirs(args.out, exist_ok=True)
-        meta = {"walk": w, "metrics": m}
-        save_log(os.path.join(args.out, "log.npz"), log, meta)
-        with open(os.path.join(args.out, "metrics.json"), "w") as f:
-            json.dump(m, f, indent=2)
-        title = walk_title(w)
+    if args.out:  # made by _walk_from_args
+        Result(w, log, m).save(args.out)
+        title = walk_title(w.period, w.terrain, w.switch_to, w.switch_at)
         files = plots.walk_report(log, w.params, m, args.out, title, terrain=w.terrain)
         if args.video:
             files["video"] = os.path.basename(_video(log, w.params, w.terrain, os.path.join(
@@ -234,9 +229,8 @@ def cmd_replay(args):
     except (OSError, ValueError, KeyError, TypeError) as e:
         raise UsageError(f"{args.log}: {e}") from None
     walk = meta.get("walk", {})
-    p = walk.get("period", int(log["period"][0]))
-    title = f"p = {p} ({NAMES.get(p, '-')}), {terrain.kind}" + (
-        f" seed {terrain.seed}" if terrain.kind == "rough" else "") + " (replay)"
+    title = walk_title(walk.get("period", int(log["period"][0])), terrain,
+                       walk.get("switch_to"), walk.get("switch_at")) + " (replay)"
     out = args.video or os.path.join(args.log if os.path.isdir(args.log)
                                      else os.path.dirname(args.log) or ".", "walk.mp4")
     print(f"video: {_video(log, params, terrain, out, title)}")

@@ -1,4 +1,5 @@
-"""docs/spec.md sections 2 and 9: the chaos-control CPG converges to period p; mu > 0 restarts it."""
+"""docs/spec.md sections 2 and 9: the chaos-control CPG converges to period p; mu > 0
+restarts it."""
 import numpy as np
 import pytest
 
@@ -8,7 +9,8 @@ from hexapod.params import FLAG_CPG_RESTART
 
 @pytest.mark.parametrize("p", [4, 5, 6, 8, 9])
 def test_converges_to_period_p(core, p):
-    """Converged = |x(t) - x(t-p)| < 1e-7 (docs/spec.md section 9; p = 4 needs up to ~2600 steps)."""
+    """Converged = |x(t) - x(t-p)| < 1e-7 (docs/spec.md section 9; p = 4 needs up to
+    ~2600 steps)."""
     res = core.Controller(Params(), p).run(np.zeros((5000, 6)))
     x = np.stack([res["x1"], res["x2"]], axis=1)[-500:]
     assert np.abs(x[p:] - x[:-p]).max() < 1e-7

@@ -1,4 +1,5 @@
-"""docs/spec.md section 6: contact-force feedback, driven through S1-S4 by constructed force sequences."""
+"""docs/spec.md section 6: contact-force feedback, driven through S1-S4 by constructed
+force sequences."""
 import numpy as np
 import pytest
 

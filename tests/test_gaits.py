@@ -56,8 +56,8 @@ def test_switch_6_to_8_is_smooth_and_periodic(core, switch_at):
 
 
 def test_latch_reset_variant_jumps():
-    """Why latch_reset is off by default: docs/spec.md section 3's integrator reset, taken literally,
-    makes the leg signals jump after a gait switch (docs/spec.md promises <= 2/13)."""
+    """Why latch_reset is off by default: docs/spec.md section 3's integrator reset, taken
+    literally, makes the leg signals jump after a gait switch (the spec promises <= 2/13)."""
     from hexapod import _core
     periods = np.full(2200, 6, np.int32)
     periods[1000:] = 8

@@ -1,4 +1,5 @@
-"""docs/spec.md section 5: FK(IK(p)) = p over the reachable workspace; unreachable targets clamped."""
+"""docs/spec.md section 5: FK(IK(p)) = p over the reachable workspace; unreachable
+targets clamped."""
 import math
 
 import numpy as np

@@ -21,6 +21,9 @@ from . import tables as T
 
 SERVO_IDS = tuple(range(1, 20))
 GAP_S = 0.01  # a packet whose bytes are this far apart is dropped (see docs/bus.md)
+# parameter bytes a READ / WRITE / REG_WRITE needs at least (address, length or data)
+MIN_PARAMS = {1: {dxl.READ: 2, dxl.WRITE: 2, dxl.REG_WRITE: 2},
+              2: {dxl.READ: 4, dxl.WRITE: 3, dxl.REG_WRITE: 3}}
 
 
 @dataclass
@@ -242,7 +245,7 @@ class Emulator:
             except OSError:
                 if self._stop.is_set():
                     return
-                time.sleep(0.01)  # between unplug() and the new port
+                time.sleep(0.01)  # the port is going away (stop() from a signal handler)
                 continue
             now = time.monotonic()
             if self.echo:
@@ -325,9 +328,7 @@ class Emulator:
     def instruction(self, dev, pkt, field):
         p, P2, inst = pkt.params, self.protocol == 2, pkt.inst
         range_err = 7 if P2 else 1 << 3  # P2 "access", P1 "range"
-        short = {dxl.READ: 4 if P2 else 2, dxl.WRITE: 3 if P2 else 2,
-                 dxl.REG_WRITE: 3 if P2 else 2}.get(inst, 0)
-        if len(p) < short:  # P2 "data length", P1 "instruction" (it has no length error)
+        if len(p) < MIN_PARAMS[self.protocol].get(inst, 0):  # P2 "data length", P1 "instruction" (it has no length error)
             self.stats["malformed"] += 1
             self.reply(dev, inst, code=5 if P2 else 1 << 6)
             return

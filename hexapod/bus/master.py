@@ -136,7 +136,7 @@ class ServoBus:
         if self.echo:  # adapters that hear themselves: swallow our own bytes
             self._read_exact(len(pkt))
         elif self.protocol == 1:  # a P1 request and a status look alike: know our echo
-            self._request = dxl.Decoder(1).feed(pkt)[0]
+            self._request = dxl.Packet(pkt[2], pkt[4], 0, bytes(pkt[5:-1]))
 
     def _chunks(self, deadline):
         """Bytes as they arrive until the deadline. A read that finds nothing (another

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import dxl
 from ..backend import RobotBackend, Sensors
 from ..params import NJOINTS, Params
 from . import tables as T
@@ -134,10 +135,10 @@ class BusRobot(RobotBackend):
     def torque_off(self) -> TorqueReport:
         """One broadcast, twice (the second after a pause, in case the first landed on a
         servo still holding a partial packet); then each servo's torque read back."""
-        for k in range(2):
-            self.bus.write(0xFE, self.tab.torque_enable.addr, b"\x00")
-            if k == 0:
-                time.sleep(0.025)
+        off = (dxl.BROADCAST, self.tab.torque_enable.addr, b"\x00")
+        self.bus.write(*off)
+        time.sleep(0.025)
+        self.bus.write(*off)
         rep = TorqueReport([], [], [])
         for ident in self.ids:
             try:
@@ -152,18 +153,11 @@ class BusRobot(RobotBackend):
     def close(self, reopen_s: float = 2.0) -> TorqueReport:
         """Every servo's torque off, whatever state the bus is in; a TorqueReport. A lost
         port is opened again (for up to reopen_s) to send the torque-off."""
-        for attempt in range(2):
+        try:
             try:
                 return self.torque_off()
-            except BusClosed as e:
-                err = str(e)
-                if attempt == 0:
-                    try:
-                        self.bus.reopen(reopen_s)
-                    except BusClosed as e2:
-                        err = str(e2)
-                        break
-            except BusError as e:
-                err = str(e)
-                break
-        return TorqueReport([], [], list(self.ids), err)
+            except BusClosed:
+                self.bus.reopen(reopen_s)  # BusClosed again if it does not come back
+                return self.torque_off()
+        except BusError as e:
+            return TorqueReport([], [], list(self.ids), str(e))

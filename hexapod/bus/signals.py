@@ -1,6 +1,6 @@
 """Signals for anything that powers servos: SIGINT, SIGTERM and SIGHUP all end the run
 the same way (an exception in the main thread, so the torque-off in its `finally` runs),
-and once the clean-up has begun, no further signal can interrupt it (a second Ctrl-C,
+and once the clean-up has begun, further signals are ignored: none can interrupt it (a second Ctrl-C,
 a service manager's repeated SIGTERM)."""
 import signal
 
@@ -22,17 +22,15 @@ class StopOnSignal:
 
     def __init__(self):
         self.holding = False
-        self.received = []
         self._old = {}
 
     def _handler(self, signum, frame):
-        self.received.append(signum)
         if not self.holding:
-            self.holding = True  # from here on: noted, never raised
+            self.holding = True  # from here on: ignored, never raised
             raise Stopped(signum)
 
     def hold(self):
-        """From now on signals are noted, not raised: the clean-up runs to its end."""
+        """From now on signals are ignored, not raised: the clean-up runs to its end."""
         self.holding = True
 
     def __enter__(self):

@@ -1,4 +1,5 @@
-"""Post-processing and delay line (paper 2.2, eq 5; docs/spec.md section 3): mirror of csrc/hx_post.c."""
+"""Post-processing and delay line (paper 2.2, eq 5; docs/spec.md section 3): mirror of
+csrc/hx_post.c."""
 from ..params import DELAY_LEN, LEGS
 from .hx_math import hx_tanh
 

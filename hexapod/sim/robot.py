@@ -1,4 +1,5 @@
-"""The robot of docs/spec.md section 7 as ODE bodies and joints, built standing in its neutral posture.
+"""The robot of docs/spec.md section 7 as ODE bodies and joints, built standing in its
+neutral posture.
 
 Two body halves joined by the backbone hinge (about x); per leg a coxa, femur and tibia
 on TC, CTr and FTi hinges, and a foot on a slider along the tibia whose spring-damper is

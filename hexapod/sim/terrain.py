@@ -1,4 +1,5 @@
-"""Terrain of docs/spec.md section 8: flat ground, or rough ground of square cells with random heights
+"""Terrain of docs/spec.md section 8: flat ground, or rough ground of square cells with
+random heights
 (seeded), leaving a flat patch where the robot starts."""
 from dataclasses import dataclass
 

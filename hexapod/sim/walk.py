@@ -22,7 +22,7 @@ from ..run import run
 from .terrain import Terrain
 from .world import SimConfig, SimRobot
 
-WARMUP = 1000   # controller steps before the robot moves: every gait has settled (docs/spec.md section 3)
+WARMUP = 1000   # controller steps before the robot moves: every gait has settled (docs/spec.md 3)
 BLEND = 25      # steps to hand over from the standing pose to the controller's targets
 SETTLE = 50     # further steps left out of the metrics
 

@@ -96,6 +96,7 @@ class SimRobot(RobotBackend):
                                 (0.0, 0.0, height), self.h)
         self.joints = [j for leg in self.model.legs for j in leg.hinges] + [self.model.backbone]
         self.offset = np.concatenate([self.q_build.ravel(), [0.0]])
+        self._anchor = (ode.dReal * 4)()  # dJointGetHingeAnchor writes here (skeleton)
         lo = [self.par.tc_min, self.par.ctr_min, self.par.fti_min] * NLEGS + [-0.5]
         hi = [self.par.tc_max, self.par.ctr_max, self.par.fti_max] * NLEGS + [0.5]
         self.lo, self.hi = np.array(lo), np.array(hi)
@@ -209,15 +210,16 @@ class SimRobot(RobotBackend):
         get = self.L.dBodyGetPosition
         return np.array([[get(leg.bodies[3])[i] for i in range(3)] for leg in self.model.legs])
 
-    def skeleton(self) -> np.ndarray:
-        """World points per leg: TC, CTr and FTi hinge anchors and the foot (for drawing)."""
+    def skeleton(self, feet) -> np.ndarray:
+        """World points per leg: TC, CTr and FTi hinge anchors and the foot (for drawing);
+        feet: foot_positions()."""
         out = np.empty((NLEGS, 4, 3))
-        anchor = (ode.dReal * 4)()
+        anchor = self._anchor
         for i, leg in enumerate(self.model.legs):
             for k, h in enumerate(leg.hinges):
                 self.L.dJointGetHingeAnchor(h, anchor)
                 out[i, k] = anchor[:3]
-            out[i, 3] = self.L.dBodyGetPosition(leg.bodies[3])[:3]
+        out[:, 3] = feet
         return out
 
     def halves_pose(self) -> np.ndarray:
@@ -231,9 +233,10 @@ class SimRobot(RobotBackend):
 
     def read_sensors(self) -> Sensors:
         """What the robot's sensors read, and the simulation's truth in .extra."""
+        feet = self.foot_positions()
         return Sensors(forces=self.foot_forces(), rpy=self.rpy(), joints=self.joint_angles(),
-                       extra={"body": self.body_position(), "feet": self.foot_positions(),
-                              "skeleton": self.skeleton(), "halves": self.halves_pose()})
+                       extra={"body": self.body_position(), "feet": feet,
+                              "skeleton": self.skeleton(feet), "halves": self.halves_pose()})
 
     def close(self) -> None:
         """Free the ODE world (also on leaving the with block)."""

@@ -141,7 +141,8 @@ void board_init(void)
     /* TXD0 P0.2, RXD0 P0.3, TXD1 P0.15 (function 01 each) */
     WR(PINSEL0, (RD(PINSEL0) & ~((3u << 4) | (3u << 6) | (3u << 30))) | (1u << 4) | (1u << 6) |
                     (1u << 30));
-    WR(PINSEL1, (RD(PINSEL1) & ~((3u << 0) | (3u << 12))) | (1u << 0) | (1u << 12)); /* RXD1, RTS1 */
+    /* RXD1 P0.16, RTS1 P0.22 */
+    WR(PINSEL1, (RD(PINSEL1) & ~((3u << 0) | (3u << 12))) | (1u << 0) | (1u << 12));
     uart_init(UART1, 5u, (4u << 4) | 1u);        /* 1 Mbps: MULVAL 4, DIVADDVAL 1 */
     /* automatic direction control on RTS1 (DCTRL) with OINV: RTS1 high while sending, for
      * a MAX485-type transceiver with DE and /RE tied together (an external pull-down on
