@@ -21,11 +21,14 @@
 #define HX_PMAX 12
 #define HX_DELAY_LEN 127
 #define HX_MAX_LENGTH 10.0 /* m: no leg, stride or foot position is longer (hx_params_check) */
+#define HX_MAX_DT 1.0      /* s: the longest control step (hx_params_check) */
+#define HX_MAX_SPEED 10.0  /* m/s, rad/s: a command component beyond it is clamped */
 
 enum { HX_OK = 0, HX_EINVAL = -1 };
 enum { HX_MODEL_IK = 0, HX_MODEL_FORWARD = 1 };
 enum { HX_SWING_TENT = 0, HX_SWING_SEMICIRCLE = 1 };
-enum { HX_FLAG_IK_CLAMPED = 1u, HX_FLAG_SENSOR_REJECTED = 2u, HX_FLAG_CPG_RESTART = 4u };
+enum { HX_FLAG_IK_CLAMPED = 1u, HX_FLAG_SENSOR_REJECTED = 2u, HX_FLAG_CPG_RESTART = 4u,
+       HX_FLAG_CMD_SATURATED = 8u };
 enum { HX_FB_NONE = 0, HX_FB_S1 = 1, HX_FB_S2 = 2, HX_FB_S3 = 3, HX_FB_S4 = 4 };
 
 /* One parameter set: controller constants and robot model (docs/spec.md, sections 2-7).
@@ -80,6 +83,7 @@ typedef struct {
     int swing[HX_LEGS];              /* 1 swing, 0 stance */
     int fb_state[HX_LEGS];           /* HX_FB_* */
     double x1, x2, mu;               /* CPG outputs and control gain */
+    double command[3];               /* velocity in effect (vx, vy, wz): m/s, m/s, rad/s */
     int period;                      /* current CPG period p */
     unsigned flags;                  /* HX_FLAG_* */
     unsigned ik_clamped;             /* bit i: leg i's target was out of reach */
@@ -112,12 +116,24 @@ typedef struct {
     double sig_prev[HX_LEGS];
     /* force feedback */
     double dz[HX_LEGS];
+    /* body velocity command (hx_cmd.c) */
+    double foot_x[HX_LEGS], foot_y[HX_LEGS]; /* neutral feet in the body frame, m */
+    int cmd_on;                      /* a command was set: else the paper's stride */
+    int cmd_clamped, cmd_sat;        /* clamped to HX_MAX_SPEED; clamped or scaled */
+    double cmd[3];                   /* the command as set (clamped) */
+    double cmd_goal[3];              /* its stride per stance (Dx, Dy, Dth), m, m, rad */
+    double cmd_stride[3];            /* the stride per stance in effect, rate-limited */
+    double cmd_vel[3];               /* cmd_stride over the stance duration */
+    double half_stride[HX_LEGS][2];  /* each leg's d_i / 2 in its leg frame, m */
 } hx_state;
 
 void hx_params_default(hx_params *par);
 int hx_params_check(const hx_params *par);            /* HX_OK or HX_EINVAL */
 int hx_init(hx_state *st, const hx_params *par, int period); /* HX_OK or HX_EINVAL */
 int hx_set_period(hx_state *st, int period);          /* no-op if unchanged; HX_EINVAL leaves st as it was */
+/* body velocity command (docs/spec.md section 10), body frame: m/s, m/s, rad/s.
+ * HX_EINVAL (command kept) if not finite or with the forward model. */
+int hx_set_command(hx_state *st, double vx, double vy, double wz);
 void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out);
 
 /* kinematics in one leg's frame; also used by tests and the simulation */

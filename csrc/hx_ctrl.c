@@ -53,7 +53,7 @@ int hx_params_check(const hx_params *par)
     for (i = 0; i < sizeof d / sizeof d[0]; i++)
         if (!hx_isfinite(*d[i]))
             return HX_EINVAL;
-    if (!pos(par->dt) || !nonneg(par->cpg_rate) || !(par->mu_init < 0.0))
+    if (!pos(par->dt) || !(par->dt <= HX_MAX_DT) || !nonneg(par->cpg_rate) || !(par->mu_init < 0.0))
         return HX_EINVAL;
     if (!nonneg(par->hyst_gain) || !nonneg(par->hyst_steep))
         return HX_EINVAL;
@@ -65,7 +65,7 @@ int hx_params_check(const hx_params *par)
         return HX_EINVAL;
     if (!length(par->stride) || !length(par->lift) || !length(par->l1) || !length(par->l2) ||
         !length(par->l3) || !length(par->neutral_x) || !length(par->neutral_y) ||
-        !length(par->neutral_z))
+        !length(par->neutral_z) || !length(par->hip_x) || !length(par->hip_y))
         return HX_EINVAL;
     if (!(par->tc_min <= par->tc_max && par->ctr_min <= par->ctr_max && par->fti_min <= par->fti_max))
         return HX_EINVAL;
@@ -110,6 +110,7 @@ int hx_init(hx_state *st, const hx_params *par, int period)
     hx_post_reset(st);
     for (int i = 0; i < HX_LEGS; i++)
         st->dz[i] = 0.0;
+    hx_cmd_init(st);
     return HX_OK;
 }
 
@@ -121,6 +122,7 @@ int hx_set_period(hx_state *st, int period)
         st->p = period;
         hx_cpg_restart(st);
         hx_post_set_period(st);
+        hx_cmd_set_period(st);
     }
     return HX_OK;
 }
@@ -143,13 +145,14 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
 {
     const hx_params *par = &st->par;
     unsigned flags = 0u;
-    int leg;
+    int leg, i;
 
     out->ik_clamped = 0u;
     out->sensor_rejected = 0u;
     if (hx_cpg_step(st))
         flags |= HX_FLAG_CPG_RESTART;
     hx_post_step(st, st->x1);
+    hx_cmd_step(st);
 
     for (leg = 0; leg < HX_LEGS; leg++) {
         double s = hx_post_signal(st, leg), ty, tz, z, f = in->force[leg];
@@ -164,8 +167,8 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
         out->fb_state[leg] = hx_force_step(st, leg, swing, valid, f);
         z = tz + st->dz[leg];
         if (par->model == HX_MODEL_IK) {
-            foot[0] = par->neutral_x;
-            foot[1] = par->neutral_y + ty * (0.5 * par->stride);
+            foot[0] = par->neutral_x + ty * st->half_stride[leg][0];
+            foot[1] = par->neutral_y + ty * st->half_stride[leg][1];
             foot[2] = par->neutral_z + z * par->lift;
             if (hx_ik_solve(par, &st->geom, foot, q))
                 out->ik_clamped |= 1u << leg;
@@ -182,9 +185,13 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
         flags |= HX_FLAG_IK_CLAMPED;
     if (out->sensor_rejected)
         flags |= HX_FLAG_SENSOR_REJECTED;
+    if (st->cmd_sat)
+        flags |= HX_FLAG_CMD_SATURATED;
     out->flags = flags;
     out->x1 = st->x1;
     out->x2 = st->x2;
     out->mu = st->mu;
+    for (i = 0; i < 3; i++)
+        out->command[i] = st->cmd_vel[i];
     out->period = st->p;
 }

@@ -14,6 +14,10 @@ double hx_post_signal(const hx_state *st, int leg);
 
 void hx_traj(const hx_params *par, double s, int swing, double *ty, double *tz);
 
+void hx_cmd_init(hx_state *st);
+void hx_cmd_set_period(hx_state *st);
+void hx_cmd_step(hx_state *st);
+
 void hx_ik_geom_init(const hx_params *par, hx_ik_geom *g);
 unsigned hx_ik_solve(const hx_params *par, const hx_ik_geom *g, const double foot[3], double q[3]);
 

@@ -1,6 +1,9 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, initializedcheck=False
 """Cython binding of the C controller core (csrc/). Same API as hexapod.reference."""
-from .outputs import StepOutput, check_forces, check_periods, empty_run
+from libc.math cimport isnan
+
+from .outputs import (NO_COMMAND_FORWARD, StepOutput, check_commands, check_forces,
+                      check_periods, empty_run)
 from .params import Params, check_period
 
 IMPLEMENTATION = "c"
@@ -62,6 +65,7 @@ cdef extern from "hx.h":
         int swing[6]
         int fb_state[6]
         double x1, x2, mu
+        double command[3]
         int period
         unsigned flags, ik_clamped, sensor_rejected
 
@@ -71,6 +75,7 @@ cdef extern from "hx.h":
     void hx_params_default(hx_params *par)
     int hx_init(hx_state *st, const hx_params *par, int period) nogil
     int hx_set_period(hx_state *st, int period) nogil
+    int hx_set_command(hx_state *st, double vx, double vy, double wz) nogil
     void hx_step(hx_state *st, const hx_inputs *inp, hx_outputs *out) nogil
     unsigned hx_ik(const hx_params *par, const double foot[3], double q[3])
     void hx_fk(const hx_params *par, const double q[3], double foot[3])
@@ -111,6 +116,16 @@ cdef class Controller:
         (docs/spec.md section 2); the current period again changes nothing."""
         hx_set_period(&self.st, check_period(p))
 
+    def set_command(self, vx, vy, yaw_rate):
+        """Walk at (vx, vy) m/s in the body frame (x right, y forward) turning at yaw_rate
+        rad/s (docs/spec.md section 10). Reached through a rate limit; scaled down to what
+        the legs reach (FLAG_CMD_SATURATED). ValueError (command kept) if not finite or
+        with the forward model. Until the first command: the paper's fixed stride."""
+        c = (float(vx), float(vy), float(yaw_rate))
+        if hx_set_command(&self.st, c[0], c[1], c[2]) != HX_OK:
+            raise ValueError(NO_COMMAND_FORWARD if self.par.model != 0
+                             else f"command must be finite, got {c}")
+
     def step(self, forces, roll=0.0, pitch=0.0):
         """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading) and
         the IMU's roll and pitch (rad; unused by the paper's controller) in, a StepOutput
@@ -133,20 +148,26 @@ cdef class Controller:
             tuple([out.dz[i] for i in range(HX_LEGS)]),
             tuple([out.swing[i] for i in range(HX_LEGS)]),
             tuple([out.fb_state[i] for i in range(HX_LEGS)]),
-            out.x1, out.x2, out.mu, out.period, out.flags, out.ik_clamped,
-            out.sensor_rejected)
+            out.x1, out.x2, out.mu, (out.command[0], out.command[1], out.command[2]),
+            out.period, out.flags, out.ik_clamped, out.sensor_rejected)
 
-    def run(self, forces, periods=None):
-        """Step through forces[n, 6] (N), with periods[n] (a gait schedule) if given; a
-        dict of numpy arrays, one row per step, the fields of outputs.RUN_FIELDS."""
+    def run(self, forces, periods=None, commands=None):
+        """Step through forces[n, 6] (N), with periods[n] (a gait schedule) and
+        commands[n, 3] (set_command's arguments per step; a row of NaN = no new command)
+        if given; a dict of numpy arrays, one row per step, the fields of
+        outputs.RUN_FIELDS."""
         fa = check_forces(forces)
         cdef Py_ssize_t n = fa.shape[0]
         pa = check_periods(periods, n, self.st.p)
+        ca = check_commands(commands, n, self.par.model)
         if n == 0:
             return empty_run(0)
         res = empty_run(n)
         cdef const double[:, ::1] F = fa
         cdef const int[::1] P = pa
+        cdef bint has_cmd = ca is not None
+        cdef const double[:, ::1] CM = ca if has_cmd else fa
+        cdef double[:, ::1] CO = res["command"]
         cdef double[:, ::1] J = res["joints"]
         cdef double[:, :, ::1] FT = res["foot"]
         cdef double[:, ::1] SG = res["signal"]
@@ -166,6 +187,8 @@ cdef class Controller:
         with nogil:
             for t in range(n):
                 hx_set_period(&self.st, P[t])
+                if has_cmd and not isnan(CM[t, 0]):
+                    hx_set_command(&self.st, CM[t, 0], CM[t, 1], CM[t, 2])
                 for i in range(HX_LEGS):
                     inp.force[i] = F[t, i]
                 hx_step(&self.st, &inp, &out)
@@ -181,6 +204,8 @@ cdef class Controller:
                 X1[t] = out.x1
                 X2[t] = out.x2
                 MU[t] = out.mu
+                for j in range(3):
+                    CO[t, j] = out.command[j]
                 PER[t] = out.period
                 FL[t] = <unsigned char>out.flags
                 CL[t] = <unsigned char>out.ik_clamped

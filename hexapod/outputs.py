@@ -7,7 +7,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import NJOINTS, NLEGS, check_period
+from .params import MODEL_IK, NJOINTS, NLEGS, check_period
+
+NO_COMMAND_FORWARD = ("the forward model takes no velocity command: it has no Cartesian "
+                      "trajectory (use model=Model.IK)")
 
 # field -> (per-step shape, dtype) of a batch run's arrays
 RUN_FIELDS = {
@@ -20,6 +23,7 @@ RUN_FIELDS = {
     "x1": ((), np.float64),
     "x2": ((), np.float64),
     "mu": ((), np.float64),
+    "command": ((3,), np.float64),
     "period": ((), np.int32),
     "flags": ((), np.uint8),
     "ik_clamped": ((), np.uint8),
@@ -39,6 +43,7 @@ class StepOutput:
     x1: float
     x2: float
     mu: float
+    command: tuple     # velocity in effect (vx, vy, yaw rate): m/s, m/s, rad/s
     period: int
     flags: int         # FLAG_* bits
     ik_clamped: int    # bit i: leg i clamped
@@ -56,6 +61,24 @@ def check_forces(forces):
     if a.ndim != 2 or a.shape[1] != NLEGS:
         raise ValueError(f"forces must have shape (n, {NLEGS}), got {a.shape}")
     return np.ascontiguousarray(a)
+
+
+def check_commands(commands, n, model):
+    """A per-step float64 (n, 3) command array, or None: each row (vx, vy, yaw_rate) in
+    m/s, m/s, rad/s, or all NaN for "no new command this step"; ValueError otherwise."""
+    if commands is None:
+        return None
+    a = np.ascontiguousarray(commands, dtype=np.float64)
+    if a.shape != (n, 3):
+        raise ValueError(f"commands must have shape ({n}, 3), got {a.shape}")
+    keep = np.isnan(a).all(axis=1)
+    bad = ~keep & ~np.isfinite(a).all(axis=1)
+    if bad.any():
+        raise ValueError(f"commands row {int(np.argmax(bad))} is not finite "
+                         "(a row of NaN means no new command)")
+    if model != MODEL_IK and not keep.all():
+        raise ValueError(NO_COMMAND_FORWARD)
+    return a
 
 
 def check_periods(periods, n, current):

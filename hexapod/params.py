@@ -15,8 +15,10 @@ NJOINTS = 19  # 18 leg joints + backbone
 PMAX = 12
 DELAY_LEN = 127
 MAX_LENGTH = 10.0  # m (hx_params_check)
+MAX_DT = 1.0  # s (hx_params_check)
+MAX_SPEED = 10.0  # m/s and rad/s: a command component beyond it is clamped (hx_set_command)
 
-FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, FLAG_CPG_RESTART = 1, 2, 4
+FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, FLAG_CPG_RESTART, FLAG_CMD_SATURATED = 1, 2, 4, 8
 FB_NONE, FB_S1, FB_S2, FB_S3, FB_S4 = range(5)
 
 GAITS = {"tripod": 4, "tetrapod": 5, "transition": 6, "wave-fast": 8, "wave-slow": 9}
@@ -155,6 +157,8 @@ class Params:
                      "tau", "tau_l"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0")
+        if not self.dt <= MAX_DT:
+            raise ValueError(f"dt must be <= {MAX_DT} s")
         if not self.mu_init < 0:
             raise ValueError("mu_init must be < 0 (mu > 0 means the CPG control failed)")
         if self.tau_l + 2 * self.tau > DELAY_LEN - 1:

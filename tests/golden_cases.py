@@ -29,6 +29,14 @@ def schedule(*pairs, steps=STEPS):
     return p
 
 
+def commands(*rows, steps=STEPS):
+    """Commands per step: (at step, vx, vy, yaw_rate), ...; NaN rows between them."""
+    c = np.full((steps, 3), np.nan)
+    for t, *v in rows:
+        c[t] = v
+    return c
+
+
 CASES = {
     **{f"p{p}": (Params(), p, forces(p), None) for p in (1, 4, 5, 6, 8, 9)},
     "switch-6-8": (Params(), 6, forces(68), schedule((0, 6), (400, 8))),
@@ -38,11 +46,18 @@ CASES = {
     "no-feedback": (Params(feedback=False), 8, forces(80), None),
     "latch-reset": (Params(latch_reset=True), 6, forces(60), schedule((0, 6), (300, 8))),
     "paper-rates": (Params(r_fast=0.3, r_slow=0.1), 5, forces(51), None),
+    # steering (docs/spec.md section 10): turns, sidesteps, reversal, saturation, clamping
+    "steer-4": (Params(), 4, forces(41), None,
+                commands((50, 0.0, 0.1, 0.0), (150, 0.05, 0.0, 0.4), (300, -0.3, -0.2, 0.0),
+                         (450, 0.0, 0.0, -1e6), (600, 0.02, -0.08, 0.2))),
+    "steer-switch-5-8": (Params(), 5, forces(58), schedule((0, 5), (350, 8), (600, 4)),
+                         commands((10, -0.03, 0.05, -0.1), (500, 0.1, 0.0, 0.0))),
 }
 
 
-def digests(core, params, period, f, periods):
-    """{field: sha256 of its bytes} of core.Controller(params, period).run(f, periods)."""
-    res = core.Controller(params, period).run(f, periods)
+def digests(core, params, period, f, periods, cmds=None):
+    """{field: sha256 of its bytes} of core.Controller(params, period).run(f, periods,
+    cmds)."""
+    res = core.Controller(params, period).run(f, periods, cmds)
     return {k: hashlib.sha256(np.ascontiguousarray(v).tobytes()).hexdigest()
             for k, v in sorted(res.items())}

@@ -1,6 +1,7 @@
 """The paper's controller pinned bit for bit: both builds reproduce the recorded
 digests of every output field on fixed inputs (every gait, gait switches, the forward
-model, the semicircle swing, feedback off, the latch-reset variant, the paper's rates).
+model, the semicircle swing, feedback off, the latch-reset variant, the paper's rates,
+and two steering schedules; with no command set, the paper's controller to the bit).
 A change that moves any output by one bit fails here, even one made the same way in C
 and in Python. tools/golden.py rewrites the record, for a change that is meant."""
 import json

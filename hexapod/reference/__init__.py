@@ -3,10 +3,14 @@
 Modules mirror csrc/ file for file (hx_math, hx_cpg, hx_post, hx_traj, hx_ik,
 hx_force, hx_ctrl). This package adds the same high-level API as the C binding.
 """
-from ..outputs import StepOutput, check_forces, check_periods, empty_run
+import math
+
+from ..outputs import (NO_COMMAND_FORWARD, StepOutput, check_commands, check_forces,
+                       check_periods, empty_run)
 from ..params import Params, check_period
 from . import hx_ik as _ik
 from . import hx_math as _m
+from .hx_cmd import hx_set_command
 from .hx_ctrl import NLEGS, hx_init, hx_params_default, hx_set_period, hx_step
 
 IMPLEMENTATION = "reference"
@@ -43,6 +47,16 @@ class Controller:
         (docs/spec.md section 2); the current period again changes nothing."""
         hx_set_period(self._st, check_period(p))
 
+    def set_command(self, vx, vy, yaw_rate):
+        """Walk at (vx, vy) m/s in the body frame (x right, y forward) turning at yaw_rate
+        rad/s (docs/spec.md section 10). Reached through a rate limit; scaled down to what
+        the legs reach (FLAG_CMD_SATURATED). ValueError (command kept) if not finite or
+        with the forward model. Until the first command: the paper's fixed stride."""
+        c = [float(vx), float(vy), float(yaw_rate)]
+        if not hx_set_command(self._st, *c):
+            raise ValueError(NO_COMMAND_FORWARD if self.params.model != 0
+                             else f"command must be finite, got {tuple(c)}")
+
     def step(self, forces, roll=0.0, pitch=0.0):
         """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading) and
         the IMU's roll and pitch (rad; unused by the paper's controller) in, a StepOutput
@@ -53,23 +67,29 @@ class Controller:
         o = hx_step(self._st, f)
         return StepOutput(tuple(o.joints), tuple(map(tuple, o.foot)), tuple(o.signal),
                           tuple(o.dz), tuple(o.swing), tuple(o.fb_state), o.x1, o.x2, o.mu,
-                          o.period, o.flags, o.ik_clamped, o.sensor_rejected)
+                          o.command, o.period, o.flags, o.ik_clamped, o.sensor_rejected)
 
-    def run(self, forces, periods=None):
-        """Step through forces[n, 6] (N), with periods[n] (a gait schedule) if given; a
-        dict of numpy arrays, one row per step, the fields of outputs.RUN_FIELDS."""
+    def run(self, forces, periods=None, commands=None):
+        """Step through forces[n, 6] (N), with periods[n] (a gait schedule) and
+        commands[n, 3] (set_command's arguments per step; a row of NaN = no new command)
+        if given; a dict of numpy arrays, one row per step, the fields of
+        outputs.RUN_FIELDS."""
         forces = check_forces(forces)
         n = len(forces)
         periods = check_periods(periods, n, self.period)
+        commands = check_commands(commands, n, self.params.model)
         out = empty_run(n)
         for t in range(n):
             hx_set_period(self._st, int(periods[t]))
+            if commands is not None and not math.isnan(commands[t, 0]):
+                hx_set_command(self._st, *commands[t].tolist())
             o = hx_step(self._st, forces[t].tolist())
             out["joints"][t] = o.joints
             out["foot"][t] = o.foot
             for k in ("signal", "dz", "swing", "fb_state"):
                 out[k][t] = getattr(o, k)
-            for k in ("x1", "x2", "mu", "period", "flags", "ik_clamped", "sensor_rejected"):
+            for k in ("x1", "x2", "mu", "command", "period", "flags", "ik_clamped",
+                      "sensor_rejected"):
                 out[k][t] = getattr(o, k)
         return out
 

@@ -1,7 +1,8 @@
 """The fixed-step pipeline and parameter checks: mirror of csrc/hx_ctrl.c."""
-from ..params import (FLAG_CPG_RESTART, FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, NLEGS,
-                      MODEL_FORWARD, MODEL_IK, NJOINTS, PMAX, DELAY_LEN, MAX_LENGTH, Params,
-                      SWING_SEMICIRCLE, SWING_TENT)
+from ..params import (FLAG_CMD_SATURATED, FLAG_CPG_RESTART, FLAG_IK_CLAMPED,
+                      FLAG_SENSOR_REJECTED, NLEGS, MODEL_FORWARD, MODEL_IK, NJOINTS, PMAX,
+                      DELAY_LEN, MAX_DT, MAX_LENGTH, Params, SWING_SEMICIRCLE, SWING_TENT)
+from .hx_cmd import hx_cmd_init, hx_cmd_set_period, hx_cmd_step
 from .hx_cpg import hx_cpg_restart, hx_cpg_step
 from .hx_force import hx_force_step
 from .hx_ik import hx_fk, hx_ik_geom_init, hx_ik_solve
@@ -23,7 +24,7 @@ class State:
 class Outputs:
     """hx_outputs of one step."""
     __slots__ = ("joints", "foot", "signal", "dz", "swing", "fb_state", "x1", "x2", "mu",
-                 "period", "flags", "ik_clamped", "sensor_rejected")
+                 "command", "period", "flags", "ik_clamped", "sensor_rejected")
 
 
 def hx_params_default():
@@ -51,13 +52,14 @@ def hx_params_check(par):
               par.dz_max):
         if not is_finite(v):
             return False
-    return (_pos(par.dt) and _nonneg(par.cpg_rate) and par.mu_init < 0.0
+    return (_pos(par.dt) and par.dt <= MAX_DT and _nonneg(par.cpg_rate) and par.mu_init < 0.0
             and _nonneg(par.hyst_gain) and _nonneg(par.hyst_steep)
             and par.tau >= 0 and par.tau_l >= 0 and par.tau_l + 2 * par.tau <= DELAY_LEN - 1
             and _nonneg(par.stride) and _nonneg(par.lift)
             and _nonneg(par.l1) and _pos(par.l2) and _pos(par.l3)
             and all(_length(v) for v in (par.stride, par.lift, par.l1, par.l2, par.l3,
-                                         par.neutral_x, par.neutral_y, par.neutral_z))
+                                         par.neutral_x, par.neutral_y, par.neutral_z,
+                                         par.hip_x, par.hip_y))
             and par.tc_min <= par.tc_max and par.ctr_min <= par.ctr_max
             and par.fti_min <= par.fti_max
             and par.f_low <= par.f_high and _nonneg(par.r_fast) and _nonneg(par.r_slow)
@@ -88,6 +90,7 @@ def hx_init(par, period):
     hx_cpg_restart(st)
     hx_post_set_period(st)
     hx_post_reset(st)
+    hx_cmd_init(st)
     return st
 
 
@@ -99,6 +102,7 @@ def hx_set_period(st, period):
         st.p = period
         hx_cpg_restart(st)
         hx_post_set_period(st)
+        hx_cmd_set_period(st)
     return True
 
 
@@ -123,6 +127,7 @@ def hx_step(st, force):
     if hx_cpg_step(st):
         flags |= FLAG_CPG_RESTART
     hx_post_step(st, st.x1)
+    hx_cmd_step(st)
     for leg in range(NLEGS):
         s = hx_post_signal(st, leg)
         f = force[leg]
@@ -135,7 +140,8 @@ def hx_step(st, force):
         fbs.append(hx_force_step(st, leg, swing, valid, f))
         z = tz + st.dz[leg]
         if par.model == MODEL_IK:
-            ft = (par.neutral_x, par.neutral_y + ty * (0.5 * par.stride),
+            half_x, half_y = st.half_stride[leg]
+            ft = (par.neutral_x + ty * half_x, par.neutral_y + ty * half_y,
                   par.neutral_z + z * par.lift)
             q, hit = hx_ik_solve(par, st.geom, ft)
             if hit:
@@ -152,8 +158,11 @@ def hx_step(st, force):
         flags |= FLAG_IK_CLAMPED
     if rejected:
         flags |= FLAG_SENSOR_REJECTED
+    if st.cmd_sat:
+        flags |= FLAG_CMD_SATURATED
     out.joints, out.foot, out.signal, out.dz = joints, foot, signal, dzs
     out.swing, out.fb_state = swings, fbs
     out.x1, out.x2, out.mu, out.period = st.x1, st.x2, st.mu, st.p
+    out.command = tuple(st.cmd_vel)
     out.flags, out.ik_clamped, out.sensor_rejected = flags, clamped, rejected
     return out

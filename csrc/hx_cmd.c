@@ -1,0 +1,142 @@
+/* Body velocity command: steering (docs/spec.md section 10; the paper's future work).
+ *
+ * The command (vx, vy, wz) becomes one stride per stance, D = (Dx, Dy, Dth) = command x
+ * stance duration. Leg i, its neutral foot at (x_i, y_i) in the body frame, moves its
+ * foot along the body's rigid motion there: d_i = (Dx - Dth y_i, Dy + Dth x_i), a chord
+ * of the arc. One scale for all legs keeps every d_i within the paper's stride (the
+ * motion stays rigid); the stride in effect walks to its goal by at most one stance
+ * step's worth of the paper's stride per step, so no foot target jumps. With no command
+ * set, D = (0, stride, 0): the paper's fixed stride, to the bit. */
+#include <math.h>
+
+#include "hx_math.h"
+#include "hx_stages.h"
+
+static int stance_steps(const hx_state *st)
+{
+    int n = (st->p - 1) * (2 * st->p + 1); /* p = 1 has none */
+    return n < 1 ? 1 : n;
+}
+
+/* the largest |d_i|^2 for the stride-per-stance D */
+static double max_leg_sq(const hx_state *st, const double D[3])
+{
+    double m = 0.0;
+    int leg;
+    for (leg = 0; leg < HX_LEGS; leg++) {
+        double dx = D[0] - D[2] * st->foot_y[leg], dy = D[1] + D[2] * st->foot_x[leg];
+        double q = dx * dx + dy * dy;
+        if (q > m)
+            m = q;
+    }
+    return m;
+}
+
+static void leg_strides(hx_state *st)
+{
+    const double *D = st->cmd_stride;
+    int leg;
+    for (leg = 0; leg < HX_LEGS; leg++) {
+        double dx = D[0] - D[2] * st->foot_y[leg], dy = D[1] + D[2] * st->foot_x[leg];
+        st->half_stride[leg][0] = 0.5 * (leg < 3 ? dx : -dx); /* leg frame: x mirrored */
+        st->half_stride[leg][1] = 0.5 * dy;
+    }
+}
+
+static void velocity(hx_state *st)
+{
+    double t = (double)stance_steps(st) * st->par.dt;
+    int i;
+    for (i = 0; i < 3; i++)
+        st->cmd_vel[i] = st->cmd_stride[i] / t;
+}
+
+/* the stride the command asks for at the current period, scaled to the legs' reach */
+static void goal(hx_state *st)
+{
+    double t = (double)stance_steps(st) * st->par.dt, r = st->par.stride, m;
+    int i;
+    for (i = 0; i < 3; i++)
+        st->cmd_goal[i] = st->cmd[i] * t;
+    m = max_leg_sq(st, st->cmd_goal);
+    st->cmd_sat = st->cmd_clamped;
+    if (m > r * r) {
+        double k = r / sqrt(m);
+        for (i = 0; i < 3; i++)
+            st->cmd_goal[i] *= k;
+        st->cmd_sat = 1;
+    }
+}
+
+void hx_cmd_init(hx_state *st)
+{
+    const hx_params *par = &st->par;
+    int leg, i;
+    for (leg = 0; leg < HX_LEGS; leg++) {
+        double x = par->hip_x + par->neutral_x;
+        st->foot_x[leg] = leg < 3 ? x : -x;
+        st->foot_y[leg] = par->hip_y * (double)(1 - leg % 3) + par->neutral_y;
+    }
+    st->cmd_on = st->cmd_clamped = st->cmd_sat = 0;
+    for (i = 0; i < 3; i++)
+        st->cmd[i] = 0.0;
+    st->cmd_stride[0] = 0.0;
+    st->cmd_stride[1] = par->stride;
+    st->cmd_stride[2] = 0.0;
+    for (i = 0; i < 3; i++)
+        st->cmd_goal[i] = st->cmd_stride[i];
+    leg_strides(st);
+    velocity(st);
+}
+
+void hx_cmd_set_period(hx_state *st)
+{
+    if (st->cmd_on)
+        goal(st);
+    velocity(st);
+}
+
+int hx_set_command(hx_state *st, double vx, double vy, double wz)
+{
+    double c[3];
+    int i;
+    c[0] = vx;
+    c[1] = vy;
+    c[2] = wz;
+    if (!hx_isfinite(vx) || !hx_isfinite(vy) || !hx_isfinite(wz) ||
+        st->par.model != HX_MODEL_IK)
+        return HX_EINVAL;
+    st->cmd_clamped = 0;
+    for (i = 0; i < 3; i++) {
+        if (c[i] > HX_MAX_SPEED || c[i] < -HX_MAX_SPEED) {
+            c[i] = c[i] > 0.0 ? HX_MAX_SPEED : -HX_MAX_SPEED;
+            st->cmd_clamped = 1;
+        }
+        st->cmd[i] = c[i];
+    }
+    st->cmd_on = 1;
+    goal(st);
+    return HX_OK;
+}
+
+void hx_cmd_step(hx_state *st)
+{
+    double e[3], lim, m;
+    int i;
+    for (i = 0; i < 3; i++)
+        e[i] = st->cmd_goal[i] - st->cmd_stride[i];
+    if (e[0] == 0.0 && e[1] == 0.0 && e[2] == 0.0)
+        return;
+    lim = st->par.stride / (double)stance_steps(st); /* one stance step's motion */
+    m = max_leg_sq(st, e);
+    if (m > lim * lim) {
+        double k = lim / sqrt(m);
+        for (i = 0; i < 3; i++)
+            st->cmd_stride[i] += k * e[i];
+    } else {
+        for (i = 0; i < 3; i++)
+            st->cmd_stride[i] = st->cmd_goal[i];
+    }
+    leg_strides(st);
+    velocity(st);
+}

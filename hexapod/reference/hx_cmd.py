@@ -1,0 +1,99 @@
+"""Body velocity command, steering (docs/spec.md section 10): mirror of csrc/hx_cmd.c."""
+import math
+
+from ..params import MAX_SPEED, MODEL_IK, NLEGS
+from .hx_math import is_finite
+
+
+def _stance_steps(st):
+    n = (st.p - 1) * (2 * st.p + 1)  # p = 1 has none
+    return 1 if n < 1 else n
+
+
+def _max_leg_sq(st, D):
+    m = 0.0
+    for leg in range(NLEGS):
+        dx = D[0] - D[2] * st.foot_y[leg]
+        dy = D[1] + D[2] * st.foot_x[leg]
+        q = dx * dx + dy * dy
+        if q > m:
+            m = q
+    return m
+
+
+def _leg_strides(st):
+    D = st.cmd_stride
+    half = []
+    for leg in range(NLEGS):
+        dx = D[0] - D[2] * st.foot_y[leg]
+        dy = D[1] + D[2] * st.foot_x[leg]
+        half.append((0.5 * (dx if leg < 3 else -dx), 0.5 * dy))  # leg frame: x mirrored
+    st.half_stride = half
+
+
+def _velocity(st):
+    t = float(_stance_steps(st)) * st.par.dt
+    st.cmd_vel = [v / t for v in st.cmd_stride]
+
+
+def _goal(st):
+    """The stride the command asks for at the current period, scaled to the legs' reach."""
+    t = float(_stance_steps(st)) * st.par.dt
+    r = st.par.stride
+    st.cmd_goal = [c * t for c in st.cmd]
+    m = _max_leg_sq(st, st.cmd_goal)
+    st.cmd_sat = st.cmd_clamped
+    if m > r * r:
+        k = r / math.sqrt(m)
+        st.cmd_goal = [g * k for g in st.cmd_goal]
+        st.cmd_sat = True
+
+
+def hx_cmd_init(st):
+    par = st.par
+    x = par.hip_x + par.neutral_x
+    st.foot_x = [x if leg < 3 else -x for leg in range(NLEGS)]
+    st.foot_y = [par.hip_y * float(1 - leg % 3) + par.neutral_y for leg in range(NLEGS)]
+    st.cmd_on = st.cmd_clamped = st.cmd_sat = False
+    st.cmd = [0.0, 0.0, 0.0]
+    st.cmd_stride = [0.0, par.stride, 0.0]
+    st.cmd_goal = list(st.cmd_stride)
+    _leg_strides(st)
+    _velocity(st)
+
+
+def hx_cmd_set_period(st):
+    if st.cmd_on:
+        _goal(st)
+    _velocity(st)
+
+
+def hx_set_command(st, vx, vy, wz):
+    """False (command kept) if not finite or with the forward model."""
+    c = [vx, vy, wz]
+    if not (is_finite(vx) and is_finite(vy) and is_finite(wz)) or st.par.model != MODEL_IK:
+        return False
+    st.cmd_clamped = False
+    for i in range(3):
+        if c[i] > MAX_SPEED or c[i] < -MAX_SPEED:
+            c[i] = MAX_SPEED if c[i] > 0.0 else -MAX_SPEED
+            st.cmd_clamped = True
+    st.cmd = c
+    st.cmd_on = True
+    _goal(st)
+    return True
+
+
+def hx_cmd_step(st):
+    e = [g - s for g, s in zip(st.cmd_goal, st.cmd_stride)]
+    if e[0] == 0.0 and e[1] == 0.0 and e[2] == 0.0:
+        return
+    lim = st.par.stride / float(_stance_steps(st))  # one stance step's motion
+    m = _max_leg_sq(st, e)
+    if m > lim * lim:
+        k = lim / math.sqrt(m)
+        st.cmd_stride = [s + k * d for s, d in zip(st.cmd_stride, e)]
+    else:
+        st.cmd_stride = list(st.cmd_goal)
+    _leg_strides(st)
+    _velocity(st)
