@@ -140,21 +140,61 @@ def _walk_from_args(args):
     if args.at is not None and not args.at < args.seconds:
         raise UsageError(f"--at {args.at:g}: must lie within the walk (< --seconds "
                          f"{args.seconds:g})")
+    command, commands = _walk_commands(args)
     out_dir(args.out)
     if args.video and not args.out:
         raise UsageError("--video needs --out (the video is made from the saved log)")
     return Walk(period=period, seconds=args.seconds, terrain=Terrain(args.terrain, args.seed),
                 params=params, config=_steppers()[args.stepper], switch_to=args.switch_to,
-                switch_at=args.at)
+                switch_at=args.at, command=command, commands=commands)
 
 
-def walk_title(period, terrain, switch_to=None, switch_at=None):
-    """p, gait name(s), terrain: a walk's one-line name in plots and videos."""
+def _walk_commands(args):
+    """(command, course) of the walk's --vx/--vy/--yaw-rate or --commands, in the API's
+    units; (None, None) for the paper's controller."""
+    from .sim.walk import load_course
+
+    given = [v is not None for v in (args.vx, args.vy, args.yaw_rate)]
+    if not any(given) and args.commands is None:
+        return None, None
+    if args.forward_model:
+        raise UsageError("--vx/--vy/--yaw-rate/--commands need the inverse kinematics: the "
+                         "forward model has no Cartesian trajectory")
+    if args.commands is not None:
+        if any(given):
+            raise UsageError("--commands and --vx/--vy/--yaw-rate exclude each other")
+        try:
+            course = load_course(args.commands)
+        except OSError as e:
+            raise UsageError(f"--commands {args.commands}: {e.strerror}") from None
+        except ValueError as e:
+            raise UsageError(f"--commands {e}") from None
+        late = [r for r in course if r[0] >= args.seconds]
+        if late:
+            raise UsageError(f"--commands {args.commands}: a row at t = {late[0][0]:g} s, "
+                             f"after the walk's end (--seconds {args.seconds:g})")
+        return None, course
+    return (args.vx or 0.0, args.vy or 0.0, math.radians(args.yaw_rate or 0.0)), None
+
+
+def walk_title(period, terrain, switch_to=None, switch_at=None, command=None,
+               commands=None):
+    """p, gait name(s), terrain, command: a walk's one-line name in plots and videos."""
     gait = f"p = {period} ({NAMES.get(period, '-')})"
     if switch_to is not None:
         gait += f" -> {switch_to} ({NAMES.get(switch_to, '-')}) at {switch_at:g} s"
-    return f"{gait}, {terrain.kind}" + (f" seed {terrain.seed}" if terrain.kind == "rough"
-                                        else "")
+    title = f"{gait}, {terrain.kind}" + (f" seed {terrain.seed}" if terrain.kind == "rough"
+                                         else "")
+    if command is not None:
+        title += ", " + command_text(command)
+    elif commands is not None:
+        title += f", a course of {len(commands)} commands"
+    return title
+
+
+def command_text(c):
+    """(vx, vy, yaw_rate) in m/s, m/s, rad/s as the command line writes it."""
+    return f"vx {c[0]:+.3g} vy {c[1]:+.3g} m/s, yaw {math.degrees(c[2]):+.3g} deg/s"
 
 
 def print_metrics(m, file=sys.stdout):
@@ -165,6 +205,10 @@ def print_metrics(m, file=sys.stdout):
             ("lateral deviation", f"{m['lateral_deviation_m'] * 100:+.1f} cm "
                                   f"(max {m['lateral_max_m'] * 100:.1f} cm)"),
             ("heading drift", f"{m['heading_drift_deg']:+.1f} deg"),
+            ("body velocity", "vx {:+.1f} vy {:+.1f} cm/s, yaw {:+.2f} deg/s (measured)".format(
+                *(v * 100 for v in m["velocity_body_m_s"]), m["yaw_rate_deg_s"])),
+            ("", "vx {:+.1f} vy {:+.1f} cm/s, yaw {:+.2f} deg/s (commanded, mean)".format(
+                *(v * 100 for v in m["command_body_m_s"]), m["command_yaw_rate_deg_s"])),
             ("straightness", f"{m['straightness']:.4f}"),
             ("lateral sway rms", f"{m['lateral_sway_rms_m'] * 1000:.1f} mm"),
             ("body height", f"{m['height_mean_m'] * 1000:.1f} mm, "
@@ -190,7 +234,8 @@ def cmd_walk(args):
     log, m = run_walk(w, progress=None if not args.json else False, label=label)
     if args.out:  # made by _walk_from_args
         Result(w, log, m).save(args.out)
-        title = walk_title(w.period, w.terrain, w.switch_to, w.switch_at)
+        title = walk_title(w.period, w.terrain, w.switch_to, w.switch_at, w.command,
+                           w.commands)
         files = plots.walk_report(log, w.params, m, args.out, title, terrain=w.terrain)
         if args.video:
             files["video"] = os.path.basename(_video(log, w.params, w.terrain, os.path.join(
@@ -202,7 +247,9 @@ def cmd_walk(args):
           + (f" (seed {w.terrain.seed})" if w.terrain.kind == "rough" else "")
           + f", {w.seconds:g} s, feedback {'on' if w.params.feedback else 'off'}, "
           + ("forward model" if w.params.model else "inverse kinematics")
-          + (f", switch to p = {w.switch_to} at {w.switch_at:g} s" if w.switch_to else ""))
+          + (f", switch to p = {w.switch_to} at {w.switch_at:g} s" if w.switch_to else "")
+          + (f", command {command_text(w.command)}" if w.command else "")
+          + (f", {len(w.commands)} commands from {args.commands}" if w.commands else ""))
     print_metrics(m)
     if args.out:
         print(f"\nlog, metrics and plots in {args.out}/: log.npz metrics.json "
@@ -230,7 +277,8 @@ def cmd_replay(args):
         raise UsageError(f"{args.log}: {e}") from None
     walk = meta.get("walk", {})
     title = walk_title(walk.get("period", int(log["period"][0])), terrain,
-                       walk.get("switch_to"), walk.get("switch_at")) + " (replay)"
+                       walk.get("switch_to"), walk.get("switch_at"), walk.get("command"),
+                       walk.get("commands")) + " (replay)"
     out = args.video or os.path.join(args.log if os.path.isdir(args.log)
                                      else os.path.dirname(args.log) or ".", "walk.mp4")
     print(f"video: {_video(log, params, terrain, out, title)}")
@@ -504,6 +552,17 @@ def build_parser():
                    help="change the gait to this period during the walk (with --at)")
     w.add_argument("--at", type=number(0.0, MAX_SECONDS), metavar="T",
                    help="when --switch-to happens, s from the start")
+    w.add_argument("--vx", type=number(-10.0, 10.0), metavar="M_S",
+                   help="body velocity command, sideways (m/s, + right); with --vy and "
+                        "--yaw-rate (any left out is 0); none of them: the paper's fixed "
+                        "stride (docs/spec.md section 10)")
+    w.add_argument("--vy", type=number(-10.0, 10.0), metavar="M_S",
+                   help="body velocity command, forward (m/s, - backwards)")
+    w.add_argument("--yaw-rate", type=number(-573.0, 573.0), metavar="DEG_S",
+                   help="turn rate command (deg/s, + to the left)")
+    w.add_argument("--commands", metavar="FILE",
+                   help="a course: CSV rows t, vx, vy, yaw_rate (s, m/s, m/s, deg/s), each "
+                        "command from its time on")
     w.add_argument("--stepper", choices=["world", "quick"], default="world",
                    help="dWorldStep 5 ms (accurate) or QuickStep 5 ms x 100 iterations "
                         "(faster, 1.6 mm more sag; docs/simulation.md)")

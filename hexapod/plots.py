@@ -93,6 +93,9 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
     fig.tight_layout()
     save(fig, "path")
 
+    if "command" in log:
+        velocity_figure(log, params, title, save)
+
     def series(name, rows, ylabel, zoom=False, ylines=()):
         k = slice(max(0, len(t) - int(ZOOM_S / params.dt)), None) if zoom else slice(None)
         fig, ax = plt.subplots(figsize=(10, 3.2))
@@ -185,6 +188,34 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
     fig.tight_layout()
     save(fig, "cpg")
     return files
+
+
+def velocity_figure(log, params, title, save):
+    """Commanded (the velocity in effect) against measured body-frame velocity and yaw
+    rate; the measured one is averaged over one gait cycle."""
+    import numpy as np
+
+    from .sim.metrics import body_velocity
+
+    t = log["t"]
+    cycle = max(1, int(np.median(log["period"])) * (2 * int(np.median(log["period"])) + 1))
+    v = body_velocity(log["body"], log["rpy"][:, 2], params.dt)
+    kernel = np.ones(cycle) / cycle
+    smooth = [np.convolve(v[:, i], kernel, mode="same") for i in range(3)]
+    tm = 0.5 * (t[1:] + t[:-1])
+    valid = slice(cycle // 2, len(tm) - cycle // 2)
+    fig, axes = plt.subplots(3, 1, figsize=(10, 6.5), sharex=True)
+    for ax, i, lab, unit, scale in zip(axes, range(3), ("vx (right)", "vy (forward)", "yaw rate"),
+                                       ("cm/s", "cm/s", "deg/s"), (100, 100, 57.29577951308232)):
+        ax.plot(t, log["command"][:, i] * scale, lw=1.2, color="k", label="commanded (in effect)")
+        ax.plot(tm[valid], smooth[i][valid] * scale, lw=1.0, color="C3",
+                label=f"measured (mean over a gait cycle, {cycle} steps)")
+        ax.set_ylabel(f"{lab} ({unit})")
+    axes[0].legend(fontsize=8, loc="upper right")
+    axes[-1].set_xlabel("time (s)")
+    axes[0].set_title(f"{title}: body velocity in the body frame", fontsize=9, loc="left")
+    fig.tight_layout()
+    save(fig, "velocity")
 
 
 def terrain_grid(terrain):

@@ -13,12 +13,14 @@ from .params import NJOINTS, NLEGS
 
 
 def run(controller, backend, steps, schedule=None, progress=False, label="walk",
-        blend=0, start=None):
-    """Run `steps` control steps; schedule is {step: period} for gait switches. For the
-    first `blend` steps the targets sent move linearly from `start` (the robot's pose)
-    to the controller's, so a controller that has already settled takes over smoothly.
+        blend=0, start=None, commands=None):
+    """Run `steps` control steps; schedule is {step: period} for gait switches, commands
+    {step: (vx, vy, yaw_rate)} for velocity commands (m/s, m/s, rad/s). For the first
+    `blend` steps the targets sent move linearly from `start` (the robot's pose) to the
+    controller's, so a controller that has already settled takes over smoothly.
     Returns the log: a dict of numpy arrays, one row per step."""
     schedule = dict(schedule or {})
+    commands = dict(commands or {})
     log = {
         "t": np.zeros(steps), "period": np.zeros(steps, np.int32),
         "forces": np.zeros((steps, NLEGS)), "rpy": np.zeros((steps, 3)),
@@ -27,6 +29,7 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
         "dz": np.zeros((steps, NLEGS)), "signal": np.zeros((steps, NLEGS)),
         "foot_target": np.zeros((steps, NLEGS, 3)), "flags": np.zeros(steps, np.uint8),
         "cpg": np.zeros((steps, 3)),  # x1, x2, mu
+        "command": np.zeros((steps, 3)),  # velocity in effect: vx, vy (m/s), yaw rate (rad/s)
         # the simulation's truth (NaN for real robots): body centre, feet, and for
         # drawing the legs' joints and the two body halves' poses, all world frame
         "body": np.full((steps, 3), np.nan), "feet": np.full((steps, NLEGS, 3), np.nan),
@@ -39,6 +42,8 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
     for k in range(steps):
         if k in schedule:
             controller.set_period(schedule[k])
+        if k in commands:
+            controller.set_command(*commands[k])
         s = backend.read_sensors()
         out = controller.step(s.forces, roll=float(s.rpy[0]), pitch=float(s.rpy[1]))
         target = np.asarray(out.joints)
@@ -59,6 +64,7 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
         log["foot_target"][k] = out.foot
         log["flags"][k] = out.flags
         log["cpg"][k] = out.x1, out.x2, out.mu
+        log["command"][k] = out.command
         for key, value in s.extra.items():
             log[key][k] = value
         backend.advance()

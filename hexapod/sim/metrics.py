@@ -10,6 +10,16 @@ def measured_stance(log, params):
     return log["forces"] > params.f_low * params.leg_load
 
 
+def body_velocity(body, yaw, dt):
+    """Per-step body-frame velocity (vx right, vy forward, m/s) and yaw rate (rad/s):
+    each step's world displacement turned by -yaw; one row fewer than body."""
+    yaw = np.unwrap(yaw)
+    step = np.diff(body[:, :2], axis=0)
+    c, s = np.cos(yaw[:-1]), np.sin(yaw[:-1])
+    return np.stack([c * step[:, 0] + s * step[:, 1], -s * step[:, 0] + c * step[:, 1],
+                     np.diff(yaw)], axis=1) / dt
+
+
 def walk_metrics(log, params, terrain, start, gait_period=None):
     """Metrics over one window, steps start..end (all of them: distances, speeds, rms
     values; `window_s` gives its times, `seconds` its length); gait_period (steps) samples
@@ -41,6 +51,9 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
     def rms(a):
         return float(np.sqrt(np.mean((a - a.mean()) ** 2)))
 
+    v_body = body_velocity(body, rpy[:, 2], dt)[:, :2].mean(axis=0)
+    command = log["command"][start:].mean(axis=0) if "command" in log else np.full(3, np.nan)
+
     t = log["t"]
     return {
         "window_s": [float(t[start]), float(t[-1])],
@@ -50,6 +63,10 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
         "lateral_deviation_m": float(body[-1, 0] - body[0, 0]),
         "lateral_max_m": float(np.abs(body[:, 0] - body[0, 0]).max()),
         "heading_drift_deg": math.degrees(yaw[-1] - yaw[0]),
+        "velocity_body_m_s": [float(v) for v in v_body],
+        "yaw_rate_deg_s": math.degrees(yaw[-1] - yaw[0]) / T,
+        "command_body_m_s": [float(v) for v in command[:2]],
+        "command_yaw_rate_deg_s": math.degrees(float(command[2])),
         "straightness": float(np.linalg.norm(d) / path) if path > 0 else 1.0,
         "lateral_sway_rms_m": rms(body[:, 0] - np.polyval(np.polyfit(np.arange(n), body[:, 0], 1),
                                                           np.arange(n))),

@@ -10,6 +10,7 @@ metrics.
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import dataclass, field
 
@@ -30,7 +31,10 @@ SETTLE = 50     # further steps left out of the metrics
 @dataclass
 class Walk:
     """One walk's settings: gait period, length (s), terrain, parameters, simulator
-    settings, an optional gait switch (to `switch_to` at `switch_at` s)."""
+    settings, an optional gait switch (to `switch_to` at `switch_at` s), an optional
+    body velocity command (vx, vy, yaw_rate: m/s, m/s, rad/s; docs/spec.md section 10)
+    or a course of them, rows (t, vx, vy, yaw_rate) from t s on (the first row's holds
+    from the start). Without either, the paper's controller."""
     period: int = 4
     seconds: float = 10.0
     terrain: Terrain = field(default_factory=Terrain)
@@ -39,11 +43,68 @@ class Walk:
     switch_to: int | None = None
     switch_at: float | None = None  # s after the start
     warmup: int = WARMUP
+    command: tuple | None = None
+    commands: tuple | None = None
+
+    def __post_init__(self):
+        if self.command is not None and self.commands is not None:
+            raise ValueError("give a command or a course of commands, not both")
+        if self.commands is not None:
+            self.commands = check_course(self.commands)
+        if self.command is not None:
+            self.command = tuple(check_course([(0.0, *self.command)])[0][1:])
+
+    def command_steps(self) -> dict:
+        """{step: (vx, vy, yaw_rate)} of the walk; step 0's is set before the warm-up."""
+        rows = [(0.0, *self.command)] if self.command is not None else self.commands or ()
+        return {max(0, int(round(t / self.params.dt))): tuple(c) for t, *c in rows}
 
 
-def settled_controller(params: Params, period: int, warmup: int = WARMUP):
-    """A controller run in open loop on static loads until its gait has settled."""
+def check_course(rows):
+    """Rows (t, vx, vy, yaw_rate), finite, times ascending from >= 0, as a tuple of
+    tuples; ValueError naming the first bad row."""
+    out = []
+    for i, row in enumerate(rows):
+        row = tuple(float(v) for v in row)
+        if len(row) != 4 or not all(math.isfinite(v) for v in row):
+            raise ValueError(f"command row {i + 1}: want 4 finite numbers t, vx, vy, "
+                             f"yaw_rate, got {row}")
+        if row[0] < 0 or (out and row[0] <= out[-1][0]):
+            raise ValueError(f"command row {i + 1}: times must rise from 0, got t={row[0]}")
+        out.append(row)
+    if not out:
+        raise ValueError("no commands in the course")
+    return tuple(out)
+
+
+def load_course(path: str):
+    """A course of commands from a CSV file: rows `t, vx, vy, yaw_rate` in s, m/s, m/s and
+    deg/s (as on the command line); a header row and lines starting with # are skipped.
+    Rows in the API's units (yaw rate in rad/s); ValueError naming the bad line."""
+    import csv
+    rows = []
+    with open(path, newline="") as f:
+        for n, row in enumerate(csv.reader(f), 1):
+            if not row or row[0].lstrip().startswith("#") or (n == 1 and row[0].strip() == "t"):
+                continue
+            try:
+                t, vx, vy, yaw = (float(v) for v in row)
+            except ValueError:
+                raise ValueError(f"{path} line {n}: want t, vx, vy, yaw_rate (numbers), got "
+                                 f"{','.join(row)!r}") from None
+            rows.append((t, vx, vy, math.radians(yaw)))
+    try:
+        return check_course(rows)
+    except ValueError as e:
+        raise ValueError(f"{path}: {e}") from None
+
+
+def settled_controller(params: Params, period: int, warmup: int = WARMUP, command=None):
+    """A controller run in open loop on static loads until its gait has settled (with
+    `command` set first: the ramp to it is over too)."""
     ctl = Controller(params, period)
+    if command is not None:
+        ctl.set_command(*command)
     ctl.run(np.full((warmup, NLEGS), params.leg_load))
     return ctl
 
@@ -51,14 +112,15 @@ def settled_controller(params: Params, period: int, warmup: int = WARMUP):
 def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
     """Run the walk in this process; returns (log, metrics)."""
     par = w.params
-    ctl = settled_controller(par, w.period, w.warmup)
+    commands = w.command_steps()
+    ctl = settled_controller(par, w.period, w.warmup, commands.pop(0, None))
     steps = int(round(w.seconds / par.dt))
     schedule = {}
     if w.switch_to is not None:
         schedule[int(round(w.switch_at / par.dt))] = w.switch_to
     with SimRobot(par, w.terrain, w.config) as robot:
         log = run(ctl, robot, steps, schedule, progress=progress, label=label,
-                  blend=BLEND, start=robot.offset.copy())
+                  blend=BLEND, start=robot.offset.copy(), commands=commands)
     gait_period = w.period * (2 * w.period + 1)
     metrics = walk_metrics(log, par, w.terrain, start=min(BLEND + SETTLE, steps - 2),
                            gait_period=gait_period)
@@ -87,12 +149,15 @@ class Result:
 def simulate(period: int = 4, seconds: float = 10.0, terrain: str | Terrain = "flat",
              seed: int = 0, params: Params | None = None, switch_to: int | None = None,
              switch_at: float | None = None, config: SimConfig | None = None,
+             command: tuple | None = None, commands=None,
              isolated: bool = True, progress: bool = False) -> Result:
     """Simulate a walk on ODE and measure it: the public entry point.
 
     period: the CPG period p (4 tripod, 5 tetrapod, 6 transition, 8 and 9 wave);
     terrain: "flat", "rough" (with `seed`) or a Terrain; params: the parameter set
-    (default Params()); switch_to/switch_at: change the gait at that time (s).
+    (default Params()); switch_to/switch_at: change the gait at that time (s);
+    command: (vx, vy, yaw_rate) in m/s, m/s, rad/s (body frame: x right, y forward), or
+    commands: rows (t, vx, vy, yaw_rate), a course (docs/spec.md section 10).
     isolated: run in a child process, so that ODE aborting (it cannot be caught) raises
     OdeError here instead of ending the caller (a notebook, say).
     """
@@ -101,7 +166,7 @@ def simulate(period: int = 4, seconds: float = 10.0, terrain: str | Terrain = "f
     w = Walk(period=period, seconds=seconds, terrain=terrain,
              params=params if params is not None else Params(),
              config=config if config is not None else SimConfig(), switch_to=switch_to,
-             switch_at=switch_at)
+             switch_at=switch_at, command=command, commands=commands)
     if isolated:
         from .isolated import call_isolated
         log, metrics = call_isolated(run_walk, w, progress=progress)
