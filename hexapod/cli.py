@@ -288,7 +288,7 @@ def cmd_replay(args):
 def cmd_experiment(args):
     from .sim.experiments import experiment
 
-    names = ["gaits", "ik", "feedback-flat", "feedback-rough", "transition"] \
+    names = ["gaits", "ik", "feedback-flat", "feedback-rough", "transition", "steering"] \
         if args.name == "all" else [args.name]
     out_dir(args.out)
     results = {}
@@ -582,7 +582,8 @@ def build_parser():
     e = cmd("experiment", "the paper's section-4 experiments side by side, with figures "
                           "(docs/spec.md section 8)", cmd_experiment)
     e.add_argument("name", choices=["gaits", "ik", "feedback-flat", "feedback-rough",
-                                     "transition", "all"], help="which experiment")
+                                     "transition", "steering", "all"],
+                   help="which experiment (steering: ours, beyond the paper)")
     e.add_argument("--seeds", type=number(1, 1000, integer=True), default=10,
                    help="rough-terrain seeds per configuration")
     e.add_argument("--seconds", type=number(2.0, MAX_SECONDS), default=10.0,

@@ -129,6 +129,9 @@ def experiment(name, seeds=10, seconds=10.0, outdir="out/experiments"):
                  else "force feedback on flat ground (paper video II)")
     elif name == "transition":
         return transition(seconds=max(seconds, 16.0), outdir=outdir)
+    elif name == "steering":
+        from .steering import steering
+        return steering(seconds=seconds, outdir=outdir)
     else:
         raise ValueError(f"unknown experiment {name!r}")
     bar_figure(summary, keys, fig, title)
