@@ -1,7 +1,9 @@
 """Firmware cost on the Cortex-M3, measured in QEMU (mps2-an385, -icount shift=0, SysTick
 read around each hx_step: one count = 40 instructions, +-40): instructions per
-controller step, mean and max over at least one gait cycle for each p; flash and RAM of
-the LPC1752 image; the stack high-water mark. `--json` for one JSON object."""
+controller step, mean and max over at least one gait cycle for each p, without and with a
+body velocity command (an arc, set before the first step: each gait change then ramps the
+stride too); flash and RAM of the LPC1752 image; the stack high-water mark. `--json` for
+one JSON object."""
 import argparse
 import json
 
@@ -13,6 +15,7 @@ from hexapod.params import Params
 
 PERIODS = (4, 5, 6, 8, 9)
 GOAL = 60_000
+COMMAND = "v 20 30 150"  # mm/s, mm/s, mrad/s: within every gait's reach but p = 9's
 
 
 def main():
@@ -27,15 +30,24 @@ def main():
     rng = np.random.default_rng(0)
     forces = rng.uniform(0.3, 2.5, (n, 6)) * load  # feedback in every state
     forces[rng.random(forces.shape) < 0.2] = 0.0
-    commands = "".join(f"@{k * args.ticks_per_gait} g{q}\n" for k, q in enumerate(PERIODS))
+    gaits = "".join(f"@{k * args.ticks_per_gait} g{q}\n" for k, q in enumerate(PERIODS))
     elf = fw.build("mps2_an385", ticks=n)
-    run = fw.run_qemu(elf, script(forces), commands)
-    if run.returncode != 0:
-        raise SystemExit(f"QEMU exit status {run.returncode}:\n{run.telemetry}")
+    runs = [fw.run_qemu(elf, script(forces), gaits),
+            fw.run_qemu(elf, script(forces), f"@0 {COMMAND}\n" + gaits)]
+    for run in runs:
+        if run.returncode != 0:
+            raise SystemExit(f"QEMU exit status {run.returncode}:\n{run.telemetry}")
+    if "ok v" not in runs[1].telemetry:
+        raise SystemExit(f"the command was not taken:\n{runs[1].telemetry}")
     sizes = fw.size(fw.build("lpc1752"))
-    costs = run.costs()
+    run = runs[0]
+    costs, steered = run.costs(), runs[1].costs()
     out = {"instructions_per_step": {str(q): {"steps": c[0], "mean": c[1], "max": c[2]}
                                      for q, c in sorted(costs.items())},
+           "with_command": {"command": COMMAND,
+                            "instructions_per_step": {
+                                str(q): {"steps": c[0], "mean": c[1], "max": c[2]}
+                                for q, c in sorted(steered.items())}},
            "goal_instructions": GOAL,
            "lpc1752_flash_bytes": sizes.flash, "lpc1752_ram_bytes": sizes.ram,
            "stack_high_water_bytes": run.stack(),
@@ -43,9 +55,17 @@ def main():
     if args.json:
         print(json.dumps(out, indent=1))
         return
-    print(f"{'p':>3} {'steps':>6} {'mean instr':>11} {'max instr':>10}")
+    print(f"{'':>10} {'no command':>22}   {'command ' + COMMAND:>22}   {'ratio':>13}")
+    print(f"{'p':>3} {'steps':>6} {'mean':>11} {'max':>10}   {'mean':>11} {'max':>10}   "
+          f"{'mean':>6} {'max':>6}")
     for q, c in sorted(costs.items()):
-        print(f"{q:>3} {c[0]:>6} {c[1]:>11,} {c[2]:>10,}")
+        s = steered[q]
+        print(f"{q:>3} {c[0]:>6} {c[1]:>11,} {c[2]:>10,}   {s[1]:>11,} {s[2]:>10,}   "
+              f"{s[1] / c[1]:>6.3f} {s[2] / c[2]:>6.3f}")
+    print(f"all {'':>6} {max(c[1] for c in costs.values()):>11,} "
+          f"{max(c[2] for c in costs.values()):>10,}   "
+          f"{max(c[1] for c in steered.values()):>11,} {max(c[2] for c in steered.values()):>10,}"
+          "   (worst over the gaits)")
     worst = max(c[2] for c in costs.values())
     print(f"\nworst step {worst:,} instructions: {worst / GOAL:.2f} x the {GOAL:,} goal; "
           f"{worst / 1e5:.2f} ms at 100 MHz if CPI were 1 (flash wait states make it more), "

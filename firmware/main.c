@@ -154,13 +154,16 @@ static void check_servo(void)
 }
 
 /* --- the command channel: "g<p>" gait period 1..12, "s" stop, "r" run, "t" telemetry
- * on/off; "@<tick> <command>" runs the command at that tick (scripts stay deterministic).
+ * on/off, "v <vx> <vy> <yaw>" body velocity command in mm/s, mm/s, mrad/s (each within
+ * +-V_MAX; docs/spec.md section 10); "@<tick> <command>" runs the command at that tick
+ * (scripts stay deterministic).
  * A line is one whole command or it is refused whole: numbers range-checked, nothing
  * after the command, lines over LINE_MAX characters dropped. Scheduled commands run in
  * tick order, whatever order they came in. --------------------------------------------- */
-#define LINE_MAX 31
-#define NSCHED 8
-typedef struct { char kind; uint32_t arg; } cmd_t;
+#define LINE_MAX 47
+#define NSCHED 16
+#define V_MAX 10000u /* mm/s, mrad/s: HX_MAX_SPEED */
+typedef struct { char kind; uint32_t arg; int32_t v[3]; } cmd_t;
 static char line[LINE_MAX + 1];
 static int line_n, line_long;
 static struct { uint32_t tick; cmd_t cmd; } sched[NSCHED]; /* sorted by tick */
@@ -183,11 +186,36 @@ static int parse_u(const char **s, uint32_t max, uint32_t *v)
     return 1;
 }
 
+/* " <integer>" at *s, |value| <= max */
+static int parse_arg(const char **s, uint32_t max, int32_t *v)
+{
+    const char *p = *s;
+    int neg;
+    uint32_t u;
+    if (*p++ != ' ')
+        return 0;
+    neg = *p == '-';
+    p += neg;
+    if (!parse_u(&p, max, &u))
+        return 0;
+    *v = neg ? -(int32_t)u : (int32_t)u;
+    *s = p;
+    return 1;
+}
+
 /* one command (no schedule prefix), the whole of s; an error message or NULL */
 static const char *parse_cmd(const char *s, cmd_t *c)
 {
+    int i;
     c->kind = s[0];
     c->arg = 0;
+    if (s[0] == 'v') {
+        s++;
+        for (i = 0; i < 3; i++)
+            if (!parse_arg(&s, V_MAX, &c->v[i]))
+                return "error: v <vx mm/s> <vy mm/s> <yaw mrad/s>, each -10000..10000\n";
+        return *s ? "error: v <vx mm/s> <vy mm/s> <yaw mrad/s>, each -10000..10000\n" : 0;
+    }
     if (s[0] == 'g') {
         s++;
         if (!parse_u(&s, HX_PMAX, &c->arg) || c->arg < 1 || *s)
@@ -217,6 +245,11 @@ static void execute(const cmd_t *c)
         put("running\n");
     } else if (c->kind == 't') {
         telemetry = !telemetry;
+    } else if (c->kind == 'v') {
+        if (hx_set_command(&st, c->v[0] / 1000.0, c->v[1] / 1000.0, c->v[2] / 1000.0) == HX_OK)
+            put("ok v\n");
+        else
+            put("error: v refused\n");
     }
 }
 

@@ -24,8 +24,9 @@ LOAD = P.total_mass * P.gravity / 6
 
 
 def scenario():
-    """2400 ticks: gait changes, feedback events, NaN and negative readings, servo faults,
-    stop and run, an invalid command."""
+    """2400 ticks: gait changes, velocity commands (turns, sidesteps, a saturated one),
+    feedback events, NaN and negative readings, servo faults, stop and run, an invalid
+    command."""
     rng = np.random.default_rng(2024)
     f = rng.uniform(0.5, 2.5, (TICKS, 6)) * LOAD
     f[rng.random(f.shape) < 0.15] = 0.0                 # feet in the air: S1
@@ -34,15 +35,20 @@ def scenario():
     f[rng.random(f.shape) < 0.02] = -0.37               # load cells below zero
     f[1000:1010] = np.nan                               # the node's sensors all out
     errors = {700: 1 << 5, 1500: 1 << 2, 1501: 1 << 1}  # overload, overheating, angle limit
-    commands = "".join(f"@{t} {c}\n" for t, c in [(300, "g5"), (600, "g6"), (900, "g8"),
-                                                 (1200, "g9"), (1500, "s"), (1550, "r"),
-                                                 (2100, "g0")]) + HOSTILE + "@1800 g4\n"
+    # the hostile lines first: QEMU's UART takes in about a byte a tick, and their errors
+    # must all be out before the first scheduled command answers (the model has no time)
+    commands = HOSTILE + "@2100 g0\n" + "".join(
+        f"@{t} {c}\n" for t, c in [(200, "v 0 50 0"), (260, "v 30 -20 250"), (300, "g5"),
+                                   (600, "g6"), (900, "g8"), (1000, "v -40 0 -300"), (1200, "g9"),
+                                   (1300, "v 0 0 0"), (1500, "s"), (1550, "r"),
+                                   (1700, "v 10000 -10000 10000")]
+    ) + "@1800 g4\n"
     return script(f, servo_errors=errors), commands
 
 
 # Lines that once acted (wrapped numbers, prefixes, cut-off lines, far-future schedules
 # blocking later ones): every one is refused whole now, or runs in tick order.
-HOSTILE = ("g4294967300\nstatus\nreset\ng5" + " " * 40 + "\n@4294967296 g5\n@12 g5 x\n"
+HOSTILE = ("g4294967300\nstatus\nreset\ng5" + " " * 60 + "\n@4294967296 g5\n@12 g5 x\n"
            "g 5\n@abc g5\n@ g5\ntt\n@4000000000 s\n@2200 g8\n")
 
 
@@ -107,8 +113,9 @@ def test_qemu_host_and_python_put_the_same_bytes_on_the_bus(images):
     model.run(bus_in, commands, TICKS)
     assert responses(qemu.telemetry) == responses(host.telemetry) == model.out
     # the scenario did what it says
-    for t in ("F leg 5 torque off", "ok p=9", "stopped", "running", "error: period"):
+    for t in ("F leg 5 torque off", "ok p=9", "stopped", "running", "error: period", "ok v"):
         assert t in qemu.telemetry
+    assert qemu.telemetry.count("ok v") == 5
     assert set(qemu.costs()) == {4, 5, 6, 8, 9}
 
 
@@ -124,7 +131,8 @@ def test_command_channel_is_strict(images):
     order whatever order it came in; QEMU, the host build and the model answer alike."""
     ticks = 120
     bus_in = script(np.full((ticks, 6), LOAD))
-    commands = HOSTILE + "@90 g6\n@30 s\n@60 r\n@30 t\n@31 t\n"
+    commands = (HOSTILE + "@90 g6\n@30 s\n@60 r\n@30 t\n@31 t\n" + V_HOSTILE
+                + "@95 v -7 8 -9\n")
     model = Firmware()
     py = model.run(bus_in, commands, ticks)
     host = fw.run_host(images["host"], bus_in, commands, ticks)
@@ -133,11 +141,20 @@ def test_command_channel_is_strict(images):
         "error: period 1..12", "error: unknown command", "error: unknown command",
         "error: line too long", "error: @<tick> <command>", "error: period 1..12",
         "error: period 1..12", "error: @<tick> <command>", "error: @<tick> <command>",
-        "error: unknown command", "stopped", "running", "ok p=6"]
+        "error: unknown command"] + ["error: v <vx mm/s> <vy mm/s> <yaw mrad/s>, each "
+                                     "-10000..10000"] * 8 + [
+        "stopped", "running", "ok p=6", "ok v"]
     # telemetry on at 30, off at 31: exactly one T line, for tick 30
     assert [t for t in host.telemetry.splitlines() if t.startswith("T ")] == [
         "T 30 p=4 flags=0 faults=0"]
     assert model.st.p == 6 and model.running
+    assert model.st.cmd == [-0.007, 0.008, -0.009]
+
+
+# velocity commands that are not one: short, trailing text, out of range, doubled signs
+# or spaces, no space after v, a wrapping number
+V_HOSTILE = ("v 1 2\nv 1 2 3 \nv 10001 0 0\nv --1 0 0\nv 1  2 3\nv1 2 3\n"
+             "v 4294967297 0 0\nv 1 2 +3\n")
 
 
 def first_difference(a, b):

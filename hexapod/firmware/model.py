@@ -8,6 +8,7 @@ import numpy as np
 from ..bus import tables as T
 from ..params import NJOINTS, Params
 from ..reference import dxl
+from ..reference.hx_cmd import hx_set_command
 from ..reference.hx_ctrl import hx_init, hx_set_period, hx_step
 from ..reference.hx_ik import hx_ik
 
@@ -16,8 +17,10 @@ ADDR_TORQUE_ENABLE, ADDR_GOAL_POSITION, ADDR_PRESENT_POSITION = 24, 30, 36
 ERR_OVERHEATING, ERR_OVERLOAD = 1 << 2, 1 << 5
 TICKS_PER_RAD = 1023 / math.radians(300.0)
 CENTRE = 512.0
-NSCHED = 8
-LINE_MAX = 31
+NSCHED = 16
+LINE_MAX = 47
+V_MAX = 10000  # mm/s, mrad/s
+V_ERROR = "error: v <vx mm/s> <vy mm/s> <yaw mrad/s>, each -10000..10000"
 U32 = 0xFFFFFFFF
 
 
@@ -123,8 +126,26 @@ class Firmware:
         return int(s[k:j]), j
 
     @classmethod
+    def parse_arg(cls, s, k):
+        """" <integer>" from s[k] on, |value| <= V_MAX: (value, next index) or None."""
+        if k >= len(s) or s[k] != " ":
+            return None
+        neg = s[k + 1:k + 2] == "-"
+        r = cls.parse_u(s, k + 1 + neg, V_MAX)
+        return None if r is None else (-r[0] if neg else r[0], r[1])
+
+    @classmethod
     def parse_cmd(cls, s):
         """(kind, arg) of one whole command, or the error main.c prints."""
+        if s.startswith("v"):
+            k, v = 1, []
+            for _ in range(3):
+                r = cls.parse_arg(s, k)
+                if r is None:
+                    return V_ERROR
+                v.append(r[0])
+                k = r[1]
+            return V_ERROR if k != len(s) else ("v", tuple(v))
         if s.startswith("g"):
             r = cls.parse_u(s, 1, 12)
             if r is None or r[0] < 1 or r[1] != len(s):
@@ -147,6 +168,9 @@ class Firmware:
             self.out.append("running")
         elif kind == "t":
             self.telemetry = not self.telemetry
+        elif kind == "v":
+            ok = hx_set_command(self.st, *(v / 1000.0 for v in arg))
+            self.out.append("ok v" if ok else "error: v refused")
 
     def command(self, s):
         if not s:
