@@ -1,8 +1,11 @@
 """`hexapod gaits` and the implementation switch, as a user runs them."""
 import json
+import math
 import os
 import subprocess
 import sys
+
+import pytest
 
 from hexapod.cli import main
 
@@ -42,8 +45,61 @@ def test_walk_json_and_report(tmp_path, capsys):
     m = doc["results"]
     assert m["forward_distance_m"] > 0.05 and not m["fell"]
     for f in ("log.npz", "metrics.json", "gait.png", "path.png", "height.png",
-              "attitude.png", "foot_z.png", "forces.png", "joints.png", "cpg.png"):
+              "attitude.png", "foot_z.png", "forces.png", "joints.png", "cpg.png",
+              "velocity.png"):
         assert (tmp_path / f).stat().st_size > 0
+
+
+def test_walk_with_a_command(capsys):
+    """Degrees per second on the command line, radians in the settings."""
+    assert main(["walk", "--seconds", "4", "--vx", "-0.05", "--yaw-rate", "10", "--json",
+                 "--out", ""]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["settings"]["command"] == [-0.05, 0.0, pytest.approx(math.radians(10))]
+    m = doc["results"]
+    assert m["command_body_m_s"] == pytest.approx([-0.05, 0.0], abs=1e-9)
+    assert m["command_yaw_rate_deg_s"] == pytest.approx(10.0)
+    assert m["velocity_body_m_s"][0] < -0.04 and 8.5 < m["yaw_rate_deg_s"] < 11.5
+
+
+def test_walk_with_a_course(tmp_path, capsys):
+    course = tmp_path / "course.csv"
+    course.write_text("t,vx,vy,yaw_rate\n# turn, then back off\n0,0,0,20\n2,0,-0.05,0\n")
+    assert main(["walk", "--seconds", "4", "--commands", str(course), "--json",
+                 "--out", ""]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["settings"]["commands"] == [[0.0, 0.0, 0.0, pytest.approx(math.radians(20))],
+                                           [2.0, 0.0, -0.05, 0.0]]
+    assert doc["results"]["command_body_m_s"][1] < 0
+
+
+@pytest.mark.parametrize("rows, message", [
+    ("0,0,0\n", "line 1: want t, vx, vy, yaw_rate (numbers)"),
+    ("0,0,x,0\n", "line 1: want t, vx, vy, yaw_rate"),
+    ("0,0,0,0\n1,0,0,nan\n", "command row 2: want 4 finite numbers"),
+    ("1,0,0,0\n0.5,0,0,0\n", "command row 2: times must rise from 0"),
+    ("0,0,0,0\n9,0,0,0\n", "a row at t = 9 s, after the walk's end"),
+    ("# nothing\n", "no commands in the course"),
+])
+def test_walk_rejects_a_bad_course(tmp_path, capsys, rows, message):
+    course = tmp_path / "c.csv"
+    course.write_text(rows)
+    assert main(["walk", "--seconds", "3", "--commands", str(course), "--out", ""]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.splitlines()) == 1
+
+
+def test_walk_rejects_bad_commands(tmp_path, capsys):
+    assert main(["walk", "--seconds", "3", "--vx", "0.1", "--forward-model"]) == 2
+    assert main(["walk", "--seconds", "3", "--vx", "0.1", "--commands", "x.csv"]) == 2
+    assert main(["walk", "--seconds", "3", "--commands", str(tmp_path / "none.csv")]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert "need the inverse kinematics" in err[0]
+    assert "exclude each other" in err[1]
+    assert "No such file" in err[2]
+    for bad in ("nan", "inf", "11"):
+        with pytest.raises(SystemExit):
+            main(["walk", "--vy", bad])
 
 
 def test_walk_rejects_bad_switch(capsys):
