@@ -41,6 +41,29 @@ def test_a_straight_walk_in_numbers():
     assert m["stance_slip_mm_s"] == 0.0 and not m["fell"] and m["fall_time_s"] is None
 
 
+def test_body_frame_velocity_on_an_arc():
+    """A body sidestepping left and walking forward while it turns: world path an arc,
+    velocity in the body frame constant; the command's mean and saturation beside it."""
+    n, w, vb = 501, math.radians(25.0), np.array([-0.03, 0.06])
+    log = synthetic(n=n)
+    yaw = w * log["t"]
+    world_v = np.stack([np.cos(yaw) * vb[0] - np.sin(yaw) * vb[1],
+                        np.sin(yaw) * vb[0] + np.cos(yaw) * vb[1]], axis=1)
+    log["body"][1:, :2] = np.cumsum(world_v[:-1] * P.dt, axis=0)  # v at the step's start
+    log["body"][0, :2] = 0.0
+    log["rpy"][:, 2] = np.angle(np.exp(1j * yaw))  # wrapped, as an IMU reads it
+    log["command"] = np.tile([-0.03, 0.06, w], (n, 1))
+    log["command"][:250] = 0.0
+    log["flags"] = np.zeros(n, np.uint8)
+    log["flags"][400:] = 8 | 1  # saturated (and clamped IK)
+    m = walk_metrics(log, P, Terrain(), start=100)
+    assert m["velocity_body_m_s"] == pytest.approx(vb, abs=1e-12)
+    assert m["yaw_rate_deg_s"] == pytest.approx(25.0)  # past 180 deg: unwrapped
+    assert m["command_body_m_s"] == pytest.approx(vb * 251 / 401)
+    assert m["command_yaw_rate_deg_s"] == pytest.approx(25.0 * 251 / 401)
+    assert m["command_saturated"] == pytest.approx(101 / 401)
+
+
 def test_the_window_starts_where_asked():
     """Moving the window by one step moves every window figure by exactly that step."""
     log = synthetic(vy=0.05)

@@ -69,7 +69,8 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
         "yaw_rate_deg_s": math.degrees(yaw[-1] - yaw[0]) / T,
         "command_body_m_s": [float(v) for v in command[:2]],
         "command_yaw_rate_deg_s": math.degrees(float(command[2])),
-        "command_saturated": float(np.mean(log["flags"][start:] & FLAG_CMD_SATURATED > 0)),
+        "command_saturated": (float(np.mean(log["flags"][start:] & FLAG_CMD_SATURATED > 0))
+                              if "flags" in log else 0.0),
         "straightness": float(np.linalg.norm(d) / path) if path > 0 else 1.0,
         "lateral_sway_rms_m": rms(body[:, 0] - np.polyval(np.polyfit(np.arange(n), body[:, 0], 1),
                                                           np.arange(n))),
