@@ -18,6 +18,7 @@ TRAJ_C, TRAJ_PY = "csrc/hx_traj.c", "hexapod/reference/hx_traj.py"
 IK_C, IK_PY = "csrc/hx_ik.c", "hexapod/reference/hx_ik.py"
 FORCE_C, FORCE_PY = "csrc/hx_force.c", "hexapod/reference/hx_force.py"
 CTRL_C, CTRL_PY = "csrc/hx_ctrl.c", "hexapod/reference/hx_ctrl.py"
+CMD_C, CMD_PY = "csrc/hx_cmd.c", "hexapod/reference/hx_cmd.py"
 DXL_C, DXL_PY = "csrc/dxl.c", "hexapod/reference/dxl.py"
 CORE_TESTS = ["tests/test_golden.py", "tests/test_identity.py", "tests/test_gaits.py",
               "tests/test_cpg.py", "tests/test_force.py", "tests/test_kinematics.py",
@@ -25,6 +26,7 @@ CORE_TESTS = ["tests/test_golden.py", "tests/test_identity.py", "tests/test_gait
               "tests/test_bad_input.py"]
 BUS_TESTS = ["tests/test_dxl.py", "tests/test_bus.py", "tests/test_faults.py"]
 SIM_TESTS = ["tests/test_sim.py", "tests/test_metrics.py", "tests/test_video.py"]
+STEER_TESTS = ["tests/test_steering.py", "tests/test_golden.py", "tests/test_steering_sim.py"]
 FW_TESTS = ["tests/test_firmware.py"]
 
 MUTATIONS = [
@@ -198,6 +200,36 @@ MUTATIONS = [
     M("metrics-heading", "sim", "heading drift from the first sample to the mean",
       [("hexapod/sim/metrics.py", "math.degrees(yaw[-1] - yaw[0])", "math.degrees(yaw.mean() - yaw[0])")],
       SIM_TESTS),
+    M("metrics-body-frame", "sim", "body-frame velocity turned by +yaw, not -yaw",
+      [("hexapod/sim/metrics.py", "return np.stack([c * step[:, 0] + s * step[:, 1], -s * step[:, 0] + c * step[:, 1],",
+        "return np.stack([c * step[:, 0] - s * step[:, 1], s * step[:, 0] + c * step[:, 1],")], SIM_TESTS),
+    # --- steering (docs/spec.md section 10) -----------------------------------------
+    M("cmd-mirror-both", "both", "left legs' sideways stride not mirrored into the leg frame",
+      both(CMD_C, "st->half_stride[leg][0] = 0.5 * (leg < 3 ? dx : -dx);", "st->half_stride[leg][0] = 0.5 * dx;",
+           CMD_PY, "half.append((0.5 * (dx if leg < 3 else -dx), 0.5 * dy))", "half.append((0.5 * dx, 0.5 * dy))"),
+      STEER_TESTS),
+    M("cmd-yaw-sign-both", "both", "turning term of the forward stride with the wrong sign",
+      both(CMD_C, "st->half_stride[leg][1] = 0.5 * dy;", "st->half_stride[leg][1] = 0.5 * (D[1] - D[2] * st->foot_x[leg]);",
+           CMD_PY, "half.append((0.5 * (dx if leg < 3 else -dx), 0.5 * dy))",
+           "half.append((0.5 * (dx if leg < 3 else -dx), 0.5 * (D[1] - D[2] * st.foot_x[leg])))"),
+      STEER_TESTS),
+    M("cmd-no-ramp-both", "both", "the stride jumps to its goal (no rate limit)",
+      both(CMD_C, "lim = st->par.stride / (double)stance_steps(st);", "lim = 1e3;",
+           CMD_PY, "lim = st.par.stride / float(_stance_steps(st))", "lim = 1e3"), STEER_TESTS),
+    M("cmd-stance-steps-both", "both", "stance duration counted as the whole cycle",
+      both(CMD_C, "int n = (st->p - 1) * (2 * st->p + 1);", "int n = st->p * (2 * st->p + 1);",
+           CMD_PY, "n = (st.p - 1) * (2 * st.p + 1)", "n = st.p * (2 * st.p + 1)"), STEER_TESTS),
+    M("cmd-reach-min-both", "both", "reach scale from the least loaded leg, not the most",
+      both(CMD_C, "        if (q > m)\n            m = q;\n    }\n    return m;",
+           "        if (q < m || leg == 0)\n            m = q;\n    }\n    return m;",
+           CMD_PY, "        if q > m:\n            m = q\n    return m", "        if q < m or leg == 0:\n            m = q\n    return m"),
+      STEER_TESTS),
+    M("cmd-period-both", "both", "a gait change keeps the old gait's stride goal",
+      both(CTRL_C, "        hx_cmd_set_period(st);\n", "",
+           CTRL_PY, "        hx_cmd_set_period(st)\n", ""), STEER_TESTS),
+    M("cmd-nan-c", "C", "the C core takes a NaN yaw rate",
+      [(CMD_C, "if (!hx_isfinite(vx) || !hx_isfinite(vy) || !hx_isfinite(wz) ||",
+        "if (!hx_isfinite(vx) || !hx_isfinite(vy) ||")], STEER_TESTS),
     # --- the firmware loop ----------------------------------------------------------
     M("fw-roundrobin", "firmware", "round-robin starts at servo 2",
       [("firmware/main.c", "uint8_t id = (uint8_t)(tick % NSERVOS + 1);", "uint8_t id = (uint8_t)((tick + 1) % NSERVOS + 1);"),
@@ -210,6 +242,13 @@ MUTATIONS = [
     M("fw-stall-ignored", "firmware", "a stall does not stop the loop",
       [("firmware/main.c", "        running = 0;\n            put(\"W stall: safe stance\\n\");",
         "        put(\"W stall: safe stance\\n\");")], FW_TESTS),
+    M("fw-v-units-c", "firmware", "v command read in cm/s (firmware only)",
+      [("firmware/main.c", "hx_set_command(&st, c->v[0] / 1000.0, c->v[1] / 1000.0, c->v[2] / 1000.0)",
+        "hx_set_command(&st, c->v[0] / 100.0, c->v[1] / 100.0, c->v[2] / 1000.0)")], FW_TESTS),
+    M("fw-v-sign-both", "firmware", "v's minus sign dropped (firmware and model alike)",
+      [("firmware/main.c", "*v = neg ? -(int32_t)u : (int32_t)u;", "*v = (int32_t)u;"),
+       ("hexapod/firmware/model.py", "return None if r is None else (-r[0] if neg else r[0], r[1])",
+        "return None if r is None else (r[0], r[1])")], FW_TESTS),
     M("fw-leg-fault-c", "firmware", "the overloaded leg's torque not cut (firmware only)",
       [("firmware/main.c", "            torque((uint8_t)(3 * leg + j + 1), 0);", "            torque((uint8_t)(3 * leg + j + 1), 1);")],
       FW_TESTS),
