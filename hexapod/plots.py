@@ -205,9 +205,11 @@ def velocity_figure(log, params, title, save):
     tm = 0.5 * (t[1:] + t[:-1])
     valid = slice(cycle // 2, len(tm) - cycle // 2)
     fig, axes = plt.subplots(3, 1, figsize=(10, 6.5), sharex=True)
-    for ax, i, lab, unit, scale in zip(axes, range(3), ("vx (right)", "vy (forward)", "yaw rate"),
-                                       ("cm/s", "cm/s", "deg/s"), (100, 100, 57.29577951308232)):
-        ax.plot(t, log["command"][:, i] * scale, lw=1.2, color="k", label="commanded (in effect)")
+    rows = (("vx (right)", "cm/s", 100.0), ("vy (forward)", "cm/s", 100.0),
+            ("yaw rate", "deg/s", np.degrees(1.0)))
+    for i, (ax, (lab, unit, scale)) in enumerate(zip(axes, rows)):
+        ax.plot(t, log["command"][:, i] * scale, lw=1.2, color="k",
+                label="commanded (in effect)")
         ax.plot(tm[valid], smooth[i][valid] * scale, lw=1.0, color="C3",
                 label=f"measured (mean over a gait cycle, {cycle} steps)")
         ax.set_ylabel(f"{lab} ({unit})")

@@ -33,8 +33,8 @@ class Walk:
     """One walk's settings: gait period, length (s), terrain, parameters, simulator
     settings, an optional gait switch (to `switch_to` at `switch_at` s), an optional
     body velocity command (vx, vy, yaw_rate: m/s, m/s, rad/s; docs/spec.md section 10)
-    or a course of them, rows (t, vx, vy, yaw_rate) from t s on (the first row's holds
-    from the start). Without either, the paper's controller."""
+    or a course of them, rows (t, vx, vy, yaw_rate), each from t s on. Without either
+    (and before a course's first row), the paper's controller."""
     period: int = 4
     seconds: float = 10.0
     terrain: Terrain = field(default_factory=Terrain)
