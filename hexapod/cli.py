@@ -197,7 +197,9 @@ def command_text(c):
     return f"vx {c[0]:+.3g} vy {c[1]:+.3g} m/s, yaw {math.degrees(c[2]):+.3g} deg/s"
 
 
-def print_metrics(m, file=sys.stdout):
+def print_metrics(m, commanded=True, file=sys.stdout):
+    """The walk's metrics as a table; commanded: a velocity command was set (else the
+    velocity "in effect" is the paper's nominal one, stride over stance time)."""
     rows = [("metrics over", f"t = {m['window_s'][0]:.2f} .. {m['window_s'][1]:.2f} s "
                              "(hand-over and settling left out)"),
             ("forward distance", f"{m['forward_distance_m']:.3f} m"),
@@ -207,8 +209,10 @@ def print_metrics(m, file=sys.stdout):
             ("heading drift", f"{m['heading_drift_deg']:+.1f} deg"),
             ("body velocity", "vx {:+.1f} vy {:+.1f} cm/s, yaw {:+.2f} deg/s (measured)".format(
                 *(v * 100 for v in m["velocity_body_m_s"]), m["yaw_rate_deg_s"])),
-            ("", "vx {:+.1f} vy {:+.1f} cm/s, yaw {:+.2f} deg/s (commanded, mean)".format(
-                *(v * 100 for v in m["command_body_m_s"]), m["command_yaw_rate_deg_s"])),
+            ("", "vx {:+.1f} vy {:+.1f} cm/s, yaw {:+.2f} deg/s ({})".format(
+                *(v * 100 for v in m["command_body_m_s"]), m["command_yaw_rate_deg_s"],
+                "commanded, mean" if commanded else "no command: the paper's stride over "
+                                                    "the stance time")),
             ("straightness", f"{m['straightness']:.4f}"),
             ("lateral sway rms", f"{m['lateral_sway_rms_m'] * 1000:.1f} mm"),
             ("body height", f"{m['height_mean_m'] * 1000:.1f} mm, "
@@ -250,7 +254,7 @@ def cmd_walk(args):
           + (f", switch to p = {w.switch_to} at {w.switch_at:g} s" if w.switch_to else "")
           + (f", command {command_text(w.command)}" if w.command else "")
           + (f", {len(w.commands)} commands from {args.commands}" if w.commands else ""))
-    print_metrics(m)
+    print_metrics(m, commanded=w.command is not None or w.commands is not None)
     if args.out:
         print(f"\nlog, metrics and plots in {args.out}/: log.npz metrics.json "
               + " ".join(files.values()))
