@@ -183,7 +183,7 @@ def walk_title(period, terrain, switch_to=None, switch_at=None, command=None,
     gait = f"p = {period} ({NAMES.get(period, '-')})"
     if switch_to is not None:
         gait += f" -> {switch_to} ({NAMES.get(switch_to, '-')}) at {switch_at:g} s"
-    title = f"{gait}, {terrain.kind}" + (f" seed {terrain.seed}" if terrain.kind == "rough"
+    title = f"{gait}, {terrain.kind}" + (f" seed {terrain.seed}" if terrain.kind != "flat"
                                          else "")
     if command is not None:
         title += ", " + command_text(command)
@@ -248,7 +248,7 @@ def cmd_walk(args):
         emit_json("walk", w, m)
         return 0
     print(f"walk: p = {w.period} ({NAMES.get(w.period, '-')}), {w.terrain.kind} ground"
-          + (f" (seed {w.terrain.seed})" if w.terrain.kind == "rough" else "")
+          + (f" (seed {w.terrain.seed})" if w.terrain.kind != "flat" else "")
           + f", {w.seconds:g} s, feedback {'on' if w.params.feedback else 'off'}, "
           + ("forward model" if w.params.model else "inverse kinematics")
           + (f", switch to p = {w.switch_to} at {w.switch_at:g} s" if w.switch_to else "")
@@ -542,10 +542,11 @@ def build_parser():
                         "9 wave-slow)")
     w.add_argument("--period", type=_period, metavar="P",
                    help="the CPG period 1..12 instead of --gait")
-    w.add_argument("--terrain", choices=["flat", "rough"], default="flat",
-                   help="flat ground, or 10 cm cells 0-3.5 cm high (seeded)")
+    w.add_argument("--terrain", choices=["flat", "rough", "smooth"], default="flat",
+                   help="flat ground; rough: 10 cm blocks 0-3.5 cm high (seeded); smooth: "
+                        "heights 0-3.5 cm at 10 cm grid points, linear between (seeded)")
     w.add_argument("--seed", type=number(0, 2**32 - 1, integer=True), default=0,
-                   help="the rough terrain's seed")
+                   help="the rough or smooth terrain's seed")
     w.add_argument("--seconds", type=number(2.0, MAX_SECONDS), default=10.0,
                    help="length of the walk, s; at least 2 (the first 1.5 s, hand-over "
                         "and settling, are left out of the metrics)")

@@ -67,11 +67,17 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
     # the path: to scale over the ground, and its sideways part stretched
     body = log["body"]
     fig, (top, side) = plt.subplots(1, 2, figsize=(10, 6), width_ratios=[1, 1.2])
-    if terrain is not None and terrain.kind == "rough":
-        im = top.imshow(terrain_grid(terrain), origin="lower", cmap="YlOrBr", vmin=0,
-                        vmax=terrain.max_height * 1000, interpolation="nearest",
-                        extent=(*terrain.x_range, *terrain.y_range))
-        fig.colorbar(im, ax=top, label="cell height (mm)", shrink=0.6)
+    if terrain is not None and terrain.kind != "flat":
+        if terrain.kind == "rough":
+            img, extent, how = terrain_grid(terrain), (*terrain.x_range, *terrain.y_range), \
+                "nearest"
+        else:
+            xs, ys, h = terrain.grid()
+            img, extent, how = h.T * 1000, (xs[0], xs[-1], ys[0], ys[-1]), "bilinear"
+        im = top.imshow(img, origin="lower", cmap="YlOrBr", vmin=0,
+                        vmax=terrain.max_height * 1000, interpolation=how, extent=extent)
+        fig.colorbar(im, ax=top, label=f"{'cell' if terrain.kind == 'rough' else 'ground'} "
+                                       "height (mm)", shrink=0.6)
         top.set_xlim(body[:, 0].min() - 0.3, body[:, 0].max() + 0.3)
         top.set_ylim(body[:, 1].min() - 0.3, body[:, 1].max() + 0.3)
     top.plot(body[:, 0], body[:, 1], lw=1.2, color="C0")

@@ -55,7 +55,14 @@ def _box(pose, size):
 
 
 def _cells_near(terrain, x, y, r):
-    """Top and side faces, and their shades, of the raised cells within r of (x, y)."""
+    """Top and side faces, and their shades, of the raised cells (or the smooth surface's
+    triangles) within r of (x, y)."""
+    if terrain.kind == "smooth":
+        v, tri = terrain.mesh()
+        centre = v[tri].mean(axis=1)
+        near = tri[(np.abs(centre[:, 0] - x) < r) & (np.abs(centre[:, 1] - y) < r)]
+        return list(v[near]), list(0.55 + 0.4 * v[near][:, :, 2].mean(axis=1)
+                                   / max(terrain.max_height, 1e-9))
     c = terrain.cells()
     if not len(c):
         return [], []

@@ -111,6 +111,24 @@ def test_height_is_over_the_ground_under_the_body():
     assert m["height_mean_m"] == pytest.approx(0.1) and m["height_sd_m"] < 1e-12
 
 
+def test_three_body_heights():
+    """A body bobbing 2 mm (sd) on a rising ramp of ground, over a smooth terrain: the
+    detrended world z sees only the bob, the footprint height is over the feet's ground."""
+    t = Terrain("smooth", 4)
+    n = 501
+    log = synthetic(n=n)
+    bob = 0.002 * math.sqrt(2) * np.sin(np.arange(n) * 2 * np.pi / 50)
+    log["body"][:, 2] = 0.1 + 0.01 * log["t"] + bob
+    log["feet"][..., 0] = log["body"][:, None, 0] + np.array([0.2, 0.2, 0.2, -0.2, -0.2, -0.2])
+    log["feet"][..., 1] = log["body"][:, None, 1] + np.array([0.15, 0, -0.15] * 2)
+    under = t.heights(log["feet"][..., 0], log["feet"][..., 1]).mean(axis=1)
+    m = walk_metrics(log, P, t, start=0)
+    assert m["z_detrended_sd_m"] == pytest.approx(0.002, rel=0.01)
+    assert m["height_footprint_mean_m"] == pytest.approx(np.mean(log["body"][:, 2] - under))
+    assert m["height_footprint_sd_m"] == pytest.approx(np.std(log["body"][:, 2] - under))
+    assert under.std() > 0.002  # the feet cross the terrain's heights
+
+
 def test_stance_threshold_is_strict():
     log = {"forces": np.array([[P.f_low * P.leg_load, np.nextafter(P.f_low * P.leg_load, 1e9),
                                 0, 1, 1, 1]])}

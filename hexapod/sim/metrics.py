@@ -1,5 +1,10 @@
 """Walk metrics from a run log (hexapod.run): distance, speed, straightness, body
-height and attitude, gait measured from the foot forces, slip, falls."""
+height and attitude, gait measured from the foot forces, slip, falls.
+
+Body height three ways (docs/simulation.md): over the ground under the body centre
+(`height_*`: on rough ground mostly the terrain's own spread), world z with its linear
+trend removed (`z_detrended_sd_m`: the body's own motion), and over the mean ground
+under the six feet (`height_footprint_*`)."""
 import math
 
 import numpy as np
@@ -39,11 +44,14 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
     if len(samples) < 2 or not np.array_equal(samples[-1], body[-1, :2]):
         samples = np.vstack([samples, body[-1, :2]])
     path = float(np.sum(np.linalg.norm(np.diff(samples, axis=0), axis=1)))
-    ground = np.array([terrain.height(x, y) for x, y in body[:, :2]])
+    ground = terrain.heights(body[:, 0], body[:, 1])
     height = body[:, 2] - ground
+    steps = np.arange(n)
+    z_detrended = body[:, 2] - np.polyval(np.polyfit(steps, body[:, 2], 1), steps)
     stance_f = measured_stance(log, params)[start:]
     swing_c = log["swing"][start:].astype(bool)
     feet = log["feet"][start:]
+    over_footprint = body[:, 2] - terrain.heights(feet[..., 0], feet[..., 1]).mean(axis=1)
     foot_v = np.linalg.norm(np.diff(feet[:, :, :2], axis=0), axis=2) / dt
     st = stance_f[1:] & stance_f[:-1]
     tilt = np.abs(rpy[:, :2]).max(axis=1)
@@ -76,6 +84,9 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
                                                           np.arange(n))),
         "height_mean_m": float(height.mean()),
         "height_sd_m": float(height.std()),
+        "z_detrended_sd_m": float(z_detrended.std()),
+        "height_footprint_mean_m": float(over_footprint.mean()),
+        "height_footprint_sd_m": float(over_footprint.std()),
         "roll_rms_deg": math.degrees(rms(rpy[:, 0])),
         "pitch_rms_deg": math.degrees(rms(rpy[:, 1])),
         "yaw_rms_deg": math.degrees(rms(yaw)),

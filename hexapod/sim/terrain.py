@@ -1,54 +1,115 @@
-"""Terrain of docs/spec.md section 8: flat ground, or rough ground of square cells with
-random heights
-(seeded), leaving a flat patch where the robot starts."""
+"""Terrain (docs/spec.md section 12): flat ground; `rough`, square blocks of seeded random
+heights (vertical edges, where feet catch); `smooth`, the same kind of seeded heights at
+the points of a grid, linear in between (a triangle mesh in ODE). Both leave a flat patch
+where the robot starts."""
 from dataclasses import dataclass
-
 from functools import lru_cache
 
 import numpy as np
 
+KINDS = ("flat", "rough", "smooth")
+
 
 @dataclass(frozen=True)
 class Terrain:
-    """The ground: flat, or seeded rough cells (heights uniform in 0..max_height)."""
-    kind: str = "flat"          # "flat" or "rough"
+    """The ground: flat, seeded blocks (`rough`) or a seeded piecewise-linear surface
+    (`smooth`), heights uniform in 0..max_height."""
+    kind: str = "flat"          # "flat", "rough" or "smooth"
     seed: int = 0
-    cell: float = 0.10          # m, side of one cell
+    cell: float = 0.10          # m: side of one block (rough), grid spacing (smooth)
     max_height: float = 0.035   # m, heights uniform in [0, max_height]
     x_range: tuple = (-1.0, 1.0)
     y_range: tuple = (-0.6, 6.0)
     start_patch: float = 0.35   # m, radius of the flat patch around the start
 
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"terrain must be one of {', '.join(KINDS)}, got {self.kind!r}")
+        if not (self.cell > 0 and self.max_height >= 0):
+            raise ValueError("terrain cell must be > 0 and max_height >= 0")
+
     def cells(self):
-        """(x centre, y centre, height) of every raised cell; empty for flat ground."""
+        """(x centre, y centre, height) of every raised block; empty unless rough."""
         return _cells(self)
+
+    def grid(self):
+        """(xs, ys, heights[len(xs), len(ys)]) of the smooth surface's points."""
+        return _grid(self)
+
+    def mesh(self):
+        """(vertices [n, 3], triangles [m, 3] of vertex indices, counter-clockwise seen
+        from above) of the smooth surface: each grid square split along the diagonal from
+        its lowest corner (x, y) to (x + cell, y + cell)."""
+        xs, ys, h = self.grid()
+        gx, gy = np.meshgrid(xs, ys, indexing="ij")
+        vertices = np.stack([gx.ravel(), gy.ravel(), h.ravel()], axis=1)
+        ny = len(ys)
+        i, j = np.meshgrid(np.arange(len(xs) - 1), np.arange(ny - 1), indexing="ij")
+        v00 = (i * ny + j).ravel()
+        v10, v01, v11 = v00 + ny, v00 + 1, v00 + ny + 1
+        triangles = np.concatenate([np.stack([v00, v10, v11], axis=1),
+                                    np.stack([v00, v11, v01], axis=1)])
+        return vertices, triangles.astype(np.uint32)
 
     def height(self, x, y):
         """Ground height under (x, y)."""
+        return float(self.heights(np.array([x]), np.array([y]))[0])
+
+    def heights(self, x, y):
+        """Ground heights under arrays of points."""
+        x, y = np.asarray(x, float), np.asarray(y, float)
         if self.kind == "flat":
-            return 0.0
-        c = self.cells()
-        i = np.flatnonzero((np.abs(c[:, 0] - x) <= self.cell / 2)
-                           & (np.abs(c[:, 1] - y) <= self.cell / 2))
-        return float(c[i, 2].max()) if len(i) else 0.0
+            return np.zeros(np.broadcast(x, y).shape)
+        if self.kind == "rough":
+            c = self.cells()
+            inside = ((np.abs(c[:, 0] - x[..., None]) <= self.cell / 2)
+                      & (np.abs(c[:, 1] - y[..., None]) <= self.cell / 2))
+            return np.where(inside, c[:, 2], 0.0).max(axis=-1, initial=0.0)
+        xs, ys, h = self.grid()
+        fx, fy = (x - xs[0]) / self.cell, (y - ys[0]) / self.cell
+        i = np.clip(np.floor(fx).astype(int), 0, len(xs) - 2)
+        j = np.clip(np.floor(fy).astype(int), 0, len(ys) - 2)
+        u, v = fx - i, fy - j
+        h00, h10, h01, h11 = h[i, j], h[i + 1, j], h[i, j + 1], h[i + 1, j + 1]
+        z = np.where(u >= v, h00 + u * (h10 - h00) + v * (h11 - h10),
+                     h00 + v * (h01 - h00) + u * (h11 - h01))
+        outside = (fx < 0) | (fy < 0) | (fx > len(xs) - 1) | (fy > len(ys) - 1)
+        return np.where(outside, 0.0, z)
+
+
+def _random_heights(t, gx, gy):
+    h = np.random.default_rng(t.seed).uniform(0.0, t.max_height, gx.shape)
+    h[np.hypot(gx, gy) < t.start_patch] = 0.0
+    return h
 
 
 @lru_cache(maxsize=64)
 def _cells(t):
     """Terrain.cells, computed once per terrain (read-only array)."""
-    if t.kind == "flat":
-        out = np.zeros((0, 3))
-        out.setflags(write=False)
-        return out
     if t.kind != "rough":
-        raise ValueError(f"terrain must be 'flat' or 'rough', got {t.kind!r}")
-    rng = np.random.default_rng(t.seed)
-    xs = np.arange(t.x_range[0] + t.cell / 2, t.x_range[1], t.cell)
-    ys = np.arange(t.y_range[0] + t.cell / 2, t.y_range[1], t.cell)
-    gx, gy = np.meshgrid(xs, ys, indexing="ij")
-    h = rng.uniform(0.0, t.max_height, gx.shape)
-    h[np.hypot(gx, gy) < t.start_patch] = 0.0
-    keep = h > 0
-    out = np.stack([gx[keep], gy[keep], h[keep]], axis=1)
+        out = np.zeros((0, 3))
+    else:
+        xs = np.arange(t.x_range[0] + t.cell / 2, t.x_range[1], t.cell)
+        ys = np.arange(t.y_range[0] + t.cell / 2, t.y_range[1], t.cell)
+        gx, gy = np.meshgrid(xs, ys, indexing="ij")
+        h = _random_heights(t, gx, gy)
+        keep = h > 0
+        out = np.stack([gx[keep], gy[keep], h[keep]], axis=1)
     out.setflags(write=False)
     return out
+
+
+@lru_cache(maxsize=64)
+def _grid(t):
+    """Terrain.grid, once per terrain (read-only arrays)."""
+    if t.kind != "smooth":
+        raise ValueError(f"a {t.kind} terrain has no grid")
+    n = int(round((t.x_range[1] - t.x_range[0]) / t.cell)) + 1
+    m = int(round((t.y_range[1] - t.y_range[0]) / t.cell)) + 1
+    xs = t.x_range[0] + t.cell * np.arange(n)
+    ys = t.y_range[0] + t.cell * np.arange(m)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    h = _random_heights(t, gx, gy)
+    for a in (xs, ys, h):
+        a.setflags(write=False)
+    return xs, ys, h

@@ -21,6 +21,7 @@ from .robot import RobotModel
 from .terrain import Terrain
 
 MAX_CONTACTS = 4
+MESH_FLOOR = 0.05  # m: the plane's depth below a smooth terrain's mesh (beyond its edges)
 
 
 @dataclass(frozen=True)
@@ -84,10 +85,16 @@ class SimRobot(RobotBackend):
         self.contacts = L.dJointGroupCreate(0)
         self.robot_space = L.dSimpleSpaceCreate(None)
         self.terrain_space = L.dHashSpaceCreate(None)
-        L.dCreatePlane(self.terrain_space, 0.0, 0.0, 1.0, 0.0)
+        # under a mesh the plane lies lower: coplanar with the mesh's flat parts, the two
+        # sets of contacts make ODE's LCP degenerate (a foot sank 7.7 mm in one step)
+        floor = -MESH_FLOOR if self.terrain.kind == "smooth" else 0.0
+        L.dCreatePlane(self.terrain_space, 0.0, 0.0, 1.0, floor)
         for x, y, hgt in self.terrain.cells():
             g = L.dCreateBox(self.terrain_space, self.terrain.cell, self.terrain.cell, hgt)
             L.dGeomSetPosition(g, x, y, hgt / 2)
+        self._mesh = None
+        if self.terrain.kind == "smooth":  # a triangle mesh, not ODE's heightfield:
+            self._add_mesh()                # docs/simulation.md, "Terrains"
         neutral = (self.par.neutral_x, self.par.neutral_y, self.par.neutral_z)
         q0, _ = ik(self.par, neutral)
         self.q_build = np.array([q0] * NLEGS)
@@ -114,6 +121,16 @@ class SimRobot(RobotBackend):
         self._callback = ode.NearCallback(self._near)  # kept alive with the world
         self.time = 0.0
         self.steps = 0
+
+    def _add_mesh(self):
+        vertices, triangles = self.terrain.mesh()
+        v = np.ascontiguousarray(vertices, np.float64)
+        t = np.ascontiguousarray(triangles, np.uint32)
+        data = self.L.dGeomTriMeshDataCreate()
+        self.L.dGeomTriMeshDataBuildDouble(data, v.ctypes.data, 3 * 8, len(v), t.ctypes.data,
+                                           t.size, 3 * 4)
+        self.L.dCreateTriMesh(self.terrain_space, data, None, None, None)
+        self._mesh = (data, v, t)  # ODE reads the arrays in place: keep them alive
 
     # --- physics --------------------------------------------------------------------
     def _near(self, _data, g1, g2):
@@ -245,6 +262,8 @@ class SimRobot(RobotBackend):
             L.dJointGroupDestroy(self.contacts)
             L.dSpaceDestroy(self.robot_space)
             L.dSpaceDestroy(self.terrain_space)
+            if self._mesh is not None:
+                L.dGeomTriMeshDataDestroy(self._mesh[0])
             L.dWorldDestroy(self.world)
             self.world = None
 
