@@ -289,26 +289,71 @@ def cmd_replay(args):
     return 0
 
 
+def _engine(args):
+    from .experiments.engine import Engine
+    return Engine(workers=args.workers, scheduler=args.scheduler)
+
+
 def cmd_experiment(args):
-    from .sim.experiments import experiment
+    from .experiments.paper import experiment
 
     names = ["gaits", "ik", "feedback-flat", "feedback-rough", "transition", "steering"] \
         if args.name == "all" else [args.name]
     out_dir(args.out)
     results = {}
-    for name in names:
-        if not args.json:
-            print(f"running {name} ...", file=sys.stderr, flush=True)
-        summary, text, fig = experiment(name, seeds=args.seeds, seconds=args.seconds,
-                                        outdir=args.out)
-        results[name] = {"summary": summary, "figure": fig}
-        if not args.json:
-            print(text)
-            print(f"figure: {fig}\n")
+    with _engine(args) as engine:
+        for name in names:
+            if not args.json:
+                print(f"running {name} ...", file=sys.stderr, flush=True)
+            summary, text, fig = experiment(name, engine, seeds=args.seeds,
+                                            seconds=args.seconds, outdir=args.out)
+            results[name] = {"summary": summary, "figure": fig}
+            if not args.json:
+                print(text)
+                print(f"figure: {fig}\n")
     if args.json:
         emit_json("experiment", {"names": names, "seeds": args.seeds,
                                  "seconds": args.seconds}, results)
     return 0
+
+
+def cmd_sweep(args):
+    from .experiments.config import walk_of
+    from .experiments.paired import format_pairs, pair, pair_figure
+    from .experiments.sweep import expand, parse_grid, run_sweep
+
+    try:
+        grid = parse_grid(args.grid)
+        configs = expand(grid, {"seconds": args.seconds})
+        for c in configs:  # every run valid before the first starts
+            walk_of(c).params.validate()
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    if args.pair and args.pair not in grid:
+        raise UsageError(f"--pair {args.pair}: not a key of the grid ({', '.join(grid)})")
+    out_dir(args.out)
+    with _engine(args) as engine:
+        res = run_sweep(configs, engine, out=args.out or None)
+    pairs = pair(res["runs"], args.pair) if args.pair else None
+    fig = None
+    if pairs and args.out:
+        fig = pair_figure(pairs, os.path.join(args.out, "paired.png"))
+    if args.json:
+        emit_json("sweep", {"grid": grid, "seconds": args.seconds, "runs": len(configs)},
+                  {"runs": [{**r["config"], **r["metrics"]} for r in res["runs"]],
+                   "failed": [{**f["config"], "error": f["error"]} for f in res["failed"]],
+                   "skipped": res["skipped"], "paired": pairs})
+    else:
+        print(f"sweep: {len(configs)} runs, {len(res['runs'])} done "
+              f"({res['skipped']} found in {args.out}), {len(res['failed'])} failed")
+        for f in res["failed"]:
+            print(f"  FAILED {f['config']}: {f['error']}")
+        if pairs:
+            print(format_pairs(pairs))
+        if args.out:
+            print(f"\nruns in {args.out}/runs.csv and runs.jsonl"
+                  + (f", paired plot {fig}" if fig else ""))
+    return 1 if res["failed"] else 0
 
 
 def cmd_emulate(args):
@@ -525,6 +570,14 @@ def build_parser():
                         help="print {command, version, settings, results} as one JSON "
                              "object instead of the text report (docs/cli.md)")
 
+    def engine_args(sp):
+        where = sp.add_mutually_exclusive_group()
+        where.add_argument("--workers", type=number(1, 1024, integer=True), metavar="N",
+                           help="local worker processes (default: one per core)")
+        where.add_argument("--scheduler", metavar="ADDRESS",
+                           help="a running Dask scheduler, e.g. tcp://host:8786 (workers "
+                                "started with `dask worker ADDRESS --nthreads 1`)")
+
     g = cmd("gaits", "the gait table and diagram of the controller alone, no robot "
                      "(docs/spec.md section 3)", cmd_gaits)
     g.add_argument("--period", type=_period, action="append", metavar="P",
@@ -589,12 +642,29 @@ def build_parser():
     e.add_argument("name", choices=["gaits", "ik", "feedback-flat", "feedback-rough",
                                      "transition", "steering", "all"],
                    help="which experiment (steering: ours, beyond the paper)")
-    e.add_argument("--seeds", type=number(1, 1000, integer=True), default=10,
-                   help="rough-terrain seeds per configuration")
+    e.add_argument("--seeds", type=number(1, 1000, integer=True), default=20,
+                   help="rough-terrain seeds per configuration (paired)")
     e.add_argument("--seconds", type=number(2.0, MAX_SECONDS), default=10.0,
                    help="length of each walk, s")
     e.add_argument("--out", default="out/experiments", help="directory for the figures")
+    engine_args(e)
     json_arg(e)
+
+    sw = cmd("sweep", "walks over a grid of settings on Dask, each saved as it finishes "
+                      "(a rerun resumes), with paired statistics", cmd_sweep)
+    sw.add_argument("--grid", action="append", required=True, metavar="KEY=V1,V2",
+                    help="a key and its values (integer ranges as A..B); repeat for more "
+                         "keys: every combination runs (docs/cli.md lists the keys)")
+    sw.add_argument("--seconds", type=number(2.0, MAX_SECONDS), default=20.0,
+                    help="length of each walk, s (unless a --grid seconds=... says)")
+    sw.add_argument("--out", default="out/sweep",
+                    help="directory for runs.jsonl, runs.csv, failed.jsonl, paired.png "
+                         "('' keeps nothing)")
+    sw.add_argument("--pair", metavar="KEY",
+                    help="per-seed differences of every metric between KEY's values (the "
+                         "first is the base), mean, bootstrap 95 %% interval, seeds improved")
+    engine_args(sw)
+    json_arg(sw)
 
     em = cmd("emulate", "a virtual servo bus on a pseudo-terminal: 19 servos and the "
                         "foot-sensor node (prints the port's path)", cmd_emulate)

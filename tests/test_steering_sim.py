@@ -4,7 +4,7 @@ the command: yaw rate within 15 %, body velocity within 20 %, less than 2 deg/s 
 unwanted turn. The full table is `hexapod experiment steering`."""
 import pytest
 
-from hexapod.sim.steering import cases, judge
+from hexapod.experiments.steering import cases, judge
 from hexapod.sim.walk import Walk, run_walk
 
 WANTED = ("turn right 60 %", "sidestep left 60 %", "backwards 60 %", "arc R 0.5 m")

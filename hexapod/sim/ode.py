@@ -146,6 +146,9 @@ def _formatter():
     return f
 
 
+message_log = None  # a path: ODE's messages are appended there too (the sweep reads it)
+
+
 def _message(kind):
     seen = set()
     vsnprintf = _formatter()
@@ -159,6 +162,9 @@ def _message(kind):
         if (num, msg) not in seen:  # once per process: ODE repeats some every step
             seen.add((num, msg))
             sys.stderr.write(f"ODE {kind} {num} (shown once): {text}\n")
+        if message_log is not None:  # before ODE aborts, which error and debug do
+            with open(message_log, "a") as f:
+                f.write(f"ODE {kind} {num}: {text}\n")
     return MessageFunction(handler)
 
 

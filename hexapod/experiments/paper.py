@@ -1,16 +1,15 @@
-"""The paper's section-4 experiments (docs/spec.md section 8) in the simulation, each a side-by-side
-comparison with a figure. Random terrain is averaged over seeds (mean and sd)."""
+"""The paper's section-4 experiments (docs/spec.md section 8) in the simulation, each a
+side-by-side comparison with a figure, run on the engine (hexapod.experiments.engine). The
+rough-ground one is paired seed by seed (hexapod.experiments.paired)."""
 import os
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
-from tqdm import tqdm
 
-from .metrics import measured_stance
-from ..params import MODEL_FORWARD, Params
-from .isolated import call_isolated
-from .terrain import Terrain
-from .walk import Walk, run_walk
+from ..params import MODEL_FORWARD
+from ..sim.metrics import measured_stance
+from ..sim.walk import Walk, run_walk
+from .paired import format_pairs, pair, pair_figure
+from .sweep import expand, run_sweep
 
 KEYS = [("speed_m_s", "speed", 100, "cm/s", 2), ("straightness", "straightness", 1, "", 4),
         ("lateral_deviation_m", "lateral dev", 100, "cm", 2),
@@ -21,20 +20,18 @@ KEYS = [("speed_m_s", "speed", 100, "cm/s", 2), ("straightness", "straightness",
         ("gait_agreement", "gait agree", 100, "%", 1)]
 
 
-def _metrics_only(w):
-    return run_walk(w)[1]
+class RunsFailed(RuntimeError):
+    """Some runs of an experiment failed: it cannot be summarised honestly without them."""
 
 
-def run_walks(walks, jobs=2, label="walks"):
-    """Metrics of each walk, each in its own process (see sim.isolated), two at a time,
-    with a progress bar on a terminal."""
-    with ThreadPoolExecutor(jobs) as ex, tqdm(total=len(walks), desc=label, unit="walk",
-                                             leave=False, disable=None) as bar:
-        def one(w):
-            m = call_isolated(_metrics_only, w)
-            bar.update()
-            return m
-        return list(ex.map(one, walks))
+def run_walks(engine, configs, label="walks"):
+    """Metrics of each config (hexapod.experiments.config), in order."""
+    ran = engine.run(configs, label=label)
+    failed = [(c, e) for c, _, e in ran if e is not None]
+    if failed:
+        raise RunsFailed(f"{len(failed)} of {len(ran)} runs failed, first {failed[0][0]}: "
+                         f"{failed[0][1]}")
+    return [m for _, m, _ in ran]
 
 
 def summarize(groups):
@@ -93,57 +90,68 @@ def bar_figure(summary, keys, path, title):
     plt.close(fig)
 
 
-def experiment(name, seeds=10, seconds=10.0, outdir="out/experiments"):
-    """Run one experiment; returns (summary, text, figure path)."""
+def experiment(name, engine, seeds=20, seconds=10.0, outdir="out/experiments"):
+    """Run one experiment on the engine; returns (summary, text, figure path)."""
     os.makedirs(outdir, exist_ok=True)
     fig = os.path.join(outdir, f"{name}.png")
     if name == "gaits":
         ps = [1, 4, 5, 6, 8, 9]
-        ms = run_walks([Walk(period=p, seconds=seconds) for p in ps], label=name)
+        ms = run_walks(engine, [{"period": p, "seconds": seconds} for p in ps], label=name)
         summary = summarize({f"p = {p}": [m] for p, m in zip(ps, ms)})
         keys = ["speed_m_s", "gait_agreement", "straightness", "height_sd_m"]
         title = "gaits on flat ground: speed falls as p rises; p = 1 stands still"
     elif name == "ik":
-        groups = {}
-        for p in (4, 8):
-            for label, model in (("IK", 0), ("forward model", MODEL_FORWARD)):
-                w = Walk(period=p, seconds=seconds, params=Params(model=model))
-                groups[f"p={p} {label}"] = run_walks([w], label=f"{name} p={p} {label}")
-        summary = summarize(groups)
+        plan = [(f"p={p} {label}", {"period": p, "seconds": seconds, "model": model})
+                for p in (4, 8) for label, model in (("IK", 0), ("forward model", MODEL_FORWARD))]
+        ms = run_walks(engine, [c for _, c in plan], label=name)
+        summary = summarize({label: [m] for (label, _), m in zip(plan, ms)})
         keys = ["straightness", "lateral_sway_rms_m", "lateral_deviation_m", "roll_rms_deg"]
         title = "inverse kinematics vs forward model, flat ground (paper Fig. 12)"
-    elif name in ("feedback-flat", "feedback-rough"):
-        rough = name == "feedback-rough"
-        groups = {}
-        for p in (4, 8):
-            for label, fb in (("feedback on", 1), ("feedback off", 0)):
-                terrains = ([Terrain("rough", s) for s in range(seeds)] if rough
-                            else [Terrain()])
-                groups[f"p={p} {label}"] = run_walks(
-                    [Walk(period=p, seconds=seconds, terrain=t, params=Params(feedback=fb))
-                     for t in terrains], label=f"{name} p={p} {label}")
-        summary = summarize(groups)
+    elif name == "feedback-flat":
+        plan = [(f"p={p} feedback {label}", {"period": p, "seconds": seconds, "feedback": fb})
+                for p in (4, 8) for label, fb in (("on", 1), ("off", 0))]
+        ms = run_walks(engine, [c for _, c in plan], label=name)
+        summary = summarize({label: [m] for (label, _), m in zip(plan, ms)})
         keys = ["straightness", "height_sd_m", "roll_rms_deg", "pitch_rms_deg",
                 "gait_agreement"]
-        title = (f"force feedback on rough ground, {seeds} seeds (paper Figs 13-16)" if rough
-                 else "force feedback on flat ground (paper video II)")
+        title = "force feedback on flat ground (paper video II)"
+    elif name == "feedback-rough":
+        return feedback_rough(engine, seeds, seconds, outdir)
     elif name == "transition":
-        return transition(seconds=max(seconds, 16.0), outdir=outdir)
+        return transition(engine, seconds=max(seconds, 16.0), outdir=outdir)
     elif name == "steering":
         from .steering import steering
-        return steering(seconds=seconds, outdir=outdir)
+        return steering(engine, seconds=seconds, outdir=outdir)
     else:
         raise ValueError(f"unknown experiment {name!r}")
     bar_figure(summary, keys, fig, title)
     return summary, title + "\n" + format_table(summary), fig
 
 
-def transition(seconds=16.0, outdir="out/experiments"):
+def feedback_rough(engine, seeds=20, seconds=20.0, outdir="out/experiments"):
+    """The paper's rough-ground claim, paired: feedback on minus off, seed by seed, for
+    p = 5 and 8 on both rough terrains (docs/simulation.md). The same as `hexapod sweep
+    --grid period=5,8 --grid terrain=rough,smooth --grid seed=1..N --grid feedback=0,1
+    --pair feedback`; its runs are kept in OUTDIR/feedback-rough/ (a rerun resumes)."""
+    grid = {"period": [5, 8], "terrain": ["rough", "smooth"],
+            "seed": list(range(1, seeds + 1)), "feedback": [False, True]}
+    res = run_sweep(expand(grid, {"seconds": seconds}), engine,
+                    out=os.path.join(outdir, "feedback-rough"), label="feedback-rough")
+    if res["failed"]:
+        raise RunsFailed(f"{len(res['failed'])} runs failed, first {res['failed'][0]}")
+    pairs = pair(res["runs"], "feedback")
+    fig = pair_figure(pairs, os.path.join(outdir, "feedback-rough.png"))
+    title = (f"force feedback on rough ground, paired over {seeds} seeds, {seconds:g} s "
+             "(paper Figs 13-16): feedback on minus off")
+    return {"pairs": pairs}, title + "\n" + format_pairs(pairs), fig
+
+
+def transition(engine, seconds=16.0, outdir="out/experiments"):
     """6 -> 8 while walking: compare the two seconds around the switch with steady walking."""
     from .. import plots
     at = seconds / 2
     w = Walk(period=6, seconds=seconds, switch_to=8, switch_at=at)
-    log, m = call_isolated(run_walk, w)
+    log, m = engine.call(run_walk, w)
     dt = w.params.dt
     k = int(at / dt)
     win = int(2.0 / dt)

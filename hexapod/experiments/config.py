@@ -1,0 +1,108 @@
+"""A run of a sweep as plain data: a config is a dict of grid keys (docs/cli.md, "Sweeps")
+to numbers and strings, which `run_config` turns into a walk and its metrics in whatever
+process runs it (a Dask worker: ODE is loaded there, nothing ctypes crosses a process).
+
+Keys: the walk's `period`, `seconds`, `terrain` (flat, rough, smooth), `seed` (the
+terrain's), `cell`, `max_height`, `start_patch` (the terrain's shape), a velocity command
+`vx`, `vy` (m/s), `yaw_rate_deg_s`; any `Params` field by name (`feedback`, `r_fast`...);
+any `SimConfig` field by name, its ODE seed as `sim_seed`; and `inject` (`none` or
+`ode-abort`: ODE's own abort at the start of the run, to check that a sweep survives one).
+"""
+import hashlib
+import json
+import math
+from dataclasses import fields
+
+from ..params import Model, Params, SwingProfile
+from ..sim.terrain import KINDS
+from ..sim.world import SimConfig
+
+INJECT = ("none", "ode-abort")
+WALK = {"period": int, "seconds": float, "terrain": str, "seed": int, "vx": float,
+        "vy": float, "yaw_rate_deg_s": float, "inject": str}
+TERRAIN = {"cell": float, "max_height": float, "start_patch": float}
+_TYPES = {"int": int, "float": float, "str": str, "bool": bool}
+PARAMS = {f.name: f.type for f in fields(Params)}
+SIM = {("sim_seed" if f.name == "seed" else f.name): _TYPES.get(f.type, f.type)
+       for f in fields(SimConfig)}
+KEYS = {**WALK, **TERRAIN, **PARAMS, **SIM}
+DEFAULTS = {"period": 4, "seconds": 20.0, "terrain": "flat", "seed": 0}
+TRUE, FALSE = ("1", "true", "on", "yes"), ("0", "false", "off", "no")
+
+
+def coerce(key, value):
+    """value (a string from the command line, or a number) as the key's type; ValueError
+    naming the key."""
+    if key not in KEYS:
+        raise ValueError(f"unknown key {key!r}: a walk key ({', '.join(WALK)}), a terrain "
+                         f"key ({', '.join(TERRAIN)}), a Params or a SimConfig field")
+    kind = KEYS[key]
+    text = str(value).strip().lower()
+    try:
+        if kind is bool:
+            if text not in TRUE + FALSE:
+                raise ValueError
+            return text in TRUE
+        if kind in (Model, SwingProfile):
+            return int(kind[text.upper()] if text.isalpha() else kind(int(text)))
+        if kind is int:
+            f = float(value)
+            if f != int(f):
+                raise ValueError
+            return int(f)
+        if kind is float:
+            f = float(value)
+            if not math.isfinite(f):
+                raise ValueError
+            return f
+        return text
+    except (ValueError, KeyError, TypeError):
+        raise ValueError(f"{key}={value!r}: not a valid {getattr(kind, '__name__', kind)}") \
+            from None
+
+
+def normalize(config):
+    """The config with every value of its key's type and the walk defaults filled in:
+    one spelling per run, so that its key() is stable."""
+    out = dict(DEFAULTS)
+    out.update({k: coerce(k, v) for k, v in config.items()})
+    if out["terrain"] not in KINDS:
+        raise ValueError(f"terrain={out['terrain']!r}: one of {', '.join(KINDS)}")
+    if out.get("inject", "none") not in INJECT:
+        raise ValueError(f"inject={out['inject']!r}: one of {', '.join(INJECT)}")
+    return out
+
+
+def key(config):
+    """A run's identity: a hash of its normalized config (the sweep's resume key)."""
+    text = json.dumps(normalize(config), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def walk_of(config):
+    """The Walk a config describes."""
+    from ..sim.terrain import Terrain
+    from ..sim.walk import Walk
+
+    c = normalize(config)
+    terrain = Terrain(c["terrain"], c["seed"], **{k: c[k] for k in TERRAIN if k in c})
+    params = Params(**{k: c[k] for k in PARAMS if k in c})
+    sim = SimConfig(**{("seed" if k == "sim_seed" else k): c[k] for k in SIM if k in c})
+    command = None
+    if any(k in c for k in ("vx", "vy", "yaw_rate_deg_s")):
+        command = (c.get("vx", 0.0), c.get("vy", 0.0), math.radians(c.get("yaw_rate_deg_s", 0.0)))
+    return Walk(period=c["period"], seconds=c["seconds"], terrain=terrain, params=params,
+                config=sim, command=command)
+
+
+def run_config(config, message_log=None):
+    """The metrics of one run (a Dask task): the walk is built and simulated here.
+    message_log: a file that gets ODE's messages, read by the sweep if the run dies."""
+    from ..sim import ode
+    from ..sim.walk import run_walk
+
+    w = walk_of(config)
+    ode.message_log = message_log
+    if config.get("inject") == "ode-abort":
+        ode.lib().dDebug(0, b"injected abort (inject=ode-abort)")  # ODE aborts the process
+    return run_walk(w)[1]

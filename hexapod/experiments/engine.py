@@ -1,0 +1,132 @@
+"""Where runs run: dask.distributed, on a LocalCluster of worker processes (one thread
+each, one per core) or on a cluster started with `dask scheduler` / `dask worker`.
+
+Why Dask and not our own pool: it already schedules across processes and machines, restarts
+a worker that died (an ODE abort ends its process: it cannot be caught), and reports the
+task it was running, which is what a sweep of hundreds of walks needs."""
+import logging
+import os
+import tempfile
+from pathlib import Path
+
+from tqdm import tqdm
+
+from .config import key, normalize, run_config
+
+
+RETRIES = 2  # for a run lost with a worker that another run killed
+
+
+class EngineError(RuntimeError):
+    """The cluster could not be reached or started."""
+
+
+class Engine:
+    """A Dask client for the life of a `with` block: `Engine(workers=2)` starts a local
+    cluster, `Engine(scheduler="tcp://host:8786")` joins a running one."""
+
+    def __init__(self, workers=None, scheduler=None):
+        self.workers, self.scheduler = workers, scheduler
+        self.client = self.cluster = None
+        self._messages = tempfile.TemporaryDirectory(prefix="hexapod-ode-")
+
+    def __enter__(self):
+        import dask
+        from distributed import Client, LocalCluster
+
+        try:
+            if self.scheduler:
+                self.client = Client(self.scheduler, timeout="10s")
+            else:
+                # one task at a time per worker (saturation 1), so that a worker's death
+                # takes only the run that killed it; and that run fails at once: a walk
+                # that aborted ODE would abort it again on every retry
+                with dask.config.set({"distributed.scheduler.allowed-failures": 0,
+                                      "distributed.scheduler.worker-saturation": 1.0}):
+                    self.cluster = LocalCluster(
+                        n_workers=self.workers or os.cpu_count() or 1, threads_per_worker=1,
+                        processes=True, dashboard_address=None,
+                        silence_logs=logging.CRITICAL)
+                self.client = Client(self.cluster)
+        except (OSError, TimeoutError) as e:
+            self.close()
+            where = self.scheduler or "a local cluster"
+            raise EngineError(f"cannot use {where}: {e}") from None
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def close(self):
+        for c in (self.client, self.cluster):
+            if c is not None:
+                c.close()
+        self.client = self.cluster = None
+        self._messages.cleanup()
+
+    @property
+    def nworkers(self):
+        return len(self.client.scheduler_info()["workers"])
+
+    def call(self, fn, *args):
+        """fn(*args) on a worker (a walk whose log is wanted: an abort costs the worker)."""
+        return self.client.submit(fn, *args, pure=False).result()
+
+    def run(self, configs, label="runs", on_done=None):
+        """Run every config; [(config, metrics or None, error or None)] in their order.
+        on_done(config, metrics, error) is called as each finishes (to save it at once).
+        A run that failed (its worker died, or it raised) is reported, never raised."""
+        from distributed import as_completed
+
+        configs = [normalize(c) for c in configs]
+        out = [None] * len(configs)
+        if not configs:
+            return out
+        futures = {}
+
+        def submit(i, attempt=0):
+            log = str(Path(self._messages.name) / f"{key(configs[i])}.log")
+            fut = self.client.submit(run_config, configs[i], log, pure=False,
+                                     key=f"walk-{key(configs[i])}-{i}-{attempt}")
+            futures[fut] = (i, log, attempt)
+            return fut
+
+        pending = as_completed([submit(i) for i in range(len(configs))])
+        failed = 0
+        with tqdm(total=len(configs), desc=label, unit="run", leave=False,
+                  disable=None) as bar:
+            for fut in pending:
+                i, log, attempt = futures.pop(fut)
+                metrics = error = None
+                try:
+                    metrics = fut.result()
+                except Exception as e:  # noqa: BLE001  a failed run is data, not a crash
+                    if _innocent(e, log) and attempt < RETRIES:
+                        pending.add(submit(i, attempt + 1))  # lost with another's worker
+                        continue
+                    error = _describe(e, log)
+                    failed += 1
+                    bar.set_postfix(failed=failed)
+                out[i] = (configs[i], metrics, error)
+                if on_done is not None:
+                    on_done(*out[i])
+                bar.update()
+        return out
+
+
+def _innocent(e, log):
+    """A run whose worker died without ODE saying a word: most likely it was only queued
+    on a worker that another run's abort killed."""
+    from distributed import KilledWorker
+    return isinstance(e, KilledWorker) and not os.path.exists(log)
+
+
+def _describe(e, log):
+    """One line for a failed run: what ODE said if it said anything, else the error."""
+    from distributed import KilledWorker
+
+    said = Path(log).read_text().strip().splitlines() if os.path.exists(log) else []
+    if isinstance(e, KilledWorker):
+        return ("its worker died (ODE aborted?)" + (f": {said[-1]}" if said else
+                ": no ODE message reached this machine; see the worker's log"))
+    return f"{type(e).__name__}: {e}"

@@ -1,0 +1,148 @@
+"""Sweeps on Dask (docs/cli.md, "Sweeps"): the same metrics on one worker, two, and a
+cluster of a scheduler and a worker started as their own processes; an ODE abort costs
+its run only, and a rerun resumes; the grid and the paired statistics."""
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hexapod.cli import main
+from hexapod.experiments.config import key, normalize
+from hexapod.experiments.engine import Engine
+from hexapod.experiments.paired import pair
+from hexapod.experiments.sweep import Store, expand, parse_grid, run_sweep
+
+GRID = {"period": [5], "terrain": ["rough", "smooth"], "seed": [1, 2], "seconds": [3.0]}
+DASK = Path(sys.executable).parent / "dask"
+
+
+def test_grid_values_ranges_and_errors():
+    g = parse_grid(["seed=1..3,7", "terrain=rough,smooth", "feedback=on,0", "r_fast=0.05",
+                    "model=forward"])
+    assert g == {"seed": [1, 2, 3, 7], "terrain": ["rough", "smooth"],
+                 "feedback": [True, False], "r_fast": [0.05], "model": [1]}
+    assert len(expand(g)) == 4 * 2 * 2
+    for bad, says in (("seed", "KEY=V1"), ("colour=red", "unknown key"),
+                      ("period=4.5", "not a valid int"), ("seed=5..1", "backwards"),
+                      ("r_fast=nan", "not a valid float")):
+        with pytest.raises(ValueError, match=says):
+            parse_grid([bad])
+
+
+def test_a_run_has_one_key_however_it_is_spelt():
+    assert key({"period": 5, "seed": "3", "feedback": "on"}) == \
+        key({"feedback": True, "seed": 3.0, "period": "5"})
+    assert key({"period": 5}) != key({"period": 5, "seconds": 10})
+    assert normalize({"period": 5})["seconds"] == 20.0
+
+
+def start_cluster(tmp_path):
+    """A scheduler and one worker as their own processes on the loopback."""
+    sched_file = tmp_path / "scheduler.json"
+    common = ["--no-dashboard"]
+    sched = subprocess.Popen([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", "0",
+                              "--scheduler-file", str(sched_file), *common],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    worker = subprocess.Popen([str(DASK), "worker", "--scheduler-file", str(sched_file),
+                               "--nthreads", "1", "--nworkers", "1", *common],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while not sched_file.exists() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    return sched, worker, json.loads(sched_file.read_text())["address"]
+
+
+def stop(*procs):
+    for p in procs:
+        p.terminate()
+    for p in procs:
+        try:
+            p.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+def test_metrics_identical_on_one_two_workers_and_a_cluster(tmp_path):
+    configs = expand(GRID)
+    results = []
+    for workers in (1, 2):
+        with Engine(workers=workers) as e:
+            results.append(run_sweep(configs, e)["runs"])
+    sched, worker, address = start_cluster(tmp_path)
+    try:
+        with Engine(scheduler=address) as e:
+            deadline = time.monotonic() + 60
+            while e.nworkers < 1 and time.monotonic() < deadline:
+                time.sleep(0.2)
+            assert e.nworkers == 1
+            results.append(run_sweep(configs, e)["runs"])
+        assert worker.poll() is None and sched.poll() is None
+    finally:
+        stop(worker, sched)
+    assert [len(r) for r in results] == [4, 4, 4]
+    assert results[0] == results[1] == results[2]  # every float of every metric
+    assert results[0][0]["metrics"] != results[0][1]["metrics"]
+
+
+def test_an_ode_abort_costs_one_run_and_a_rerun_resumes(tmp_path, capsys):
+    """One worker: the run after an abort is queued on the worker that dies, and must
+    still come through (resubmitted: its own worker died without an ODE message)."""
+    argv = ["sweep", "--grid", "period=5", "--grid", "seed=1..2", "--grid",
+            "inject=none,ode-abort", "--seconds", "3", "--workers", "1", "--out",
+            str(tmp_path), "--json"]
+    assert main(argv) == 1
+    first = json.loads(capsys.readouterr().out)["results"]
+    assert [r["seed"] for r in first["runs"]] == [1, 2]
+    assert [(f["seed"], f["inject"]) for f in first["failed"]] == [(1, "ode-abort"),
+                                                                  (2, "ode-abort")]
+    assert all("injected abort" in f["error"] for f in first["failed"])
+    assert main(argv) == 1
+    again = json.loads(capsys.readouterr().out)["results"]
+    assert again["skipped"] == 2 and again["runs"] == first["runs"]
+    assert len(again["failed"]) == 2
+    lines = (tmp_path / "runs.csv").read_text().splitlines()
+    assert len(lines) == 3 and lines[0].startswith("period,seconds,terrain,seed,inject")
+    assert len((tmp_path / "runs.jsonl").read_text().splitlines()) == 2  # not run twice
+
+
+def test_a_cut_line_is_run_again(tmp_path):
+    s = Store(str(tmp_path))
+    s.add(normalize({"seed": 1}), {"speed_m_s": 0.1})
+    with open(tmp_path / "runs.jsonl", "a") as f:
+        f.write('{"key": "abc", "config": {"se')  # the machine died mid-write
+    assert list(Store(str(tmp_path)).done) == [key({"seed": 1})]
+
+
+def test_paired_differences_interval_and_sign_count():
+    rng = np.random.default_rng(5)
+    runs = []
+    for s in range(20):
+        base = rng.normal(1.0, 0.5)
+        for fb, shift in ((0, 0.0), (1, -0.3)):
+            runs.append({"config": {"period": 5, "seed": s, "feedback": fb},
+                         "metrics": {"roll_rms_deg": base + shift + rng.normal(0, 0.05),
+                                     "heading_drift_deg": (-1) ** s * (10 + 5 * fb)}})
+    (p,) = pair(runs, "feedback")
+    roll = p["metrics"]["roll_rms_deg"]
+    assert p["group"] == {"period": 5} and p["base"] == 0 and p["other"] == 1
+    assert roll["mean"] == pytest.approx(-0.3, abs=0.03)
+    assert roll["ci95"][0] < -0.3 < roll["ci95"][1] and roll["ci95"][1] - roll["ci95"][0] < 0.1
+    assert roll["improved"] == 20                     # lower is better, every seed
+    drift = p["metrics"]["heading_drift_deg"]        # compared by magnitude
+    assert drift["mean"] == pytest.approx(5.0) and drift["improved"] == 0
+
+
+def test_sweep_usage_errors(capsys):
+    assert main(["sweep", "--grid", "colour=red"]) == 2
+    assert main(["sweep", "--grid", "seed=1,2", "--pair", "feedback"]) == 2
+    assert main(["sweep", "--grid", "stride=-1"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert "unknown key 'colour'" in err[0]
+    assert "--pair feedback: not a key of the grid" in err[1]
+    assert "stride" in err[2]
