@@ -54,6 +54,7 @@ bench: setup-test
 	$(BIN)/python bench/controller.py
 	$(BIN)/python bench/sim.py
 	$(BIN)/python bench/bus.py
+	$(BIN)/python bench/sweep.py
 	$(BIN)/python bench/firmware.py
 
 firmware:
