@@ -38,6 +38,10 @@ class Engine:
             if self.scheduler:
                 self.client = Client(self.scheduler, timeout="10s")
             else:
+                # a worker killed by ODE leaves its semaphores to multiprocessing's
+                # tracker, which would warn about them at exit: expected, not news
+                os.environ.setdefault("PYTHONWARNINGS",
+                                      "ignore:resource_tracker:UserWarning")
                 # one task at a time per worker (saturation 1), so that a worker's death
                 # takes only the run that killed it; and that run fails at once: a walk
                 # that aborted ODE would abort it again on every retry
