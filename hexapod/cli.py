@@ -144,9 +144,35 @@ def _walk_from_args(args):
     out_dir(args.out)
     if args.video and not args.out:
         raise UsageError("--video needs --out (the video is made from the saved log)")
+    faults = _faults(args.fault) if args.fault else None
+    if faults and args.controller != "bus":
+        raise UsageError("--fault acts on the servo bus: it needs --controller bus")
     return Walk(period=period, seconds=args.seconds, terrain=Terrain(args.terrain, args.seed),
                 params=params, config=_steppers()[args.stepper], switch_to=args.switch_to,
-                switch_at=args.at, command=command, commands=commands)
+                switch_at=args.at, command=command, commands=commands,
+                controller=args.controller, faults=faults)
+
+
+def _faults(items):
+    """--fault KIND[=VALUE] options as a walk's plain-data faults (hexapod.bus.simbus)."""
+    from .bus.simbus import FAULTS
+    out = {}
+    for item in items:
+        kind, _, value = item.partition("=")
+        try:
+            if kind in ("drop", "corrupt"):
+                out[kind] = number(0.0, 1.0)(value)
+            elif kind in ("missing", "overheat"):
+                out.setdefault(kind, []).append(number(1, 19, integer=True)(value))
+            elif kind == "node-silent" and not value:
+                out[kind] = True
+            else:
+                raise UsageError(f"--fault {item}: one of " + ", ".join(
+                    f"{k}=RATE" if k in ("drop", "corrupt") else f"{k}=ID" if k in (
+                        "missing", "overheat") else k for k in FAULTS))
+        except argparse.ArgumentTypeError as e:
+            raise UsageError(f"--fault {item}: {e}") from None
+    return out
 
 
 def _walk_commands(args):
@@ -224,6 +250,13 @@ def print_metrics(m, commanded=True, file=sys.stdout):
                                "(controller vs foot sensors)"),
             ("stance slip", f"{m['stance_slip_mm_s']:.1f} mm/s"),
             ("fell", "no" if not m["fell"] else f"YES at {m['fall_time_s']:.2f} s")]
+    if "bus" in m:
+        b = m["bus"]
+        rows.append(("servo bus", f"{b['frames']} cycles in lockstep, {b['packets']} packets "
+                                  f"and {b['bytes_in']:,} bytes in, {b['replies']} replies and "
+                                  f"{b['bytes_out']:,} bytes out; master: "
+                                  f"{b['master_retries']} retries, {b['master_timeouts']} "
+                                  "timeouts"))
     w = max(len(r[0]) for r in rows)
     for k, v in rows:
         print(f"  {k:<{w}}  {v}", file=file)
@@ -253,7 +286,9 @@ def cmd_walk(args):
           + ("forward model" if w.params.model else "inverse kinematics")
           + (f", switch to p = {w.switch_to} at {w.switch_at:g} s" if w.switch_to else "")
           + (f", command {command_text(w.command)}" if w.command else "")
-          + (f", {len(w.commands)} commands from {args.commands}" if w.commands else ""))
+          + (f", {len(w.commands)} commands from {args.commands}" if w.commands else "")
+          + (", over the servo bus" if w.controller == "bus" else "")
+          + (f", faults {w.faults}" if w.faults else ""))
     print_metrics(m, commanded=w.command is not None or w.commands is not None)
     if args.out:
         print(f"\nlog, metrics and plots in {args.out}/: log.npz metrics.json "
@@ -364,13 +399,22 @@ def cmd_emulate(args):
 
     if args.link and os.path.lexists(args.link) and not os.path.islink(args.link):
         raise UsageError(f"--link {args.link}: exists and is not a symlink")
-    em = Emulator(args.protocol, args.baud, pace=args.pace, link=args.link)
+    robot = None
+    if args.sim:
+        from .bus.simbus import SimBus
+        from .sim import SimRobot, Terrain
+        robot = SimRobot(Params(), Terrain(args.terrain, args.seed))
+        em = SimBus(robot, args.protocol, baud=args.baud, pace=args.pace, link=args.link)
+    else:
+        em = Emulator(args.protocol, args.baud, pace=args.pace, link=args.link)
     print(args.link or em.path, flush=True)
     kind = "RX-28, Protocol 1.0" if args.protocol == 1 else "XM430, Protocol 2.0"
     paced = ", paced" if args.pace else ""
-    print(f"serving 19 servos ({kind}) and the foot-sensor node (ID 100) at {args.baud} "
-          f"baud{paced} on {em.path}; SIGUSR1 unplugs and replugs the adapter; Ctrl-C stops",
-          file=sys.stderr, flush=True)
+    what = (f"the simulated robot on {args.terrain} ground (19 servos, {kind}, in lockstep: "
+            "one control period per goal SYNC_WRITE) and its foot-sensor node"
+            if args.sim else f"19 servos ({kind}) and the foot-sensor node (ID 100)")
+    print(f"serving {what} at {args.baud} baud{paced} on {em.path}; SIGUSR1 unplugs and "
+          "replugs the adapter; Ctrl-C stops", file=sys.stderr, flush=True)
     unplug = threading.Event()
     signal.signal(signal.SIGUSR1, lambda *_: unplug.set())
     signal.signal(signal.SIGTERM, lambda *_: em.stop())
@@ -380,6 +424,12 @@ def cmd_emulate(args):
         pass
     finally:
         em.stop()
+        if robot is not None:
+            start, end = em.truth[0]["body"], em.truth[-1]["body"]
+            print(f"simulated {em.frames} control cycles ({em.frames * robot.dt:.2f} s): body "
+                  f"from ({start[0]:+.3f}, {start[1]:+.3f}) to ({end[0]:+.3f}, {end[1]:+.3f}) m",
+                  file=sys.stderr, flush=True)
+            robot.close()
     return 0
 
 
@@ -621,6 +671,13 @@ def build_parser():
     w.add_argument("--commands", metavar="FILE",
                    help="a course: CSV rows t, vx, vy, yaw_rate (s, m/s, m/s, deg/s), each "
                         "command from its time on")
+    w.add_argument("--controller", choices=["host", "bus"], default="host",
+                   help="host: the controller drives the simulation directly; bus: through "
+                        "the servo bus (ServoBus and BusRobot over a pseudo-terminal to the "
+                        "simulated robot, in lockstep: docs/bus.md)")
+    w.add_argument("--fault", action="append", metavar="KIND[=VALUE]",
+                   help="with --controller bus: drop=RATE, corrupt=RATE, missing=ID, "
+                        "overheat=ID, node-silent (repeat for several)")
     w.add_argument("--stepper", choices=["world", "quick"], default="world",
                    help="dWorldStep 5 ms (accurate) or QuickStep 5 ms x 100 iterations "
                         "(faster, 1.6 mm more sag; docs/simulation.md)")
@@ -674,6 +731,14 @@ def build_parser():
                     help="the wire's bit rate (for --pace)")
     em.add_argument("--pace", action="store_true",
                     help="deliver each reply when a real wire would have")
+    em.add_argument("--sim", action="store_true",
+                    help="the servos are the simulated robot's joints and the node reports "
+                         "its forces and IMU; the simulation advances one control period "
+                         "per SYNC_WRITE of goal positions")
+    em.add_argument("--terrain", choices=["flat", "rough", "smooth"], default="flat",
+                    help="with --sim: the ground")
+    em.add_argument("--seed", type=number(0, 2**32 - 1, integer=True), default=0,
+                    help="with --sim: the rough or smooth terrain's seed")
     em.add_argument("--link", metavar="PATH",
                     help="also reach the port by this symlink, kept across an unplug "
                          "(SIGUSR1), as udev's /dev/serial/by-id")

@@ -176,7 +176,7 @@ class Emulator:
         self.link = link  # a symlink to the port, kept pointing at it across unplug()
         self.gap_us = int(gap_s * 1e6)
         self.stats = {"packets": 0, "replies": 0, "dropped": 0, "corrupted": 0, "errors": 0,
-                      "malformed": 0, "unplugged": 0}
+                      "malformed": 0, "unplugged": 0, "bytes_in": 0, "bytes_out": 0}
         self.wire_free = 0.0
         self._stop = threading.Event()
         self._thread = None
@@ -248,6 +248,7 @@ class Emulator:
                 time.sleep(0.01)  # the port is going away (stop() from a signal handler)
                 continue
             now = time.monotonic()
+            self.stats["bytes_in"] += len(data)
             if self.echo:
                 os.write(self.master, data)
             for pkt in self.decoder.feed(data, int(now * 1e6) & 0xFFFFFFFF):
@@ -287,6 +288,7 @@ class Emulator:
             time.sleep(2e-6 * delay)
         os.write(self.master, bytes(pkt))
         self.stats["replies"] += 1
+        self.stats["bytes_out"] += len(pkt)
 
     def status_level(self, dev):
         item = dev.spec.status_return_level if isinstance(dev, Servo) else \
@@ -440,12 +442,13 @@ class EmulatorProcess:
     """The emulator in its own process (`hexapod emulate`), for clients that spin (the
     SDK polls in a loop holding the GIL, which would starve an emulator thread)."""
 
-    def __init__(self, protocol=1, baud=1_000_000, pace=False, link=None):
+    def __init__(self, protocol=1, baud=1_000_000, pace=False, link=None, args=()):
+        """args: more `hexapod emulate` options (["--sim", "--terrain", "rough"])."""
         import subprocess
         import sys
         cmd = [sys.executable, "-m", "hexapod.cli", "emulate", "--protocol", str(protocol),
                "--baud", str(baud)] + (["--pace"] if pace else []) + (
-            ["--link", str(link)] if link else [])
+            ["--link", str(link)] if link else []) + list(args)
         self.protocol = protocol
         self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                                      text=True)

@@ -110,7 +110,10 @@ class BusRobot(RobotBackend):
         except ServoError as e:
             self.faults[ident] = e.names
             if {"overheating", "overload", "hardware alert"} & set(e.names):
-                self.bus.write_int(ident, self.tab.torque_enable, 0)  # protect it
+                try:
+                    self.bus.write_int(ident, self.tab.torque_enable, 0)  # protect it
+                except ServoError:  # its status reports the same fault; the write took
+                    pass
         except BusClosed:
             raise
         except BusError:

@@ -26,6 +26,7 @@ from .world import SimConfig, SimRobot
 WARMUP = 1000   # controller steps before the robot moves: every gait has settled (docs/spec.md 3)
 BLEND = 25      # steps to hand over from the standing pose to the controller's targets
 SETTLE = 50     # further steps left out of the metrics
+CONTROLLERS = ("host", "bus")
 
 
 @dataclass
@@ -45,8 +46,14 @@ class Walk:
     warmup: int = WARMUP
     command: tuple | None = None
     commands: tuple | None = None
+    controller: str = "host"  # "host": the direct loop; "bus": over the servo bus
+    faults: dict | None = None  # with "bus": the emulator's faults (hexapod.bus.emulator)
 
     def __post_init__(self):
+        if self.controller not in CONTROLLERS:
+            raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)}")
+        if self.faults and self.controller != "bus":
+            raise ValueError("faults are injected on the bus: they need controller='bus'")
         if self.command is not None and self.commands is not None:
             raise ValueError("give a command or a course of commands, not both")
         if self.commands is not None:
@@ -119,11 +126,18 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
     if w.switch_to is not None:
         schedule[int(round(w.switch_at / par.dt))] = w.switch_to
     with SimRobot(par, w.terrain, w.config) as robot:
-        log = run(ctl, robot, steps, schedule, progress=progress, label=label,
-                  blend=BLEND, start=robot.offset.copy(), commands=commands)
+        if w.controller == "bus":
+            from ..bus.simbus import run_on_bus
+            log = run_on_bus(ctl, robot, steps, schedule, commands, w.faults,
+                             progress=progress, label=label)
+        else:
+            log = run(ctl, robot, steps, schedule, progress=progress, label=label,
+                      blend=BLEND, start=robot.offset.copy(), commands=commands)
     gait_period = w.period * (2 * w.period + 1)
     metrics = walk_metrics(log, par, w.terrain, start=min(BLEND + SETTLE, steps - 2),
                            gait_period=gait_period)
+    if "bus" in log:
+        metrics["bus"] = log.pop("bus")
     return log, metrics
 
 

@@ -193,6 +193,11 @@ class SimRobot(RobotBackend):
                              f"[{self.lo[i]:.3f}, {self.hi[i]:.3f}]; not sent to ODE")
         self.targets = q
 
+    def set_torque(self, joint: int, on: bool) -> None:
+        """A servo's torque on or off: off, the joint is limp (its motor holds nothing)."""
+        self.L.dJointSetHingeParam(self.joints[joint], ode.PARAM_FMAX,
+                                   self.par.servo_torque if on else 0.0)
+
     def advance(self) -> None:
         """One control period (dt) of physics."""
         for _ in range(self.substeps):

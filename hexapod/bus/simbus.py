@@ -1,0 +1,132 @@
+"""The simulated robot on the servo bus (docs/bus.md, "The simulated robot on the bus"):
+the emulator's 19 servos are the ODE robot's joints, through the joint map (goal ticks ->
+the simulation's joint targets; present position from the simulated joints), and the
+foot-sensor node reports the simulation's six foot forces and its IMU.
+
+Lockstep: the simulation advances exactly one control period at each SYNC_WRITE of goal
+positions (the master's control cycle), never by wall time, so a slow host walks the same
+walk as a fast one; `frames` counts those cycles. A servo whose torque is off is limp in
+the simulation."""
+import numpy as np
+
+from .. import dxl
+from ..params import NJOINTS
+from . import calibration as cal_mod
+from . import tables as T
+from .emulator import SERVO_IDS, Emulator, Servo
+
+
+class SimJoint(Servo):
+    """A servo whose position is the simulated joint's (set by SimBus at each frame)."""
+
+    def update(self, now):
+        pass
+
+
+class SimBus(Emulator):
+    """Emulator(protocol, ...) whose servos and node are `robot` (a SimRobot); other
+    keywords go to Emulator (baud, pace, faults, link)."""
+
+    def __init__(self, robot, protocol=1, calibration=None, **emulator):
+        super().__init__(protocol, **emulator)
+        spec = T.TABLES[protocol]
+        self.devices = {i: SimJoint(i, spec) for i in SERVO_IDS}
+        self.devices[T.NODE_ID] = self.node
+        self.robot = robot
+        self.cal = calibration or cal_mod.default(protocol, robot.par)
+        self.frames = 0
+        self.truth = []  # per frame (and the start): what the simulation's sensors saw
+        self._limp = np.zeros(NJOINTS, bool)
+        for j, q in zip(self.cal.joints, robot.offset):  # goals: the pose it stands in
+            self.devices[j.servo_id].set(spec.goal_position, self._ticks(j, q))
+        self._publish()
+
+    def _ticks(self, joint, q):
+        tab = self.cal.table
+        t = int(round(joint.zero + joint.sign * q * tab.ticks_per_rad()))
+        return min(max(t, 0), tab.ticks if tab.protocol == 1 else tab.ticks - 1)
+
+    def broadcast(self, pkt, field):
+        super().broadcast(pkt, field)
+        if pkt.inst == dxl.SYNC_WRITE:
+            addr, k = field(0)
+            n, _ = field(k)
+            if addr <= self.cal.table.goal_position.addr < addr + n:
+                self.step()
+
+    def step(self):
+        """One control cycle: goals to the simulated servos, one period of physics."""
+        tab, r = self.cal.table, self.robot
+        q = np.array([self.cal.to_rad(j.servo_id, self.devices[j.servo_id].get(tab.goal_position))
+                      for j in self.cal.joints])
+        limp = np.array([not self.devices[j.servo_id].get(tab.torque_enable)
+                         for j in self.cal.joints])
+        for i in np.flatnonzero(limp != self._limp):
+            r.set_torque(int(i), not limp[i])
+        self._limp = limp
+        r.write_targets(np.clip(q, r.lo, r.hi))  # the robot's own stops, as a real leg's
+        r.advance()
+        self.frames += 1
+        self._publish()
+
+    def _publish(self):
+        s = self.robot.read_sensors()
+        tab = self.cal.table
+        for j, q in zip(self.cal.joints, s.joints):
+            self.devices[j.servo_id].set(tab.present_position, self._ticks(j, q))
+        self.node.sensors(s.forces, s.rpy)
+        self.truth.append({"forces": s.forces, "rpy": s.rpy, "joints": s.joints, **s.extra})
+
+    def truth_log(self):
+        """The simulation's truth per frame, as arrays (row k: after k frames)."""
+        return {k: np.array([row[k] for row in self.truth]) for k in self.truth[0]}
+
+
+FAULTS = {"drop": "replies dropped at this rate", "corrupt": "replies corrupted at this rate",
+          "missing": "this servo ID never answers", "overheat": "this servo reports overheating",
+          "node-silent": "the foot-sensor node never answers"}
+
+
+def fault_set(spec):
+    """Emulator Faults from a walk's plain-data faults {"drop": rate, "corrupt": rate,
+    "missing": [ids], "overheat": [ids], "node-silent": bool}; None for none."""
+    from .emulator import Faults
+
+    if not spec:
+        return None
+    unknown = set(spec) - set(FAULTS)
+    if unknown:
+        raise ValueError(f"unknown fault {sorted(unknown)[0]!r}: one of {', '.join(FAULTS)}")
+    missing = set(spec.get("missing", ())) | ({T.NODE_ID} if spec.get("node-silent") else set())
+    return Faults(drop_rate=spec.get("drop", 0.0), corrupt_rate=spec.get("corrupt", 0.0),
+                  missing=missing, errors={int(i): 1 << 2 for i in spec.get("overheat", ())})
+
+
+def run_on_bus(controller, robot, steps, schedule=None, commands=None, faults=None,
+               progress=False, label="walk"):
+    """hexapod.run.run with the robot behind the servo bus: the host controller drives
+    `robot` through ServoBus and BusRobot over a pseudo-terminal to a SimBus (servo-tick
+    and 0.01 N quantisation, as the firmware sees it). The log is run()'s, with the
+    simulation's truth per step and the bus's counts under "bus"."""
+    from ..run import run
+    from ..sim.walk import BLEND
+    from .master import ServoBus
+    from .robot import BusRobot
+
+    sim = SimBus(robot, faults=fault_set(faults)).start()
+    try:
+        with ServoBus(sim.path, protocol=1, timeout=0.05) as bus:
+            backend = BusRobot(bus, sim.cal, robot.par, realtime=False)
+            backend.start(ramp_s=0.0)
+            backend.advance()  # the first readings, before the first step
+            log = run(controller, backend, steps, schedule, progress=progress, label=label,
+                      blend=BLEND, start=robot.offset.copy(), commands=commands)
+            truth = sim.truth_log()
+            for k in ("body", "feet", "skeleton", "halves"):
+                log[k] = truth[k][-steps - 1:-1]  # row k: the state the step-k reading saw
+            log["joints_sim"] = truth["joints"][-steps - 1:-1]  # every joint, every step
+            log["bus"] = {"frames": sim.frames, **sim.stats, **{f"master_{k}": v for k, v in
+                                                               bus.stats.items()}}
+    finally:
+        sim.stop()
+    return log
