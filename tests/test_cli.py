@@ -117,3 +117,21 @@ def test_experiment_gaits_short(tmp_path, capsys):
     speeds = [res[f"p = {p}"]["speed_m_s"][0] for p in (4, 5, 6, 8, 9)]
     assert speeds == sorted(speeds, reverse=True) and abs(res["p = 1"]["speed_m_s"][0]) < 1e-3
     assert (tmp_path / "gaits.png").stat().st_size > 0
+
+
+def test_walk_over_the_bus(capsys):
+    assert main(["walk", "--seconds", "3", "--controller", "bus", "--fault", "drop=0.05",
+                 "--json", "--out", ""]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["settings"]["controller"] == "bus"
+    bus = doc["results"]["bus"]
+    assert bus["frames"] == 150 and bus["dropped"] > 0 and bus["master_retries"] > 0
+
+
+@pytest.mark.parametrize("fault, says", [("bogus", "one of drop=RATE"),
+                                         ("drop=2", "out of range"),
+                                         ("missing=20", "out of range"),
+                                         ("node-silent=1", "one of drop=RATE")])
+def test_walk_rejects_bad_faults(capsys, fault, says):
+    assert main(["walk", "--seconds", "3", "--controller", "bus", "--fault", fault]) == 2
+    assert says in capsys.readouterr().err
