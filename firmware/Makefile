@@ -4,6 +4,8 @@
 #   make BOARD=host           the same loop on the host against a scripted board
 #   make BOARD=host BUILD=build/host-ubsan HOST_CFLAGS=-fsanitize=...   a checked host build
 #   make OPT=-O3 ...          another optimisation level (same bits: -ffp-contract=off)
+#   make DEFS="-DHX_WARMUP=1000 -DHX_BLEND=25 -DHX_PERIOD=5 -DFIL=1" ...   the image of a
+#                             firmware-in-the-loop walk (docs/firmware.md)
 #   make size | run | clean
 BOARD ?= lpc1752
 TICKS ?= 0
@@ -13,7 +15,7 @@ CORE := $(wildcard ../csrc/hx_*.c) ../csrc/dxl.c
 SRC := main.c $(CORE) boards/$(BOARD)/board.c
 WARN := -Wall -Wextra -Werror
 CFLAGS_COMMON := -std=c99 $(OPT) -ffp-contract=off -fno-math-errno $(WARN) \
-	-I../csrc -Iboards/common -DTICKS=$(TICKS) -MMD -MP
+	-I../csrc -Iboards/common -DTICKS=$(TICKS) -MMD -MP $(DEFS)
 
 ifeq ($(BOARD),host)
 CC := gcc

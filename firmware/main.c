@@ -23,6 +23,16 @@
 #define TICKS_PER_RAD 0x1.86c1d8ed13414p+7 /* 1023 / (300 deg in rad), as in Python */
 #define CENTRE 512.0
 #define REPLY_TIMEOUT_US 3000u
+/* build options of a walk in the loop (docs/firmware.md); the defaults are the robot's */
+#ifndef HX_PERIOD
+#define HX_PERIOD 4    /* the gait at power-up */
+#endif
+#ifndef HX_WARMUP
+#define HX_WARMUP 0    /* controller steps on static loads before the first tick */
+#endif
+#ifndef HX_BLEND
+#define HX_BLEND 0     /* ticks to hand over from the safe stance to the controller */
+#endif
 
 static hx_params par;
 static hx_state st;
@@ -113,6 +123,26 @@ static uint16_t to_ticks(double q)
         t = 1023.0;
     return (uint16_t)(t + 0.5);
 }
+
+#if HX_BLEND
+/* the first HX_BLEND ticks move the goals from the safe stance to the controller's */
+static const double *blend(const double *q)
+{
+    static double goal[NSERVOS];
+    static int k;
+    double a;
+    int i;
+    if (k >= HX_BLEND)
+        return q;
+    a = (double)(k + 1) / (double)HX_BLEND;
+    k++;
+    for (i = 0; i < NSERVOS; i++)
+        goal[i] = (1.0 - a) * stance[i] + a * q[i];
+    return goal;
+}
+#else
+static const double *blend(const double *q) { return q; }
+#endif
 
 static void send_goals(const double *q)
 {
@@ -346,8 +376,19 @@ int main(void)
     int i;
     board_init();
     hx_params_default(&par);
-    if (hx_init(&st, &par, 4) != HX_OK)
+    if (hx_init(&st, &par, HX_PERIOD) != HX_OK)
         board_exit(2);
+#if HX_WARMUP
+    { /* the gait settles before the robot moves (hexapod.sim.walk.settled_controller) */
+        double load = (par.body_mass + 6.0 * (par.coxa_mass + par.femur_mass +
+                                              par.tibia_mass + par.foot_mass)) *
+                      par.gravity / 6.0;
+        for (i = 0; i < HX_LEGS; i++)
+            in.force[i] = load;
+        for (i = 0; i < HX_WARMUP; i++)
+            hx_step(&st, &in, &out);
+    }
+#endif
     dxl_decoder_init(&dec, PROTO);
     neutral[0] = par.neutral_x;
     neutral[1] = par.neutral_y;
@@ -358,7 +399,9 @@ int main(void)
     stance[NSERVOS - 1] = 0.0;
     for (i = 1; i <= NSERVOS; i++)
         torque((uint8_t)i, 1);
-    put("hexapod firmware: p=4\n");
+    put("hexapod firmware: p=");
+    put_u(HX_PERIOD);
+    put("\n");
     if (board_watchdog_reset()) { /* the loop stopped: do not walk off again by itself */
         running = 0;
         put("W watchdog reset: safe stance\n");
@@ -379,7 +422,7 @@ int main(void)
             cost_n[st.p]++;
             if (c > cost_max[st.p])
                 cost_max[st.p] = c;
-            send_goals(out.joints);
+            send_goals(blend(out.joints));
         } else {
             send_goals(stance);
         }

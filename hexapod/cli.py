@@ -145,8 +145,12 @@ def _walk_from_args(args):
     if args.video and not args.out:
         raise UsageError("--video needs --out (the video is made from the saved log)")
     faults = _faults(args.fault) if args.fault else None
-    if faults and args.controller != "bus":
-        raise UsageError("--fault acts on the servo bus: it needs --controller bus")
+    if faults and args.controller == "host":
+        raise UsageError("--fault acts on the servo bus: it needs --controller bus or "
+                         "firmware")
+    if args.controller == "firmware" and (command or commands or args.switch_to):
+        raise UsageError("--controller firmware takes no velocity command or gait switch "
+                         "yet")
     return Walk(period=period, seconds=args.seconds, terrain=Terrain(args.terrain, args.seed),
                 params=params, config=_steppers()[args.stepper], switch_to=args.switch_to,
                 switch_at=args.at, command=command, commands=commands,
@@ -252,11 +256,14 @@ def print_metrics(m, commanded=True, file=sys.stdout):
             ("fell", "no" if not m["fell"] else f"YES at {m['fall_time_s']:.2f} s")]
     if "bus" in m:
         b = m["bus"]
+        master = (f"; master: {b['master_retries']} retries, {b['master_timeouts']} timeouts"
+                  if "master_retries" in b else "")
         rows.append(("servo bus", f"{b['frames']} cycles in lockstep, {b['packets']} packets "
                                   f"and {b['bytes_in']:,} bytes in, {b['replies']} replies and "
-                                  f"{b['bytes_out']:,} bytes out; master: "
-                                  f"{b['master_retries']} retries, {b['master_timeouts']} "
-                                  "timeouts"))
+                                  f"{b['bytes_out']:,} bytes out, {b['dropped']} dropped, "
+                                  f"{b['corrupted']} corrupted{master}"))
+    for line in m.get("firmware", []):
+        rows.append(("firmware" if line is m["firmware"][0] else "", line))
     w = max(len(r[0]) for r in rows)
     for k, v in rows:
         print(f"  {k:<{w}}  {v}", file=file)
@@ -287,7 +294,8 @@ def cmd_walk(args):
           + (f", switch to p = {w.switch_to} at {w.switch_at:g} s" if w.switch_to else "")
           + (f", command {command_text(w.command)}" if w.command else "")
           + (f", {len(w.commands)} commands from {args.commands}" if w.commands else "")
-          + (", over the servo bus" if w.controller == "bus" else "")
+          + (", over the servo bus" if w.controller == "bus" else
+             ", the firmware in QEMU over the servo bus" if w.controller == "firmware" else "")
           + (f", faults {w.faults}" if w.faults else ""))
     print_metrics(m, commanded=w.command is not None or w.commands is not None)
     if args.out:
@@ -671,13 +679,14 @@ def build_parser():
     w.add_argument("--commands", metavar="FILE",
                    help="a course: CSV rows t, vx, vy, yaw_rate (s, m/s, m/s, deg/s), each "
                         "command from its time on")
-    w.add_argument("--controller", choices=["host", "bus"], default="host",
+    w.add_argument("--controller", choices=["host", "bus", "firmware"], default="host",
                    help="host: the controller drives the simulation directly; bus: through "
                         "the servo bus (ServoBus and BusRobot over a pseudo-terminal to the "
-                        "simulated robot, in lockstep: docs/bus.md)")
+                        "simulated robot, in lockstep: docs/bus.md); firmware: the firmware "
+                        "image in QEMU on that bus (docs/firmware.md)")
     w.add_argument("--fault", action="append", metavar="KIND[=VALUE]",
-                   help="with --controller bus: drop=RATE, corrupt=RATE, missing=ID, "
-                        "overheat=ID, node-silent (repeat for several)")
+                   help="with --controller bus or firmware: drop=RATE, corrupt=RATE, "
+                        "missing=ID, overheat=ID, node-silent (repeat for several)")
     w.add_argument("--stepper", choices=["world", "quick"], default="world",
                    help="dWorldStep 5 ms (accurate) or QuickStep 5 ms x 100 iterations "
                         "(faster, 1.6 mm more sag; docs/simulation.md)")

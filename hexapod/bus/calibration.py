@@ -56,7 +56,7 @@ class Calibration:
             if q < j.lo or q > j.hi:
                 clamped += 1
                 q = min(max(q, j.lo), j.hi)
-            t = int(round(j.zero + j.sign * q * k))
+            t = math.floor(j.zero + j.sign * q * k + 0.5)  # half up, as the firmware
             out.append(min(max(t, 0), tab.ticks if tab.protocol == 1 else tab.ticks - 1))
         return out, clamped
 

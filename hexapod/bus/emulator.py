@@ -261,6 +261,10 @@ class Emulator:
     def wire(self, n):
         return 10.0 * n / self.baud
 
+    def write_wire(self, data):
+        """Bytes onto the wire (the client's side of the pty)."""
+        os.write(self.master, data)
+
     # --- replies -----------------------------------------------------------------------
     def send(self, dev, err, params):
         f = self.faults
@@ -286,7 +290,7 @@ class Emulator:
                 time.sleep(wait)
         elif delay:
             time.sleep(2e-6 * delay)
-        os.write(self.master, bytes(pkt))
+        self.write_wire(bytes(pkt))
         self.stats["replies"] += 1
         self.stats["bytes_out"] += len(pkt)
 

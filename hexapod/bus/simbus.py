@@ -15,6 +15,8 @@ from . import calibration as cal_mod
 from . import tables as T
 from .emulator import SERVO_IDS, Emulator, Servo
 
+FIL_ESCAPE = b"\xfd"  # the mps2 board's FIL wire (firmware/boards/mps2_an385/board.c)
+
 
 class SimJoint(Servo):
     """A servo whose position is the simulated joint's (set by SimBus at each frame)."""
@@ -27,8 +29,9 @@ class SimBus(Emulator):
     """Emulator(protocol, ...) whose servos and node are `robot` (a SimRobot); other
     keywords go to Emulator (baud, pace, faults, link)."""
 
-    def __init__(self, robot, protocol=1, calibration=None, **emulator):
+    def __init__(self, robot, protocol=1, calibration=None, fil=False, **emulator):
         super().__init__(protocol, **emulator)
+        self.fil = fil
         spec = T.TABLES[protocol]
         self.devices = {i: SimJoint(i, spec) for i in SERVO_IDS}
         self.devices[T.NODE_ID] = self.node
@@ -36,6 +39,8 @@ class SimBus(Emulator):
         self.cal = calibration or cal_mod.default(protocol, robot.par)
         self.frames = 0
         self.truth = []  # per frame (and the start): what the simulation's sensors saw
+        self.goals = []  # per frame: the goal ticks it was given
+        self.node_reads = []  # per READ of the node: the bytes sent intact, or None
         self._limp = np.zeros(NJOINTS, bool)
         for j, q in zip(self.cal.joints, robot.offset):  # goals: the pose it stands in
             self.devices[j.servo_id].set(spec.goal_position, self._ticks(j, q))
@@ -45,6 +50,19 @@ class SimBus(Emulator):
         tab = self.cal.table
         t = int(round(joint.zero + joint.sign * q * tab.ticks_per_rad()))
         return min(max(t, 0), tab.ticks if tab.protocol == 1 else tab.ticks - 1)
+
+    def write_wire(self, data):
+        super().write_wire(data.replace(FIL_ESCAPE, FIL_ESCAPE * 2) if self.fil else data)
+
+    def handle(self, pkt, now):
+        replies, corrupted = self.stats["replies"], self.stats["corrupted"]
+        super().handle(pkt, now)
+        lost = self.stats["replies"] == replies or self.stats["corrupted"] > corrupted
+        if pkt.inst == dxl.READ and pkt.id == T.NODE_ID:
+            a = T.NODE_SENSORS.addr
+            self.node_reads.append(None if lost else bytes(self.node.table[a:a + T.NODE_SENSORS.size]))
+        if self.fil and pkt.inst in (dxl.READ, dxl.PING) and pkt.id != dxl.BROADCAST and lost:
+            super().write_wire(FIL_ESCAPE + b"\x00")
 
     def broadcast(self, pkt, field):
         super().broadcast(pkt, field)
@@ -57,8 +75,9 @@ class SimBus(Emulator):
     def step(self):
         """One control cycle: goals to the simulated servos, one period of physics."""
         tab, r = self.cal.table, self.robot
-        q = np.array([self.cal.to_rad(j.servo_id, self.devices[j.servo_id].get(tab.goal_position))
-                      for j in self.cal.joints])
+        ticks = [self.devices[j.servo_id].get(tab.goal_position) for j in self.cal.joints]
+        self.goals.append(ticks)
+        q = np.array([self.cal.to_rad(j.servo_id, t) for j, t in zip(self.cal.joints, ticks)])
         limp = np.array([not self.devices[j.servo_id].get(tab.torque_enable)
                          for j in self.cal.joints])
         for i in np.flatnonzero(limp != self._limp):
@@ -125,6 +144,7 @@ def run_on_bus(controller, robot, steps, schedule=None, commands=None, faults=No
             for k in ("body", "feet", "skeleton", "halves"):
                 log[k] = truth[k][-steps - 1:-1]  # row k: the state the step-k reading saw
             log["joints_sim"] = truth["joints"][-steps - 1:-1]  # every joint, every step
+            log["goals"] = np.array(sim.goals)  # the goal ticks of each cycle
             log["bus"] = {"frames": sim.frames, **sim.stats, **{f"master_{k}": v for k, v in
                                                                bus.stats.items()}}
     finally:

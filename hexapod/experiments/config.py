@@ -3,7 +3,7 @@ to numbers and strings, which `run_config` turns into a walk and its metrics in 
 process runs it (a Dask worker: ODE is loaded there, nothing ctypes crosses a process).
 
 Keys: the walk's `period`, `seconds`, `terrain` (flat, rough, smooth), `seed` (the
-terrain's), `cell`, `max_height`, `start_patch` (the terrain's shape), a velocity command
+terrain's), `controller` (host, bus, firmware), `cell`, `max_height`, `start_patch` (the terrain's shape), a velocity command
 `vx`, `vy` (m/s), `yaw_rate_deg_s`; any `Params` field by name (`feedback`, `r_fast`...);
 any `SimConfig` field by name, its ODE seed as `sim_seed`; and `inject` (`none` or
 `ode-abort`: ODE's own abort at the start of the run, to check that a sweep survives one).
@@ -15,11 +15,12 @@ from dataclasses import fields
 
 from ..params import Model, Params, SwingProfile
 from ..sim.terrain import KINDS
+from ..sim.walk import CONTROLLERS
 from ..sim.world import SimConfig
 
 INJECT = ("none", "ode-abort")
 WALK = {"period": int, "seconds": float, "terrain": str, "seed": int, "vx": float,
-        "vy": float, "yaw_rate_deg_s": float, "inject": str}
+        "vy": float, "yaw_rate_deg_s": float, "controller": str, "inject": str}
 TERRAIN = {"cell": float, "max_height": float, "start_patch": float}
 _TYPES = {"int": int, "float": float, "str": str, "bool": bool}
 PARAMS = {f.name: f.type for f in fields(Params)}
@@ -68,6 +69,8 @@ def normalize(config):
     out.update({k: coerce(k, v) for k, v in config.items()})
     if out["terrain"] not in KINDS:
         raise ValueError(f"terrain={out['terrain']!r}: one of {', '.join(KINDS)}")
+    if out.get("controller", "host") not in CONTROLLERS:
+        raise ValueError(f"controller={out['controller']!r}: one of {', '.join(CONTROLLERS)}")
     if out.get("inject", "none") not in INJECT:
         raise ValueError(f"inject={out['inject']!r}: one of {', '.join(INJECT)}")
     return out
@@ -92,7 +95,7 @@ def walk_of(config):
     if any(k in c for k in ("vx", "vy", "yaw_rate_deg_s")):
         command = (c.get("vx", 0.0), c.get("vy", 0.0), math.radians(c.get("yaw_rate_deg_s", 0.0)))
     return Walk(period=c["period"], seconds=c["seconds"], terrain=terrain, params=params,
-                config=sim, command=command)
+                config=sim, command=command, controller=c.get("controller", "host"))
 
 
 def run_config(config, message_log=None):

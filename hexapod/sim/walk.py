@@ -26,7 +26,7 @@ from .world import SimConfig, SimRobot
 WARMUP = 1000   # controller steps before the robot moves: every gait has settled (docs/spec.md 3)
 BLEND = 25      # steps to hand over from the standing pose to the controller's targets
 SETTLE = 50     # further steps left out of the metrics
-CONTROLLERS = ("host", "bus")
+CONTROLLERS = ("host", "bus", "firmware")
 
 
 @dataclass
@@ -46,14 +46,19 @@ class Walk:
     warmup: int = WARMUP
     command: tuple | None = None
     commands: tuple | None = None
-    controller: str = "host"  # "host": the direct loop; "bus": over the servo bus
-    faults: dict | None = None  # with "bus": the emulator's faults (hexapod.bus.emulator)
+    controller: str = "host"  # "host": the direct loop; "bus": over the servo bus;
+    #                           "firmware": the firmware image in QEMU over the bus
+    faults: dict | None = None  # on the bus: the emulator's faults (hexapod.bus.simbus)
 
     def __post_init__(self):
         if self.controller not in CONTROLLERS:
             raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)}")
-        if self.faults and self.controller != "bus":
-            raise ValueError("faults are injected on the bus: they need controller='bus'")
+        if self.faults and self.controller == "host":
+            raise ValueError("faults are injected on the bus: they need controller='bus' "
+                             "or 'firmware'")
+        if self.controller == "firmware" and (self.command or self.commands or
+                                              self.switch_to is not None):
+            raise ValueError("the firmware walk takes no command or gait switch yet")
         if self.command is not None and self.commands is not None:
             raise ValueError("give a command or a course of commands, not both")
         if self.commands is not None:
@@ -130,14 +135,19 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
             from ..bus.simbus import run_on_bus
             log = run_on_bus(ctl, robot, steps, schedule, commands, w.faults,
                              progress=progress, label=label)
+        elif w.controller == "firmware":
+            from ..firmware.loop import run_firmware
+            log = run_firmware(ctl, robot, steps, w.period, w.warmup, BLEND, w.faults,
+                               progress=progress, label=label)
         else:
             log = run(ctl, robot, steps, schedule, progress=progress, label=label,
                       blend=BLEND, start=robot.offset.copy(), commands=commands)
     gait_period = w.period * (2 * w.period + 1)
     metrics = walk_metrics(log, par, w.terrain, start=min(BLEND + SETTLE, steps - 2),
                            gait_period=gait_period)
-    if "bus" in log:
-        metrics["bus"] = log.pop("bus")
+    for k in ("bus", "firmware"):
+        if k in log:
+            metrics[k] = log.pop(k)
     return log, metrics
 
 

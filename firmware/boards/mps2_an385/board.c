@@ -3,12 +3,20 @@
  * runs free at 25 MHz (one count = 40 instructions under -icount shift=0) for cost.
  * TICKS > 0 (a build option) runs that many ticks back to back, reading every reply
  * without a timeout, then exits through semihosting: the scripted runs of the tests.
- * TICKS = 0 runs forever at the real tick rate. Memory is held to the LPC1752's. */
+ * TICKS = 0 runs forever at the real tick rate. Memory is held to the LPC1752's.
+ * FIL = 1 (with TICKS, a walk in the loop: docs/firmware.md): UART0 is the simulated bus
+ * (hexapod/bus/simbus.py), which escapes 0xFD as 0xFD 0xFD and sends 0xFD 0x00 where
+ * the line stays silent past any reply timeout: the timeout, in no clock at all, so that
+ * the walk does not depend on how fast the host is. */
 #include "board.h"
 
 #ifndef TICKS
 #define TICKS 0
 #endif
+#ifndef FIL
+#define FIL 0
+#endif
+#define FIL_ESCAPE 0xFDu
 
 #define UART0 0x40004000u
 #define UART1 0x40005000u
@@ -85,6 +93,23 @@ void board_bus_write(const uint8_t *p, size_t n)
         putc_uart(UART0, *p++);
 }
 
+#if FIL
+static uint8_t rx_wait(void)
+{
+    while (!(UART_STATE(UART0) & 2u))
+        ;
+    return (uint8_t)UART_DATA(UART0);
+}
+
+int board_bus_getc(uint8_t *c, uint32_t timeout_us)
+{
+    (void)timeout_us;
+    *c = rx_wait();
+    if (*c == FIL_ESCAPE && rx_wait() == 0u)
+        return 0; /* silent past the timeout */
+    return 1;
+}
+#else
 int board_bus_getc(uint8_t *c, uint32_t timeout_us)
 {
     uint32_t t0 = board_cycles(), limit = timeout_us * (CLOCK / 1000000u);
@@ -94,6 +119,7 @@ int board_bus_getc(uint8_t *c, uint32_t timeout_us)
     *c = (uint8_t)UART_DATA(UART0);
     return 1;
 }
+#endif
 
 int board_forces(double force[6])
 {
