@@ -30,6 +30,10 @@ class SimBus(Emulator):
     keywords go to Emulator (baud, pace, faults, link)."""
 
     def __init__(self, robot, protocol=1, calibration=None, fil=False, **emulator):
+        # no gap rule: in lockstep the host's timing must not matter, and a packet whose
+        # bytes a busy host read 10 ms apart would be dropped (the firmware then waits
+        # for ever: FIL has no clock)
+        emulator.setdefault("gap_s", 0.0)
         super().__init__(protocol, **emulator)
         self.fil = fil
         spec = T.TABLES[protocol]

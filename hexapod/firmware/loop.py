@@ -35,7 +35,7 @@ def image(period, ticks, warmup, blend):
                      make_vars=[f"DEFS={defs}"])
 
 
-def run_qemu_on(elf, bus_path, timeout=900):
+def run_qemu_on(elf, bus_path, timeout):
     """QEMU with UART0 on the serial device bus_path; (returncode, telemetry)."""
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
@@ -85,7 +85,7 @@ def run_firmware(controller, robot, steps, period, warmup, blend, faults=None,
     elf = image(period, steps, warmup, blend)
     sim = SimBus(robot, fil=True, faults=fault_set(faults)).start()
     try:
-        code, telemetry = run_qemu_on(elf, sim.path)
+        code, telemetry = run_qemu_on(elf, sim.path, timeout=30 + 0.1 * steps)  # 5x margin
     finally:
         sim.stop()
     if code != 0 or sim.frames != steps:

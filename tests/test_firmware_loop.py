@@ -1,0 +1,57 @@
+"""Firmware in the loop (docs/firmware.md): the mps2 image in QEMU walks the simulated
+robot over the servo bus. The same goal stream, tick by tick, as the host controller over
+the bus; as far as the direct loop on flat ground; its reactions to an overheating servo
+and a silent sensor node, seen in the simulation. Needs the ARM toolchain and QEMU."""
+import shutil
+
+import numpy as np
+import pytest
+
+from hexapod.sim import Terrain
+from hexapod.sim.walk import Walk, run_walk
+
+pytestmark = pytest.mark.skipif(
+    shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
+    reason="needs gcc-arm-none-eabi and qemu-system-arm (.ci/run installs them)")
+
+
+def test_bus_and_firmware_send_the_same_goals_tick_by_tick():
+    """A 4 s tetrapod walk on rough ground: every goal of every cycle, and therefore the
+    whole simulated walk, the same bits."""
+    runs = [run_walk(Walk(period=5, seconds=4, terrain=Terrain("rough", 3), controller=c))
+            for c in ("bus", "firmware")]
+    (bus, mb), (fw, mf) = runs
+    assert bus["goals"].shape == fw["goals"].shape == (200, 19)
+    assert np.array_equal(bus["goals"], fw["goals"])
+    assert np.array_equal(bus["body"], fw["body"])
+    assert mb["forward_distance_m"] == mf["forward_distance_m"] > 0.1
+    assert mf["firmware"][0] == "hexapod firmware: p=5"
+
+
+def test_firmware_walks_as_far_as_the_host_on_flat_ground():
+    host = run_walk(Walk(period=4, seconds=6))[1]
+    fw = run_walk(Walk(period=4, seconds=6, controller="firmware"))[1]
+    assert fw["forward_distance_m"] == pytest.approx(host["forward_distance_m"], rel=0.01)
+    assert fw["bus"]["frames"] == 300 and not fw["fell"]
+
+
+def test_an_overheating_servo_costs_its_leg_in_the_simulation():
+    """Servo 5 (RM femur) overheats: the firmware cuts RM's three servos; in the
+    simulation the whole leg is limp, the other legs walk on."""
+    log, m = run_walk(Walk(period=5, seconds=4, controller="firmware",
+                           faults={"overheat": [5]}))
+    assert "F leg 1 torque off" in m["firmware"]
+    lag = np.degrees(np.abs(log["joints_target"] - log["joints_sim"])[100:]).mean(axis=0)
+    assert min(lag[3:6]) > 10 > 5 > np.delete(lag, [3, 4, 5]).max()  # 52, 20, 51 vs <= 3
+    assert m["duty_factor"][1] < 0.1 < 0.5 < min(np.delete(m["duty_factor"], 1))  # RM: 0
+    assert not m["fell"]
+
+
+def test_a_silent_sensor_node_walks_without_feedback():
+    """No reply from the node: the firmware's timeout (the FIL wire's silence token) gives
+    no readings, the core flags every one, and the robot walks on."""
+    log, m = run_walk(Walk(period=5, seconds=3, controller="firmware",
+                           faults={"node-silent": True}))
+    assert np.isnan(log["forces"]).all() and (log["flags"] & 2).all()
+    assert (log["dz"] == 0).all()          # feedback off without readings (spec section 6)
+    assert m["forward_distance_m"] > 0.05 and not m["fell"]
