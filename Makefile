@@ -56,6 +56,7 @@ bench: setup-test
 	$(BIN)/python bench/bus.py
 	$(BIN)/python bench/sweep.py
 	$(BIN)/python bench/firmware.py
+	$(BIN)/python bench/loop.py
 
 firmware:
 	$(MAKE) -C firmware BOARD=lpc1752
