@@ -231,6 +231,16 @@ MUTATIONS = [
     M("cmd-nan-c", "C", "the C core takes a NaN yaw rate",
       [(CMD_C, "if (!hx_isfinite(vx) || !hx_isfinite(vy) || !hx_isfinite(wz) ||",
         "if (!hx_isfinite(vx) || !hx_isfinite(vy) ||")], STEER_TESTS),
+    # --- the simulated robot on the bus, the firmware in the loop ----------------------
+    M("simbus-any-sync", "bus", "the simulation steps at every SYNC_WRITE, not only goals",
+      [("hexapod/bus/simbus.py", "            if addr <= self.cal.table.goal_position.addr < addr + n:\n                self.step()",
+        "            self.step()")], ["tests/test_simbus.py", "tests/test_firmware_loop.py"]),
+    M("fil-no-token", "firmware", "no silence token after a lost reply (the FIL wire)",
+      [("hexapod/bus/simbus.py", "            super().write_wire(FIL_ESCAPE + b\"\\x00\")", "            pass")],
+      ["tests/test_firmware_loop.py"]),
+    M("fil-no-escape", "firmware", "0xFD bytes of replies not escaped on the FIL wire",
+      [("hexapod/bus/simbus.py", "super().write_wire(data.replace(FIL_ESCAPE, FIL_ESCAPE * 2) if self.fil else data)",
+        "super().write_wire(data)")], ["tests/test_firmware_loop.py"]),
     # --- the firmware loop ----------------------------------------------------------
     M("fw-roundrobin", "firmware", "round-robin starts at servo 2",
       [("firmware/main.c", "uint8_t id = (uint8_t)(tick % NSERVOS + 1);", "uint8_t id = (uint8_t)((tick + 1) % NSERVOS + 1);"),
