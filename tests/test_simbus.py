@@ -2,6 +2,7 @@
 goal SYNC_WRITE, nothing by wall time), the host controller walking it over the bus as far
 as over the direct loop, faults seen in the simulation, and DynamixelSDK reading it."""
 import time
+from contextlib import contextmanager
 
 import numpy as np
 import pytest
@@ -16,28 +17,34 @@ from hexapod.sim.walk import Walk, run_walk
 
 P = Params()
 CARRIED = (P.total_mass - 6 * P.foot_mass) * P.gravity
+TAB = T.TABLES[1]
 
 
-def drive(delay_s, cycles=40):
-    """Goals swinging one joint, with a pause of delay_s before each cycle; the truth."""
+@contextmanager
+def on_the_bus():
+    """(sim, bus, goals): the standing robot on a SimBus, torque on, its goals."""
     robot = SimRobot(P, Terrain())
     sim = SimBus(robot).start()
     try:
         with ServoBus(sim.path, timeout=0.5) as bus:
-            tab = T.TABLES[1]
-            bus.sync_write_int(tab.torque_enable, dict.fromkeys(range(1, 20), 1))
-            goals = {i + 1: sim.devices[i + 1].get(tab.goal_position) for i in range(19)}
-            for k in range(cycles):
-                time.sleep(delay_s)
-                goals[2] = 560 + (k % 10) * 4
-                bus.sync_write_int(tab.goal_position, goals)
-                bus.read(T.NODE_ID, T.NODE_SENSORS.addr, T.NODE_SENSORS.size)  # reads: no step
-                bus.read_int(5, tab.present_position)
-            assert sim.frames == cycles
-            return sim.truth_log()
+            bus.sync_write_int(TAB.torque_enable, dict.fromkeys(range(1, 20), 1))
+            yield sim, bus, {i: sim.devices[i].get(TAB.goal_position) for i in range(1, 20)}
     finally:
         sim.stop()
         robot.close()
+
+
+def drive(delay_s, cycles=40):
+    """Goals swinging one joint, with a pause of delay_s before each cycle; the truth."""
+    with on_the_bus() as (sim, bus, goals):
+        for k in range(cycles):
+            time.sleep(delay_s)
+            goals[2] = 560 + (k % 10) * 4
+            bus.sync_write_int(TAB.goal_position, goals)
+            bus.read(T.NODE_ID, T.NODE_SENSORS.addr, T.NODE_SENSORS.size)  # reads: no step
+            bus.read_int(5, TAB.present_position)
+        assert sim.frames == cycles
+        return sim.truth_log()
 
 
 def test_lockstep_a_slow_master_walks_the_same_walk():
@@ -49,25 +56,16 @@ def test_lockstep_a_slow_master_walks_the_same_walk():
 
 def test_standing_on_the_bus_the_node_reports_the_weight():
     """Frame 0 is the robot as built (springs unloaded); 50 cycles later it stands."""
-    robot = SimRobot(P, Terrain())
-    sim = SimBus(robot).start()
-    try:
-        with ServoBus(sim.path, timeout=0.5) as bus:
-            tab = T.TABLES[1]
-            bus.sync_write_int(tab.torque_enable, dict.fromkeys(range(1, 20), 1))
-            goals = {i: sim.devices[i].get(tab.goal_position) for i in range(1, 20)}
-            for _ in range(50):  # one second standing
-                bus.sync_write_int(tab.goal_position, goals)
-            seen = [bus.read(T.NODE_ID, T.NODE_SENSORS.addr, T.NODE_SENSORS.size)
-                    for _ in range(3)]  # reads alone do not move time: the same answers
-            assert seen[0] == seen[1] == seen[2] and sim.frames == 50
-            f, rpy = T.decode_sensors(seen[0])
-            assert sum(f) == pytest.approx(CARRIED, rel=0.02) and max(map(abs, rpy)) < 0.01
-            pos = bus.read_int(2, T.TABLES[1].present_position)
-            assert abs(pos - 512 - robot.offset[1] * T.TABLES[1].ticks_per_rad()) <= 1
-    finally:
-        sim.stop()
-        robot.close()
+    with on_the_bus() as (sim, bus, goals):
+        for _ in range(50):  # one second standing
+            bus.sync_write_int(TAB.goal_position, goals)
+        seen = [bus.read(T.NODE_ID, T.NODE_SENSORS.addr, T.NODE_SENSORS.size)
+                for _ in range(3)]  # reads alone do not move time: the same answers
+        assert seen[0] == seen[1] == seen[2] and sim.frames == 50
+        f, rpy = T.decode_sensors(seen[0])
+        assert sum(f) == pytest.approx(CARRIED, rel=0.02) and max(map(abs, rpy)) < 0.01
+        pos = bus.read_int(2, TAB.present_position)
+        assert abs(pos - 512 - sim.robot.targets[1] * TAB.ticks_per_rad()) <= 1
 
 
 def test_over_the_bus_walks_as_far_as_the_direct_loop():
@@ -99,7 +97,7 @@ def test_a_silent_sensor_node_flags_every_reading():
 
 def test_sdk_reads_the_simulated_robot():
     sdk = pytest.importorskip("dynamixel_sdk")
-    tab = T.TABLES[1]
+    tab = TAB
     with EmulatorProcess(1, args=["--sim"]) as emu:
         port = sdk.PortHandler(emu.path)
         assert port.openPort()
