@@ -6,7 +6,15 @@ foot-sensor node reports the simulation's six foot forces and its IMU.
 Lockstep: the simulation advances exactly one control period at each SYNC_WRITE of goal
 positions (the master's control cycle), never by wall time, so a slow host walks the same
 walk as a fast one; `frames` counts those cycles. A servo whose torque is off is limp in
-the simulation."""
+the simulation.
+
+With fil=True the wire is the firmware's in QEMU (the mps2 board's FIL build): every 0xFD
+byte goes out as 0xFD 0xFD, and a READ or PING that gets no intact reply (a missing
+device, a dropped or corrupted reply) is followed by 0xFD 0x00, "silent past the
+timeout": the firmware's reply timeout without a clock, so the walk repeats to the bit.
+"""
+import math
+
 import numpy as np
 
 from .. import dxl
@@ -52,7 +60,7 @@ class SimBus(Emulator):
 
     def _ticks(self, joint, q):
         tab = self.cal.table
-        t = int(round(joint.zero + joint.sign * q * tab.ticks_per_rad()))
+        t = math.floor(joint.zero + joint.sign * q * tab.ticks_per_rad() + 0.5)
         return min(max(t, 0), tab.ticks if tab.protocol == 1 else tab.ticks - 1)
 
     def write_wire(self, data):
@@ -63,8 +71,8 @@ class SimBus(Emulator):
         super().handle(pkt, now)
         lost = self.stats["replies"] == replies or self.stats["corrupted"] > corrupted
         if pkt.inst == dxl.READ and pkt.id == T.NODE_ID:
-            a = T.NODE_SENSORS.addr
-            self.node_reads.append(None if lost else bytes(self.node.table[a:a + T.NODE_SENSORS.size]))
+            a, n = T.NODE_SENSORS.addr, T.NODE_SENSORS.size
+            self.node_reads.append(None if lost else bytes(self.node.table[a:a + n]))
         if self.fil and pkt.inst in (dxl.READ, dxl.PING) and pkt.id != dxl.BROADCAST and lost:
             super().write_wire(FIL_ESCAPE + b"\x00")
 

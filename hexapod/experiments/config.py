@@ -3,8 +3,9 @@ to numbers and strings, which `run_config` turns into a walk and its metrics in 
 process runs it (a Dask worker: ODE is loaded there, nothing ctypes crosses a process).
 
 Keys: the walk's `period`, `seconds`, `terrain` (flat, rough, smooth), `seed` (the
-terrain's), `controller` (host, bus, firmware), `cell`, `max_height`, `start_patch` (the terrain's shape), a velocity command
-`vx`, `vy` (m/s), `yaw_rate_deg_s`; any `Params` field by name (`feedback`, `r_fast`...);
+terrain's), `controller` (host, bus, firmware), `cell`, `max_height`, `start_patch` (the
+terrain's shape), a velocity command `vx`, `vy` (m/s), `yaw_rate_deg_s`; any `Params`
+field by name (`feedback`, `r_fast`...);
 any `SimConfig` field by name, its ODE seed as `sim_seed`; and `inject` (`none` or
 `ode-abort`: ODE's own abort at the start of the run, to check that a sweep survives one).
 """
