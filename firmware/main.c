@@ -33,6 +33,7 @@
 #ifndef HX_BLEND
 #define HX_BLEND 0     /* ticks to hand over from the safe stance to the controller */
 #endif
+/* HX_COMMAND=vx,vy,yaw (mm/s, mm/s, mrad/s, as the `v` line): set before the warm-up */
 
 static hx_params par;
 static hx_state st;
@@ -378,6 +379,13 @@ int main(void)
     hx_params_default(&par);
     if (hx_init(&st, &par, HX_PERIOD) != HX_OK)
         board_exit(2);
+#ifdef HX_COMMAND
+    {
+        static const int32_t v[3] = {HX_COMMAND};
+        if (hx_set_command(&st, v[0] / 1000.0, v[1] / 1000.0, v[2] / 1000.0) != HX_OK)
+            board_exit(2);
+    }
+#endif
 #if HX_WARMUP
     { /* the gait settles before the robot moves (hexapod.sim.walk.settled_controller) */
         double load = (par.body_mass + 6.0 * (par.coxa_mass + par.femur_mass +

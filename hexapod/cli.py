@@ -148,9 +148,9 @@ def _walk_from_args(args):
     if faults and args.controller == "host":
         raise UsageError("--fault acts on the servo bus: it needs --controller bus or "
                          "firmware")
-    if args.controller == "firmware" and (command or commands or args.switch_to):
-        raise UsageError("--controller firmware takes no velocity command or gait switch "
-                         "yet")
+    if args.controller == "firmware" and (commands or args.switch_to):
+        raise UsageError("--controller firmware takes one velocity command (rounded to "
+                         "the firmware's mm/s and mrad/s), no course or gait switch yet")
     return Walk(period=period, seconds=args.seconds, terrain=Terrain(args.terrain, args.seed),
                 params=params, config=_steppers()[args.stepper], switch_to=args.switch_to,
                 switch_at=args.at, command=command, commands=commands,

@@ -55,3 +55,14 @@ def test_a_silent_sensor_node_walks_without_feedback():
     assert np.isnan(log["forces"]).all() and (log["flags"] & 2).all()
     assert (log["dz"] == 0).all()          # feedback off without readings (spec section 6)
     assert m["forward_distance_m"] > 0.05 and not m["fell"]
+
+
+def test_a_steered_firmware_walk_matches_the_bus():
+    """One velocity command (in the firmware's mm/s and mrad/s), set before the warm-up in
+    both: the same goals every tick, and the robot moves as commanded."""
+    c = (0.03, 0.02, 0.2)
+    (bus, _), (fw, m) = [run_walk(Walk(period=5, seconds=4, command=c, controller=k))
+                         for k in ("bus", "firmware")]
+    assert np.array_equal(bus["goals"], fw["goals"])
+    assert m["velocity_body_m_s"] == pytest.approx(c[:2], rel=0.2)
+    assert m["yaw_rate_deg_s"] == pytest.approx(np.degrees(c[2]), rel=0.15)

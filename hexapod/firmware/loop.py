@@ -20,19 +20,29 @@ from ..bus import tables as T
 from ..bus.simbus import SimBus, fault_set
 
 
-def image(period, ticks, warmup, blend):
+def firmware_command(command):
+    """A velocity command in the firmware's units (integer mm/s, mm/s, mrad/s) and back in
+    the API's, as the firmware computes it: (ints, floats)."""
+    ints = tuple(int(round(v * 1000.0)) for v in command)
+    return ints, tuple(v / 1000.0 for v in ints)
+
+
+def image(period, ticks, warmup, blend, command=None):
     """The FIL image of a walk (built once per setting, then reused; one build at a time,
-    as the workers of a sweep may all ask at once)."""
+    as the workers of a sweep may all ask at once). command: integer mm/s, mm/s, mrad/s."""
     import fcntl
 
     from . import source_tree
     defs = f"-DHX_WARMUP={warmup} -DHX_BLEND={blend} -DHX_PERIOD={period} -DFIL=1"
+    variant = f"fil-p{period}-w{warmup}-b{blend}"
+    if command is not None:
+        defs += " -DHX_COMMAND=" + ",".join(map(str, command))
+        variant += "-v" + "_".join(map(str, command))
     lock = source_tree() / "firmware" / "build" / ".fil.lock"
     lock.parent.mkdir(parents=True, exist_ok=True)
     with open(lock, "w") as f:
         fcntl.flock(f, fcntl.LOCK_EX)
-        return build("mps2_an385", ticks=ticks, variant=f"fil-p{period}-w{warmup}-b{blend}",
-                     make_vars=[f"DEFS={defs}"])
+        return build("mps2_an385", ticks=ticks, variant=variant, make_vars=[f"DEFS={defs}"])
 
 
 def run_qemu_on(elf, bus_path, timeout):
@@ -76,13 +86,14 @@ class Replay(RobotBackend):
         self.k += 1
 
 
-def run_firmware(controller, robot, steps, period, warmup, blend, faults=None,
+def run_firmware(controller, robot, steps, period, warmup, blend, faults=None, command=None,
                  progress=False, label="walk"):
     """The walk under the firmware; run()'s log (see module docstring), with the bus
-    counts and the firmware's output under "bus" and "firmware"."""
+    counts and the firmware's output under "bus" and "firmware". command: the integer
+    (mm/s, mm/s, mrad/s) one the controller was given (firmware_command)."""
     from ..run import run
 
-    elf = image(period, steps, warmup, blend)
+    elf = image(period, steps, warmup, blend, command)
     sim = SimBus(robot, fil=True, faults=fault_set(faults)).start()
     try:
         code, telemetry = run_qemu_on(elf, sim.path, timeout=30 + 0.1 * steps)  # 5x margin

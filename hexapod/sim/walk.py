@@ -56,9 +56,9 @@ class Walk:
         if self.faults and self.controller == "host":
             raise ValueError("faults are injected on the bus: they need controller='bus' "
                              "or 'firmware'")
-        if self.controller == "firmware" and (self.command or self.commands or
-                                              self.switch_to is not None):
-            raise ValueError("the firmware walk takes no command or gait switch yet")
+        if self.controller == "firmware" and (self.commands or self.switch_to is not None):
+            raise ValueError("the firmware walk takes one command, no course or gait "
+                             "switch yet")
         if self.command is not None and self.commands is not None:
             raise ValueError("give a command or a course of commands, not both")
         if self.commands is not None:
@@ -125,6 +125,10 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
     """Run the walk in this process; returns (log, metrics)."""
     par = w.params
     commands = w.command_steps()
+    fw_command = None
+    if w.controller == "firmware" and 0 in commands:  # in the firmware's units
+        from ..firmware.loop import firmware_command
+        fw_command, commands[0] = firmware_command(commands[0])
     ctl = settled_controller(par, w.period, w.warmup, commands.pop(0, None))
     steps = int(round(w.seconds / par.dt))
     schedule = {}
@@ -138,7 +142,7 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
         elif w.controller == "firmware":
             from ..firmware.loop import run_firmware
             log = run_firmware(ctl, robot, steps, w.period, w.warmup, BLEND, w.faults,
-                               progress=progress, label=label)
+                               fw_command, progress=progress, label=label)
         else:
             log = run(ctl, robot, steps, schedule, progress=progress, label=label,
                       blend=BLEND, start=robot.offset.copy(), commands=commands)
