@@ -241,11 +241,13 @@ static const char *parse_cmd(const char *s, cmd_t *c)
     c->kind = s[0];
     c->arg = 0;
     if (s[0] == 'v') {
+        static const char *err = "error: v <vx mm/s> <vy mm/s> <yaw mrad/s>, each "
+                                 "-10000..10000\n";
         s++;
         for (i = 0; i < 3; i++)
             if (!parse_arg(&s, V_MAX, &c->v[i]))
-                return "error: v <vx mm/s> <vy mm/s> <yaw mrad/s>, each -10000..10000\n";
-        return *s ? "error: v <vx mm/s> <vy mm/s> <yaw mrad/s>, each -10000..10000\n" : 0;
+                return err;
+        return *s ? err : 0;
     }
     if (s[0] == 'g') {
         s++;
