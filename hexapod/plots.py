@@ -204,7 +204,8 @@ def velocity_figure(log, params, title, save):
     from .sim.metrics import body_velocity
 
     t = log["t"]
-    cycle = max(1, int(np.median(log["period"])) * (2 * int(np.median(log["period"])) + 1))
+    p = int(np.median(log["period"]))
+    cycle = max(1, p * (2 * p + 1))
     v = body_velocity(log["body"], log["rpy"][:, 2], params.dt)
     kernel = np.ones(cycle) / cycle
     smooth = [np.convolve(v[:, i], kernel, mode="same") for i in range(3)]

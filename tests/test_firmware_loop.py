@@ -42,8 +42,8 @@ def test_an_overheating_servo_costs_its_leg_in_the_simulation():
                            faults={"overheat": [5]}))
     assert "F leg 1 torque off" in m["firmware"]
     lag = np.degrees(np.abs(log["joints_target"] - log["joints_sim"])[100:]).mean(axis=0)
-    assert min(lag[3:6]) > 10 > 5 > np.delete(lag, [3, 4, 5]).max()  # 52, 20, 51 vs <= 3
-    assert m["duty_factor"][1] < 0.1 < 0.5 < min(np.delete(m["duty_factor"], 1))  # RM: 0
+    assert min(lag[3:6]) > 10 and np.delete(lag, [3, 4, 5]).max() < 5  # 52, 20, 51 vs <= 3
+    assert m["duty_factor"][1] < 0.1 and min(np.delete(m["duty_factor"], 1)) > 0.5  # RM: 0
     assert not m["fell"]
 
 

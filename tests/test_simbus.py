@@ -82,7 +82,7 @@ def test_an_overheating_servo_goes_limp_in_the_simulation():
     log, m = run_walk(Walk(period=5, seconds=4, controller="bus",
                            faults={"overheat": [2]}))
     lag = np.degrees(np.abs(log["joints_target"] - log["joints_sim"])[100:]).mean(axis=0)
-    assert lag[1] > 30 > 5 > np.delete(lag, 1).max()  # measured: 77 deg, the others <= 2.7
+    assert lag[1] > 30 and np.delete(lag, 1).max() < 5  # measured: 77 deg, others <= 2.7
     assert m["duty_factor"][0] < 0.5 < min(m["duty_factor"][1:])  # 0.35; 0.82 unharmed
     assert not m["fell"]
 

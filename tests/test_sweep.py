@@ -2,7 +2,6 @@
 cluster of a scheduler and a worker started as their own processes; an ODE abort costs
 its run only, and a rerun resumes; the grid and the paired statistics."""
 import json
-import os
 import subprocess
 import sys
 import time

@@ -48,22 +48,30 @@ class Calibration:
     def to_ticks(self, joints):
         """Servo goal positions for joint angles (rad), clamped to the joint limits and to
         the servo's range. Returns (ticks, number of joints clamped)."""
-        tab, out, clamped = self.table, [], 0
-        k = tab.ticks_per_rad()
+        out, clamped = [], 0
         for j, q in zip(self.joints, joints):
             if not math.isfinite(q):
                 raise ValueError(f"joint {j.name}: target {q!r} is not finite")
             if q < j.lo or q > j.hi:
                 clamped += 1
                 q = min(max(q, j.lo), j.hi)
-            t = math.floor(j.zero + j.sign * q * k + 0.5)  # half up, as the firmware
-            out.append(min(max(t, 0), tab.ticks if tab.protocol == 1 else tab.ticks - 1))
+            out.append(self.ticks_of(j, q))
         return out, clamped
+
+    def ticks_of(self, joint, q):
+        """The position of `joint`'s servo at angle q (rad), within the servo's range only:
+        rounded half up, as the firmware does."""
+        tab = self.table
+        t = math.floor(joint.zero + joint.sign * q * tab.ticks_per_rad() + 0.5)
+        return min(max(t, 0), tab.ticks if tab.protocol == 1 else tab.ticks - 1)
 
     def to_rad(self, ident, ticks):
         """Joint angle (rad) of servo `ident` at position `ticks`."""
-        j = self.by_id(ident)
-        return j.sign * (ticks - j.zero) / self.table.ticks_per_rad()
+        return self.rad_of(self.by_id(ident), ticks)
+
+    def rad_of(self, joint, ticks):
+        """The angle (rad) of `joint` when its servo is at position `ticks`."""
+        return joint.sign * (ticks - joint.zero) / self.table.ticks_per_rad()
 
     def by_id(self, ident):
         """The Joint driven by servo `ident` (KeyError if none)."""

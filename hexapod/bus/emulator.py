@@ -334,7 +334,8 @@ class Emulator:
     def instruction(self, dev, pkt, field):
         p, P2, inst = pkt.params, self.protocol == 2, pkt.inst
         range_err = 7 if P2 else 1 << 3  # P2 "access", P1 "range"
-        if len(p) < MIN_PARAMS[self.protocol].get(inst, 0):  # P2 "data length", P1 "instruction" (it has no length error)
+        # too short: P2 "data length", P1 "instruction" (it has no length error)
+        if len(p) < MIN_PARAMS[self.protocol].get(inst, 0):
             self.stats["malformed"] += 1
             self.reply(dev, inst, code=5 if P2 else 1 << 6)
             return

@@ -13,8 +13,6 @@ byte goes out as 0xFD 0xFD, and a READ or PING that gets no intact reply (a miss
 device, a dropped or corrupted reply) is followed by 0xFD 0x00, "silent past the
 timeout": the firmware's reply timeout without a clock, so the walk repeats to the bit.
 """
-import math
-
 import numpy as np
 
 from .. import dxl
@@ -55,13 +53,8 @@ class SimBus(Emulator):
         self.node_reads = []  # per READ of the node: the bytes sent intact, or None
         self._limp = np.zeros(NJOINTS, bool)
         for j, q in zip(self.cal.joints, robot.offset):  # goals: the pose it stands in
-            self.devices[j.servo_id].set(spec.goal_position, self._ticks(j, q))
+            self.devices[j.servo_id].set(spec.goal_position, self.cal.ticks_of(j, q))
         self._publish()
-
-    def _ticks(self, joint, q):
-        tab = self.cal.table
-        t = math.floor(joint.zero + joint.sign * q * tab.ticks_per_rad() + 0.5)
-        return min(max(t, 0), tab.ticks if tab.protocol == 1 else tab.ticks - 1)
 
     def write_wire(self, data):
         super().write_wire(data.replace(FIL_ESCAPE, FIL_ESCAPE * 2) if self.fil else data)
@@ -89,7 +82,7 @@ class SimBus(Emulator):
         tab, r = self.cal.table, self.robot
         ticks = [self.devices[j.servo_id].get(tab.goal_position) for j in self.cal.joints]
         self.goals.append(ticks)
-        q = np.array([self.cal.to_rad(j.servo_id, t) for j, t in zip(self.cal.joints, ticks)])
+        q = np.array([self.cal.rad_of(j, t) for j, t in zip(self.cal.joints, ticks)])
         limp = np.array([not self.devices[j.servo_id].get(tab.torque_enable)
                          for j in self.cal.joints])
         for i in np.flatnonzero(limp != self._limp):
@@ -104,7 +97,7 @@ class SimBus(Emulator):
         s = self.robot.read_sensors()
         tab = self.cal.table
         for j, q in zip(self.cal.joints, s.joints):
-            self.devices[j.servo_id].set(tab.present_position, self._ticks(j, q))
+            self.devices[j.servo_id].set(tab.present_position, self.cal.ticks_of(j, q))
         self.node.sensors(s.forces, s.rpy)
         self.truth.append({"forces": s.forces, "rpy": s.rpy, "joints": s.joints, **s.extra})
 

@@ -102,23 +102,18 @@ def run_sweep(configs, engine, out=None, label="sweep"):
     {"runs": [{"config", "metrics"}...] in config order, "failed": [{"config", "error"}...],
     "skipped": runs found done}."""
     store = Store(out) if out else None
-    todo = [c for c in configs if store is None or key(c) not in store.done]
-    results = {}
+    metrics = {k: r["metrics"] for k, r in store.done.items()} if store else {}
+    todo = [c for c in configs if key(c) not in metrics]
 
-    def done(config, metrics, error):
+    def done(config, m, error):
         if error is None:
-            results[key(config)] = metrics
+            metrics[key(config)] = m
             if store is not None:
-                store.add(config, metrics)
+                store.add(config, m)
 
     ran = engine.run(todo, label=label, on_done=done)
     failed = [{"config": c, "error": e} for c, _, e in ran if e is not None]
-    rows = []
-    for c in configs:
-        k = key(c)
-        m = results.get(k, store.done[k]["metrics"] if store and k in store.done else None)
-        if m is not None:
-            rows.append({"config": c, "metrics": m})
+    rows = [{"config": c, "metrics": metrics[key(c)]} for c in configs if key(c) in metrics]
     if store is not None:
         store.finish(rows, failed)
     return {"runs": rows, "failed": failed, "skipped": len(configs) - len(todo)}

@@ -60,11 +60,20 @@ class Terrain:
         x, y = np.asarray(x, float), np.asarray(y, float)
         if self.kind == "flat":
             return np.zeros(np.broadcast(x, y).shape)
-        if self.kind == "rough":
-            c = self.cells()
-            inside = ((np.abs(c[:, 0] - x[..., None]) <= self.cell / 2)
-                      & (np.abs(c[:, 1] - y[..., None]) <= self.cell / 2))
-            return np.where(inside, c[:, 2], 0.0).max(axis=-1, initial=0.0)
+        if self.kind == "rough":  # the highest block whose square holds the point
+            xs, ys, h = _blocks(self)
+            i = np.floor((x - xs[0]) / self.cell + 0.5).astype(int)
+            j = np.floor((y - ys[0]) / self.cell + 0.5).astype(int)
+            out = np.zeros(np.broadcast(x, y).shape)
+            for di in (-1, 0, 1):  # a point on an edge is in both squares
+                for dj in (-1, 0, 1):
+                    a, b = i + di, j + dj
+                    ok = (a >= 0) & (a < len(xs)) & (b >= 0) & (b < len(ys))
+                    a, b = np.where(ok, a, 0), np.where(ok, b, 0)
+                    ok &= ((np.abs(xs[a] - x) <= self.cell / 2)
+                           & (np.abs(ys[b] - y) <= self.cell / 2))
+                    out = np.maximum(out, np.where(ok, h[a, b], 0.0))
+            return out
         xs, ys, h = self.grid()
         fx, fy = (x - xs[0]) / self.cell, (y - ys[0]) / self.cell
         i = np.clip(np.floor(fx).astype(int), 0, len(xs) - 2)
@@ -84,15 +93,25 @@ def _random_heights(t, gx, gy):
 
 
 @lru_cache(maxsize=64)
+def _blocks(t):
+    """(block centres x, y, heights[x, y], 0 where not raised) of a rough terrain."""
+    xs = np.arange(t.x_range[0] + t.cell / 2, t.x_range[1], t.cell)
+    ys = np.arange(t.y_range[0] + t.cell / 2, t.y_range[1], t.cell)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    h = _random_heights(t, gx, gy)
+    for a in (xs, ys, h):
+        a.setflags(write=False)
+    return xs, ys, h
+
+
+@lru_cache(maxsize=64)
 def _cells(t):
     """Terrain.cells, computed once per terrain (read-only array)."""
     if t.kind != "rough":
         out = np.zeros((0, 3))
     else:
-        xs = np.arange(t.x_range[0] + t.cell / 2, t.x_range[1], t.cell)
-        ys = np.arange(t.y_range[0] + t.cell / 2, t.y_range[1], t.cell)
+        xs, ys, h = _blocks(t)
         gx, gy = np.meshgrid(xs, ys, indexing="ij")
-        h = _random_heights(t, gx, gy)
         keep = h > 0
         out = np.stack([gx[keep], gy[keep], h[keep]], axis=1)
     out.setflags(write=False)
