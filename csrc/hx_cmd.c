@@ -7,8 +7,6 @@
  * motion stays rigid); the stride in effect walks to its goal by at most one stance
  * step's worth of the paper's stride per step, so no foot target jumps. With no command
  * set, D = (0, stride, 0): the paper's fixed stride, to the bit. */
-#include <math.h>
-
 #include "hx_math.h"
 #include "hx_stages.h"
 
@@ -48,7 +46,7 @@ static void velocity(hx_state *st)
     double t = (double)stance_steps(st) * st->par.dt;
     int i;
     for (i = 0; i < 3; i++)
-        st->cmd_vel[i] = st->cmd_stride[i] / t;
+        st->cmd_vel[i] = hx_div(st->cmd_stride[i], t);
 }
 
 /* the stride the command asks for at the current period, scaled to the legs' reach */
@@ -61,7 +59,7 @@ static void goal(hx_state *st)
     m = max_leg_sq(st, st->cmd_goal);
     st->cmd_sat = st->cmd_clamped;
     if (m > r * r) {
-        double k = r / sqrt(m);
+        double k = hx_div(r, hx_sqrt(m));
         for (i = 0; i < 3; i++)
             st->cmd_goal[i] *= k;
         st->cmd_sat = 1;
@@ -127,10 +125,10 @@ void hx_cmd_step(hx_state *st)
         e[i] = st->cmd_goal[i] - st->cmd_stride[i];
     if (e[0] == 0.0 && e[1] == 0.0 && e[2] == 0.0)
         return;
-    lim = st->par.stride / (double)stance_steps(st); /* one stance step's motion */
+    lim = hx_div(st->par.stride, (double)stance_steps(st)); /* one stance step's motion */
     m = max_leg_sq(st, e);
     if (m > lim * lim) {
-        double k = lim / sqrt(m);
+        double k = hx_div(lim, hx_sqrt(m));
         for (i = 0; i < 3; i++)
             st->cmd_stride[i] += k * e[i];
     } else {

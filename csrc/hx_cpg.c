@@ -30,7 +30,7 @@ int hx_cpg_step(hx_state *st)
         d2 = st->x2 - st->h2[j];
         c1 = st->mu * (par->w11 * d1 + par->w12 * d2);
         c2 = st->mu * (par->w21 * d1 + par->w22 * d2);
-        st->mu += par->cpg_rate * (d1 * d1 + d2 * d2) / (double)p;
+        st->mu += hx_div(par->cpg_rate * (d1 * d1 + d2 * d2), (double)p);
     }
     n1 = hx_sigmoid(par->theta1 + par->w11 * st->x1 + par->w12 * st->x2 + c1);
     n2 = hx_sigmoid(par->theta2 + par->w21 * st->x1 + par->w22 * st->x2 + c2);

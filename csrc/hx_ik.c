@@ -4,8 +4,6 @@
  * to the nearest reachable point along the line from the CTr joint; joint
  * limits are clamped; a non-finite target becomes the neutral foot; all are
  * reported, never NaN. */
-#include <math.h>
-
 #include "hx_math.h"
 #include "hx_stages.h"
 
@@ -49,17 +47,17 @@ unsigned hx_ik_solve(const hx_params *par, const hx_ik_geom *g, const double foo
         z = par->neutral_z;
         hit = 1u;
     }
-    rr = sqrt(x * x + y * y) - par->l1; /* horizontal distance from the CTr joint */
+    rr = hx_sqrt(x * x + y * y) - par->l1; /* horizontal distance from the CTr joint */
     l_sq = rr * rr + z * z;             /* squared distance CTr joint - foot */
     if (l_sq > g->lmax_sq) {
-        double f = g->lmax / sqrt(l_sq);
+        double f = hx_div(g->lmax, hx_sqrt(l_sq));
         rr *= f;
         z *= f;
         l_sq = g->lmax_sq;
         hit = 1u;
     } else if (l_sq < g->lmin_sq) {
         if (l_sq > 0.0) {
-            double f = g->lmin / sqrt(l_sq);
+            double f = hx_div(g->lmin, hx_sqrt(l_sq));
             rr *= f;
             z *= f;
         } else {
@@ -72,7 +70,7 @@ unsigned hx_ik_solve(const hx_params *par, const hx_ik_geom *g, const double foo
      * non-negative factors) = 2 l2 L sin(beta) = 2 l2 l3 sin(alpha), and the cosines
      * on the same scales: cb = 2 l2 L cos(beta), ca = 2 l2 l3 cos(alpha) */
     k16 = (g->lmax_sq - l_sq) * (l_sq - g->d_sq);
-    s = sqrt(k16 > 0.0 ? k16 : 0.0);
+    s = hx_sqrt(k16 > 0.0 ? k16 : 0.0);
     cb = l_sq + g->cb0;
     ca = g->ca0 - l_sq;
     q[0] = clampd(hx_atan2(y, x), par->tc_min, par->tc_max, &hit);

@@ -82,6 +82,109 @@ static double from_bits(uint64_t u)
 #define SIGN 0x8000000000000000ull
 #define INF_BITS 0x7FF0000000000000ull
 
+#define MANT 0x000FFFFFFFFFFFFFull
+#define IMPLICIT 0x0010000000000000ull /* also the smallest normal's bits */
+#define NORMAL_SPAN (INF_BITS - IMPLICIT) /* u - IMPLICIT < NORMAL_SPAN: u is normal */
+
+/* 2^31 / sqrt(U) at the middle of [i/8, (i+1)/8) for i = 8..31, U in [1, 4): 5 bits */
+static const uint32_t RSQRT0[24] = {
+    2083365155u, 1970666148u, 1874477404u, 1791125178u, 1717986918u, 1653133683u,
+    1595110809u, 1542797797u, 1495315679u, 1451963954u, 1412176548u, 1375490368u,
+    1341522400u, 1309952745u, 1280511845u, 1252970736u, 1227133513u, 1202831433u,
+    1179918260u, 1158266544u, 1137764631u, 1118314230u, 1099828424u, 1082230034u,
+};
+
+/* (d * k) >> sh for a signed d, rounding toward zero: no shift of a negative number */
+static int64_t scaled(int64_t d, uint32_t k, int pre, int sh)
+{
+    uint64_t mag = d < 0 ? (uint64_t)0 - (uint64_t)d : (uint64_t)d;
+    int64_t v = (int64_t)(((mag >> pre) * k) >> sh);
+    return d < 0 ? -v : v;
+}
+
+/* The correctly rounded square root and quotient of IEEE-754 in integer arithmetic: the
+ * same bits as sqrt() and "/" (there is one correctly rounded result), for a fraction of
+ * soft float's cost on the Cortex-M3 (bit-by-bit loops there; docs/firmware.md). A
+ * 32-bit estimate, one correction with the exact residual, then the residual modulo
+ * 2^64 (it is small) puts the root or quotient on the right integer. Operands or
+ * results off the normal range take the compiler's operation. */
+double hx_sqrt(double x)
+{
+    uint64_t b = bits(x), m, u, r, s;
+    uint32_t uh, y;
+    int64_t rem;
+    int e, i;
+    if (b - IMPLICIT >= NORMAL_SPAN) /* zero, subnormal, negative, inf, NaN */
+        return sqrt(x);
+    e = (int)(b >> 52) - 1023; /* x = m 2^(e - 52) */
+    m = (b & MANT) | IMPLICIT;
+    if (e & 1) { /* e even, m in [2^52, 2^54): the root is sqrt(m 2^52) 2^(e/2 - 52) */
+        m <<= 1;
+        e -= 1;
+    }
+    u = m << 10; /* U = u / 2^62 in [1, 4) */
+    uh = (uint32_t)(u >> 32);
+    y = RSQRT0[(u >> 59) - 8]; /* Y = y / 2^31 ~ 1 / sqrt(U) */
+    for (i = 0; i < 3; i++) { /* Newton, Y (3 - U Y^2) / 2 <= 1 / sqrt(U): 5, 10, 20, 29 bits */
+        uint64_t uy2 = ((uint64_t)uh * (uint32_t)(((uint64_t)y * y) >> 31)) >> 30;
+        y = (uint32_t)(((uint64_t)y * (0x180000000ull - uy2)) >> 32);
+    }
+    s = ((uint64_t)uh * y) >> 30; /* sqrt(U) 2^31 to ~16 units */
+    /* r = floor(sqrt(N)), N = m 2^54: s 2^22 + (N - s^2 2^44) / (2 s 2^22), to +-2 */
+    rem = (int64_t)(u - s * s);
+    r = (s << 22) + (uint64_t)scaled(rem, y, 9, 32);
+    rem = (int64_t)((m << 54) - r * r); /* N - r^2, exact: it is far below 2^63 */
+    while (rem < 0) {
+        rem += (int64_t)(2 * r - 1);
+        r--;
+    }
+    while (rem > (int64_t)(2 * r)) {
+        rem -= (int64_t)(2 * r + 1);
+        r++;
+    }
+    /* round(sqrt(m 2^52)) = (floor(2 sqrt(m 2^52)) + 1) / 2: a root is never a tie */
+    return from_bits(((uint64_t)(e / 2 + 1023) << 52) + ((r + 1) >> 1) - IMPLICIT);
+}
+
+double hx_div(double a, double b)
+{
+    uint64_t ua = bits(a) & ~SIGN, ub = bits(b) & ~SIGN, ma, mb, q, qh;
+    uint32_t bh, z;
+    int64_t rem;
+    int e;
+    if (ua - IMPLICIT >= NORMAL_SPAN || ub - IMPLICIT >= NORMAL_SPAN)
+        return a / b;
+    e = (int)(ua >> 52) - (int)(ub >> 52) + 1023; /* biased exponent of the quotient */
+    ma = (ua & MANT) | IMPLICIT;
+    mb = (ub & MANT) | IMPLICIT;
+    if (ma < mb) { /* ma / mb in [1, 2) */
+        ma <<= 1;
+        e--;
+    }
+    if (e < 1 || e > 2045) /* subnormal or overflowing quotient */
+        return a / b;
+    bh = (uint32_t)(mb >> 21); /* B = bh / 2^31 in [1, 2) */
+    z = (0xFFFFFFFFu / (bh >> 16)) << 14; /* Z = z / 2^31 ~ 1 / B to 15 bits (< 2^31) */
+    /* Newton, Z (2 - B Z) <= 1 / B: 29 bits */
+    z = (uint32_t)(((uint64_t)z * (0x100000000ull - (((uint64_t)bh * z) >> 31))) >> 31);
+    qh = ((uint64_t)(uint32_t)(ma >> 22) * z) >> 30; /* ma 2^31 / mb to +-16: may reach 2^32 */
+    /* q = floor(ma 2^53 / mb): qh 2^22 + (ma 2^53 - qh 2^22 mb) / mb, to +-2 */
+    rem = (int64_t)((ma << 31) - qh * mb);
+    q = (qh << 22) + (uint64_t)scaled(rem, z, 27, 34);
+    rem = (int64_t)((ma << 53) - q * mb); /* exact: a few mb */
+    while (rem < 0) {
+        rem += (int64_t)mb;
+        q--;
+    }
+    while (rem >= (int64_t)mb) {
+        rem -= (int64_t)mb;
+        q++;
+    }
+    /* q has one bit below the result's last; ties (rem = 0) to even */
+    q = (q >> 1) + ((q & 1) && (rem != 0 || (q & 2)));
+    return from_bits(((bits(a) ^ bits(b)) & SIGN) | (((uint64_t)e << 52) + q - IMPLICIT));
+}
+
 /* c[0] + c[1] v + ... evaluated from the highest power down */
 static double horner(const double *c, int n, double v)
 {
@@ -145,12 +248,12 @@ double hx_tanh(double x)
     else if (ax <= 0.55)
         t = tanh_kernel(ax);
     else /* tanh a = 1 - 2 / (e^(2a) + 1), no cancellation for a > 0.55 */
-        t = 1.0 - 2.0 / (hx_exp(2.0 * ax) + 1.0);
+        t = 1.0 - hx_div(2.0, hx_exp(2.0 * ax) + 1.0);
     return x < 0.0 ? -t : t;
 }
 
 /* 1 / (1 + exp(-a)); 0 or 1 in the limits, never a division by zero */
-double hx_sigmoid(double a) { return 1.0 / (1.0 + hx_exp(-a)); }
+double hx_sigmoid(double a) { return hx_div(1.0, 1.0 + hx_exp(-a)); }
 
 /* atan(u) for |u| <= 0.25 */
 static double atan_kernel(double u)
@@ -164,10 +267,10 @@ static double atan_kernel(double u)
 static double atan_ratio(double n, double d)
 {
     if (n < 0.25 * d)
-        return atan_kernel(n / d);
+        return atan_kernel(hx_div(n, d));
     if (n < 0.75 * d) /* arctan t = arctan 1/2 + arctan((t - 1/2) / (1 + t/2)) */
-        return ATAN_HALF + (atan_kernel((n - 0.5 * d) / (d + 0.5 * n)) + ATAN_HALF_LO);
-    return PIO4 + (atan_kernel((n - d) / (n + d)) + PIO4_LO); /* pi/4 + arctan((t-1)/(t+1)) */
+        return ATAN_HALF + (atan_kernel(hx_div(n - 0.5 * d, d + 0.5 * n)) + ATAN_HALF_LO);
+    return PIO4 + (atan_kernel(hx_div(n - d, n + d)) + PIO4_LO); /* pi/4 + arctan((t-1)/(t+1)) */
 }
 
 /* non-negative doubles order as their bit patterns do, so the case analysis below
@@ -209,7 +312,7 @@ double hx_asin(double x)
     if (ax <= 0.56) { /* above, 2 arcsin s < 1 keeps the subtraction below nearly exact */
         a = asin_kernel(ax);
     } else { /* arcsin a = pi/2 - 2 arcsin(sqrt((1 - a) / 2)) */
-        s = sqrt((1.0 - ax) * 0.5);
+        s = hx_sqrt((1.0 - ax) * 0.5);
         a = PIO2 - (2.0 * asin_kernel(s) - PIO2_LO);
     }
     return x < 0.0 ? -a : a;
@@ -226,7 +329,7 @@ double hx_acos(double x)
         x = -1.0;
     if (-0.5 <= x && x <= 0.5) /* acos x = pi/2 - asin x */
         return PIO2 - (asin_kernel(x) - PIO2_LO);
-    s = sqrt((1.0 - (x > 0.0 ? x : -x)) * 0.5);
+    s = hx_sqrt((1.0 - (x > 0.0 ? x : -x)) * 0.5);
     a = 2.0 * asin_kernel(s);
     if (x > 0.0) /* arccos x = 2 arcsin(sqrt((1 - x) / 2)) */
         return a;

@@ -16,6 +16,8 @@ cdef extern from "hx_math.h":
     double hx_asin(double x)
     double hx_acos(double x)
     void hx_sincos(double x, double *s, double *c)
+    double hx_sqrt(double x)
+    double hx_div(double a, double b)
 
 cdef extern from "hx.h":
     enum:
@@ -249,6 +251,14 @@ def tanh(double x):
 
 def sigmoid(double a):
     return hx_sigmoid(a)
+
+
+def sqrt(double x):
+    return hx_sqrt(x)
+
+
+def div(double a, double b):
+    return hx_div(a, b)
 
 
 def atan2(double y, double x):

@@ -116,3 +116,57 @@ def test_one_copy_of_the_coefficients():
     header = (ROOT / "csrc" / "hx_math.h").read_text()
     assert float.fromhex(re.search(r"HX_PI (\S+)", header).group(1)) == hx_math.PI
     assert float(re.search(r"HX_TRIG_MAX (\S+)", header).group(1)) == hx_math.TRIG_MAX
+
+
+def from_bits(u):
+    return np.array(u, np.uint64).view(np.float64).tolist()
+
+
+def same_bits(a, b):
+    return np.array(a).view(np.uint64) == np.array(b).view(np.uint64) or (a != a and b != b)
+
+
+# mantissas where an estimate is likeliest to land on the wrong integer: all ones, all
+# zeros, alternating, around the halves of a word; exponents at both ends of the range
+PATTERNS = (0, 1, 2, 2**52 - 1, 2**52 - 2, 2**51, 2**51 - 1, 2**26, 2**26 - 1,
+            0x5555555555555, 0xAAAAAAAAAAAAA)
+EDGES = [from_bits(e << 52 | m) for m in PATTERNS for e in (1, 2, 100, 1022, 1023, 1024, 2045, 2046)]
+EDGES += [math.nextafter(v, 0.0) for v in EDGES] + [0.0, -0.0, 5e-324, 2.0**-1022 - 5e-324,
+                                                     INF, -INF, NAN, -1.0, -5e-324]
+
+
+def test_sqrt_is_the_correctly_rounded_root():
+    """hx_sqrt against libm's sqrt (correctly rounded by IEEE 754): random bit patterns,
+    random values of the controller's scale, exact squares and their neighbours (where a
+    root is closest to a rounding boundary), the edge patterns."""
+    rng = np.random.default_rng(3)
+    xs = np.concatenate([rng.integers(0, 2**63, 100_000, dtype=np.uint64).view(np.float64),
+                         rng.uniform(0.0, 0.1, 50_000)])
+    squares = rng.uniform(0.5, 3.0, 20_000) ** 2
+    xs = np.concatenate([xs, squares, np.nextafter(squares, 0), np.nextafter(squares, 9)])
+    for x in xs.tolist() + EDGES:
+        want = math.sqrt(x) if not x < 0.0 else NAN
+        assert same_bits(_core.sqrt(x), want), x
+
+
+def test_div_is_the_correctly_rounded_quotient():
+    """hx_div against the hardware's division: random bit patterns (every exponent, so
+    subnormal and overflowing quotients take the fallback), controller-scale values,
+    quotients within a few ulp of 1 and of 2 (where the mantissa shift happens), all
+    pairs of edge patterns."""
+    rng = np.random.default_rng(4)
+    n = 100_000
+    a = np.concatenate([rng.integers(0, 2**64, n, dtype=np.uint64).view(np.float64),
+                        rng.uniform(-2.0, 2.0, n)])
+    b = np.concatenate([rng.integers(0, 2**64, n, dtype=np.uint64).view(np.float64),
+                        rng.uniform(-2.0, 2.0, n)])
+    near = rng.uniform(1.0, 2.0, 20_000)
+    k = rng.integers(-4, 5, near.size)
+    pairs = list(zip(a.tolist(), b.tolist()))
+    pairs += [(float(x + k_ * math.ulp(x)), float(x)) for x, k_ in zip(near, k)]
+    pairs += [(float(2 * x + k_ * math.ulp(2 * x)), float(x)) for x, k_ in zip(near, k)]
+    pairs += [(x, y) for x in EDGES for y in EDGES]
+    for x, y in pairs:
+        with np.errstate(all="ignore"):
+            want = float(np.float64(x) / np.float64(y))
+        assert same_bits(_core.div(x, y), want), (x, y)
