@@ -1,4 +1,4 @@
-/* Own exp / tanh / sigmoid / atan2 / asin / acos / sincos.
+/* Own exp / tanh / sigmoid / atan2 / asin / acos / sincos, and sqrt and division.
  *
  * Range reduction + polynomial, only + - * / and sqrt (all correctly rounded in
  * IEEE-754), so the host build, the Cortex-M3 soft-float build and the Python

@@ -152,8 +152,8 @@ def test_sqrt_is_the_correctly_rounded_root():
 def test_div_is_the_correctly_rounded_quotient():
     """hx_div against the hardware's division: random bit patterns (every exponent, so
     subnormal and overflowing quotients take the fallback), controller-scale values,
-    quotients within a few ulp of 1 and of 2 (where the mantissa shift happens), all
-    pairs of edge patterns."""
+    quotients within a few ulp of 1 and of 2 (where the mantissa shift happens), exact
+    quotients, all pairs of edge patterns."""
     rng = np.random.default_rng(4)
     n = 100_000
     a = np.concatenate([rng.integers(0, 2**64, n, dtype=np.uint64).view(np.float64),
@@ -166,6 +166,9 @@ def test_div_is_the_correctly_rounded_quotient():
     pairs += [(float(x + k_ * math.ulp(x)), float(x)) for x, k_ in zip(near, k)]
     pairs += [(float(2 * x + k_ * math.ulp(2 * x)), float(x)) for x, k_ in zip(near, k)]
     pairs += [(x, y) for x in EDGES for y in EDGES]
+    # exact quotients (products of two 26-bit integers by one of them): remainder 0
+    f, g = rng.integers(2**20, 2**26, (2, 50_000)).astype(np.float64)
+    pairs += list(zip((f * g).tolist(), f.tolist()))
     for x, y in pairs:
         with np.errstate(all="ignore"):
             want = float(np.float64(x) / np.float64(y))

@@ -56,8 +56,8 @@ MUTATIONS = [
     M("sqrt-truncated-c", "C", "root truncated instead of rounded (C only)",
       [("csrc/hx_math.c", "((r + 1) >> 1) - IMPLICIT", "(r >> 1) - IMPLICIT")],
       ["tests/test_math.py", "tests/test_identity.py"]),
-    M("div-remainder-gt-c", "C", "quotient left one low when the remainder equals the divisor (C only)",
-      [("csrc/hx_math.c", "while (rem >= (int64_t)mb) {", "while (rem > (int64_t)mb) {")],
+    M("div-sticky-c", "C", "quotient rounded without the remainder's sticky bit (C only)",
+      [("csrc/hx_math.c", "(rem != 0 || (q & 2))", "(q & 2)")],
       ["tests/test_math.py", "tests/test_identity.py"]),
     # --- post-processing and delay line (section 3) ---------------------------------
     M("post-offset-both", "both", "hysteresis input with its sign flipped",
