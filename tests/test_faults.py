@@ -9,6 +9,7 @@ import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 
@@ -341,13 +342,23 @@ def test_bad_calibration_files_one_line_exit_2(tmp_path, capsys):
         assert code == 2 and len(err) == 1 and "--calibration" in err[0], (name, err)
 
 
+def cpu_seconds(pid):
+    """User + system CPU time of a running process (Linux /proc)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def test_broken_pipe_and_ctrl_c_print_no_traceback():
     r = subprocess.run(" ".join(HEXAPOD) + " gaits --period 4 --out '' | head -1", shell=True,
                        capture_output=True, text=True, timeout=60)
     assert r.stderr == "" and r.stdout.startswith("p = 4")
     p = subprocess.Popen(HEXAPOD + ["walk", "--seconds", "60", "--out", ""],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)
+    # the signal once the walk is under way: after 2 s of the child's own CPU time (its
+    # start-up takes under 1 s), not after a wall-clock guess a loaded machine can beat
+    deadline = time.monotonic() + 60
+    while cpu_seconds(p.pid) < 2.0 and time.monotonic() < deadline:
+        time.sleep(0.1)
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=30)
     assert p.returncode == 130 and err.strip().splitlines()[-1] == "interrupted", err
