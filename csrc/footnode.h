@@ -20,5 +20,7 @@
 #define NODE_SIZE 42
 #define NODE_FORCE_NONE (-32768)    /* no reading */
 #define NODE_FORCE_UNIT 0.01        /* N per count */
+#define NODE_ANGLE_NONE (-32768)    /* no reading */
+#define NODE_ANGLE_UNIT 1e-4        /* rad per count */
 
 #endif

@@ -3,7 +3,8 @@
  * Chen et al. 2014: chaos-controlled CPG -> post-processing + delay line ->
  * per-leg trajectory -> contact-force feedback -> inverse kinematics.
  * C99, no heap, no libm but sqrt, all state in hx_state (no globals). The
- * pure-Python mirror in hexapod/reference/ gives the same bits.
+ * pure-Python mirror in hexapod/reference/ gives the same bits. Beyond the paper
+ * (ours, off by default): steering (hx_cmd.c) and body-level feedback (hx_body.c).
  *
  * Legs, in this order everywhere: 0 RF, 1 RM, 2 RH, 3 LF, 4 LM, 5 LH.
  * Leg frame: origin at the TC joint, y forward, z up, x away from the body
@@ -23,12 +24,13 @@
 #define HX_MAX_LENGTH 10.0 /* m: no leg, stride or foot position is longer (hx_params_check) */
 #define HX_MAX_DT 1.0      /* s: the longest control step (hx_params_check) */
 #define HX_MAX_SPEED 10.0  /* m/s, rad/s: a command component beyond it is clamped */
+#define HX_MAX_GAIN 1000.0 /* the largest body-feedback gain or limit (hx_params_check) */
 
 enum { HX_OK = 0, HX_EINVAL = -1 };
 enum { HX_MODEL_IK = 0, HX_MODEL_FORWARD = 1 };
 enum { HX_SWING_TENT = 0, HX_SWING_SEMICIRCLE = 1 };
 enum { HX_FLAG_IK_CLAMPED = 1u, HX_FLAG_SENSOR_REJECTED = 2u, HX_FLAG_CPG_RESTART = 4u,
-       HX_FLAG_CMD_SATURATED = 8u };
+       HX_FLAG_CMD_SATURATED = 8u, HX_FLAG_IMU_REJECTED = 16u };
 enum { HX_FB_NONE = 0, HX_FB_S1 = 1, HX_FB_S2 = 2, HX_FB_S3 = 3, HX_FB_S4 = 4 };
 
 /* One parameter set: controller constants and robot model (docs/spec.md, sections 2-7).
@@ -68,11 +70,19 @@ typedef struct {
     double servo_torque, servo_speed, servo_range; /* N m, rad/s, rad over servo_steps */
     int servo_steps;
     double foot_k, foot_c, foot_travel; /* foot spring N/m, damper N s/m, travel m */
+    /* body-level feedback (ours, docs/spec.md section 11; off by default) */
+    int heading_hold;                /* 1: hold the IMU heading through the yaw rate */
+    double heading_gain, heading_max; /* per rad of error; at most (gait's yaw limits) */
+    int level;                       /* 1: level the body from the IMU roll and pitch */
+    double level_kp, level_ki;       /* PI: tilt per rad, tilt per rad s */
+    double level_deadband, level_i_max; /* rad */
+    double level_max;                /* each leg's levelling offset, units of lift */
 } hx_params;
 
 typedef struct {
     double force[HX_LEGS];           /* foot forces, N; non-finite or negative = no reading */
-    double roll, pitch;              /* IMU, rad; unused by the paper's controller */
+    double roll, pitch, yaw;         /* IMU, rad (docs/spec.md section 11); unused by the
+                                        paper's controller */
 } hx_inputs;
 
 typedef struct {
@@ -80,10 +90,12 @@ typedef struct {
     double foot[HX_LEGS][3];         /* foot targets in the leg frames, m */
     double signal[HX_LEGS];          /* leg signals after the delay line, [-1, 1] */
     double dz[HX_LEGS];              /* force-feedback z offset, units of lift */
+    double dz_level[HX_LEGS];        /* levelling z offset, units of lift (0: off) */
     int swing[HX_LEGS];              /* 1 swing, 0 stance */
     int fb_state[HX_LEGS];           /* HX_FB_* */
     double x1, x2, mu;               /* CPG outputs and control gain */
     double command[3];               /* velocity in effect (vx, vy, wz): m/s, m/s, rad/s */
+    double yaw_correction;           /* heading hold's share of command[2], rad/s */
     int period;                      /* current CPG period p */
     unsigned flags;                  /* HX_FLAG_* */
     unsigned ik_clamped;             /* bit i: leg i's target was out of reach */
@@ -125,6 +137,15 @@ typedef struct {
     double cmd_stride[3];            /* the stride per stance in effect, rate-limited */
     double cmd_vel[3];               /* cmd_stride over the stance duration */
     double half_stride[HX_LEGS][2];  /* each leg's d_i / 2 in its leg frame, m */
+    /* body-level feedback (hx_body.c) */
+    double foot_r;                   /* furthest neutral foot from the body centre, m */
+    double yaw_lim;                  /* the gait's yaw-rate limit, rad/s */
+    int hh_latched;                  /* the heading to hold has been taken */
+    double hh_target;                /* the heading to hold, rad, in (-pi, pi] */
+    double yaw_corr;                 /* the yaw-rate correction, rad/s */
+    double lv_i[2], lv_u[2];         /* levelling integral and output (roll, pitch) */
+    double inv_lift;                 /* 1 / lift (levelling only) */
+    double dzl[HX_LEGS];             /* each leg's levelling offset, units of lift */
 } hx_state;
 
 void hx_params_default(hx_params *par);

@@ -49,13 +49,23 @@ static void velocity(hx_state *st)
         st->cmd_vel[i] = hx_div(st->cmd_stride[i], t);
 }
 
-/* the stride the command asks for at the current period, scaled to the legs' reach */
-static void goal(hx_state *st)
+/* the stride the command asks for at the current period (with heading hold: plus its
+ * yaw-rate correction, on the paper's stride if no command is set), scaled to the legs'
+ * reach */
+void hx_cmd_goal(hx_state *st)
 {
     double t = (double)stance_steps(st) * st->par.dt, r = st->par.stride, m;
     int i;
-    for (i = 0; i < 3; i++)
-        st->cmd_goal[i] = st->cmd[i] * t;
+    if (st->cmd_on) {
+        for (i = 0; i < 3; i++)
+            st->cmd_goal[i] = st->cmd[i] * t;
+    } else {
+        st->cmd_goal[0] = 0.0;
+        st->cmd_goal[1] = r;
+        st->cmd_goal[2] = 0.0;
+    }
+    if (st->par.heading_hold)
+        st->cmd_goal[2] += st->yaw_corr * t;
     m = max_leg_sq(st, st->cmd_goal);
     st->cmd_sat = st->cmd_clamped;
     if (m > r * r) {
@@ -90,7 +100,7 @@ void hx_cmd_init(hx_state *st)
 void hx_cmd_set_period(hx_state *st)
 {
     if (st->cmd_on)
-        goal(st);
+        hx_cmd_goal(st);
     velocity(st);
 }
 
@@ -113,7 +123,7 @@ int hx_set_command(hx_state *st, double vx, double vy, double wz)
         st->cmd[i] = c[i];
     }
     st->cmd_on = 1;
-    goal(st);
+    hx_cmd_goal(st);
     return HX_OK;
 }
 

@@ -30,6 +30,9 @@ void hx_params_default(hx_params *par)
         .servo_torque = 2.5, .servo_speed = 6.0, .servo_range = 0x1.4f1a6c638d03fp+2,
         .servo_steps = 1024,
         .foot_k = 1500.0, .foot_c = 20.0, .foot_travel = 0.01,
+        .heading_hold = 0, .heading_gain = 8.0, .heading_max = 0.8,
+        .level = 0, .level_kp = 1.5, .level_ki = 22.5, .level_deadband = 0.005,
+        .level_i_max = 0.1, .level_max = 0.5,
     };
     *par = d;
 }
@@ -39,6 +42,8 @@ static int nonneg(double v) { return v >= 0.0 && hx_isfinite(v); }
 /* a length a robot can have: beyond it squares and sums of lengths in the IK lose all
  * precision or overflow, and the joint targets would not be finite */
 static int length(double v) { return v >= -HX_MAX_LENGTH && v <= HX_MAX_LENGTH; }
+/* a body-feedback gain or limit: beyond HX_MAX_GAIN its products could overflow */
+static int gain(double v) { return v >= 0.0 && v <= HX_MAX_GAIN; }
 
 int hx_params_check(const hx_params *par)
 {
@@ -76,8 +81,16 @@ int hx_params_check(const hx_params *par)
     if (!pos(par->body_mass) || !nonneg(par->coxa_mass) || !nonneg(par->femur_mass) ||
         !nonneg(par->tibia_mass) || !nonneg(par->foot_mass))
         return HX_EINVAL;
+    if (!gain(par->heading_gain) || !gain(par->heading_max) || !gain(par->level_kp) ||
+        !gain(par->level_ki) || !gain(par->level_deadband) || !gain(par->level_i_max) ||
+        !gain(par->level_max))
+        return HX_EINVAL;
+    if ((par->heading_hold && par->model != HX_MODEL_IK) || (par->level && !pos(par->lift)))
+        return HX_EINVAL; /* heading hold steers; levelling counts in lifts */
     if ((par->latch_reset != 0 && par->latch_reset != 1) ||
         (par->feedback != 0 && par->feedback != 1) ||
+        (par->heading_hold != 0 && par->heading_hold != 1) ||
+        (par->level != 0 && par->level != 1) ||
         (par->model != HX_MODEL_IK && par->model != HX_MODEL_FORWARD) ||
         (par->swing_profile != HX_SWING_TENT && par->swing_profile != HX_SWING_SEMICIRCLE))
         return HX_EINVAL;
@@ -111,6 +124,7 @@ int hx_init(hx_state *st, const hx_params *par, int period)
     for (int i = 0; i < HX_LEGS; i++)
         st->dz[i] = 0.0;
     hx_cmd_init(st);
+    hx_body_init(st);
     return HX_OK;
 }
 
@@ -123,6 +137,7 @@ int hx_set_period(hx_state *st, int period)
         hx_cpg_restart(st);
         hx_post_set_period(st);
         hx_cmd_set_period(st);
+        hx_body_set_period(st);
     }
     return HX_OK;
 }
@@ -152,10 +167,11 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
     if (hx_cpg_step(st))
         flags |= HX_FLAG_CPG_RESTART;
     hx_post_step(st, st->x1);
+    flags |= hx_body_step(st, in);
     hx_cmd_step(st);
 
     for (leg = 0; leg < HX_LEGS; leg++) {
-        double s = hx_post_signal(st, leg), ty, tz, z, f = in->force[leg];
+        double s = hx_post_signal(st, leg), ty, tz, z, lz, f = in->force[leg];
         double *foot = out->foot[leg], *q = &out->joints[3 * leg];
         int swing = s > st->sig_prev[leg];
         int valid = hx_isfinite(f) && f >= 0.0;
@@ -165,7 +181,8 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
             out->sensor_rejected |= 1u << leg;
         hx_traj(par, s, swing, &ty, &tz);
         out->fb_state[leg] = hx_force_step(st, leg, swing, valid, f);
-        z = tz + st->dz[leg];
+        lz = hx_body_level(st, leg, swing);
+        z = tz + (par->level ? clampd(st->dz[leg] + lz, par->dz_min, par->dz_max) : st->dz[leg]);
         if (par->model == HX_MODEL_IK) {
             foot[0] = par->neutral_x + ty * st->half_stride[leg][0];
             foot[1] = par->neutral_y + ty * st->half_stride[leg][1];
@@ -178,6 +195,7 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
         }
         out->signal[leg] = s;
         out->dz[leg] = st->dz[leg];
+        out->dz_level[leg] = lz;
         out->swing[leg] = swing;
     }
     out->joints[HX_NJOINTS - 1] = 0.0;
@@ -193,5 +211,6 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
     out->mu = st->mu;
     for (i = 0; i < 3; i++)
         out->command[i] = st->cmd_vel[i];
+    out->yaw_correction = st->yaw_corr;
     out->period = st->p;
 }

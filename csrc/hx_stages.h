@@ -17,6 +17,12 @@ void hx_traj(const hx_params *par, double s, int swing, double *ty, double *tz);
 void hx_cmd_init(hx_state *st);
 void hx_cmd_set_period(hx_state *st);
 void hx_cmd_step(hx_state *st);
+void hx_cmd_goal(hx_state *st);
+
+void hx_body_init(hx_state *st);
+void hx_body_set_period(hx_state *st);
+unsigned hx_body_step(hx_state *st, const hx_inputs *in); /* HX_FLAG_IMU_REJECTED or 0 */
+double hx_body_level(hx_state *st, int leg, int swing);    /* leg's levelling offset */
 
 void hx_ik_geom_init(const hx_params *par, hx_ik_geom *g);
 unsigned hx_ik_solve(const hx_params *par, const hx_ik_geom *g, const double foot[3], double q[3]);

@@ -1,10 +1,10 @@
 /* The board-independent control loop of the hexapod firmware.
  *
- * Every tick: read the foot forces (board ADC, or the foot-sensor node on the bus),
- * step the controller, send all 19 goal positions in one Protocol 1.0 SYNC_WRITE, read
+ * Every tick: read the foot forces and the IMU (the foot-sensor node on the bus), step
+ * the controller, send all 19 goal positions in one Protocol 1.0 SYNC_WRITE, read
  * one servo's state (round-robin) and cut the torque of a leg whose servo reports
  * overload or overheating; then serve the command channel and stream telemetry.
- * hexapod/firmware_model.py mirrors this loop in Python, byte for byte on the bus. */
+ * hexapod/firmware/model.py mirrors this loop in Python, byte for byte on the bus. */
 #include <stddef.h>
 #include <stdint.h>
 
@@ -34,6 +34,12 @@
 #define HX_BLEND 0     /* ticks to hand over from the safe stance to the controller */
 #endif
 /* HX_COMMAND=vx,vy,yaw (mm/s, mm/s, mrad/s, as the `v` line): set before the warm-up */
+#ifndef HX_HEADING_HOLD
+#define HX_HEADING_HOLD 0 /* body-level feedback (ours, docs/spec.md section 11): off */
+#endif
+#ifndef HX_LEVEL
+#define HX_LEVEL 0
+#endif
 
 static hx_params par;
 static hx_state st;
@@ -95,22 +101,29 @@ static double nan_value(void)
     return v.d;
 }
 
-static void read_forces(void)
+static double node_value(int k, int none, double unit)
 {
-    int i;
-    if (board_forces(in.force))
+    int16_t raw = (int16_t)(pkt.params[2 * k] | pkt.params[2 * k + 1] << 8);
+    return raw == none ? nan_value() : raw * unit;
+}
+
+/* the foot forces and the IMU's roll, pitch, yaw: one read of the node's sensor block */
+static void read_sensors(void)
+{
+    int i, node;
+    if (board_forces(in.force)) { /* wired sensors: no node, no IMU */
+        in.roll = in.pitch = in.yaw = nan_value();
         return;
-    if (request(dxl_read(PROTO, tx, sizeof tx, NODE_ID, NODE_ADDR_FORCES, NODE_SENSORS_LEN),
-                NODE_ID) &&
-        pkt.inst == 0 && pkt.nparams == NODE_SENSORS_LEN) {
-        for (i = 0; i < HX_LEGS; i++) {
-            int16_t raw = (int16_t)(pkt.params[2 * i] | pkt.params[2 * i + 1] << 8);
-            in.force[i] = raw == NODE_FORCE_NONE ? nan_value() : raw * NODE_FORCE_UNIT;
-        }
-    } else {
-        for (i = 0; i < HX_LEGS; i++) /* no node: no readings, the controller flags them */
-            in.force[i] = nan_value();
     }
+    node = request(dxl_read(PROTO, tx, sizeof tx, NODE_ID, NODE_ADDR_FORCES, NODE_SENSORS_LEN),
+                   NODE_ID) &&
+           pkt.inst == 0 && pkt.nparams == NODE_SENSORS_LEN;
+    /* no node: no readings, the controller flags them */
+    for (i = 0; i < HX_LEGS; i++)
+        in.force[i] = node ? node_value(i, NODE_FORCE_NONE, NODE_FORCE_UNIT) : nan_value();
+    in.roll = node ? node_value(6, NODE_ANGLE_NONE, NODE_ANGLE_UNIT) : nan_value();
+    in.pitch = node ? node_value(7, NODE_ANGLE_NONE, NODE_ANGLE_UNIT) : nan_value();
+    in.yaw = node ? node_value(8, NODE_ANGLE_NONE, NODE_ANGLE_UNIT) : nan_value();
 }
 
 /* joint angle -> RX-28 position: centred, clamped to the servo's range before the
@@ -379,6 +392,8 @@ int main(void)
     int i;
     board_init();
     hx_params_default(&par);
+    par.heading_hold = HX_HEADING_HOLD;
+    par.level = HX_LEVEL;
     if (hx_init(&st, &par, HX_PERIOD) != HX_OK)
         board_exit(2);
 #ifdef HX_COMMAND
@@ -395,6 +410,7 @@ int main(void)
                       par.gravity / 6.0;
         for (i = 0; i < HX_LEGS; i++)
             in.force[i] = load;
+        in.roll = in.pitch = in.yaw = nan_value(); /* no IMU yet: nothing latched */
         for (i = 0; i < HX_WARMUP; i++)
             hx_step(&st, &in, &out);
     }
@@ -423,7 +439,7 @@ int main(void)
             running = 0;
             put("W stall: safe stance\n");
         }
-        read_forces();
+        read_sensors();
         if (running) {
             uint32_t c0 = board_cycles(), c;
             hx_step(&st, &in, &out);

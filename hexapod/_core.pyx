@@ -3,7 +3,7 @@
 from libc.math cimport isnan
 
 from .outputs import (NO_COMMAND_FORWARD, StepOutput, check_commands, check_forces,
-                      check_periods, empty_run)
+                      check_imu, check_periods, empty_run)
 from .params import Params, check_period
 
 IMPLEMENTATION = "c"
@@ -54,20 +54,28 @@ cdef extern from "hx.h":
         double servo_torque, servo_speed, servo_range
         int servo_steps
         double foot_k, foot_c, foot_travel
+        int heading_hold
+        double heading_gain, heading_max
+        int level
+        double level_kp, level_ki
+        double level_deadband, level_i_max
+        double level_max
 
     ctypedef struct hx_inputs:
         double force[6]
-        double roll, pitch
+        double roll, pitch, yaw
 
     ctypedef struct hx_outputs:
         double joints[19]
         double foot[6][3]
         double signal[6]
         double dz[6]
+        double dz_level[6]
         int swing[6]
         int fb_state[6]
         double x1, x2, mu
         double command[3]
+        double yaw_correction
         int period
         unsigned flags, ik_clamped, sensor_rejected
 
@@ -128,10 +136,11 @@ cdef class Controller:
             raise ValueError(NO_COMMAND_FORWARD if self.par.model != 0
                              else f"command must be finite, got {c}")
 
-    def step(self, forces, roll=0.0, pitch=0.0):
+    def step(self, forces, roll=0.0, pitch=0.0, yaw=0.0):
         """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading) and
-        the IMU's roll and pitch (rad; unused by the paper's controller) in, a StepOutput
-        out (19 joint targets in rad, foot targets, leg signals, flags: outputs.py)."""
+        the IMU's roll, pitch and yaw (rad; used only by the body-level feedback, ours:
+        docs/spec.md section 11) in, a StepOutput out (19 joint targets in rad, foot
+        targets, leg signals, flags: outputs.py)."""
         cdef hx_inputs inp
         cdef hx_outputs out
         cdef int i
@@ -142,6 +151,7 @@ cdef class Controller:
             inp.force[i] = f[i]
         inp.roll = roll
         inp.pitch = pitch
+        inp.yaw = yaw
         hx_step(&self.st, &inp, &out)
         return StepOutput(
             tuple([out.joints[i] for i in range(HX_NJOINTS)]),
@@ -151,17 +161,19 @@ cdef class Controller:
             tuple([out.swing[i] for i in range(HX_LEGS)]),
             tuple([out.fb_state[i] for i in range(HX_LEGS)]),
             out.x1, out.x2, out.mu, (out.command[0], out.command[1], out.command[2]),
-            out.period, out.flags, out.ik_clamped, out.sensor_rejected)
+            out.period, out.flags, out.ik_clamped, out.sensor_rejected,
+            tuple([out.dz_level[i] for i in range(HX_LEGS)]), out.yaw_correction)
 
-    def run(self, forces, periods=None, commands=None):
-        """Step through forces[n, 6] (N), with periods[n] (a gait schedule) and
+    def run(self, forces, periods=None, commands=None, imu=None):
+        """Step through forces[n, 6] (N), with periods[n] (a gait schedule),
         commands[n, 3] (set_command's arguments per step; a row of NaN = no new command)
-        if given; a dict of numpy arrays, one row per step, the fields of
-        outputs.RUN_FIELDS."""
+        and imu[n, 3] (roll, pitch, yaw, rad; zeros if None) if given; a dict of numpy
+        arrays, one row per step, the fields of outputs.RUN_FIELDS."""
         fa = check_forces(forces)
         cdef Py_ssize_t n = fa.shape[0]
         pa = check_periods(periods, n, self.st.p)
         ca = check_commands(commands, n, self.par.model)
+        ia = check_imu(imu, n)
         if n == 0:
             return empty_run(0)
         res = empty_run(n)
@@ -169,6 +181,9 @@ cdef class Controller:
         cdef const int[::1] P = pa
         cdef bint has_cmd = ca is not None
         cdef const double[:, ::1] CM = ca if has_cmd else fa
+        cdef const double[:, ::1] IM = ia
+        cdef double[:, ::1] LZ = res["dz_level"]
+        cdef double[::1] YC = res["yaw_correction"]
         cdef double[:, ::1] CO = res["command"]
         cdef double[:, ::1] J = res["joints"]
         cdef double[:, :, ::1] FT = res["foot"]
@@ -184,8 +199,6 @@ cdef class Controller:
         cdef hx_outputs out
         cdef Py_ssize_t t
         cdef int i, j
-        inp.roll = 0.0
-        inp.pitch = 0.0
         with nogil:
             for t in range(n):
                 hx_set_period(&self.st, P[t])
@@ -193,6 +206,9 @@ cdef class Controller:
                     hx_set_command(&self.st, CM[t, 0], CM[t, 1], CM[t, 2])
                 for i in range(HX_LEGS):
                     inp.force[i] = F[t, i]
+                inp.roll = IM[t, 0]
+                inp.pitch = IM[t, 1]
+                inp.yaw = IM[t, 2]
                 hx_step(&self.st, &inp, &out)
                 for i in range(HX_NJOINTS):
                     J[t, i] = out.joints[i]
@@ -201,11 +217,13 @@ cdef class Controller:
                         FT[t, i, j] = out.foot[i][j]
                     SG[t, i] = out.signal[i]
                     DZ[t, i] = out.dz[i]
+                    LZ[t, i] = out.dz_level[i]
                     SW[t, i] = <signed char>out.swing[i]
                     FB[t, i] = <signed char>out.fb_state[i]
                 X1[t] = out.x1
                 X2[t] = out.x2
                 MU[t] = out.mu
+                YC[t] = out.yaw_correction
                 for j in range(3):
                     CO[t, j] = out.command[j]
                 PER[t] = out.period

@@ -18,12 +18,14 @@ RUN_FIELDS = {
     "foot": ((NLEGS, 3), np.float64),
     "signal": ((NLEGS,), np.float64),
     "dz": ((NLEGS,), np.float64),
+    "dz_level": ((NLEGS,), np.float64),
     "swing": ((NLEGS,), np.int8),
     "fb_state": ((NLEGS,), np.int8),
     "x1": ((), np.float64),
     "x2": ((), np.float64),
     "mu": ((), np.float64),
     "command": ((3,), np.float64),
+    "yaw_correction": ((), np.float64),
     "period": ((), np.int32),
     "flags": ((), np.uint8),
     "ik_clamped": ((), np.uint8),
@@ -48,6 +50,8 @@ class StepOutput:
     flags: int         # FLAG_* bits
     ik_clamped: int    # bit i: leg i clamped
     sensor_rejected: int  # bit i: leg i's reading rejected
+    dz_level: tuple    # 6 levelling offsets, units of lift (0 with levelling off)
+    yaw_correction: float  # heading hold's share of command[2], rad/s (0 with it off)
 
 
 def empty_run(n):
@@ -78,6 +82,17 @@ def check_commands(commands, n, model):
                          "(a row of NaN means no new command)")
     if model != MODEL_IK and not keep.all():
         raise ValueError(NO_COMMAND_FORWARD)
+    return a
+
+
+def check_imu(imu, n):
+    """A per-step float64 (n, 3) array of IMU roll, pitch, yaw (rad; zeros if None), or
+    ValueError. Any value may be a non-reading (NaN, inf): the core rejects and flags it."""
+    if imu is None:
+        return np.zeros((n, 3))
+    a = np.ascontiguousarray(imu, dtype=np.float64)
+    if a.shape != (n, 3):
+        raise ValueError(f"imu must have shape ({n}, 3), got {a.shape}")
     return a
 
 

@@ -17,8 +17,10 @@ DELAY_LEN = 127
 MAX_LENGTH = 10.0  # m (hx_params_check)
 MAX_DT = 1.0  # s (hx_params_check)
 MAX_SPEED = 10.0  # m/s and rad/s: a command component beyond it is clamped (hx_set_command)
+MAX_GAIN = 1000.0  # the largest body-feedback gain or limit (hx_params_check)
 
 FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, FLAG_CPG_RESTART, FLAG_CMD_SATURATED = 1, 2, 4, 8
+FLAG_IMU_REJECTED = 16
 FB_NONE, FB_S1, FB_S2, FB_S3, FB_S4 = range(5)
 
 GAITS = {"tripod": 4, "tetrapod": 5, "transition": 6, "wave-fast": 8, "wave-slow": 9}
@@ -117,6 +119,18 @@ class Params:
     foot_k: float = _p(1500.0, "N/m", "foot sensor spring stiffness")
     foot_c: float = _p(20.0, "N s/m", "foot sensor spring damping")
     foot_travel: float = _p(0.01, "m", "foot sensor travel (not modelled as a stop)")
+    # body-level feedback: ours, beyond the paper, off by default (section 11)
+    heading_hold: bool = _p(False, "", "hold the IMU heading through the yaw-rate command")
+    heading_gain: float = _p(8.0, "1/rad", "heading hold: yaw-rate correction per rad of "
+                                           "error, in units of the gait's yaw-rate limit")
+    heading_max: float = _p(0.8, "", "heading hold: the largest correction, in units of "
+                                     "the gait's yaw-rate limit")
+    level: bool = _p(False, "", "level the body from the IMU roll and pitch")
+    level_kp: float = _p(1.5, "", "levelling P: body tilt corrected per rad of roll/pitch")
+    level_ki: float = _p(22.5, "1/s", "levelling I: tilt corrected per rad s")
+    level_deadband: float = _p(0.005, "rad", "levelling: roll and pitch within it are 0")
+    level_i_max: float = _p(0.1, "rad", "levelling: integral clamp")
+    level_max: float = _p(0.5, "lifts", "levelling: the largest offset of one leg")
 
     @classmethod
     def describe(cls):
@@ -169,7 +183,16 @@ class Params:
                 raise ValueError(f"{lo} must be <= {hi}")
         if not self.dz_min <= 0.0 <= self.dz_max:
             raise ValueError("dz_min <= 0 <= dz_max required")
+        for name in ("heading_gain", "heading_max", "level_kp", "level_ki", "level_deadband",
+                     "level_i_max", "level_max"):
+            if not 0.0 <= getattr(self, name) <= MAX_GAIN:
+                raise ValueError(f"{name} must be in [0, {MAX_GAIN:g}]")
+        if self.heading_hold and self.model != MODEL_IK:
+            raise ValueError("heading_hold steers: it needs model=Model.IK")
+        if self.level and not self.lift > 0:
+            raise ValueError("level counts in lifts: it needs lift > 0")
         for name, allowed in (("latch_reset", (0, 1)), ("feedback", (0, 1)),
+                              ("heading_hold", (0, 1)), ("level", (0, 1)),
                               ("model", (MODEL_IK, MODEL_FORWARD)),
                               ("swing_profile", (SWING_TENT, SWING_SEMICIRCLE))):
             if getattr(self, name) not in allowed:

@@ -37,6 +37,23 @@ def commands(*rows, steps=STEPS):
     return c
 
 
+def imu(seed, steps=STEPS):
+    """IMU roll, pitch, yaw (rad): swaying body, a heading that drifts through +-pi, and
+    readings that are not readings (NaN, inf, beyond 2 pi)."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(steps) * 0.02
+    a = np.stack([0.05 * np.sin(2.1 * t) + rng.normal(0, 0.01, steps),
+                  0.04 * np.cos(1.3 * t) + rng.normal(0, 0.01, steps),
+                  (2.9 + 0.01 * np.cumsum(rng.normal(0.3, 1, steps)) + np.pi) % (2 * np.pi)
+                  - np.pi], axis=1)
+    a[rng.random(a.shape) < 0.02] = np.nan
+    a[rng.random(a.shape) < 0.005] = np.inf
+    a[rng.random(a.shape) < 0.005] = 7.0
+    return a
+
+
+BODY = dict(heading_hold=True, level=True)
+
 CASES = {
     **{f"p{p}": (Params(), p, forces(p), None) for p in (1, 4, 5, 6, 8, 9)},
     "switch-6-8": (Params(), 6, forces(68), schedule((0, 6), (400, 8))),
@@ -52,12 +69,22 @@ CASES = {
                          (450, 0.0, 0.0, -1e6), (600, 0.02, -0.08, 0.2))),
     "steer-switch-5-8": (Params(), 5, forces(58), schedule((0, 5), (350, 8), (600, 4)),
                          commands((10, -0.03, 0.05, -0.1), (500, 0.1, 0.0, 0.0))),
+    # body-level feedback (ours, section 11): on, with and without a command, and off
+    # with the IMU fed (it must change nothing then)
+    "body-5": (Params(**BODY), 5, forces(52), None, None, imu(52)),
+    "body-steer-switch-8-4": (Params(**BODY, level_ki=40.0), 8, forces(84),
+                              schedule((0, 8), (500, 4)),
+                              commands((100, 0.0, 0.04, 0.2), (400, 0.02, 0.0, -0.1)), imu(84)),
+    "body-heading-only-4": (Params(heading_hold=True), 4, forces(44), None, None, imu(44)),
+    "body-level-only-9": (Params(level=True, feedback=False), 9, forces(94), None, None,
+                          imu(94)),
+    "body-off-imu-6": (Params(), 6, forces(6), None, None, imu(6)),
 }
 
 
-def digests(core, params, period, f, periods, cmds=None):
+def digests(core, params, period, f, periods, cmds=None, imu=None):
     """{field: sha256 of its bytes} of core.Controller(params, period).run(f, periods,
-    cmds)."""
-    res = core.Controller(params, period).run(f, periods, cmds)
+    cmds, imu)."""
+    res = core.Controller(params, period).run(f, periods, cmds, imu)
     return {k: hashlib.sha256(np.ascontiguousarray(v).tobytes()).hexdigest()
             for k, v in sorted(res.items())}

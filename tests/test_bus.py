@@ -170,6 +170,8 @@ def test_node_table_has_one_definition():
     assert define("NODE_STATUS_RETURN_DEFAULT") == T.NODE_STATUS_RETURN_DEFAULT
     assert int(re.search(r"#define NODE_FORCE_NONE \((-\d+)\)", h).group(1)) == T.FORCE_NONE
     assert float(re.search(r"#define NODE_FORCE_UNIT (\S+)", h).group(1)) == T.FORCE_UNIT
+    assert int(re.search(r"#define NODE_ANGLE_NONE \((-\d+)\)", h).group(1)) == T.ANGLE_NONE
+    assert float(re.search(r"#define NODE_ANGLE_UNIT (\S+)", h).group(1)) == T.ANGLE_UNIT
     for name, item in [("MODEL_NUMBER", T.NODE_MODEL_NUMBER),
                        ("FIRMWARE_VERSION", T.NODE_FIRMWARE_VERSION), ("ID", T.NODE_ID_ITEM),
                        ("BAUD_RATE", T.NODE_BAUD_RATE), ("RETURN_DELAY", T.NODE_RETURN_DELAY),

@@ -151,6 +151,36 @@ def test_command_channel_is_strict(images):
     assert model.st.cmd == [-0.007, 0.008, -0.009]
 
 
+BODY_DEFS = "DEFS=-DHX_HEADING_HOLD=1 -DHX_LEVEL=1"
+
+
+def test_body_feedback_qemu_host_and_python_agree():
+    """Heading hold and levelling on (ours, docs/spec.md section 11): the IMU read from the
+    node's registers with the forces, swaying and turning through +-pi, with readings
+    the node marks as none; QEMU, the host build and the model put the same bytes on the
+    bus, and the features change them."""
+    ticks = 600
+    rng = np.random.default_rng(13)
+    t = np.arange(ticks) * P.dt
+    rpy = np.stack([0.06 * np.sin(2.3 * t), 0.05 * np.cos(1.7 * t),
+                    (3.0 + 0.4 * t + np.pi) % (2 * np.pi) - np.pi], axis=1)
+    rpy[rng.random(rpy.shape) < 0.03] = np.nan
+    f = rng.uniform(0.3, 2.5, (ticks, 6)) * LOAD
+    bus_in = script(f, rpy)
+    commands = "@150 g5\n@300 v 0 40 200\n@450 g8\n"
+    mps2 = fw.build("mps2_an385", ticks=ticks, variant="body", make_vars=[BODY_DEFS])
+    host = fw.build("host", variant="body", make_vars=[BODY_DEFS])
+    model = Firmware(P.replace(heading_hold=True, level=True))
+    py = model.run(bus_in, commands, ticks)
+    h = fw.run_host(host, bus_in, commands, ticks)
+    q = fw.run_qemu(mps2, bus_in, commands)
+    assert q.returncode == 0 and h.returncode == 0, q.telemetry + h.telemetry
+    assert h.bus == py, first_difference(h.bus, py)
+    assert q.bus == py, first_difference(q.bus, py)
+    assert py != Firmware().run(bus_in, commands, ticks)
+    assert model.st.yaw_corr != 0.0 and any(model.st.dzl)
+
+
 # velocity commands that are not one: short, trailing text, out of range, doubled signs
 # or spaces, no space after v, a wrapping number
 V_HOSTILE = ("v 1 2\nv 1 2 3 \nv 10001 0 0\nv --1 0 0\nv 1  2 3\nv1 2 3\n"

@@ -109,28 +109,32 @@ NODE_SIZE = 42
 FORCE_UNIT = 0.01              # N per count (-327.67 .. 327.67 N; load cells drift below 0)
 FORCE_NONE = -32768            # no reading (sensor fault, out of range)
 ANGLE_UNIT = 1e-4              # rad per count (+-3.2767 rad)
+ANGLE_NONE = -32768            # no reading (IMU fault)
 
 
 def encode_sensors(forces, rpy):
-    """The node's sensor registers from forces (N, NaN = no reading) and rpy (rad)."""
+    """The node's sensor registers from forces (N, NaN = no reading) and rpy (rad, NaN =
+    no reading)."""
     out = bytearray()
     for f in forces:
         c = int(round(f / FORCE_UNIT)) if f == f and abs(f) <= 32767 * FORCE_UNIT else FORCE_NONE
         out += c.to_bytes(2, "little", signed=True)
     for a in rpy:
-        c = int(round(a / ANGLE_UNIT)) if a == a else 0
-        out += max(-32768, min(32767, c)).to_bytes(2, "little", signed=True)
+        c = max(-32767, min(32767, int(round(a / ANGLE_UNIT)))) if a == a else ANGLE_NONE
+        out += c.to_bytes(2, "little", signed=True)
     return bytes(out)
 
 
 def decode_sensors(raw):
-    """(forces N with NaN for no reading, rpy rad) from the node's 18 sensor bytes."""
+    """(forces N, rpy rad; NaN for no reading) from the node's 18 sensor bytes."""
     if len(raw) != NODE_SENSORS.size:
         raise ValueError(f"expected {NODE_SENSORS.size} sensor bytes, got {len(raw)}")
     forces = []
     for i in range(6):
         c = int.from_bytes(raw[2 * i:2 * i + 2], "little", signed=True)
         forces.append(math.nan if c == FORCE_NONE else c * FORCE_UNIT)
-    rpy = [int.from_bytes(raw[12 + 2 * i:14 + 2 * i], "little", signed=True) * ANGLE_UNIT
-           for i in range(3)]
+    rpy = []
+    for i in range(3):
+        c = int.from_bytes(raw[12 + 2 * i:14 + 2 * i], "little", signed=True)
+        rpy.append(math.nan if c == ANGLE_NONE else c * ANGLE_UNIT)
     return forces, rpy

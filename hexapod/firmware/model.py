@@ -52,8 +52,10 @@ def to_ticks(q):
 class Firmware:
     """main.c, step for step. run(bus_in, commands, ticks) -> the bytes put on the bus."""
 
-    def __init__(self):
-        self.par = Params()
+    def __init__(self, params=None):
+        """params: Params() or, for an image built with HX_HEADING_HOLD / HX_LEVEL, those
+        switches on it."""
+        self.par = Params() if params is None else params
         self.st = hx_init(self.par, 4)
         q, _ = hx_ik(self.par, (self.par.neutral_x, self.par.neutral_y, self.par.neutral_z))
         self.stance = [q[i % 3] for i in range(NJOINTS - 1)] + [0.0]
@@ -69,6 +71,7 @@ class Firmware:
         self.line_long = False
         self.out = []    # what the command channel printed
         self.forces = [0.0] * 6
+        self.rpy = [0.0] * 3
 
     # the bus
     def write(self, pkt):
@@ -85,13 +88,13 @@ class Firmware:
                 return p
         return None
 
-    def read_forces(self):
+    def read_sensors(self):
         p = self.request(dxl.read(PROTO, T.NODE_ID, T.NODE_FORCES.addr, T.NODE_SENSORS.size),
                          T.NODE_ID)
         if p is not None and p.inst == 0 and len(p.params) == T.NODE_SENSORS.size:
-            self.forces = T.decode_sensors(p.params)[0]
+            self.forces, self.rpy = T.decode_sensors(p.params)
         else:
-            self.forces = [math.nan] * 6
+            self.forces, self.rpy = [math.nan] * 6, [math.nan] * 3
 
     def send_goals(self, q):
         data = b"".join(to_ticks(v).to_bytes(2, "little") for v in q)
@@ -223,9 +226,9 @@ class Firmware:
             if self.tick == stall_at:  # the loop missed ticks: safe stance, wait for "r"
                 self.running = False
                 self.out.append("W stall: safe stance")
-            self.read_forces()
+            self.read_sensors()
             if self.running:
-                out = hx_step(self.st, self.forces)
+                out = hx_step(self.st, self.forces, *self.rpy)
                 self.send_goals(out.joints)
             else:
                 self.send_goals(self.stance)

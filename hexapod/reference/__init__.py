@@ -6,7 +6,7 @@ hx_force, hx_ctrl). This package adds the same high-level API as the C binding.
 import math
 
 from ..outputs import (NO_COMMAND_FORWARD, StepOutput, check_commands, check_forces,
-                       check_periods, empty_run)
+                       check_imu, check_periods, empty_run)
 from ..params import Params, check_period
 from . import hx_ik as _ik
 from . import hx_math as _m
@@ -57,39 +57,42 @@ class Controller:
             raise ValueError(NO_COMMAND_FORWARD if self.params.model != 0
                              else f"command must be finite, got {tuple(c)}")
 
-    def step(self, forces, roll=0.0, pitch=0.0):
+    def step(self, forces, roll=0.0, pitch=0.0, yaw=0.0):
         """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading) and
-        the IMU's roll and pitch (rad; unused by the paper's controller) in, a StepOutput
-        out (19 joint targets in rad, foot targets, leg signals, flags: outputs.py)."""
+        the IMU's roll, pitch and yaw (rad; used only by the body-level feedback, ours:
+        docs/spec.md section 11) in, a StepOutput out (19 joint targets in rad, foot
+        targets, leg signals, flags: outputs.py)."""
         f = [float(v) for v in forces]
         if len(f) != NLEGS:
             raise ValueError(f"forces must have {NLEGS} values, got {len(f)}")
-        o = hx_step(self._st, f)
+        o = hx_step(self._st, f, float(roll), float(pitch), float(yaw))
         return StepOutput(tuple(o.joints), tuple(map(tuple, o.foot)), tuple(o.signal),
                           tuple(o.dz), tuple(o.swing), tuple(o.fb_state), o.x1, o.x2, o.mu,
-                          o.command, o.period, o.flags, o.ik_clamped, o.sensor_rejected)
+                          o.command, o.period, o.flags, o.ik_clamped, o.sensor_rejected,
+                          tuple(o.dz_level), o.yaw_correction)
 
-    def run(self, forces, periods=None, commands=None):
-        """Step through forces[n, 6] (N), with periods[n] (a gait schedule) and
+    def run(self, forces, periods=None, commands=None, imu=None):
+        """Step through forces[n, 6] (N), with periods[n] (a gait schedule),
         commands[n, 3] (set_command's arguments per step; a row of NaN = no new command)
-        if given; a dict of numpy arrays, one row per step, the fields of
-        outputs.RUN_FIELDS."""
+        and imu[n, 3] (roll, pitch, yaw, rad; zeros if None) if given; a dict of numpy
+        arrays, one row per step, the fields of outputs.RUN_FIELDS."""
         forces = check_forces(forces)
         n = len(forces)
         periods = check_periods(periods, n, self.period)
         commands = check_commands(commands, n, self.params.model)
+        imu = check_imu(imu, n)
         out = empty_run(n)
         for t in range(n):
             hx_set_period(self._st, int(periods[t]))
             if commands is not None and not math.isnan(commands[t, 0]):
                 hx_set_command(self._st, *commands[t].tolist())
-            o = hx_step(self._st, forces[t].tolist())
+            o = hx_step(self._st, forces[t].tolist(), *imu[t].tolist())
             out["joints"][t] = o.joints
             out["foot"][t] = o.foot
-            for k in ("signal", "dz", "swing", "fb_state"):
+            for k in ("signal", "dz", "dz_level", "swing", "fb_state"):
                 out[k][t] = getattr(o, k)
-            for k in ("x1", "x2", "mu", "command", "period", "flags", "ik_clamped",
-                      "sensor_rejected"):
+            for k in ("x1", "x2", "mu", "command", "yaw_correction", "period", "flags",
+                      "ik_clamped", "sensor_rejected"):
                 out[k][t] = getattr(o, k)
         return out
 

@@ -36,11 +36,15 @@ def _velocity(st):
     st.cmd_vel = [v / t for v in st.cmd_stride]
 
 
-def _goal(st):
-    """The stride the command asks for at the current period, scaled to the legs' reach."""
+def hx_cmd_goal(st):
+    """The stride the command asks for at the current period (with heading hold: plus its
+    yaw-rate correction, on the paper's stride if no command is set), scaled to the legs'
+    reach."""
     t = float(_stance_steps(st)) * st.par.dt
     r = st.par.stride
-    st.cmd_goal = [c * t for c in st.cmd]
+    st.cmd_goal = [c * t for c in st.cmd] if st.cmd_on else [0.0, r, 0.0]
+    if st.par.heading_hold:
+        st.cmd_goal[2] += st.yaw_corr * t
     m = _max_leg_sq(st, st.cmd_goal)
     st.cmd_sat = st.cmd_clamped
     if m > r * r:
@@ -64,7 +68,7 @@ def hx_cmd_init(st):
 
 def hx_cmd_set_period(st):
     if st.cmd_on:
-        _goal(st)
+        hx_cmd_goal(st)
     _velocity(st)
 
 
@@ -80,7 +84,7 @@ def hx_set_command(st, vx, vy, wz):
             st.cmd_clamped = True
     st.cmd = c
     st.cmd_on = True
-    _goal(st)
+    hx_cmd_goal(st)
     return True
 
 

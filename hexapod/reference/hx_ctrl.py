@@ -1,7 +1,9 @@
 """The fixed-step pipeline and parameter checks: mirror of csrc/hx_ctrl.c."""
 from ..params import (FLAG_CMD_SATURATED, FLAG_CPG_RESTART, FLAG_IK_CLAMPED,
                       FLAG_SENSOR_REJECTED, NLEGS, MODEL_FORWARD, MODEL_IK, NJOINTS, PMAX,
-                      DELAY_LEN, MAX_DT, MAX_LENGTH, Params, SWING_SEMICIRCLE, SWING_TENT)
+                      DELAY_LEN, MAX_DT, MAX_GAIN, MAX_LENGTH, Params, SWING_SEMICIRCLE,
+                      SWING_TENT)
+from .hx_body import hx_body_init, hx_body_level, hx_body_set_period, hx_body_step
 from .hx_cmd import hx_cmd_init, hx_cmd_set_period, hx_cmd_step
 from .hx_cpg import hx_cpg_restart, hx_cpg_step
 from .hx_force import hx_force_step
@@ -23,8 +25,9 @@ class State:
 
 class Outputs:
     """hx_outputs of one step."""
-    __slots__ = ("joints", "foot", "signal", "dz", "swing", "fb_state", "x1", "x2", "mu",
-                 "command", "period", "flags", "ik_clamped", "sensor_rejected")
+    __slots__ = ("joints", "foot", "signal", "dz", "dz_level", "swing", "fb_state", "x1",
+                 "x2", "mu", "command", "yaw_correction", "period", "flags", "ik_clamped",
+                 "sensor_rejected")
 
 
 def hx_params_default():
@@ -41,6 +44,10 @@ def _nonneg(v):
 
 def _length(v):
     return -MAX_LENGTH <= v <= MAX_LENGTH
+
+
+def _gain(v):
+    return 0.0 <= v <= MAX_GAIN
 
 
 def hx_params_check(par):
@@ -66,7 +73,13 @@ def hx_params_check(par):
             and par.dz_min <= 0.0 <= par.dz_max and _pos(par.gravity)
             and _pos(par.body_mass) and _nonneg(par.coxa_mass) and _nonneg(par.femur_mass)
             and _nonneg(par.tibia_mass) and _nonneg(par.foot_mass)
+            and all(_gain(v) for v in (par.heading_gain, par.heading_max, par.level_kp,
+                                       par.level_ki, par.level_deadband, par.level_i_max,
+                                       par.level_max))
+            and not (par.heading_hold and par.model != MODEL_IK)
+            and not (par.level and not _pos(par.lift))
             and par.latch_reset in (0, 1) and par.feedback in (0, 1)
+            and par.heading_hold in (0, 1) and par.level in (0, 1)
             and par.model in (MODEL_IK, MODEL_FORWARD)
             and par.swing_profile in (SWING_TENT, SWING_SEMICIRCLE))
 
@@ -91,6 +104,7 @@ def hx_init(par, period):
     hx_post_set_period(st)
     hx_post_reset(st)
     hx_cmd_init(st)
+    hx_body_init(st)
     return st
 
 
@@ -103,6 +117,7 @@ def hx_set_period(st, period):
         hx_cpg_restart(st)
         hx_post_set_period(st)
         hx_cmd_set_period(st)
+        hx_body_set_period(st)
     return True
 
 
@@ -117,16 +132,17 @@ def _forward_model(st, s, z):
             _clamp(st.fti0, par.fti_min, par.fti_max))
 
 
-def hx_step(st, force):
+def hx_step(st, force, roll=0.0, pitch=0.0, yaw=0.0):
     par = st.par
     out = Outputs()
     flags = 0
     clamped = rejected = 0
     joints = [0.0] * NJOINTS
-    foot, signal, dzs, swings, fbs = [], [], [], [], []
+    foot, signal, dzs, lzs, swings, fbs = [], [], [], [], [], []
     if hx_cpg_step(st):
         flags |= FLAG_CPG_RESTART
     hx_post_step(st, st.x1)
+    flags |= hx_body_step(st, roll, pitch, yaw)
     hx_cmd_step(st)
     for leg in range(NLEGS):
         s = hx_post_signal(st, leg)
@@ -138,7 +154,8 @@ def hx_step(st, force):
             rejected |= 1 << leg
         ty, tz = hx_traj(par, s, swing)
         fbs.append(hx_force_step(st, leg, swing, valid, f))
-        z = tz + st.dz[leg]
+        lz = hx_body_level(st, leg, swing)
+        z = tz + (_clamp(st.dz[leg] + lz, par.dz_min, par.dz_max) if par.level else st.dz[leg])
         if par.model == MODEL_IK:
             half_x, half_y = st.half_stride[leg]
             ft = (par.neutral_x + ty * half_x, par.neutral_y + ty * half_y,
@@ -153,6 +170,7 @@ def hx_step(st, force):
         foot.append(ft)
         signal.append(s)
         dzs.append(st.dz[leg])
+        lzs.append(lz)
         swings.append(int(swing))
     if clamped:
         flags |= FLAG_IK_CLAMPED
@@ -160,9 +178,10 @@ def hx_step(st, force):
         flags |= FLAG_SENSOR_REJECTED
     if st.cmd_sat:
         flags |= FLAG_CMD_SATURATED
-    out.joints, out.foot, out.signal, out.dz = joints, foot, signal, dzs
+    out.joints, out.foot, out.signal, out.dz, out.dz_level = joints, foot, signal, dzs, lzs
     out.swing, out.fb_state = swings, fbs
     out.x1, out.x2, out.mu, out.period = st.x1, st.x2, st.mu, st.p
     out.command = tuple(st.cmd_vel)
+    out.yaw_correction = st.yaw_corr
     out.flags, out.ik_clamped, out.sensor_rejected = flags, clamped, rejected
     return out

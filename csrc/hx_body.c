@@ -1,0 +1,120 @@
+/* Body-level feedback from the IMU: heading hold and attitude levelling (ours, beyond the
+ * paper; docs/spec.md section 11). Both off by default; off, nothing here touches the
+ * paper controller's outputs (the golden test holds them to the bit).
+ *
+ * Heading hold: the heading to hold is taken from the first valid yaw reading and
+ * advanced by the commanded yaw rate each step; its wrapped error adds a yaw rate,
+ * gain x error, at most heading_max, both in units of the gait's yaw-rate limit, to the
+ * command, through the command's reach scaling and rate limit (hx_cmd.c).
+ * Levelling: roll and pitch beyond a deadband feed a PI with a clamped integral; its
+ * output u is the tilt the stance feet correct, each by its lever: a foot at (x, y) in
+ * the body frame moves by y u_pitch - x u_roll (the low side's feet push down), in units
+ * of lift, at most level_max, added to the force-feedback offset (hx_ctrl.c).
+ * A reading that is not finite or beyond +-2 pi is rejected and flagged; the feature
+ * holds its last output (the heading to hold still advances). */
+#include "hx_math.h"
+#include "hx_stages.h"
+
+#define TWO_PI (2.0 * HX_PI)
+
+static int angle_ok(double a) { return hx_isfinite(a) && a >= -TWO_PI && a <= TWO_PI; }
+
+/* into (-pi, pi], for |a| <= 4 pi */
+static double wrap(double a)
+{
+    while (a > HX_PI)
+        a -= TWO_PI;
+    while (a <= -HX_PI)
+        a += TWO_PI;
+    return a;
+}
+
+static double clampd(double v, double lim) { return v > lim ? lim : v < -lim ? -lim : v; }
+
+static double deadband(double e, double d) { return e > d ? e - d : e < -d ? e + d : 0.0; }
+
+void hx_body_init(hx_state *st)
+{
+    double m = 0.0;
+    int leg;
+    for (leg = 0; leg < HX_LEGS; leg++) {
+        double q = st->foot_x[leg] * st->foot_x[leg] + st->foot_y[leg] * st->foot_y[leg];
+        if (q > m)
+            m = q;
+        st->dzl[leg] = 0.0;
+    }
+    st->foot_r = hx_sqrt(m);
+    st->hh_latched = 0;
+    st->hh_target = st->yaw_corr = 0.0;
+    st->lv_i[0] = st->lv_i[1] = st->lv_u[0] = st->lv_u[1] = 0.0;
+    st->inv_lift = st->par.level ? hx_div(1.0, st->par.lift) : 0.0;
+    hx_body_set_period(st);
+}
+
+/* the yaw rate at which the furthest foot strides the paper's stride per stance */
+void hx_body_set_period(hx_state *st)
+{
+    int n = (st->p - 1) * (2 * st->p + 1);
+    double t = (double)(n < 1 ? 1 : n) * st->par.dt * st->foot_r;
+    st->yaw_lim = t > 0.0 ? hx_div(st->par.stride, t) : 0.0;
+}
+
+static unsigned heading(hx_state *st, double yaw)
+{
+    const hx_params *par = &st->par;
+    unsigned rejected = angle_ok(yaw) ? 0u : HX_FLAG_IMU_REJECTED;
+    if (st->hh_latched)
+        st->hh_target = wrap(st->hh_target + (st->cmd_on ? st->cmd[2] : 0.0) * par->dt);
+    if (!rejected) {
+        if (!st->hh_latched) {
+            st->hh_target = wrap(yaw);
+            st->hh_latched = 1;
+        }
+        st->yaw_corr = clampd(par->heading_gain * st->yaw_lim * wrap(st->hh_target - wrap(yaw)),
+                              par->heading_max * st->yaw_lim);
+    }
+    hx_cmd_goal(st);
+    return rejected;
+}
+
+static unsigned level(hx_state *st, double roll, double pitch)
+{
+    const hx_params *par = &st->par;
+    double e[2];
+    int i;
+    if (!angle_ok(roll) || !angle_ok(pitch))
+        return HX_FLAG_IMU_REJECTED;
+    e[0] = deadband(wrap(roll), par->level_deadband);
+    e[1] = deadband(wrap(pitch), par->level_deadband);
+    for (i = 0; i < 2; i++) {
+        st->lv_i[i] = clampd(st->lv_i[i] + par->level_ki * e[i] * par->dt, par->level_i_max);
+        st->lv_u[i] = par->level_kp * e[i] + st->lv_i[i];
+    }
+    return 0u;
+}
+
+unsigned hx_body_step(hx_state *st, const hx_inputs *in)
+{
+    unsigned rejected = 0u;
+    if (st->par.heading_hold)
+        rejected |= heading(st, in->yaw);
+    if (st->par.level)
+        rejected |= level(st, in->roll, in->pitch);
+    return rejected;
+}
+
+/* leg's levelling offset this step: towards its lever's share in stance, back to 0 in
+ * swing, by at most the swing's own rate (2/W per step) either way: no target jumps */
+double hx_body_level(hx_state *st, int leg, int swing)
+{
+    const hx_params *par = &st->par;
+    double goal = 0.0, d;
+    if (!par->level)
+        return 0.0;
+    if (!swing)
+        goal = clampd((st->foot_y[leg] * st->lv_u[1] - st->foot_x[leg] * st->lv_u[0]) *
+                          st->inv_lift, par->level_max);
+    d = goal - st->dzl[leg];
+    st->dzl[leg] = d > st->up ? st->dzl[leg] + st->up : d < -st->up ? st->dzl[leg] - st->up : goal;
+    return st->dzl[leg];
+}

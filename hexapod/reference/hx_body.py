@@ -1,0 +1,99 @@
+"""Body-level feedback, heading hold and levelling (ours; docs/spec.md section 11): mirror
+of csrc/hx_body.c."""
+import math
+
+from ..params import FLAG_IMU_REJECTED, NLEGS
+from .hx_cmd import hx_cmd_goal
+from .hx_math import PI, is_finite
+
+TWO_PI = 2.0 * PI
+
+
+def _angle_ok(a):
+    return is_finite(a) and -TWO_PI <= a <= TWO_PI
+
+
+def _wrap(a):
+    while a > PI:
+        a -= TWO_PI
+    while a <= -PI:
+        a += TWO_PI
+    return a
+
+
+def _clamp(v, lim):
+    return lim if v > lim else -lim if v < -lim else v
+
+
+def _deadband(e, d):
+    return e - d if e > d else e + d if e < -d else 0.0
+
+
+def hx_body_init(st):
+    m = 0.0
+    for leg in range(NLEGS):
+        q = st.foot_x[leg] * st.foot_x[leg] + st.foot_y[leg] * st.foot_y[leg]
+        if q > m:
+            m = q
+    st.dzl = [0.0] * NLEGS
+    st.foot_r = math.sqrt(m)
+    st.hh_latched = False
+    st.hh_target = st.yaw_corr = 0.0
+    st.lv_i = [0.0, 0.0]
+    st.lv_u = [0.0, 0.0]
+    st.inv_lift = 1.0 / st.par.lift if st.par.level else 0.0
+    hx_body_set_period(st)
+
+
+def hx_body_set_period(st):
+    n = (st.p - 1) * (2 * st.p + 1)
+    t = float(1 if n < 1 else n) * st.par.dt * st.foot_r
+    st.yaw_lim = st.par.stride / t if t > 0.0 else 0.0
+
+
+def _heading(st, yaw):
+    par = st.par
+    rejected = 0 if _angle_ok(yaw) else FLAG_IMU_REJECTED
+    if st.hh_latched:
+        st.hh_target = _wrap(st.hh_target + (st.cmd[2] if st.cmd_on else 0.0) * par.dt)
+    if not rejected:
+        if not st.hh_latched:
+            st.hh_target = _wrap(yaw)
+            st.hh_latched = True
+        st.yaw_corr = _clamp(par.heading_gain * st.yaw_lim * _wrap(st.hh_target - _wrap(yaw)),
+                             par.heading_max * st.yaw_lim)
+    hx_cmd_goal(st)
+    return rejected
+
+
+def _level(st, roll, pitch):
+    par = st.par
+    if not _angle_ok(roll) or not _angle_ok(pitch):
+        return FLAG_IMU_REJECTED
+    e = (_deadband(_wrap(roll), par.level_deadband), _deadband(_wrap(pitch), par.level_deadband))
+    for i in range(2):
+        st.lv_i[i] = _clamp(st.lv_i[i] + par.level_ki * e[i] * par.dt, par.level_i_max)
+        st.lv_u[i] = par.level_kp * e[i] + st.lv_i[i]
+    return 0
+
+
+def hx_body_step(st, roll, pitch, yaw):
+    rejected = 0
+    if st.par.heading_hold:
+        rejected |= _heading(st, yaw)
+    if st.par.level:
+        rejected |= _level(st, roll, pitch)
+    return rejected
+
+
+def hx_body_level(st, leg, swing):
+    par = st.par
+    if not par.level:
+        return 0.0
+    goal = 0.0
+    if not swing:
+        goal = _clamp((st.foot_y[leg] * st.lv_u[1] - st.foot_x[leg] * st.lv_u[0]) * st.inv_lift,
+                      par.level_max)
+    d = goal - st.dzl[leg]
+    st.dzl[leg] = st.dzl[leg] + st.up if d > st.up else st.dzl[leg] - st.up if d < -st.up else goal
+    return st.dzl[leg]
