@@ -144,6 +144,7 @@ typedef struct {
     double hh_target;                /* the heading to hold, rad, in (-pi, pi] */
     double yaw_corr;                 /* the yaw-rate correction, rad/s */
     double lv_i[2], lv_u[2];         /* levelling integral and output (roll, pitch) */
+    double lv_cx, lv_cy;             /* levelling's pivot: the stance feet's centroid, m */
     double inv_lift;                 /* 1 / lift (levelling only) */
     double dzl[HX_LEGS];             /* each leg's levelling offset, units of lift */
 } hx_state;

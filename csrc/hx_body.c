@@ -7,9 +7,11 @@
  * gain x error, at most heading_max, both in units of the gait's yaw-rate limit, to the
  * command, through the command's reach scaling and rate limit (hx_cmd.c).
  * Levelling: roll and pitch beyond a deadband feed a PI with a clamped integral; its
- * output u is the tilt the stance feet correct, each by its lever: a foot at (x, y) in
- * the body frame moves by y u_pitch - x u_roll (the low side's feet push down), in units
- * of lift, at most level_max, added to the force-feedback offset (hx_ctrl.c).
+ * output u is the tilt the stance feet correct, each by its lever from the stance feet's
+ * centroid (cx, cy): a foot at (x, y) in the body frame moves by (y - cy) u_pitch -
+ * (x - cx) u_roll (the low side's feet push down, the others lift as much: the body
+ * turns about its support and does not rise), in units of lift, at most level_max,
+ * added to the force-feedback offset (hx_ctrl.c).
  * A reading that is not finite or beyond +-2 pi is rejected and flagged; the feature
  * holds its last output (the heading to hold still advances). */
 #include "hx_math.h"
@@ -47,6 +49,7 @@ void hx_body_init(hx_state *st)
     st->hh_latched = 0;
     st->hh_target = st->yaw_corr = 0.0;
     st->lv_i[0] = st->lv_i[1] = st->lv_u[0] = st->lv_u[1] = 0.0;
+    st->lv_cx = st->lv_cy = 0.0;
     st->inv_lift = st->par.level ? hx_div(1.0, st->par.lift) : 0.0;
     hx_body_set_period(st);
 }
@@ -93,6 +96,21 @@ static unsigned level(hx_state *st, double roll, double pitch)
     return 0u;
 }
 
+/* the centroid of this step's stance feet (neutral positions), levelling's pivot */
+void hx_body_pivot(hx_state *st, const int swing[HX_LEGS])
+{
+    double sx = 0.0, sy = 0.0;
+    int leg, n = 0;
+    for (leg = 0; leg < HX_LEGS; leg++)
+        if (!swing[leg]) {
+            sx += st->foot_x[leg];
+            sy += st->foot_y[leg];
+            n++;
+        }
+    st->lv_cx = n ? hx_div(sx, (double)n) : 0.0;
+    st->lv_cy = n ? hx_div(sy, (double)n) : 0.0;
+}
+
 unsigned hx_body_step(hx_state *st, const hx_inputs *in)
 {
     unsigned rejected = 0u;
@@ -112,8 +130,9 @@ double hx_body_level(hx_state *st, int leg, int swing)
     if (!par->level)
         return 0.0;
     if (!swing)
-        goal = clampd((st->foot_y[leg] * st->lv_u[1] - st->foot_x[leg] * st->lv_u[0]) *
-                          st->inv_lift, par->level_max);
+        goal = clampd(((st->foot_y[leg] - st->lv_cy) * st->lv_u[1] -
+                       (st->foot_x[leg] - st->lv_cx) * st->lv_u[0]) * st->inv_lift,
+                      par->level_max);
     d = goal - st->dzl[leg];
     st->dzl[leg] = d > st->up ? st->dzl[leg] + st->up : d < -st->up ? st->dzl[leg] - st->up : goal;
     return st->dzl[leg];

@@ -31,7 +31,7 @@ void hx_params_default(hx_params *par)
         .servo_steps = 1024,
         .foot_k = 1500.0, .foot_c = 20.0, .foot_travel = 0.01,
         .heading_hold = 0, .heading_gain = 8.0, .heading_max = 0.8,
-        .level = 0, .level_kp = 1.5, .level_ki = 22.5, .level_deadband = 0.005,
+        .level = 0, .level_kp = 3.0, .level_ki = 4.0, .level_deadband = 0.005,
         .level_i_max = 0.1, .level_max = 0.5,
     };
     *par = d;
@@ -169,6 +169,12 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
     hx_post_step(st, st->x1);
     flags |= hx_body_step(st, in);
     hx_cmd_step(st);
+    if (par->level) { /* levelling pivots on this step's stance feet: know them first */
+        int sw[HX_LEGS];
+        for (leg = 0; leg < HX_LEGS; leg++)
+            sw[leg] = hx_post_signal(st, leg) > st->sig_prev[leg];
+        hx_body_pivot(st, sw);
+    }
 
     for (leg = 0; leg < HX_LEGS; leg++) {
         double s = hx_post_signal(st, leg), ty, tz, z, lz, f = in->force[leg];

@@ -134,7 +134,14 @@ def _walk_from_args(args):
 
     period = args.period if args.period is not None else GAITS[args.gait]
     params = Params(feedback=0 if args.no_feedback else 1,
-                    model=MODEL_FORWARD if args.forward_model else MODEL_IK)
+                    model=MODEL_FORWARD if args.forward_model else MODEL_IK,
+                    heading_hold=int(args.heading_hold), level=int(args.level))
+    if args.heading_hold and args.forward_model:
+        raise UsageError("--heading-hold steers: it needs the inverse kinematics (no "
+                         "--forward-model)")
+    if args.controller == "firmware" and (args.no_feedback or args.forward_model):
+        raise UsageError("--controller firmware runs the image's parameters: no "
+                         "--no-feedback or --forward-model")
     if (args.switch_to is None) != (args.at is None):
         raise UsageError("--switch-to and --at go together")
     if args.at is not None and not args.at < args.seconds:
@@ -291,6 +298,8 @@ def cmd_walk(args):
           + (f" (seed {w.terrain.seed})" if w.terrain.kind != "flat" else "")
           + f", {w.seconds:g} s, feedback {'on' if w.params.feedback else 'off'}, "
           + ("forward model" if w.params.model else "inverse kinematics")
+          + (", heading hold" if w.params.heading_hold else "")
+          + (", levelling" if w.params.level else "")
           + (f", switch to p = {w.switch_to} at {w.switch_at:g} s" if w.switch_to else "")
           + (f", command {command_text(w.command)}" if w.command else "")
           + (f", {len(w.commands)} commands from {args.commands}" if w.commands else "")
@@ -367,7 +376,14 @@ def cmd_sweep(args):
 
     try:
         grid = parse_grid(args.grid)
-        configs = expand(grid, {"seconds": args.seconds})
+        fixed = {"seconds": args.seconds}
+        for flag, key in ((args.heading_hold, "heading_hold"), (args.level, "level")):
+            if flag and key in grid:
+                raise ValueError(f"--{key.replace('_', '-')} and --grid {key}=...: one or "
+                                 "the other")
+            if flag:
+                fixed[key] = 1
+        configs = expand(grid, fixed)
         for c in configs:  # every run valid before the first starts
             walk_of(c).params.validate()
     except ValueError as e:
@@ -628,6 +644,14 @@ def build_parser():
                         help="print {command, version, settings, results} as one JSON "
                              "object instead of the text report (docs/cli.md)")
 
+    def body_args(sp):
+        sp.add_argument("--heading-hold", action="store_true",
+                        help="hold the heading from the IMU through the yaw-rate command "
+                             "(ours, beyond the paper: docs/spec.md section 11)")
+        sp.add_argument("--level", action="store_true",
+                        help="level the body from the IMU's roll and pitch, through the "
+                             "stance legs' heights (ours: docs/spec.md section 11)")
+
     def engine_args(sp):
         where = sp.add_mutually_exclusive_group()
         where.add_argument("--workers", type=number(1, 1024, integer=True), metavar="N",
@@ -664,6 +688,7 @@ def build_parser():
     w.add_argument("--no-feedback", action="store_true", help="contact-force feedback off")
     w.add_argument("--forward-model", action="store_true",
                    help="the paper's baseline: leg signals straight to joints, no IK")
+    body_args(w)
     w.add_argument("--switch-to", type=_period, metavar="P",
                    help="change the gait to this period during the walk (with --at)")
     w.add_argument("--at", type=number(0.0, MAX_SECONDS), metavar="T",
@@ -729,6 +754,7 @@ def build_parser():
     sw.add_argument("--pair", metavar="KEY",
                     help="per-seed differences of every metric between KEY's values (the "
                          "first is the base), mean, bootstrap 95 %% interval, seeds improved")
+    body_args(sw)
     engine_args(sw)
     json_arg(sw)
 

@@ -126,8 +126,8 @@ class Params:
     heading_max: float = _p(0.8, "", "heading hold: the largest correction, in units of "
                                      "the gait's yaw-rate limit")
     level: bool = _p(False, "", "level the body from the IMU roll and pitch")
-    level_kp: float = _p(1.5, "", "levelling P: body tilt corrected per rad of roll/pitch")
-    level_ki: float = _p(22.5, "1/s", "levelling I: tilt corrected per rad s")
+    level_kp: float = _p(3.0, "", "levelling P: body tilt corrected per rad of roll/pitch")
+    level_ki: float = _p(4.0, "1/s", "levelling I: tilt corrected per rad s")
     level_deadband: float = _p(0.005, "rad", "levelling: roll and pitch within it are 0")
     level_i_max: float = _p(0.1, "rad", "levelling: integral clamp")
     level_max: float = _p(0.5, "lifts", "levelling: the largest offset of one leg")

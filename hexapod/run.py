@@ -26,7 +26,8 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
         "forces": np.zeros((steps, NLEGS)), "rpy": np.zeros((steps, 3)),
         "joints_measured": np.zeros((steps, NJOINTS)), "joints_target": np.zeros((steps, NJOINTS)),
         "swing": np.zeros((steps, NLEGS), np.int8), "fb_state": np.zeros((steps, NLEGS), np.int8),
-        "dz": np.zeros((steps, NLEGS)), "signal": np.zeros((steps, NLEGS)),
+        "dz": np.zeros((steps, NLEGS)), "dz_level": np.zeros((steps, NLEGS)),
+        "signal": np.zeros((steps, NLEGS)), "yaw_correction": np.zeros(steps),
         "foot_target": np.zeros((steps, NLEGS, 3)), "flags": np.zeros(steps, np.uint8),
         "cpg": np.zeros((steps, 3)),  # x1, x2, mu
         "command": np.zeros((steps, 3)),  # velocity in effect: vx, vy (m/s), yaw rate (rad/s)
@@ -45,7 +46,7 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
         if k in commands:
             controller.set_command(*commands[k])
         s = backend.read_sensors()
-        out = controller.step(s.forces, roll=float(s.rpy[0]), pitch=float(s.rpy[1]))
+        out = controller.step(s.forces, *(float(v) for v in s.rpy))
         target = np.asarray(out.joints)
         if k < blend:
             a = (k + 1) / blend
@@ -60,6 +61,8 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
         log["swing"][k] = out.swing
         log["fb_state"][k] = out.fb_state
         log["dz"][k] = out.dz
+        log["dz_level"][k] = out.dz_level
+        log["yaw_correction"][k] = out.yaw_correction
         log["signal"][k] = out.signal
         log["foot_target"][k] = out.foot
         log["flags"][k] = out.flags

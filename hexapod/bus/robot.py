@@ -97,8 +97,8 @@ class BusRobot(RobotBackend):
             raw = self.bus.read(T.NODE_ID, T.NODE_SENSORS.addr, T.NODE_SENSORS.size)
             f, rpy = T.decode_sensors(raw)
             self.forces, self.rpy = np.array(f), np.array(rpy)
-        except BusError:
-            self.forces = np.full(6, np.nan)  # no reading: the controller flags it
+        except BusError:  # no reading: the controller flags it
+            self.forces, self.rpy = np.full(6, np.nan), np.full(3, np.nan)
         ident = self.ids[self._rr]
         k = self._rr
         self._rr = (self._rr + 1) % len(self.ids)

@@ -4,8 +4,9 @@ process runs it (a Dask worker: ODE is loaded there, nothing ctypes crosses a pr
 
 Keys: the walk's `period`, `seconds`, `terrain` (flat, rough, smooth), `seed` (the
 terrain's), `controller` (host, bus, firmware), `cell`, `max_height`, `start_patch` (the
-terrain's shape), a velocity command `vx`, `vy` (m/s), `yaw_rate_deg_s`; any `Params`
-field by name (`feedback`, `r_fast`...);
+terrain's shape), a velocity command `vx`, `vy` (m/s), `yaw_rate_deg_s`; `body` (paper,
+heading, level, both: the body-level feedback's switches, ours); any `Params` field by
+name (`feedback`, `r_fast`...);
 any `SimConfig` field by name, its ODE seed as `sim_seed`; and `inject` (`none` or
 `ode-abort`: ODE's own abort at the start of the run, to check that a sweep survives one).
 """
@@ -20,8 +21,11 @@ from ..sim.walk import CONTROLLERS
 from ..sim.world import SimConfig
 
 INJECT = ("none", "ode-abort")
+# body-level feedback (docs/spec.md section 11): heading_hold, level
+BODY = {"paper": (False, False), "heading": (True, False), "level": (False, True),
+        "both": (True, True)}
 WALK = {"period": int, "seconds": float, "terrain": str, "seed": int, "vx": float,
-        "vy": float, "yaw_rate_deg_s": float, "controller": str, "inject": str}
+        "vy": float, "yaw_rate_deg_s": float, "controller": str, "inject": str, "body": str}
 TERRAIN = {"cell": float, "max_height": float, "start_patch": float}
 _TYPES = {"int": int, "float": float, "str": str, "bool": bool}
 PARAMS = {f.name: f.type for f in fields(Params)}
@@ -74,6 +78,11 @@ def normalize(config):
         raise ValueError(f"controller={out['controller']!r}: one of {', '.join(CONTROLLERS)}")
     if out.get("inject", "none") not in INJECT:
         raise ValueError(f"inject={out['inject']!r}: one of {', '.join(INJECT)}")
+    if "body" in out:
+        if out["body"] not in BODY:
+            raise ValueError(f"body={out['body']!r}: one of {', '.join(BODY)}")
+        if "heading_hold" in out or "level" in out:
+            raise ValueError("body sets heading_hold and level: give one or the other")
     return out
 
 
@@ -91,6 +100,9 @@ def walk_of(config):
     c = normalize(config)
     terrain = Terrain(c["terrain"], c["seed"], **{k: c[k] for k in TERRAIN if k in c})
     params = Params(**{k: c[k] for k in PARAMS if k in c})
+    if "body" in c:
+        hold, level = BODY[c["body"]]
+        params = params.replace(heading_hold=hold, level=level)
     sim = SimConfig(**{("seed" if k == "sim_seed" else k): c[k] for k in SIM if k in c})
     command = None
     if any(k in c for k in ("vx", "vy", "yaw_rate_deg_s")):

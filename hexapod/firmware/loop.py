@@ -27,9 +27,10 @@ def firmware_command(command):
     return ints, tuple(v / 1000.0 for v in ints)
 
 
-def image(period, ticks, warmup, blend, command=None):
+def image(period, ticks, warmup, blend, command=None, heading_hold=False, level=False):
     """The FIL image of a walk (built once per setting, then reused; one build at a time,
-    as the workers of a sweep may all ask at once). command: integer mm/s, mm/s, mrad/s."""
+    as the workers of a sweep may all ask at once). command: integer mm/s, mm/s, mrad/s;
+    heading_hold, level: the body-level feedback's switches (docs/spec.md section 11)."""
     import fcntl
 
     from . import source_tree
@@ -38,6 +39,9 @@ def image(period, ticks, warmup, blend, command=None):
     if command is not None:
         defs += " -DHX_COMMAND=" + ",".join(map(str, command))
         variant += "-v" + "_".join(map(str, command))
+    if heading_hold or level:
+        defs += f" -DHX_HEADING_HOLD={int(heading_hold)} -DHX_LEVEL={int(level)}"
+        variant += f"-h{int(heading_hold)}l{int(level)}"
     lock = source_tree() / "firmware" / "build" / ".fil.lock"
     lock.parent.mkdir(parents=True, exist_ok=True)
     with open(lock, "w") as f:
@@ -93,7 +97,8 @@ def run_firmware(controller, robot, steps, period, warmup, blend, faults=None, c
     (mm/s, mm/s, mrad/s) one the controller was given (firmware_command)."""
     from ..run import run
 
-    elf = image(period, steps, warmup, blend, command)
+    par = controller.params
+    elf = image(period, steps, warmup, blend, command, par.heading_hold, par.level)
     sim = SimBus(robot, fil=True, faults=fault_set(faults)).start()
     try:
         code, telemetry = run_qemu_on(elf, sim.path, timeout=30 + 0.1 * steps)  # 5x margin
@@ -103,7 +108,7 @@ def run_firmware(controller, robot, steps, period, warmup, blend, faults=None, c
         raise FirmwareError(f"the firmware walk ended with status {code} after {sim.frames} "
                             f"of {steps} cycles:\n{telemetry}")
     truth = sim.truth_log()
-    inputs = [(np.full(6, np.nan), np.zeros(3)) if raw is None else
+    inputs = [(np.full(6, np.nan), np.full(3, np.nan)) if raw is None else
               tuple(map(np.array, T.decode_sensors(raw))) for raw in sim.node_reads[:steps]]
     replay = Replay(inputs, truth, robot.dt)
     log = run(controller, replay, steps, progress=progress, label=label, blend=blend,

@@ -41,6 +41,7 @@ def hx_body_init(st):
     st.hh_target = st.yaw_corr = 0.0
     st.lv_i = [0.0, 0.0]
     st.lv_u = [0.0, 0.0]
+    st.lv_cx = st.lv_cy = 0.0
     st.inv_lift = 1.0 / st.par.lift if st.par.level else 0.0
     hx_body_set_period(st)
 
@@ -77,6 +78,18 @@ def _level(st, roll, pitch):
     return 0
 
 
+def hx_body_pivot(st, swing):
+    sx = sy = 0.0
+    n = 0
+    for leg in range(NLEGS):
+        if not swing[leg]:
+            sx += st.foot_x[leg]
+            sy += st.foot_y[leg]
+            n += 1
+    st.lv_cx = sx / float(n) if n else 0.0
+    st.lv_cy = sy / float(n) if n else 0.0
+
+
 def hx_body_step(st, roll, pitch, yaw):
     rejected = 0
     if st.par.heading_hold:
@@ -92,7 +105,8 @@ def hx_body_level(st, leg, swing):
         return 0.0
     goal = 0.0
     if not swing:
-        goal = _clamp((st.foot_y[leg] * st.lv_u[1] - st.foot_x[leg] * st.lv_u[0]) * st.inv_lift,
+        goal = _clamp(((st.foot_y[leg] - st.lv_cy) * st.lv_u[1]
+                       - (st.foot_x[leg] - st.lv_cx) * st.lv_u[0]) * st.inv_lift,
                       par.level_max)
     d = goal - st.dzl[leg]
     st.dzl[leg] = st.dzl[leg] + st.up if d > st.up else st.dzl[leg] - st.up if d < -st.up else goal

@@ -3,7 +3,8 @@ from ..params import (FLAG_CMD_SATURATED, FLAG_CPG_RESTART, FLAG_IK_CLAMPED,
                       FLAG_SENSOR_REJECTED, NLEGS, MODEL_FORWARD, MODEL_IK, NJOINTS, PMAX,
                       DELAY_LEN, MAX_DT, MAX_GAIN, MAX_LENGTH, Params, SWING_SEMICIRCLE,
                       SWING_TENT)
-from .hx_body import hx_body_init, hx_body_level, hx_body_set_period, hx_body_step
+from .hx_body import (hx_body_init, hx_body_level, hx_body_pivot, hx_body_set_period,
+                      hx_body_step)
 from .hx_cmd import hx_cmd_init, hx_cmd_set_period, hx_cmd_step
 from .hx_cpg import hx_cpg_restart, hx_cpg_step
 from .hx_force import hx_force_step
@@ -144,6 +145,8 @@ def hx_step(st, force, roll=0.0, pitch=0.0, yaw=0.0):
     hx_post_step(st, st.x1)
     flags |= hx_body_step(st, roll, pitch, yaw)
     hx_cmd_step(st)
+    if par.level:  # levelling pivots on this step's stance feet: know them first
+        hx_body_pivot(st, [hx_post_signal(st, leg) > st.sig_prev[leg] for leg in range(NLEGS)])
     for leg in range(NLEGS):
         s = hx_post_signal(st, leg)
         f = force[leg]

@@ -59,6 +59,10 @@ class Walk:
         if self.controller == "firmware" and (self.commands or self.switch_to is not None):
             raise ValueError("the firmware walk takes one command, no course or gait "
                              "switch yet")
+        if self.controller == "firmware" and self.params != Params().replace(
+                heading_hold=self.params.heading_hold, level=self.params.level):
+            raise ValueError("the firmware walk runs the image's parameters (the defaults); "
+                             "only heading_hold and level are build options")
         if self.command is not None and self.commands is not None:
             raise ValueError("give a command or a course of commands, not both")
         if self.commands is not None:
@@ -113,11 +117,12 @@ def load_course(path: str):
 
 def settled_controller(params: Params, period: int, warmup: int = WARMUP, command=None):
     """A controller run in open loop on static loads until its gait has settled (with
-    `command` set first: the ramp to it is over too)."""
+    `command` set first: the ramp to it is over too). No IMU readings yet (NaN): the
+    body-level feedback starts from the robot's first."""
     ctl = Controller(params, period)
     if command is not None:
         ctl.set_command(*command)
-    ctl.run(np.full((warmup, NLEGS), params.leg_load))
+    ctl.run(np.full((warmup, NLEGS), params.leg_load), imu=np.full((warmup, 3), np.nan))
     return ctl
 
 
