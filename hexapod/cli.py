@@ -349,7 +349,8 @@ def _engine(args):
 def cmd_experiment(args):
     from .experiments.paper import experiment
 
-    names = ["gaits", "ik", "feedback-flat", "feedback-rough", "transition", "steering"] \
+    names = ["gaits", "ik", "feedback-flat", "feedback-rough", "transition", "steering",
+             "adaptive"] \
         if args.name == "all" else [args.name]
     out_dir(args.out)
     results = {}
@@ -731,8 +732,9 @@ def build_parser():
     e = cmd("experiment", "the paper's section-4 experiments side by side, with figures "
                           "(docs/spec.md section 8)", cmd_experiment)
     e.add_argument("name", choices=["gaits", "ik", "feedback-flat", "feedback-rough",
-                                     "transition", "steering", "all"],
-                   help="which experiment (steering: ours, beyond the paper)")
+                                     "transition", "steering", "adaptive", "all"],
+                   help="which experiment (steering and adaptive, the body-level feedback: "
+                        "ours, beyond the paper)")
     e.add_argument("--seeds", type=number(1, 1000, integer=True), default=20,
                    help="rough-terrain seeds per configuration (paired)")
     e.add_argument("--seconds", type=number(2.0, MAX_SECONDS), default=10.0,

@@ -122,6 +122,9 @@ def experiment(name, engine, seeds=20, seconds=10.0, outdir="out/experiments"):
     elif name == "steering":
         from .steering import steering
         return steering(engine, seconds=seconds, outdir=outdir)
+    elif name == "adaptive":
+        from .adaptive import adaptive
+        return adaptive(engine, seeds, seconds, outdir)
     else:
         raise ValueError(f"unknown experiment {name!r}")
     bar_figure(summary, keys, fig, title)
