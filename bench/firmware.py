@@ -2,8 +2,9 @@
 read around each hx_step: one count = 40 instructions, +-40): instructions per
 controller step, mean and max over at least one gait cycle for each p, without and with a
 body velocity command (an arc, set before the first step: each gait change then ramps the
-stride too); flash and RAM of the LPC1752 image; the stack high-water mark. `--json` for
-one JSON object."""
+stride too), and with the body-level feedback on (heading hold and levelling, ours: an
+image built with HX_HEADING_HOLD=1 HX_LEVEL=1, the IMU swaying and turning); flash and
+RAM of the LPC1752 image; the stack high-water mark. `--json` for one JSON object."""
 import argparse
 import json
 
@@ -31,9 +32,15 @@ def main():
     forces = rng.uniform(0.3, 2.5, (n, 6)) * load  # feedback in every state
     forces[rng.random(forces.shape) < 0.2] = 0.0
     gaits = "".join(f"@{k * args.ticks_per_gait} g{q}\n" for k, q in enumerate(PERIODS))
+    t = np.arange(n) * p.dt
+    rpy = np.stack([0.08 * np.sin(2.3 * t), 0.06 * np.cos(1.7 * t),
+                    (0.3 * t + np.pi) % (2 * np.pi) - np.pi], axis=1)
     elf = fw.build("mps2_an385", ticks=n)
+    body = fw.build("mps2_an385", ticks=n, variant="body",
+                    make_vars=["DEFS=-DHX_HEADING_HOLD=1 -DHX_LEVEL=1"])
     runs = [fw.run_qemu(elf, script(forces), gaits),
-            fw.run_qemu(elf, script(forces), f"@0 {COMMAND}\n" + gaits)]
+            fw.run_qemu(elf, script(forces), f"@0 {COMMAND}\n" + gaits),
+            fw.run_qemu(body, script(forces, rpy), gaits)]
     for run in runs:
         if run.returncode != 0:
             raise SystemExit(f"QEMU exit status {run.returncode}:\n{run.telemetry}")
@@ -41,13 +48,16 @@ def main():
         raise SystemExit(f"the command was not taken:\n{runs[1].telemetry}")
     sizes = fw.size(fw.build("lpc1752"))
     run = runs[0]
-    costs, steered = run.costs(), runs[1].costs()
+    costs, steered, held = run.costs(), runs[1].costs(), runs[2].costs()
     out = {"instructions_per_step": {str(q): {"steps": c[0], "mean": c[1], "max": c[2]}
                                      for q, c in sorted(costs.items())},
            "with_command": {"command": COMMAND,
                             "instructions_per_step": {
                                 str(q): {"steps": c[0], "mean": c[1], "max": c[2]}
                                 for q, c in sorted(steered.items())}},
+           "with_body_feedback": {"instructions_per_step": {
+               str(q): {"steps": c[0], "mean": c[1], "max": c[2]}
+               for q, c in sorted(held.items())}},
            "goal_instructions": GOAL,
            "lpc1752_flash_bytes": sizes.flash, "lpc1752_ram_bytes": sizes.ram,
            "stack_high_water_bytes": run.stack(),
@@ -55,17 +65,20 @@ def main():
     if args.json:
         print(json.dumps(out, indent=1))
         return
-    print(f"{'':>10} {'no command':>22}   {'command ' + COMMAND:>22}   {'ratio':>13}")
+    print(f"{'':>10} {'no command':>22}   {'command ' + COMMAND:>22}   {'ratio':>13}   "
+          f"{'body feedback on':>22}   {'ratio':>13}")
     print(f"{'p':>3} {'steps':>6} {'mean':>11} {'max':>10}   {'mean':>11} {'max':>10}   "
-          f"{'mean':>6} {'max':>6}")
+          f"{'mean':>6} {'max':>6}   {'mean':>11} {'max':>10}   {'mean':>6} {'max':>6}")
     for q, c in sorted(costs.items()):
-        s = steered[q]
+        s, h = steered[q], held[q]
         print(f"{q:>3} {c[0]:>6} {c[1]:>11,} {c[2]:>10,}   {s[1]:>11,} {s[2]:>10,}   "
-              f"{s[1] / c[1]:>6.3f} {s[2] / c[2]:>6.3f}")
+              f"{s[1] / c[1]:>6.3f} {s[2] / c[2]:>6.3f}   {h[1]:>11,} {h[2]:>10,}   "
+              f"{h[1] / c[1]:>6.3f} {h[2] / c[2]:>6.3f}")
     print(f"all {'':>6} {max(c[1] for c in costs.values()):>11,} "
           f"{max(c[2] for c in costs.values()):>10,}   "
           f"{max(c[1] for c in steered.values()):>11,} {max(c[2] for c in steered.values()):>10,}"
-          "   (worst over the gaits)")
+          f"   {'':>13}   {max(c[1] for c in held.values()):>11,} "
+          f"{max(c[2] for c in held.values()):>10,}   (worst over the gaits)")
     worst = max(c[2] for c in costs.values())
     print(f"\nworst step {worst:,} instructions: {worst / GOAL:.2f} x the {GOAL:,} goal; "
           f"{worst / 1e5:.2f} ms at 100 MHz if CPI were 1 (flash wait states make it more), "

@@ -30,8 +30,8 @@ void hx_params_default(hx_params *par)
         .servo_torque = 2.5, .servo_speed = 6.0, .servo_range = 0x1.4f1a6c638d03fp+2,
         .servo_steps = 1024,
         .foot_k = 1500.0, .foot_c = 20.0, .foot_travel = 0.01,
-        .heading_hold = 0, .heading_gain = 8.0, .heading_max = 0.8,
-        .level = 0, .level_kp = 3.0, .level_ki = 4.0, .level_deadband = 0.005,
+        .heading_hold = 0, .heading_gain = 16.0, .heading_max = 1.6,
+        .level = 0, .level_kp = 3.0, .level_ki = 8.0, .level_deadband = 0.0,
         .level_i_max = 0.1, .level_max = 0.5,
     };
     *par = d;

@@ -121,14 +121,14 @@ class Params:
     foot_travel: float = _p(0.01, "m", "foot sensor travel (not modelled as a stop)")
     # body-level feedback: ours, beyond the paper, off by default (section 11)
     heading_hold: bool = _p(False, "", "hold the IMU heading through the yaw-rate command")
-    heading_gain: float = _p(8.0, "1/rad", "heading hold: yaw-rate correction per rad of "
+    heading_gain: float = _p(16.0, "1/rad", "heading hold: yaw-rate correction per rad of "
                                            "error, in units of the gait's yaw-rate limit")
-    heading_max: float = _p(0.8, "", "heading hold: the largest correction, in units of "
+    heading_max: float = _p(1.6, "", "heading hold: the largest correction, in units of "
                                      "the gait's yaw-rate limit")
     level: bool = _p(False, "", "level the body from the IMU roll and pitch")
     level_kp: float = _p(3.0, "", "levelling P: body tilt corrected per rad of roll/pitch")
-    level_ki: float = _p(4.0, "1/s", "levelling I: tilt corrected per rad s")
-    level_deadband: float = _p(0.005, "rad", "levelling: roll and pitch within it are 0")
+    level_ki: float = _p(8.0, "1/s", "levelling I: tilt corrected per rad s")
+    level_deadband: float = _p(0.0, "rad", "levelling: roll and pitch within it are 0")
     level_i_max: float = _p(0.1, "rad", "levelling: integral clamp")
     level_max: float = _p(0.5, "lifts", "levelling: the largest offset of one leg")
 

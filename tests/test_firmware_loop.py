@@ -66,3 +66,16 @@ def test_a_steered_firmware_walk_matches_the_bus():
     assert np.array_equal(bus["goals"], fw["goals"])
     assert m["velocity_body_m_s"] == pytest.approx(c[:2], rel=0.2)
     assert m["yaw_rate_deg_s"] == pytest.approx(np.degrees(c[2]), rel=0.15)
+
+
+def test_body_feedback_in_the_loop_matches_the_bus():
+    """Heading hold and levelling on: the firmware reads the simulated IMU from the
+    node's registers and sends the goals the host controller sends over the bus."""
+    from hexapod import Params
+    par = Params(heading_hold=True, level=True)
+    runs = [run_walk(Walk(period=8, seconds=3, terrain=Terrain("rough", 2), params=par,
+                          controller=c)) for c in ("bus", "firmware")]
+    (bus, _), (fw, _) = runs
+    assert np.array_equal(bus["goals"], fw["goals"])
+    assert np.abs(fw["dz_level"]).max() > 0.05 and np.abs(fw["yaw_correction"]).max() > 0
+    assert not (fw["flags"] & 16).any()  # every IMU reading taken

@@ -19,6 +19,7 @@ IK_C, IK_PY = "csrc/hx_ik.c", "hexapod/reference/hx_ik.py"
 FORCE_C, FORCE_PY = "csrc/hx_force.c", "hexapod/reference/hx_force.py"
 CTRL_C, CTRL_PY = "csrc/hx_ctrl.c", "hexapod/reference/hx_ctrl.py"
 CMD_C, CMD_PY = "csrc/hx_cmd.c", "hexapod/reference/hx_cmd.py"
+BODY_C, BODY_PY = "csrc/hx_body.c", "hexapod/reference/hx_body.py"
 DXL_C, DXL_PY = "csrc/dxl.c", "hexapod/reference/dxl.py"
 CORE_TESTS = ["tests/test_golden.py", "tests/test_identity.py", "tests/test_gaits.py",
               "tests/test_cpg.py", "tests/test_force.py", "tests/test_kinematics.py",
@@ -28,6 +29,7 @@ BUS_TESTS = ["tests/test_dxl.py", "tests/test_bus.py", "tests/test_faults.py"]
 SIM_TESTS = ["tests/test_sim.py", "tests/test_metrics.py", "tests/test_video.py"]
 STEER_TESTS = ["tests/test_steering.py", "tests/test_golden.py", "tests/test_steering_sim.py"]
 FW_TESTS = ["tests/test_firmware.py"]
+BODY_TESTS = ["tests/test_body.py", "tests/test_golden.py", "tests/test_body_sim.py"]
 
 MUTATIONS = [
     # --- CPG (docs/spec.md section 2) -----------------------------------------------
@@ -270,5 +272,38 @@ MUTATIONS = [
         "return None if r is None else (r[0], r[1])")], FW_TESTS),
     M("fw-leg-fault-c", "firmware", "the overloaded leg's torque not cut (firmware only)",
       [("firmware/main.c", "            torque((uint8_t)(3 * leg + j + 1), 0);", "            torque((uint8_t)(3 * leg + j + 1), 1);")],
+      FW_TESTS),
+    # --- body-level feedback (docs/spec.md section 11) -------------------------------
+    M("body-heading-sign-both", "both", "heading error with its sign flipped",
+      both(BODY_C, "wrap(st->hh_target - wrap(yaw))", "wrap(wrap(yaw) - st->hh_target)",
+           BODY_PY, "_wrap(st.hh_target - _wrap(yaw))", "_wrap(_wrap(yaw) - st.hh_target)"),
+      BODY_TESTS),
+    M("body-heading-fixed-both", "both", "the held heading ignores the commanded yaw rate",
+      both(BODY_C, "(st->cmd_on ? st->cmd[2] : 0.0) * par->dt", "0.0 * par->dt",
+           BODY_PY, "(st.cmd[2] if st.cmd_on else 0.0) * par.dt", "0.0 * par.dt"), BODY_TESTS),
+    M("body-level-roll-sign-both", "both", "levelling pushes the high side down in roll",
+      both(BODY_C, "(st->foot_x[leg] - st->lv_cx) * st->lv_u[0]) * st->inv_lift",
+           "(st->lv_cx - st->foot_x[leg]) * st->lv_u[0]) * st->inv_lift",
+           BODY_PY, "(st.foot_x[leg] - st.lv_cx) * st.lv_u[0]) * st.inv_lift",
+           "(st.lv_cx - st.foot_x[leg]) * st.lv_u[0]) * st.inv_lift"), BODY_TESTS),
+    M("body-level-in-swing-both", "both", "levelling offsets swing legs too",
+      both(BODY_C, "    if (!swing)\n        goal = clampd(", "    if (swing || !swing)\n        goal = clampd(",
+           BODY_PY, "    if not swing:\n        goal = _clamp(", "    if True:\n        goal = _clamp("),
+      BODY_TESTS),
+    M("body-deadband-both", "both", "deadband ignored",
+      both(BODY_C, "static double deadband(double e, double d) { return e > d ? e - d : e < -d ? e + d : 0.0; }",
+           "static double deadband(double e, double d) { return d == d ? e : 0.0; }",
+           BODY_PY, "return e - d if e > d else e + d if e < -d else 0.0", "return e"), BODY_TESTS),
+    M("body-level-jump-both", "both", "levelling offset jumps to its goal (no rate limit)",
+      both(BODY_C, "st->dzl[leg] = d > st->up ? st->dzl[leg] + st->up : d < -st->up ? st->dzl[leg] - st->up : goal;",
+           "st->dzl[leg] = d == d ? goal : goal;",
+           BODY_PY, "st.dzl[leg] = st.dzl[leg] + st.up if d > st.up else st.dzl[leg] - st.up if d < -st.up else goal",
+           "st.dzl[leg] = goal"), BODY_TESTS),
+    M("body-imu-range-c", "C", "IMU readings beyond 2 pi accepted (C only)",
+      [(BODY_C, "return hx_isfinite(a) && a >= -TWO_PI && a <= TWO_PI;", "return hx_isfinite(a);")],
+      BODY_TESTS),
+    M("fw-imu-order-c", "firmware", "roll and pitch registers swapped (firmware only)",
+      [("firmware/main.c", "in.roll = node ? node_value(6,", "in.roll = node ? node_value(7,"),
+       ("firmware/main.c", "in.pitch = node ? node_value(7,", "in.pitch = node ? node_value(6,")],
       FW_TESTS),
 ]

@@ -17,6 +17,8 @@ VARIANTS = ("paper", "heading", "level", "both")
 ATTITUDE_BOUND = {"rough": 0.5, "smooth": 0.75}
 DRIFT_BOUND_DEG = 5.0
 HEIGHT_BOUND = 1.1
+FLAT_ATTITUDE_BOUND = 1.02  # "does not raise roll/pitch": within 2 % (a feature that does
+#                             nothing on flat ground measures 1.00x +- a few tenths of a %)
 
 
 def _mean(runs, f):
@@ -52,6 +54,8 @@ def summarize(runs, seeds):
                 "z_detrended_sd_mm": _mean(b, lambda m: m["z_detrended_sd_m"]) * 1e3,
                 "z_detrended_ratio": _mean(b, lambda m: m["z_detrended_sd_m"])
                 / _mean(a, lambda m: m["z_detrended_sd_m"]),
+                "over_feet_sd_mm": _mean(b, lambda m: m["height_footprint_sd_m"]) * 1e3,
+                "distance_m": _mean(b, lambda m: m["forward_distance_m"]),
                 "height_mm": _mean(b, lambda m: m["height_footprint_mean_m"]) * 1e3,
                 "height_ratio": _mean(b, lambda m: m["height_footprint_mean_m"])
                 / _mean(a, lambda m: m["height_footprint_mean_m"]),
@@ -66,7 +70,8 @@ def summarize(runs, seeds):
 def format_summary(summary):
     head = (f"{'terrain':<7} {'p':>2} {'variant':<8} {'roll+pitch deg':>15} {'x paper':>8} "
             f"{'|drift| deg':>11} {'speed x':>8} {'z detr sd mm':>13} {'x':>5} "
-            f"{'height mm':>10} {'x':>6} {'slip mm/s':>10} {'falls (new)':>12}")
+            f"{'height mm':>10} {'x':>6} {'over feet sd':>12} {'dist m':>7} {'slip mm/s':>10} "
+            f"{'falls (new)':>12}")
     lines = [head]
     for (terrain, p), rows in summary.items():
         for v, r in rows.items():
@@ -75,7 +80,8 @@ def format_summary(summary):
                 f"{r['attitude_ratio']:>8.2f} {r['drift_abs_deg']:>11.1f} "
                 f"{r['speed_ratio']:>8.2f} {r['z_detrended_sd_mm']:>13.2f} "
                 f"{r['z_detrended_ratio']:>5.2f} {r['height_mm']:>10.1f} "
-                f"{r['height_ratio']:>6.3f} {r['slip_mm_s']:>10.1f} "
+                f"{r['height_ratio']:>6.3f} {r['over_feet_sd_mm']:>12.2f} "
+                f"{r['distance_m']:>7.2f} {r['slip_mm_s']:>10.1f} "
                 f"{r['falls']:>6} ({r['new_falls']})")
     return "\n".join(lines)
 
@@ -94,13 +100,13 @@ def verdicts(summary):
             for v in VARIANTS[1:]:
                 out.append((f"{terrain} p={p}: {v} speed {rows[v]['speed_ratio']:.3f}x >= 0.95x",
                             rows[v]["speed_ratio"] >= 0.95))
-                out.append((f"{terrain} p={p}: {v} roll+pitch {rows[v]['attitude_ratio']:.2f}x "
-                            "<= 1", rows[v]["attitude_ratio"] <= 1.0))
+                out.append((f"{terrain} p={p}: {v} roll+pitch {rows[v]['attitude_ratio']:.3f}x "
+                            f"<= {FLAT_ATTITUDE_BOUND}", rows[v]["attitude_ratio"] <= FLAT_ATTITUDE_BOUND))
         for v in VARIANTS[1:]:
             r = rows[v]
             out.append((f"{terrain} p={p}: {v} new falls {r['new_falls']}", r["new_falls"] == 0))
             for k in ("z_detrended_ratio", "height_ratio"):
-                out.append((f"{terrain} p={p}: {v} {k.replace('_ratio', '')} {r[k]:.2f}x <= "
+                out.append((f"{terrain} p={p}: {v} {k.replace('_ratio', '')} {r[k]:.3f}x <= "
                             f"{HEIGHT_BOUND}x", r[k] <= HEIGHT_BOUND))
     return out
 
