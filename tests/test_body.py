@@ -119,7 +119,8 @@ def test_heading_error_wraps_and_the_target_follows_the_command(core):
     par = P.replace(heading_hold=True)
     # held at +pi - 0.01; the IMU reads -pi + 0.01, 0.02 rad further left: a small error
     r = hold(core, par, np.r_[np.full(10, math.pi - 0.01), np.full(290, -math.pi + 0.01)])
-    assert r["yaw_correction"][-1] < 0 and abs(r["yaw_correction"][-1]) < 0.1
+    lim = command.command_limits(par, 5)["yaw_rate_rad_s"]
+    assert r["yaw_correction"][-1] == pytest.approx(-par.heading_gain * lim * 0.02)
     # commanded 0.2 rad/s and turning at exactly that: no correction beyond rounding
     t = np.arange(300) * P.dt
     yaw = (0.2 * t + math.pi) % (2 * math.pi) - math.pi
@@ -164,10 +165,18 @@ def test_levelling_pushes_the_low_side_down(core):
         else:  # nose up: front feet lift, hind feet push down
             assert (dz[stance & front] > 0).all() and (dz[stance & hind] < 0).all()
         assert (dz[~stance] >= -par.level_max).all()
-    # within the deadband: nothing
+    # within the deadband: nothing; beyond it, only the excess counts
+    par = par.replace(level_deadband=0.01, level_ki=0.0)
     imu = np.tile([0.9 * par.level_deadband, -0.9 * par.level_deadband, 0.0], (400, 1))
     r = core.Controller(par, 5).run(np.full((400, NLEGS), LOAD), imu=imu)
     assert not r["dz_level"].any()
+    imu[:, 0], imu[:, 1] = par.level_deadband + 0.02, 0.0
+    beyond = core.Controller(par, 5).run(np.full((400, NLEGS), LOAD), imu=imu)
+    imu[:, 0] = 0.02
+    plain = core.Controller(par.replace(level_deadband=0.0), 5).run(
+        np.full((400, NLEGS), LOAD), imu=imu)
+    assert np.allclose(beyond["dz_level"], plain["dz_level"], rtol=1e-9, atol=1e-12)
+    assert beyond["dz_level"].any()
 
 
 def test_levelling_offset_never_jumps(core):
