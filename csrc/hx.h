@@ -76,6 +76,7 @@ typedef struct {
     int level;                       /* 1: level the body from the IMU roll and pitch */
     double level_kp, level_ki;       /* PI: tilt per rad, tilt per rad s */
     double level_deadband, level_i_max; /* rad */
+    double level_tau;                /* low-pass time constant on roll and pitch, s */
     double level_max;                /* each leg's levelling offset, units of lift */
 } hx_params;
 
@@ -145,6 +146,7 @@ typedef struct {
     double yaw_corr;                 /* the yaw-rate correction, rad/s */
     double lv_i[2], lv_u[2];         /* levelling integral and output (roll, pitch) */
     double lv_cx, lv_cy;             /* levelling's pivot: the stance feet's centroid, m */
+    double lv_a, lv_f[2];            /* the low-pass's step dt / (tau + dt), its state */
     double inv_lift;                 /* 1 / lift (levelling only) */
     double dzl[HX_LEGS];             /* each leg's levelling offset, units of lift */
 } hx_state;

@@ -6,7 +6,8 @@
  * advanced by the commanded yaw rate each step; its wrapped error adds a yaw rate,
  * gain x error, at most heading_max, both in units of the gait's yaw-rate limit, to the
  * command, through the command's reach scaling and rate limit (hx_cmd.c).
- * Levelling: roll and pitch beyond a deadband feed a PI with a clamped integral; its
+ * Levelling: roll and pitch, low-passed (first order, level_tau), beyond a deadband feed
+ * a PI with a clamped integral; its
  * output u is the tilt the stance feet correct, each by its lever from the stance feet's
  * centroid (cx, cy): a foot at (x, y) in the body frame moves by (y - cy) u_pitch -
  * (x - cx) u_roll (the low side's feet push down, the others lift as much: the body
@@ -51,6 +52,8 @@ void hx_body_init(hx_state *st)
     st->lv_i[0] = st->lv_i[1] = st->lv_u[0] = st->lv_u[1] = 0.0;
     st->lv_cx = st->lv_cy = 0.0;
     st->inv_lift = st->par.level ? hx_div(1.0, st->par.lift) : 0.0;
+    st->lv_a = hx_div(st->par.dt, st->par.level_tau + st->par.dt);
+    st->lv_f[0] = st->lv_f[1] = 0.0;
     hx_body_set_period(st);
 }
 
@@ -87,9 +90,14 @@ static unsigned level(hx_state *st, double roll, double pitch)
     int i;
     if (!angle_ok(roll) || !angle_ok(pitch))
         return HX_FLAG_IMU_REJECTED;
-    e[0] = deadband(wrap(roll), par->level_deadband);
-    e[1] = deadband(wrap(pitch), par->level_deadband);
+    e[0] = wrap(roll);
+    e[1] = wrap(pitch);
     for (i = 0; i < 2; i++) {
+        if (par->level_tau > 0.0) { /* the IMU low-passed: a bounded loop bandwidth */
+            st->lv_f[i] += st->lv_a * (e[i] - st->lv_f[i]);
+            e[i] = st->lv_f[i];
+        }
+        e[i] = deadband(e[i], par->level_deadband);
         st->lv_i[i] = clampd(st->lv_i[i] + par->level_ki * e[i] * par->dt, par->level_i_max);
         st->lv_u[i] = par->level_kp * e[i] + st->lv_i[i];
     }

@@ -59,6 +59,7 @@ cdef extern from "hx.h":
         int level
         double level_kp, level_ki
         double level_deadband, level_i_max
+        double level_tau
         double level_max
 
     ctypedef struct hx_inputs:

@@ -38,6 +38,41 @@ FB_COLOURS = {1: "#fdd0a2", 2: "#e5f5e0", 3: "#c6dbef", 4: "#dadaeb"}  # S1..S4
 FB_NAMES = {1: "S1 fast depress", 2: "S2 hold", 3: "S3 slow elevate", 4: "S4 slow depress"}
 
 
+def body_feedback_figure(log, params, title, save):
+    """Heading hold and levelling (ours): what the IMU said and what each did about it."""
+    import numpy as np
+
+    t = log["t"]
+    fig, (ah, al) = plt.subplots(2, 1, figsize=(10, 5.5), sharex=True)
+    yaw = np.degrees(np.unwrap(log["rpy"][:, 2]) - log["rpy"][0, 2])
+    ah.plot(t, yaw, lw=0.9, color="C0", label="heading from the start (IMU)")
+    ah.set_ylabel("heading (deg)")
+    ac = ah.twinx()
+    ac.plot(t, np.degrees(log["yaw_correction"]), lw=0.8, color="C3",
+            label="heading hold's yaw-rate correction")
+    ac.set_ylabel("correction (deg/s)")
+    ah.legend(*[a + b for a, b in zip(ah.get_legend_handles_labels(),
+                                      ac.get_legend_handles_labels())], fontsize=8,
+              loc="upper right")
+    for i, lab in enumerate(("roll", "pitch")):
+        al.plot(t, np.degrees(log["rpy"][:, i]), lw=0.9, label=lab)
+    al.set_ylabel("angle (deg)")
+    ao = al.twinx()
+    for leg, ls in ((0, "-"), (3, "--"), (2, ":"), (5, "-.")):
+        ao.plot(t, log["dz_level"][:, leg] * params.lift * 1000, lw=0.7, ls=ls, color="0.35",
+                label=f"{LEGS[leg]} levelling offset")
+    ao.set_ylabel("foot offset (mm, + up)")
+    al.legend(*[a + b for a, b in zip(al.get_legend_handles_labels(),
+                                      ao.get_legend_handles_labels())], fontsize=7,
+              loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=6, frameon=False)
+    al.set_xlabel("time (s)")
+    ah.set_title(f"{title}: body-level feedback (ours)"
+                 + ("" if params.heading_hold else ", heading hold off")
+                 + ("" if params.level else ", levelling off"), fontsize=9, loc="left")
+    fig.tight_layout()
+    save(fig, "body")
+
+
 def walk_report(log, params, metrics, outdir, title, terrain=None):
     """The walk's figures (docs/simulation.md lists what each shows). Returns
     {name: file name} of those written."""
@@ -115,6 +150,9 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
         ax.set_title(title + (f", last {ZOOM_S:g} s" if zoom else ""), fontsize=9, loc="left")
         fig.tight_layout()
         save(fig, name)
+
+    if (params.heading_hold or params.level) and "dz_level" in log:
+        body_feedback_figure(log, params, title, save)
 
     series("height", [(body[:, 2] * 1000, "body centre z above z = 0")], "height (mm)")
     series("attitude", [(np.degrees(log["rpy"][:, i]), lab) for i, lab in

@@ -33,6 +33,7 @@ def case(draw):
                        level_ki=draw(st.floats(0.0, 50.0) | gain),
                        level_deadband=draw(st.floats(0.0, 0.05)),
                        level_i_max=draw(st.floats(0.0, 0.5) | gain),
+                       level_tau=draw(st.floats(0.0, 0.5) | gain),
                        level_max=draw(st.floats(0.0, 1.0) | gain),
                        feedback=draw(st.booleans()))
     p0 = draw(st.integers(1, PMAX))

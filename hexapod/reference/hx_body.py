@@ -43,6 +43,8 @@ def hx_body_init(st):
     st.lv_u = [0.0, 0.0]
     st.lv_cx = st.lv_cy = 0.0
     st.inv_lift = 1.0 / st.par.lift if st.par.level else 0.0
+    st.lv_a = st.par.dt / (st.par.level_tau + st.par.dt)
+    st.lv_f = [0.0, 0.0]
     hx_body_set_period(st)
 
 
@@ -71,8 +73,12 @@ def _level(st, roll, pitch):
     par = st.par
     if not _angle_ok(roll) or not _angle_ok(pitch):
         return FLAG_IMU_REJECTED
-    e = (_deadband(_wrap(roll), par.level_deadband), _deadband(_wrap(pitch), par.level_deadband))
+    e = [_wrap(roll), _wrap(pitch)]
     for i in range(2):
+        if par.level_tau > 0.0:  # the IMU low-passed: a bounded loop bandwidth
+            st.lv_f[i] += st.lv_a * (e[i] - st.lv_f[i])
+            e[i] = st.lv_f[i]
+        e[i] = _deadband(e[i], par.level_deadband)
         st.lv_i[i] = _clamp(st.lv_i[i] + par.level_ki * e[i] * par.dt, par.level_i_max)
         st.lv_u[i] = par.level_kp * e[i] + st.lv_i[i]
     return 0
