@@ -20,6 +20,7 @@
 
 #define TWO_PI (2.0 * HX_PI)
 
+/* an IMU angle; the bound also keeps wrap() to one turn (1e300 - 2 pi is 1e300) */
 static int angle_ok(double a) { return hx_isfinite(a) && a >= -TWO_PI && a <= TWO_PI; }
 
 /* into (-pi, pi], for |a| <= 4 pi */
