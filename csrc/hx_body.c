@@ -6,10 +6,10 @@
  * advanced by the commanded yaw rate each step; its wrapped error adds a yaw rate,
  * gain x error, at most heading_max, both in units of the gait's yaw-rate limit, to the
  * command, through the command's reach scaling and rate limit (hx_cmd.c).
- * Levelling: roll and pitch, low-passed (first order, level_tau), beyond a deadband feed
- * a PI with a clamped integral; its
- * output u is the tilt the stance feet correct, each by its lever from the stance feet's
- * centroid (cx, cy): a foot at (x, y) in the body frame moves by (y - cy) u_pitch -
+ * Levelling: roll and pitch (low-passed if level_tau > 0) beyond a deadband feed a PI
+ * with a clamped integral; its output u is the tilt the stance feet correct, each by its
+ * lever from the stance feet's centroid (cx, cy): a foot at (x, y) in the body frame
+ * moves by (y - cy) u_pitch -
  * (x - cx) u_roll (the low side's feet push down, the others lift as much: the body
  * turns about its support and does not rise), in units of lift, at most level_max,
  * added to the force-feedback offset (hx_ctrl.c).

@@ -31,7 +31,7 @@ void hx_params_default(hx_params *par)
         .servo_steps = 1024,
         .foot_k = 1500.0, .foot_c = 20.0, .foot_travel = 0.01,
         .heading_hold = 0, .heading_gain = 16.0, .heading_max = 1.6,
-        .level = 0, .level_kp = 3.0, .level_ki = 8.0, .level_deadband = 0.0,
+        .level = 0, .level_kp = 3.0, .level_ki = 8.0, .level_deadband = 0.0025,
         .level_i_max = 0.1, .level_tau = 0.0, .level_max = 0.5,
     };
     *par = d;

@@ -128,7 +128,7 @@ class Params:
     level: bool = _p(False, "", "level the body from the IMU roll and pitch")
     level_kp: float = _p(3.0, "", "levelling P: body tilt corrected per rad of roll/pitch")
     level_ki: float = _p(8.0, "1/s", "levelling I: tilt corrected per rad s")
-    level_deadband: float = _p(0.0, "rad", "levelling: roll and pitch within it are 0")
+    level_deadband: float = _p(0.0025, "rad", "levelling: roll and pitch within it are 0")
     level_i_max: float = _p(0.1, "rad", "levelling: integral clamp")
     level_tau: float = _p(0.0, "s", "levelling: low-pass time constant on roll and pitch")
     level_max: float = _p(0.5, "lifts", "levelling: the largest offset of one leg")
