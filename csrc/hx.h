@@ -78,6 +78,7 @@ typedef struct {
     double level_deadband, level_i_max; /* rad */
     double level_tau;                /* low-pass time constant on roll and pitch, s */
     double level_max;                /* each leg's levelling offset, units of lift */
+    double level_rate;               /* its change per stance step, lifts (<= 2/W) */
 } hx_params;
 
 typedef struct {

@@ -130,19 +130,22 @@ unsigned hx_body_step(hx_state *st, const hx_inputs *in)
     return rejected;
 }
 
-/* leg's levelling offset this step: towards its lever's share in stance, back to 0 in
- * swing, by at most the swing's own rate (2/W per step) either way: no target jumps */
+/* leg's levelling offset this step: towards its lever's share in stance by at most
+ * level_rate per step, back to 0 in swing by at most the swing's own 2/W (section 6's
+ * return to the path) and never faster than that either way: no target jumps */
 double hx_body_level(hx_state *st, int leg, int swing)
 {
     const hx_params *par = &st->par;
-    double goal = 0.0, d;
+    double goal = 0.0, d, r = st->up;
     if (!par->level)
         return 0.0;
+    if (!swing && par->level_rate < r)
+        r = par->level_rate;
     if (!swing)
         goal = clampd(((st->foot_y[leg] - st->lv_cy) * st->lv_u[1] -
                        (st->foot_x[leg] - st->lv_cx) * st->lv_u[0]) * st->inv_lift,
                       par->level_max);
     d = goal - st->dzl[leg];
-    st->dzl[leg] = d > st->up ? st->dzl[leg] + st->up : d < -st->up ? st->dzl[leg] - st->up : goal;
+    st->dzl[leg] = d > r ? st->dzl[leg] + r : d < -r ? st->dzl[leg] - r : goal;
     return st->dzl[leg];
 }

@@ -61,6 +61,7 @@ cdef extern from "hx.h":
         double level_deadband, level_i_max
         double level_tau
         double level_max
+        double level_rate
 
     ctypedef struct hx_inputs:
         double force[6]

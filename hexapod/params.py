@@ -132,6 +132,8 @@ class Params:
     level_i_max: float = _p(0.1, "rad", "levelling: integral clamp")
     level_tau: float = _p(0.0, "s", "levelling: low-pass time constant on roll and pitch")
     level_max: float = _p(0.5, "lifts", "levelling: the largest offset of one leg")
+    level_rate: float = _p(1.0, "lifts/step", "levelling: the largest change of a stance "
+                                              "leg's offset per step (at most 2/W)")
 
     @classmethod
     def describe(cls):
@@ -185,7 +187,7 @@ class Params:
         if not self.dz_min <= 0.0 <= self.dz_max:
             raise ValueError("dz_min <= 0 <= dz_max required")
         for name in ("heading_gain", "heading_max", "level_kp", "level_ki", "level_deadband",
-                     "level_i_max", "level_tau", "level_max"):
+                     "level_i_max", "level_tau", "level_max", "level_rate"):
             if not 0.0 <= getattr(self, name) <= MAX_GAIN:
                 raise ValueError(f"{name} must be in [0, {MAX_GAIN:g}]")
         if self.heading_hold and self.model != MODEL_IK:

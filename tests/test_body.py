@@ -35,6 +35,7 @@ def case(draw):
                        level_i_max=draw(st.floats(0.0, 0.5) | gain),
                        level_tau=draw(st.floats(0.0, 0.5) | gain),
                        level_max=draw(st.floats(0.0, 1.0) | gain),
+                       level_rate=draw(st.floats(0.0, 0.3) | gain),
                        feedback=draw(st.booleans()))
     p0 = draw(st.integers(1, PMAX))
     periods = np.full(STEPS, p0, np.int32)

@@ -109,11 +109,14 @@ def hx_body_level(st, leg, swing):
     par = st.par
     if not par.level:
         return 0.0
+    r = st.up
+    if not swing and par.level_rate < r:
+        r = par.level_rate
     goal = 0.0
     if not swing:
         goal = _clamp(((st.foot_y[leg] - st.lv_cy) * st.lv_u[1]
                        - (st.foot_x[leg] - st.lv_cx) * st.lv_u[0]) * st.inv_lift,
                       par.level_max)
     d = goal - st.dzl[leg]
-    st.dzl[leg] = st.dzl[leg] + st.up if d > st.up else st.dzl[leg] - st.up if d < -st.up else goal
+    st.dzl[leg] = st.dzl[leg] + r if d > r else st.dzl[leg] - r if d < -r else goal
     return st.dzl[leg]

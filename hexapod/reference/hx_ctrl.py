@@ -76,7 +76,7 @@ def hx_params_check(par):
             and _nonneg(par.tibia_mass) and _nonneg(par.foot_mass)
             and all(_gain(v) for v in (par.heading_gain, par.heading_max, par.level_kp,
                                        par.level_ki, par.level_deadband, par.level_i_max,
-                                       par.level_tau, par.level_max))
+                                       par.level_tau, par.level_max, par.level_rate))
             and not (par.heading_hold and par.model != MODEL_IK)
             and not (par.level and not _pos(par.lift))
             and par.latch_reset in (0, 1) and par.feedback in (0, 1)
