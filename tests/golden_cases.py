@@ -72,12 +72,13 @@ CASES = {
     # body-level feedback (ours, section 11): on, with and without a command, and off
     # with the IMU fed (it must change nothing then)
     "body-5": (Params(**BODY), 5, forces(52), None, None, imu(52)),
-    "body-steer-switch-8-4": (Params(**BODY, level_ki=40.0, level_kp=1.0, level_tau=0.1), 8, forces(84),
+    "body-steer-switch-8-4": (Params(**BODY, level_ki=40.0, level_kp=1.0, level_tau=0.1), 8,
+                              forces(84),
                               schedule((0, 8), (500, 4)),
                               commands((100, 0.0, 0.04, 0.2), (400, 0.02, 0.0, -0.1)), imu(84)),
     "body-heading-only-4": (Params(heading_hold=True), 4, forces(44), None, None, imu(44)),
-    "body-level-only-9": (Params(level=True, feedback=False), 9, forces(94), None, None,
-                          imu(94)),
+    "body-level-only-9": (Params(level=True, feedback=False, level_rate=0.03), 9, forces(94),
+                          None, None, imu(94)),
     "body-off-imu-6": (Params(), 6, forces(6), None, None, imu(6)),
 }
 

@@ -10,7 +10,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from hexapod import Params, _core, command, reference
-from hexapod.params import FLAG_CMD_SATURATED, FLAG_IMU_REJECTED, MAX_GAIN, MODEL_FORWARD, NLEGS, PMAX
+from hexapod.params import (FLAG_CMD_SATURATED, FLAG_IMU_REJECTED, MAX_GAIN, MODEL_FORWARD,
+                            NLEGS, PMAX)
 
 from .conftest import assert_runs_identical
 

@@ -130,7 +130,8 @@ def same_bits(a, b):
 # zeros, alternating, around the halves of a word; exponents at both ends of the range
 PATTERNS = (0, 1, 2, 2**52 - 1, 2**52 - 2, 2**51, 2**51 - 1, 2**26, 2**26 - 1,
             0x5555555555555, 0xAAAAAAAAAAAAA)
-EDGES = [from_bits(e << 52 | m) for m in PATTERNS for e in (1, 2, 100, 1022, 1023, 1024, 2045, 2046)]
+EDGES = [from_bits(e << 52 | m) for m in PATTERNS
+         for e in (1, 2, 100, 1022, 1023, 1024, 2045, 2046)]
 EDGES += [math.nextafter(v, 0.0) for v in EDGES] + [0.0, -0.0, 5e-324, 2.0**-1022 - 5e-324,
                                                      INF, -INF, NAN, -1.0, -5e-324]
 

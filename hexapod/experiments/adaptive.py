@@ -29,7 +29,7 @@ def attitude(m):
     return m["roll_rms_deg"] + m["pitch_rms_deg"]
 
 
-def summarize(runs, seeds):
+def summarize(runs):
     """{(terrain, period): {variant: row}} with each row's means over the seeds and its
     ratios to the paper controller's (paired: the same seeds), falls and new falls."""
     by = {}
@@ -50,7 +50,8 @@ def summarize(runs, seeds):
                 "attitude_deg": _mean(b, attitude),
                 "attitude_ratio": _mean(b, attitude) / _mean(a, attitude),
                 "drift_abs_deg": _mean(b, lambda m: abs(m["heading_drift_deg"])),
-                "speed_ratio": _mean(b, lambda m: m["speed_m_s"]) / _mean(a, lambda m: m["speed_m_s"]),
+                "speed_ratio": _mean(b, lambda m: m["speed_m_s"])
+                / _mean(a, lambda m: m["speed_m_s"]),
                 "z_detrended_sd_mm": _mean(b, lambda m: m["z_detrended_sd_m"]) * 1e3,
                 "z_detrended_ratio": _mean(b, lambda m: m["z_detrended_sd_m"])
                 / _mean(a, lambda m: m["z_detrended_sd_m"]),
@@ -92,16 +93,18 @@ def verdicts(summary):
     for (terrain, p), rows in summary.items():
         if terrain in ATTITUDE_BOUND:
             b = ATTITUDE_BOUND[terrain]
-            out.append((f"{terrain} p={p}: levelling roll+pitch {rows['level']['attitude_ratio']:.2f}"
-                        f"x <= {b}x", rows["level"]["attitude_ratio"] <= b))
+            ratio = rows["level"]["attitude_ratio"]
+            out.append((f"{terrain} p={p}: levelling roll+pitch {ratio:.2f}x <= {b}x",
+                        ratio <= b))
             out.append((f"{terrain} p={p}: both |drift| {rows['both']['drift_abs_deg']:.1f} deg "
                         f"< {DRIFT_BOUND_DEG:g}", rows["both"]["drift_abs_deg"] < DRIFT_BOUND_DEG))
         else:
             for v in VARIANTS[1:]:
                 out.append((f"{terrain} p={p}: {v} speed {rows[v]['speed_ratio']:.3f}x >= 0.95x",
                             rows[v]["speed_ratio"] >= 0.95))
-                out.append((f"{terrain} p={p}: {v} roll+pitch {rows[v]['attitude_ratio']:.3f}x "
-                            f"<= {FLAT_ATTITUDE_BOUND}", rows[v]["attitude_ratio"] <= FLAT_ATTITUDE_BOUND))
+                ratio = rows[v]["attitude_ratio"]
+                out.append((f"{terrain} p={p}: {v} roll+pitch {ratio:.3f}x <= "
+                            f"{FLAT_ATTITUDE_BOUND}", ratio <= FLAT_ATTITUDE_BOUND))
         for v in VARIANTS[1:]:
             r = rows[v]
             out.append((f"{terrain} p={p}: {v} new falls {r['new_falls']}", r["new_falls"] == 0))
@@ -115,7 +118,8 @@ def summary_figure(summary, path):
     from .. import plots  # noqa: F401  (selects the Agg backend)
     import matplotlib.pyplot as plt
 
-    panels = [("attitude_ratio", "roll + pitch rms, x paper"), ("drift_abs_deg", "|heading drift|, deg"),
+    panels = [("attitude_ratio", "roll + pitch rms, x paper"),
+              ("drift_abs_deg", "|heading drift|, deg"),
               ("z_detrended_ratio", "z detrended sd, x paper"), ("speed_ratio", "speed, x paper")]
     groups = list(summary)
     fig, axes = plt.subplots(1, len(panels), figsize=(3.6 * len(panels), 3.4))
@@ -148,7 +152,7 @@ def adaptive(engine, seeds=20, seconds=20.0, outdir="out/experiments"):
                     label="adaptive")
     if res["failed"]:
         raise RunsFailed(f"{len(res['failed'])} runs failed, first {res['failed'][0]}")
-    summary = summarize(res["runs"], seeds)
+    summary = summarize(res["runs"])
     pairs = [p for p in pair([r for r in res["runs"] if r["config"]["terrain"] != "flat"],
                              "body") if p["other"] == "both"]
     fig = summary_figure(summary, os.path.join(outdir, "adaptive.png"))
