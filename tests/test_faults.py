@@ -351,7 +351,7 @@ def cpu_seconds(pid):
 def test_broken_pipe_and_ctrl_c_print_no_traceback():
     r = subprocess.run(" ".join(HEXAPOD) + " gaits --period 4 --out '' | head -1", shell=True,
                        capture_output=True, text=True, timeout=60)
-    assert r.stderr == "" and r.stdout.startswith("p = 4")
+    assert r.stderr == "" and r.stdout.startswith("p = 4"), (r.stdout, r.stderr)
     p = subprocess.Popen(HEXAPOD + ["walk", "--seconds", "60", "--out", ""],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     # the signal once the walk is under way: after 2 s of the child's own CPU time (its
@@ -361,7 +361,8 @@ def test_broken_pipe_and_ctrl_c_print_no_traceback():
         time.sleep(0.1)
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=30)
-    assert p.returncode == 130 and err.strip().splitlines()[-1] == "interrupted", err
+    assert p.returncode == 130 and err.strip().splitlines()[-1] == "interrupted", (
+        p.returncode, err)
     assert "Traceback" not in err
 
 
