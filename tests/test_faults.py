@@ -352,8 +352,11 @@ def test_broken_pipe_and_ctrl_c_print_no_traceback():
     r = subprocess.run(" ".join(HEXAPOD) + " gaits --period 4 --out '' | head -1", shell=True,
                        capture_output=True, text=True, timeout=60)
     assert r.stderr == "" and r.stdout.startswith("p = 4"), (r.stdout, r.stderr)
+    # SIGINT as a terminal gives it: a suite started in the background (`nohup ... &`)
+    # runs with SIGINT ignored, and a child would inherit that and never see the signal
     p = subprocess.Popen(HEXAPOD + ["walk", "--seconds", "60", "--out", ""],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     # the signal once the walk is under way: after 2 s of the child's own CPU time (its
     # start-up takes under 1 s), not after a wall-clock guess a loaded machine can beat
     deadline = time.monotonic() + 60
