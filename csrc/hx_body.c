@@ -61,8 +61,7 @@ void hx_body_init(hx_state *st)
 /* the yaw rate at which the furthest foot strides the paper's stride per stance */
 void hx_body_set_period(hx_state *st)
 {
-    int n = (st->p - 1) * (2 * st->p + 1);
-    double t = (double)(n < 1 ? 1 : n) * st->par.dt * st->foot_r;
+    double t = (double)hx_stance_steps(st) * st->par.dt * st->foot_r;
     st->yaw_lim = t > 0.0 ? hx_div(st->par.stride, t) : 0.0;
 }
 

@@ -10,7 +10,7 @@
 #include "hx_math.h"
 #include "hx_stages.h"
 
-static int stance_steps(const hx_state *st)
+int hx_stance_steps(const hx_state *st)
 {
     int n = (st->p - 1) * (2 * st->p + 1); /* p = 1 has none */
     return n < 1 ? 1 : n;
@@ -43,7 +43,7 @@ static void leg_strides(hx_state *st)
 
 static void velocity(hx_state *st)
 {
-    double t = (double)stance_steps(st) * st->par.dt;
+    double t = (double)hx_stance_steps(st) * st->par.dt;
     int i;
     for (i = 0; i < 3; i++)
         st->cmd_vel[i] = hx_div(st->cmd_stride[i], t);
@@ -54,7 +54,7 @@ static void velocity(hx_state *st)
  * reach */
 void hx_cmd_goal(hx_state *st)
 {
-    double t = (double)stance_steps(st) * st->par.dt, r = st->par.stride, m;
+    double t = (double)hx_stance_steps(st) * st->par.dt, r = st->par.stride, m;
     int i;
     if (st->cmd_on) {
         for (i = 0; i < 3; i++)
@@ -135,7 +135,7 @@ void hx_cmd_step(hx_state *st)
         e[i] = st->cmd_goal[i] - st->cmd_stride[i];
     if (e[0] == 0.0 && e[1] == 0.0 && e[2] == 0.0)
         return;
-    lim = hx_div(st->par.stride, (double)stance_steps(st)); /* one stance step's motion */
+    lim = hx_div(st->par.stride, (double)hx_stance_steps(st)); /* one stance step's motion */
     m = max_leg_sq(st, e);
     if (m > lim * lim) {
         double k = hx_div(lim, hx_sqrt(m));

@@ -160,7 +160,8 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
 {
     const hx_params *par = &st->par;
     unsigned flags = 0u;
-    int leg, i;
+    double sig[HX_LEGS];
+    int sw[HX_LEGS], leg, i;
 
     out->ik_clamped = 0u;
     out->sensor_rejected = 0u;
@@ -169,17 +170,17 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
     hx_post_step(st, st->x1);
     flags |= hx_body_step(st, in);
     hx_cmd_step(st);
-    if (par->level) { /* levelling pivots on this step's stance feet: know them first */
-        int sw[HX_LEGS];
-        for (leg = 0; leg < HX_LEGS; leg++)
-            sw[leg] = hx_post_signal(st, leg) > st->sig_prev[leg];
-        hx_body_pivot(st, sw);
+    for (leg = 0; leg < HX_LEGS; leg++) { /* swing while the leg signal rises */
+        sig[leg] = hx_post_signal(st, leg);
+        sw[leg] = sig[leg] > st->sig_prev[leg];
     }
+    if (par->level) /* levelling pivots on this step's stance feet */
+        hx_body_pivot(st, sw);
 
     for (leg = 0; leg < HX_LEGS; leg++) {
-        double s = hx_post_signal(st, leg), ty, tz, z, lz, f = in->force[leg];
+        double s = sig[leg], ty, tz, z, lz, f = in->force[leg];
         double *foot = out->foot[leg], *q = &out->joints[3 * leg];
-        int swing = s > st->sig_prev[leg];
+        int swing = sw[leg];
         int valid = hx_isfinite(f) && f >= 0.0;
 
         st->sig_prev[leg] = s;

@@ -14,6 +14,7 @@ double hx_post_signal(const hx_state *st, int leg);
 
 void hx_traj(const hx_params *par, double s, int swing, double *ty, double *tz);
 
+int hx_stance_steps(const hx_state *st); /* stance steps per gait cycle, at least 1 */
 void hx_cmd_init(hx_state *st);
 void hx_cmd_set_period(hx_state *st);
 void hx_cmd_step(hx_state *st);

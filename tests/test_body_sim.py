@@ -46,3 +46,27 @@ def test_a_firmware_walk_refuses_other_parameters():
     with pytest.raises(ValueError, match="only heading_hold and level"):
         Walk(controller="firmware", params=Params(level=True, level_kp=1.0))
     Walk(controller="firmware", params=Params(level=True, heading_hold=True))
+
+
+def test_the_adaptive_summary_pairs_seeds_and_counts_new_falls():
+    """hexapod/experiments/adaptive.py on made-up runs: ratios of means over the seeds
+    both variants have, falls that the paper controller did not have on that seed."""
+    from hexapod.experiments.adaptive import VARIANTS, summarize, verdicts
+
+    def run(body, seed, rms, fell=False):
+        m = {"roll_rms_deg": rms, "pitch_rms_deg": rms, "heading_drift_deg": -seed,
+             "speed_m_s": 0.1, "z_detrended_sd_m": 0.004, "height_footprint_sd_m": 0.003,
+             "forward_distance_m": 1.0, "height_footprint_mean_m": 0.11,
+             "stance_slip_mm_s": 10.0, "fell": fell}
+        return {"config": {"terrain": "rough", "period": 5, "body": body, "seed": seed},
+                "metrics": m}
+    runs = [run("paper", s, 2.0, fell=s == 1) for s in (1, 2)]
+    runs += [run(v, s, 0.5, fell=s == 1 or v == "both") for v in VARIANTS[1:] for s in (1, 2)]
+    runs.append(run("level", 3, 0.1))  # no paper run on seed 3: left out of the pairing
+    rows = summarize(runs)[("rough", 5)]
+    assert rows["level"]["seeds"] == 2 and rows["level"]["attitude_ratio"] == 0.25
+    assert rows["level"]["drift_abs_deg"] == 1.5
+    assert (rows["level"]["falls"], rows["level"]["new_falls"]) == (1, 0)
+    assert (rows["both"]["falls"], rows["both"]["new_falls"]) == (2, 1)
+    checks = dict(verdicts({("rough", 5): rows}))
+    assert [ok for what, ok in checks.items() if "new falls" in what] == [True, True, False]

@@ -7,6 +7,7 @@ and in Python. tools/golden.py rewrites the record, for a change that is meant."
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tests.golden_cases import CASES, digests
@@ -28,7 +29,6 @@ def test_the_record_covers_every_case():
 
 def test_the_imu_changes_nothing_with_the_body_feedback_off():
     """The record's case that feeds the IMU with both features off is its paper case."""
-    import numpy as np
     (par, period, forces, *_), (par6, period6, forces6, *_) = CASES["body-off-imu-6"], CASES["p6"]
     assert (par, period) == (par6, period6) and np.array_equal(forces, forces6, equal_nan=True)
     assert GOLDEN["body-off-imu-6"] == GOLDEN["p6"]

@@ -22,7 +22,9 @@ FLAT_ATTITUDE_BOUND = 1.02  # "does not raise roll/pitch": within 2 % (a feature
 
 
 def _mean(runs, f):
-    return float(np.mean([f(m) for m in runs]))
+    """Mean over runs of f(metrics), f a metric's name or a function of the metrics."""
+    get = (lambda m: m[f]) if isinstance(f, str) else f
+    return float(np.mean([get(m) for m in runs]))
 
 
 def attitude(m):
@@ -45,22 +47,22 @@ def summarize(runs):
             ms = variants.get(v, {})
             common = sorted(set(ms) & set(base))
             a, b = [base[s] for s in common], [ms[s] for s in common]
+
+            def ratio(f):
+                return _mean(b, f) / _mean(a, f)
             rows[v] = {
                 "seeds": len(common),
                 "attitude_deg": _mean(b, attitude),
-                "attitude_ratio": _mean(b, attitude) / _mean(a, attitude),
+                "attitude_ratio": ratio(attitude),
                 "drift_abs_deg": _mean(b, lambda m: abs(m["heading_drift_deg"])),
-                "speed_ratio": _mean(b, lambda m: m["speed_m_s"])
-                / _mean(a, lambda m: m["speed_m_s"]),
-                "z_detrended_sd_mm": _mean(b, lambda m: m["z_detrended_sd_m"]) * 1e3,
-                "z_detrended_ratio": _mean(b, lambda m: m["z_detrended_sd_m"])
-                / _mean(a, lambda m: m["z_detrended_sd_m"]),
-                "over_feet_sd_mm": _mean(b, lambda m: m["height_footprint_sd_m"]) * 1e3,
-                "distance_m": _mean(b, lambda m: m["forward_distance_m"]),
-                "height_mm": _mean(b, lambda m: m["height_footprint_mean_m"]) * 1e3,
-                "height_ratio": _mean(b, lambda m: m["height_footprint_mean_m"])
-                / _mean(a, lambda m: m["height_footprint_mean_m"]),
-                "slip_mm_s": _mean(b, lambda m: m["stance_slip_mm_s"]),
+                "speed_ratio": ratio("speed_m_s"),
+                "z_detrended_sd_mm": _mean(b, "z_detrended_sd_m") * 1e3,
+                "z_detrended_ratio": ratio("z_detrended_sd_m"),
+                "over_feet_sd_mm": _mean(b, "height_footprint_sd_m") * 1e3,
+                "distance_m": _mean(b, "forward_distance_m"),
+                "height_mm": _mean(b, "height_footprint_mean_m") * 1e3,
+                "height_ratio": ratio("height_footprint_mean_m"),
+                "slip_mm_s": _mean(b, "stance_slip_mm_s"),
                 "falls": sum(m["fell"] for m in b),
                 "new_falls": sum(m["fell"] and not base[s]["fell"] for s, m in zip(common, b)),
             }

@@ -3,7 +3,7 @@ of csrc/hx_body.c."""
 import math
 
 from ..params import FLAG_IMU_REJECTED, NLEGS
-from .hx_cmd import hx_cmd_goal
+from .hx_cmd import hx_cmd_goal, hx_stance_steps
 from .hx_math import PI, is_finite
 
 TWO_PI = 2.0 * PI
@@ -49,8 +49,7 @@ def hx_body_init(st):
 
 
 def hx_body_set_period(st):
-    n = (st.p - 1) * (2 * st.p + 1)
-    t = float(1 if n < 1 else n) * st.par.dt * st.foot_r
+    t = float(hx_stance_steps(st)) * st.par.dt * st.foot_r
     st.yaw_lim = st.par.stride / t if t > 0.0 else 0.0
 
 

@@ -5,7 +5,7 @@ from ..params import MAX_SPEED, MODEL_IK, NLEGS
 from .hx_math import is_finite
 
 
-def _stance_steps(st):
+def hx_stance_steps(st):
     n = (st.p - 1) * (2 * st.p + 1)  # p = 1 has none
     return 1 if n < 1 else n
 
@@ -32,7 +32,7 @@ def _leg_strides(st):
 
 
 def _velocity(st):
-    t = float(_stance_steps(st)) * st.par.dt
+    t = float(hx_stance_steps(st)) * st.par.dt
     st.cmd_vel = [v / t for v in st.cmd_stride]
 
 
@@ -40,7 +40,7 @@ def hx_cmd_goal(st):
     """The stride the command asks for at the current period (with heading hold: plus its
     yaw-rate correction, on the paper's stride if no command is set), scaled to the legs'
     reach."""
-    t = float(_stance_steps(st)) * st.par.dt
+    t = float(hx_stance_steps(st)) * st.par.dt
     r = st.par.stride
     st.cmd_goal = [c * t for c in st.cmd] if st.cmd_on else [0.0, r, 0.0]
     if st.par.heading_hold:
@@ -92,7 +92,7 @@ def hx_cmd_step(st):
     e = [g - s for g, s in zip(st.cmd_goal, st.cmd_stride)]
     if e[0] == 0.0 and e[1] == 0.0 and e[2] == 0.0:
         return
-    lim = st.par.stride / float(_stance_steps(st))  # one stance step's motion
+    lim = st.par.stride / float(hx_stance_steps(st))  # one stance step's motion
     m = _max_leg_sq(st, e)
     if m > lim * lim:
         k = lim / math.sqrt(m)

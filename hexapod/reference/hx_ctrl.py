@@ -145,12 +145,14 @@ def hx_step(st, force, roll=0.0, pitch=0.0, yaw=0.0):
     hx_post_step(st, st.x1)
     flags |= hx_body_step(st, roll, pitch, yaw)
     hx_cmd_step(st)
-    if par.level:  # levelling pivots on this step's stance feet: know them first
-        hx_body_pivot(st, [hx_post_signal(st, leg) > st.sig_prev[leg] for leg in range(NLEGS)])
+    sig = [hx_post_signal(st, leg) for leg in range(NLEGS)]
+    sw = [sig[leg] > st.sig_prev[leg] for leg in range(NLEGS)]  # swing while it rises
+    if par.level:  # levelling pivots on this step's stance feet
+        hx_body_pivot(st, sw)
     for leg in range(NLEGS):
-        s = hx_post_signal(st, leg)
+        s = sig[leg]
         f = force[leg]
-        swing = s > st.sig_prev[leg]
+        swing = sw[leg]
         valid = is_finite(f) and f >= 0.0
         st.sig_prev[leg] = s
         if not valid:
