@@ -127,6 +127,9 @@ def test_three_body_heights():
     assert m["height_footprint_mean_m"] == pytest.approx(np.mean(log["body"][:, 2] - under))
     assert m["height_footprint_sd_m"] == pytest.approx(np.std(log["body"][:, 2] - under))
     assert under.std() > 0.002  # the feet cross the terrain's heights
+    k = np.arange(n)
+    assert m["ground_detrended_sd_m"] == pytest.approx(
+        np.std(under - np.polyval(np.polyfit(k, under, 1), k)))
 
 
 def test_stance_threshold_is_strict():

@@ -59,6 +59,8 @@ def summarize(runs):
                 "z_detrended_sd_mm": _mean(b, "z_detrended_sd_m") * 1e3,
                 "z_detrended_ratio": ratio("z_detrended_sd_m"),
                 "over_feet_sd_mm": _mean(b, "height_footprint_sd_m") * 1e3,
+                "ground_sd_mm": _mean(b, "ground_detrended_sd_m") * 1e3,
+                "ground_ratio": ratio("ground_detrended_sd_m"),
                 "distance_m": _mean(b, "forward_distance_m"),
                 "height_mm": _mean(b, "height_footprint_mean_m") * 1e3,
                 "height_ratio": ratio("height_footprint_mean_m"),
@@ -73,7 +75,8 @@ def summarize(runs):
 def format_summary(summary):
     head = (f"{'terrain':<7} {'p':>2} {'variant':<8} {'roll+pitch deg':>15} {'x paper':>8} "
             f"{'|drift| deg':>11} {'speed x':>8} {'z detr sd mm':>13} {'x':>5} "
-            f"{'height mm':>10} {'x':>6} {'over feet sd':>12} {'dist m':>7} {'slip mm/s':>10} "
+            f"{'height mm':>10} {'x':>6} {'over feet sd':>12} {'ground sd':>9} {'x':>5} "
+            f"{'dist m':>7} {'slip mm/s':>10} "
             f"{'falls (new)':>12}")
     lines = [head]
     for (terrain, p), rows in summary.items():
@@ -84,6 +87,7 @@ def format_summary(summary):
                 f"{r['speed_ratio']:>8.2f} {r['z_detrended_sd_mm']:>13.2f} "
                 f"{r['z_detrended_ratio']:>5.2f} {r['height_mm']:>10.1f} "
                 f"{r['height_ratio']:>6.3f} {r['over_feet_sd_mm']:>12.2f} "
+                f"{r['ground_sd_mm']:>9.2f} {r['ground_ratio']:>5.2f} "
                 f"{r['distance_m']:>7.2f} {r['slip_mm_s']:>10.1f} "
                 f"{r['falls']:>6} ({r['new_falls']})")
     return "\n".join(lines)

@@ -3,8 +3,9 @@ height and attitude, gait measured from the foot forces, slip, falls.
 
 Body height three ways (docs/simulation.md): over the ground under the body centre
 (`height_*`: on rough ground mostly the terrain's own spread), world z with its linear
-trend removed (`z_detrended_sd_m`: the body's own motion), and over the mean ground
-under the six feet (`height_footprint_*`)."""
+trend removed (`z_detrended_sd_m`: the body's own motion and the ground it covers), and
+over the mean ground under the six feet (`height_footprint_*`); that ground's own
+detrended sd (`ground_detrended_sd_m`) says how much of the world z is the terrain."""
 import math
 
 import numpy as np
@@ -51,7 +52,8 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
     stance_f = measured_stance(log, params)[start:]
     swing_c = log["swing"][start:].astype(bool)
     feet = log["feet"][start:]
-    over_footprint = body[:, 2] - terrain.heights(feet[..., 0], feet[..., 1]).mean(axis=1)
+    under_feet = terrain.heights(feet[..., 0], feet[..., 1]).mean(axis=1)
+    over_footprint = body[:, 2] - under_feet
     foot_v = np.linalg.norm(np.diff(feet[:, :, :2], axis=0), axis=2) / dt
     st = stance_f[1:] & stance_f[:-1]
     tilt = np.abs(rpy[:, :2]).max(axis=1)
@@ -87,6 +89,8 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
         "z_detrended_sd_m": float(z_detrended.std()),
         "height_footprint_mean_m": float(over_footprint.mean()),
         "height_footprint_sd_m": float(over_footprint.std()),
+        "ground_detrended_sd_m": float((under_feet - np.polyval(np.polyfit(steps, under_feet, 1),
+                                                                steps)).std()),
         "roll_rms_deg": math.degrees(rms(rpy[:, 0])),
         "pitch_rms_deg": math.degrees(rms(rpy[:, 1])),
         "yaw_rms_deg": math.degrees(rms(yaw)),
