@@ -4,6 +4,7 @@ seed with the paper controller on both rough terrains (p = 5 and 8), and on flat
 (one walk each: flat ground has no seed). The same runs as `hexapod sweep --grid
 period=5,8 --grid terrain=rough,smooth --grid seed=1..N --grid body=paper,heading,level,both
 --pair body`; they are kept in OUTDIR/adaptive/ (a rerun resumes)."""
+import math
 import os
 
 import numpy as np
@@ -48,8 +49,9 @@ def summarize(runs):
             common = sorted(set(ms) & set(base))
             a, b = [base[s] for s in common], [ms[s] for s in common]
 
-            def ratio(f):
-                return _mean(b, f) / _mean(a, f)
+            def ratio(f):  # NaN where the paper's is 0 (flat ground's ground sd)
+                base_mean = _mean(a, f)
+                return _mean(b, f) / base_mean if base_mean else math.nan
             rows[v] = {
                 "seeds": len(common),
                 "attitude_deg": _mean(b, attitude),
