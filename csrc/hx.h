@@ -30,8 +30,7 @@ enum { HX_OK = 0, HX_EINVAL = -1 };
 enum { HX_MODEL_IK = 0, HX_MODEL_FORWARD = 1 };
 enum { HX_SWING_TENT = 0, HX_SWING_SEMICIRCLE = 1 };
 enum { HX_FLAG_IK_CLAMPED = 1u, HX_FLAG_SENSOR_REJECTED = 2u, HX_FLAG_CPG_RESTART = 4u,
-       HX_FLAG_CMD_SATURATED = 8u, HX_FLAG_IMU_REJECTED = 16u,
-       HX_FLAG_LEVEL_TRIPPED = 32u };
+       HX_FLAG_CMD_SATURATED = 8u, HX_FLAG_IMU_REJECTED = 16u };
 enum { HX_FB_NONE = 0, HX_FB_S1 = 1, HX_FB_S2 = 2, HX_FB_S3 = 3, HX_FB_S4 = 4 };
 
 /* One parameter set: controller constants and robot model (docs/spec.md, sections 2-7).
@@ -80,7 +79,6 @@ typedef struct {
     double level_tau;                /* low-pass time constant on roll and pitch, s */
     double level_max;                /* each leg's levelling offset, units of lift */
     double level_rate;               /* its change per stance step, lifts (<= 2/W) */
-    double level_trip;               /* roll or pitch beyond it (rad): levelling resets */
 } hx_params;
 
 typedef struct {

@@ -12,10 +12,7 @@
  * moves by (y - cy) u_pitch -
  * (x - cx) u_roll (the low side's feet push down, the others lift as much: the body
  * turns about its support and does not rise), in units of lift, at most level_max,
- * added to the force-feedback offset (hx_ctrl.c). Roll or pitch beyond level_trip means
- * the body is tipping over the line of its loaded feet, which levelling cannot fix and,
- * by pushing the loaded feet down, makes worse (it lifted the body 40 mm on blocks):
- * the PI resets, the offsets return to 0, flagged HX_FLAG_LEVEL_TRIPPED.
+ * added to the force-feedback offset (hx_ctrl.c).
  * A reading that is not finite or beyond +-2 pi is rejected and flagged; the feature
  * holds its last output (the heading to hold still advances). */
 #include "hx_math.h"
@@ -90,27 +87,21 @@ static unsigned level(hx_state *st, double roll, double pitch)
 {
     const hx_params *par = &st->par;
     double e[2];
-    int i, tripped;
+    int i;
     if (!angle_ok(roll) || !angle_ok(pitch))
         return HX_FLAG_IMU_REJECTED;
     e[0] = wrap(roll);
     e[1] = wrap(pitch);
-    tripped = par->level_trip > 0.0 && (clampd(e[0], par->level_trip) != e[0] ||
-                                        clampd(e[1], par->level_trip) != e[1]);
     for (i = 0; i < 2; i++) {
         if (par->level_tau > 0.0) { /* the IMU low-passed: a bounded loop bandwidth */
             st->lv_f[i] += st->lv_a * (e[i] - st->lv_f[i]);
             e[i] = st->lv_f[i];
         }
-        if (tripped) { /* tipping on its support: the legs go back to their paths */
-            st->lv_i[i] = st->lv_u[i] = 0.0;
-            continue;
-        }
         e[i] = deadband(e[i], par->level_deadband);
         st->lv_i[i] = clampd(st->lv_i[i] + par->level_ki * e[i] * par->dt, par->level_i_max);
         st->lv_u[i] = par->level_kp * e[i] + st->lv_i[i];
     }
-    return tripped ? HX_FLAG_LEVEL_TRIPPED : 0u;
+    return 0u;
 }
 
 /* the centroid of this step's stance feet (neutral positions), levelling's pivot */

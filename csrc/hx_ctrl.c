@@ -33,7 +33,6 @@ void hx_params_default(hx_params *par)
         .heading_hold = 0, .heading_gain = 16.0, .heading_max = 1.6,
         .level = 0, .level_kp = 3.0, .level_ki = 8.0, .level_deadband = 0.0025,
         .level_i_max = 0.1, .level_tau = 0.0, .level_max = 0.5, .level_rate = 1.0,
-        .level_trip = 0.09,
     };
     *par = d;
 }
@@ -84,8 +83,7 @@ int hx_params_check(const hx_params *par)
         return HX_EINVAL;
     if (!gain(par->heading_gain) || !gain(par->heading_max) || !gain(par->level_kp) ||
         !gain(par->level_ki) || !gain(par->level_deadband) || !gain(par->level_i_max) ||
-        !gain(par->level_tau) || !gain(par->level_max) || !gain(par->level_rate) ||
-        !gain(par->level_trip))
+        !gain(par->level_tau) || !gain(par->level_max) || !gain(par->level_rate))
         return HX_EINVAL;
     if ((par->heading_hold && par->model != HX_MODEL_IK) || (par->level && !pos(par->lift)))
         return HX_EINVAL; /* heading hold steers; levelling counts in lifts */

@@ -22,7 +22,7 @@ void hx_cmd_goal(hx_state *st);
 
 void hx_body_init(hx_state *st);
 void hx_body_set_period(hx_state *st);
-unsigned hx_body_step(hx_state *st, const hx_inputs *in); /* HX_FLAG_IMU_REJECTED, _LEVEL_TRIPPED */
+unsigned hx_body_step(hx_state *st, const hx_inputs *in); /* HX_FLAG_IMU_REJECTED or 0 */
 void hx_body_pivot(hx_state *st, const int swing[HX_LEGS]); /* levelling's pivot */
 double hx_body_level(hx_state *st, int leg, int swing);    /* leg's levelling offset */
 

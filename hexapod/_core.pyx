@@ -62,7 +62,6 @@ cdef extern from "hx.h":
         double level_tau
         double level_max
         double level_rate
-        double level_trip
 
     ctypedef struct hx_inputs:
         double force[6]

@@ -261,9 +261,6 @@ def print_metrics(m, commanded=True, file=sys.stdout):
                                "(controller vs foot sensors)"),
             ("stance slip", f"{m['stance_slip_mm_s']:.1f} mm/s"),
             ("fell", "no" if not m["fell"] else f"YES at {m['fall_time_s']:.2f} s")]
-    if m.get("level_tripped"):
-        rows.insert(-1, ("levelling tripped", f"{m['level_tripped'] * 100:.1f} % of steps (roll "
-                                              "or pitch beyond level_trip)"))
     if "bus" in m:
         b = m["bus"]
         master = (f"; master: {b['master_retries']} retries, {b['master_timeouts']} timeouts"

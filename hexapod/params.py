@@ -21,7 +21,6 @@ MAX_GAIN = 1000.0  # the largest body-feedback gain or limit (hx_params_check)
 
 FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, FLAG_CPG_RESTART, FLAG_CMD_SATURATED = 1, 2, 4, 8
 FLAG_IMU_REJECTED = 16
-FLAG_LEVEL_TRIPPED = 32
 FB_NONE, FB_S1, FB_S2, FB_S3, FB_S4 = range(5)
 
 GAITS = {"tripod": 4, "tetrapod": 5, "transition": 6, "wave-fast": 8, "wave-slow": 9}
@@ -135,8 +134,6 @@ class Params:
     level_max: float = _p(0.5, "lifts", "levelling: the largest offset of one leg")
     level_rate: float = _p(1.0, "lifts/step", "levelling: the largest change of a stance "
                                               "leg's offset per step (at most 2/W)")
-    level_trip: float = _p(0.09, "rad", "levelling: roll or pitch beyond it resets the PI "
-                                        "(the body is tipping, not tilted); 0: never")
 
     @classmethod
     def describe(cls):
@@ -190,7 +187,7 @@ class Params:
         if not self.dz_min <= 0.0 <= self.dz_max:
             raise ValueError("dz_min <= 0 <= dz_max required")
         for name in ("heading_gain", "heading_max", "level_kp", "level_ki", "level_deadband",
-                     "level_i_max", "level_tau", "level_max", "level_rate", "level_trip"):
+                     "level_i_max", "level_tau", "level_max", "level_rate"):
             if not 0.0 <= getattr(self, name) <= MAX_GAIN:
                 raise ValueError(f"{name} must be in [0, {MAX_GAIN:g}]")
         if self.heading_hold and self.model != MODEL_IK:

@@ -80,7 +80,6 @@ CASES = {
     "body-level-only-9": (Params(level=True, feedback=False, level_rate=0.03), 9, forces(94),
                           None, None, imu(94)),
     "body-off-imu-6": (Params(), 6, forces(6), None, None, imu(6)),
-    "body-trip-5": (Params(**BODY, level_trip=0.05), 5, forces(53), None, None, imu(53)),
 }
 
 

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from hexapod import Params, _core, command, reference
-from hexapod.params import (FLAG_CMD_SATURATED, FLAG_IMU_REJECTED, FLAG_LEVEL_TRIPPED, MAX_GAIN, MODEL_FORWARD,
+from hexapod.params import (FLAG_CMD_SATURATED, FLAG_IMU_REJECTED, MAX_GAIN, MODEL_FORWARD,
                             NLEGS, PMAX)
 
 from .conftest import assert_runs_identical
@@ -37,7 +37,6 @@ def case(draw):
                        level_tau=draw(st.floats(0.0, 0.5) | gain),
                        level_max=draw(st.floats(0.0, 1.0) | gain),
                        level_rate=draw(st.floats(0.0, 0.3) | gain),
-                       level_trip=draw(st.floats(0.0, 0.2) | gain),
                        feedback=draw(st.booleans()))
     p0 = draw(st.integers(1, PMAX))
     periods = np.full(STEPS, p0, np.int32)
@@ -73,12 +72,6 @@ def test_c_equals_reference_under_random_imu(c):
     bad = ~(np.isfinite(imu) & (np.abs(imu) <= 2 * math.pi)).all(axis=1)
     assert np.array_equal((a["flags"] & FLAG_IMU_REJECTED) > 0, bad)
     assert (np.abs(a["dz_level"]) <= par.level_max).all()
-    tripped = (a["flags"] & FLAG_LEVEL_TRIPPED) > 0
-    rp_bad = ~(np.isfinite(imu[:, :2]) & (np.abs(imu[:, :2]) <= 2 * math.pi)).all(axis=1)
-    tilt = np.abs(np.nan_to_num(imu[:, :2], nan=0.0)).max(axis=1)
-    on = par.level_trip > 0
-    assert not tripped[rp_bad | (tilt <= par.level_trip) | (not on)].any()
-    assert tripped[~rp_bad & (tilt > par.level_trip) & (tilt < math.pi) & on].all()
 
 
 def test_off_the_imu_changes_nothing(core):
@@ -191,7 +184,7 @@ def test_levelling_pushes_the_low_side_down(core):
 
 def test_levelling_offset_never_jumps(core):
     """Stance share, then swing's return to 0: at most the swing's own 2/W per step."""
-    par = P.replace(level=True, level_kp=5.0, level_trip=0.0)
+    par = P.replace(level=True, level_kp=5.0)
     rng = np.random.default_rng(4)
     imu = np.column_stack([rng.normal(0, 0.2, 600), rng.normal(0, 0.2, 600), np.zeros(600)])
     for p in (4, 5, 8):
@@ -201,40 +194,12 @@ def test_levelling_offset_never_jumps(core):
         assert step.max() > 0
 
 
-def test_levelling_trips_when_the_body_tips(core):
-    """Roll beyond level_trip: flagged, the PI reset, every offset back to 0 at the
-    swing's rate; below it again, levelling starts afresh."""
-    par = P.replace(level=True, feedback=False)
-    roll = np.full(600, 0.05)
-    roll[200:300] = par.level_trip + 0.01
-    imu = np.column_stack([roll, np.zeros(600), np.zeros(600)])
-    r = core.Controller(par, 5).run(np.full((600, NLEGS), LOAD), imu=imu)
-    tripped = (r["flags"] & FLAG_LEVEL_TRIPPED) > 0
-    assert np.array_equal(tripped, roll > par.level_trip)
-    assert r["dz_level"][199].any() and r["dz_level"][199].max() > 0.1
-    back = int(np.ceil(par.level_max / (2.0 / 11)))  # steps to 0 at the swing's 2/W (p 5)
-    assert not r["dz_level"][200 + back:300].any()
-    step = np.abs(np.diff(r["dz_level"][199:300], axis=0))
-    assert step.max() <= 2.0 / 11 * (1 + 1e-12)
-    assert r["dz_level"][-1].any()
-    # the integral starts from 0 again: after the trip, as a fresh start on the same tilt
-    fresh = core.Controller(par, 5)
-    fresh.run(np.full((300, NLEGS), LOAD), imu=np.column_stack([np.full(300, par.level_trip + 0.01),
-                                                                np.zeros((300, 2))]))
-    rest = fresh.run(np.full((300, NLEGS), LOAD), imu=imu[300:])
-    assert np.array_equal(rest["dz_level"], r["dz_level"][300:])
-    # level_trip 0: never
-    r0 = core.Controller(par.replace(level_trip=0.0), 5).run(np.full((600, NLEGS), LOAD), imu=imu)
-    assert not (r0["flags"] & FLAG_LEVEL_TRIPPED).any() and r0["dz_level"][200:300].any()
-
-
 def test_body_feedback_parameters_are_checked(core):
     for bad, msg in ((dict(heading_hold=True, model=MODEL_FORWARD), "heading_hold"),
                      (dict(level=True, lift=0.0), "level"),
                      (dict(level_kp=MAX_GAIN * 2), "level_kp"),
                      (dict(heading_gain=-1.0), "heading_gain"),
                      (dict(level_max=math.nan), "level_max"),
-                     (dict(level_trip=-0.1), "level_trip"),
                      (dict(heading_hold=2), "heading_hold")):
         with pytest.raises(ValueError, match=msg):
             core.Controller(P.replace(**bad), 5)

@@ -2,7 +2,7 @@
 of csrc/hx_body.c."""
 import math
 
-from ..params import FLAG_IMU_REJECTED, FLAG_LEVEL_TRIPPED, NLEGS
+from ..params import FLAG_IMU_REJECTED, NLEGS
 from .hx_cmd import hx_cmd_goal, hx_stance_steps
 from .hx_math import PI, is_finite
 
@@ -73,19 +73,14 @@ def _level(st, roll, pitch):
     if not _angle_ok(roll) or not _angle_ok(pitch):
         return FLAG_IMU_REJECTED
     e = [_wrap(roll), _wrap(pitch)]
-    tripped = par.level_trip > 0.0 and (_clamp(e[0], par.level_trip) != e[0] or
-                                        _clamp(e[1], par.level_trip) != e[1])
     for i in range(2):
         if par.level_tau > 0.0:  # the IMU low-passed: a bounded loop bandwidth
             st.lv_f[i] += st.lv_a * (e[i] - st.lv_f[i])
             e[i] = st.lv_f[i]
-        if tripped:  # tipping on its support: the legs go back to their paths
-            st.lv_i[i] = st.lv_u[i] = 0.0
-            continue
         e[i] = _deadband(e[i], par.level_deadband)
         st.lv_i[i] = _clamp(st.lv_i[i] + par.level_ki * e[i] * par.dt, par.level_i_max)
         st.lv_u[i] = par.level_kp * e[i] + st.lv_i[i]
-    return FLAG_LEVEL_TRIPPED if tripped else 0
+    return 0
 
 
 def hx_body_pivot(st, swing):

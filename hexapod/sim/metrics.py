@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from ..params import FLAG_CMD_SATURATED, FLAG_LEVEL_TRIPPED
+from ..params import FLAG_CMD_SATURATED
 
 
 def measured_stance(log, params):
@@ -60,9 +60,6 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
     fallen = (height < params.body_height / 2 + 0.005) | (tilt > math.radians(45))
     yaw = np.unwrap(rpy[:, 2])
 
-    def flagged(flag):  # the share of steps with the flag
-        return float(np.mean(log["flags"][start:] & flag > 0)) if "flags" in log else 0.0
-
     def rms(a):
         return float(np.sqrt(np.mean((a - a.mean()) ** 2)))
 
@@ -82,8 +79,8 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
         "yaw_rate_deg_s": math.degrees(yaw[-1] - yaw[0]) / T,
         "command_body_m_s": [float(v) for v in command[:2]],
         "command_yaw_rate_deg_s": math.degrees(float(command[2])),
-        "command_saturated": flagged(FLAG_CMD_SATURATED),
-        "level_tripped": flagged(FLAG_LEVEL_TRIPPED),
+        "command_saturated": (float(np.mean(log["flags"][start:] & FLAG_CMD_SATURATED > 0))
+                              if "flags" in log else 0.0),
         "straightness": float(np.linalg.norm(d) / path) if path > 0 else 1.0,
         "lateral_sway_rms_m": rms(body[:, 0] - np.polyval(np.polyfit(np.arange(n), body[:, 0], 1),
                                                           np.arange(n))),

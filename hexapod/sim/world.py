@@ -98,7 +98,11 @@ class SimRobot(RobotBackend):
         neutral = (self.par.neutral_x, self.par.neutral_y, self.par.neutral_z)
         q0, _ = ik(self.par, neutral)
         self.q_build = np.array([q0] * NLEGS)
-        height = -self.par.neutral_z + RobotModel.FOOT_RADIUS
+        # on ground with no flat start (a small start_patch) the robot is built above the
+        # highest point under it and drops onto the ground while the controller takes over
+        reach = np.linspace(-0.3, 0.3, 31)
+        under = self.terrain.heights(*np.meshgrid(reach, reach)).max()
+        height = -self.par.neutral_z + RobotModel.FOOT_RADIUS + under
         self.model = RobotModel(L, self.world, self.robot_space, self.par, self.q_build,
                                 (0.0, 0.0, height), self.h)
         self.joints = [j for leg in self.model.legs for j in leg.hinges] + [self.model.backbone]
