@@ -32,7 +32,7 @@ void hx_params_default(hx_params *par)
         .foot_k = 1500.0, .foot_c = 20.0, .foot_travel = 0.01,
         .heading_hold = 0, .heading_gain = 16.0, .heading_max = 1.6,
         .level = 0, .level_kp = 3.0, .level_ki = 8.0, .level_deadband = 0.0025,
-        .level_i_max = 0.1, .level_tau = 0.0, .level_max = 0.5, .level_rate = 1.0,
+        .level_i_max = 0.1, .level_tau = 0.0, .level_max = 0.25, .level_rate = 1.0,
     };
     *par = d;
 }
@@ -187,8 +187,8 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
         if (!valid)
             out->sensor_rejected |= 1u << leg;
         hx_traj(par, s, swing, &ty, &tz);
-        out->fb_state[leg] = hx_force_step(st, leg, swing, valid, f);
-        lz = hx_body_level(st, leg, swing);
+        lz = hx_body_level(st, leg, swing); /* 0 with levelling off */
+        out->fb_state[leg] = hx_force_step(st, leg, swing, valid, f, lz > 0.0);
         z = tz + (par->level ? clampd(st->dz[leg] + lz, par->dz_min, par->dz_max) : st->dz[leg]);
         if (par->model == HX_MODEL_IK) {
             foot[0] = par->neutral_x + ty * st->half_stride[leg][0];

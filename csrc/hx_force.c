@@ -1,10 +1,12 @@
 /* Contact-force feedback (paper 2.5, Figs 6-7; docs/spec.md section 6). In stance the foot is
  * pushed down until it feels load and held there; in swing, with no reading, or
  * with feedback off, the offset returns to the predefined trajectory no faster
- * than the swing itself moves (2/W per step), so the foot target never jumps. */
+ * than the swing itself moves (2/W per step), so the foot target never jumps.
+ * With levelling on (ours, docs/spec.md section 11), a stance leg that levelling holds
+ * lifted is not pushed down when it loses its load: it lost it because it was lifted. */
 #include "hx_stages.h"
 
-int hx_force_step(hx_state *st, int leg, int swing, int valid, double force)
+int hx_force_step(hx_state *st, int leg, int swing, int valid, double force, int lifted)
 {
     const hx_params *par = &st->par;
     double dz = st->dz[leg];
@@ -22,7 +24,8 @@ int hx_force_step(hx_state *st, int leg, int swing, int valid, double force)
         double f = force * st->inv_leg_load;
         double d = -dz;
         if (f <= par->f_low) {
-            dz -= par->r_fast;
+            if (!lifted)
+                dz -= par->r_fast;
             state = HX_FB_S1;
         } else if (d <= par->d_pre) {
             dz -= par->r_slow;

@@ -131,7 +131,7 @@ class Params:
     level_deadband: float = _p(0.0025, "rad", "levelling: roll and pitch within it are 0")
     level_i_max: float = _p(0.1, "rad", "levelling: integral clamp")
     level_tau: float = _p(0.0, "s", "levelling: low-pass time constant on roll and pitch")
-    level_max: float = _p(0.5, "lifts", "levelling: the largest offset of one leg")
+    level_max: float = _p(0.25, "lifts", "levelling: the largest offset of one leg")
     level_rate: float = _p(1.0, "lifts/step", "levelling: the largest change of a stance "
                                               "leg's offset per step (at most 2/W)")
 

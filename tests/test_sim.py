@@ -82,6 +82,22 @@ def test_rough_terrain_is_seeded():
     assert np.all(np.hypot(a[:, 0], a[:, 1]) >= Terrain().start_patch)  # flat start patch
 
 
+def test_a_terrain_without_a_flat_start_is_walked_from_above_it():
+    """start_patch 0: blocks under the feet at the start. The robot is built above the
+    highest (nothing inside a block), drops onto them during the hand-over and walks."""
+    t = Terrain("rough", 2, start_patch=0.0)
+    with SimRobot(P, t) as robot:
+        z0 = robot.body_position()[2]
+    top = t.heights(*np.meshgrid(np.linspace(-0.3, 0.3, 31), np.linspace(-0.3, 0.3, 31))).max()
+    assert top > 0.03 and z0 == pytest.approx(-P.neutral_z + 0.01 + top)
+    with SimRobot(P) as robot:  # the default patch: built where it always was
+        assert robot.body_position()[2] == pytest.approx(-P.neutral_z + 0.01)
+    log, m = run_walk(Walk(period=5, seconds=4.0, terrain=t))
+    assert not m["fell"] and m["forward_distance_m"] > 0.1
+    feet = log["feet"][-1]
+    assert (feet[:, 2] > t.heights(feet[:, 0], feet[:, 1]) - 0.005).all()  # on, not in, the blocks
+
+
 @pytest.mark.parametrize("bad", [math.nan, math.inf, 3.0])
 def test_bad_joint_targets_never_reach_ode(bad):
     with SimRobot(P) as robot:

@@ -2,7 +2,7 @@
 from ..params import FB_NONE, FB_S1, FB_S2, FB_S3, FB_S4
 
 
-def hx_force_step(st, leg, swing, valid, force):
+def hx_force_step(st, leg, swing, valid, force, lifted):
     par = st.par
     dz = st.dz[leg]
     if not par.feedback or swing or not valid:  # back to the predefined path at 2/W per step
@@ -17,7 +17,8 @@ def hx_force_step(st, leg, swing, valid, force):
         f = force * st.inv_leg_load
         d = -dz
         if f <= par.f_low:
-            dz -= par.r_fast
+            if not lifted:  # levelling holds it up (ours): it lost its load by that
+                dz -= par.r_fast
             state = FB_S1
         elif d <= par.d_pre:
             dz -= par.r_slow
