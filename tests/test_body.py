@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from hexapod import Params, _core, command, reference
 from hexapod.params import (FLAG_CMD_SATURATED, FLAG_IMU_REJECTED, MAX_GAIN, MODEL_FORWARD,
-                            NLEGS, PMAX)
+                            FB_S1, NLEGS, PMAX)
 
 from .conftest import assert_runs_identical
 
@@ -180,6 +180,33 @@ def test_levelling_pushes_the_low_side_down(core):
         np.full((400, NLEGS), LOAD), imu=imu)
     assert np.allclose(beyond["dz_level"], plain["dz_level"], rtol=1e-9, atol=1e-12)
     assert beyond["dz_level"].any()
+
+
+def test_a_leg_levelling_lifts_is_not_searched_for_ground(core):
+    """Rolled right side down, no load on any foot: the right stance feet (pushed down)
+    are searched for ground as the paper's S1 says, the left ones (lifted by levelling)
+    are not: their force-feedback offset stays where it was."""
+    par = P.replace(level=True)
+    imu = np.tile([0.05, 0.0, 0.0], (300, 1))
+    forces = np.full((300, NLEGS), LOAD)
+    forces[250:] = 0.0
+    r = core.Controller(par, 5).run(forces, imu=imu)
+    right = np.arange(NLEGS) < 3
+    seen = np.zeros(2, int)
+    for t in range(251, 300):
+        stance = (r["swing"][t] == 0) & (r["swing"][t - 1] == 0)
+        lifted, pushed = stance & (r["dz_level"][t] > 0), stance & (r["dz_level"][t] < 0)
+        assert (r["fb_state"][t][stance] == FB_S1).all()
+        assert np.array_equal(r["dz"][t][lifted], r["dz"][t - 1][lifted])
+        assert (r["dz"][t][pushed] == np.maximum(r["dz"][t - 1][pushed] - par.r_fast,
+                                                 par.dz_min)).all()
+        assert not (lifted & right).any() and not (pushed & ~right).any()
+        seen += lifted.sum(), (pushed & (r["dz"][t - 1] > par.dz_min)).sum()
+    assert (seen > 20).all()
+    # levelling off: every unloaded stance foot is searched
+    off = core.Controller(P, 5).run(forces, imu=imu)
+    st1 = (off["swing"][251:] == 0) & (off["swing"][250:-1] == 0) & (off["dz"][250:-1] > P.dz_min)
+    assert (off["dz"][251:][st1] < off["dz"][250:-1][st1]).all()
 
 
 def test_levelling_offset_never_jumps(core):
