@@ -29,7 +29,7 @@ double hx_body_level(hx_state *st, int leg, int swing);    /* leg's levelling of
 void hx_ik_geom_init(const hx_params *par, hx_ik_geom *g);
 unsigned hx_ik_solve(const hx_params *par, const hx_ik_geom *g, const double foot[3], double q[3]);
 
-/* lifted: levelling holds the leg up; unloaded, it is not searched for ground (S1 holds) */
-int hx_force_step(hx_state *st, int leg, int swing, int valid, double force, int lifted); /* HX_FB_* */
+/* HX_FB_*; lifted: levelling holds the leg up, unloaded it is not searched for ground */
+int hx_force_step(hx_state *st, int leg, int swing, int valid, double force, int lifted);
 
 #endif

@@ -88,10 +88,13 @@ def test_a_terrain_without_a_flat_start_is_walked_from_above_it():
     t = Terrain("rough", 2, start_patch=0.0)
     with SimRobot(P, t) as robot:
         z0 = robot.body_position()[2]
-    top = t.heights(*np.meshgrid(np.linspace(-0.3, 0.3, 31), np.linspace(-0.3, 0.3, 31))).max()
-    assert top > 0.03 and z0 == pytest.approx(-P.neutral_z + 0.01 + top)
-    with SimRobot(P) as robot:  # the default patch: built where it always was
-        assert robot.body_position()[2] == pytest.approx(-P.neutral_z + 0.01)
+        feet = robot.foot_positions()
+    top = t.heights(feet[:, 0], feet[:, 1]).max()
+    assert top > 0.02 and z0 >= -P.neutral_z + 0.01 + top - 1e-9
+    for kind in ("flat", "rough", "smooth"):  # the default patch: built where it always was
+        for seed in range(1, 6):
+            with SimRobot(P, Terrain(kind, seed)) as robot:
+                assert robot.body_position()[2] == -P.neutral_z + 0.01
     log, m = run_walk(Walk(period=5, seconds=4.0, terrain=t))
     assert not m["fell"] and m["forward_distance_m"] > 0.1
     feet = log["feet"][-1]

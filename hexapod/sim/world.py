@@ -17,7 +17,7 @@ from ..backend import RobotBackend, Sensors
 from ..params import NJOINTS, NLEGS, Params
 from ..reference import ik
 from . import ode
-from .robot import RobotModel
+from .robot import RobotModel, leg_points
 from .terrain import Terrain
 
 MAX_CONTACTS = 4
@@ -98,13 +98,9 @@ class SimRobot(RobotBackend):
         neutral = (self.par.neutral_x, self.par.neutral_y, self.par.neutral_z)
         q0, _ = ik(self.par, neutral)
         self.q_build = np.array([q0] * NLEGS)
-        # on ground with no flat start (a small start_patch) the robot is built above the
-        # highest point under it and drops onto the ground while the controller takes over
-        reach = np.linspace(-0.3, 0.3, 31)
-        under = self.terrain.heights(*np.meshgrid(reach, reach)).max()
-        height = -self.par.neutral_z + RobotModel.FOOT_RADIUS + under
+        height = -self.par.neutral_z + RobotModel.FOOT_RADIUS
         self.model = RobotModel(L, self.world, self.robot_space, self.par, self.q_build,
-                                (0.0, 0.0, height), self.h)
+                                (0.0, 0.0, height + self._ground_under_feet()), self.h)
         self.joints = [j for leg in self.model.legs for j in leg.hinges] + [self.model.backbone]
         self.offset = np.concatenate([self.q_build.ravel(), [0.0]])
         self._anchor = (ode.dReal * 4)()  # dJointGetHingeAnchor writes here (skeleton)
@@ -220,6 +216,13 @@ class SimRobot(RobotBackend):
         """The 19 joint angles (rad), measured."""
         get = self.L.dJointGetHingeAngle
         return np.array([get(j) for j in self.joints]) + self.offset
+
+    def _ground_under_feet(self):
+        """The highest ground under the built robot's feet (body frame = world x, y at
+        the start): 0 on the terrains' flat start; without one (a small start_patch) the robot is built that
+        much higher and drops onto the ground while the controller takes over."""
+        feet = np.array([leg_points(self.par, leg, self.q_build[leg])[3] for leg in range(NLEGS)])
+        return float(self.terrain.heights(feet[:, 0], feet[:, 1]).max())
 
     def body_position(self) -> np.ndarray:
         """Body centre: the backbone hinge point, the mean of the two halves' centres."""
