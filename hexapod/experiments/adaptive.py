@@ -3,7 +3,8 @@ against the paper's controller. Heading hold, levelling and both, each paired se
 seed with the paper controller on both rough terrains (p = 5 and 8), and on flat ground
 (one walk each: flat ground has no seed). The same runs as `hexapod sweep --grid
 period=5,8 --grid terrain=rough,smooth --grid seed=1..N --grid body=paper,heading,level,both
---pair body`; they are kept in OUTDIR/adaptive/ (a rerun resumes)."""
+--grid start_patch=0 --pair body`, on rough ground from the first step (START_PATCH); they
+are kept in OUTDIR/adaptive/ (a rerun resumes)."""
 import math
 import os
 
@@ -14,6 +15,10 @@ from .paper import RunsFailed
 from .sweep import expand, run_sweep
 
 VARIANTS = ("paper", "heading", "level", "both")
+# rough ground from the first step: with the terrains' flat start (0.35 m, 17.5 mm below
+# the blocks' mean) the variant that walks further climbs off it within the 20 s and its
+# height compares worse for that alone (docs/simulation.md, "Body-level feedback")
+START_PATCH = 0.0
 # the issue's bounds (docs/simulation.md): roll + pitch rms ratio per terrain, |drift|
 ATTITUDE_BOUND = {"rough": 0.5, "smooth": 0.75}
 DRIFT_BOUND_DEG = 5.0
@@ -153,7 +158,7 @@ def summary_figure(summary, path):
 def adaptive(engine, seeds=20, seconds=20.0, outdir="out/experiments"):
     rough = expand({"period": [5, 8], "terrain": ["rough", "smooth"],
                     "seed": list(range(1, seeds + 1)), "body": list(VARIANTS)},
-                   {"seconds": seconds})
+                   {"seconds": seconds, "start_patch": START_PATCH})
     flat = expand({"period": [5, 8], "terrain": ["flat"], "body": list(VARIANTS)},
                   {"seconds": seconds})
     res = run_sweep(rough + flat, engine, out=os.path.join(outdir, "adaptive"),
