@@ -188,7 +188,8 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
             out->sensor_rejected |= 1u << leg;
         hx_traj(par, s, swing, &ty, &tz);
         lz = hx_body_level(st, leg, swing); /* 0 with levelling off */
-        out->fb_state[leg] = hx_force_step(st, leg, swing, valid, f, lz > 0.0);
+        /* the switch first: a double compare is a libgcc call on the M3 */
+        out->fb_state[leg] = hx_force_step(st, leg, swing, valid, f, par->level && lz > 0.0);
         z = tz + (par->level ? clampd(st->dz[leg] + lz, par->dz_min, par->dz_max) : st->dz[leg]);
         if (par->model == HX_MODEL_IK) {
             foot[0] = par->neutral_x + ty * st->half_stride[leg][0];

@@ -159,7 +159,7 @@ def hx_step(st, force, roll=0.0, pitch=0.0, yaw=0.0):
             rejected |= 1 << leg
         ty, tz = hx_traj(par, s, swing)
         lz = hx_body_level(st, leg, swing)  # 0 with levelling off
-        fbs.append(hx_force_step(st, leg, swing, valid, f, lz > 0.0))
+        fbs.append(hx_force_step(st, leg, swing, valid, f, par.level and lz > 0.0))
         z = tz + (_clamp(st.dz[leg] + lz, par.dz_min, par.dz_max) if par.level else st.dz[leg])
         if par.model == MODEL_IK:
             half_x, half_y = st.half_stride[leg]
