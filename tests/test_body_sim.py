@@ -56,7 +56,8 @@ def test_the_adaptive_summary_pairs_seeds_and_counts_new_falls():
     def run(body, seed, rms, fell=False):
         m = {"roll_rms_deg": rms, "pitch_rms_deg": rms, "heading_drift_deg": -seed,
              "speed_m_s": 0.1, "z_detrended_sd_m": 0.004, "height_footprint_sd_m": 0.003,
-             "ground_detrended_sd_m": 0.002, "forward_distance_m": 1.0, "height_footprint_mean_m": 0.11,
+             "ground_detrended_sd_m": 0.002, "forward_distance_m": 1.0,
+             "height_footprint_mean_m": 0.11,
              "stance_slip_mm_s": 10.0, "fell": fell}
         return {"config": {"terrain": "rough", "period": 5, "body": body, "seed": seed},
                 "metrics": m}

@@ -219,8 +219,9 @@ class SimRobot(RobotBackend):
 
     def _ground_under_feet(self):
         """The highest ground under the built robot's feet (body frame = world x, y at
-        the start): 0 on the terrains' flat start; without one (a small start_patch) the robot is built that
-        much higher and drops onto the ground while the controller takes over."""
+        the start): 0 on the terrains' flat start; without one (a small start_patch)
+        the robot is built that much higher and drops onto the ground while the
+        controller takes over."""
         feet = np.array([leg_points(self.par, leg, self.q_build[leg])[3] for leg in range(NLEGS)])
         return float(self.terrain.heights(feet[:, 0], feet[:, 1]).max())
 
