@@ -261,6 +261,9 @@ def print_metrics(m, commanded=True, file=sys.stdout):
                                "(controller vs foot sensors)"),
             ("stance slip", f"{m['stance_slip_mm_s']:.1f} mm/s"),
             ("fell", "no" if not m["fell"] else f"YES at {m['fall_time_s']:.2f} s")]
+    if m.get("solver_blowup_s") is not None:
+        rows.append(("ODE blow-up", f"at {m['solver_blowup_s']:.2f} s: a foot force or speed "
+                                    "no walk makes; what follows is not the robot's"))
     if "bus" in m:
         b = m["bus"]
         master = (f"; master: {b['master_retries']} retries, {b['master_timeouts']} timeouts"

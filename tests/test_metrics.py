@@ -97,6 +97,7 @@ def test_falls_slip_and_gait_disagreement():
     log["forces"][:, 5] = P.leg_load       # LH never leaves the ground: half its steps wrong
     m = walk_metrics(log, P, Terrain(), start=100)
     assert m["fell"] and m["fall_time_s"] == pytest.approx(6.0)
+    assert m["solver_blowup_s"] is None
     assert m["gait_agreement_per_leg"][5] == pytest.approx(0.5, abs=0.02)
     assert m["gait_agreement_per_leg"][:5] == [1.0] * 5
     assert m["stance_slip_mm_s"] > 0
@@ -130,6 +131,20 @@ def test_three_body_heights():
     k = np.arange(n)
     assert m["ground_detrended_sd_m"] == pytest.approx(
         np.std(under - np.polyval(np.polyfit(k, under, 1), k)))
+
+
+def test_a_solver_blowup_is_told_from_a_fall():
+    """A foot force of 60 leg loads, or a foot that jumps 0.3 m in a step: ODE's contact
+    solver, flagged with its time; 40 loads and 5 m/s are still walking."""
+    log = synthetic()
+    log["forces"][200, 2] = 40 * P.leg_load
+    log["feet"][250:, 1, 2] = 0.1  # 5 m/s for one step
+    assert walk_metrics(log, P, Terrain(), start=100)["solver_blowup_s"] is None
+    log["forces"][300, 2] = 60 * P.leg_load
+    assert walk_metrics(log, P, Terrain(), start=100)["solver_blowup_s"] == pytest.approx(6.0)
+    log["forces"][300, 2] = P.leg_load
+    log["feet"][280:, 4, 0] = 0.3
+    assert walk_metrics(log, P, Terrain(), start=100)["solver_blowup_s"] == pytest.approx(5.6)
 
 
 def test_stance_threshold_is_strict():

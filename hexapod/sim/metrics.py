@@ -28,6 +28,13 @@ def body_velocity(body, yaw, dt):
                      np.diff(yaw)], axis=1) / dt
 
 
+# ODE's contact solver blowing up, not a walk: in 53 walks without one no foot force
+# exceeded 50 N (12 static leg loads) and no foot moved faster than 2.1 m/s; blow-ups
+# read 1,517 and 16,000 N and moved feet 1 m in a step (docs/simulation.md)
+BLOWUP_LOADS = 50.0      # foot force, in static leg loads
+BLOWUP_FOOT_SPEED = 10.0  # m/s
+
+
 def walk_metrics(log, params, terrain, start, gait_period=None):
     """Metrics over one window, steps start..end (all of them: distances, speeds, rms
     values; `window_s` gives its times, `seconds` its length); gait_period (steps) samples
@@ -58,6 +65,9 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
     st = stance_f[1:] & stance_f[:-1]
     tilt = np.abs(rpy[:, :2]).max(axis=1)
     fallen = (height < params.body_height / 2 + 0.005) | (tilt > math.radians(45))
+    blowup = log["forces"][start:].max(axis=1) > BLOWUP_LOADS * params.leg_load
+    blowup[1:] |= (np.linalg.norm(np.diff(feet, axis=0), axis=2) / dt).max(axis=1) \
+        > BLOWUP_FOOT_SPEED
     yaw = np.unwrap(rpy[:, 2])
 
     def rms(a):
@@ -100,4 +110,6 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
         "stance_slip_mm_s": float(foot_v[st].mean() * 1000) if st.any() else 0.0,
         "fell": bool(fallen.any()),
         "fall_time_s": float(t[start + np.flatnonzero(fallen)[0]]) if fallen.any() else None,
+        "solver_blowup_s": (float(t[start + np.flatnonzero(blowup)[0]]) if blowup.any()
+                            else None),
     }
