@@ -49,15 +49,12 @@ def main():
     sizes = fw.size(fw.build("lpc1752"))
     run = runs[0]
     costs, steered, held = run.costs(), runs[1].costs(), runs[2].costs()
-    out = {"instructions_per_step": {str(q): {"steps": c[0], "mean": c[1], "max": c[2]}
-                                     for q, c in sorted(costs.items())},
-           "with_command": {"command": COMMAND,
-                            "instructions_per_step": {
-                                str(q): {"steps": c[0], "mean": c[1], "max": c[2]}
-                                for q, c in sorted(steered.items())}},
-           "with_body_feedback": {"instructions_per_step": {
-               str(q): {"steps": c[0], "mean": c[1], "max": c[2]}
-               for q, c in sorted(held.items())}},
+    def per_gait(c):
+        return {str(q): {"steps": s, "mean": mean, "max": top}
+                for q, (s, mean, top) in sorted(c.items())}
+    out = {"instructions_per_step": per_gait(costs),
+           "with_command": {"command": COMMAND, "instructions_per_step": per_gait(steered)},
+           "with_body_feedback": {"instructions_per_step": per_gait(held)},
            "goal_instructions": GOAL,
            "lpc1752_flash_bytes": sizes.flash, "lpc1752_ram_bytes": sizes.ram,
            "stack_high_water_bytes": run.stack(),

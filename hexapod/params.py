@@ -18,6 +18,9 @@ MAX_LENGTH = 10.0  # m (hx_params_check)
 MAX_DT = 1.0  # s (hx_params_check)
 MAX_SPEED = 10.0  # m/s and rad/s: a command component beyond it is clamped (hx_set_command)
 MAX_GAIN = 1000.0  # the largest body-feedback gain or limit (hx_params_check)
+# the body-feedback fields bounded to [0, MAX_GAIN]
+BODY_GAINS = ("heading_gain", "heading_max", "level_kp", "level_ki", "level_deadband",
+              "level_i_max", "level_tau", "level_max", "level_rate")
 
 FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, FLAG_CPG_RESTART, FLAG_CMD_SATURATED = 1, 2, 4, 8
 FLAG_IMU_REJECTED = 16
@@ -186,8 +189,7 @@ class Params:
                 raise ValueError(f"{lo} must be <= {hi}")
         if not self.dz_min <= 0.0 <= self.dz_max:
             raise ValueError("dz_min <= 0 <= dz_max required")
-        for name in ("heading_gain", "heading_max", "level_kp", "level_ki", "level_deadband",
-                     "level_i_max", "level_tau", "level_max", "level_rate"):
+        for name in BODY_GAINS:
             if not 0.0 <= getattr(self, name) <= MAX_GAIN:
                 raise ValueError(f"{name} must be in [0, {MAX_GAIN:g}]")
         if self.heading_hold and self.model != MODEL_IK:

@@ -38,6 +38,12 @@ FB_COLOURS = {1: "#fdd0a2", 2: "#e5f5e0", 3: "#c6dbef", 4: "#dadaeb"}  # S1..S4
 FB_NAMES = {1: "S1 fast depress", 2: "S2 hold", 3: "S3 slow elevate", 4: "S4 slow depress"}
 
 
+def _twin_legend(ax, twin, **kw):
+    """One legend on ax for the lines of ax and of its twin axis."""
+    ax.legend(*[a + b for a, b in zip(ax.get_legend_handles_labels(),
+                                      twin.get_legend_handles_labels())], **kw)
+
+
 def body_feedback_figure(log, params, title, save):
     """Heading hold and levelling (ours): what the IMU said and what each did about it."""
     import numpy as np
@@ -51,9 +57,7 @@ def body_feedback_figure(log, params, title, save):
     ac.plot(t, np.degrees(log["yaw_correction"]), lw=0.8, color="C3",
             label="heading hold's yaw-rate correction")
     ac.set_ylabel("correction (deg/s)")
-    ah.legend(*[a + b for a, b in zip(ah.get_legend_handles_labels(),
-                                      ac.get_legend_handles_labels())], fontsize=8,
-              loc="upper right")
+    _twin_legend(ah, ac, fontsize=8, loc="upper right")
     for i, lab in enumerate(("roll", "pitch")):
         al.plot(t, np.degrees(log["rpy"][:, i]), lw=0.9, label=lab)
     al.set_ylabel("angle (deg)")
@@ -62,9 +66,8 @@ def body_feedback_figure(log, params, title, save):
         ao.plot(t, log["dz_level"][:, leg] * params.lift * 1000, lw=0.7, ls=ls, color="0.35",
                 label=f"{LEGS[leg]} levelling offset")
     ao.set_ylabel("foot offset (mm, + up)")
-    al.legend(*[a + b for a, b in zip(al.get_legend_handles_labels(),
-                                      ao.get_legend_handles_labels())], fontsize=7,
-              loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=6, frameon=False)
+    _twin_legend(al, ao, fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=6,
+                 frameon=False)
     al.set_xlabel("time (s)")
     ah.set_title(f"{title}: body-level feedback (ours)"
                  + ("" if params.heading_hold else ", heading hold off")

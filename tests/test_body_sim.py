@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from hexapod import Params, cli
+from hexapod.params import FLAG_IMU_REJECTED
 from hexapod.experiments.config import normalize, walk_of
 from hexapod.sim import Terrain
 from hexapod.sim.walk import Walk, run_walk
@@ -13,7 +14,7 @@ from hexapod.sim.walk import Walk, run_walk
 def test_a_walk_feeds_the_imu_to_both_features():
     par = Params(heading_hold=True, level=True)
     log, m = run_walk(Walk(period=8, seconds=6, terrain=Terrain("rough", 2), params=par))
-    assert not (log["flags"] & 16).any()  # the sim's IMU: always a reading
+    assert not (log["flags"] & FLAG_IMU_REJECTED).any()  # the sim's IMU: always a reading
     yaw = np.unwrap(log["rpy"][:, 2]) - log["rpy"][0, 2]
     # turned left of the held heading -> a right turn, and the reverse
     assert np.corrcoef(yaw[50:], log["yaw_correction"][50:])[0, 1] < -0.8

@@ -7,6 +7,8 @@ import shutil
 import numpy as np
 import pytest
 
+from hexapod import Params
+from hexapod.params import FLAG_IMU_REJECTED
 from hexapod.sim import Terrain
 from hexapod.sim.walk import Walk, run_walk
 
@@ -71,11 +73,10 @@ def test_a_steered_firmware_walk_matches_the_bus():
 def test_body_feedback_in_the_loop_matches_the_bus():
     """Heading hold and levelling on: the firmware reads the simulated IMU from the
     node's registers and sends the goals the host controller sends over the bus."""
-    from hexapod import Params
     par = Params(heading_hold=True, level=True)
     runs = [run_walk(Walk(period=8, seconds=3, terrain=Terrain("rough", 2), params=par,
                           controller=c)) for c in ("bus", "firmware")]
     (bus, _), (fw, _) = runs
     assert np.array_equal(bus["goals"], fw["goals"])
     assert np.abs(fw["dz_level"]).max() > 0.05 and np.abs(fw["yaw_correction"]).max() > 0
-    assert not (fw["flags"] & 16).any()  # every IMU reading taken
+    assert not (fw["flags"] & FLAG_IMU_REJECTED).any()  # every IMU reading taken

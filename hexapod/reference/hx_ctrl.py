@@ -1,5 +1,5 @@
 """The fixed-step pipeline and parameter checks: mirror of csrc/hx_ctrl.c."""
-from ..params import (FLAG_CMD_SATURATED, FLAG_CPG_RESTART, FLAG_IK_CLAMPED,
+from ..params import (BODY_GAINS, FLAG_CMD_SATURATED, FLAG_CPG_RESTART, FLAG_IK_CLAMPED,
                       FLAG_SENSOR_REJECTED, NLEGS, MODEL_FORWARD, MODEL_IK, NJOINTS, PMAX,
                       DELAY_LEN, MAX_DT, MAX_GAIN, MAX_LENGTH, Params, SWING_SEMICIRCLE,
                       SWING_TENT)
@@ -74,9 +74,7 @@ def hx_params_check(par):
             and par.dz_min <= 0.0 <= par.dz_max and _pos(par.gravity)
             and _pos(par.body_mass) and _nonneg(par.coxa_mass) and _nonneg(par.femur_mass)
             and _nonneg(par.tibia_mass) and _nonneg(par.foot_mass)
-            and all(_gain(v) for v in (par.heading_gain, par.heading_max, par.level_kp,
-                                       par.level_ki, par.level_deadband, par.level_i_max,
-                                       par.level_tau, par.level_max, par.level_rate))
+            and all(_gain(getattr(par, name)) for name in BODY_GAINS)
             and not (par.heading_hold and par.model != MODEL_IK)
             and not (par.level and not _pos(par.lift))
             and par.latch_reset in (0, 1) and par.feedback in (0, 1)

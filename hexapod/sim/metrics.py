@@ -55,7 +55,9 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
     ground = terrain.heights(body[:, 0], body[:, 1])
     height = body[:, 2] - ground
     steps = np.arange(n)
-    z_detrended = body[:, 2] - np.polyval(np.polyfit(steps, body[:, 2], 1), steps)
+
+    def detrended(a):  # a with its linear trend over the window removed
+        return a - np.polyval(np.polyfit(steps, a, 1), steps)
     stance_f = measured_stance(log, params)[start:]
     swing_c = log["swing"][start:].astype(bool)
     feet = log["feet"][start:]
@@ -92,15 +94,13 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
         "command_saturated": (float(np.mean(log["flags"][start:] & FLAG_CMD_SATURATED > 0))
                               if "flags" in log else 0.0),
         "straightness": float(np.linalg.norm(d) / path) if path > 0 else 1.0,
-        "lateral_sway_rms_m": rms(body[:, 0] - np.polyval(np.polyfit(np.arange(n), body[:, 0], 1),
-                                                          np.arange(n))),
+        "lateral_sway_rms_m": rms(detrended(body[:, 0])),
         "height_mean_m": float(height.mean()),
         "height_sd_m": float(height.std()),
-        "z_detrended_sd_m": float(z_detrended.std()),
+        "z_detrended_sd_m": float(detrended(body[:, 2]).std()),
         "height_footprint_mean_m": float(over_footprint.mean()),
         "height_footprint_sd_m": float(over_footprint.std()),
-        "ground_detrended_sd_m": float((under_feet - np.polyval(np.polyfit(steps, under_feet, 1),
-                                                                steps)).std()),
+        "ground_detrended_sd_m": float(detrended(under_feet).std()),
         "roll_rms_deg": math.degrees(rms(rpy[:, 0])),
         "pitch_rms_deg": math.degrees(rms(rpy[:, 1])),
         "yaw_rms_deg": math.degrees(rms(yaw)),
