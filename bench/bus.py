@@ -11,7 +11,7 @@ import time
 import dynamixel_sdk as sdk
 
 from hexapod import dxl
-from hexapod.bus import tables as T
+from hexapod.bus import tables
 from hexapod.bus.emulator import EmulatorProcess
 from hexapod.bus.master import BusTimeout, ServoBus
 
@@ -21,12 +21,12 @@ sdk.port_handler.LATENCY_TIMER = 1
 def zero_delays(path, proto):
     with ServoBus(path, protocol=proto) as bus:
         for i in range(1, 20):
-            bus.write_int(i, T.TABLES[proto].return_delay, 0)
+            bus.write_int(i, tables.TABLES[proto].return_delay, 0)
 
 
 def ours(path, proto, n):
     """(round trips per second, failed reads, retries)."""
-    tab = T.TABLES[proto]
+    tab = tables.TABLES[proto]
     failed = 0
     with ServoBus(path, protocol=proto) as bus:
         t0 = time.perf_counter()
@@ -40,7 +40,7 @@ def ours(path, proto, n):
 
 def theirs(path, proto, n):
     """(round trips per second, failed reads): the SDK does not retry."""
-    tab = T.TABLES[proto]
+    tab = tables.TABLES[proto]
     port = sdk.PortHandler(path)
     port.openPort()
     ph = sdk.PacketHandler(float(proto))
@@ -58,7 +58,7 @@ def theirs(path, proto, n):
 def cycle(path, proto, n):
     """Mean and best time of SYNC_WRITE(18 goals) + READ of the node's 18 sensor bytes,
     over the cycles whose read was answered; and how many were not."""
-    tab = T.TABLES[proto]
+    tab = tables.TABLES[proto]
     size = tab.goal_position.size
     goals = {i: tab.centre.to_bytes(size, "little") for i in range(1, 19)}
     times, failed = [], 0
@@ -67,7 +67,7 @@ def cycle(path, proto, n):
             t0 = time.perf_counter()
             bus.sync_write(tab.goal_position.addr, size, goals)
             try:
-                bus.read(T.NODE_ID, T.NODE_SENSORS.addr, T.NODE_SENSORS.size)
+                bus.read(tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size)
             except BusTimeout:
                 failed += 1
                 continue
@@ -77,12 +77,12 @@ def cycle(path, proto, n):
 
 def wire_model(proto, baud):
     """Bytes of the cycle on the wire x 10 bits / baud (return delays 0)."""
-    tab = T.TABLES[proto]
+    tab = tables.TABLES[proto]
     size = tab.goal_position.size
     sw = len(dxl.sync_write(proto, tab.goal_position.addr, size, list(range(1, 19)),
                             bytes(18 * size)))
-    rd = len(dxl.read(proto, T.NODE_ID, T.NODE_SENSORS.addr, T.NODE_SENSORS.size))
-    st = len(dxl.encode_status(proto, T.NODE_ID, 0, bytes(T.NODE_SENSORS.size)))
+    rd = len(dxl.read(proto, tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size))
+    st = len(dxl.encode_status(proto, tables.NODE_ID, 0, bytes(tables.NODE_SENSORS.size)))
     return (sw + rd + st) * 10 / baud, sw + rd + st
 
 

@@ -11,7 +11,7 @@ import json
 import numpy as np
 
 from hexapod import firmware as fw
-from hexapod.firmware.model import script
+from hexapod.firmware.mirror import script
 from hexapod.params import Params
 
 PERIODS = (4, 5, 6, 8, 9)

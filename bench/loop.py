@@ -1,15 +1,15 @@
 """The control loop in the simulation three ways, side by side in one run: the host
 controller straight on the simulation, the host controller over the servo bus (ServoBus,
-BusRobot, a pseudo-terminal, SimBus), and the firmware image in QEMU on that bus. For
+BusRobot, a pseudo-terminal, SimServos), and the firmware image in QEMU on that bus. For
 each: the wall time of one walk and its real-time factor (simulated s per wall s), start-up
 (QEMU, the image already built) included. `--json` for one JSON object."""
 import argparse
 import json
 import time
 
-from hexapod.firmware.loop import image
+from hexapod.firmware.fil import image
 from hexapod.sim import Terrain
-from hexapod.sim.walk import BLEND, WARMUP, Walk, run_walk
+from hexapod.walks import BLEND, WARMUP, Walk, run_walk
 
 
 def main():

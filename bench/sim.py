@@ -9,7 +9,7 @@ import time
 
 from hexapod import Params
 from hexapod.sim import SimConfig, SimRobot, Terrain
-from hexapod.sim.walk import settled_controller
+from hexapod.walks import settled_controller
 
 
 class Timed:

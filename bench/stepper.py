@@ -9,7 +9,7 @@ import numpy as np
 
 from hexapod import Params
 from hexapod.sim import SimConfig, SimRobot
-from hexapod.sim.walk import Walk, run_walk
+from hexapod.walks import Walk, run_walk
 
 CASES = [("world", 0.005, 20), ("world", 0.0025, 20), ("world", 0.01, 20),
          ("quick", 0.005, 20), ("quick", 0.005, 100), ("quick", 0.002, 20),

@@ -9,7 +9,7 @@ import numpy as np
 
 from hexapod import Params
 from hexapod.sim import Terrain
-from hexapod.sim.walk import Walk, run_walk
+from hexapod.walks import Walk, run_walk
 
 SETTINGS = [("off", 0, 0.3, 0.1), ("paper 0.3/0.1", 1, 0.3, 0.1), ("0.12/0.04", 1, 0.12, 0.04),
             ("0.06/0.02", 1, 0.06, 0.02), ("0.03/0.01", 1, 0.03, 0.01),

@@ -2,7 +2,7 @@
 """Cython binding of the C controller core (csrc/). Same API as hexapod.reference."""
 from libc.math cimport isnan
 
-from .outputs import (NO_COMMAND_FORWARD, StepOutput, check_commands, check_forces,
+from .controller_io import (NO_COMMAND_FORWARD, StepOutput, check_commands, check_forces,
                       check_imu, check_periods, empty_run)
 from .params import Params, check_period
 
@@ -142,7 +142,7 @@ cdef class Controller:
         """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading) and
         the IMU's roll, pitch and yaw (rad; used only by the body-level feedback, ours:
         docs/spec.md section 11) in, a StepOutput out (19 joint targets in rad, foot
-        targets, leg signals, flags: outputs.py)."""
+        targets, leg signals, flags: controller_io.py)."""
         cdef hx_inputs inp
         cdef hx_outputs out
         cdef int i
@@ -170,7 +170,7 @@ cdef class Controller:
         """Step through forces[n, 6] (N), with periods[n] (a gait schedule),
         commands[n, 3] (set_command's arguments per step; a row of NaN = no new command)
         and imu[n, 3] (roll, pitch, yaw, rad; zeros if None) if given; a dict of numpy
-        arrays, one row per step, the fields of outputs.RUN_FIELDS."""
+        arrays, one row per step, the fields of controller_io.RUN_FIELDS."""
         fa = check_forces(forces)
         cdef Py_ssize_t n = fa.shape[0]
         pa = check_periods(periods, n, self.st.p)

@@ -1,14 +1,13 @@
 """The Dynamixel codec: csrc/dxl.c through the binding, or hexapod/reference/dxl.py when
 HEXAPOD_PUREPYTHON=1 (or the extension is missing). Both have this API and give the
 same bytes."""
-from ._select import c_extension
-
+from ._select import core
 from .reference.dxl import (ACTION, BROADCAST, BULK_READ, BULK_WRITE, CLEAR,  # noqa: F401
                             FAST_SYNC_READ, MAX_PACKET, PING, READ, REBOOT, REG_WRITE, RESET,
                             STATUS, SYNC_READ, SYNC_WRITE, WRITE, Packet)
 
-_c = c_extension()
-if _c is None:
+_c = core
+if _c.IMPLEMENTATION == "reference":
     from .reference.dxl import (Decoder, action, bulk_read, bulk_write, crc16,  # noqa: F401
                                 encode, encode_status, ping, read, reboot, reg_write, reset,
                                 sync_read, sync_write, write)
@@ -25,7 +24,7 @@ else:
     sync_read = _c.dxl_sync_read_
     bulk_read = _c.dxl_bulk_read_
     bulk_write = _c.dxl_bulk_write_
-    Decoder = _c.DxlDecoder
+    Decoder = _c.DxlDecoder  # type: ignore[misc]  # the reference's is the declared type
 
     def ping(proto, ident):
         return encode(proto, ident, PING)

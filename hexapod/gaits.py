@@ -15,7 +15,7 @@ def gait_period(p):
 
 
 def run_controller(core, p, steps, params=None, periods=None):
-    params = params if params is not None else Params(feedback=0)
+    params = params if params is not None else Params(feedback=False)
     ctl = core.Controller(params, p)
     return ctl.run(np.zeros((steps, NLEGS)), periods)
 
@@ -42,7 +42,7 @@ def smallest_period(pattern, tail, pmax=400):
 
 def swing_intervals(swing_cycle):
     """Per leg, (onset, length) of its swing within one cycle (cyclic); None if no swing."""
-    out = []
+    out: list[tuple[int, int] | None] = []
     n = len(swing_cycle)
     for leg in range(NLEGS):
         col = swing_cycle[:, leg].astype(bool)
@@ -57,7 +57,7 @@ def swing_intervals(swing_cycle):
 def swing_groups(intervals, cycle):
     """Legs whose swing onsets lie within a quarter swing of each other, in order of onset."""
     legs = sorted((iv[0], leg) for leg, iv in enumerate(intervals) if iv is not None)
-    groups = []
+    groups: list[dict] = []
     for onset, leg in legs:
         for g in groups:
             o0, length = g["onset"], intervals[g["legs"][0]][1]

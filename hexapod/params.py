@@ -27,6 +27,7 @@ FLAG_IMU_REJECTED = 16
 FB_NONE, FB_S1, FB_S2, FB_S3, FB_S4 = range(5)
 
 GAITS = {"tripod": 4, "tetrapod": 5, "transition": 6, "wave-fast": 8, "wave-slow": 9}
+GAIT_NAMES = {p: name for name, p in GAITS.items()}
 
 
 class Model(IntEnum):

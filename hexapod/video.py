@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from .params import GAITS, Params
+from .params import GAIT_NAMES, Params
 from .sim.terrain import Terrain
 
-NAMES = {p: n for n, p in GAITS.items()}
 CONTACT_N = 0.5       # N on the foot sensor that counts as ground contact
 VIEW = 0.35           # m: half the width of the view around the body
 SWING, STANCE = "#d62728", "#2ca02c"
@@ -36,7 +36,8 @@ def load_log(path):
     walk = meta.get("walk", {})
     params = Params(**walk["params"]) if "params" in walk else Params()
     t = walk.get("terrain", {})
-    terrain = Terrain(**{k: tuple(v) if isinstance(v, list) else v for k, v in t.items()})
+    terrain = Terrain(**{k: tuple(v) if isinstance(v, list) else v  # type: ignore[arg-type]
+                         for k, v in t.items()})
     if "skeleton" not in log or not np.isfinite(log["skeleton"]).any():
         raise ValueError(f"{path}: the log has no simulated skeleton to draw (a walk "
                          "recorded by an older version, or on a real robot)")
@@ -98,7 +99,7 @@ def render(log, params, terrain, out, fps=25, size=(960, 720), title="", progres
     writer, out = _writer(out, fps)
     dpi = 100
     fig = plt.figure(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi)
-    ax = fig.add_axes([0, 0, 1, 1], projection="3d", computed_zorder=False)
+    ax: Any = fig.add_axes((0, 0, 1, 1), projection="3d", computed_zorder=False)
     ax.set_proj_type("persp", focal_length=0.5)
     ax.view_init(elev=24, azim=-62)
     ax.set_box_aspect((1, 1, 0.45))
@@ -147,9 +148,10 @@ def render(log, params, terrain, out, fps=25, size=(960, 720), title="", progres
             ax.set_ylim(cy - VIEW, cy + VIEW)
             ax.set_zlim(0.0, 0.9 * VIEW)
             stamp.set_text(f"t = {log['t'][k]:6.2f} s   p = {int(log['period'][k])} "
-                           f"({NAMES.get(int(log['period'][k]), '-')})")
+                           f"({GAIT_NAMES.get(int(log['period'][k]), '-')})")
             fig.canvas.draw()
-            writer.append_data(np.asarray(fig.canvas.buffer_rgba())[:, :, :3])
+            rgba = fig.canvas.buffer_rgba()  # type: ignore[attr-defined]  # Agg's canvas
+            writer.append_data(np.asarray(rgba)[:, :, :3])
             if progress is not None:
                 progress(n + 1, len(rows))
     finally:

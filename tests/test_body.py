@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from hexapod import Params, _core, command, reference
+from hexapod import Params, _core, reference, velocity_limits
 from hexapod.params import (FLAG_CMD_SATURATED, FLAG_IMU_REJECTED, MAX_GAIN, MODEL_FORWARD,
                             FB_S1, NLEGS, PMAX)
 
@@ -102,14 +102,14 @@ def hold(core, par, yaw, period=5, steps=300, command=None):
 
 def test_heading_hold_turns_back_by_the_bounded_gain(core):
     par = P.replace(heading_hold=True)
-    lim = command.command_limits(par, 5)["yaw_rate_rad_s"]
+    lim = velocity_limits.command_limits(par, 5)["yaw_rate_rad_s"]
     yaw = np.zeros(300)
     yaw[100:] = 0.02  # turned left by 0.02 rad: hold turns right, gain x error
     r = hold(core, par, yaw)
     assert not r["yaw_correction"][:100].any()
     assert r["yaw_correction"][100:] == pytest.approx(-par.heading_gain * lim * 0.02)
     # the paper's stride is the legs' reach: the turn is scaled with it, in proportion
-    v = command.command_limits(par, 5)["speed_m_s"]
+    v = velocity_limits.command_limits(par, 5)["speed_m_s"]
     assert r["command"][-1, 2] / r["command"][-1, 1] == pytest.approx(
         -par.heading_gain * lim * 0.02 / v)
     assert r["command"][-1, 1] < v and r["flags"][-1] & FLAG_CMD_SATURATED
@@ -122,7 +122,7 @@ def test_heading_error_wraps_and_the_target_follows_the_command(core):
     par = P.replace(heading_hold=True)
     # held at +pi - 0.01; the IMU reads -pi + 0.01, 0.02 rad further left: a small error
     r = hold(core, par, np.r_[np.full(10, math.pi - 0.01), np.full(290, -math.pi + 0.01)])
-    lim = command.command_limits(par, 5)["yaw_rate_rad_s"]
+    lim = velocity_limits.command_limits(par, 5)["yaw_rate_rad_s"]
     assert r["yaw_correction"][-1] == pytest.approx(-par.heading_gain * lim * 0.02)
     # commanded 0.2 rad/s and turning at exactly that: no correction beyond rounding
     t = np.arange(300) * P.dt

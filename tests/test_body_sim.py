@@ -6,9 +6,9 @@ import pytest
 
 from hexapod import Params, cli
 from hexapod.params import FLAG_IMU_REJECTED
-from hexapod.experiments.config import normalize, walk_of
+from hexapod.experiments.config import normalized_config, walk_from_config
 from hexapod.sim import Terrain
-from hexapod.sim.walk import Walk, run_walk
+from hexapod.walks import Walk, run_walk
 
 
 def test_a_walk_feeds_the_imu_to_both_features():
@@ -24,13 +24,13 @@ def test_a_walk_feeds_the_imu_to_both_features():
 
 
 def test_the_switches_as_sweep_keys():
-    assert walk_of({"body": "both"}).params == Params(heading_hold=True, level=True)
-    assert walk_of({"body": "level"}).params == Params(level=True)
-    assert walk_of({"body": "paper"}).params == Params()
-    assert walk_of({"heading_hold": "on"}).params.heading_hold is True
+    assert walk_from_config({"body": "both"}).params == Params(heading_hold=True, level=True)
+    assert walk_from_config({"body": "level"}).params == Params(level=True)
+    assert walk_from_config({"body": "paper"}).params == Params()
+    assert walk_from_config({"heading_hold": "on"}).params.heading_hold is True
     for bad, msg in (({"body": "all"}, "body"), ({"body": "both", "level": 1}, "one or")):
         with pytest.raises(ValueError, match=msg):
-            normalize(bad)
+            normalized_config(bad)
 
 
 @pytest.mark.parametrize("argv, msg", [

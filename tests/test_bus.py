@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from hexapod import Controller, Params
-from hexapod.bus import calibration, tables as T
+from hexapod.bus import calibration, tables
 from hexapod.bus.emulator import Emulator, EmulatorProcess
 from hexapod.bus.master import BusChecksumError, BusTimeout, ServoBus, ServoError
 from hexapod.bus.robot import BusRobot
-from hexapod.run import run
+from hexapod.loop import control_loop
 
 sdk = pytest.importorskip("dynamixel_sdk")
 # The SDK's own default (16 ms latency timer, 34 ms per missing reply): on a loaded
@@ -39,7 +39,7 @@ def emu_process(request):
 
 def test_sdk_talks_to_the_emulator(emu_process):
     emu = emu_process
-    proto, tab = emu.protocol, T.TABLES[emu.protocol]
+    proto, tab = emu.protocol, tables.TABLES[emu.protocol]
     port = sdk.PortHandler(emu.path)
     assert port.openPort()
     ph = sdk.PacketHandler(float(proto))
@@ -60,14 +60,14 @@ def test_sdk_talks_to_the_emulator(emu_process):
         assert comm == 0 and val == tab.centre + 63
         gbr = sdk.GroupBulkRead(port, ph)
         gbr.addParam(3, tab.goal_position.addr, 2)
-        gbr.addParam(T.NODE_ID, T.NODE_MODEL_NUMBER.addr, 2)
+        gbr.addParam(tables.NODE_ID, tables.NODE_MODEL_NUMBER.addr, 2)
         if proto == 1:  # SDK bug: GroupBulkRead.txPacket passes an extra argument in P1
             gbr.makeParam()
             assert ph.bulkReadTx(port, gbr.param, 6) == 0 and gbr.rxPacket() == 0
         else:
             assert gbr.txRxPacket() == sdk.COMM_SUCCESS
         assert gbr.getData(3, tab.goal_position.addr, 2) == tab.centre + 21
-        assert gbr.getData(T.NODE_ID, T.NODE_MODEL_NUMBER.addr, 2) == T.NODE_MODEL
+        assert gbr.getData(tables.NODE_ID, tables.NODE_MODEL_NUMBER.addr, 2) == tables.NODE_MODEL
         if proto == 2:
             gsr = sdk.GroupSyncRead(port, ph, tab.goal_position.addr, 4)
             for i in (2, 4, 6):
@@ -80,17 +80,17 @@ def test_sdk_talks_to_the_emulator(emu_process):
 
 
 def test_servobus_against_the_emulator(emu):
-    proto, tab = emu.protocol, T.TABLES[emu.protocol]
+    proto, tab = emu.protocol, tables.TABLES[emu.protocol]
     with ServoBus(emu.path, protocol=proto) as bus:
-        assert bus.ping(1) == tab.model and bus.ping(T.NODE_ID) == T.NODE_MODEL
+        assert bus.ping(1) == tab.model and bus.ping(tables.NODE_ID) == tables.NODE_MODEL
         assert [i for i, _ in bus.scan(range(0, 22))] == list(range(1, 20))
         bus.write_int(2, tab.torque_enable, 1)
         bus.write_int(2, tab.goal_position, tab.centre + 60)
         time.sleep(0.15)
         assert abs(bus.read_int(2, tab.present_position) - (tab.centre + 60)) <= 2
         bus.sync_write_int(tab.goal_position, {i: tab.centre - i for i in range(1, 20)})
-        got = bus.bulk_read([(4, tab.goal_position.addr, 2), (T.NODE_ID, 24, 18)])
-        assert int.from_bytes(got[4], "little") == tab.centre - 4 and len(got[T.NODE_ID]) == 18
+        got = bus.bulk_read([(4, tab.goal_position.addr, 2), (tables.NODE_ID, 24, 18)])
+        assert int.from_bytes(got[4], "little") == tab.centre - 4 and len(got[tables.NODE_ID]) == 18
         if proto == 2:
             r = bus.sync_read(tab.goal_position.addr, 4, [7, 8])
             assert {k: int.from_bytes(v, "little") for k, v in r.items()} == \
@@ -100,7 +100,7 @@ def test_servobus_against_the_emulator(emu):
 def test_foot_node_sensor_registers(emu):
     emu.node.sensors([1.0, -2.5, 0.0, np.nan, 650.0, 4.2], [0.1, -0.2, 3.0])
     with ServoBus(emu.path, protocol=emu.protocol) as bus:
-        f, rpy = T.decode_sensors(bus.read(T.NODE_ID, T.NODE_SENSORS.addr, T.NODE_SENSORS.size))
+        f, rpy = tables.decode_sensors(bus.read(tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size))
     assert np.allclose(f, [1.0, -2.5, 0.0, np.nan, np.nan, 4.2], equal_nan=True)  # 650: range
     assert np.allclose(rpy, [0.1, -0.2, 3.0])
 
@@ -112,7 +112,7 @@ def test_missing_servo_times_out_within_the_timeout(emu):
         with pytest.raises(BusTimeout, match=r"\[3\]"):
             bus.read(3, 0, 2)
         assert time.monotonic() - t0 < 2 * 0.03 + 0.25  # 2 attempts, margin for a busy host
-        assert bus.ping(4) == T.TABLES[emu.protocol].model  # the bus goes on
+        assert bus.ping(4) == tables.TABLES[emu.protocol].model  # the bus goes on
 
 
 def test_corrupted_reply_is_detected_and_retried(emu):
@@ -126,7 +126,7 @@ def test_corrupted_reply_is_detected_and_retried(emu):
 
 
 def test_servo_errors_are_named(emu):
-    proto, tab = emu.protocol, T.TABLES[emu.protocol]
+    proto, tab = emu.protocol, tables.TABLES[emu.protocol]
     with ServoBus(emu.path, protocol=proto) as bus:
         emu.faults.errors[5] = 1 << 2 if proto == 1 else 1 << 5  # overheating / overload
         with pytest.raises(ServoError) as e:
@@ -135,7 +135,7 @@ def test_servo_errors_are_named(emu):
         del emu.faults.errors[5]
         if proto == 2:  # the alert's cause stays in the hardware error status register
             assert bus.read_int(5, tab.hardware_error) == 1 << 5
-            assert T.P2_HARDWARE[5] == "overload"
+            assert tables.P2_HARDWARE[5] == "overload"
         if proto == 1:  # an out-of-range goal: angle limit
             bus.write_int(6, tab.limit_high, 800)
             with pytest.raises(ServoError, match="angle limit"):
@@ -153,7 +153,7 @@ def test_emulator_survives_garbage(emu):
         os.close(fd)
     time.sleep(0.1)
     with ServoBus(emu.path, protocol=emu.protocol) as bus:
-        assert bus.ping(1) == T.TABLES[emu.protocol].model
+        assert bus.ping(1) == tables.TABLES[emu.protocol].model
     assert emu._thread.is_alive()
 
 
@@ -162,20 +162,20 @@ def test_node_table_has_one_definition():
 
     def define(name):
         return int(re.search(rf"#define {name} (0x[0-9A-Fa-f]+|\d+)", h).group(1), 0)
-    assert define("NODE_ID") == T.NODE_ID and define("NODE_MODEL") == T.NODE_MODEL
-    assert define("NODE_ADDR_FORCES") == T.NODE_FORCES.addr
-    assert define("NODE_ADDR_RPY") == T.NODE_RPY.addr
-    assert define("NODE_SENSORS_LEN") == T.NODE_SENSORS.size
-    assert define("NODE_SIZE") == T.NODE_SIZE
-    assert define("NODE_STATUS_RETURN_DEFAULT") == T.NODE_STATUS_RETURN_DEFAULT
-    assert int(re.search(r"#define NODE_FORCE_NONE \((-\d+)\)", h).group(1)) == T.FORCE_NONE
-    assert float(re.search(r"#define NODE_FORCE_UNIT (\S+)", h).group(1)) == T.FORCE_UNIT
-    assert int(re.search(r"#define NODE_ANGLE_NONE \((-\d+)\)", h).group(1)) == T.ANGLE_NONE
-    assert float(re.search(r"#define NODE_ANGLE_UNIT (\S+)", h).group(1)) == T.ANGLE_UNIT
-    for name, item in [("MODEL_NUMBER", T.NODE_MODEL_NUMBER),
-                       ("FIRMWARE_VERSION", T.NODE_FIRMWARE_VERSION), ("ID", T.NODE_ID_ITEM),
-                       ("BAUD_RATE", T.NODE_BAUD_RATE), ("RETURN_DELAY", T.NODE_RETURN_DELAY),
-                       ("STATUS_RETURN_LEVEL", T.NODE_STATUS_RETURN_LEVEL)]:
+    assert define("NODE_ID") == tables.NODE_ID and define("NODE_MODEL") == tables.NODE_MODEL
+    assert define("NODE_ADDR_FORCES") == tables.NODE_FORCES.addr
+    assert define("NODE_ADDR_RPY") == tables.NODE_RPY.addr
+    assert define("NODE_SENSORS_LEN") == tables.NODE_SENSORS.size
+    assert define("NODE_SIZE") == tables.NODE_SIZE
+    assert define("NODE_STATUS_RETURN_DEFAULT") == tables.NODE_STATUS_RETURN_DEFAULT
+    assert int(re.search(r"#define NODE_FORCE_NONE \((-\d+)\)", h).group(1)) == tables.FORCE_NONE
+    assert float(re.search(r"#define NODE_FORCE_UNIT (\S+)", h).group(1)) == tables.FORCE_UNIT
+    assert int(re.search(r"#define NODE_ANGLE_NONE \((-\d+)\)", h).group(1)) == tables.ANGLE_NONE
+    assert float(re.search(r"#define NODE_ANGLE_UNIT (\S+)", h).group(1)) == tables.ANGLE_UNIT
+    for name, item in [("MODEL_NUMBER", tables.NODE_MODEL_NUMBER),
+                       ("FIRMWARE_VERSION", tables.NODE_FIRMWARE_VERSION), ("ID", tables.NODE_ID_ITEM),
+                       ("BAUD_RATE", tables.NODE_BAUD_RATE), ("RETURN_DELAY", tables.NODE_RETURN_DELAY),
+                       ("STATUS_RETURN_LEVEL", tables.NODE_STATUS_RETURN_LEVEL)]:
         assert define(f"NODE_ADDR_{name}") == item.addr
 
 
@@ -193,18 +193,18 @@ def test_calibration_roundtrip_and_limits(tmp_path):
 
 
 def test_busrobot_runs_the_controller_and_leaves_torque_off(emu):
-    tab = T.TABLES[emu.protocol]
+    tab = tables.TABLES[emu.protocol]
     load = Params().total_mass * Params().gravity / 6
     emu.node.sensors([load] * 6, [0.0, 0.0, 0.0])
     bus = ServoBus(emu.path, protocol=emu.protocol)
     robot = BusRobot(bus, calibration.default(emu.protocol), realtime=False)
     robot.start(ramp_s=0.05)
-    assert all(d.get(tab.torque_enable) for i, d in emu.devices.items() if i != T.NODE_ID)
+    assert all(d.get(tab.torque_enable) for i, d in emu.devices.items() if i != tables.NODE_ID)
     ctl = Controller(Params(), 4)
     interrupted = False
     try:
         steps = 0
-        log = run(ctl, robot, 60, progress=False)
+        log = control_loop(ctl, robot, 60, progress=False)
         steps = len(log["t"])
         raise KeyboardInterrupt  # as Ctrl-C would
     except KeyboardInterrupt:
@@ -213,7 +213,7 @@ def test_busrobot_runs_the_controller_and_leaves_torque_off(emu):
         robot.close()
     assert interrupted and steps == 60
     time.sleep(0.05)
-    assert not any(d.get(tab.torque_enable) for i, d in emu.devices.items() if i != T.NODE_ID)
+    assert not any(d.get(tab.torque_enable) for i, d in emu.devices.items() if i != tables.NODE_ID)
     assert np.allclose(log["forces"][1:], load, atol=0.01)  # the node's readings came through
     sent = [emu.devices[i].get(tab.goal_position) for i in range(1, 19)]
     want, _ = robot.cal.to_ticks(log["joints_target"][-1])
@@ -243,17 +243,17 @@ def test_noisy_bus_never_hangs(emu):
 def test_echoing_adapter():
     with Emulator(1, echo=True) as em:
         with ServoBus(em.path, protocol=1, echo=True) as bus:
-            assert bus.ping(7) == T.RX28.model and len(bus.read(7, 36, 2)) == 2
-            bus.write_int(7, T.RX28.torque_enable, 1)
+            assert bus.ping(7) == tables.RX28.model and len(bus.read(7, 36, 2)) == 2
+            bus.write_int(7, tables.RX28.torque_enable, 1)
         with ServoBus(em.path, protocol=1, timeout=0.02, retries=0) as bus:
             # without the option the master still knows its own request when it hears it
             # (FF FF 07 02 01 would read as servo 7 reporting "input voltage")
-            assert bus.ping(7) == T.RX28.model and len(bus.read(7, 36, 2)) == 2
+            assert bus.ping(7) == tables.RX28.model and len(bus.read(7, 36, 2)) == 2
             assert bus.stats["echoes"] == 3 and bus.stats["retries"] == 0
 
 
 def test_status_return_level(emu):
-    tab = T.TABLES[emu.protocol]
+    tab = tables.TABLES[emu.protocol]
     with ServoBus(emu.path, protocol=emu.protocol, timeout=0.02, retries=0) as bus:
         bus.status_return_level = 1
         bus.write_int(3, tab.status_return_level, 1)  # answer PING and READ only
@@ -274,7 +274,7 @@ def test_a_late_reply_cannot_answer_the_next_request(emu):
     the input; the master flushes it before the next request, so that request gets its
     own answer, not the stale one."""
     from hexapod.reference import dxl as R
-    tab = T.TABLES[emu.protocol]
+    tab = tables.TABLES[emu.protocol]
     stale = R.encode_status(emu.protocol, 3, 0,
                             (777).to_bytes(tab.present_position.size, "little"))
     with ServoBus(emu.path, protocol=emu.protocol, timeout=0.05, retries=0) as bus:
@@ -300,7 +300,7 @@ def test_a_missing_servo_costs_exactly_its_attempts(emu):
 def test_return_delay_is_in_2_us_units(emu):
     """Return delay 250 (RX-28 / XM430 units of 2 us) adds 0.5 ms to a round trip:
     medians of 40 reads each way, so scheduling noise cancels."""
-    tab = T.TABLES[emu.protocol]
+    tab = tables.TABLES[emu.protocol]
     with ServoBus(emu.path, protocol=emu.protocol, timeout=0.05) as bus:
         def median_rt(delay):
             bus.write_int(5, tab.return_delay, delay)
@@ -321,7 +321,7 @@ def test_calibration_sign_and_zero():
     j = cal.joints[4]
     flipped = calibration.Joint(j.name, j.servo_id, 600, -1, j.lo, j.hi)
     cal = calibration.Calibration(1, cal.joints[:4] + (flipped,) + cal.joints[5:])
-    k = T.RX28.ticks_per_rad()
+    k = tables.RX28.ticks_per_rad()
     ticks, _ = cal.to_ticks([0.0] * 4 + [0.3] + [0.0] * 14)
     assert ticks[4] == round(600 - 0.3 * k)
     assert cal.to_rad(j.servo_id, ticks[4]) == pytest.approx(0.3, abs=0.5 / k)

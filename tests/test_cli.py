@@ -68,7 +68,7 @@ def test_walk_with_a_course(tmp_path, capsys):
     assert main(["walk", "--seconds", "4", "--commands", str(course), "--json",
                  "--out", ""]) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert doc["settings"]["commands"] == [[0.0, 0.0, 0.0, pytest.approx(math.radians(20))],
+    assert doc["settings"]["course"] == [[0.0, 0.0, 0.0, pytest.approx(math.radians(20))],
                                            [2.0, 0.0, -0.05, 0.0]]
     assert doc["results"]["command_body_m_s"][1] < 0
 

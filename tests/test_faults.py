@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from hexapod.bus import calibration, tables as T
+from hexapod.bus import calibration, tables
 from hexapod.bus.emulator import Emulator, EmulatorProcess
 from hexapod.bus.master import BusClosed, BusTimeout, ServoBus
 from hexapod.reference import dxl
@@ -28,7 +28,7 @@ def proto(request):
 
 def powered(port, proto):
     """IDs of the 19 servos whose torque is on, read back over the bus."""
-    tab = T.TABLES[proto]
+    tab = tables.TABLES[proto]
     with ServoBus(port, protocol=proto, timeout=0.05, retries=3) as bus:
         return [i for i in range(1, 20) if bus.read_int(i, tab.torque_enable)]
 
@@ -183,16 +183,16 @@ def test_master_rejects_what_cannot_work(proto):
         with ServoBus(em.path, protocol=proto, timeout=0.02) as bus:
             if proto == 2:
                 with pytest.raises(ValueError, match="repeat"):
-                    bus.sync_read(T.XM430.present_position.addr, 4, [3, 3])
+                    bus.sync_read(tables.XM430.present_position.addr, 4, [3, 3])
             # the foot-sensor node never answers writes: no wait for a status
             t0 = time.monotonic()
-            bus.write_int(T.NODE_ID, T.NODE_RETURN_DELAY, 3)
+            bus.write_int(tables.NODE_ID, tables.NODE_RETURN_DELAY, 3)
             assert time.monotonic() - t0 < 0.015
-            assert bus.read_int(T.NODE_ID, T.NODE_RETURN_DELAY) == 3
+            assert bus.read_int(tables.NODE_ID, tables.NODE_RETURN_DELAY) == 3
             assert bus.stats["timeouts"] == 0
     cal = calibration.default(proto)
     joints = list(cal.joints)
-    joints[4] = joints[4].__class__(**{**joints[4].__dict__, "servo_id": T.NODE_ID})
+    joints[4] = joints[4].__class__(**{**joints[4].__dict__, "servo_id": tables.NODE_ID})
     with pytest.raises(ValueError, match="foot-sensor node"):
         calibration.Calibration(proto, tuple(joints))
 
@@ -202,7 +202,7 @@ def test_lost_port_is_bus_closed_from_every_call(proto):
     bus = ServoBus(em.path, protocol=proto)
     assert bus.ping(1) is not None
     em.stop()
-    tab = T.TABLES[proto]
+    tab = tables.TABLES[proto]
     for call in (lambda: bus.ping(1), lambda: bus.read(1, 0, 2),
                  lambda: bus.write(dxl.BROADCAST, tab.torque_enable.addr, b"\0"),
                  lambda: bus.sync_write_int(tab.goal_position, {1: tab.centre}),
@@ -242,7 +242,7 @@ def test_emulator_serves_each_packet_of_a_write_on_its_own(proto):
     assert sorted(by_id) == [4, 5, 6]
     for i in (4, 5):
         err = by_id[i].error if P2 else by_id[i].inst
-        assert err == (5 if P2 else 1 << 6), T.error_names(proto, err)  # length / instruction
+        assert err == (5 if P2 else 1 << 6), tables.error_names(proto, err)  # length / instruction
     assert (by_id[6].error if P2 else by_id[6].inst) == 0
 
 
@@ -256,7 +256,7 @@ def test_a_stray_header_costs_no_reply(proto):
         time.sleep(0.03)
         with ServoBus(em.path, protocol=proto, timeout=0.02, retries=0) as bus:
             for _ in range(40):
-                assert len(bus.read(7, T.TABLES[proto].present_position.addr, 2)) == 2
+                assert len(bus.read(7, tables.TABLES[proto].present_position.addr, 2)) == 2
         assert em.decoder.gaps == 1
 
 
@@ -372,10 +372,11 @@ def test_broken_pipe_and_ctrl_c_print_no_traceback():
 def test_debug_shows_the_traceback(monkeypatch, capsys):
     """An unexpected error: one line, or with HEXAPOD_DEBUG=1 (or --debug) the exception."""
     from hexapod import cli
+    from hexapod.cli import gaits
 
     def broken(args):
         raise RuntimeError("something unforeseen")
-    monkeypatch.setattr(cli, "cmd_gaits", broken)
+    monkeypatch.setattr(gaits, "cmd_gaits", broken)
     assert cli.main(["gaits"]) == 1
     assert capsys.readouterr().err == ("hexapod gaits: error: something unforeseen "
                                        "(--debug shows the traceback)\n")

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from hexapod import firmware as fw
-from hexapod.firmware.model import Firmware, script
+from hexapod.firmware.mirror import Firmware, script
 from hexapod.params import Params
 
 pytestmark = pytest.mark.skipif(
@@ -227,9 +227,9 @@ def test_a_stall_stops_the_robot_in_the_safe_stance(images):
 
 
 def test_model_goal_ticks_round_and_clamp():
-    from hexapod.firmware.model import to_ticks
+    from hexapod.firmware.mirror import to_ticks
     assert to_ticks(0.0) == 512
     assert to_ticks(10.0) == 1023 and to_ticks(math.inf) == 1023
     assert to_ticks(-10.0) == 0 and to_ticks(math.nan) == 0
-    from hexapod.firmware.model import TICKS_PER_RAD
+    from hexapod.firmware.mirror import TICKS_PER_RAD
     assert to_ticks(0.6 / TICKS_PER_RAD) == 513 and to_ticks(0.4 / TICKS_PER_RAD) == 512

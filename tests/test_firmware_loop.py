@@ -10,7 +10,7 @@ import pytest
 from hexapod import Params
 from hexapod.params import FLAG_IMU_REJECTED
 from hexapod.sim import Terrain
-from hexapod.sim.walk import Walk, run_walk
+from hexapod.walks import Walk, run_walk
 
 pytestmark = pytest.mark.skipif(
     shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,

@@ -10,7 +10,7 @@ import pytest
 
 from hexapod import Params
 from hexapod.sim import OdeError, SimConfig, SimRobot, Terrain, call_isolated
-from hexapod.sim.walk import Walk, run_walk
+from hexapod.walks import Walk, run_walk
 
 P = Params()
 
@@ -44,7 +44,7 @@ def test_deterministic_in_process_and_across_processes():
     a = log_digest(run_walk(short_walk())[0])
     b = log_digest(run_walk(short_walk())[0])
     code = ("from tests.test_sim import short_walk, log_digest; "
-            "from hexapod.sim.walk import run_walk; print(log_digest(run_walk(short_walk())[0]))")
+            "from hexapod.walks import run_walk; print(log_digest(run_walk(short_walk())[0]))")
     c = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert a == b == c.stdout.strip()
 

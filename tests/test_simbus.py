@@ -8,23 +8,23 @@ import numpy as np
 import pytest
 
 from hexapod import Params
-from hexapod.bus import tables as T
+from hexapod.bus import tables
 from hexapod.bus.emulator import EmulatorProcess
 from hexapod.bus.master import ServoBus
-from hexapod.bus.simbus import SimBus
+from hexapod.bus.sim_servos import SimServos
 from hexapod.sim import SimRobot, Terrain
-from hexapod.sim.walk import Walk, run_walk
+from hexapod.walks import Walk, run_walk
 
 P = Params()
 CARRIED = (P.total_mass - 6 * P.foot_mass) * P.gravity
-TAB = T.TABLES[1]
+TAB = tables.TABLES[1]
 
 
 @contextmanager
 def on_the_bus():
-    """(sim, bus, goals): the standing robot on a SimBus, torque on, its goals."""
+    """(sim, bus, goals): the standing robot on a SimServos, torque on, its goals."""
     robot = SimRobot(P, Terrain())
-    sim = SimBus(robot).start()
+    sim = SimServos(robot).start()
     try:
         with ServoBus(sim.path, timeout=0.5) as bus:
             bus.sync_write_int(TAB.torque_enable, dict.fromkeys(range(1, 20), 1))
@@ -41,7 +41,7 @@ def drive(delay_s, cycles=40):
             time.sleep(delay_s)
             goals[2] = 560 + (k % 10) * 4
             bus.sync_write_int(TAB.goal_position, goals)
-            bus.read(T.NODE_ID, T.NODE_SENSORS.addr, T.NODE_SENSORS.size)  # reads: no step
+            bus.read(tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size)  # reads: no step
             bus.read_int(5, TAB.present_position)
         assert sim.frames == cycles
         return sim.truth_log()
@@ -59,10 +59,10 @@ def test_standing_on_the_bus_the_node_reports_the_weight():
     with on_the_bus() as (sim, bus, goals):
         for _ in range(50):  # one second standing
             bus.sync_write_int(TAB.goal_position, goals)
-        seen = [bus.read(T.NODE_ID, T.NODE_SENSORS.addr, T.NODE_SENSORS.size)
+        seen = [bus.read(tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size)
                 for _ in range(3)]  # reads alone do not move time: the same answers
         assert seen[0] == seen[1] == seen[2] and sim.frames == 50
-        f, rpy = T.decode_sensors(seen[0])
+        f, rpy = tables.decode_sensors(seen[0])
         assert sum(f) == pytest.approx(CARRIED, rel=0.02) and max(map(abs, rpy)) < 0.01
         pos = bus.read_int(2, TAB.present_position)
         assert abs(pos - 512 - sim.robot.targets[1] * TAB.ticks_per_rad()) <= 1
@@ -118,7 +118,7 @@ def test_sdk_reads_the_simulated_robot():
             for _ in range(50):  # the SDK's control cycles move the simulation: 1 s
                 assert goals.txPacket() == sdk.COMM_SUCCESS
             for _ in range(100):  # the SDK's short timeout: the 50 cycles take a while
-                data, comm, err = ph.readTxRx(port, T.NODE_ID, T.NODE_FORCES.addr, 12)
+                data, comm, err = ph.readTxRx(port, tables.NODE_ID, tables.NODE_FORCES.addr, 12)
                 if comm == sdk.COMM_SUCCESS:
                     break
             assert comm == 0 and err == 0

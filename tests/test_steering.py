@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from hexapod import Params, _core, command, reference
+from hexapod import Params, _core, reference, velocity_limits
 from hexapod.params import FLAG_CMD_SATURATED, MODEL_FORWARD, PMAX
 
 from .conftest import bits
@@ -108,7 +108,7 @@ def test_forward_model_takes_no_command(core):
 
 @pytest.mark.parametrize("p", [4, 5, 8])
 def test_command_within_reach_is_reached_exactly(core, p):
-    speed = P.stride / command.stance_time(P, p)
+    speed = P.stride / velocity_limits.stance_time(P, p)
     v = (0.3 * speed, -0.2 * speed, 0.1)
     r = run(core, p, {0: v}, 600)
     assert r["command"][-1] == pytest.approx(v, rel=1e-12)
@@ -193,5 +193,5 @@ def test_gait_change_keeps_the_speed_and_ramps_the_stride(core):
 def test_no_command_reports_the_paper_speed(core):
     for p in (4, 5, 6, 8, 9):
         r = run(core, p, {}, 5)
-        assert r["command"][-1] == pytest.approx((0.0, P.stride / command.stance_time(P, p), 0.0),
+        assert r["command"][-1] == pytest.approx((0.0, P.stride / velocity_limits.stance_time(P, p), 0.0),
                                                  rel=1e-12)

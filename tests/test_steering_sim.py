@@ -5,7 +5,7 @@ unwanted turn. The full table is `hexapod experiment steering`."""
 import pytest
 
 from hexapod.experiments.steering import cases, judge
-from hexapod.sim.walk import Walk, run_walk
+from hexapod.walks import Walk, run_walk
 
 WANTED = ("turn right 60 %", "sidestep left 60 %", "backwards 60 %", "arc R 0.5 m")
 

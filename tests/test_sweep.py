@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from hexapod.cli import main
-from hexapod.experiments.config import key, normalize
+from hexapod.experiments.config import config_key, normalized_config
 from hexapod.experiments.engine import Engine
 from hexapod.experiments.paired import pair
 from hexapod.experiments.sweep import Store, expand, parse_grid, run_sweep
@@ -34,10 +34,10 @@ def test_grid_values_ranges_and_errors():
 
 
 def test_a_run_has_one_key_however_it_is_spelt():
-    assert key({"period": 5, "seed": "3", "feedback": "on"}) == \
-        key({"feedback": True, "seed": 3.0, "period": "5"})
-    assert key({"period": 5}) != key({"period": 5, "seconds": 10})
-    assert normalize({"period": 5})["seconds"] == 20.0
+    assert config_key({"period": 5, "seed": "3", "feedback": "on"}) == \
+        config_key({"feedback": True, "seed": 3.0, "period": "5"})
+    assert config_key({"period": 5}) != config_key({"period": 5, "seconds": 10})
+    assert normalized_config({"period": 5})["seconds"] == 20.0
 
 
 def start_cluster(tmp_path):
@@ -112,10 +112,10 @@ def test_an_ode_abort_costs_one_run_and_a_rerun_resumes(tmp_path, capsys):
 
 def test_a_cut_line_is_run_again(tmp_path):
     s = Store(str(tmp_path))
-    s.add(normalize({"seed": 1}), {"speed_m_s": 0.1})
+    s.add(normalized_config({"seed": 1}), {"speed_m_s": 0.1})
     with open(tmp_path / "runs.jsonl", "a") as f:
         f.write('{"key": "abc", "config": {"se')  # the machine died mid-write
-    assert list(Store(str(tmp_path)).done) == [key({"seed": 1})]
+    assert list(Store(str(tmp_path)).done) == [config_key({"seed": 1})]
 
 
 def test_paired_differences_interval_and_sign_count():

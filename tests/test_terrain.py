@@ -7,7 +7,7 @@ import pytest
 from hexapod import Params
 from hexapod.sim import SimRobot, Terrain
 from hexapod.sim.robot import RobotModel
-from hexapod.sim.walk import Walk, run_walk
+from hexapod.walks import Walk, run_walk
 
 P = Params()
 CARRIED = (P.total_mass - 6 * P.foot_mass) * P.gravity  # what the foot springs hold

@@ -5,7 +5,7 @@ import math
 from dataclasses import asdict, dataclass
 
 from ..params import JOINTS, LEGS, NJOINTS, Params
-from . import tables as T
+from . import tables
 
 
 @dataclass(frozen=True)
@@ -26,7 +26,7 @@ class Calibration:
     joints: tuple
 
     def __post_init__(self):
-        if self.protocol not in T.TABLES:
+        if self.protocol not in tables.TABLES:
             raise ValueError(f"protocol must be 1 or 2, not {self.protocol!r}")
         names = joint_names()
         if len(self.joints) != NJOINTS:
@@ -43,7 +43,7 @@ class Calibration:
     @property
     def table(self):
         """The servos' control table (RX-28 for protocol 1, XM430 for 2)."""
-        return T.TABLES[self.protocol]
+        return tables.TABLES[self.protocol]
 
     def to_ticks(self, joints):
         """Servo goal positions for joint angles (rad), clamped to the joint limits and to
@@ -118,9 +118,9 @@ def _check_joint(j, tab):
         raise ValueError(f"joint {j.name}: sign must be 1 or -1, not {j.sign}")
     if not j.lo <= j.hi:
         raise ValueError(f"joint {j.name}: limits inverted (lo {j.lo} > hi {j.hi})")
-    if not 0 <= j.servo_id <= 252 or j.servo_id == T.NODE_ID:
+    if not 0 <= j.servo_id <= 252 or j.servo_id == tables.NODE_ID:
         raise ValueError(f"joint {j.name}: servo ID {j.servo_id} must be in 0..252 and not "
-                         f"{T.NODE_ID} (the foot-sensor node)")
+                         f"{tables.NODE_ID} (the foot-sensor node)")
     if not 0 <= j.zero <= tab.ticks:
         raise ValueError(f"joint {j.name}: zero {j.zero} outside the servo's 0..{tab.ticks}")
 
@@ -135,7 +135,7 @@ def default(protocol, params=None):
     set's joint limits: a starting point to edit for a real robot."""
     p = params if params is not None else Params()
     lims = [(p.tc_min, p.tc_max), (p.ctr_min, p.ctr_max), (p.fti_min, p.fti_max)]
-    centre = T.TABLES[protocol].centre
+    centre = tables.TABLES[protocol].centre
     names = joint_names()
     joints = [Joint(names[3 * i + j], 3 * i + j + 1, centre, 1, *lims[j])
               for i in range(len(LEGS)) for j in range(3)]

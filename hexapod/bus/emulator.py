@@ -17,7 +17,7 @@ import tty
 from dataclasses import dataclass, field
 
 from .. import dxl
-from . import tables as T
+from . import tables
 
 SERVO_IDS = tuple(range(1, 20))
 GAP_S = 0.01  # a packet whose bytes are this far apart is dropped (see docs/bus.md)
@@ -36,6 +36,33 @@ class Faults:
     missing: set = field(default_factory=set)   # IDs that do not answer at all
     errors: dict = field(default_factory=dict)  # ID -> P1 error bits / P2 hardware bits
     seed: int = 0
+
+
+# a walk's faults as plain data (hexapod.walks.Walk.faults, `--fault KIND[=VALUE]`)
+FAULTS = {"drop": "replies dropped at this rate", "corrupt": "replies corrupted at this rate",
+          "missing": "this servo ID never answers", "overheat": "this servo reports overheating",
+          "node-silent": "the foot-sensor node never answers"}
+
+
+def fault_set(spec):
+    """Faults from a walk's plain-data faults {"drop": rate, "corrupt": rate, "missing":
+    [ids], "overheat": [ids], "node-silent": bool}; None for none. ValueError naming an
+    unknown kind or a value out of range."""
+    if not spec:
+        return None
+    unknown = set(spec) - set(FAULTS)
+    if unknown:
+        raise ValueError(f"unknown fault {sorted(unknown)[0]!r}: one of {', '.join(FAULTS)}")
+    for kind in ("drop", "corrupt"):
+        if not 0.0 <= spec.get(kind, 0.0) <= 1.0:
+            raise ValueError(f"fault {kind}={spec[kind]} is out of range: a rate in [0, 1]")
+    for kind in ("missing", "overheat"):
+        bad = [i for i in spec.get(kind, ()) if i not in SERVO_IDS]
+        if bad:
+            raise ValueError(f"fault {kind}={bad[0]} is out of range: a servo ID 1..19")
+    missing = set(spec.get("missing", ())) | ({tables.NODE_ID} if spec.get("node-silent") else set())
+    return Faults(drop_rate=spec.get("drop", 0.0), corrupt_rate=spec.get("corrupt", 0.0),
+                  missing=missing, errors={int(i): 1 << 2 for i in spec.get("overheat", ())})
 
 
 class Device:
@@ -74,7 +101,7 @@ class Servo(Device):
         self.set(s.model_number, s.model)
         self.set(s.firmware, 40)
         self.set(s.id, ident)
-        self.set(s.baud_rate, T.BAUD_CODES[s.protocol][1_000_000])
+        self.set(s.baud_rate, tables.BAUD_CODES[s.protocol][1_000_000])
         self.set(s.return_delay, 250)
         self.set(s.status_return_level, 2)
         self.set(s.limit_low, 0)
@@ -126,26 +153,26 @@ class Servo(Device):
 class FootNode(Device):
     """The foot-sensor node (ID 100): six forces and the IMU, read-only."""
     def __init__(self):
-        super().__init__(T.NODE_ID, T.NODE_SIZE)
-        self.set(T.NODE_MODEL_NUMBER, T.NODE_MODEL)
-        self.set(T.NODE_FIRMWARE_VERSION, T.NODE_FIRMWARE)
-        self.set(T.NODE_ID_ITEM, T.NODE_ID)
-        self.set(T.NODE_BAUD_RATE, 1)
-        self.set(T.NODE_RETURN_DELAY, 0)
-        self.set(T.NODE_STATUS_RETURN_LEVEL, T.NODE_STATUS_RETURN_DEFAULT)
+        super().__init__(tables.NODE_ID, tables.NODE_SIZE)
+        self.set(tables.NODE_MODEL_NUMBER, tables.NODE_MODEL)
+        self.set(tables.NODE_FIRMWARE_VERSION, tables.NODE_FIRMWARE)
+        self.set(tables.NODE_ID_ITEM, tables.NODE_ID)
+        self.set(tables.NODE_BAUD_RATE, 1)
+        self.set(tables.NODE_RETURN_DELAY, 0)
+        self.set(tables.NODE_STATUS_RETURN_LEVEL, tables.NODE_STATUS_RETURN_DEFAULT)
         self.sensors(6 * [0.0], [0.0, 0.0, 0.0])
         self.source = None  # optional callable() -> (forces, rpy)
 
     def sensors(self, forces, rpy):
-        a = T.NODE_SENSORS.addr
-        self.table[a:a + T.NODE_SENSORS.size] = T.encode_sensors(forces, rpy)
+        a = tables.NODE_SENSORS.addr
+        self.table[a:a + tables.NODE_SENSORS.size] = tables.encode_sensors(forces, rpy)
 
     def update(self, now):
         if self.source is not None:
             self.sensors(*self.source())
 
     def writable(self, addr, n):
-        return addr + n <= T.NODE_FORCES.addr  # the sensor registers are read-only
+        return addr + n <= tables.NODE_FORCES.addr  # the sensor registers are read-only
 
 
 def _fine_timer_slack():
@@ -169,10 +196,10 @@ class Emulator:
         self.echo = echo  # like a USB-RS485 adapter that hears what it sends
         self.faults = faults if faults is not None else Faults()
         self.rng = random.Random(self.faults.seed)
-        spec = T.TABLES[protocol]
-        self.devices = {i: Servo(i, spec) for i in ids}
+        spec = tables.TABLES[protocol]
+        self.devices: dict[int, Device] = {i: Servo(i, spec) for i in ids}
         self.node = FootNode()
-        self.devices[T.NODE_ID] = self.node
+        self.devices[tables.NODE_ID] = self.node
         self.link = link  # a symlink to the port, kept pointing at it across unplug()
         self.gap_us = int(gap_s * 1e6)
         self.stats = {"packets": 0, "replies": 0, "dropped": 0, "corrupted": 0, "errors": 0,
@@ -282,7 +309,7 @@ class Emulator:
         elif self.rng.random() < f.corrupt_rate:  # anywhere, header and length included
             pkt[self.rng.randrange(2, len(pkt))] ^= 1 << self.rng.randrange(8)
             self.stats["corrupted"] += 1
-        delay = dev.get(dev.spec.return_delay if isinstance(dev, Servo) else T.NODE_RETURN_DELAY)
+        delay = dev.get(dev.spec.return_delay if isinstance(dev, Servo) else tables.NODE_RETURN_DELAY)
         if self.pace:  # the reply starts when the request is in plus the return delay
             self.wire_free += 2e-6 * delay + self.wire(len(pkt))
             wait = self.wire_free - time.monotonic()
@@ -296,7 +323,7 @@ class Emulator:
 
     def status_level(self, dev):
         item = dev.spec.status_return_level if isinstance(dev, Servo) else \
-            T.NODE_STATUS_RETURN_LEVEL
+            tables.NODE_STATUS_RETURN_LEVEL
         return dev.get(item)
 
     def err_of(self, dev, code=0):
@@ -340,7 +367,7 @@ class Emulator:
             self.reply(dev, inst, code=5 if P2 else 1 << 6)
             return
         if inst == dxl.PING:  # P2 answers with model number and firmware version
-            fw = dev.spec.firmware if isinstance(dev, Servo) else T.NODE_FIRMWARE_VERSION
+            fw = dev.spec.firmware if isinstance(dev, Servo) else tables.NODE_FIRMWARE_VERSION
             body = bytes(dev.table[0:2]) + bytes([dev.get(fw)]) if P2 else b""
             self.reply(dev, inst, body)
         elif inst == dxl.READ:
@@ -457,6 +484,7 @@ class EmulatorProcess:
         self.protocol = protocol
         self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                                      text=True)
+        assert self.proc.stdout is not None  # stdout=PIPE
         self.path = self.proc.stdout.readline().strip()
         if not (self.path and os.path.exists(self.path)):
             self.proc.kill()

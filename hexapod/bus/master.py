@@ -18,7 +18,7 @@ import time
 import serial
 
 from .. import dxl
-from . import tables as T
+from . import tables
 
 
 class BusError(Exception):
@@ -43,7 +43,7 @@ class ServoError(BusError):
     """A servo answered with error bits set (names in .names, its reply in .data)."""
     def __init__(self, ident, protocol, err, data=b""):
         self.ident, self.err, self.data = ident, err, data
-        self.names = T.error_names(protocol, err)
+        self.names = tables.error_names(protocol, err)
         super().__init__(f"servo {ident} reports {', '.join(self.names) or hex(err)} "
                          f"(error byte 0x{err:02x})")
 
@@ -64,8 +64,8 @@ class ServoBus:
         self.status_return_level = status_return_level  # of the servos: 2 = answer writes
         self.ser = self._open()
         self.decoder = dxl.Decoder(protocol)
-        self._early = []  # replies that came with an adapter's echo
-        self._request = None  # our last request decoded: what an echo of it looks like
+        self._early: list[dxl.Packet] = []  # replies that came with an adapter's echo
+        self._request: dxl.Packet | None = None  # our last request decoded: what an echo of it looks like
         self.stats = {"sent": 0, "retries": 0, "timeouts": 0, "bad_crc": 0, "echoes": 0,
                       "stray": 0}
 
@@ -101,7 +101,7 @@ class ServoBus:
 
     def answers_writes(self, ident: int) -> bool:
         """Whether `ident` sends a status after a write (the foot-sensor node never does)."""
-        level = T.NODE_STATUS_RETURN_DEFAULT if ident == T.NODE_ID else self.status_return_level
+        level = tables.NODE_STATUS_RETURN_DEFAULT if ident == tables.NODE_ID else self.status_return_level
         return level >= 2
 
     def __enter__(self):
@@ -253,7 +253,7 @@ class ServoBus:
             raise BusError(f"servo {ident} sent {len(pkt.params)} bytes, asked for {length}")
         return pkt.params
 
-    def read_int(self, ident: int, item: T.Item) -> int:
+    def read_int(self, ident: int, item: tables.Item) -> int:
         """A control-table item (tables.py) as an unsigned integer."""
         return int.from_bytes(self.read(ident, item.addr, item.size), "little")
 
@@ -266,7 +266,7 @@ class ServoBus:
         else:
             self.transact(pkt, [ident])
 
-    def write_int(self, ident: int, item: T.Item, value: int) -> None:
+    def write_int(self, ident: int, item: tables.Item, value: int) -> None:
         """Write a control-table item as an integer of its size."""
         self.write(ident, item.addr, int(value).to_bytes(item.size, "little"))
 
@@ -276,7 +276,7 @@ class ServoBus:
         self._send(dxl.sync_write(self.protocol, addr, length, ids,
                                   b"".join(bytes(values[i]) for i in ids)))
 
-    def sync_write_int(self, item: T.Item, values: dict[int, int]) -> None:
+    def sync_write_int(self, item: tables.Item, values: dict[int, int]) -> None:
         """values: {id: int} for control-table item `item`; one packet, no reply."""
         self.sync_write(item.addr, item.size,
                         {i: int(v).to_bytes(item.size, "little") for i, v in values.items()})

@@ -11,9 +11,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import dxl
-from ..backend import RobotBackend, Sensors
+from ..robot import Robot, Sensors
 from ..params import NJOINTS, Params
-from . import tables as T
+from . import tables
 from .master import BusClosed, BusError, ServoError
 
 
@@ -41,7 +41,7 @@ class TorqueReport:
         return ", ".join(parts) + (f" ({self.error})" if self.error else "")
 
 
-class BusRobot(RobotBackend):
+class BusRobot(Robot):
     """The robot backend over a ServoBus and a joint map (module docstring)."""
     def __init__(self, bus, calibration, params=None, realtime=True):
         if bus.protocol != calibration.protocol:
@@ -94,8 +94,8 @@ class BusRobot(RobotBackend):
 
     def _poll(self):
         try:
-            raw = self.bus.read(T.NODE_ID, T.NODE_SENSORS.addr, T.NODE_SENSORS.size)
-            f, rpy = T.decode_sensors(raw)
+            raw = self.bus.read(tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size)
+            f, rpy = tables.decode_sensors(raw)
             self.forces, self.rpy = np.array(f), np.array(rpy)
         except BusError:  # no reading: the controller flags it
             self.forces, self.rpy = np.full(6, np.nan), np.full(3, np.nan)

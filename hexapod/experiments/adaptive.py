@@ -11,7 +11,7 @@ import os
 import numpy as np
 
 from .paired import pair, pair_figure
-from .paper import RunsFailed
+from .runs import require_all
 from .sweep import expand, run_sweep
 
 VARIANTS = ("paper", "heading", "level", "both")
@@ -40,7 +40,7 @@ def attitude(m):
 def summarize(runs):
     """{(terrain, period): {variant: row}} with each row's means over the seeds and its
     ratios to the paper controller's (paired: the same seeds), falls and new falls."""
-    by = {}
+    by: dict[tuple, dict] = {}
     for r in runs:
         c = r["config"]
         by.setdefault((c["terrain"], c["period"]), {}).setdefault(c["body"], {})[
@@ -156,15 +156,15 @@ def summary_figure(summary, path):
 
 
 def adaptive(engine, seeds=20, seconds=20.0, outdir="out/experiments"):
+    """Heading hold and levelling (ours) against the paper's controller, paired on rough
+    and smooth ground, and on flat ground; returns (summary, text, figure path)."""
     rough = expand({"period": [5, 8], "terrain": ["rough", "smooth"],
                     "seed": list(range(1, seeds + 1)), "body": list(VARIANTS)},
                    {"seconds": seconds, "start_patch": START_PATCH})
     flat = expand({"period": [5, 8], "terrain": ["flat"], "body": list(VARIANTS)},
                   {"seconds": seconds})
-    res = run_sweep(rough + flat, engine, out=os.path.join(outdir, "adaptive"),
-                    label="adaptive")
-    if res["failed"]:
-        raise RunsFailed(f"{len(res['failed'])} runs failed, first {res['failed'][0]}")
+    res = require_all(run_sweep(rough + flat, engine, out=os.path.join(outdir, "adaptive"),
+                                label="adaptive"))
     summary = summarize(res["runs"])
     pairs = [p for p in pair([r for r in res["runs"] if r["config"]["terrain"] != "flat"],
                              "body") if p["other"] == "both"]

@@ -17,7 +17,7 @@ from dataclasses import fields
 
 from ..params import Model, Params, SwingProfile
 from ..sim.terrain import KINDS
-from ..sim.walk import CONTROLLERS
+from ..walks import CONTROLLERS
 from ..sim.world import SimConfig
 
 INJECT = ("none", "ode-abort")
@@ -29,14 +29,14 @@ WALK = {"period": int, "seconds": float, "terrain": str, "seed": int, "vx": floa
 TERRAIN = {"cell": float, "max_height": float, "start_patch": float}
 _TYPES = {"int": int, "float": float, "str": str, "bool": bool}
 PARAMS = {f.name: f.type for f in fields(Params)}
-SIM = {("sim_seed" if f.name == "seed" else f.name): _TYPES.get(f.type, f.type)
+SIM = {("sim_seed" if f.name == "seed" else f.name): _TYPES.get(str(f.type), f.type)
        for f in fields(SimConfig)}
 KEYS = {**WALK, **TERRAIN, **PARAMS, **SIM}
 DEFAULTS = {"period": 4, "seconds": 20.0, "terrain": "flat", "seed": 0}
 TRUE, FALSE = ("1", "true", "on", "yes"), ("0", "false", "off", "no")
 
 
-def coerce(key, value):
+def coerce_value(key, value):
     """value (a string from the command line, or a number) as the key's type; ValueError
     naming the key."""
     if key not in KEYS:
@@ -67,11 +67,11 @@ def coerce(key, value):
             from None
 
 
-def normalize(config):
+def normalized_config(config):
     """The config with every value of its key's type and the walk defaults filled in:
-    one spelling per run, so that its key() is stable."""
+    one spelling per run, so that its config_key() is stable."""
     out = dict(DEFAULTS)
-    out.update({k: coerce(k, v) for k, v in config.items()})
+    out.update({k: coerce_value(k, v) for k, v in config.items()})
     if out["terrain"] not in KINDS:
         raise ValueError(f"terrain={out['terrain']!r}: one of {', '.join(KINDS)}")
     if out.get("controller", "host") not in CONTROLLERS:
@@ -86,18 +86,18 @@ def normalize(config):
     return out
 
 
-def key(config):
+def config_key(config):
     """A run's identity: a hash of its normalized config (the sweep's resume key)."""
-    text = json.dumps(normalize(config), sort_keys=True)
+    text = json.dumps(normalized_config(config), sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def walk_of(config):
+def walk_from_config(config):
     """The Walk a config describes."""
     from ..sim.terrain import Terrain
-    from ..sim.walk import Walk
+    from ..walks import Walk
 
-    c = normalize(config)
+    c = normalized_config(config)
     terrain = Terrain(c["terrain"], c["seed"], **{k: c[k] for k in TERRAIN if k in c})
     params = Params(**{k: c[k] for k in PARAMS if k in c})
     if "body" in c:
@@ -115,9 +115,9 @@ def run_config(config, message_log=None):
     """The metrics of one run (a Dask task): the walk is built and simulated here.
     message_log: a file that gets ODE's messages, read by the sweep if the run dies."""
     from ..sim import ode
-    from ..sim.walk import run_walk
+    from ..walks import run_walk
 
-    w = walk_of(config)
+    w = walk_from_config(config)
     ode.message_log = message_log
     if config.get("inject") == "ode-abort":
         ode.lib().dDebug(0, b"injected abort (inject=ode-abort)")  # ODE aborts the process

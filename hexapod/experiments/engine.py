@@ -7,11 +7,12 @@ task it was running, which is what a sweep of hundreds of walks needs."""
 import logging
 import os
 import tempfile
+from typing import Any
 from pathlib import Path
 
 from tqdm import tqdm
 
-from .config import key, normalize, run_config
+from .config import config_key, normalized_config, run_config
 
 
 RETRIES = 2  # for a run lost with a worker that another run killed
@@ -27,7 +28,8 @@ class Engine:
 
     def __init__(self, workers=None, scheduler=None):
         self.workers, self.scheduler = workers, scheduler
-        self.client = self.cluster = None
+        self.client: Any = None  # a distributed.Client while in the block
+        self.cluster: Any = None
         self._messages = tempfile.TemporaryDirectory(prefix="hexapod-ode-")
 
     def __enter__(self):
@@ -82,16 +84,16 @@ class Engine:
         A run that failed (its worker died, or it raised) is reported, never raised."""
         from distributed import as_completed
 
-        configs = [normalize(c) for c in configs]
+        configs = [normalized_config(c) for c in configs]
         out = [None] * len(configs)
         if not configs:
             return out
         futures = {}
 
         def submit(i, attempt=0):
-            log = str(Path(self._messages.name) / f"{key(configs[i])}.log")
+            log = str(Path(self._messages.name) / f"{config_key(configs[i])}.log")
             fut = self.client.submit(run_config, configs[i], log, pure=False,
-                                     key=f"walk-{key(configs[i])}-{i}-{attempt}")
+                                     key=f"walk-{config_key(configs[i])}-{i}-{attempt}")
             futures[fut] = (i, log, attempt)
             return fut
 

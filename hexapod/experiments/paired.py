@@ -35,7 +35,7 @@ def pair(runs, by, seed_key="seed"):
     values = list(dict.fromkeys(r["config"][by] for r in runs))
     if len(values) < 2:
         raise ValueError(f"--pair {by}: needs at least two values of {by} in the grid")
-    groups = {}
+    groups: dict[tuple, dict] = {}
     for r in runs:
         c = r["config"]
         g = tuple(sorted((k, v) for k, v in c.items() if k not in (by, seed_key)))

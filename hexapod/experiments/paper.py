@@ -5,10 +5,12 @@ import os
 
 import numpy as np
 
+from .. import plots
 from ..params import MODEL_FORWARD
 from ..sim.metrics import measured_stance
-from ..sim.walk import Walk, run_walk
+from ..walks import Walk, run_walk
 from .paired import format_pairs, pair, pair_figure
+from .runs import require_all, run_walks
 from .sweep import expand, run_sweep
 
 KEYS = [("speed_m_s", "speed", 100, "cm/s", 2), ("straightness", "straightness", 1, "", 4),
@@ -20,25 +22,11 @@ KEYS = [("speed_m_s", "speed", 100, "cm/s", 2), ("straightness", "straightness",
         ("gait_agreement", "gait agree", 100, "%", 1)]
 
 
-class RunsFailed(RuntimeError):
-    """Some runs of an experiment failed: it cannot be summarised honestly without them."""
-
-
-def run_walks(engine, configs, label="walks"):
-    """Metrics of each config (hexapod.experiments.config), in order."""
-    ran = engine.run(configs, label=label)
-    failed = [(c, e) for c, _, e in ran if e is not None]
-    if failed:
-        raise RunsFailed(f"{len(failed)} of {len(ran)} runs failed, first {failed[0][0]}: "
-                         f"{failed[0][1]}")
-    return [m for _, m, _ in ran]
-
-
 def summarize(groups):
     """{label: [metrics, ...]} -> {label: {key: (mean, sd), 'falls': n, 'n': n}}."""
     out = {}
     for label, ms in groups.items():
-        row = {k: (float(np.mean([m[k] for m in ms])), float(np.std([m[k] for m in ms])))
+        row: dict = {k: (float(np.mean([m[k] for m in ms])), float(np.std([m[k] for m in ms])))
                for k, *_ in KEYS}
         row["falls"] = sum(m["fell"] for m in ms)
         row["n"] = len(ms)
@@ -90,45 +78,48 @@ def bar_figure(summary, keys, path, title):
     plt.close(fig)
 
 
-def experiment(name, engine, seeds=20, seconds=10.0, outdir="out/experiments"):
-    """Run one experiment on the engine; returns (summary, text, figure path)."""
-    os.makedirs(outdir, exist_ok=True)
+def _table(name, groups, keys, title, outdir):
+    """One summarised comparison: its summary, text and bar figure."""
+    summary = summarize(groups)
     fig = os.path.join(outdir, f"{name}.png")
-    if name == "gaits":
-        ps = [1, 4, 5, 6, 8, 9]
-        ms = run_walks(engine, [{"period": p, "seconds": seconds} for p in ps], label=name)
-        summary = summarize({f"p = {p}": [m] for p, m in zip(ps, ms)})
-        keys = ["speed_m_s", "gait_agreement", "straightness", "height_sd_m"]
-        title = "gaits on flat ground: speed falls as p rises; p = 1 stands still"
-    elif name == "ik":
-        plan = [(f"p={p} {label}", {"period": p, "seconds": seconds, "model": model})
-                for p in (4, 8) for label, model in (("IK", 0), ("forward model", MODEL_FORWARD))]
-        ms = run_walks(engine, [c for _, c in plan], label=name)
-        summary = summarize({label: [m] for (label, _), m in zip(plan, ms)})
-        keys = ["straightness", "lateral_sway_rms_m", "lateral_deviation_m", "roll_rms_deg"]
-        title = "inverse kinematics vs forward model, flat ground (paper Fig. 12)"
-    elif name == "feedback-flat":
-        plan = [(f"p={p} feedback {label}", {"period": p, "seconds": seconds, "feedback": fb})
-                for p in (4, 8) for label, fb in (("on", 1), ("off", 0))]
-        ms = run_walks(engine, [c for _, c in plan], label=name)
-        summary = summarize({label: [m] for (label, _), m in zip(plan, ms)})
-        keys = ["straightness", "height_sd_m", "roll_rms_deg", "pitch_rms_deg",
-                "gait_agreement"]
-        title = "force feedback on flat ground (paper video II)"
-    elif name == "feedback-rough":
-        return feedback_rough(engine, seeds, seconds, outdir)
-    elif name == "transition":
-        return transition(engine, seconds=max(seconds, 16.0), outdir=outdir)
-    elif name == "steering":
-        from .steering import steering
-        return steering(engine, seconds=seconds, outdir=outdir)
-    elif name == "adaptive":
-        from .adaptive import adaptive
-        return adaptive(engine, seeds, seconds, outdir)
-    else:
-        raise ValueError(f"unknown experiment {name!r}")
     bar_figure(summary, keys, fig, title)
     return summary, title + "\n" + format_table(summary), fig
+
+
+def gaits(engine, seeds=20, seconds=10.0, outdir="out/experiments"):
+    """The five gaits and standing still on flat ground (paper section 4.1)."""
+    ps = [1, 4, 5, 6, 8, 9]
+    ms = run_walks(engine, [{"period": p, "seconds": seconds} for p in ps], label="gaits")
+    return _table("gaits", {f"p = {p}": [m] for p, m in zip(ps, ms)},
+                  ["speed_m_s", "gait_agreement", "straightness", "height_sd_m"],
+                  "gaits on flat ground: speed falls as p rises; p = 1 stands still", outdir)
+
+
+def _side_by_side(name, engine, seconds, key, variants, keys, title, outdir):
+    """p = 4 and 8, each with the walk setting `key` at each of `variants` {label: value}."""
+    plan = [(f"p={p} {label}", {"period": p, "seconds": seconds, key: value})
+            for p in (4, 8) for label, value in variants.items()]
+    ms = run_walks(engine, [c for _, c in plan], label=name)
+    return _table(name, {label: [m] for (label, _), m in zip(plan, ms)}, keys, title, outdir)
+
+
+def ik(engine, seeds=20, seconds=10.0, outdir="out/experiments"):
+    """Inverse kinematics against the forward model (paper Fig. 12)."""
+    return _side_by_side("ik", engine, seconds, "model",
+                         {"IK": 0, "forward model": MODEL_FORWARD},
+                         ["straightness", "lateral_sway_rms_m", "lateral_deviation_m",
+                          "roll_rms_deg"],
+                         "inverse kinematics vs forward model, flat ground (paper Fig. 12)",
+                         outdir)
+
+
+def feedback_flat(engine, seeds=20, seconds=10.0, outdir="out/experiments"):
+    """Force feedback on and off on flat ground (paper video II)."""
+    return _side_by_side("feedback-flat", engine, seconds, "feedback",
+                         {"feedback on": 1, "feedback off": 0},
+                         ["straightness", "height_sd_m", "roll_rms_deg", "pitch_rms_deg",
+                          "gait_agreement"],
+                         "force feedback on flat ground (paper video II)", outdir)
 
 
 def feedback_rough(engine, seeds=20, seconds=20.0, outdir="out/experiments"):
@@ -138,10 +129,9 @@ def feedback_rough(engine, seeds=20, seconds=20.0, outdir="out/experiments"):
     --pair feedback`; its runs are kept in OUTDIR/feedback-rough/ (a rerun resumes)."""
     grid = {"period": [5, 8], "terrain": ["rough", "smooth"],
             "seed": list(range(1, seeds + 1)), "feedback": [False, True]}
-    res = run_sweep(expand(grid, {"seconds": seconds}), engine,
-                    out=os.path.join(outdir, "feedback-rough"), label="feedback-rough")
-    if res["failed"]:
-        raise RunsFailed(f"{len(res['failed'])} runs failed, first {res['failed'][0]}")
+    res = require_all(run_sweep(expand(grid, {"seconds": seconds}), engine,
+                                out=os.path.join(outdir, "feedback-rough"),
+                                label="feedback-rough"))
     pairs = pair(res["runs"], "feedback")
     fig = pair_figure(pairs, os.path.join(outdir, "feedback-rough.png"))
     title = (f"force feedback on rough ground, paired over {seeds} seeds, {seconds:g} s "
@@ -149,9 +139,10 @@ def feedback_rough(engine, seeds=20, seconds=20.0, outdir="out/experiments"):
     return {"pairs": pairs}, title + "\n" + format_pairs(pairs), fig
 
 
-def transition(engine, seconds=16.0, outdir="out/experiments"):
-    """6 -> 8 while walking: compare the two seconds around the switch with steady walking."""
-    from .. import plots
+def transition(engine, seeds=20, seconds=16.0, outdir="out/experiments"):
+    """6 -> 8 while walking (at least 16 s): compare the two seconds around the switch
+    with steady walking."""
+    seconds = max(seconds, 16.0)
     at = seconds / 2
     w = Walk(period=6, seconds=seconds, switch_to=8, switch_at=at)
     log, m = engine.call(run_walk, w)

@@ -7,9 +7,10 @@ import os
 
 import numpy as np
 
-from ..command import command_limits
+from ..velocity_limits import command_limits
 from ..params import Params
-from ..sim.walk import Walk, run_walk
+from ..walks import Walk, run_walk
+from .runs import run_walks
 
 PERIODS = (4, 5, 8)
 YAW_TOLERANCE, SPEED_TOLERANCE, UNWANTED_TURN_DEG_S = 0.15, 0.20, 2.0
@@ -61,17 +62,16 @@ COURSE = ((0.0, 0.0, 0.12, 0.0), (4.0, 0.0, 0.08, 25.0), (8.0, 0.08, 0.0, 0.0),
 COURSE_SECONDS = 22.0
 
 
-def steering(engine, seconds=10.0, outdir="out/experiments"):
-    """Run the experiment on the engine; (summary, text, figure path)."""
-    from .paper import run_walks
-
+def steering(engine, seeds=20, seconds=10.0, outdir="out/experiments"):
+    """Run the experiment on the engine (no seeds: flat ground); returns (summary, text,
+    figure path)."""
     plan = [(p, name, c) for p in PERIODS for name, c in cases(p)]
     ms = run_walks(engine, [{"period": p, "seconds": seconds, "vx": c[0], "vy": c[1],
                              "yaw_rate_deg_s": math.degrees(c[2])} for p, _, c in plan],
                    label="steering")
     rows = [{"period": p, "case": name, **judge(c, m)} for (p, name, c), m in zip(plan, ms)]
     course = Walk(period=4, seconds=COURSE_SECONDS,
-                  commands=tuple((t, vx, vy, math.radians(w)) for t, vx, vy, w in COURSE))
+                  course=tuple((t, vx, vy, math.radians(w)) for t, vx, vy, w in COURSE))
     log, course_m = engine.call(run_walk, course)
     fig = os.path.join(outdir, "steering.png")
     figure(rows, fig)

@@ -7,7 +7,7 @@ import itertools
 import json
 import os
 
-from .config import coerce, key, normalize
+from .config import coerce_value, config_key, normalized_config
 
 
 def parse_grid(items):
@@ -23,12 +23,12 @@ def parse_grid(items):
         for v in values.split(","):
             if ".." in v:
                 a, _, b = v.partition("..")
-                lo, hi = coerce("seed", a), coerce("seed", b)  # integers
+                lo, hi = coerce_value("seed", a), coerce_value("seed", b)  # integers
                 if hi < lo:
                     raise ValueError(f"--grid {item!r}: range {v} runs backwards")
-                out += [coerce(name, x) for x in range(lo, hi + 1)]
+                out += [coerce_value(name, x) for x in range(lo, hi + 1)]
             else:
-                out.append(coerce(name, v))
+                out.append(coerce_value(name, v))
         if name in grid:
             raise ValueError(f"--grid {name} given twice")
         grid[name] = out
@@ -38,7 +38,7 @@ def parse_grid(items):
 def expand(grid, base=None):
     """Every combination of the grid's values (the last key varying fastest), over base."""
     names = list(grid)
-    return [normalize({**(base or {}), **dict(zip(names, values))})
+    return [normalized_config({**(base or {}), **dict(zip(names, values))})
             for values in itertools.product(*(grid[n] for n in names))]
 
 
@@ -62,7 +62,7 @@ class Store:
                         continue
 
     def add(self, config, metrics):
-        row = {"key": key(config), "config": config, "metrics": metrics}
+        row = {"key": config_key(config), "config": config, "metrics": metrics}
         self.done[row["key"]] = row
         with open(self.runs_file, "a") as f:
             f.write(json.dumps(row) + "\n")
@@ -103,17 +103,17 @@ def run_sweep(configs, engine, out=None, label="sweep"):
     "skipped": runs found done}."""
     store = Store(out) if out else None
     metrics = {k: r["metrics"] for k, r in store.done.items()} if store else {}
-    todo = [c for c in configs if key(c) not in metrics]
+    todo = [c for c in configs if config_key(c) not in metrics]
 
     def done(config, m, error):
         if error is None:
-            metrics[key(config)] = m
+            metrics[config_key(config)] = m
             if store is not None:
                 store.add(config, m)
 
     ran = engine.run(todo, label=label, on_done=done)
     failed = [{"config": c, "error": e} for c, _, e in ran if e is not None]
-    rows = [{"config": c, "metrics": metrics[key(c)]} for c in configs if key(c) in metrics]
+    rows = [{"config": c, "metrics": metrics[config_key(c)]} for c in configs if config_key(c) in metrics]
     if store is not None:
         store.finish(rows, failed)
     return {"runs": rows, "failed": failed, "skipped": len(configs) - len(todo)}

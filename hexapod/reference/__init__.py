@@ -5,7 +5,7 @@ hx_force, hx_ctrl). This package adds the same high-level API as the C binding.
 """
 import math
 
-from ..outputs import (NO_COMMAND_FORWARD, StepOutput, check_commands, check_forces,
+from ..controller_io import (NO_COMMAND_FORWARD, StepOutput, check_commands, check_forces,
                        check_imu, check_periods, empty_run)
 from ..params import Params, check_period
 from . import hx_ik as _ik
@@ -61,7 +61,7 @@ class Controller:
         """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading) and
         the IMU's roll, pitch and yaw (rad; used only by the body-level feedback, ours:
         docs/spec.md section 11) in, a StepOutput out (19 joint targets in rad, foot
-        targets, leg signals, flags: outputs.py)."""
+        targets, leg signals, flags: controller_io.py)."""
         f = [float(v) for v in forces]
         if len(f) != NLEGS:
             raise ValueError(f"forces must have {NLEGS} values, got {len(f)}")
@@ -75,7 +75,7 @@ class Controller:
         """Step through forces[n, 6] (N), with periods[n] (a gait schedule),
         commands[n, 3] (set_command's arguments per step; a row of NaN = no new command)
         and imu[n, 3] (roll, pitch, yaw, rad; zeros if None) if given; a dict of numpy
-        arrays, one row per step, the fields of outputs.RUN_FIELDS."""
+        arrays, one row per step, the fields of controller_io.RUN_FIELDS."""
         forces = check_forces(forces)
         n = len(forces)
         periods = check_periods(periods, n, self.period)

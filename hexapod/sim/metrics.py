@@ -1,4 +1,4 @@
-"""Walk metrics from a run log (hexapod.run): distance, speed, straightness, body
+"""Walk metrics from a run log (hexapod.loop): distance, speed, straightness, body
 height and attitude, gait measured from the foot forces, slip, falls.
 
 Body height three ways (docs/simulation.md): over the ground under the body centre

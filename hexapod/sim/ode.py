@@ -9,6 +9,7 @@ ODE's messages are routed to Python's stderr with a clear prefix.
 import ctypes as C
 import ctypes.util
 import sys
+from typing import TYPE_CHECKING, Any
 
 dReal = C.c_double
 ID = C.c_void_p  # dWorldID, dBodyID, dGeomID, dJointID, dSpaceID, dJointGroupID
@@ -170,6 +171,9 @@ def _message(kind):
 
 class _Lib:
     """The loaded library, initialised once per process."""
+
+    if TYPE_CHECKING:
+        def __getattr__(self, name: str) -> Any: ...  # the functions of _SIGNATURES
 
     def __init__(self):
         path = ctypes.util.find_library("ode") or "libode.so.8"

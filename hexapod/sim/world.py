@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import ctypes as C
 import math
+from typing import Any
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..backend import RobotBackend, Sensors
+from ..robot import Robot, Sensors
 from ..params import NJOINTS, NLEGS, Params
 from ..reference import ik
 from . import ode
@@ -37,6 +38,18 @@ class SimConfig:
     contact_cfm: float = 1e-5
     seed: int = 0                   # ODE's RNG (QuickStep's constraint order)
 
+    @classmethod
+    def preset(cls, name: str) -> SimConfig:
+        """A named stepper setting: "world" (dWorldStep 5 ms, the default) or "quick"
+        (QuickStep 5 ms x 100 iterations: faster, 1.6 mm more sag; docs/simulation.md)."""
+        if name not in STEPPERS:
+            raise ValueError(f"stepper must be one of {', '.join(STEPPERS)}")
+        return cls(**STEPPERS[name])
+
+
+STEPPERS: dict[str, dict[str, Any]] = {"world": {}, "quick": {"stepper": "quick", "physics_dt": 0.005,
+                                   "quick_iterations": 100}}
+
 
 def rpy_from_rotation(R):
     """Roll (about y, forward), pitch (about x, right), yaw (about z) of a body frame
@@ -49,7 +62,7 @@ def rpy_from_rotation(R):
     return np.array([roll, pitch, yaw])
 
 
-class SimRobot(RobotBackend):
+class SimRobot(Robot):
     """The simulated robot standing at the origin on `terrain`."""
 
     def __init__(self, params: Params | None = None, terrain: Terrain | None = None,
@@ -92,7 +105,7 @@ class SimRobot(RobotBackend):
         for x, y, hgt in self.terrain.cells():
             g = L.dCreateBox(self.terrain_space, self.terrain.cell, self.terrain.cell, hgt)
             L.dGeomSetPosition(g, x, y, hgt / 2)
-        self._mesh = None
+        self._mesh: tuple | None = None
         if self.terrain.kind == "smooth":  # a triangle mesh, not ODE's heightfield:
             self._add_mesh()                # docs/simulation.md, "Terrains"
         neutral = (self.par.neutral_x, self.par.neutral_y, self.par.neutral_z)
@@ -117,7 +130,7 @@ class SimRobot(RobotBackend):
         s.mode = ode.CONTACT_SOFT_ERP | ode.CONTACT_SOFT_CFM | ode.CONTACT_APPROX1
         s.mu, s.soft_erp, s.soft_cfm = self.cfg.mu, self.cfg.contact_erp, self.cfg.contact_cfm
         self._geoms = (ode.ContactGeom * MAX_CONTACTS)()
-        self._error = None
+        self._error: BaseException | None = None
         self._callback = ode.NearCallback(self._near)  # kept alive with the world
         self.time = 0.0
         self.steps = 0

@@ -8,7 +8,7 @@ positions (the master's control cycle), never by wall time, so a slow host walks
 walk as a fast one; `frames` counts those cycles. A servo whose torque is off is limp in
 the simulation.
 
-With fil=True the wire is the firmware's in QEMU (the mps2 board's FIL build): every 0xFD
+With wire="fil" the wire is the firmware's in QEMU (the mps2 board's FIL build): every 0xFD
 byte goes out as 0xFD 0xFD, and a READ or PING that gets no intact reply (a missing
 device, a dropped or corrupted reply) is followed by 0xFD 0x00, "silent past the
 timeout": the firmware's reply timeout without a clock, so the walk repeats to the bit.
@@ -17,36 +17,42 @@ import numpy as np
 
 from .. import dxl
 from ..params import NJOINTS
-from . import calibration as cal_mod
-from . import tables as T
-from .emulator import SERVO_IDS, Emulator, Servo
+from .calibration import default as default_calibration
+from . import tables
+from .emulator import SERVO_IDS, Device, Emulator, Servo
 
 FIL_ESCAPE = b"\xfd"  # the mps2 board's FIL wire (firmware/boards/mps2_an385/board.c)
 
 
+WIRES = ("plain", "fil")
+
+
 class SimJoint(Servo):
-    """A servo whose position is the simulated joint's (set by SimBus at each frame)."""
+    """A servo whose position is the simulated joint's (set by SimServos at each frame)."""
 
     def update(self, now):
         pass
 
 
-class SimBus(Emulator):
-    """Emulator(protocol, ...) whose servos and node are `robot` (a SimRobot); other
-    keywords go to Emulator (baud, pace, faults, link)."""
+class SimServos(Emulator):
+    """Emulator(protocol, ...) whose servos and node are `robot` (a SimRobot); wire:
+    "plain", or "fil" for the firmware's in QEMU (above); other keywords go to Emulator
+    (baud, pace, faults, link)."""
 
-    def __init__(self, robot, protocol=1, calibration=None, fil=False, **emulator):
+    def __init__(self, robot, protocol=1, calibration=None, wire="plain", **emulator):
+        if wire not in WIRES:
+            raise ValueError(f"wire must be one of {', '.join(WIRES)}")
         # no gap rule: in lockstep the host's timing must not matter, and a packet whose
         # bytes a busy host read 10 ms apart would be dropped (the firmware then waits
         # for ever: FIL has no clock)
         emulator.setdefault("gap_s", 0.0)
         super().__init__(protocol, **emulator)
-        self.fil = fil
-        spec = T.TABLES[protocol]
-        self.devices = {i: SimJoint(i, spec) for i in SERVO_IDS}
-        self.devices[T.NODE_ID] = self.node
+        self.fil = wire == "fil"
+        spec = tables.TABLES[protocol]
+        self.devices: dict[int, Device] = {i: SimJoint(i, spec) for i in SERVO_IDS}
+        self.devices[tables.NODE_ID] = self.node
         self.robot = robot
-        self.cal = calibration or cal_mod.default(protocol, robot.par)
+        self.cal = calibration or default_calibration(protocol, robot.par)
         self.frames = 0
         self.truth = []  # per frame (and the start): what the simulation's sensors saw
         self.goals = []  # per frame: the goal ticks it was given
@@ -63,8 +69,8 @@ class SimBus(Emulator):
         replies, corrupted = self.stats["replies"], self.stats["corrupted"]
         super().handle(pkt, now)
         lost = self.stats["replies"] == replies or self.stats["corrupted"] > corrupted
-        if pkt.inst == dxl.READ and pkt.id == T.NODE_ID:
-            a, n = T.NODE_SENSORS.addr, T.NODE_SENSORS.size
+        if pkt.inst == dxl.READ and pkt.id == tables.NODE_ID:
+            a, n = tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size
             self.node_reads.append(None if lost else bytes(self.node.table[a:a + n]))
         if self.fil and pkt.inst in (dxl.READ, dxl.PING) and pkt.id != dxl.BROADCAST and lost:
             super().write_wire(FIL_ESCAPE + b"\x00")
@@ -104,54 +110,3 @@ class SimBus(Emulator):
     def truth_log(self):
         """The simulation's truth per frame, as arrays (row k: after k frames)."""
         return {k: np.array([row[k] for row in self.truth]) for k in self.truth[0]}
-
-
-FAULTS = {"drop": "replies dropped at this rate", "corrupt": "replies corrupted at this rate",
-          "missing": "this servo ID never answers", "overheat": "this servo reports overheating",
-          "node-silent": "the foot-sensor node never answers"}
-
-
-def fault_set(spec):
-    """Emulator Faults from a walk's plain-data faults {"drop": rate, "corrupt": rate,
-    "missing": [ids], "overheat": [ids], "node-silent": bool}; None for none."""
-    from .emulator import Faults
-
-    if not spec:
-        return None
-    unknown = set(spec) - set(FAULTS)
-    if unknown:
-        raise ValueError(f"unknown fault {sorted(unknown)[0]!r}: one of {', '.join(FAULTS)}")
-    missing = set(spec.get("missing", ())) | ({T.NODE_ID} if spec.get("node-silent") else set())
-    return Faults(drop_rate=spec.get("drop", 0.0), corrupt_rate=spec.get("corrupt", 0.0),
-                  missing=missing, errors={int(i): 1 << 2 for i in spec.get("overheat", ())})
-
-
-def run_on_bus(controller, robot, steps, schedule=None, commands=None, faults=None,
-               progress=False, label="walk"):
-    """hexapod.run.run with the robot behind the servo bus: the host controller drives
-    `robot` through ServoBus and BusRobot over a pseudo-terminal to a SimBus (servo-tick
-    and 0.01 N quantisation, as the firmware sees it). The log is run()'s, with the
-    simulation's truth per step and the bus's counts under "bus"."""
-    from ..run import run
-    from ..sim.walk import BLEND
-    from .master import ServoBus
-    from .robot import BusRobot
-
-    sim = SimBus(robot, faults=fault_set(faults)).start()
-    try:
-        with ServoBus(sim.path, protocol=1, timeout=0.05) as bus:
-            backend = BusRobot(bus, sim.cal, robot.par, realtime=False)
-            backend.start(ramp_s=0.0)
-            backend.advance()  # the first readings, before the first step
-            log = run(controller, backend, steps, schedule, progress=progress, label=label,
-                      blend=BLEND, start=robot.offset.copy(), commands=commands)
-            truth = sim.truth_log()
-            for k in ("body", "feet", "skeleton", "halves"):
-                log[k] = truth[k][-steps - 1:-1]  # row k: the state the step-k reading saw
-            log["joints_sim"] = truth["joints"][-steps - 1:-1]  # every joint, every step
-            log["goals"] = np.array(sim.goals)  # the goal ticks of each cycle
-            log["bus"] = {"frames": sim.frames, **sim.stats, **{f"master_{k}": v for k, v in
-                                                               bus.stats.items()}}
-    finally:
-        sim.stop()
-    return log

@@ -1,7 +1,9 @@
-"""The robot-backend interface: what the run loop needs from a robot, simulated or real.
+"""The robot interface: what the control loop (hexapod.loop) needs from a robot,
+simulated or real.
 
-A backend reads sensors, takes joint targets and advances one control step. The ODE
-simulation implements it (hexapod.sim.SimRobot); the servo bus will too.
+A robot reads sensors, takes joint targets and advances one control step. The ODE
+simulation implements it (hexapod.sim.SimRobot), and so does the servo bus
+(hexapod.bus.robot.BusRobot).
 """
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
@@ -11,15 +13,16 @@ import numpy as np
 
 @dataclass
 class Sensors:
-    """What a backend's sensors read in one step."""
+    """What a robot's sensors read in one step."""
     forces: np.ndarray                 # six foot forces, N (NaN = no reading)
     rpy: np.ndarray                    # IMU roll, pitch, yaw, rad
     joints: np.ndarray                 # 19 measured joint angles, rad
-    extra: dict = field(default_factory=dict)  # backend-specific truth (sim: body pose...)
+    extra: dict = field(default_factory=dict)  # the robot's own truth (sim: body pose...)
 
 
-class RobotBackend(ABC):
-    """The interface the run loop drives: the simulation and the servo bus implement it."""
+class Robot(ABC):
+    """The interface the control loop drives: the simulation and the servo bus implement
+    it."""
     dt: float  # control step, s
 
     @abstractmethod
@@ -34,8 +37,9 @@ class RobotBackend(ABC):
     def advance(self) -> None:
         """Let one control step of time pass."""
 
-    def close(self) -> None:
-        """Release the robot (torque off, free the world)."""
+    def close(self) -> object:
+        """Release the robot (torque off, free the world); what it returns, if anything,
+        is the robot's own report (BusRobot: the torque-off's)."""
 
     def __enter__(self):
         return self

@@ -1,4 +1,5 @@
-"""The loop that joins a controller to a robot backend, and the log it records.
+"""The loop that joins a controller to a robot (hexapod.robot.Robot), and the log it
+records.
 
 Each control step: read sensors -> controller step -> write joint targets -> advance.
 The log holds, per step, what went in and out and (for the simulation) the truth.
@@ -12,7 +13,7 @@ from tqdm import tqdm
 from .params import NJOINTS, NLEGS
 
 
-def run(controller, backend, steps, schedule=None, progress=False, label="walk",
+def control_loop(controller, robot, steps, schedule=None, progress=False, label="walk",
         blend=0, start=None, commands=None):
     """Run `steps` control steps; schedule is {step: period} for gait switches, commands
     {step: (vx, vy, yaw_rate)} for velocity commands (m/s, m/s, rad/s). For the first
@@ -45,14 +46,14 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
             controller.set_period(schedule[k])
         if k in commands:
             controller.set_command(*commands[k])
-        s = backend.read_sensors()
+        s = robot.read_sensors()
         out = controller.step(s.forces, *(float(v) for v in s.rpy))
         target = np.asarray(out.joints)
         if k < blend:
             a = (k + 1) / blend
             target = (1 - a) * start + a * target
-        backend.write_targets(target)
-        log["t"][k] = k * backend.dt
+        robot.write_targets(target)
+        log["t"][k] = k * robot.dt
         log["period"][k] = out.period
         log["forces"][k] = s.forces
         log["rpy"][k] = s.rpy
@@ -70,7 +71,7 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
         log["command"][k] = out.command
         for key, value in s.extra.items():
             log[key][k] = value
-        backend.advance()
+        robot.advance()
         bar.update()
     bar.close()
     return log
@@ -78,10 +79,11 @@ def run(controller, backend, steps, schedule=None, progress=False, label="walk",
 
 def save_log(path, log, meta):
     """The full log as .npz, with the run's settings as a JSON string."""
-    np.savez_compressed(path, meta=json.dumps(meta, default=_jsonable), **log)
+    np.savez_compressed(path, meta=json.dumps(meta, default=jsonable), **log)
 
 
-def _jsonable(o):
+def jsonable(o):
+    """json.dumps's default for dataclasses and numpy scalars."""
     if hasattr(o, "__dataclass_fields__"):
         return asdict(o)
     if isinstance(o, np.generic):

@@ -1,8 +1,9 @@
-"""A simulated walk: controller settled in open loop, robot on ODE, log and metrics.
+"""A simulated walk: controller settled in open loop, robot on ODE, log and metrics, by
+one of three drivers (host, bus, firmware: this package's modules of those names).
 
 The warm-up: before the robot moves, the controller runs WARMUP steps (20 s) in open
 loop on static loads. From reset the CPG and its delay line take 191-423 steps to settle
-into the gait (docs/controller.md); a controller started fresh on the robot walks that
+into the gait (docs/spec.md section 3); a controller started fresh on the robot walks that
 transient (0.89 m in 10 s instead of 1.56 m for the tripod). Then BLEND steps hand over
 from the standing pose to the controller's targets, and SETTLE more are left out of the
 metrics.
@@ -10,18 +11,26 @@ metrics.
 from __future__ import annotations
 
 import json
-import math
 import os
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import Controller
-from .metrics import walk_metrics
+from .._select import Controller
+from ..gaits import gait_period
+from ..loop import save_log
 from ..params import NLEGS, Params
-from ..run import run
-from .terrain import Terrain
-from .world import SimConfig, SimRobot
+from ..sim.isolated import call_isolated
+from ..sim.metrics import walk_metrics
+from ..sim.terrain import Terrain
+from ..sim.world import SimConfig, SimRobot
+from ..bus.emulator import fault_set
+from ..firmware.fil import firmware_command
+from .bus import run_on_bus
+from .course import check_course
+from .firmware import run_firmware
+from .host import run_on_host
 
 WARMUP = 1000   # controller steps before the robot moves: every gait has settled (docs/spec.md 3)
 BLEND = 25      # steps to hand over from the standing pose to the controller's targets
@@ -35,7 +44,12 @@ class Walk:
     settings, an optional gait switch (to `switch_to` at `switch_at` s), an optional
     body velocity command (vx, vy, yaw_rate: m/s, m/s, rad/s; docs/spec.md section 10)
     or a course of them, rows (t, vx, vy, yaw_rate), each from t s on. Without either
-    (and before a course's first row), the paper's controller."""
+    (and before a course's first row), the paper's controller.
+
+    controller: "host", the direct loop; "bus", over the servo bus; "firmware", the
+    firmware image in QEMU over the bus. faults: on the bus, the emulator's faults as
+    plain data (hexapod.bus.emulator.fault_set). warmup: open-loop steps before the
+    walk, a hook for tests (every walk uses WARMUP)."""
     period: int = 4
     seconds: float = 10.0
     terrain: Terrain = field(default_factory=Terrain)
@@ -45,74 +59,41 @@ class Walk:
     switch_at: float | None = None  # s after the start
     warmup: int = WARMUP
     command: tuple | None = None
-    commands: tuple | None = None
-    controller: str = "host"  # "host": the direct loop; "bus": over the servo bus;
-    #                           "firmware": the firmware image in QEMU over the bus
-    faults: dict | None = None  # on the bus: the emulator's faults (hexapod.bus.simbus)
+    course: tuple | None = None
+    controller: str = "host"
+    faults: dict | None = None
 
     def __post_init__(self):
         if self.controller not in CONTROLLERS:
             raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)}")
+        if self.faults:
+            fault_set(self.faults)  # the kinds and values, checked now
         if self.faults and self.controller == "host":
             raise ValueError("faults are injected on the bus: they need controller='bus' "
                              "or 'firmware'")
-        if self.controller == "firmware" and (self.commands or self.switch_to is not None):
+        if self.controller == "firmware" and (self.course or self.switch_to is not None):
             raise ValueError("the firmware walk takes one command, no course or gait "
                              "switch yet")
         if self.controller == "firmware" and self.params != Params().replace(
                 heading_hold=self.params.heading_hold, level=self.params.level):
             raise ValueError("the firmware walk runs the image's parameters (the defaults); "
                              "only heading_hold and level are build options")
-        if self.command is not None and self.commands is not None:
-            raise ValueError("give a command or a course of commands, not both")
-        if self.commands is not None:
-            self.commands = check_course(self.commands)
+        if (self.switch_to is None) != (self.switch_at is None):
+            raise ValueError("switch_to and switch_at go together")
+        if self.switch_at is not None and not 0 <= self.switch_at < self.seconds:
+            raise ValueError(f"switch_at {self.switch_at:g} s must lie within the walk "
+                             f"(0 .. {self.seconds:g} s)")
+        if self.command is not None and self.course is not None:
+            raise ValueError("give a command or a course, not both")
+        if self.course is not None:
+            self.course = check_course(self.course)
         if self.command is not None:
             self.command = tuple(check_course([(0.0, *self.command)])[0][1:])
 
     def command_steps(self) -> dict:
         """{step: (vx, vy, yaw_rate)} of the walk; step 0's is set before the warm-up."""
-        rows = [(0.0, *self.command)] if self.command is not None else self.commands or ()
+        rows = [(0.0, *self.command)] if self.command is not None else self.course or ()
         return {max(0, int(round(t / self.params.dt))): tuple(c) for t, *c in rows}
-
-
-def check_course(rows):
-    """Rows (t, vx, vy, yaw_rate), finite, times ascending from >= 0, as a tuple of
-    tuples; ValueError naming the first bad row."""
-    out = []
-    for i, row in enumerate(rows):
-        row = tuple(float(v) for v in row)
-        if len(row) != 4 or not all(math.isfinite(v) for v in row):
-            raise ValueError(f"command row {i + 1}: want 4 finite numbers t, vx, vy, "
-                             f"yaw_rate, got {row}")
-        if row[0] < 0 or (out and row[0] <= out[-1][0]):
-            raise ValueError(f"command row {i + 1}: times must rise from 0, got t={row[0]}")
-        out.append(row)
-    if not out:
-        raise ValueError("no commands in the course")
-    return tuple(out)
-
-
-def load_course(path: str):
-    """A course of commands from a CSV file: rows `t, vx, vy, yaw_rate` in s, m/s, m/s and
-    deg/s (as on the command line); a header row and lines starting with # are skipped.
-    Rows in the API's units (yaw rate in rad/s); ValueError naming the bad line."""
-    import csv
-    rows = []
-    with open(path, newline="") as f:
-        for n, row in enumerate(csv.reader(f), 1):
-            if not row or row[0].lstrip().startswith("#") or (n == 1 and row[0].strip() == "t"):
-                continue
-            try:
-                t, vx, vy, yaw = (float(v) for v in row)
-            except ValueError:
-                raise ValueError(f"{path} line {n}: want t, vx, vy, yaw_rate (numbers), got "
-                                 f"{','.join(row)!r}") from None
-            rows.append((t, vx, vy, math.radians(yaw)))
-    try:
-        return check_course(rows)
-    except ValueError as e:
-        raise ValueError(f"{path}: {e}") from None
 
 
 def settled_controller(params: Params, period: int, warmup: int = WARMUP, command=None):
@@ -127,33 +108,29 @@ def settled_controller(params: Params, period: int, warmup: int = WARMUP, comman
 
 
 def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
-    """Run the walk in this process; returns (log, metrics)."""
+    """Run the walk in this process. Returns (log, metrics)."""
     par = w.params
     commands = w.command_steps()
     fw_command = None
     if w.controller == "firmware" and 0 in commands:  # in the firmware's units
-        from ..firmware.loop import firmware_command
         fw_command, commands[0] = firmware_command(commands[0])
     ctl = settled_controller(par, w.period, w.warmup, commands.pop(0, None))
     steps = int(round(w.seconds / par.dt))
     schedule = {}
-    if w.switch_to is not None:
+    if w.switch_to is not None and w.switch_at is not None:  # both or neither (Walk)
         schedule[int(round(w.switch_at / par.dt))] = w.switch_to
     with SimRobot(par, w.terrain, w.config) as robot:
         if w.controller == "bus":
-            from ..bus.simbus import run_on_bus
-            log = run_on_bus(ctl, robot, steps, schedule, commands, w.faults,
+            log = run_on_bus(ctl, robot, steps, schedule, commands, w.faults, blend=BLEND,
                              progress=progress, label=label)
         elif w.controller == "firmware":
-            from ..firmware.loop import run_firmware
             log = run_firmware(ctl, robot, steps, w.period, w.warmup, BLEND, w.faults,
                                fw_command, progress=progress, label=label)
         else:
-            log = run(ctl, robot, steps, schedule, progress=progress, label=label,
-                      blend=BLEND, start=robot.offset.copy(), commands=commands)
-    gait_period = w.period * (2 * w.period + 1)
+            log = run_on_host(ctl, robot, steps, schedule, commands, BLEND, progress=progress,
+                              label=label)
     metrics = walk_metrics(log, par, w.terrain, start=min(BLEND + SETTLE, steps - 2),
-                           gait_period=gait_period)
+                           gait_period=gait_period(w.period))
     for k in ("bus", "firmware"):
         if k in log:
             metrics[k] = log.pop(k)
@@ -163,14 +140,14 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
 @dataclass
 class Result:
     """A simulated walk: its settings, its log (numpy arrays, one row per 20 ms step:
-    see hexapod.run.run) and its metrics (docs/simulation.md)."""
+    see hexapod.loop.control_loop) and its metrics (docs/simulation.md)."""
     walk: Walk
     log: dict
     metrics: dict
 
     def save(self, outdir: str) -> tuple[str, str]:
-        """log.npz (with the settings) and metrics.json in outdir; the paths."""
-        from ..run import save_log
+        """Write log.npz (with the settings) and metrics.json in outdir; returns their
+        paths."""
         os.makedirs(outdir, exist_ok=True)
         paths = os.path.join(outdir, "log.npz"), os.path.join(outdir, "metrics.json")
         save_log(paths[0], self.log, {"walk": self.walk, "metrics": self.metrics})
@@ -182,26 +159,30 @@ class Result:
 def simulate(period: int = 4, seconds: float = 10.0, terrain: str | Terrain = "flat",
              seed: int = 0, params: Params | None = None, switch_to: int | None = None,
              switch_at: float | None = None, config: SimConfig | None = None,
-             command: tuple | None = None, commands=None,
-             isolated: bool = True, progress: bool = False) -> Result:
+             command: tuple | None = None, course=None,
+             isolated: bool = True, progress: bool = False, commands=None) -> Result:
     """Simulate a walk on ODE and measure it: the public entry point.
 
     period: the CPG period p (4 tripod, 5 tetrapod, 6 transition, 8 and 9 wave);
     terrain: "flat", "rough" (with `seed`) or a Terrain; params: the parameter set
     (default Params()); switch_to/switch_at: change the gait at that time (s);
     command: (vx, vy, yaw_rate) in m/s, m/s, rad/s (body frame: x right, y forward), or
-    commands: rows (t, vx, vy, yaw_rate), a course (docs/spec.md section 10).
+    course: rows (t, vx, vy, yaw_rate) (docs/spec.md section 10); `commands`, its name
+    before 0.3, still works for this release, with a DeprecationWarning.
     isolated: run in a child process, so that ODE aborting (it cannot be caught) raises
     OdeError here instead of ending the caller (a notebook, say).
     """
+    if commands is not None:
+        warnings.warn("simulate(commands=...) is now simulate(course=...)",
+                      DeprecationWarning, stacklevel=2)
+        course = commands if course is None else course
     if not isinstance(terrain, Terrain):
         terrain = Terrain(terrain, seed)
     w = Walk(period=period, seconds=seconds, terrain=terrain,
              params=params if params is not None else Params(),
              config=config if config is not None else SimConfig(), switch_to=switch_to,
-             switch_at=switch_at, command=command, commands=commands)
+             switch_at=switch_at, command=command, course=course)
     if isolated:
-        from .isolated import call_isolated
         log, metrics = call_isolated(run_walk, w, progress=progress)
     else:
         log, metrics = run_walk(w, progress=progress)

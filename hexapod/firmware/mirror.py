@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from ..bus import tables as T
+from ..bus import tables
 from ..params import NJOINTS, Params
 from ..reference import dxl
 from ..reference.hx_cmd import hx_set_command
@@ -33,7 +33,7 @@ def script(forces, rpy=None, servo_errors=None, positions=None):
     servo_errors = servo_errors or {}
     out = bytearray()
     for t in range(n):
-        out += dxl.encode_status(PROTO, T.NODE_ID, 0, T.encode_sensors(forces[t], rpy[t]))
+        out += dxl.encode_status(PROTO, tables.NODE_ID, 0, tables.encode_sensors(forces[t], rpy[t]))
         ident = t % NJOINTS + 1
         pos = 512 if positions is None else int(positions[t])
         out += dxl.encode_status(PROTO, ident, servo_errors.get(t, 0), pos.to_bytes(2, "little"))
@@ -89,10 +89,10 @@ class Firmware:
         return None
 
     def read_sensors(self):
-        p = self.request(dxl.read(PROTO, T.NODE_ID, T.NODE_FORCES.addr, T.NODE_SENSORS.size),
-                         T.NODE_ID)
-        if p is not None and p.inst == 0 and len(p.params) == T.NODE_SENSORS.size:
-            self.forces, self.rpy = T.decode_sensors(p.params)
+        p = self.request(dxl.read(PROTO, tables.NODE_ID, tables.NODE_FORCES.addr, tables.NODE_SENSORS.size),
+                         tables.NODE_ID)
+        if p is not None and p.inst == 0 and len(p.params) == tables.NODE_SENSORS.size:
+            self.forces, self.rpy = tables.decode_sensors(p.params)
         else:
             self.forces, self.rpy = [math.nan] * 6, [math.nan] * 3
 

@@ -1,0 +1,61 @@
+"""hexapod: the adaptive locomotion controller of Chen et al. 2014, its simulation, its
+servo bus and its firmware.
+
+  walk, replay        a simulated walk (report, plots, video) and its video again
+  experiment, sweep   the paper's experiments and ours; walks over a grid of settings
+  gaits               the controller's gait table
+  emulate, bus, bench the servo bus: a virtual one, tools, the controller on servos
+  firmware            build, size, or run in QEMU
+
+Every argument and input file is checked before any work starts; a bad one ends the
+command with one line naming it and exit status 2. Other failures print one line and
+exit 1; --debug (or HEXAPOD_DEBUG=1) shows the traceback instead."""
+import os
+import sys
+from importlib import import_module
+
+from ._args import DefaultsHelpFormatter, OneLineErrorParser, UsageError, stderr_line
+
+# command -> its module in this package (each: add_parser(sub), one cmd_* function per
+# command). A module imports the library only when its command runs, so --help is cheap.
+COMMANDS = {"gaits": "gaits", "walk": "walk", "replay": "replay",
+            "experiment": "experiment", "sweep": "sweep", "emulate": "emulate",
+            "bus": "bus", "bench": "bench", "firmware": "firmware"}
+
+
+def build_parser():
+    from .. import __version__
+
+    ap = OneLineErrorParser(prog="hexapod", description=__doc__,
+                            formatter_class=DefaultsHelpFormatter)
+    ap.add_argument("--version", action="version", version=f"hexapod {__version__}")
+    ap.add_argument("--debug", action="store_true",
+                    help="show tracebacks (also HEXAPOD_DEBUG=1)")
+    sub = ap.add_subparsers(dest="cmd", required=True, parser_class=OneLineErrorParser,
+                            metavar="COMMAND")
+    for module in COMMANDS.values():
+        import_module(f".{module}", __name__).add_parser(sub)
+    return ap
+
+
+def main(argv=None):
+    """The `hexapod` command; returns its exit status."""
+    args = build_parser().parse_args(argv)
+    debug = args.debug or os.environ.get("HEXAPOD_DEBUG") == "1"
+    prog = f"hexapod {args.cmd}" + (f" {args.bus_cmd}" if args.cmd == "bus" else "")
+    try:
+        return args.func(args)
+    except UsageError as e:
+        stderr_line(f"{prog}: error: {e}")
+        return 2
+    except KeyboardInterrupt:
+        stderr_line("interrupted")
+        return 130
+    except BrokenPipeError:  # `| head`: the reader has all it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
+    except Exception as e:
+        if debug:
+            raise
+        stderr_line(f"{prog}: error: {e or type(e).__name__} (--debug shows the traceback)")
+        return 1

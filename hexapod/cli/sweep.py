@@ -1,0 +1,71 @@
+"""`hexapod sweep`: walks over a grid of settings on Dask, saved as they finish."""
+import os
+
+from ._args import (MAX_SECONDS, UsageError, add_command, body_args, bounded_number,
+                    emit_json, engine_args, engine_of, json_arg, out_dir)
+
+
+def add_parser(sub):
+    sw = add_command(sub, "sweep", "walks over a grid of settings on Dask, each saved as it "
+                                   "finishes (a rerun resumes), with paired statistics",
+                     cmd_sweep)
+    sw.add_argument("--grid", action="append", required=True, metavar="KEY=V1,V2",
+                    help="a key and its values (integer ranges as A..B); repeat for more "
+                         "keys: every combination runs (docs/cli.md lists the keys)")
+    sw.add_argument("--seconds", type=bounded_number(2.0, MAX_SECONDS), default=20.0,
+                    help="length of each walk, s (unless a --grid seconds=... says)")
+    sw.add_argument("--out", default="out/sweep",
+                    help="directory for runs.jsonl, runs.csv, failed.jsonl, paired.png "
+                         "('' keeps nothing)")
+    sw.add_argument("--pair", metavar="KEY",
+                    help="per-seed differences of every metric between KEY's values (the "
+                         "first is the base), mean, bootstrap 95 %% interval, seeds improved")
+    body_args(sw)
+    engine_args(sw)
+    json_arg(sw)
+
+
+def cmd_sweep(args):
+    from ..experiments.config import walk_from_config
+    from ..experiments.paired import format_pairs, pair, pair_figure
+    from ..experiments.sweep import expand, parse_grid, run_sweep
+
+    try:
+        grid = parse_grid(args.grid)
+        fixed = {"seconds": args.seconds}
+        for flag, key in ((args.heading_hold, "heading_hold"), (args.level, "level")):
+            if flag and key in grid:
+                raise ValueError(f"--{key.replace('_', '-')} and --grid {key}=...: one or "
+                                 "the other")
+            if flag:
+                fixed[key] = 1
+        configs = expand(grid, fixed)
+        for c in configs:  # every run valid before the first starts
+            walk_from_config(c).params.validate()
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    if args.pair and args.pair not in grid:
+        raise UsageError(f"--pair {args.pair}: not a key of the grid ({', '.join(grid)})")
+    out_dir(args.out)
+    with engine_of(args) as engine:
+        res = run_sweep(configs, engine, out=args.out or None)
+    pairs = pair(res["runs"], args.pair) if args.pair else None
+    fig = None
+    if pairs and args.out:
+        fig = pair_figure(pairs, os.path.join(args.out, "paired.png"))
+    if args.json:
+        emit_json("sweep", {"grid": grid, "seconds": args.seconds, "runs": len(configs)},
+                  {"runs": [{**r["config"], **r["metrics"]} for r in res["runs"]],
+                   "failed": [{**f["config"], "error": f["error"]} for f in res["failed"]],
+                   "skipped": res["skipped"], "paired": pairs})
+    else:
+        print(f"sweep: {len(configs)} runs, {len(res['runs'])} done "
+              f"({res['skipped']} found in {args.out}), {len(res['failed'])} failed")
+        for f in res["failed"]:
+            print(f"  FAILED {f['config']}: {f['error']}")
+        if pairs:
+            print(format_pairs(pairs))
+        if args.out:
+            print(f"\nruns in {args.out}/runs.csv and runs.jsonl"
+                  + (f", paired plot {fig}" if fig else ""))
+    return 1 if res["failed"] else 0

@@ -1,0 +1,49 @@
+"""Firmware in the loop, the firmware's side (docs/firmware.md): the FIL image of a walk
+and QEMU running it with its servo bus on a serial device (the simulated robot's
+pseudo-terminal, hexapod.bus.sim_servos). The walk driver is hexapod.walks.firmware."""
+import fcntl
+import subprocess
+import tempfile
+from pathlib import Path
+
+from .build import build, source_tree
+from .qemu import qemu_argv, run_qemu_argv
+
+
+def firmware_command(command):
+    """A velocity command (m/s, m/s, rad/s) as the firmware takes it. Returns (ints,
+    floats): the integer mm/s, mm/s and mrad/s it is built with, and those back in the
+    API's units, the command the firmware computes with."""
+    ints = tuple(int(round(v * 1000.0)) for v in command)
+    return ints, tuple(v / 1000.0 for v in ints)
+
+
+def image(period, ticks, warmup, blend, command=None, heading_hold=False, level=False):
+    """The FIL image of a walk (built once per setting, then reused; one build at a time,
+    as the workers of a sweep may all ask at once). command: integer mm/s, mm/s, mrad/s;
+    heading_hold, level: the body-level feedback's switches (docs/spec.md section 11)."""
+    defs = f"-DHX_WARMUP={warmup} -DHX_BLEND={blend} -DHX_PERIOD={period} -DFIL=1"
+    variant = f"fil-p{period}-w{warmup}-b{blend}"
+    if command is not None:
+        defs += " -DHX_COMMAND=" + ",".join(map(str, command))
+        variant += "-v" + "_".join(map(str, command))
+    if heading_hold or level:
+        defs += f" -DHX_HEADING_HOLD={int(heading_hold)} -DHX_LEVEL={int(level)}"
+        variant += f"-h{int(heading_hold)}l{int(level)}"
+    lock = source_tree() / "firmware" / "build" / ".fil.lock"
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    with open(lock, "w") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        return build("mps2_an385", ticks=ticks, variant=variant, make_vars=[f"DEFS={defs}"])
+
+
+def run_qemu_on(elf, bus_path, timeout):
+    """QEMU with UART0 on the serial device bus_path. Returns (returncode, telemetry)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        d = Path(tmp)
+        (d / "cmd.in").write_text("")
+        (d / "cmd.out").write_text("")
+        r = run_qemu_argv(qemu_argv(elf, d / "cmd", timeout, bus_device=bus_path), timeout,
+                          what="the firmware walk", stdin=subprocess.DEVNULL,
+                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        return r.returncode, (d / "cmd.out").read_text() + r.stderr

@@ -1,0 +1,42 @@
+"""A course: body velocity commands over time, rows (t, vx, vy, yaw_rate) in s, m/s, m/s
+and rad/s, each command in effect from its time on (docs/spec.md section 10)."""
+import csv
+import math
+
+
+def check_course(rows):
+    """Rows (t, vx, vy, yaw_rate), finite, times ascending from >= 0, as a tuple of
+    tuples; ValueError naming the first bad row."""
+    out: list[tuple[float, ...]] = []
+    for i, row in enumerate(rows):
+        row = tuple(float(v) for v in row)
+        if len(row) != 4 or not all(math.isfinite(v) for v in row):
+            raise ValueError(f"command row {i + 1}: want 4 finite numbers t, vx, vy, "
+                             f"yaw_rate, got {row}")
+        if row[0] < 0 or (out and row[0] <= out[-1][0]):
+            raise ValueError(f"command row {i + 1}: times must rise from 0, got t={row[0]}")
+        out.append(row)
+    if not out:
+        raise ValueError("no commands in the course")
+    return tuple(out)
+
+
+def load_course(path: str):
+    """A course from a CSV file: rows `t, vx, vy, yaw_rate` in s, m/s, m/s and deg/s (as
+    on the command line); a header row and lines starting with # are skipped. Returns the
+    rows in the API's units (yaw rate in rad/s); ValueError naming the bad line."""
+    rows = []
+    with open(path, newline="") as f:
+        for n, row in enumerate(csv.reader(f), 1):
+            if not row or row[0].lstrip().startswith("#") or (n == 1 and row[0].strip() == "t"):
+                continue
+            try:
+                t, vx, vy, yaw = (float(v) for v in row)
+            except ValueError:
+                raise ValueError(f"{path} line {n}: want t, vx, vy, yaw_rate (numbers), got "
+                                 f"{','.join(row)!r}") from None
+            rows.append((t, vx, vy, math.radians(yaw)))
+    try:
+        return check_course(rows)
+    except ValueError as e:
+        raise ValueError(f"{path}: {e}") from None

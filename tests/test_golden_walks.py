@@ -1,0 +1,29 @@
+"""Walks pinned bit for bit: a fixed set of simulated walks (host, bus, firmware; flat,
+rough and smooth ground; a course, a gait switch, bus faults, the body-level feedback)
+gives exactly the metrics and logs recorded in tests/golden/walks.json, which was made
+before the walk drivers moved to hexapod.walks (0.3). A change that moves any metric or
+log entry by one bit fails here."""
+import json
+from pathlib import Path
+
+import pytest
+
+from hexapod.walks import run_walk
+from tests.golden_walks import CASES, record, walk_of
+
+RECORD = json.loads((Path(__file__).parent / "golden" / "walks.json").read_text())
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_walk_matches_the_record(name):
+    got = record(*run_walk(walk_of(CASES[name])))
+    want = RECORD[name]
+    changed = sorted(k for k in want["metrics"] if got["metrics"].get(k) != want["metrics"][k])
+    assert got["metrics"].keys() == want["metrics"].keys()
+    assert changed == [], f"{name}: these metrics changed"
+    assert [k for k in want["log"] if got["log"].get(k) != want["log"][k]] == []
+    assert got["log"].keys() == want["log"].keys()
+
+
+def test_the_record_covers_every_case():
+    assert set(RECORD) == set(CASES)
