@@ -9,10 +9,14 @@ DEMO_PACKAGES := gcc make libode8
 TEST_PACKAGES := $(DEMO_PACKAGES) git gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
 SOURCES := pyproject.toml setup.py hexapod/_core.pyx hexapod/_dxl.pxi $(wildcard csrc/*.c csrc/*.h)
 
-.PHONY: setup setup-test test demo bench build firmware mutate clean
+.PHONY: help setup setup-test test test-fast test-pure lint format demo bench build firmware \
+	mutate clean
 
-setup: $(VENV)/.installed
-setup-test: $(VENV)/.installed-test
+help:  ## this list
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-11s %s\n", $$1, $$2}'
+
+setup: $(VENV)/.installed  ## the venv with the package (and gcc, make, libode8)
+setup-test: $(VENV)/.installed-test  ## that, the ARM toolchain, QEMU, the test and lint tools
 
 define system_packages
 	@missing=$$(for p in $(1); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
@@ -32,25 +36,41 @@ $(VENV)/.installed: $(SOURCES)
 
 $(VENV)/.installed-test: $(VENV)/.installed
 	$(call system_packages,$(TEST_PACKAGES))
-	$(BIN)/python -m pip install -q -e '.[test]'
+	$(BIN)/python -m pip install -q -e '.[test,lint]'
 	touch $@
 
-test: setup-test
+test: setup-test  ## the default suite, the pure-Python backend's, then the slow tests
 	$(BIN)/python -m pytest -q
+	HEXAPOD_PUREPYTHON=1 $(BIN)/python -m pytest -q -m 'not slow and not needs_c'
 	$(BIN)/python -m pytest -q -m slow
 
-demo: setup
+test-fast: setup-test  ## the default suite alone
+	$(BIN)/python -m pytest -q
+
+test-pure: setup-test  ## the suite on the pure-Python reference (no extension needed)
+	HEXAPOD_PUREPYTHON=1 $(BIN)/python -m pytest -q -m 'not slow and not needs_c'
+
+lint: setup-test  ## ruff check, ruff format --check, mypy (docs/architecture.md)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/mypy
+
+format: setup-test  ## ruff format and the safe fixes
+	$(BIN)/ruff format .
+	$(BIN)/ruff check --fix .
+
+demo: setup  ## a 20 s simulated tripod walk: report, plots, video in out/walk/; the gait table
 	$(BIN)/hexapod walk --gait tripod --seconds 20 --out out/walk --video
 	$(BIN)/hexapod gaits --out out/gaits
 
 # after a change in csrc/ or the binding: recompile what changed and relink, in place
 # (the editable install then holds the new build: its stamps are renewed)
-build:
+build:  ## recompile the extension after a change in csrc/ or the binding
 	[ -f $(VENV)/.installed-test ] || $(MAKE) setup-test
 	$(BIN)/python setup.py -q build_ext --inplace
 	touch $(VENV)/.installed $(VENV)/.installed-test
 
-bench: setup-test
+bench: setup-test  ## the benchmarks (bench/), ratios measured side by side
 	$(BIN)/python bench/controller.py
 	$(BIN)/python bench/sim.py
 	$(BIN)/python bench/bus.py
@@ -58,14 +78,14 @@ bench: setup-test
 	$(BIN)/python bench/firmware.py
 	$(BIN)/python bench/loop.py
 
-firmware:
+firmware:  ## both boards' images
 	$(MAKE) -C firmware BOARD=lpc1752
 	$(MAKE) -C firmware BOARD=mps2_an385
 
-clean:
+clean:  ## build outputs, out/, the firmware's builds
 	rm -rf build out *.egg-info hexapod/_core.c hexapod/*.so dist
 	$(MAKE) -C firmware clean
 
 # mutation testing (not part of every run; docs/testing.md): score and survivors
-mutate: setup-test
+mutate: setup-test  ## mutation testing, about 25 minutes (docs/testing.md)
 	$(BIN)/python tools/mutate.py

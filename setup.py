@@ -2,6 +2,7 @@
 Cython binding (whose generated C gets the same float flags, no -Werror). Each object is
 recompiled only when its source or a csrc header is newer, so after a change in one
 csrc file `make build` recompiles that file and relinks (about a second)."""
+
 import os
 from glob import glob
 
@@ -9,8 +10,15 @@ from Cython.Build import cythonize
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
-CORE_FLAGS = ["-std=c99", "-O2", "-ffp-contract=off", "-fno-math-errno",
-              "-Wall", "-Wextra", "-Werror"]
+CORE_FLAGS = [
+    "-std=c99",
+    "-O2",
+    "-ffp-contract=off",
+    "-fno-math-errno",
+    "-Wall",
+    "-Wextra",
+    "-Werror",
+]
 BINDING_FLAGS = ["-O2", "-ffp-contract=off", "-fno-math-errno"]
 HEADERS = sorted(glob("csrc/*.h"))
 
@@ -20,11 +28,18 @@ class BuildWithCore(build_ext):
         out = []
         for src in sources:
             obj = self.compiler.object_filenames([src], output_dir=self.build_temp)[0]
-            stale = self.force or not os.path.exists(obj) or any(
-                os.path.getmtime(f) > os.path.getmtime(obj) for f in [src, *HEADERS])
+            stale = (
+                self.force
+                or not os.path.exists(obj)
+                or any(os.path.getmtime(f) > os.path.getmtime(obj) for f in [src, *HEADERS])
+            )
             if stale:
-                self.compiler.compile([src], output_dir=self.build_temp,
-                                      include_dirs=include_dirs, extra_postargs=flags)
+                self.compiler.compile(
+                    [src],
+                    output_dir=self.build_temp,
+                    include_dirs=include_dirs,
+                    extra_postargs=flags,
+                )
             out.append(obj)
         return out
 
@@ -38,8 +53,15 @@ class BuildWithCore(build_ext):
 
 setup(
     ext_modules=cythonize(
-        [Extension("hexapod._core", ["hexapod/_core.pyx"], include_dirs=["csrc"],
-                   depends=sorted(glob("csrc/*.c") + HEADERS))],  # relink on change
-        compiler_directives={"language_level": 3, "embedsignature": True}),
+        [
+            Extension(
+                "hexapod._core",
+                ["hexapod/_core.pyx"],
+                include_dirs=["csrc"],
+                depends=sorted(glob("csrc/*.c") + HEADERS),
+            )
+        ],  # relink on change
+        compiler_directives={"language_level": 3, "embedsignature": True},
+    ),
     cmdclass={"build_ext": BuildWithCore},
 )

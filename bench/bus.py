@@ -4,6 +4,7 @@ delay 0, the emulator in its own process), and one full control cycle (SYNC_WRIT
 goals + foot-sensor read) with the emulator paced at 1 Mbps, next to the wire-time model
 of the wire. A busy machine makes replies late: every side counts its timeouts (and
 ServoBus its retries) and reports them instead of stopping."""
+
 import argparse
 import json
 import time
@@ -79,8 +80,9 @@ def wire_model(proto, baud):
     """Bytes of the cycle on the wire x 10 bits / baud (return delays 0)."""
     tab = tables.TABLES[proto]
     size = tab.goal_position.size
-    sw = len(dxl.sync_write(proto, tab.goal_position.addr, size, list(range(1, 19)),
-                            bytes(18 * size)))
+    sw = len(
+        dxl.sync_write(proto, tab.goal_position.addr, size, list(range(1, 19)), bytes(18 * size))
+    )
     rd = len(dxl.read(proto, tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size))
     st = len(dxl.encode_status(proto, tables.NODE_ID, 0, bytes(tables.NODE_SENSORS.size)))
     return (sw + rd + st) * 10 / baud, sw + rd + st
@@ -106,26 +108,38 @@ def main():
         with EmulatorProcess(proto, baud=1_000_000, pace=True) as em:
             mean, best, fail_cycle = cycle(em.path, proto, max(50, args.n // 5))
         model, nbytes = wire_model(proto, 1_000_000)
-        rows.append({"protocol": proto, "servobus_round_trips_per_s": r_ours,
-                     "sdk_round_trips_per_s": r_sdk, "ratio_ours_over_sdk": r_ours / r_sdk,
-                     "servobus_failed_reads": fail_ours, "servobus_retries": retries,
-                     "sdk_failed_reads": fail_sdk, "reads_per_side": args.n * args.rounds,
-                     "paced_cycle_ms_mean": mean * 1e3, "paced_cycle_ms_best": best * 1e3,
-                     "paced_cycles_unanswered": fail_cycle,
-                     "wire_model_ms": model * 1e3, "cycle_bytes": nbytes,
-                     "cycle_over_model": mean / model})
+        rows.append(
+            {
+                "protocol": proto,
+                "servobus_round_trips_per_s": r_ours,
+                "sdk_round_trips_per_s": r_sdk,
+                "ratio_ours_over_sdk": r_ours / r_sdk,
+                "servobus_failed_reads": fail_ours,
+                "servobus_retries": retries,
+                "sdk_failed_reads": fail_sdk,
+                "reads_per_side": args.n * args.rounds,
+                "paced_cycle_ms_mean": mean * 1e3,
+                "paced_cycle_ms_best": best * 1e3,
+                "paced_cycles_unanswered": fail_cycle,
+                "wire_model_ms": model * 1e3,
+                "cycle_bytes": nbytes,
+                "cycle_over_model": mean / model,
+            }
+        )
     if args.json:
         print(json.dumps(rows, indent=1))
         return
     for r in rows:
-        print(f"Protocol {r['protocol']}.0: ServoBus {r['servobus_round_trips_per_s']:,.0f} "
-              f"round trips/s, DynamixelSDK {r['sdk_round_trips_per_s']:,.0f} "
-              f"(ours/SDK {r['ratio_ours_over_sdk']:.2f}x); failed reads of "
-              f"{r['reads_per_side']}: ours {r['servobus_failed_reads']} "
-              f"({r['servobus_retries']} retries), SDK {r['sdk_failed_reads']}; paced 1 Mbps "
-              f"cycle {r['paced_cycle_ms_mean']:.3f} ms mean, {r['paced_cycle_ms_best']:.3f} "
-              f"best, wire model {r['wire_model_ms']:.3f} ms ({r['cycle_bytes']} bytes): "
-              f"{r['cycle_over_model']:.2f}x ({r['paced_cycles_unanswered']} unanswered)")
+        print(
+            f"Protocol {r['protocol']}.0: ServoBus {r['servobus_round_trips_per_s']:,.0f} "
+            f"round trips/s, DynamixelSDK {r['sdk_round_trips_per_s']:,.0f} "
+            f"(ours/SDK {r['ratio_ours_over_sdk']:.2f}x); failed reads of "
+            f"{r['reads_per_side']}: ours {r['servobus_failed_reads']} "
+            f"({r['servobus_retries']} retries), SDK {r['sdk_failed_reads']}; paced 1 Mbps "
+            f"cycle {r['paced_cycle_ms_mean']:.3f} ms mean, {r['paced_cycle_ms_best']:.3f} "
+            f"best, wire model {r['wire_model_ms']:.3f} ms ({r['cycle_bytes']} bytes): "
+            f"{r['cycle_over_model']:.2f}x ({r['paced_cycles_unanswered']} unanswered)"
+        )
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
 """Controller throughput, measured side by side in one run: C batch path, C per-step
 path, pure-Python reference. Prints steps/s and ratios (`--json` for one JSON object)."""
+
 import argparse
 import json
 import platform
@@ -32,7 +33,7 @@ def main():
     par = Params()
     load = par.leg_load
     forces = rng.uniform(0.0, 2.0 * load, (args.steps, 6))
-    periods = np.repeat(np.array([4, 5, 6, 8, 9], np.int32), -(-args.steps // 5))[:args.steps]
+    periods = np.repeat(np.array([4, 5, 6, 8, 9], np.int32), -(-args.steps // 5))[: args.steps]
 
     def c_batch():
         _core.Controller(par, 4).run(forces, periods)
@@ -43,7 +44,7 @@ def main():
             ctl.step(f)
 
     def ref_batch():
-        reference.Controller(par, 4).run(forces[:args.ref_steps], periods[:args.ref_steps])
+        reference.Controller(par, 4).run(forces[: args.ref_steps], periods[: args.ref_steps])
 
     r = {
         "c_batch_steps_per_s": rate(c_batch, args.steps, args.repeat),
@@ -62,12 +63,17 @@ def main():
         print(json.dumps(r, indent=2))
         return
     print(f"{'path':<22} {'steps/s':>12} {'us/step':>9}")
-    for name, key in [("C batch (run)", "c_batch"), ("C per step (step)", "c_step"),
-                      ("reference (run)", "reference")]:
+    for name, key in [
+        ("C batch (run)", "c_batch"),
+        ("C per step (step)", "c_step"),
+        ("reference (run)", "reference"),
+    ]:
         print(f"{name:<22} {r[key + '_steps_per_s']:>12,.0f} {r[key + '_us_per_step']:>9.2f}")
-    print(f"\nC batch / reference: {r['ratio_c_batch_over_reference']:,.0f}x   "
-          f"C step / reference: {r['ratio_c_step_over_reference']:,.0f}x   "
-          f"C batch / C step: {r['ratio_c_batch_over_c_step']:.1f}x")
+    print(
+        f"\nC batch / reference: {r['ratio_c_batch_over_reference']:,.0f}x   "
+        f"C step / reference: {r['ratio_c_step_over_reference']:,.0f}x   "
+        f"C batch / C step: {r['ratio_c_batch_over_c_step']:.1f}x"
+    )
 
 
 if __name__ == "__main__":

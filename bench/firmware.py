@@ -5,6 +5,7 @@ body velocity command (an arc, set before the first step: each gait change then 
 stride too), and with the body-level feedback on (heading hold and levelling, ours: an
 image built with HX_HEADING_HOLD=1 HX_LEVEL=1, the IMU swaying and turning); flash and
 RAM of the LPC1752 image; the stack high-water mark. `--json` for one JSON object."""
+
 import argparse
 import json
 
@@ -21,8 +22,12 @@ COMMAND = "v 20 30 150"  # mm/s, mm/s, mrad/s: within every gait's reach but p =
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--ticks-per-gait", type=int, default=400,
-                    help="ticks at each p (>= the slowest gait cycle, 171 steps)")
+    ap.add_argument(
+        "--ticks-per-gait",
+        type=int,
+        default=400,
+        help="ticks at each p (>= the slowest gait cycle, 171 steps)",
+    )
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     n = args.ticks_per_gait * len(PERIODS)
@@ -33,14 +38,19 @@ def main():
     forces[rng.random(forces.shape) < 0.2] = 0.0
     gaits = "".join(f"@{k * args.ticks_per_gait} g{q}\n" for k, q in enumerate(PERIODS))
     t = np.arange(n) * p.dt
-    rpy = np.stack([0.08 * np.sin(2.3 * t), 0.06 * np.cos(1.7 * t),
-                    (0.3 * t + np.pi) % (2 * np.pi) - np.pi], axis=1)
+    rpy = np.stack(
+        [0.08 * np.sin(2.3 * t), 0.06 * np.cos(1.7 * t), (0.3 * t + np.pi) % (2 * np.pi) - np.pi],
+        axis=1,
+    )
     elf = fw.build("mps2_an385", ticks=n)
-    body = fw.build("mps2_an385", ticks=n, variant="body",
-                    make_vars=["DEFS=-DHX_HEADING_HOLD=1 -DHX_LEVEL=1"])
-    runs = [fw.run_qemu(elf, script(forces), gaits),
-            fw.run_qemu(elf, script(forces), f"@0 {COMMAND}\n" + gaits),
-            fw.run_qemu(body, script(forces, rpy), gaits)]
+    body = fw.build(
+        "mps2_an385", ticks=n, variant="body", make_vars=["DEFS=-DHX_HEADING_HOLD=1 -DHX_LEVEL=1"]
+    )
+    runs = [
+        fw.run_qemu(elf, script(forces), gaits),
+        fw.run_qemu(elf, script(forces), f"@0 {COMMAND}\n" + gaits),
+        fw.run_qemu(body, script(forces, rpy), gaits),
+    ]
     for run in runs:
         if run.returncode != 0:
             raise SystemExit(f"QEMU exit status {run.returncode}:\n{run.telemetry}")
@@ -49,39 +59,58 @@ def main():
     sizes = fw.size(fw.build("lpc1752"))
     run = runs[0]
     costs, steered, held = run.costs(), runs[1].costs(), runs[2].costs()
+
     def per_gait(c):
-        return {str(q): {"steps": s, "mean": mean, "max": top}
-                for q, (s, mean, top) in sorted(c.items())}
-    out = {"instructions_per_step": per_gait(costs),
-           "with_command": {"command": COMMAND, "instructions_per_step": per_gait(steered)},
-           "with_body_feedback": {"instructions_per_step": per_gait(held)},
-           "goal_instructions": GOAL,
-           "lpc1752_flash_bytes": sizes.flash, "lpc1752_ram_bytes": sizes.ram,
-           "stack_high_water_bytes": run.stack(),
-           "ms_per_step_at_100MHz_cpi_1": max(c[2] for c in costs.values()) / 1e5}
+        return {
+            str(q): {"steps": s, "mean": mean, "max": top}
+            for q, (s, mean, top) in sorted(c.items())
+        }
+
+    out = {
+        "instructions_per_step": per_gait(costs),
+        "with_command": {"command": COMMAND, "instructions_per_step": per_gait(steered)},
+        "with_body_feedback": {"instructions_per_step": per_gait(held)},
+        "goal_instructions": GOAL,
+        "lpc1752_flash_bytes": sizes.flash,
+        "lpc1752_ram_bytes": sizes.ram,
+        "stack_high_water_bytes": run.stack(),
+        "ms_per_step_at_100MHz_cpi_1": max(c[2] for c in costs.values()) / 1e5,
+    }
     if args.json:
         print(json.dumps(out, indent=1))
         return
-    print(f"{'':>10} {'no command':>22}   {'command ' + COMMAND:>22}   {'ratio':>13}   "
-          f"{'body feedback on':>22}   {'ratio':>13}")
-    print(f"{'p':>3} {'steps':>6} {'mean':>11} {'max':>10}   {'mean':>11} {'max':>10}   "
-          f"{'mean':>6} {'max':>6}   {'mean':>11} {'max':>10}   {'mean':>6} {'max':>6}")
+    print(
+        f"{'':>10} {'no command':>22}   {'command ' + COMMAND:>22}   {'ratio':>13}   "
+        f"{'body feedback on':>22}   {'ratio':>13}"
+    )
+    print(
+        f"{'p':>3} {'steps':>6} {'mean':>11} {'max':>10}   {'mean':>11} {'max':>10}   "
+        f"{'mean':>6} {'max':>6}   {'mean':>11} {'max':>10}   {'mean':>6} {'max':>6}"
+    )
     for q, c in sorted(costs.items()):
         s, h = steered[q], held[q]
-        print(f"{q:>3} {c[0]:>6} {c[1]:>11,} {c[2]:>10,}   {s[1]:>11,} {s[2]:>10,}   "
-              f"{s[1] / c[1]:>6.3f} {s[2] / c[2]:>6.3f}   {h[1]:>11,} {h[2]:>10,}   "
-              f"{h[1] / c[1]:>6.3f} {h[2] / c[2]:>6.3f}")
-    print(f"all {'':>6} {max(c[1] for c in costs.values()):>11,} "
-          f"{max(c[2] for c in costs.values()):>10,}   "
-          f"{max(c[1] for c in steered.values()):>11,} {max(c[2] for c in steered.values()):>10,}"
-          f"   {'':>13}   {max(c[1] for c in held.values()):>11,} "
-          f"{max(c[2] for c in held.values()):>10,}   (worst over the gaits)")
+        print(
+            f"{q:>3} {c[0]:>6} {c[1]:>11,} {c[2]:>10,}   {s[1]:>11,} {s[2]:>10,}   "
+            f"{s[1] / c[1]:>6.3f} {s[2] / c[2]:>6.3f}   {h[1]:>11,} {h[2]:>10,}   "
+            f"{h[1] / c[1]:>6.3f} {h[2] / c[2]:>6.3f}"
+        )
+    print(
+        f"all {'':>6} {max(c[1] for c in costs.values()):>11,} "
+        f"{max(c[2] for c in costs.values()):>10,}   "
+        f"{max(c[1] for c in steered.values()):>11,} {max(c[2] for c in steered.values()):>10,}"
+        f"   {'':>13}   {max(c[1] for c in held.values()):>11,} "
+        f"{max(c[2] for c in held.values()):>10,}   (worst over the gaits)"
+    )
     worst = max(c[2] for c in costs.values())
-    print(f"\nworst step {worst:,} instructions: {worst / GOAL:.2f} x the {GOAL:,} goal; "
-          f"{worst / 1e5:.2f} ms at 100 MHz if CPI were 1 (flash wait states make it more), "
-          f"{worst / 1e5 / 20 * 100:.1f} % of the 20 ms tick")
-    print(f"LPC1752 image: flash {sizes.flash:,} B of 65,536; RAM {sizes.ram:,} B of 16,352 "
-          f"(+ stack); stack high-water {run.stack()} B")
+    print(
+        f"\nworst step {worst:,} instructions: {worst / GOAL:.2f} x the {GOAL:,} goal; "
+        f"{worst / 1e5:.2f} ms at 100 MHz if CPI were 1 (flash wait states make it more), "
+        f"{worst / 1e5 / 20 * 100:.1f} % of the 20 ms tick"
+    )
+    print(
+        f"LPC1752 image: flash {sizes.flash:,} B of 65,536; RAM {sizes.ram:,} B of 16,352 "
+        f"(+ stack); stack high-water {run.stack()} B"
+    )
 
 
 if __name__ == "__main__":

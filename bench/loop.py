@@ -3,6 +3,7 @@ controller straight on the simulation, the host controller over the servo bus (S
 BusRobot, a pseudo-terminal, SimServos), and the firmware image in QEMU on that bus. For
 each: the wall time of one walk and its real-time factor (simulated s per wall s), start-up
 (QEMU, the image already built) included. `--json` for one JSON object."""
+
 import argparse
 import json
 import time
@@ -21,22 +22,28 @@ def main():
     image(5, int(round(args.seconds / 0.02)), WARMUP, BLEND)  # built before the clock
     out = {}
     for controller in ("host", "bus", "firmware"):
-        w = Walk(period=5, seconds=args.seconds, terrain=Terrain(args.terrain, 1),
-                 controller=controller)
+        w = Walk(
+            period=5, seconds=args.seconds, terrain=Terrain(args.terrain, 1), controller=controller
+        )
         t = time.perf_counter()
         _, m = run_walk(w)
         wall = time.perf_counter() - t
-        out[controller] = {"wall_s": wall, "realtime_factor": args.seconds / wall,
-                           "distance_m": m["forward_distance_m"]}
+        out[controller] = {
+            "wall_s": wall,
+            "realtime_factor": args.seconds / wall,
+            "distance_m": m["forward_distance_m"],
+        }
     if args.json:
-        print(json.dumps({"seconds": args.seconds, "terrain": args.terrain, "loops": out},
-                         indent=1))
+        print(
+            json.dumps({"seconds": args.seconds, "terrain": args.terrain, "loops": out}, indent=1)
+        )
         return
     print(f"one {args.seconds:g} s tetrapod walk on {args.terrain} ground (seed 1):")
     print(f"  {'loop':<9} {'wall s':>7} {'x real time':>12} {'distance m':>11}")
     for k, r in out.items():
-        print(f"  {k:<9} {r['wall_s']:>7.2f} {r['realtime_factor']:>12.1f} "
-              f"{r['distance_m']:>11.3f}")
+        print(
+            f"  {k:<9} {r['wall_s']:>7.2f} {r['realtime_factor']:>12.1f} {r['distance_m']:>11.3f}"
+        )
 
 
 if __name__ == "__main__":

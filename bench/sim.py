@@ -2,10 +2,10 @@
 by side in one run: the full walk (Python servo loop, collision callback, bindings) with
 ODE's solver and collider calls timed inside it, then bare dWorldStep calls on the
 same world. `--json` for one JSON object."""
+
 import argparse
 import json
 import time
-
 
 from hexapod import Params
 from hexapod.sim import SimConfig, SimRobot, Terrain
@@ -37,7 +37,7 @@ def walk_timing(terrain, cfg, seconds):
     try:
         setattr(L, step_name, Timed(originals[step_name], acc, "solver"))
         # dSpaceCollide2 includes our Python callback; dCollide inside it is ODE's own work
-        setattr(L, "dCollide", Timed(originals["dCollide"], acc, "collider"))
+        L.dCollide = Timed(originals["dCollide"], acc, "collider")
         t0 = time.perf_counter()
         for _ in range(steps):
             s = robot.read_sensors()
@@ -58,8 +58,11 @@ def walk_timing(terrain, cfg, seconds):
     robot.close()
     sub = steps * robot.substeps
     return {
-        "terrain": terrain.kind, "stepper": cfg.stepper, "physics_dt": cfg.physics_dt,
-        "seconds_simulated": seconds, "wall_s": total,
+        "terrain": terrain.kind,
+        "stepper": cfg.stepper,
+        "physics_dt": cfg.physics_dt,
+        "seconds_simulated": seconds,
+        "wall_s": total,
         "real_time_factor": seconds / total,
         "us_per_control_step": total / steps * 1e6,
         "us_per_physics_step": total / sub * 1e6,
@@ -67,7 +70,7 @@ def walk_timing(terrain, cfg, seconds):
         "collider_us_per_physics_step": acc["collider"] / sub * 1e6,
         "bare_solver_us_per_physics_step": bare * 1e6,
         "share_outside_ode": 1.0 - (acc["solver"] + acc["collider"]) / total,
-        "real_time_factor_if_ode_only": seconds / ((acc["solver"] + acc["collider"])),
+        "real_time_factor_if_ode_only": seconds / (acc["solver"] + acc["collider"]),
     }
 
 
@@ -76,21 +79,30 @@ def main():
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    rows = [walk_timing(Terrain(), SimConfig(), args.seconds),
-            walk_timing(Terrain("rough", 0), SimConfig(), args.seconds),
-            walk_timing(Terrain(), SimConfig(stepper="quick", physics_dt=0.005,
-                                             quick_iterations=100), args.seconds)]
+    rows = [
+        walk_timing(Terrain(), SimConfig(), args.seconds),
+        walk_timing(Terrain("rough", 0), SimConfig(), args.seconds),
+        walk_timing(
+            Terrain(),
+            SimConfig(stepper="quick", physics_dt=0.005, quick_iterations=100),
+            args.seconds,
+        ),
+    ]
     if args.json:
         print(json.dumps(rows, indent=1))
         return
-    print(f"{'terrain':<6} {'stepper':<14} {'RTF':>5} {'us/phys step':>12} {'solver':>7} "
-          f"{'bare solver':>11} {'collider':>8} {'outside ODE':>11}")
+    print(
+        f"{'terrain':<6} {'stepper':<14} {'RTF':>5} {'us/phys step':>12} {'solver':>7} "
+        f"{'bare solver':>11} {'collider':>8} {'outside ODE':>11}"
+    )
     for r in rows:
         st = f"{r['stepper']} {r['physics_dt'] * 1000:g} ms"
-        print(f"{r['terrain']:<6} {st:<14} {r['real_time_factor']:>5.1f} "
-              f"{r['us_per_physics_step']:>12.0f} {r['solver_us_per_physics_step']:>7.0f} "
-              f"{r['bare_solver_us_per_physics_step']:>11.0f} "
-              f"{r['collider_us_per_physics_step']:>8.1f} {r['share_outside_ode'] * 100:>10.1f}%")
+        print(
+            f"{r['terrain']:<6} {st:<14} {r['real_time_factor']:>5.1f} "
+            f"{r['us_per_physics_step']:>12.0f} {r['solver_us_per_physics_step']:>7.0f} "
+            f"{r['bare_solver_us_per_physics_step']:>11.0f} "
+            f"{r['collider_us_per_physics_step']:>8.1f} {r['share_outside_ode'] * 100:>10.1f}%"
+        )
 
 
 if __name__ == "__main__":

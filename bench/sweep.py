@@ -1,6 +1,7 @@
 """Sweep throughput on the Dask engine: runs per second on 1 and on 2 local workers, side
 by side in one run, and the speedup. Each cluster is started and warmed up (one run per
 worker: imports, ODE loaded) before the clock starts. `--json` for one JSON object."""
+
 import argparse
 import json
 import time
@@ -26,12 +27,19 @@ def main():
     ap.add_argument("--seconds", type=float, default=5.0, help="length of each walk, s")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    configs = expand({"terrain": ["flat", "rough"], "seed": list(range(args.runs // 2))},
-                     {"period": 5, "seconds": args.seconds})
+    configs = expand(
+        {"terrain": ["flat", "rough"], "seed": list(range(args.runs // 2))},
+        {"period": 5, "seconds": args.seconds},
+    )
     (r1, t1), (r2, t2) = rate(1, configs), rate(2, configs)
-    out = {"runs": len(configs), "walk_seconds": args.seconds,
-           "runs_per_s_1_worker": r1, "runs_per_s_2_workers": r2, "speedup": r2 / r1,
-           "elapsed_s": [t1, t2]}
+    out = {
+        "runs": len(configs),
+        "walk_seconds": args.seconds,
+        "runs_per_s_1_worker": r1,
+        "runs_per_s_2_workers": r2,
+        "speedup": r2 / r1,
+        "elapsed_s": [t1, t2],
+    }
     if args.json:
         print(json.dumps(out, indent=1))
         return

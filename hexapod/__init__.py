@@ -5,6 +5,7 @@ reference when HEXAPOD_PUREPYTHON=1 (or, with a warning, when the extension is m
 The simulation's names (simulate, Walk, SimRobot...) are imported when first used: they
 load libode.
 """
+
 import warnings
 
 from ._select import IMPLEMENTATION, Controller
@@ -13,21 +14,44 @@ from .params import GAITS, JOINTS, LEGS, NJOINTS, PMAX, Params
 
 __version__ = "0.3.0"
 
+
 def __getattr__(name):
     if name in ("simulate", "Result", "Walk"):
         from . import walks
+
         return getattr(walks, name)
     if name in ("SimRobot", "SimConfig", "Terrain"):
         from . import sim
+
         return getattr(sim, name)
     if name == "core":
-        warnings.warn("hexapod.core is deprecated: use hexapod.Controller and "
-                      "hexapod.IMPLEMENTATION", DeprecationWarning, stacklevel=2)
+        warnings.warn(
+            "hexapod.core is deprecated: use hexapod.Controller and hexapod.IMPLEMENTATION",
+            DeprecationWarning,
+            stacklevel=2,
+        )
         from ._select import core
+
         return core
     raise AttributeError(f"module 'hexapod' has no attribute {name!r}")
 
 
-__all__ = ["__version__", "simulate", "Result", "Walk", "SimRobot", "SimConfig", "Terrain",
-           "Controller", "IMPLEMENTATION", "Params", "StepOutput", "RUN_FIELDS", "GAITS",
-           "LEGS", "JOINTS", "NJOINTS", "PMAX"]
+__all__ = [
+    "__version__",
+    "simulate",
+    "Result",
+    "Walk",
+    "SimRobot",
+    "SimConfig",
+    "Terrain",
+    "Controller",
+    "IMPLEMENTATION",
+    "Params",
+    "StepOutput",
+    "RUN_FIELDS",
+    "GAITS",
+    "LEGS",
+    "JOINTS",
+    "NJOINTS",
+    "PMAX",
+]

@@ -1,4 +1,5 @@
 """`python -m hexapod`: the command line."""
+
 import sys
 
 from .cli import main

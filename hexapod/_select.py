@@ -2,6 +2,7 @@
 pure-Python reference (HEXAPOD_PUREPYTHON=1, or, with one warning, when the extension
 is missing: a source tree that was never built, a platform without a compiler). Chosen
 once, here, for every module that needs a controller or the codec."""
+
 import os
 import warnings
 
@@ -15,10 +16,13 @@ def _c_extension():
     try:
         from . import _core
     except ImportError as e:
-        warnings.warn(f"hexapod: the C extension is not available ({e}); using the "
-                      "pure-Python reference (the same results, about 100x slower). "
-                      "Build it with `make build` or `pip install .`.",
-                      RuntimeWarning, stacklevel=4)
+        warnings.warn(
+            f"hexapod: the C extension is not available ({e}); using the "
+            "pure-Python reference (the same results, about 100x slower). "
+            "Build it with `make build` or `pip install .`.",
+            RuntimeWarning,
+            stacklevel=4,
+        )
         return None
     return _core
 

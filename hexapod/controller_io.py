@@ -3,14 +3,17 @@
 Both controller implementations (C binding and reference) return these, so a
 test can compare them field by field.
 """
+
 from dataclasses import dataclass
 
 import numpy as np
 
 from .params import MODEL_IK, NJOINTS, NLEGS, check_period
 
-NO_COMMAND_FORWARD = ("the forward model takes no velocity command: it has no Cartesian "
-                      "trajectory (use model=Model.IK)")
+NO_COMMAND_FORWARD = (
+    "the forward model takes no velocity command: it has no Cartesian "
+    "trajectory (use model=Model.IK)"
+)
 
 # field -> (per-step shape, dtype) of a batch run's arrays
 RUN_FIELDS = {
@@ -36,21 +39,22 @@ RUN_FIELDS = {
 @dataclass(frozen=True)
 class StepOutput:
     """One controller step's outputs (both builds)."""
-    joints: tuple      # 19 joint targets, rad (backbone last, held at 0)
-    foot: tuple        # 6 foot targets (x, y, z) in the leg frames, m
-    signal: tuple      # 6 leg signals after the delay line
-    dz: tuple          # 6 force-feedback offsets, units of lift
-    swing: tuple       # 6 flags, 1 = swing
-    fb_state: tuple    # 6 feedback states, 0 none, 1-4 = S1-S4
+
+    joints: tuple  # 19 joint targets, rad (backbone last, held at 0)
+    foot: tuple  # 6 foot targets (x, y, z) in the leg frames, m
+    signal: tuple  # 6 leg signals after the delay line
+    dz: tuple  # 6 force-feedback offsets, units of lift
+    swing: tuple  # 6 flags, 1 = swing
+    fb_state: tuple  # 6 feedback states, 0 none, 1-4 = S1-S4
     x1: float
     x2: float
     mu: float
-    command: tuple     # velocity in effect (vx, vy, yaw rate): m/s, m/s, rad/s
+    command: tuple  # velocity in effect (vx, vy, yaw rate): m/s, m/s, rad/s
     period: int
-    flags: int         # FLAG_* bits
-    ik_clamped: int    # bit i: leg i clamped
+    flags: int  # FLAG_* bits
+    ik_clamped: int  # bit i: leg i clamped
     sensor_rejected: int  # bit i: leg i's reading rejected
-    dz_level: tuple    # 6 levelling offsets, units of lift (0 with levelling off)
+    dz_level: tuple  # 6 levelling offsets, units of lift (0 with levelling off)
     yaw_correction: float  # heading hold's share of command[2], rad/s (0 with it off)
 
 
@@ -78,8 +82,9 @@ def check_commands(commands, n, model):
     keep = np.isnan(a).all(axis=1)
     bad = ~keep & ~np.isfinite(a).all(axis=1)
     if bad.any():
-        raise ValueError(f"commands row {int(np.argmax(bad))} is not finite "
-                         "(a row of NaN means no new command)")
+        raise ValueError(
+            f"commands row {int(np.argmax(bad))} is not finite (a row of NaN means no new command)"
+        )
     if model != MODEL_IK and not keep.all():
         raise ValueError(NO_COMMAND_FORWARD)
     return a

@@ -1,16 +1,48 @@
 """The Dynamixel codec: csrc/dxl.c through the binding, or hexapod/reference/dxl.py when
 HEXAPOD_PUREPYTHON=1 (or the extension is missing). Both have this API and give the
 same bytes."""
+
 from ._select import core
-from .reference.dxl import (ACTION, BROADCAST, BULK_READ, BULK_WRITE, CLEAR,  # noqa: F401
-                            FAST_SYNC_READ, MAX_PACKET, PING, READ, REBOOT, REG_WRITE, RESET,
-                            STATUS, SYNC_READ, SYNC_WRITE, WRITE, Packet)
+from .reference.dxl import (
+    ACTION,
+    BROADCAST,
+    BULK_READ,
+    BULK_WRITE,
+    CLEAR,
+    FAST_SYNC_READ,
+    MAX_PACKET,
+    PING,
+    READ,
+    REBOOT,
+    REG_WRITE,
+    RESET,
+    STATUS,
+    SYNC_READ,
+    SYNC_WRITE,
+    WRITE,
+    Packet,
+)
 
 _c = core
 if _c.IMPLEMENTATION == "reference":
-    from .reference.dxl import (Decoder, action, bulk_read, bulk_write, crc16,  # noqa: F401
-                                encode, encode_status, ping, read, reboot, reg_write, reset,
-                                sync_read, sync_write, write)
+    from .reference.dxl import (
+        Decoder,
+        action,
+        bulk_read,
+        bulk_write,
+        crc16,
+        encode,
+        encode_status,
+        ping,
+        read,
+        reboot,
+        reg_write,
+        reset,
+        sync_read,
+        sync_write,
+        write,
+    )
+
     IMPLEMENTATION = "reference"
 else:
     IMPLEMENTATION = "c"
@@ -37,3 +69,40 @@ else:
 
     def reg_write(proto, ident, addr, data):
         return _c.dxl_write_(proto, ident, addr, data, reg=True)
+
+
+__all__ = [
+    "ACTION",
+    "BROADCAST",
+    "BULK_READ",
+    "BULK_WRITE",
+    "CLEAR",
+    "FAST_SYNC_READ",
+    "MAX_PACKET",
+    "PING",
+    "READ",
+    "REBOOT",
+    "REG_WRITE",
+    "RESET",
+    "STATUS",
+    "SYNC_READ",
+    "SYNC_WRITE",
+    "WRITE",
+    "Packet",
+    "Decoder",
+    "action",
+    "bulk_read",
+    "bulk_write",
+    "crc16",
+    "encode",
+    "encode_status",
+    "ping",
+    "read",
+    "reboot",
+    "reg_write",
+    "reset",
+    "sync_read",
+    "sync_write",
+    "write",
+    "IMPLEMENTATION",
+]

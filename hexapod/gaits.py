@@ -4,6 +4,7 @@ For a period p: run from reset with no force readings' influence (feedback
 off), find when the swing/stance pattern becomes periodic, the period, swing
 length per leg, and which legs swing together, in order.
 """
+
 import numpy as np
 
 from .params import LEGS, NLEGS, Params
@@ -77,15 +78,23 @@ def analyze(core, p, steps=3000, params=None):
     P = gait_period(p)
     measured = smallest_period(swing, tail=min(steps // 2, 1200))
     t0 = periodic_from(swing, measured) if measured else None
-    row = {"period": p, "gait_period": P, "measured_period": measured,
-           "periodic_from": t0, "mu_final": float(res["mu"][-1])}
+    row = {
+        "period": p,
+        "gait_period": P,
+        "measured_period": measured,
+        "periodic_from": t0,
+        "mu_final": float(res["mu"][-1]),
+    }
     if measured is None or not swing[-measured:].any():
         row.update(swing_steps=[0] * NLEGS, groups=[], stands_still=not swing[-P:].any())
         return row, res
     cycle = swing[-measured:]
     iv = swing_intervals(cycle)
-    row.update(swing_steps=[0 if v is None else v[1] for v in iv],
-               groups=swing_groups(iv, measured), stands_still=False)
+    row.update(
+        swing_steps=[0 if v is None else v[1] for v in iv],
+        groups=swing_groups(iv, measured),
+        stands_still=False,
+    )
     return row, res
 
 

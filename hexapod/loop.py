@@ -4,6 +4,7 @@ records.
 Each control step: read sensors -> controller step -> write joint targets -> advance.
 The log holds, per step, what went in and out and (for the simulation) the truth.
 """
+
 import json
 from dataclasses import asdict
 
@@ -13,8 +14,17 @@ from tqdm import tqdm
 from .params import NJOINTS, NLEGS
 
 
-def control_loop(controller, robot, steps, schedule=None, progress=False, label="walk",
-        blend=0, start=None, commands=None):
+def control_loop(
+    controller,
+    robot,
+    steps,
+    schedule=None,
+    progress=False,
+    label="walk",
+    blend=0,
+    start=None,
+    commands=None,
+):
     """Run `steps` control steps; schedule is {step: period} for gait switches, commands
     {step: (vx, vy, yaw_rate)} for velocity commands (m/s, m/s, rad/s). For the first
     `blend` steps the targets sent move linearly from `start` (the robot's pose) to the
@@ -23,24 +33,37 @@ def control_loop(controller, robot, steps, schedule=None, progress=False, label=
     schedule = dict(schedule or {})
     commands = dict(commands or {})
     log = {
-        "t": np.zeros(steps), "period": np.zeros(steps, np.int32),
-        "forces": np.zeros((steps, NLEGS)), "rpy": np.zeros((steps, 3)),
-        "joints_measured": np.zeros((steps, NJOINTS)), "joints_target": np.zeros((steps, NJOINTS)),
-        "swing": np.zeros((steps, NLEGS), np.int8), "fb_state": np.zeros((steps, NLEGS), np.int8),
-        "dz": np.zeros((steps, NLEGS)), "dz_level": np.zeros((steps, NLEGS)),
-        "signal": np.zeros((steps, NLEGS)), "yaw_correction": np.zeros(steps),
-        "foot_target": np.zeros((steps, NLEGS, 3)), "flags": np.zeros(steps, np.uint8),
+        "t": np.zeros(steps),
+        "period": np.zeros(steps, np.int32),
+        "forces": np.zeros((steps, NLEGS)),
+        "rpy": np.zeros((steps, 3)),
+        "joints_measured": np.zeros((steps, NJOINTS)),
+        "joints_target": np.zeros((steps, NJOINTS)),
+        "swing": np.zeros((steps, NLEGS), np.int8),
+        "fb_state": np.zeros((steps, NLEGS), np.int8),
+        "dz": np.zeros((steps, NLEGS)),
+        "dz_level": np.zeros((steps, NLEGS)),
+        "signal": np.zeros((steps, NLEGS)),
+        "yaw_correction": np.zeros(steps),
+        "foot_target": np.zeros((steps, NLEGS, 3)),
+        "flags": np.zeros(steps, np.uint8),
         "cpg": np.zeros((steps, 3)),  # x1, x2, mu
         "command": np.zeros((steps, 3)),  # velocity in effect: vx, vy (m/s), yaw rate (rad/s)
         # the simulation's truth (NaN for real robots): body centre, feet, and for
         # drawing the legs' joints and the two body halves' poses, all world frame
-        "body": np.full((steps, 3), np.nan), "feet": np.full((steps, NLEGS, 3), np.nan),
+        "body": np.full((steps, 3), np.nan),
+        "feet": np.full((steps, NLEGS, 3), np.nan),
         "skeleton": np.full((steps, NLEGS, 4, 3), np.nan),
         "halves": np.full((steps, 2, 3, 4), np.nan),
     }
     # progress: None = a bar when stderr is a terminal, True always, False never
-    bar = tqdm(total=steps, desc=label, unit="step", leave=False,
-               disable=None if progress is None else not progress)
+    bar = tqdm(
+        total=steps,
+        desc=label,
+        unit="step",
+        leave=False,
+        disable=None if progress is None else not progress,
+    )
     for k in range(steps):
         if k in schedule:
             controller.set_period(schedule[k])

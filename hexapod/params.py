@@ -3,6 +3,7 @@
 Mirrors `hx_params` in csrc/hx.h field for field and in the same order;
 tests/test_params.py proves the C defaults equal these.
 """
+
 import math
 import operator
 from dataclasses import asdict, dataclass, field, fields, replace
@@ -19,8 +20,17 @@ MAX_DT = 1.0  # s (hx_params_check)
 MAX_SPEED = 10.0  # m/s and rad/s: a command component beyond it is clamped (hx_set_command)
 MAX_GAIN = 1000.0  # the largest body-feedback gain or limit (hx_params_check)
 # the body-feedback fields bounded to [0, MAX_GAIN]
-BODY_GAINS = ("heading_gain", "heading_max", "level_kp", "level_ki", "level_deadband",
-              "level_i_max", "level_tau", "level_max", "level_rate")
+BODY_GAINS = (
+    "heading_gain",
+    "heading_max",
+    "level_kp",
+    "level_ki",
+    "level_deadband",
+    "level_i_max",
+    "level_tau",
+    "level_max",
+    "level_rate",
+)
 
 FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, FLAG_CPG_RESTART, FLAG_CMD_SATURATED = 1, 2, 4, 8
 FLAG_IMU_REJECTED = 16
@@ -32,12 +42,14 @@ GAIT_NAMES = {p: name for name, p in GAITS.items()}
 
 class Model(IntEnum):
     """How joint targets are made: inverse kinematics, or the paper's forward model."""
+
     IK = 0
     FORWARD = 1
 
 
 class SwingProfile(IntEnum):
     """The swing's height profile: the paper's tent (eq. 8) or a semicircle."""
+
     TENT = 0
     SEMICIRCLE = 1
 
@@ -55,6 +67,7 @@ def _p(default, unit, doc):
 class Params:
     """One parameter set: controller constants and robot model, field for field the C
     struct `hx_params` (docs/spec.md; `Params.describe()` lists units and meanings)."""
+
     dt: float = _p(0.02, "s", "control step")
     # chaos-control CPG (docs/spec.md section 2)
     w11: float = _p(-22.0, "", "CPG weight, neuron 1 to itself")
@@ -70,8 +83,12 @@ class Params:
     hyst_offset: float = _p(0.5, "", "hysteresis input offset")
     hyst_self: float = _p(1.1, "", "hysteresis self-connection")
     hyst_steep: float = _p(5.0, "", "steepness of the latch's tanh")
-    latch_reset: bool = _p(False, "", "jump the integrator to -1/+1 when the latch flips "
-                                      "(the published variant; off: docs/controller.md)")
+    latch_reset: bool = _p(
+        False,
+        "",
+        "jump the integrator to -1/+1 when the latch flips "
+        "(the published variant; off: docs/controller.md)",
+    )
     tau: int = _p(18, "steps", "delay between neighbouring legs on one side")
     tau_l: int = _p(90, "steps", "delay between the two sides")
     # trajectory (section 4)
@@ -125,10 +142,14 @@ class Params:
     foot_travel: float = _p(0.01, "m", "foot sensor travel (not modelled as a stop)")
     # body-level feedback: ours, beyond the paper, off by default (section 11)
     heading_hold: bool = _p(False, "", "hold the IMU heading through the yaw-rate command")
-    heading_gain: float = _p(16.0, "1/rad", "heading hold: yaw-rate correction per rad of "
-                                           "error, in units of the gait's yaw-rate limit")
-    heading_max: float = _p(1.6, "", "heading hold: the largest correction, in units of "
-                                     "the gait's yaw-rate limit")
+    heading_gain: float = _p(
+        16.0,
+        "1/rad",
+        "heading hold: yaw-rate correction per rad of error, in units of the gait's yaw-rate limit",
+    )
+    heading_max: float = _p(
+        1.6, "", "heading hold: the largest correction, in units of the gait's yaw-rate limit"
+    )
     level: bool = _p(False, "", "level the body from the IMU roll and pitch")
     level_kp: float = _p(3.0, "", "levelling P: body tilt corrected per rad of roll/pitch")
     level_ki: float = _p(8.0, "1/s", "levelling I: tilt corrected per rad s")
@@ -136,19 +157,25 @@ class Params:
     level_i_max: float = _p(0.1, "rad", "levelling: integral clamp")
     level_tau: float = _p(0.0, "s", "levelling: low-pass time constant on roll and pitch")
     level_max: float = _p(0.25, "lifts", "levelling: the largest offset of one leg")
-    level_rate: float = _p(1.0, "lifts/step", "levelling: the largest change of a stance "
-                                              "leg's offset per step (at most 2/W)")
+    level_rate: float = _p(
+        1.0,
+        "lifts/step",
+        "levelling: the largest change of a stance leg's offset per step (at most 2/W)",
+    )
 
     @classmethod
     def describe(cls):
         """One line per field: name, default, unit, meaning."""
-        return "\n".join(f"{f.name:<14} {f.default!s:>10} {f.metadata['unit']:<11} "
-                         f"{f.metadata['doc']}" for f in fields(cls))
+        return "\n".join(
+            f"{f.name:<14} {f.default!s:>10} {f.metadata['unit']:<11} {f.metadata['doc']}"
+            for f in fields(cls)
+        )
 
     @property
     def total_mass(self):
         return self.body_mass + NLEGS * (
-            self.coxa_mass + self.femur_mass + self.tibia_mass + self.foot_mass)
+            self.coxa_mass + self.femur_mass + self.tibia_mass + self.foot_mass
+        )
 
     @property
     def leg_load(self):
@@ -173,9 +200,22 @@ class Params:
         for name in ("dt", "l2", "l3", "gravity", "body_mass"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0")
-        for name in ("cpg_rate", "hyst_gain", "hyst_steep", "stride", "lift", "l1", "r_fast",
-                     "r_slow", "coxa_mass", "femur_mass", "tibia_mass", "foot_mass",
-                     "tau", "tau_l"):
+        for name in (
+            "cpg_rate",
+            "hyst_gain",
+            "hyst_steep",
+            "stride",
+            "lift",
+            "l1",
+            "r_fast",
+            "r_slow",
+            "coxa_mass",
+            "femur_mass",
+            "tibia_mass",
+            "foot_mass",
+            "tau",
+            "tau_l",
+        ):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0")
         if not self.dt <= MAX_DT:
@@ -184,8 +224,12 @@ class Params:
             raise ValueError("mu_init must be < 0 (mu > 0 means the CPG control failed)")
         if self.tau_l + 2 * self.tau > DELAY_LEN - 1:
             raise ValueError(f"tau_l + 2 tau must be <= {DELAY_LEN - 1} (delay line length)")
-        for lo, hi in (("tc_min", "tc_max"), ("ctr_min", "ctr_max"), ("fti_min", "fti_max"),
-                       ("f_low", "f_high")):
+        for lo, hi in (
+            ("tc_min", "tc_max"),
+            ("ctr_min", "ctr_max"),
+            ("fti_min", "fti_max"),
+            ("f_low", "f_high"),
+        ):
             if getattr(self, lo) > getattr(self, hi):
                 raise ValueError(f"{lo} must be <= {hi}")
         if not self.dz_min <= 0.0 <= self.dz_max:
@@ -197,10 +241,14 @@ class Params:
             raise ValueError("heading_hold steers: it needs model=Model.IK")
         if self.level and not self.lift > 0:
             raise ValueError("level counts in lifts: it needs lift > 0")
-        for name, allowed in (("latch_reset", (0, 1)), ("feedback", (0, 1)),
-                              ("heading_hold", (0, 1)), ("level", (0, 1)),
-                              ("model", (MODEL_IK, MODEL_FORWARD)),
-                              ("swing_profile", (SWING_TENT, SWING_SEMICIRCLE))):
+        for name, allowed in (
+            ("latch_reset", (0, 1)),
+            ("feedback", (0, 1)),
+            ("heading_hold", (0, 1)),
+            ("level", (0, 1)),
+            ("model", (MODEL_IK, MODEL_FORWARD)),
+            ("swing_profile", (SWING_TENT, SWING_SEMICIRCLE)),
+        ):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {allowed}")
         return self

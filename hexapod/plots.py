@@ -1,4 +1,5 @@
 """Figures (PNG, matplotlib without a display)."""
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -9,11 +10,10 @@ from .params import LEGS  # noqa: E402
 
 def gait_diagram(panels, path, dt=None):
     """Swing/stance bars, one panel per (title, swing[n, 6]) in panels; swing drawn black."""
-    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 1.0 + 1.3 * len(panels)),
-                             squeeze=False)
+    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 1.0 + 1.3 * len(panels)), squeeze=False)
     for ax, (title, swing) in zip(axes[:, 0], panels):
         n = len(swing)
-        for row, leg in enumerate(LEGS):
+        for row in range(len(LEGS)):
             col = swing[:, row].astype(bool)
             starts = [t for t in range(n) if col[t] and (t == 0 or not col[t - 1])]
             bars = []
@@ -40,8 +40,10 @@ FB_NAMES = {1: "S1 fast depress", 2: "S2 hold", 3: "S3 slow elevate", 4: "S4 slo
 
 def _twin_legend(ax, twin, **kw):
     """One legend on ax for the lines of ax and of its twin axis."""
-    ax.legend(*[a + b for a, b in zip(ax.get_legend_handles_labels(),
-                                      twin.get_legend_handles_labels())], **kw)
+    ax.legend(
+        *[a + b for a, b in zip(ax.get_legend_handles_labels(), twin.get_legend_handles_labels())],
+        **kw,
+    )
 
 
 def body_feedback_figure(log, params, title, save):
@@ -54,8 +56,13 @@ def body_feedback_figure(log, params, title, save):
     ah.plot(t, yaw, lw=0.9, color="C0", label="heading from the start (IMU)")
     ah.set_ylabel("heading (deg)")
     ac = ah.twinx()
-    ac.plot(t, np.degrees(log["yaw_correction"]), lw=0.8, color="C3",
-            label="heading hold's yaw-rate correction")
+    ac.plot(
+        t,
+        np.degrees(log["yaw_correction"]),
+        lw=0.8,
+        color="C3",
+        label="heading hold's yaw-rate correction",
+    )
     ac.set_ylabel("correction (deg/s)")
     _twin_legend(ah, ac, fontsize=8, loc="upper right")
     for i, lab in enumerate(("roll", "pitch")):
@@ -63,15 +70,26 @@ def body_feedback_figure(log, params, title, save):
     al.set_ylabel("angle (deg)")
     ao = al.twinx()
     for leg, ls in ((0, "-"), (3, "--"), (2, ":"), (5, "-.")):
-        ao.plot(t, log["dz_level"][:, leg] * params.lift * 1000, lw=0.7, ls=ls, color="0.35",
-                label=f"{LEGS[leg]} levelling offset")
+        ao.plot(
+            t,
+            log["dz_level"][:, leg] * params.lift * 1000,
+            lw=0.7,
+            ls=ls,
+            color="0.35",
+            label=f"{LEGS[leg]} levelling offset",
+        )
     ao.set_ylabel("foot offset (mm, + up)")
-    _twin_legend(al, ao, fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=6,
-                 frameon=False)
+    _twin_legend(
+        al, ao, fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=6, frameon=False
+    )
     al.set_xlabel("time (s)")
-    ah.set_title(f"{title}: body-level feedback (ours)"
-                 + ("" if params.heading_hold else ", heading hold off")
-                 + ("" if params.level else ", levelling off"), fontsize=9, loc="left")
+    ah.set_title(
+        f"{title}: body-level feedback (ours)"
+        + ("" if params.heading_hold else ", heading hold off")
+        + ("" if params.level else ", levelling off"),
+        fontsize=9,
+        loc="left",
+    )
     fig.tight_layout()
     save(fig, "body")
 
@@ -95,11 +113,17 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
 
     stance = measured_stance(log, params)
     n = min(len(t), 300)
-    gait_diagram([(f"{title}: controller swing, last {n} steps (black bars: swing)",
-                   log["swing"][-n:]),
-                  ("swing measured by the foot sensors (force <= F_L x static load)",
-                   (~stance[-n:]).astype(np.int8))],
-                 os.path.join(outdir, "gait.png"), dt=params.dt)
+    gait_diagram(
+        [
+            (f"{title}: controller swing, last {n} steps (black bars: swing)", log["swing"][-n:]),
+            (
+                "swing measured by the foot sensors (force <= F_L x static load)",
+                (~stance[-n:]).astype(np.int8),
+            ),
+        ],
+        os.path.join(outdir, "gait.png"),
+        dt=params.dt,
+    )
     files["gait"] = "gait.png"
 
     # the path: to scale over the ground, and its sideways part stretched
@@ -107,15 +131,29 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
     fig, (top, side) = plt.subplots(1, 2, figsize=(10, 6), width_ratios=[1, 1.2])
     if terrain is not None and terrain.kind != "flat":
         if terrain.kind == "rough":
-            img, extent, how = terrain_grid(terrain), (*terrain.x_range, *terrain.y_range), \
-                "nearest"
+            img, extent, how = (
+                terrain_grid(terrain),
+                (*terrain.x_range, *terrain.y_range),
+                "nearest",
+            )
         else:
             xs, ys, h = terrain.grid()
             img, extent, how = h.T * 1000, (xs[0], xs[-1], ys[0], ys[-1]), "bilinear"
-        im = top.imshow(img, origin="lower", cmap="YlOrBr", vmin=0,
-                        vmax=terrain.max_height * 1000, interpolation=how, extent=extent)
-        fig.colorbar(im, ax=top, label=f"{'cell' if terrain.kind == 'rough' else 'ground'} "
-                                       "height (mm)", shrink=0.6)
+        im = top.imshow(
+            img,
+            origin="lower",
+            cmap="YlOrBr",
+            vmin=0,
+            vmax=terrain.max_height * 1000,
+            interpolation=how,
+            extent=extent,
+        )
+        fig.colorbar(
+            im,
+            ax=top,
+            label=f"{'cell' if terrain.kind == 'rough' else 'ground'} height (mm)",
+            shrink=0.6,
+        )
         top.set_xlim(body[:, 0].min() - 0.3, body[:, 0].max() + 0.3)
         top.set_ylim(body[:, 1].min() - 0.3, body[:, 1].max() + 0.3)
     top.plot(body[:, 0], body[:, 1], lw=1.2, color="C0")
@@ -130,10 +168,16 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
     side.axvline(0, color="0.6", lw=0.8)
     side.set_xlabel("sideways from the start (cm): stretched")
     side.set_ylabel("forward from the start (m)")
-    side.set_title(f"lateral deviation {metrics['lateral_deviation_m'] * 100:+.1f} cm, "
-                   f"heading {metrics['heading_drift_deg']:+.1f} deg", fontsize=9)
-    fig.suptitle(f"{title}: {metrics['forward_distance_m']:.2f} m in the window, "
-                 f"straightness {metrics['straightness']:.3f}", fontsize=10)
+    side.set_title(
+        f"lateral deviation {metrics['lateral_deviation_m'] * 100:+.1f} cm, "
+        f"heading {metrics['heading_drift_deg']:+.1f} deg",
+        fontsize=9,
+    )
+    fig.suptitle(
+        f"{title}: {metrics['forward_distance_m']:.2f} m in the window, "
+        f"straightness {metrics['straightness']:.3f}",
+        fontsize=10,
+    )
     fig.tight_layout()
     save(fig, "path")
 
@@ -158,9 +202,14 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
         body_feedback_figure(log, params, title, save)
 
     series("height", [(body[:, 2] * 1000, "body centre z above z = 0")], "height (mm)")
-    series("attitude", [(np.degrees(log["rpy"][:, i]), lab) for i, lab in
-                        enumerate(("roll (about y)", "pitch (about x)", "yaw (about z)"))],
-           "angle (deg)")
+    series(
+        "attitude",
+        [
+            (np.degrees(log["rpy"][:, i]), lab)
+            for i, lab in enumerate(("roll (about y)", "pitch (about x)", "yaw (about z)"))
+        ],
+        "angle (deg)",
+    )
 
     # one foot: height and force, each on its own axis
     k = slice(max(0, len(t) - int(ZOOM_S / params.dt)), None)
@@ -173,8 +222,11 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
     af.set_xlabel("time (s)")
     _shade_swing(az, t[k], log["swing"][k, 0])
     _shade_swing(af, t[k], log["swing"][k, 0])
-    az.set_title(f"{title}, last {ZOOM_S:g} s (grey: the controller's swing; dashed: F_L)",
-                 fontsize=9, loc="left")
+    az.set_title(
+        f"{title}, last {ZOOM_S:g} s (grey: the controller's swing; dashed: F_L)",
+        fontsize=9,
+        loc="left",
+    )
     fig.tight_layout()
     save(fig, "foot_z")
 
@@ -184,16 +236,28 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
         fb = log["fb_state"][k, i]
         for state, colour in FB_COLOURS.items():
             on = fb == state
-            ax.fill_between(t[k], 0, 1, where=on, color=colour, transform=ax.get_xaxis_transform(),
-                            step="mid", linewidth=0, label=FB_NAMES[state] if i == 0 else None)
+            ax.fill_between(
+                t[k],
+                0,
+                1,
+                where=on,
+                color=colour,
+                transform=ax.get_xaxis_transform(),
+                step="mid",
+                linewidth=0,
+                label=FB_NAMES[state] if i == 0 else None,
+            )
         ax.plot(t[k], log["forces"][k, i], lw=0.9, color="k")
         for f in (params.f_low, params.f_high):
             ax.axhline(f * params.leg_load, color="0.5", ls="--", lw=0.6)
         ax.set_ylabel(f"{LEGS[i]} (N)")
     axes[-1].set_xlabel("time (s)")
-    axes[0].set_title(f"{title}: foot forces, last {ZOOM_S:g} s; behind them the feedback "
-                      "state (white: swing or off); dashed: F_L and F_H", fontsize=9,
-                      loc="left")
+    axes[0].set_title(
+        f"{title}: foot forces, last {ZOOM_S:g} s; behind them the feedback "
+        "state (white: swing or off); dashed: F_L and F_H",
+        fontsize=9,
+        loc="left",
+    )
     fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=4, fontsize=8)
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     save(fig, "forces")
@@ -205,20 +269,21 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
             ax = axes[j, col]
             q = 3 * leg + j
             ax.plot(t[k], np.degrees(log["joints_target"][k, q]), lw=1.0, label="target")
-            ax.plot(t[k], np.degrees(log["joints_measured"][k, q]), lw=1.0, ls="--",
-                    label="measured")
+            ax.plot(
+                t[k], np.degrees(log["joints_measured"][k, q]), lw=1.0, ls="--", label="measured"
+            )
             ax.set_ylabel(f"{LEGS[leg]} {name} (deg)")
     axes[0, 0].legend(fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel("time (s)")
-    fig.suptitle(f"{title}: joint targets and measured angles, last {ZOOM_S:g} s",
-                 fontsize=10)
+    fig.suptitle(f"{title}: joint targets and measured angles, last {ZOOM_S:g} s", fontsize=10)
     fig.tight_layout()
     save(fig, "joints")
 
     # the CPG's state and the six leg signals it becomes
-    fig, (ax, am, al) = plt.subplots(3, 1, figsize=(10, 7), sharex=True,
-                                     height_ratios=[1, 0.6, 1.4])
+    fig, (ax, am, al) = plt.subplots(
+        3, 1, figsize=(10, 7), sharex=True, height_ratios=[1, 0.6, 1.4]
+    )
     ax.plot(t[k], log["cpg"][k, 0], lw=0.9, label="x1")
     ax.plot(t[k], log["cpg"][k, 1], lw=0.9, label="x2")
     ax.set_ylabel("neuron outputs")
@@ -230,8 +295,11 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
     al.set_ylabel("leg signal")
     al.set_xlabel("time (s)")
     al.legend(fontsize=8, ncol=6, loc="upper right")
-    ax.set_title(f"{title}: CPG state and leg signals (rising = swing), last {ZOOM_S:g} s",
-                 fontsize=9, loc="left")
+    ax.set_title(
+        f"{title}: CPG state and leg signals (rising = swing), last {ZOOM_S:g} s",
+        fontsize=9,
+        loc="left",
+    )
     fig.tight_layout()
     save(fig, "cpg")
     return files
@@ -253,13 +321,20 @@ def velocity_figure(log, params, title, save):
     tm = 0.5 * (t[1:] + t[:-1])
     valid = slice(cycle // 2, len(tm) - cycle // 2)
     fig, axes = plt.subplots(3, 1, figsize=(10, 6.5), sharex=True)
-    rows = (("vx (right)", "cm/s", 100.0), ("vy (forward)", "cm/s", 100.0),
-            ("yaw rate", "deg/s", np.degrees(1.0)))
+    rows = (
+        ("vx (right)", "cm/s", 100.0),
+        ("vy (forward)", "cm/s", 100.0),
+        ("yaw rate", "deg/s", np.degrees(1.0)),
+    )
     for i, (ax, (lab, unit, scale)) in enumerate(zip(axes, rows)):
-        ax.plot(t, log["command"][:, i] * scale, lw=1.2, color="k",
-                label="commanded (in effect)")
-        ax.plot(tm[valid], smooth[i][valid] * scale, lw=1.0, color="C3",
-                label=f"measured (mean over a gait cycle, {cycle} steps)")
+        ax.plot(t, log["command"][:, i] * scale, lw=1.2, color="k", label="commanded (in effect)")
+        ax.plot(
+            tm[valid],
+            smooth[i][valid] * scale,
+            lw=1.0,
+            color="C3",
+            label=f"measured (mean over a gait cycle, {cycle} steps)",
+        )
         ax.set_ylabel(f"{lab} ({unit})")
     axes[0].legend(fontsize=8, loc="upper right")
     axes[-1].set_xlabel("time (s)")
@@ -271,6 +346,7 @@ def velocity_figure(log, params, title, save):
 def terrain_grid(terrain):
     """The terrain's cell heights (mm) as an image: rows y, columns x, over its ranges."""
     import numpy as np
+
     nx = int(round((terrain.x_range[1] - terrain.x_range[0]) / terrain.cell))
     ny = int(round((terrain.y_range[1] - terrain.y_range[0]) / terrain.cell))
     grid = np.zeros((ny, nx))
@@ -282,5 +358,13 @@ def terrain_grid(terrain):
 
 
 def _shade_swing(ax, t, swing):
-    ax.fill_between(t, 0, 1, where=swing.astype(bool), color="0.85", step="mid",
-                    transform=ax.get_xaxis_transform(), linewidth=0)
+    ax.fill_between(
+        t,
+        0,
+        1,
+        where=swing.astype(bool),
+        color="0.85",
+        step="mid",
+        transform=ax.get_xaxis_transform(),
+        linewidth=0,
+    )

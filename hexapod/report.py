@@ -1,18 +1,17 @@
 """The walk report: a walk's one-line name and description, and its metrics as a table,
 for the CLI (`hexapod walk`, `hexapod replay`), the plots, videos and notebooks."""
+
 import math
 
 from .params import GAIT_NAMES, LEGS
 
 
-def walk_title(period, terrain, switch_to=None, switch_at=None, command=None,
-               course=None):
+def walk_title(period, terrain, switch_to=None, switch_at=None, command=None, course=None):
     """p, gait name(s), terrain, command: a walk's one-line name in plots and videos."""
     gait = f"p = {period} ({GAIT_NAMES.get(period, '-')})"
     if switch_to is not None:
         gait += f" -> {switch_to} ({GAIT_NAMES.get(switch_to, '-')}) at {switch_at:g} s"
-    title = f"{gait}, {terrain.kind}" + (f" seed {terrain.seed}" if terrain.kind != "flat"
-                                         else "")
+    title = f"{gait}, {terrain.kind}" + (f" seed {terrain.seed}" if terrain.kind != "flat" else "")
     if command is not None:
         title += ", " + command_text(command)
     elif course is not None:
@@ -34,40 +33,71 @@ def metrics_table(m, commanded=True):
     """The walk's metrics as lines of a two-column table, returned as one string.
     commanded: a velocity command was set (else the velocity "in effect" is the paper's
     nominal one, stride over stance time)."""
-    rows = [("metrics over", f"t = {m['window_s'][0]:.2f} .. {m['window_s'][1]:.2f} s "
-                             "(hand-over and settling left out)"),
-            ("forward distance", f"{m['forward_distance_m']:.3f} m"),
-            ("speed", f"{m['speed_m_s'] * 100:.1f} cm/s"),
-            ("lateral deviation", f"{m['lateral_deviation_m'] * 100:+.1f} cm "
-                                  f"(max {m['lateral_max_m'] * 100:.1f} cm)"),
-            ("heading drift", f"{m['heading_drift_deg']:+.1f} deg"),
-            ("body velocity", velocity_text(m["velocity_body_m_s"], m["yaw_rate_deg_s"])
-             + " (measured)"),
-            ("", velocity_text(m["command_body_m_s"], m["command_yaw_rate_deg_s"])
-             + (" (commanded, mean)" if commanded else
-                " (no command: the paper's stride over the stance time)")),
-            ("straightness", f"{m['straightness']:.4f}"),
-            ("lateral sway rms", f"{m['lateral_sway_rms_m'] * 1000:.1f} mm"),
-            ("body height", f"{m['height_mean_m'] * 1000:.1f} mm, "
-                            f"sd {m['height_sd_m'] * 1000:.2f} mm"),
-            ("roll / pitch / yaw rms", f"{m['roll_rms_deg']:.2f} / {m['pitch_rms_deg']:.2f} / "
-                                       f"{m['yaw_rms_deg']:.2f} deg"),
-            ("duty factor", " ".join(f"{leg} {d:.2f}" for leg, d in zip(LEGS, m["duty_factor"]))),
-            ("gait agreement", f"{m['gait_agreement'] * 100:.1f} % of leg-steps "
-                               "(controller vs foot sensors)"),
-            ("stance slip", f"{m['stance_slip_mm_s']:.1f} mm/s"),
-            ("fell", "no" if not m["fell"] else f"YES at {m['fall_time_s']:.2f} s")]
+    rows = [
+        (
+            "metrics over",
+            f"t = {m['window_s'][0]:.2f} .. {m['window_s'][1]:.2f} s "
+            "(hand-over and settling left out)",
+        ),
+        ("forward distance", f"{m['forward_distance_m']:.3f} m"),
+        ("speed", f"{m['speed_m_s'] * 100:.1f} cm/s"),
+        (
+            "lateral deviation",
+            f"{m['lateral_deviation_m'] * 100:+.1f} cm (max {m['lateral_max_m'] * 100:.1f} cm)",
+        ),
+        ("heading drift", f"{m['heading_drift_deg']:+.1f} deg"),
+        (
+            "body velocity",
+            velocity_text(m["velocity_body_m_s"], m["yaw_rate_deg_s"]) + " (measured)",
+        ),
+        (
+            "",
+            velocity_text(m["command_body_m_s"], m["command_yaw_rate_deg_s"])
+            + (
+                " (commanded, mean)"
+                if commanded
+                else " (no command: the paper's stride over the stance time)"
+            ),
+        ),
+        ("straightness", f"{m['straightness']:.4f}"),
+        ("lateral sway rms", f"{m['lateral_sway_rms_m'] * 1000:.1f} mm"),
+        ("body height", f"{m['height_mean_m'] * 1000:.1f} mm, sd {m['height_sd_m'] * 1000:.2f} mm"),
+        (
+            "roll / pitch / yaw rms",
+            f"{m['roll_rms_deg']:.2f} / {m['pitch_rms_deg']:.2f} / {m['yaw_rms_deg']:.2f} deg",
+        ),
+        ("duty factor", " ".join(f"{leg} {d:.2f}" for leg, d in zip(LEGS, m["duty_factor"]))),
+        (
+            "gait agreement",
+            f"{m['gait_agreement'] * 100:.1f} % of leg-steps (controller vs foot sensors)",
+        ),
+        ("stance slip", f"{m['stance_slip_mm_s']:.1f} mm/s"),
+        ("fell", "no" if not m["fell"] else f"YES at {m['fall_time_s']:.2f} s"),
+    ]
     if m.get("solver_blowup_s") is not None:
-        rows.append(("ODE blow-up", f"at {m['solver_blowup_s']:.2f} s: a foot force or speed "
-                                    "no walk makes; what follows is not the robot's"))
+        rows.append(
+            (
+                "ODE blow-up",
+                f"at {m['solver_blowup_s']:.2f} s: a foot force or speed "
+                "no walk makes; what follows is not the robot's",
+            )
+        )
     if "bus" in m:
         b = m["bus"]
-        master = (f"; master: {b['master_retries']} retries, {b['master_timeouts']} timeouts"
-                  if "master_retries" in b else "")
-        rows.append(("servo bus", f"{b['frames']} cycles in lockstep, {b['packets']} packets "
-                                  f"and {b['bytes_in']:,} bytes in, {b['replies']} replies and "
-                                  f"{b['bytes_out']:,} bytes out, {b['dropped']} dropped, "
-                                  f"{b['corrupted']} corrupted{master}"))
+        master = (
+            f"; master: {b['master_retries']} retries, {b['master_timeouts']} timeouts"
+            if "master_retries" in b
+            else ""
+        )
+        rows.append(
+            (
+                "servo bus",
+                f"{b['frames']} cycles in lockstep, {b['packets']} packets "
+                f"and {b['bytes_in']:,} bytes in, {b['replies']} replies and "
+                f"{b['bytes_out']:,} bytes out, {b['dropped']} dropped, "
+                f"{b['corrupted']} corrupted{master}",
+            )
+        )
     for line in m.get("firmware", []):
         rows.append(("firmware" if line is m["firmware"][0] else "", line))
     w = max(len(r[0]) for r in rows)
@@ -77,16 +107,26 @@ def metrics_table(m, commanded=True):
 def describe(w, course_file=None):
     """A Walk (hexapod.walks) in one line: gait, ground, length, the controller's
     switches, command or course (`course_file`: where it came from), driver, faults."""
-    return (f"walk: p = {w.period} ({GAIT_NAMES.get(w.period, '-')}), {w.terrain.kind} ground"
-          + (f" (seed {w.terrain.seed})" if w.terrain.kind != "flat" else "")
-          + f", {w.seconds:g} s, feedback {'on' if w.params.feedback else 'off'}, "
-          + ("forward model" if w.params.model else "inverse kinematics")
-          + (", heading hold" if w.params.heading_hold else "")
-          + (", levelling" if w.params.level else "")
-          + (f", switch to p = {w.switch_to} at {w.switch_at:g} s" if w.switch_to else "")
-          + (f", command {command_text(w.command)}" if w.command else "")
-          + (f", {len(w.course)} commands" + (f" from {course_file}" if course_file else "")
-             if w.course else "")
-          + (", over the servo bus" if w.controller == "bus" else
-             ", the firmware in QEMU over the servo bus" if w.controller == "firmware" else "")
-          + (f", faults {w.faults}" if w.faults else ""))
+    return (
+        f"walk: p = {w.period} ({GAIT_NAMES.get(w.period, '-')}), {w.terrain.kind} ground"
+        + (f" (seed {w.terrain.seed})" if w.terrain.kind != "flat" else "")
+        + f", {w.seconds:g} s, feedback {'on' if w.params.feedback else 'off'}, "
+        + ("forward model" if w.params.model else "inverse kinematics")
+        + (", heading hold" if w.params.heading_hold else "")
+        + (", levelling" if w.params.level else "")
+        + (f", switch to p = {w.switch_to} at {w.switch_at:g} s" if w.switch_to else "")
+        + (f", command {command_text(w.command)}" if w.command else "")
+        + (
+            f", {len(w.course)} commands" + (f" from {course_file}" if course_file else "")
+            if w.course
+            else ""
+        )
+        + (
+            ", over the servo bus"
+            if w.controller == "bus"
+            else ", the firmware in QEMU over the servo bus"
+            if w.controller == "firmware"
+            else ""
+        )
+        + (f", faults {w.faults}" if w.faults else "")
+    )

@@ -5,6 +5,7 @@ A robot reads sensors, takes joint targets and advances one control step. The OD
 simulation implements it (hexapod.sim.SimRobot), and so does the servo bus
 (hexapod.bus.robot.BusRobot).
 """
+
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
@@ -14,15 +15,17 @@ import numpy as np
 @dataclass
 class Sensors:
     """What a robot's sensors read in one step."""
-    forces: np.ndarray                 # six foot forces, N (NaN = no reading)
-    rpy: np.ndarray                    # IMU roll, pitch, yaw, rad
-    joints: np.ndarray                 # 19 measured joint angles, rad
+
+    forces: np.ndarray  # six foot forces, N (NaN = no reading)
+    rpy: np.ndarray  # IMU roll, pitch, yaw, rad
+    joints: np.ndarray  # 19 measured joint angles, rad
     extra: dict = field(default_factory=dict)  # the robot's own truth (sim: body pose...)
 
 
 class Robot(ABC):
     """The interface the control loop drives: the simulation and the servo bus implement
     it."""
+
     dt: float  # control step, s
 
     @abstractmethod
@@ -40,6 +43,7 @@ class Robot(ABC):
     def close(self) -> object:
         """Release the robot (torque off, free the world); what it returns, if anything,
         is the robot's own report (BusRobot: the torque-off's)."""
+        return None
 
     def __enter__(self):
         return self

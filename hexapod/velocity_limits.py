@@ -2,6 +2,7 @@
 duration, and the largest forward/sideways speed and yaw rate the legs reach, from the
 same geometry the core uses (hx_cmd.c). Commands beyond them are scaled down uniformly
 and flagged (FLAG_CMD_SATURATED)."""
+
 import math
 
 from .params import Params
@@ -22,5 +23,7 @@ def command_limits(params: Params, period: int) -> dict:
     and yaw rate (turning in place, rad/s), where the furthest leg's stride is the paper's
     `stride`."""
     t = stance_time(params, period)
-    return {"speed_m_s": params.stride / t,
-            "yaw_rate_rad_s": params.stride / (neutral_radius(params) * t)}
+    return {
+        "speed_m_s": params.stride / t,
+        "yaw_rate_rad_s": params.stride / (neutral_radius(params) * t),
+    }

@@ -7,6 +7,7 @@ robot, a time stamp and the gait; the camera follows the body. matplotlib draws 
 figure, its artists updated per frame), imageio-ffmpeg encodes H.264; without ffmpeg,
 Pillow writes a GIF.
 """
+
 from __future__ import annotations
 
 import json
@@ -18,8 +19,8 @@ import numpy as np
 from .params import GAIT_NAMES, Params
 from .sim.terrain import Terrain
 
-CONTACT_N = 0.5       # N on the foot sensor that counts as ground contact
-VIEW = 0.35           # m: half the width of the view around the body
+CONTACT_N = 0.5  # N on the foot sensor that counts as ground contact
+VIEW = 0.35  # m: half the width of the view around the body
 SWING, STANCE = "#d62728", "#2ca02c"
 
 
@@ -36,11 +37,17 @@ def load_log(path):
     walk = meta.get("walk", {})
     params = Params(**walk["params"]) if "params" in walk else Params()
     t = walk.get("terrain", {})
-    terrain = Terrain(**{k: tuple(v) if isinstance(v, list) else v  # type: ignore[arg-type]
-                         for k, v in t.items()})
+    terrain = Terrain(
+        **{
+            k: tuple(v) if isinstance(v, list) else v  # type: ignore[arg-type]
+            for k, v in t.items()
+        }
+    )
     if "skeleton" not in log or not np.isfinite(log["skeleton"]).any():
-        raise ValueError(f"{path}: the log has no simulated skeleton to draw (a walk "
-                         "recorded by an older version, or on a real robot)")
+        raise ValueError(
+            f"{path}: the log has no simulated skeleton to draw (a walk "
+            "recorded by an older version, or on a real robot)"
+        )
     return log, params, terrain, meta
 
 
@@ -50,8 +57,7 @@ def _box(pose, size):
     h = np.asarray(size) / 2
     corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
     w = c + (corners * h) @ R.T
-    faces = [(0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4),
-             (1, 3, 7, 5)]
+    faces = [(0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5)]
     return [w[list(f)] for f in faces]
 
 
@@ -62,8 +68,9 @@ def _cells_near(terrain, x, y, r):
         v, tri = terrain.mesh()
         centre = v[tri].mean(axis=1)
         near = tri[(np.abs(centre[:, 0] - x) < r) & (np.abs(centre[:, 1] - y) < r)]
-        return list(v[near]), list(0.55 + 0.4 * v[near][:, :, 2].mean(axis=1)
-                                   / max(terrain.max_height, 1e-9))
+        return list(v[near]), list(
+            0.55 + 0.4 * v[near][:, :, 2].mean(axis=1) / max(terrain.max_height, 1e-9)
+        )
     c = terrain.cells()
     if not len(c):
         return [], []
@@ -74,8 +81,12 @@ def _cells_near(terrain, x, y, r):
         x0, x1, y0, y1 = cx - a, cx + a, cy - a, cy + a
         faces.append(np.array([[x0, y0, h], [x1, y0, h], [x1, y1, h], [x0, y1, h]]))
         shades.append(0.55 + 0.4 * h / terrain.max_height)
-        for p, q in (((x0, y0), (x1, y0)), ((x1, y0), (x1, y1)), ((x1, y1), (x0, y1)),
-                     ((x0, y1), (x0, y0))):
+        for p, q in (
+            ((x0, y0), (x1, y0)),
+            ((x1, y0), (x1, y1)),
+            ((x1, y1), (x0, y1)),
+            ((x0, y1), (x0, y0)),
+        ):
             faces.append(np.array([[*p, 0], [*q, 0], [*q, h], [*p, h]]))
             shades.append(0.4 + 0.3 * h / terrain.max_height)
     return faces, shades
@@ -87,9 +98,24 @@ def frames_of(log, dt, fps):
     return np.unique(np.round(np.arange(0.0, n * dt, 1.0 / fps) / dt).astype(int).clip(0, n - 1))
 
 
+def render_with_bar(log, params, terrain, out, title="", quiet=False):
+    """render() with a progress bar on stderr (none when `quiet` or stderr is no
+    terminal); returns the video's path."""
+    from tqdm import tqdm
+
+    with tqdm(total=1, desc="video", unit="frame", disable=quiet or None, leave=False) as bar:
+
+        def progress(done, total):
+            bar.total = total
+            bar.update(done - bar.n)
+
+        return render(log, params, terrain, out, title=title, progress=progress)
+
+
 def render(log, params, terrain, out, fps=25, size=(960, 720), title="", progress=None):
     """Write the video `out` (.mp4, or .gif); returns its path (a .gif if no ffmpeg)."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
@@ -105,22 +131,27 @@ def render(log, params, terrain, out, fps=25, size=(960, 720), title="", progres
     ax.set_box_aspect((1, 1, 0.45))
     ax.set_axis_off()
     # drawn in this order (the robot is always above the ground it stands on)
-    floor = Poly3DCollection([], facecolor=(0.93, 0.92, 0.88), edgecolor="0.35",
-                             linewidth=0.3, zorder=0)
+    floor = Poly3DCollection(
+        [], facecolor=(0.93, 0.92, 0.88), edgecolor="0.35", linewidth=0.3, zorder=0
+    )
     ax.add_collection3d(floor)
-    trail, = ax.plot([], [], [], color="#888888", lw=1.0, ls="--", zorder=0.5)
+    (trail,) = ax.plot([], [], [], color="#888888", lw=1.0, ls="--", zorder=0.5)
     cells = Poly3DCollection([], edgecolor="0.35", linewidth=0.3, zorder=1)
     ax.add_collection3d(cells)
-    body = Poly3DCollection([], facecolor="#4a6fa5", edgecolor="#1d2f4a", linewidth=0.8,
-                            alpha=0.95, zorder=3)
+    body = Poly3DCollection(
+        [], facecolor="#4a6fa5", edgecolor="#1d2f4a", linewidth=0.8, alpha=0.95, zorder=3
+    )
     ax.add_collection3d(body)
-    legs = [ax.plot([], [], [], color="#222222", lw=2.5, solid_capstyle="round", zorder=2)[0]
-            for _ in range(6)]
+    legs = [
+        ax.plot([], [], [], color="#222222", lw=2.5, solid_capstyle="round", zorder=2)[0]
+        for _ in range(6)
+    ]
     feet = ax.scatter([], [], [], s=60, depthshade=False, zorder=4)
     stamp = fig.text(0.02, 0.96, "", fontsize=13, family="monospace", va="top")
     fig.text(0.02, 0.90, title, fontsize=11, va="top")
-    fig.text(0.98, 0.03, "feet: green = contact, red = in the air", fontsize=10,
-             ha="right", color="0.3")
+    fig.text(
+        0.98, 0.03, "feet: green = contact, red = in the air", fontsize=10, ha="right", color="0.3"
+    )
     half = (params.body_width, params.body_length / 2, params.body_height)
     skel, halves, forces, centre = log["skeleton"], log["halves"], log["forces"], log["body"]
     last_cells = None
@@ -132,8 +163,18 @@ def render(log, params, terrain, out, fps=25, size=(960, 720), title="", progres
                 last_cells = cell_key
                 faces, shades = _cells_near(terrain, cx, cy, VIEW - terrain.cell / 2)
                 v = VIEW
-                floor.set_verts([np.array([[cx - v, cy - v, 0], [cx + v, cy - v, 0],
-                                           [cx + v, cy + v, 0], [cx - v, cy + v, 0]])])
+                floor.set_verts(
+                    [
+                        np.array(
+                            [
+                                [cx - v, cy - v, 0],
+                                [cx + v, cy - v, 0],
+                                [cx + v, cy + v, 0],
+                                [cx - v, cy + v, 0],
+                            ]
+                        )
+                    ]
+                )
                 cells.set_verts(faces)
                 cells.set_facecolor([(s, s * 0.95, s * 0.85) for s in shades])
             body.set_verts(_box(halves[k, 0], half) + _box(halves[k, 1], half))
@@ -143,12 +184,14 @@ def render(log, params, terrain, out, fps=25, size=(960, 720), title="", progres
             feet._offsets3d = (f[:, 0], f[:, 1], f[:, 2])
             contact = np.nan_to_num(forces[k], nan=0.0) > CONTACT_N
             feet.set_color([STANCE if c else SWING for c in contact])
-            trail.set_data_3d(centre[:k + 1, 0], centre[:k + 1, 1], np.zeros(k + 1))
+            trail.set_data_3d(centre[: k + 1, 0], centre[: k + 1, 1], np.zeros(k + 1))
             ax.set_xlim(cx - VIEW, cx + VIEW)
             ax.set_ylim(cy - VIEW, cy + VIEW)
             ax.set_zlim(0.0, 0.9 * VIEW)
-            stamp.set_text(f"t = {log['t'][k]:6.2f} s   p = {int(log['period'][k])} "
-                           f"({GAIT_NAMES.get(int(log['period'][k]), '-')})")
+            stamp.set_text(
+                f"t = {log['t'][k]:6.2f} s   p = {int(log['period'][k])} "
+                f"({GAIT_NAMES.get(int(log['period'][k]), '-')})"
+            )
             fig.canvas.draw()
             rgba = fig.canvas.buffer_rgba()  # type: ignore[attr-defined]  # Agg's canvas
             writer.append_data(np.asarray(rgba)[:, :, :3])
@@ -162,11 +205,19 @@ def render(log, params, terrain, out, fps=25, size=(960, 720), title="", progres
 
 def _writer(out, fps):
     import imageio.v2 as imageio
+
     if out.suffix.lower() != ".gif":
         try:
             import imageio_ffmpeg  # noqa: F401  (brings its own ffmpeg binary)
-            return imageio.get_writer(out, fps=fps, codec="libx264", quality=7,
-                                      macro_block_size=8, ffmpeg_log_level="error"), out
+
+            return imageio.get_writer(
+                out,
+                fps=fps,
+                codec="libx264",
+                quality=7,
+                macro_block_size=8,
+                ffmpeg_log_level="error",
+            ), out
         except ImportError:
             out = out.with_suffix(".gif")
     return imageio.get_writer(out, mode="I", duration=1000 / fps, loop=0), out

@@ -1,14 +1,23 @@
 import numpy as np
 import pytest
 
-from hexapod import _core, reference
+from tests.builds import CORES, _core
 
-CORES = {"c": _core, "ref": reference}
+
+def pytest_collection_modifyitems(config, items):
+    """Without the extension, the tests that need it are skipped, with the reason."""
+    if _core is None:
+        skip = pytest.mark.skip(reason="the C extension is not built (make build)")
+        for item in items:
+            if "needs_c" in item.keywords:
+                item.add_marker(skip)
 
 
 @pytest.fixture(params=list(CORES), ids=list(CORES), scope="session")
 def core(request):
     """Each test taking `core` runs against the C binding and the reference."""
+    if CORES[request.param] is None:
+        pytest.skip("the C extension is not built (make build)")
     return CORES[request.param]
 
 
@@ -24,5 +33,6 @@ def assert_runs_identical(a, b):
         x, y = bits(a[k]), bits(b[k])
         if not np.array_equal(x, y):
             t = int(np.argwhere(x != y)[0][0])
-            raise AssertionError(f"field {k!r} differs first at step {t}: "
-                                 f"{a[k][t]!r} vs {b[k][t]!r}")
+            raise AssertionError(
+                f"field {k!r} differs first at step {t}: {a[k][t]!r} vs {b[k][t]!r}"
+            )

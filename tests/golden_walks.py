@@ -2,6 +2,7 @@
 and logs tests/golden/walks.json records to the bit, so that moving code around cannot
 change a walk unseen (tests/test_golden_walks.py). `python tools/golden.py --walks`
 rewrites the record, only for a change of behaviour that is meant."""
+
 import hashlib
 import json
 
@@ -9,18 +10,29 @@ import numpy as np
 
 CASES = {
     "host-flat-p4": dict(controller="host", period=4),
-    "host-rough-p5-body": dict(controller="host", period=5, terrain=("rough", 7),
-                               heading_hold=1, level=1),
-    "host-smooth-p4-course-switch": dict(controller="host", period=4, terrain=("smooth", 3),
-                                         course=((0.0, 0.02, 0.05, 0.2),
-                                                 (1.8, 0.0, 0.04, -0.1)),
-                                         switch=(8, 2.2)),
+    "host-rough-p5-body": dict(
+        controller="host", period=5, terrain=("rough", 7), heading_hold=1, level=1
+    ),
+    "host-smooth-p4-course-switch": dict(
+        controller="host",
+        period=4,
+        terrain=("smooth", 3),
+        course=((0.0, 0.02, 0.05, 0.2), (1.8, 0.0, 0.04, -0.1)),
+        switch=(8, 2.2),
+    ),
     "bus-flat-p4": dict(controller="bus", period=4),
-    "bus-rough-p5-missing": dict(controller="bus", period=5, terrain=("rough", 7),
-                                 faults={"missing": [5], "drop": 0.02}),
+    "bus-rough-p5-missing": dict(
+        controller="bus", period=5, terrain=("rough", 7), faults={"missing": [5], "drop": 0.02}
+    ),
     "firmware-flat-p4": dict(controller="firmware", period=4),
-    "firmware-rough-p5-body": dict(controller="firmware", period=5, terrain=("rough", 7),
-                                   heading_hold=1, level=1, command=(0.0, 0.04, 0.1)),
+    "firmware-rough-p5-body": dict(
+        controller="firmware",
+        period=5,
+        terrain=("rough", 7),
+        heading_hold=1,
+        level=1,
+        command=(0.0, 0.04, 0.1),
+    ),
 }
 SECONDS = 3.0
 
@@ -31,18 +43,25 @@ def walk_of(case):
 
     kind, seed = case.get("terrain", ("flat", 0))
     to, at = case.get("switch", (None, None))
-    return Walk(period=case["period"], seconds=SECONDS, terrain=Terrain(kind, seed),
-                params=Params(heading_hold=case.get("heading_hold", 0),
-                              level=case.get("level", 0)),
-                controller=case["controller"], command=case.get("command"),
-                course=case.get("course"), switch_to=to, switch_at=at,
-                faults=case.get("faults"))
+    return Walk(
+        period=case["period"],
+        seconds=SECONDS,
+        terrain=Terrain(kind, seed),
+        params=Params(heading_hold=case.get("heading_hold", 0), level=case.get("level", 0)),
+        controller=case["controller"],
+        command=case.get("command"),
+        course=case.get("course"),
+        switch_to=to,
+        switch_at=at,
+        faults=case.get("faults"),
+    )
 
 
 def digest(a):
     a = np.ascontiguousarray(a)
-    return hashlib.sha256(str(a.dtype).encode() + str(a.shape).encode()
-                          + a.tobytes()).hexdigest()[:16]
+    return hashlib.sha256(str(a.dtype).encode() + str(a.shape).encode() + a.tobytes()).hexdigest()[
+        :16
+    ]
 
 
 def record(log, metrics):

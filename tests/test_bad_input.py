@@ -1,4 +1,5 @@
 """Bad sensor input is flagged and never reaches the outputs as NaN."""
+
 import math
 from dataclasses import fields
 
@@ -30,8 +31,9 @@ def test_zero_and_huge_forces_are_readings(core):
     assert (res["sensor_rejected"] == 0).all()
 
 
-@pytest.mark.parametrize("forces", [np.zeros((5, 5)), np.zeros(6), np.zeros((2, 6, 1)),
-                                    [["a"] * 6]])
+@pytest.mark.parametrize(
+    "forces", [np.zeros((5, 5)), np.zeros(6), np.zeros((2, 6, 1)), [["a"] * 6]]
+)
 def test_bad_force_shapes_raise(core, forces):
     with pytest.raises(ValueError):
         core.Controller(Params(), 4).run(forces)
@@ -50,8 +52,9 @@ def test_empty_batch(core):
 HUGE = [1e160, -1e160, 1e300, -1e300]
 
 
-@pytest.mark.parametrize("name", [f.name for f in fields(Params)
-                                  if isinstance(getattr(Params(), f.name), float)])
+@pytest.mark.parametrize(
+    "name", [f.name for f in fields(Params) if isinstance(getattr(Params(), f.name), float)]
+)
 def test_absurd_parameters_are_refused_or_harmless(core, name):
     """Any one float parameter at +-1e160 or +-1e300: the core refuses the set, or every
     output stays finite (link lengths or a stride of 1e160 once gave NaN joint targets)."""
@@ -68,6 +71,7 @@ def test_absurd_parameters_are_refused_or_harmless(core, name):
 
 def test_lengths_at_the_bound_are_accepted_beyond_refused(core):
     from hexapod.params import MAX_LENGTH
+
     core.Controller(Params(stride=MAX_LENGTH), 4)
     with pytest.raises(ValueError):
         core.Controller(Params(stride=math.nextafter(MAX_LENGTH, math.inf)), 4)

@@ -3,15 +3,25 @@ reference bit for bit under random IMU readings (non-finite and out-of-range one
 with random gains, commands and gait switches, never a NaN out; a rejected reading is
 flagged and the feature holds its output; off, the IMU changes nothing; the signs and
 sizes of the corrections."""
+
 import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
-from hexapod import Params, _core, reference, velocity_limits
-from hexapod.params import (FLAG_CMD_SATURATED, FLAG_IMU_REJECTED, MAX_GAIN, MODEL_FORWARD,
-                            FB_S1, NLEGS, PMAX)
+from hexapod import Params, reference, velocity_limits
+from hexapod.params import (
+    FB_S1,
+    FLAG_CMD_SATURATED,
+    FLAG_IMU_REJECTED,
+    MAX_GAIN,
+    MODEL_FORWARD,
+    NLEGS,
+    PMAX,
+)
+from tests.builds import _core
 
 from .conftest import assert_runs_identical
 
@@ -19,9 +29,21 @@ P = Params()
 LOAD = P.leg_load
 STEPS = 400
 BODY = Params(heading_hold=True, level=True)
-reading = (st.floats(-7.0, 7.0) | st.sampled_from(
-    [np.nan, np.inf, -np.inf, 1e300, -1e-310, -0.0, 2 * math.pi, -2 * math.pi, math.pi,
-     -math.pi, math.nextafter(2 * math.pi, 9.0)]))
+reading = st.floats(-7.0, 7.0) | st.sampled_from(
+    [
+        np.nan,
+        np.inf,
+        -np.inf,
+        1e300,
+        -1e-310,
+        -0.0,
+        2 * math.pi,
+        -2 * math.pi,
+        math.pi,
+        -math.pi,
+        math.nextafter(2 * math.pi, 9.0),
+    ]
+)
 gain = st.floats(0.0, MAX_GAIN) | st.sampled_from([0.0, MAX_GAIN])
 
 
@@ -29,37 +51,48 @@ gain = st.floats(0.0, MAX_GAIN) | st.sampled_from([0.0, MAX_GAIN])
 def case(draw):
     """Params with both features (random gains), a start period, a gait schedule,
     commands, and IMU rows: a smooth sway, with random readings spliced in."""
-    par = BODY.replace(heading_gain=draw(gain), heading_max=draw(st.floats(0.0, 2.0) | gain),
-                       level_kp=draw(st.floats(0.0, 5.0) | gain),
-                       level_ki=draw(st.floats(0.0, 50.0) | gain),
-                       level_deadband=draw(st.floats(0.0, 0.05)),
-                       level_i_max=draw(st.floats(0.0, 0.5) | gain),
-                       level_tau=draw(st.floats(0.0, 0.5) | gain),
-                       level_max=draw(st.floats(0.0, 1.0) | gain),
-                       level_rate=draw(st.floats(0.0, 0.3) | gain),
-                       feedback=draw(st.booleans()))
+    par = BODY.replace(
+        heading_gain=draw(gain),
+        heading_max=draw(st.floats(0.0, 2.0) | gain),
+        level_kp=draw(st.floats(0.0, 5.0) | gain),
+        level_ki=draw(st.floats(0.0, 50.0) | gain),
+        level_deadband=draw(st.floats(0.0, 0.05)),
+        level_i_max=draw(st.floats(0.0, 0.5) | gain),
+        level_tau=draw(st.floats(0.0, 0.5) | gain),
+        level_max=draw(st.floats(0.0, 1.0) | gain),
+        level_rate=draw(st.floats(0.0, 0.3) | gain),
+        feedback=draw(st.booleans()),
+    )
     p0 = draw(st.integers(1, PMAX))
     periods = np.full(STEPS, p0, np.int32)
-    for t, p in draw(st.dictionaries(st.integers(1, STEPS - 1), st.integers(1, PMAX),
-                                     max_size=3)).items():
+    for t, p in draw(
+        st.dictionaries(st.integers(1, STEPS - 1), st.integers(1, PMAX), max_size=3)
+    ).items():
         periods[t:] = p
     cmds = np.full((STEPS, 3), np.nan)
-    for t, c in draw(st.dictionaries(st.integers(0, STEPS - 1), st.tuples(
-            st.floats(-0.3, 0.3), st.floats(-0.3, 0.3), st.floats(-2.0, 2.0)),
-            max_size=4)).items():
+    for t, c in draw(
+        st.dictionaries(
+            st.integers(0, STEPS - 1),
+            st.tuples(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3), st.floats(-2.0, 2.0)),
+            max_size=4,
+        )
+    ).items():
         cmds[t] = c
     seed = draw(st.integers(0, 2**32 - 1))
     rng = np.random.default_rng(seed)
     t = np.arange(STEPS) * P.dt
     imu = np.stack([0.1 * np.sin(3 * t), 0.08 * np.cos(2 * t), np.sin(0.5 * t) * 3.1], axis=1)
-    for (i, j), v in draw(st.dictionaries(st.tuples(st.integers(0, STEPS - 1),
-                                                    st.integers(0, 2)), reading,
-                                          max_size=30)).items():
+    for (i, j), v in draw(
+        st.dictionaries(
+            st.tuples(st.integers(0, STEPS - 1), st.integers(0, 2)), reading, max_size=30
+        )
+    ).items():
         imu[i, j] = v
     forces = rng.uniform(0.0, 2.5 * LOAD, (STEPS, NLEGS))
     return par, p0, forces, periods, cmds, imu
 
 
+@pytest.mark.needs_c
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(case())
 def test_c_equals_reference_under_random_imu(c):
@@ -111,7 +144,8 @@ def test_heading_hold_turns_back_by_the_bounded_gain(core):
     # the paper's stride is the legs' reach: the turn is scaled with it, in proportion
     v = velocity_limits.command_limits(par, 5)["speed_m_s"]
     assert r["command"][-1, 2] / r["command"][-1, 1] == pytest.approx(
-        -par.heading_gain * lim * 0.02 / v)
+        -par.heading_gain * lim * 0.02 / v
+    )
     assert r["command"][-1, 1] < v and r["flags"][-1] & FLAG_CMD_SATURATED
     yaw[200:] = -1.0  # far to the right: the correction is at its bound
     r = hold(core, par, yaw)
@@ -134,8 +168,9 @@ def test_heading_error_wraps_and_the_target_follows_the_command(core):
 def test_a_rejected_reading_holds_the_output(core):
     par = BODY
     rng = np.random.default_rng(3)
-    imu = np.column_stack([rng.normal(0, 0.05, 300), rng.normal(0, 0.05, 300),
-                           rng.normal(0, 0.05, 300)])
+    imu = np.column_stack(
+        [rng.normal(0, 0.05, 300), rng.normal(0, 0.05, 300), rng.normal(0, 0.05, 300)]
+    )
     imu[150:160, 2] = np.nan
     imu[200:210, 0] = np.inf
     r = core.Controller(par, 5).run(np.full((300, NLEGS), LOAD), imu=imu)
@@ -161,8 +196,11 @@ def test_levelling_pushes_the_low_side_down(core):
         r = core.Controller(par, 5).run(np.full((400, NLEGS), LOAD), imu=imu)
         stance = r["swing"][-1] == 0
         dz = r["dz_level"][-1]
-        right, front, hind = np.arange(6) < 3, np.isin(np.arange(6), (0, 3)), np.isin(
-            np.arange(6), (2, 5))
+        right, front, hind = (
+            np.arange(6) < 3,
+            np.isin(np.arange(6), (0, 3)),
+            np.isin(np.arange(6), (2, 5)),
+        )
         if roll:  # right side down: right feet push down, left feet lift
             assert (dz[stance & right] < 0).all() and (dz[stance & ~right] > 0).all()
         else:  # nose up: front feet lift, hind feet push down
@@ -177,7 +215,8 @@ def test_levelling_pushes_the_low_side_down(core):
     beyond = core.Controller(par, 5).run(np.full((400, NLEGS), LOAD), imu=imu)
     imu[:, 0] = 0.02
     plain = core.Controller(par.replace(level_deadband=0.0), 5).run(
-        np.full((400, NLEGS), LOAD), imu=imu)
+        np.full((400, NLEGS), LOAD), imu=imu
+    )
     assert np.allclose(beyond["dz_level"], plain["dz_level"], rtol=1e-9, atol=1e-12)
     assert beyond["dz_level"].any()
 
@@ -198,8 +237,9 @@ def test_a_leg_levelling_lifts_is_not_searched_for_ground(core):
         lifted, pushed = stance & (r["dz_level"][t] > 0), stance & (r["dz_level"][t] < 0)
         assert (r["fb_state"][t][stance] == FB_S1).all()
         assert np.array_equal(r["dz"][t][lifted], r["dz"][t - 1][lifted])
-        assert (r["dz"][t][pushed] == np.maximum(r["dz"][t - 1][pushed] - par.r_fast,
-                                                 par.dz_min)).all()
+        assert (
+            r["dz"][t][pushed] == np.maximum(r["dz"][t - 1][pushed] - par.r_fast, par.dz_min)
+        ).all()
         assert not (lifted & right).any() and not (pushed & ~right).any()
         seen += lifted.sum(), (pushed & (r["dz"][t - 1] > par.dz_min)).sum()
     assert (seen > 20).all()
@@ -222,11 +262,13 @@ def test_levelling_offset_never_jumps(core):
 
 
 def test_body_feedback_parameters_are_checked(core):
-    for bad, msg in ((dict(heading_hold=True, model=MODEL_FORWARD), "heading_hold"),
-                     (dict(level=True, lift=0.0), "level"),
-                     (dict(level_kp=MAX_GAIN * 2), "level_kp"),
-                     (dict(heading_gain=-1.0), "heading_gain"),
-                     (dict(level_max=math.nan), "level_max"),
-                     (dict(heading_hold=2), "heading_hold")):
+    for bad, msg in (
+        (dict(heading_hold=True, model=MODEL_FORWARD), "heading_hold"),
+        (dict(level=True, lift=0.0), "level"),
+        (dict(level_kp=MAX_GAIN * 2), "level_kp"),
+        (dict(heading_gain=-1.0), "heading_gain"),
+        (dict(level_max=math.nan), "level_max"),
+        (dict(heading_hold=2), "heading_hold"),
+    ):
         with pytest.raises(ValueError, match=msg):
             core.Controller(P.replace(**bad), 5)

@@ -1,12 +1,13 @@
 """Body-level feedback (ours, docs/spec.md section 11) in the simulated walk: the walk
 feeds the simulated IMU to the controller and logs what the features did; the switches
 through the walk and sweep commands, with their usage errors."""
+
 import numpy as np
 import pytest
 
 from hexapod import Params, cli
-from hexapod.params import FLAG_IMU_REJECTED
 from hexapod.experiments.config import normalized_config, walk_from_config
+from hexapod.params import FLAG_IMU_REJECTED
 from hexapod.sim import Terrain
 from hexapod.walks import Walk, run_walk
 
@@ -33,11 +34,14 @@ def test_the_switches_as_sweep_keys():
             normalized_config(bad)
 
 
-@pytest.mark.parametrize("argv, msg", [
-    (["walk", "--heading-hold", "--forward-model"], "--heading-hold steers"),
-    (["walk", "--controller", "firmware", "--no-feedback"], "image's parameters"),
-    (["sweep", "--grid", "level=0,1", "--level", "--out", ""], "one or the other"),
-])
+@pytest.mark.parametrize(
+    "argv, msg",
+    [
+        (["walk", "--heading-hold", "--forward-model"], "--heading-hold steers"),
+        (["walk", "--controller", "firmware", "--no-feedback"], "image's parameters"),
+        (["sweep", "--grid", "level=0,1", "--level", "--out", ""], "one or the other"),
+    ],
+)
 def test_usage_errors(argv, msg, capsys):
     assert cli.main(argv) == 2
     assert msg in capsys.readouterr().err
@@ -55,13 +59,24 @@ def test_the_adaptive_summary_pairs_seeds_and_counts_new_falls():
     from hexapod.experiments.adaptive import VARIANTS, summarize, verdicts
 
     def run(body, seed, rms, fell=False):
-        m = {"roll_rms_deg": rms, "pitch_rms_deg": rms, "heading_drift_deg": -seed,
-             "speed_m_s": 0.1, "z_detrended_sd_m": 0.004, "height_footprint_sd_m": 0.003,
-             "ground_detrended_sd_m": 0.002, "forward_distance_m": 1.0,
-             "height_footprint_mean_m": 0.11,
-             "stance_slip_mm_s": 10.0, "fell": fell}
-        return {"config": {"terrain": "rough", "period": 5, "body": body, "seed": seed},
-                "metrics": m}
+        m = {
+            "roll_rms_deg": rms,
+            "pitch_rms_deg": rms,
+            "heading_drift_deg": -seed,
+            "speed_m_s": 0.1,
+            "z_detrended_sd_m": 0.004,
+            "height_footprint_sd_m": 0.003,
+            "ground_detrended_sd_m": 0.002,
+            "forward_distance_m": 1.0,
+            "height_footprint_mean_m": 0.11,
+            "stance_slip_mm_s": 10.0,
+            "fell": fell,
+        }
+        return {
+            "config": {"terrain": "rough", "period": 5, "body": body, "seed": seed},
+            "metrics": m,
+        }
+
     runs = [run("paper", s, 2.0, fell=s == 1) for s in (1, 2)]
     runs += [run(v, s, 0.5, fell=s == 1 or v == "both") for v in VARIANTS[1:] for s in (1, 2)]
     runs.append(run("level", 3, 0.1))  # no paper run on seed 3: left out of the pairing

@@ -1,4 +1,5 @@
 """Inputs exactly on the thresholds and limits, where `<=` and `<` part ways."""
+
 import math
 
 import numpy as np
@@ -45,7 +46,7 @@ def test_at_f_low_the_foot_has_no_ground(core):
 
 def test_at_f_high_the_foot_is_overloaded(core):
     ctl = in_stance(core)
-    for _ in range(3):                       # depress the foot first: d > D_PRE
+    for _ in range(3):  # depress the foot first: d > D_PRE
         assert ctl.step([0.0] + [P.leg_load] * 5).fb_state[0] == FB_S1
     out = ctl.step([exactly(P.f_high)] + [P.leg_load] * 5)
     assert out.fb_state[0] == FB_S3
@@ -54,11 +55,12 @@ def test_at_f_high_the_foot_is_overloaded(core):
 
 
 def test_delay_line_holds_exactly_its_length(core):
-    core.Controller(P.replace(tau=18, tau_l=DELAY_LEN - 1 - 36), 4)   # the longest lag
+    core.Controller(P.replace(tau=18, tau_l=DELAY_LEN - 1 - 36), 4)  # the longest lag
     with pytest.raises(ValueError):
         core.Controller(P.replace(tau=18, tau_l=DELAY_LEN - 36), 4)
     # the core's own check, behind Params.validate (the firmware has only the core's)
     from hexapod.reference.hx_ctrl import hx_params_check
+
     assert hx_params_check(P.replace(tau=18, tau_l=DELAY_LEN - 1 - 36))
     assert not hx_params_check(P.replace(tau=18, tau_l=DELAY_LEN - 36))
 

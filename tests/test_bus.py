@@ -1,5 +1,6 @@
 """The servo bus: the emulator against ROBOTIS' DynamixelSDK and against our ServoBus,
 in both protocols; faults; the foot-sensor node's one table; BusRobot."""
+
 import os
 import re
 import time
@@ -73,8 +74,11 @@ def test_sdk_talks_to_the_emulator(emu_process):
             for i in (2, 4, 6):
                 gsr.addParam(i)
             assert gsr.txRxPacket() == sdk.COMM_SUCCESS
-            assert [gsr.getData(i, tab.goal_position.addr, 4) for i in (2, 4, 6)] == \
-                [tab.centre + 14, tab.centre + 28, tab.centre + 42]
+            assert [gsr.getData(i, tab.goal_position.addr, 4) for i in (2, 4, 6)] == [
+                tab.centre + 14,
+                tab.centre + 28,
+                tab.centre + 42,
+            ]
     finally:
         port.closePort()
 
@@ -93,14 +97,18 @@ def test_servobus_against_the_emulator(emu):
         assert int.from_bytes(got[4], "little") == tab.centre - 4 and len(got[tables.NODE_ID]) == 18
         if proto == 2:
             r = bus.sync_read(tab.goal_position.addr, 4, [7, 8])
-            assert {k: int.from_bytes(v, "little") for k, v in r.items()} == \
-                {7: tab.centre - 7, 8: tab.centre - 8}
+            assert {k: int.from_bytes(v, "little") for k, v in r.items()} == {
+                7: tab.centre - 7,
+                8: tab.centre - 8,
+            }
 
 
 def test_foot_node_sensor_registers(emu):
     emu.node.sensors([1.0, -2.5, 0.0, np.nan, 650.0, 4.2], [0.1, -0.2, 3.0])
     with ServoBus(emu.path, protocol=emu.protocol) as bus:
-        f, rpy = tables.decode_sensors(bus.read(tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size))
+        f, rpy = tables.decode_sensors(
+            bus.read(tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size)
+        )
     assert np.allclose(f, [1.0, -2.5, 0.0, np.nan, np.nan, 4.2], equal_nan=True)  # 650: range
     assert np.allclose(rpy, [0.1, -0.2, 3.0])
 
@@ -162,6 +170,7 @@ def test_node_table_has_one_definition():
 
     def define(name):
         return int(re.search(rf"#define {name} (0x[0-9A-Fa-f]+|\d+)", h).group(1), 0)
+
     assert define("NODE_ID") == tables.NODE_ID and define("NODE_MODEL") == tables.NODE_MODEL
     assert define("NODE_ADDR_FORCES") == tables.NODE_FORCES.addr
     assert define("NODE_ADDR_RPY") == tables.NODE_RPY.addr
@@ -172,10 +181,14 @@ def test_node_table_has_one_definition():
     assert float(re.search(r"#define NODE_FORCE_UNIT (\S+)", h).group(1)) == tables.FORCE_UNIT
     assert int(re.search(r"#define NODE_ANGLE_NONE \((-\d+)\)", h).group(1)) == tables.ANGLE_NONE
     assert float(re.search(r"#define NODE_ANGLE_UNIT (\S+)", h).group(1)) == tables.ANGLE_UNIT
-    for name, item in [("MODEL_NUMBER", tables.NODE_MODEL_NUMBER),
-                       ("FIRMWARE_VERSION", tables.NODE_FIRMWARE_VERSION), ("ID", tables.NODE_ID_ITEM),
-                       ("BAUD_RATE", tables.NODE_BAUD_RATE), ("RETURN_DELAY", tables.NODE_RETURN_DELAY),
-                       ("STATUS_RETURN_LEVEL", tables.NODE_STATUS_RETURN_LEVEL)]:
+    for name, item in [
+        ("MODEL_NUMBER", tables.NODE_MODEL_NUMBER),
+        ("FIRMWARE_VERSION", tables.NODE_FIRMWARE_VERSION),
+        ("ID", tables.NODE_ID_ITEM),
+        ("BAUD_RATE", tables.NODE_BAUD_RATE),
+        ("RETURN_DELAY", tables.NODE_RETURN_DELAY),
+        ("STATUS_RETURN_LEVEL", tables.NODE_STATUS_RETURN_LEVEL),
+    ]:
         assert define(f"NODE_ADDR_{name}") == item.addr
 
 
@@ -225,6 +238,7 @@ def test_noisy_bus_never_hangs(emu):
     """Random corruption anywhere (header, length, data) and dropped replies: every
     call returns or raises a BusError within its bounded time."""
     from hexapod.bus.master import BusError
+
     emu.faults.corrupt_rate, emu.faults.drop_rate = 0.3, 0.1
     ok = failed = 0
     with ServoBus(emu.path, protocol=emu.protocol, timeout=0.02, retries=3) as bus:
@@ -274,9 +288,9 @@ def test_a_late_reply_cannot_answer_the_next_request(emu):
     the input; the master flushes it before the next request, so that request gets its
     own answer, not the stale one."""
     from hexapod.reference import dxl as R
+
     tab = tables.TABLES[emu.protocol]
-    stale = R.encode_status(emu.protocol, 3, 0,
-                            (777).to_bytes(tab.present_position.size, "little"))
+    stale = R.encode_status(emu.protocol, 3, 0, (777).to_bytes(tab.present_position.size, "little"))
     with ServoBus(emu.path, protocol=emu.protocol, timeout=0.05, retries=0) as bus:
         real = bus.read_int(3, tab.present_position)
         assert real != 777
@@ -302,6 +316,7 @@ def test_return_delay_is_in_2_us_units(emu):
     medians of 40 reads each way, so scheduling noise cancels."""
     tab = tables.TABLES[emu.protocol]
     with ServoBus(emu.path, protocol=emu.protocol, timeout=0.05) as bus:
+
         def median_rt(delay):
             bus.write_int(5, tab.return_delay, delay)
             times = []
@@ -310,6 +325,7 @@ def test_return_delay_is_in_2_us_units(emu):
                 bus.read(5, tab.present_position.addr, 2)
                 times.append(time.perf_counter() - t0)
             return float(np.median(times))
+
         extra = median_rt(250) - median_rt(0)
     assert 0.35e-3 < extra < 0.8e-3, extra
 

@@ -1,4 +1,5 @@
 """The C core on its own: its contract under AddressSanitizer/UBSan, and its imports."""
+
 import shutil
 import subprocess
 from pathlib import Path
@@ -15,10 +16,23 @@ pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
 
 def test_contract_under_sanitizers(tmp_path):
     exe = tmp_path / "test_core"
-    subprocess.run(["gcc", *FLAGS, "-O1", "-g", "-fsanitize=address,undefined",
-                    "-fno-sanitize-recover=all", f"-I{ROOT / 'csrc'}", *CORE,
-                    str(ROOT / "tests" / "c" / "test_core.c"), "-lm", "-o", str(exe)],
-                   check=True)
+    subprocess.run(
+        [
+            "gcc",
+            *FLAGS,
+            "-O1",
+            "-g",
+            "-fsanitize=address,undefined",
+            "-fno-sanitize-recover=all",
+            f"-I{ROOT / 'csrc'}",
+            *CORE,
+            str(ROOT / "tests" / "c" / "test_core.c"),
+            "-lm",
+            "-o",
+            str(exe),
+        ],
+        check=True,
+    )
     run = subprocess.run([str(exe)], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stdout + run.stderr
     assert run.stdout.strip().endswith("OK (0 failures)")
@@ -26,9 +40,22 @@ def test_contract_under_sanitizers(tmp_path):
 
 def test_dxl_decoder_under_sanitizers(tmp_path):
     exe = tmp_path / "fuzz_dxl"
-    subprocess.run(["gcc", *FLAGS, "-O1", "-g", "-fsanitize=address,undefined",
-                    "-fno-sanitize-recover=all", f"-I{ROOT / 'csrc'}", str(ROOT / "csrc" / "dxl.c"),
-                    str(ROOT / "tests" / "c" / "fuzz_dxl.c"), "-o", str(exe)], check=True)
+    subprocess.run(
+        [
+            "gcc",
+            *FLAGS,
+            "-O1",
+            "-g",
+            "-fsanitize=address,undefined",
+            "-fno-sanitize-recover=all",
+            f"-I{ROOT / 'csrc'}",
+            str(ROOT / "csrc" / "dxl.c"),
+            str(ROOT / "tests" / "c" / "fuzz_dxl.c"),
+            "-o",
+            str(exe),
+        ],
+        check=True,
+    )
     run = subprocess.run([str(exe)], capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stdout + run.stderr
     assert run.stdout.strip().endswith("OK")

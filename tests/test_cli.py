@@ -1,4 +1,5 @@
 """`hexapod gaits` and the implementation switch, as a user runs them."""
+
 import json
 import math
 import os
@@ -11,8 +12,7 @@ from hexapod.cli import main
 
 
 def test_gaits_json_and_png(tmp_path, capsys):
-    assert main(["gaits", "--period", "4", "--period", "1", "--json", "--out",
-                 str(tmp_path)]) == 0
+    assert main(["gaits", "--period", "4", "--period", "1", "--json", "--out", str(tmp_path)]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["command"] == "gaits" and doc["settings"]["periods"] == [4, 1]
     rows = {r["period"]: r for r in doc["results"]["gaits"]}
@@ -31,29 +31,66 @@ def test_gaits_table_text(capsys):
 def test_pure_python_switch():
     code = "import hexapod; print(hexapod.IMPLEMENTATION)"
     for env, want in (("1", "reference"), ("0", "c")):
-        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                             env={**os.environ, "HEXAPOD_PUREPYTHON": env}, check=True)
+        out = subprocess.run(
+            [sys.executable, "-c", code],
+            capture_output=True,
+            text=True,
+            env={**os.environ, "HEXAPOD_PUREPYTHON": env},
+            check=True,
+        )
         assert out.stdout.strip() == want
 
 
 def test_walk_json_and_report(tmp_path, capsys):
-    assert main(["walk", "--gait", "tetrapod", "--seconds", "3", "--terrain", "rough",
-                 "--seed", "4", "--switch-to", "6", "--at", "1.5", "--json",
-                 "--out", str(tmp_path)]) == 0
+    assert (
+        main(
+            [
+                "walk",
+                "--gait",
+                "tetrapod",
+                "--seconds",
+                "3",
+                "--terrain",
+                "rough",
+                "--seed",
+                "4",
+                "--switch-to",
+                "6",
+                "--at",
+                "1.5",
+                "--json",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
     doc = json.loads(capsys.readouterr().out)
     assert doc["command"] == "walk" and doc["settings"]["terrain"]["seed"] == 4
     m = doc["results"]
     assert m["forward_distance_m"] > 0.05 and not m["fell"]
-    for f in ("log.npz", "metrics.json", "gait.png", "path.png", "height.png",
-              "attitude.png", "foot_z.png", "forces.png", "joints.png", "cpg.png",
-              "velocity.png"):
+    for f in (
+        "log.npz",
+        "metrics.json",
+        "gait.png",
+        "path.png",
+        "height.png",
+        "attitude.png",
+        "foot_z.png",
+        "forces.png",
+        "joints.png",
+        "cpg.png",
+        "velocity.png",
+    ):
         assert (tmp_path / f).stat().st_size > 0
 
 
 def test_walk_with_a_command(capsys):
     """Degrees per second on the command line, radians in the settings."""
-    assert main(["walk", "--seconds", "4", "--vx", "-0.05", "--yaw-rate", "10", "--json",
-                 "--out", ""]) == 0
+    assert (
+        main(["walk", "--seconds", "4", "--vx", "-0.05", "--yaw-rate", "10", "--json", "--out", ""])
+        == 0
+    )
     doc = json.loads(capsys.readouterr().out)
     assert doc["settings"]["command"] == [-0.05, 0.0, pytest.approx(math.radians(10))]
     m = doc["results"]
@@ -65,22 +102,26 @@ def test_walk_with_a_command(capsys):
 def test_walk_with_a_course(tmp_path, capsys):
     course = tmp_path / "course.csv"
     course.write_text("t,vx,vy,yaw_rate\n# turn, then back off\n0,0,0,20\n2,0,-0.05,0\n")
-    assert main(["walk", "--seconds", "4", "--commands", str(course), "--json",
-                 "--out", ""]) == 0
+    assert main(["walk", "--seconds", "4", "--commands", str(course), "--json", "--out", ""]) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert doc["settings"]["course"] == [[0.0, 0.0, 0.0, pytest.approx(math.radians(20))],
-                                           [2.0, 0.0, -0.05, 0.0]]
+    assert doc["settings"]["course"] == [
+        [0.0, 0.0, 0.0, pytest.approx(math.radians(20))],
+        [2.0, 0.0, -0.05, 0.0],
+    ]
     assert doc["results"]["command_body_m_s"][1] < 0
 
 
-@pytest.mark.parametrize("rows, message", [
-    ("0,0,0\n", "line 1: want t, vx, vy, yaw_rate (numbers)"),
-    ("0,0,x,0\n", "line 1: want t, vx, vy, yaw_rate"),
-    ("0,0,0,0\n1,0,0,nan\n", "command row 2: want 4 finite numbers"),
-    ("1,0,0,0\n0.5,0,0,0\n", "command row 2: times must rise from 0"),
-    ("0,0,0,0\n9,0,0,0\n", "a row at t = 9 s, after the walk's end"),
-    ("# nothing\n", "no commands in the course"),
-])
+@pytest.mark.parametrize(
+    "rows, message",
+    [
+        ("0,0,0\n", "line 1: want t, vx, vy, yaw_rate (numbers)"),
+        ("0,0,x,0\n", "line 1: want t, vx, vy, yaw_rate"),
+        ("0,0,0,0\n1,0,0,nan\n", "command row 2: want 4 finite numbers"),
+        ("1,0,0,0\n0.5,0,0,0\n", "command row 2: times must rise from 0"),
+        ("0,0,0,0\n9,0,0,0\n", "a row at t = 9 s, after the walk's end"),
+        ("# nothing\n", "no commands in the course"),
+    ],
+)
 def test_walk_rejects_a_bad_course(tmp_path, capsys, rows, message):
     course = tmp_path / "c.csv"
     course.write_text(rows)
@@ -106,13 +147,14 @@ def test_walk_rejects_bad_switch(capsys):
     assert main(["walk", "--seconds", "2", "--switch-to", "8"]) == 2
     assert main(["walk", "--seconds", "2", "--switch-to", "8", "--at", "5"]) == 2
     err = capsys.readouterr().err.splitlines()
-    assert err == ["hexapod walk: error: --switch-to and --at go together",
-                   "hexapod walk: error: --at 5: must lie within the walk (< --seconds 2)"]
+    assert err == [
+        "hexapod walk: error: --switch-to and --at go together",
+        "hexapod walk: error: --at 5: must lie within the walk (< --seconds 2)",
+    ]
 
 
 def test_experiment_gaits_short(tmp_path, capsys):
-    assert main(["experiment", "gaits", "--seconds", "2", "--json", "--out",
-                 str(tmp_path)]) == 0
+    assert main(["experiment", "gaits", "--seconds", "2", "--json", "--out", str(tmp_path)]) == 0
     res = json.loads(capsys.readouterr().out)["results"]["gaits"]["summary"]
     speeds = [res[f"p = {p}"]["speed_m_s"][0] for p in (4, 5, 6, 8, 9)]
     assert speeds == sorted(speeds, reverse=True) and abs(res["p = 1"]["speed_m_s"][0]) < 1e-3
@@ -120,18 +162,38 @@ def test_experiment_gaits_short(tmp_path, capsys):
 
 
 def test_walk_over_the_bus(capsys):
-    assert main(["walk", "--seconds", "3", "--controller", "bus", "--fault", "drop=0.05",
-                 "--json", "--out", ""]) == 0
+    assert (
+        main(
+            [
+                "walk",
+                "--seconds",
+                "3",
+                "--controller",
+                "bus",
+                "--fault",
+                "drop=0.05",
+                "--json",
+                "--out",
+                "",
+            ]
+        )
+        == 0
+    )
     doc = json.loads(capsys.readouterr().out)
     assert doc["settings"]["controller"] == "bus"
     bus = doc["results"]["bus"]
     assert bus["frames"] == 150 and bus["dropped"] > 0 and bus["master_retries"] > 0
 
 
-@pytest.mark.parametrize("fault, says", [("bogus", "one of drop=RATE"),
-                                         ("drop=2", "out of range"),
-                                         ("missing=20", "out of range"),
-                                         ("node-silent=1", "one of drop=RATE")])
+@pytest.mark.parametrize(
+    "fault, says",
+    [
+        ("bogus", "one of drop=RATE"),
+        ("drop=2", "out of range"),
+        ("missing=20", "out of range"),
+        ("node-silent=1", "one of drop=RATE"),
+    ],
+)
 def test_walk_rejects_bad_faults(capsys, fault, says):
     assert main(["walk", "--seconds", "3", "--controller", "bus", "--fault", fault]) == 2
     assert says in capsys.readouterr().err

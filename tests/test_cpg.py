@@ -1,5 +1,6 @@
 """docs/spec.md sections 2 and 9: the chaos-control CPG converges to period p; mu > 0
 restarts it."""
+
 import numpy as np
 import pytest
 

@@ -1,10 +1,12 @@
 """Dynamixel codec: test vectors, C = Python byte for byte, decoders that survive any
 byte stream and agree on what they accept."""
+
 import re
 from pathlib import Path
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hexapod import dxl as C
 from hexapod.reference import dxl as R
@@ -26,9 +28,22 @@ def test_vectors():
 
 def test_constants_match_the_header():
     h = (ROOT / "csrc" / "dxl.h").read_text()
-    for name in ("PING", "READ", "WRITE", "REG_WRITE", "ACTION", "RESET", "REBOOT", "CLEAR",
-                 "STATUS", "SYNC_READ", "SYNC_WRITE", "FAST_SYNC_READ", "BULK_READ",
-                 "BULK_WRITE"):
+    for name in (
+        "PING",
+        "READ",
+        "WRITE",
+        "REG_WRITE",
+        "ACTION",
+        "RESET",
+        "REBOOT",
+        "CLEAR",
+        "STATUS",
+        "SYNC_READ",
+        "SYNC_WRITE",
+        "FAST_SYNC_READ",
+        "BULK_READ",
+        "BULK_WRITE",
+    ):
         assert int(re.search(rf"DXL_{name} = (0x[0-9A-F]+)", h).group(1), 16) == getattr(R, name)
     assert int(re.search(r"#define DXL_MAX_PACKET (\d+)", h).group(1)) == R.MAX_PACKET
 
@@ -68,8 +83,16 @@ def test_encode_equal_and_roundtrip(proto, i, inst, params):
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.sampled_from([1, 2]), ident, st.integers(0, 0x1FF), st.integers(0, 0x1FF), payload,
-       st.lists(st.integers(0, 255), max_size=30), st.integers(0, 6), st.booleans())
+@given(
+    st.sampled_from([1, 2]),
+    ident,
+    st.integers(0, 0x1FF),
+    st.integers(0, 0x1FF),
+    payload,
+    st.lists(st.integers(0, 255), max_size=30),
+    st.integers(0, 6),
+    st.booleans(),
+)
 def test_every_instruction_equal(proto, i, addr, length, data, ids, option, fast):
     same("ping", proto, i)
     same("read", proto, i, addr, length)
@@ -79,7 +102,7 @@ def test_every_instruction_equal(proto, i, addr, length, data, ids, option, fast
     same("reset", proto, i, option)
     same("reboot", i)
     n = len(ids)
-    same("sync_write", proto, addr, option, ids, (data * (n * option + 1))[:n * option])
+    same("sync_write", proto, addr, option, ids, (data * (n * option + 1))[: n * option])
     same("sync_read", addr, length, ids, fast)
     same("bulk_read", proto, [(x, addr, length) for x in ids])
     same("bulk_write", [(x, addr, data[:k]) for k, x in enumerate(ids)])
@@ -87,25 +110,38 @@ def test_every_instruction_equal(proto, i, addr, length, data, ids, option, fast
 
 def test_bad_arguments_raise():
     for m in CODECS:
-        for bad in [lambda: m.encode(3, 1, 1), lambda: m.encode(1, 256, 1),
-                    lambda: m.read(1, 1, 300, 2), lambda: m.encode(1, 1, 1, bytes(254)),
-                    lambda: m.encode(2, 1, 1, bytes(600)),
-                    lambda: m.sync_write(1, 30, 2, [1], b"x")]:
+        for bad in [
+            lambda: m.encode(3, 1, 1),
+            lambda: m.encode(1, 256, 1),
+            lambda: m.read(1, 1, 300, 2),
+            lambda: m.encode(1, 1, 1, bytes(254)),
+            lambda: m.encode(2, 1, 1, bytes(600)),
+            lambda: m.sync_write(1, 30, 2, [1], b"x"),
+        ]:
             with pytest.raises(ValueError):
                 bad()
 
 
 def packets():
-    return st.builds(lambda p, i, inst, prm: (p, i, inst, prm), st.sampled_from([1, 2]),
-                     st.integers(0, 252), st.integers(0, 255), payload)
+    return st.builds(
+        lambda p, i, inst, prm: (p, i, inst, prm),
+        st.sampled_from([1, 2]),
+        st.integers(0, 252),
+        st.integers(0, 255),
+        payload,
+    )
 
 
 @settings(max_examples=400, deadline=None)
-@given(st.sampled_from([1, 2]), st.lists(st.one_of(st.binary(max_size=40), magic,
-                                                   st.just(b"\xff\xff\xfd\x00\x01\xff\xff")),
-                                         max_size=30),
-       st.lists(st.tuples(st.integers(0, 252), st.integers(0, 255), payload), max_size=6),
-       st.integers(1, 7))
+@given(
+    st.sampled_from([1, 2]),
+    st.lists(
+        st.one_of(st.binary(max_size=40), magic, st.just(b"\xff\xff\xfd\x00\x01\xff\xff")),
+        max_size=30,
+    ),
+    st.lists(st.tuples(st.integers(0, 252), st.integers(0, 255), payload), max_size=6),
+    st.integers(1, 7),
+)
 def test_decoders_survive_any_stream_and_agree(proto, junk, good, chunk):
     stream = b""
     for k, j in enumerate(junk):
@@ -118,16 +154,20 @@ def test_decoders_survive_any_stream_and_agree(proto, junk, good, chunk):
     c, r = C.Decoder(proto), R.Decoder(proto)
     got_c, got_r = [], []
     for k in range(0, len(stream), chunk):  # arbitrary chunking changes nothing
-        got_c += c.feed(stream[k:k + chunk])
-        got_r += r.feed(stream[k:k + chunk])
+        got_c += c.feed(stream[k : k + chunk])
+        got_r += r.feed(stream[k : k + chunk])
     assert got_c == got_r
     assert (c.skipped, c.bad_crc, c.overlong) == (r.skipped, r.bad_crc, r.overlong)
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.sampled_from([1, 2]), st.binary(min_size=1, max_size=400),
-       st.lists(st.integers(0, 2**32 - 1), min_size=1, max_size=60),
-       st.sampled_from([0, 1, 7, 1000, 2**32 - 1]), st.integers(1, 9))
+@given(
+    st.sampled_from([1, 2]),
+    st.binary(min_size=1, max_size=400),
+    st.lists(st.integers(0, 2**32 - 1), min_size=1, max_size=60),
+    st.sampled_from([0, 1, 7, 1000, 2**32 - 1]),
+    st.integers(1, 9),
+)
 def test_decoders_agree_on_the_gap_rule(proto, junk, times, gap, chunk):
     """The same bytes at the same (wrapping, arbitrary) times give the same packets and
     counts in C and Python, whatever the bound."""
@@ -136,11 +176,10 @@ def test_decoders_agree_on_the_gap_rule(proto, junk, times, gap, chunk):
     got_c, got_r = [], []
     for n, k in enumerate(range(0, len(stream), chunk)):
         now = times[n % len(times)]
-        got_c += c.feed(stream[k:k + chunk], now)
-        got_r += r.feed(stream[k:k + chunk], now)
+        got_c += c.feed(stream[k : k + chunk], now)
+        got_r += r.feed(stream[k : k + chunk], now)
     assert got_c == got_r
-    assert (c.skipped, c.bad_crc, c.overlong, c.gaps) == (r.skipped, r.bad_crc, r.overlong,
-                                                         r.gaps)
+    assert (c.skipped, c.bad_crc, c.overlong, c.gaps) == (r.skipped, r.bad_crc, r.overlong, r.gaps)
 
 
 @pytest.mark.parametrize("proto", [1, 2])
@@ -168,10 +207,11 @@ def test_stray_header_recovers_within_one_packet(proto):
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.sampled_from([1, 2]), st.lists(st.tuples(st.integers(0, 252), st.integers(0, 255),
-                                                  payload), min_size=1, max_size=5),
-       st.lists(st.binary(max_size=20).map(lambda b: b.replace(b"\xff", b"")), min_size=5,
-                max_size=5))
+@given(
+    st.sampled_from([1, 2]),
+    st.lists(st.tuples(st.integers(0, 252), st.integers(0, 255), payload), min_size=1, max_size=5),
+    st.lists(st.binary(max_size=20).map(lambda b: b.replace(b"\xff", b"")), min_size=5, max_size=5),
+)
 def test_finds_every_packet_between_garbage(proto, good, junk):
     """Garbage without 0xFF cannot start a header: every packet is found, in order."""
     stream, want = b"", []

@@ -2,6 +2,7 @@
 emulator in its own process on a pseudo-terminal, `hexapod bench` as a subprocess,
 signals sent to its PID, the port pulled away. Whatever happens, the servos end with
 their torque off (read back from the emulator) and the user sees no traceback."""
+
 import json
 import os
 import signal
@@ -34,9 +35,24 @@ def powered(port, proto):
 
 
 def start_bench(port, proto, *extra):
-    p = subprocess.Popen(HEXAPOD + ["bench", "--port", port, "--protocol", str(proto),
-                                    "--seconds", "60", "--ramp", "0.2", *extra],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(
+        HEXAPOD
+        + [
+            "bench",
+            "--port",
+            port,
+            "--protocol",
+            str(proto),
+            "--seconds",
+            "60",
+            "--ramp",
+            "0.2",
+            *extra,
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     line = p.stderr.readline()  # "torque on (ramp ...)" once every servo answered
     assert line.startswith("torque on"), line + p.stderr.read()
     time.sleep(0.6)  # the ramp is done: the controller is walking
@@ -49,8 +65,9 @@ def finish(p):
     return p.returncode, err
 
 
-@pytest.mark.parametrize("how", ["SIGTERM", "SIGHUP", "double SIGINT",
-                                 "SIGINT, then SIGINT during the clean-up"])
+@pytest.mark.parametrize(
+    "how", ["SIGTERM", "SIGHUP", "double SIGINT", "SIGINT, then SIGINT during the clean-up"]
+)
 def test_bench_ends_with_every_servo_off_on_any_signal(proto, how):
     with EmulatorProcess(proto) as em:
         p = start_bench(em.path, proto)
@@ -115,9 +132,12 @@ def test_bench_fails_when_most_servo_reads_fail():
     listen): the run is a failure, said so, the torque-off reaches them, and bench says
     it could not verify it."""
     with Emulator(1) as em:
-        p = subprocess.Popen(HEXAPOD + ["bench", "--port", em.path, "--seconds", "1",
-                                        "--ramp", "0"],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        p = subprocess.Popen(
+            HEXAPOD + ["bench", "--port", em.path, "--seconds", "1", "--ramp", "0"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
         assert p.stderr.readline().startswith("torque on")
         em.faults.missing = set(range(1, 20))
         code, err = finish(p)
@@ -129,9 +149,12 @@ def test_bench_fails_when_most_servo_reads_fail():
 
 def test_bench_on_the_wrong_protocol_fails_before_torque():
     with EmulatorProcess(1) as em:
-        r = subprocess.run(HEXAPOD + ["bench", "--port", em.path, "--protocol", "2",
-                                      "--seconds", "2"], capture_output=True, text=True,
-                           timeout=30)
+        r = subprocess.run(
+            HEXAPOD + ["bench", "--port", em.path, "--protocol", "2", "--seconds", "2"],
+            capture_output=True,
+            text=True,
+            timeout=30,
+        )
         assert r.returncode == 1 and "Traceback" not in r.stderr
         assert "do not answer (protocol 2" in r.stderr
         assert "torque on" not in r.stderr
@@ -140,9 +163,12 @@ def test_bench_on_the_wrong_protocol_fails_before_torque():
 
 def test_bus_scan_keeps_what_it_found_when_the_port_goes():
     with EmulatorProcess(1) as em:
-        p = subprocess.Popen(HEXAPOD + ["bus", "scan", "--port", em.path, "--timeout", "0.05",
-                                        "--last", "120"],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        p = subprocess.Popen(
+            HEXAPOD + ["bus", "scan", "--port", em.path, "--timeout", "0.05", "--last", "120"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
         first = [p.stdout.readline() for _ in range(19)]  # IDs 1..19 answer at once
         em.proc.kill()
         out, err = p.communicate(timeout=30)
@@ -167,6 +193,7 @@ def test_two_programs_on_one_port_do_not_crash_the_master(proto):
                             pass
             except Exception as e:  # noqa: BLE001 - what the test is about
                 errors.append(repr(e))
+
         threads = [threading.Thread(target=client) for _ in range(2)]
         for t in threads:
             t.start()
@@ -203,10 +230,13 @@ def test_lost_port_is_bus_closed_from_every_call(proto):
     assert bus.ping(1) is not None
     em.stop()
     tab = tables.TABLES[proto]
-    for call in (lambda: bus.ping(1), lambda: bus.read(1, 0, 2),
-                 lambda: bus.write(dxl.BROADCAST, tab.torque_enable.addr, b"\0"),
-                 lambda: bus.sync_write_int(tab.goal_position, {1: tab.centre}),
-                 lambda: list(bus.scan(range(3)))):
+    for call in (
+        lambda: bus.ping(1),
+        lambda: bus.read(1, 0, 2),
+        lambda: bus.write(dxl.BROADCAST, tab.torque_enable.addr, b"\0"),
+        lambda: bus.sync_write_int(tab.goal_position, {1: tab.centre}),
+        lambda: list(bus.scan(range(3))),
+    ):
         with pytest.raises(BusClosed):
             call()
     bus.close()
@@ -216,9 +246,11 @@ def test_lost_port_is_bus_closed_from_every_call(proto):
 def raw(em, data, wait=0.1):
     """Write bytes to the emulator's port as one write; what came back."""
     import select
+
     fd = os.open(em.path, os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
     try:
         import tty
+
         tty.setraw(fd)
         os.write(fd, data)
         got, deadline = b"", time.monotonic() + wait
@@ -287,6 +319,7 @@ BAD = [
 def exit_code(argv):
     """What `hexapod argv` exits with (argparse exits, the commands return)."""
     from hexapod.cli import main
+
     try:
         return main(argv)
     except SystemExit as e:
@@ -302,6 +335,7 @@ def test_bad_arguments_one_line_exit_2(argv, names, capsys):
 
 def test_walk_out_is_checked_before_the_walk(tmp_path, capsys):
     from hexapod.cli import main
+
     f = tmp_path / "a-file"
     f.write_text("")
     t0 = time.monotonic()
@@ -311,8 +345,9 @@ def test_walk_out_is_checked_before_the_walk(tmp_path, capsys):
 
 
 def bad_calibrations(tmp_path):
-    good = json.loads(json.dumps({"protocol": 1, "joints": [
-        j.__dict__ for j in calibration.default(1).joints]}))
+    good = json.loads(
+        json.dumps({"protocol": 1, "joints": [j.__dict__ for j in calibration.default(1).joints]})
+    )
 
     def variant(name, edit):
         d = json.loads(json.dumps(good))
@@ -320,22 +355,27 @@ def bad_calibrations(tmp_path):
         path = tmp_path / f"{name}.json"
         path.write_text(json.dumps(d))
         return name, path
+
     truncated = tmp_path / "truncated.json"
     truncated.write_text(json.dumps(good)[:200])
-    return [("missing", tmp_path / "nope.json"), ("truncated", truncated),
-            variant("inverted", lambda d: d["joints"][3].update(lo=1.0, hi=-1.0)),
-            variant("missing joints", lambda d: d["joints"].pop(5)),
-            variant("NaN", lambda d: d["joints"][0].update(hi=float("nan"))),
-            variant("string", lambda d: d["joints"][2].update(zero="512")),
-            variant("duplicate IDs", lambda d: d["joints"][1].update(servo_id=1)),
-            variant("sensor node ID", lambda d: d["joints"][1].update(servo_id=100)),
-            variant("swapped", lambda d: d["joints"].insert(0, d["joints"].pop(1))),
-            variant("not a map", lambda d: d.update(joints=[1, 2])),
-            variant("wrong protocol", lambda d: d.update(protocol=2))]
+    return [
+        ("missing", tmp_path / "nope.json"),
+        ("truncated", truncated),
+        variant("inverted", lambda d: d["joints"][3].update(lo=1.0, hi=-1.0)),
+        variant("missing joints", lambda d: d["joints"].pop(5)),
+        variant("NaN", lambda d: d["joints"][0].update(hi=float("nan"))),
+        variant("string", lambda d: d["joints"][2].update(zero="512")),
+        variant("duplicate IDs", lambda d: d["joints"][1].update(servo_id=1)),
+        variant("sensor node ID", lambda d: d["joints"][1].update(servo_id=100)),
+        variant("swapped", lambda d: d["joints"].insert(0, d["joints"].pop(1))),
+        variant("not a map", lambda d: d.update(joints=[1, 2])),
+        variant("wrong protocol", lambda d: d.update(protocol=2)),
+    ]
 
 
 def test_bad_calibration_files_one_line_exit_2(tmp_path, capsys):
     from hexapod.cli import main
+
     for name, path in bad_calibrations(tmp_path):
         code = main(["bench", "--port", "/dev/null", "--calibration", str(path)])
         err = capsys.readouterr().err.strip().splitlines()
@@ -349,14 +389,23 @@ def cpu_seconds(pid):
 
 
 def test_broken_pipe_and_ctrl_c_print_no_traceback():
-    r = subprocess.run(" ".join(HEXAPOD) + " gaits --period 4 --out '' | head -1", shell=True,
-                       capture_output=True, text=True, timeout=60)
+    r = subprocess.run(
+        " ".join(HEXAPOD) + " gaits --period 4 --out '' | head -1",
+        shell=True,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert r.stderr == "" and r.stdout.startswith("p = 4"), (r.stdout, r.stderr)
     # SIGINT as a terminal gives it: a suite started in the background (`nohup ... &`)
     # runs with SIGINT ignored, and a child would inherit that and never see the signal
-    p = subprocess.Popen(HEXAPOD + ["walk", "--seconds", "60", "--out", ""],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    p = subprocess.Popen(
+        HEXAPOD + ["walk", "--seconds", "60", "--out", ""],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     # the signal once the walk is under way: after 2 s of the child's own CPU time (its
     # start-up takes under 1 s), not after a wall-clock guess a loaded machine can beat
     deadline = time.monotonic() + 60
@@ -365,7 +414,9 @@ def test_broken_pipe_and_ctrl_c_print_no_traceback():
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=30)
     assert p.returncode == 130 and err.strip().splitlines()[-1] == "interrupted", (
-        p.returncode, err)
+        p.returncode,
+        err,
+    )
     assert "Traceback" not in err
 
 
@@ -376,10 +427,12 @@ def test_debug_shows_the_traceback(monkeypatch, capsys):
 
     def broken(args):
         raise RuntimeError("something unforeseen")
+
     monkeypatch.setattr(gaits, "cmd_gaits", broken)
     assert cli.main(["gaits"]) == 1
-    assert capsys.readouterr().err == ("hexapod gaits: error: something unforeseen "
-                                       "(--debug shows the traceback)\n")
+    assert capsys.readouterr().err == (
+        "hexapod gaits: error: something unforeseen (--debug shows the traceback)\n"
+    )
     with pytest.raises(RuntimeError):
         cli.main(["--debug", "gaits"])
     monkeypatch.setenv("HEXAPOD_DEBUG", "1")
@@ -388,7 +441,13 @@ def test_debug_shows_the_traceback(monkeypatch, capsys):
 
 
 def test_firmware_without_tools_says_what_is_missing():
-    r = subprocess.run(HEXAPOD + ["firmware", "size"], capture_output=True, text=True,
-                       env={**os.environ, "PATH": "/nonexistent"}, timeout=60)
+    r = subprocess.run(
+        HEXAPOD + ["firmware", "size"],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PATH": "/nonexistent"},
+        timeout=60,
+    )
     assert r.returncode == 1 and r.stderr.strip() == (
-        "error: `make` not found: install make (and gcc-arm-none-eabi for the boards)")
+        "error: `make` not found: install make (and gcc-arm-none-eabi for the boards)"
+    )

@@ -1,6 +1,7 @@
 """The firmware: both boards build warning-free, the LPC1752 image is bootable and fits,
 and the mps2 build in QEMU puts on its bus exactly the bytes of the host build and of
 the Python model of the loop. Needs the ARM toolchain and QEMU (installed by .ci/run)."""
+
 import math
 import shutil
 import struct
@@ -15,7 +16,8 @@ from hexapod.params import Params
 
 pytestmark = pytest.mark.skipif(
     shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
-    reason="needs gcc-arm-none-eabi and qemu-system-arm (.ci/run installs them)")
+    reason="needs gcc-arm-none-eabi and qemu-system-arm (.ci/run installs them)",
+)
 
 CRP_LOCKS = {0x12345678, 0x87654321, 0x43218765, 0x4E697370}
 TICKS = 2400
@@ -29,39 +31,69 @@ def scenario():
     command."""
     rng = np.random.default_rng(2024)
     f = rng.uniform(0.5, 2.5, (TICKS, 6)) * LOAD
-    f[rng.random(f.shape) < 0.15] = 0.0                 # feet in the air: S1
-    f[400:460, 1] = 5 * LOAD                            # a hard step: S3
-    f[rng.random(f.shape) < 0.02] = np.nan              # no reading
-    f[rng.random(f.shape) < 0.02] = -0.37               # load cells below zero
-    f[1000:1010] = np.nan                               # the node's sensors all out
+    f[rng.random(f.shape) < 0.15] = 0.0  # feet in the air: S1
+    f[400:460, 1] = 5 * LOAD  # a hard step: S3
+    f[rng.random(f.shape) < 0.02] = np.nan  # no reading
+    f[rng.random(f.shape) < 0.02] = -0.37  # load cells below zero
+    f[1000:1010] = np.nan  # the node's sensors all out
     errors = {700: 1 << 5, 1500: 1 << 2, 1501: 1 << 1}  # overload, overheating, angle limit
     # the hostile lines first: QEMU's UART takes in about a byte a tick, and their errors
     # must all be out before the first scheduled command answers (the model has no time)
-    commands = HOSTILE + "@2100 g0\n" + "".join(
-        f"@{t} {c}\n" for t, c in [(200, "v 0 50 0"), (260, "v 30 -20 250"), (300, "g5"),
-                                   (600, "g6"), (900, "g8"), (1000, "v -40 0 -300"), (1200, "g9"),
-                                   (1300, "v 0 0 0"), (1500, "s"), (1550, "r"),
-                                   (1700, "v 10000 -10000 10000")]
-    ) + "@1800 g4\n"
+    commands = (
+        HOSTILE
+        + "@2100 g0\n"
+        + "".join(
+            f"@{t} {c}\n"
+            for t, c in [
+                (200, "v 0 50 0"),
+                (260, "v 30 -20 250"),
+                (300, "g5"),
+                (600, "g6"),
+                (900, "g8"),
+                (1000, "v -40 0 -300"),
+                (1200, "g9"),
+                (1300, "v 0 0 0"),
+                (1500, "s"),
+                (1550, "r"),
+                (1700, "v 10000 -10000 10000"),
+            ]
+        )
+        + "@1800 g4\n"
+    )
     return script(f, servo_errors=errors), commands
 
 
 # Lines that once acted (wrapped numbers, prefixes, cut-off lines, far-future schedules
 # blocking later ones): every one is refused whole now, or runs in tick order.
-HOSTILE = ("g4294967300\nstatus\nreset\ng5" + " " * 60 + "\n@4294967296 g5\n@12 g5 x\n"
-           "g 5\n@abc g5\n@ g5\ntt\n@4000000000 s\n@2200 g8\n")
+HOSTILE = (
+    "g4294967300\nstatus\nreset\ng5" + " " * 60 + "\n@4294967296 g5\n@12 g5 x\n"
+    "g 5\n@abc g5\n@ g5\ntt\n@4000000000 s\n@2200 g8\n"
+)
 
 
 @pytest.fixture(scope="module")
 def images():
-    return {"mps2": fw.build("mps2_an385", ticks=TICKS), "host": fw.build("host"),
-            "lpc": fw.build("lpc1752")}
+    return {
+        "mps2": fw.build("mps2_an385", ticks=TICKS),
+        "host": fw.build("host"),
+        "lpc": fw.build("lpc1752"),
+    }
 
 
 def test_both_boards_build_warning_free(images):
     for board in ("lpc1752", "mps2_an385"):
-        r = subprocess.run(["make", "-C", str(fw.source_tree() / "firmware"), f"BOARD={board}",
-                            f"BUILD=build/check-{board}", "-B"], capture_output=True, text=True)
+        r = subprocess.run(
+            [
+                "make",
+                "-C",
+                str(fw.source_tree() / "firmware"),
+                f"BOARD={board}",
+                f"BUILD=build/check-{board}",
+                "-B",
+            ],
+            capture_output=True,
+            text=True,
+        )
         assert r.returncode == 0, r.stderr
         assert "warning" not in (r.stdout + r.stderr).lower()
 
@@ -84,18 +116,40 @@ def test_lpc_image_boots_and_fits(images):
 
 
 def nm(elf):
-    out = subprocess.run(["arm-none-eabi-nm", str(elf)], capture_output=True, text=True,
-                         check=True).stdout
-    return {line.split()[-1]: int(line.split()[0], 16) for line in out.splitlines()
-            if len(line.split()) == 3}
+    out = subprocess.run(
+        ["arm-none-eabi-nm", str(elf)], capture_output=True, text=True, check=True
+    ).stdout
+    return {
+        line.split()[-1]: int(line.split()[0], 16)
+        for line in out.splitlines()
+        if len(line.split()) == 3
+    }
 
 
 def test_no_heap_no_libm_but_sqrt(images):
     for elf in (images["lpc"], images["mps2"]):
         syms = set(nm(elf))
         assert not syms & {"malloc", "free", "calloc", "realloc", "_sbrk", "_malloc_r"}
-        libm = {"exp", "expf", "tanh", "tanhf", "sin", "sinf", "cos", "cosf", "atan", "atan2",
-                "atan2f", "acos", "acosf", "asin", "asinf", "pow", "log", "sqrtf"}
+        libm = {
+            "exp",
+            "expf",
+            "tanh",
+            "tanhf",
+            "sin",
+            "sinf",
+            "cos",
+            "cosf",
+            "atan",
+            "atan2",
+            "atan2f",
+            "acos",
+            "acosf",
+            "asin",
+            "asinf",
+            "pow",
+            "log",
+            "sqrtf",
+        }
         assert not syms & libm, syms & libm
         assert "sqrt" in syms and "_impure_ptr" not in syms
 
@@ -122,8 +176,11 @@ def test_qemu_host_and_python_put_the_same_bytes_on_the_bus(images):
 def responses(telemetry):
     """The command channel's answers and warnings (no banner, telemetry, cost or stack
     lines)."""
-    return [line for line in telemetry.splitlines()
-            if not line.startswith(("hexapod firmware", "T ", "C ", "S "))]
+    return [
+        line
+        for line in telemetry.splitlines()
+        if not line.startswith(("hexapod firmware", "T ", "C ", "S "))
+    ]
 
 
 def test_command_channel_is_strict(images):
@@ -131,22 +188,33 @@ def test_command_channel_is_strict(images):
     order whatever order it came in; QEMU, the host build and the model answer alike."""
     ticks = 120
     bus_in = script(np.full((ticks, 6), LOAD))
-    commands = (HOSTILE + "@90 g6\n@30 s\n@60 r\n@30 t\n@31 t\n" + V_HOSTILE
-                + "@95 v -7 8 -9\n")
+    commands = HOSTILE + "@90 g6\n@30 s\n@60 r\n@30 t\n@31 t\n" + V_HOSTILE + "@95 v -7 8 -9\n"
     model = Firmware()
     py = model.run(bus_in, commands, ticks)
     host = fw.run_host(images["host"], bus_in, commands, ticks)
     assert host.bus == py, first_difference(host.bus, py)
-    assert responses(host.telemetry) == model.out == [
-        "error: period 1..12", "error: unknown command", "error: unknown command",
-        "error: line too long", "error: @<tick> <command>", "error: period 1..12",
-        "error: period 1..12", "error: @<tick> <command>", "error: @<tick> <command>",
-        "error: unknown command"] + ["error: v <vx mm/s> <vy mm/s> <yaw mrad/s>, each "
-                                     "-10000..10000"] * 8 + [
-        "stopped", "running", "ok p=6", "ok v"]
+    assert (
+        responses(host.telemetry)
+        == model.out
+        == [
+            "error: period 1..12",
+            "error: unknown command",
+            "error: unknown command",
+            "error: line too long",
+            "error: @<tick> <command>",
+            "error: period 1..12",
+            "error: period 1..12",
+            "error: @<tick> <command>",
+            "error: @<tick> <command>",
+            "error: unknown command",
+        ]
+        + ["error: v <vx mm/s> <vy mm/s> <yaw mrad/s>, each -10000..10000"] * 8
+        + ["stopped", "running", "ok p=6", "ok v"]
+    )
     # telemetry on at 30, off at 31: exactly one T line, for tick 30
     assert [t for t in host.telemetry.splitlines() if t.startswith("T ")] == [
-        "T 30 p=4 flags=0 faults=0"]
+        "T 30 p=4 flags=0 faults=0"
+    ]
     assert model.st.p == 6 and model.running
     assert model.st.cmd == [-0.007, 0.008, -0.009]
 
@@ -162,8 +230,14 @@ def test_body_feedback_qemu_host_and_python_agree():
     ticks = 600
     rng = np.random.default_rng(13)
     t = np.arange(ticks) * P.dt
-    rpy = np.stack([0.06 * np.sin(2.3 * t), 0.05 * np.cos(1.7 * t),
-                    (3.0 + 0.4 * t + np.pi) % (2 * np.pi) - np.pi], axis=1)
+    rpy = np.stack(
+        [
+            0.06 * np.sin(2.3 * t),
+            0.05 * np.cos(1.7 * t),
+            (3.0 + 0.4 * t + np.pi) % (2 * np.pi) - np.pi,
+        ],
+        axis=1,
+    )
     rpy[rng.random(rpy.shape) < 0.03] = np.nan
     f = rng.uniform(0.3, 2.5, (ticks, 6)) * LOAD
     bus_in = script(f, rpy)
@@ -183,8 +257,9 @@ def test_body_feedback_qemu_host_and_python_agree():
 
 # velocity commands that are not one: short, trailing text, out of range, doubled signs
 # or spaces, no space after v, a wrapping number
-V_HOSTILE = ("v 1 2\nv 1 2 3 \nv 10001 0 0\nv --1 0 0\nv 1  2 3\nv1 2 3\n"
-             "v 4294967297 0 0\nv 1 2 +3\n")
+V_HOSTILE = (
+    "v 1 2\nv 1 2 3 \nv 10001 0 0\nv --1 0 0\nv 1  2 3\nv1 2 3\nv 4294967297 0 0\nv 1 2 +3\n"
+)
 
 
 def first_difference(a, b):
@@ -195,8 +270,13 @@ def first_difference(a, b):
 def test_ubsan_host_run(tmp_path):
     """The loop with undefined-behaviour checks, float-to-int overflow included, on
     inputs at the edges (huge and NaN forces, every error bit)."""
-    exe = fw.build("host", variant="ubsan", make_vars=[
-        "HOST_CFLAGS=-fsanitize=undefined,float-cast-overflow -fno-sanitize-recover=all"])
+    exe = fw.build(
+        "host",
+        variant="ubsan",
+        make_vars=[
+            "HOST_CFLAGS=-fsanitize=undefined,float-cast-overflow -fno-sanitize-recover=all"
+        ],
+    )
     assert exe.parent.name == "host-ubsan"
     syms = subprocess.run(["nm", str(exe)], capture_output=True, text=True).stdout
     assert "__ubsan_handle" in syms  # the checked build, not the plain one
@@ -228,8 +308,10 @@ def test_a_stall_stops_the_robot_in_the_safe_stance(images):
 
 def test_model_goal_ticks_round_and_clamp():
     from hexapod.firmware.mirror import to_ticks
+
     assert to_ticks(0.0) == 512
     assert to_ticks(10.0) == 1023 and to_ticks(math.inf) == 1023
     assert to_ticks(-10.0) == 0 and to_ticks(math.nan) == 0
     from hexapod.firmware.mirror import TICKS_PER_RAD
+
     assert to_ticks(0.6 / TICKS_PER_RAD) == 513 and to_ticks(0.4 / TICKS_PER_RAD) == 512

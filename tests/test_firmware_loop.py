@@ -2,6 +2,7 @@
 robot over the servo bus. The same goal stream, tick by tick, as the host controller over
 the bus; as far as the direct loop on flat ground; its reactions to an overheating servo
 and a silent sensor node, seen in the simulation. Needs the ARM toolchain and QEMU."""
+
 import shutil
 
 import numpy as np
@@ -14,14 +15,17 @@ from hexapod.walks import Walk, run_walk
 
 pytestmark = pytest.mark.skipif(
     shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
-    reason="needs gcc-arm-none-eabi and qemu-system-arm (.ci/run installs them)")
+    reason="needs gcc-arm-none-eabi and qemu-system-arm (.ci/run installs them)",
+)
 
 
 def test_bus_and_firmware_send_the_same_goals_tick_by_tick():
     """A 4 s tetrapod walk on rough ground: every goal of every cycle, and therefore the
     whole simulated walk, the same bits."""
-    runs = [run_walk(Walk(period=5, seconds=4, terrain=Terrain("rough", 3), controller=c))
-            for c in ("bus", "firmware")]
+    runs = [
+        run_walk(Walk(period=5, seconds=4, terrain=Terrain("rough", 3), controller=c))
+        for c in ("bus", "firmware")
+    ]
     (bus, mb), (fw, mf) = runs
     assert bus["goals"].shape == fw["goals"].shape == (200, 19)
     assert np.array_equal(bus["goals"], fw["goals"])
@@ -40,8 +44,7 @@ def test_firmware_walks_as_far_as_the_host_on_flat_ground():
 def test_an_overheating_servo_costs_its_leg_in_the_simulation():
     """Servo 5 (RM femur) overheats: the firmware cuts RM's three servos; in the
     simulation the whole leg is limp, the other legs walk on."""
-    log, m = run_walk(Walk(period=5, seconds=4, controller="firmware",
-                           faults={"overheat": [5]}))
+    log, m = run_walk(Walk(period=5, seconds=4, controller="firmware", faults={"overheat": [5]}))
     assert "F leg 1 torque off" in m["firmware"]
     lag = np.degrees(np.abs(log["joints_target"] - log["joints_sim"])[100:]).mean(axis=0)
     assert min(lag[3:6]) > 10 and np.delete(lag, [3, 4, 5]).max() < 5  # 52, 20, 51 vs <= 3
@@ -52,10 +55,11 @@ def test_an_overheating_servo_costs_its_leg_in_the_simulation():
 def test_a_silent_sensor_node_walks_without_feedback():
     """No reply from the node: the firmware's timeout (the FIL wire's silence token) gives
     no readings, the core flags every one, and the robot walks on."""
-    log, m = run_walk(Walk(period=5, seconds=3, controller="firmware",
-                           faults={"node-silent": True}))
+    log, m = run_walk(
+        Walk(period=5, seconds=3, controller="firmware", faults={"node-silent": True})
+    )
     assert np.isnan(log["forces"]).all() and (log["flags"] & 2).all()
-    assert (log["dz"] == 0).all()          # feedback off without readings (spec section 6)
+    assert (log["dz"] == 0).all()  # feedback off without readings (spec section 6)
     assert m["forward_distance_m"] > 0.05 and not m["fell"]
 
 
@@ -63,8 +67,9 @@ def test_a_steered_firmware_walk_matches_the_bus():
     """One velocity command (in the firmware's mm/s and mrad/s), set before the warm-up in
     both: the same goals every tick, and the robot moves as commanded."""
     c = (0.03, 0.02, 0.2)
-    (bus, _), (fw, m) = [run_walk(Walk(period=5, seconds=4, command=c, controller=k))
-                         for k in ("bus", "firmware")]
+    (bus, _), (fw, m) = [
+        run_walk(Walk(period=5, seconds=4, command=c, controller=k)) for k in ("bus", "firmware")
+    ]
     assert np.array_equal(bus["goals"], fw["goals"])
     assert m["velocity_body_m_s"] == pytest.approx(c[:2], rel=0.2)
     assert m["yaw_rate_deg_s"] == pytest.approx(np.degrees(c[2]), rel=0.15)
@@ -74,8 +79,10 @@ def test_body_feedback_in_the_loop_matches_the_bus():
     """Heading hold and levelling on: the firmware reads the simulated IMU from the
     node's registers and sends the goals the host controller sends over the bus."""
     par = Params(heading_hold=True, level=True)
-    runs = [run_walk(Walk(period=8, seconds=3, terrain=Terrain("rough", 2), params=par,
-                          controller=c)) for c in ("bus", "firmware")]
+    runs = [
+        run_walk(Walk(period=8, seconds=3, terrain=Terrain("rough", 2), params=par, controller=c))
+        for c in ("bus", "firmware")
+    ]
     (bus, _), (fw, _) = runs
     assert np.array_equal(bus["goals"], fw["goals"])
     assert np.abs(fw["dz_level"]).max() > 0.05 and np.abs(fw["yaw_correction"]).max() > 0

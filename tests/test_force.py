@@ -1,5 +1,6 @@
 """docs/spec.md section 6: contact-force feedback, driven through S1-S4 by constructed
 force sequences."""
+
 import numpy as np
 import pytest
 
@@ -29,8 +30,8 @@ def test_s2_holds_s3_elevates_s4_depresses(core):
     states = res["fb_state"][:, 3].tolist()
     dz = res["dz"][:, 3]
     assert states[:2] == [FB_S1, FB_S1] and states[2:5] == [FB_S2] * 3
-    assert np.all(dz[2:5] == -0.5)                  # hold at the depression it reached
-    assert states[5:10] == [FB_S3] * 5              # slow elevate while below the path
+    assert np.all(dz[2:5] == -0.5)  # hold at the depression it reached
+    assert states[5:10] == [FB_S3] * 5  # slow elevate while below the path
     assert np.allclose(dz[5:10], [-0.4, -0.3, -0.2, -0.1, 0.0], atol=1e-12)
     # at the path under load the paper's rules cycle S3/S4 within one r_slow of it
     tail = states[10:]

@@ -1,8 +1,10 @@
 """docs/spec.md section 3: the gait table, reproduced from reset by the controller alone."""
+
 import numpy as np
 import pytest
 
 from hexapod import Params, gaits
+from tests.builds import _core
 
 # p: (swing steps, who swings together in order from RH's group, periodic within)
 TABLE = {
@@ -32,13 +34,12 @@ def test_p1_stands_still(core):
     assert np.ptp(res["signal"], axis=0).max() == 0.0
 
 
+@pytest.mark.needs_c
 @pytest.mark.parametrize("p", [2, 3, 7, 10])
 def test_unusable_periods_give_no_steady_gait(p):
     """docs/spec.md section 3: p = 2 never switches; 3, 7 and 10 give no gait with equal legs."""
-    from hexapod import _core
     row, _ = gaits.analyze(_core, p, steps=4000)
-    clean = (row["measured_period"] == gaits.gait_period(p)
-             and row["swing_steps"] == [2 * p + 1] * 6)
+    clean = row["measured_period"] == gaits.gait_period(p) and row["swing_steps"] == [2 * p + 1] * 6
     assert not clean
 
 
@@ -55,10 +56,10 @@ def test_switch_6_to_8_is_smooth_and_periodic(core, switch_at):
     assert jump <= 2 / 13 + 1e-15
 
 
+@pytest.mark.needs_c
 def test_latch_reset_variant_jumps():
     """Why latch_reset is off by default: docs/spec.md section 3's integrator reset, taken
     literally, makes the leg signals jump after a gait switch (the spec promises <= 2/13)."""
-    from hexapod import _core
     periods = np.full(2200, 6, np.int32)
     periods[1000:] = 8
     res = gaits.run_controller(_core, 6, 2200, Params(feedback=0, latch_reset=1), periods)

@@ -4,6 +4,7 @@ model, the semicircle swing, feedback off, the latch-reset variant, the paper's 
 and two steering schedules; with no command set, the paper's controller to the bit).
 A change that moves any output by one bit fails here, even one made the same way in C
 and in Python. tools/golden.py rewrites the record, for a change that is meant."""
+
 import json
 from pathlib import Path
 

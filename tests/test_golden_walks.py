@@ -3,6 +3,7 @@ rough and smooth ground; a course, a gait switch, bus faults, the body-level fee
 gives exactly the metrics and logs recorded in tests/golden/walks.json, which was made
 before the walk drivers moved to hexapod.walks (0.3). A change that moves any metric or
 log entry by one bit fails here."""
+
 import json
 from pathlib import Path
 

@@ -1,32 +1,50 @@
 """The central property: the C core and the pure-Python reference agree bit for bit."""
-import numpy as np
-from hypothesis import HealthCheck, given, settings, strategies as st
 
-from hexapod import Params, _core, reference
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from hexapod import Params, reference
 from hexapod.params import MODEL_FORWARD, MODEL_IK, PMAX, SWING_SEMICIRCLE, SWING_TENT
+from tests.builds import _core
 
 from .conftest import assert_runs_identical
+
+pytestmark = pytest.mark.needs_c  # C against the reference, throughout
 
 STEPS = 2000
 
 # sane ranges around the defaults: geometry, feedback constants, CPG weights
 params_st = st.builds(
     Params,
-    w11=st.floats(-24.0, -20.0), w12=st.floats(5.0, 6.5), w21=st.floats(-7.0, -6.0),
-    theta1=st.floats(-3.6, -3.2), theta2=st.floats(3.6, 4.0),
-    cpg_rate=st.floats(0.0, 0.2), hyst_steep=st.floats(1.0, 10.0),
+    w11=st.floats(-24.0, -20.0),
+    w12=st.floats(5.0, 6.5),
+    w21=st.floats(-7.0, -6.0),
+    theta1=st.floats(-3.6, -3.2),
+    theta2=st.floats(3.6, 4.0),
+    cpg_rate=st.floats(0.0, 0.2),
+    hyst_steep=st.floats(1.0, 10.0),
     latch_reset=st.sampled_from([0, 1]),
-    tau=st.integers(0, 20), tau_l=st.integers(0, 80),
-    stride=st.floats(0.0, 0.2), lift=st.floats(0.0, 0.1),
+    tau=st.integers(0, 20),
+    tau_l=st.integers(0, 80),
+    stride=st.floats(0.0, 0.2),
+    lift=st.floats(0.0, 0.1),
     swing_profile=st.sampled_from([SWING_TENT, SWING_SEMICIRCLE]),
     model=st.sampled_from([MODEL_IK, MODEL_FORWARD]),
-    l1=st.floats(0.0, 0.1), l2=st.floats(0.03, 0.15), l3=st.floats(0.03, 0.2),
-    neutral_x=st.floats(0.0, 0.3), neutral_y=st.floats(-0.05, 0.05),
+    l1=st.floats(0.0, 0.1),
+    l2=st.floats(0.03, 0.15),
+    l3=st.floats(0.03, 0.2),
+    neutral_x=st.floats(0.0, 0.3),
+    neutral_y=st.floats(-0.05, 0.05),
     neutral_z=st.floats(-0.3, 0.05),
     feedback=st.sampled_from([0, 1]),
-    f_low=st.floats(0.0, 0.5), f_high=st.floats(0.5, 1.5),
-    r_fast=st.floats(0.0, 0.5), r_slow=st.floats(0.0, 0.3),
-    dz_min=st.floats(-1.0, 0.0), dz_max=st.floats(0.0, 1.0),
+    f_low=st.floats(0.0, 0.5),
+    f_high=st.floats(0.5, 1.5),
+    r_fast=st.floats(0.0, 0.5),
+    r_slow=st.floats(0.0, 0.3),
+    dz_min=st.floats(-1.0, 0.0),
+    dz_max=st.floats(0.0, 1.0),
     body_mass=st.floats(0.5, 5.0),
 )
 
@@ -69,8 +87,9 @@ def test_step_path_equals_batch_path():
         ctl = core.Controller(Params(), 5)
         for t in range(len(forces)):
             o = ctl.step(forces[t])
-            assert np.array_equal(np.array(o.joints).view(np.uint64),
-                                  batch["joints"][t].view(np.uint64))
+            assert np.array_equal(
+                np.array(o.joints).view(np.uint64), batch["joints"][t].view(np.uint64)
+            )
             assert o.sensor_rejected == batch["sensor_rejected"][t]
             assert o.fb_state == tuple(batch["fb_state"][t])
 
@@ -81,5 +100,7 @@ def test_default_run_identical_long():
     periods = np.repeat(np.array([4, 5, 6, 8, 9], np.int32), 2000)
     for model in (MODEL_IK, MODEL_FORWARD):
         par = Params(model=model)
-        assert_runs_identical(_core.Controller(par, 4).run(forces, periods),
-                              reference.Controller(par, 4).run(forces, periods))
+        assert_runs_identical(
+            _core.Controller(par, 4).run(forces, periods),
+            reference.Controller(par, 4).run(forces, periods),
+        )

@@ -1,9 +1,11 @@
 """docs/spec.md section 5: FK(IK(p)) = p over the reachable workspace; unreachable
 targets clamped."""
+
 import math
 
 import numpy as np
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hexapod import Params
 from hexapod.params import FLAG_IK_CLAMPED, MODEL_FORWARD
@@ -12,8 +14,11 @@ P = Params()
 
 # joint angles inside the limits, knee-up (FTi < 0), foot away from the singular spots
 EPS = 1e-6
-joints = st.tuples(st.floats(P.tc_min + EPS, P.tc_max - EPS),
-                   st.floats(P.ctr_min + EPS, P.ctr_max - EPS), st.floats(P.fti_min + EPS, -0.05))
+joints = st.tuples(
+    st.floats(P.tc_min + EPS, P.tc_max - EPS),
+    st.floats(P.ctr_min + EPS, P.ctr_max - EPS),
+    st.floats(P.fti_min + EPS, -0.05),
+)
 
 
 @settings(max_examples=400, deadline=None)
@@ -33,12 +38,12 @@ def test_fk_ik_roundtrip(core, q):
 def test_conventions_at_named_postures(core):
     """Joint zeros and signs of csrc/hx.h, by forward kinematics."""
     L = P.l1 + P.l2 + P.l3
-    assert np.allclose(core.fk(P, (0, 0, 0)), (L, 0, 0), atol=1e-15)         # leg straight out
+    assert np.allclose(core.fk(P, (0, 0, 0)), (L, 0, 0), atol=1e-15)  # leg straight out
     assert np.allclose(core.fk(P, (math.pi / 2, 0, 0)), (0, L, 0), atol=1e-15)  # TC+ = forward
     f = core.fk(P, (0, 0.3, 0))
-    assert f[2] > 0                                                          # CTr+ = up
+    assert f[2] > 0  # CTr+ = up
     f = core.fk(P, (0, 0, -math.pi / 2))
-    assert np.allclose(f, (P.l1 + P.l2, 0, -P.l3), atol=1e-15)              # FTi- = tibia down
+    assert np.allclose(f, (P.l1 + P.l2, 0, -P.l3), atol=1e-15)  # FTi- = tibia down
 
 
 def test_neutral_posture(core):
@@ -58,8 +63,14 @@ def test_any_target_gives_finite_joints_within_limits(core, foot):
 
 
 def test_unreachable_targets_are_clamped_and_flagged(core):
-    for foot in [(1.0, 0.0, 0.0), (0.05, 0.0, 0.0), (0.0, 0.0, 0.0), (0.13, 0.0, -5.0),
-                 (math.nan, 0.0, 0.0), (0.1, math.inf, -0.1)]:
+    for foot in [
+        (1.0, 0.0, 0.0),
+        (0.05, 0.0, 0.0),
+        (0.0, 0.0, 0.0),
+        (0.13, 0.0, -5.0),
+        (math.nan, 0.0, 0.0),
+        (0.1, math.inf, -0.1),
+    ]:
         q, clamped = core.ik(P, foot)
         assert clamped and all(math.isfinite(v) for v in q)
     q, _ = core.ik(P, (1.0, 0.0, 0.0))  # too far: the leg points at it, stretched
@@ -83,5 +94,6 @@ def test_forward_model_moves_joints_directly(core):
     # foot targets reported are where those joints put the foot
     t = 1400
     for leg in range(6):
-        assert np.allclose(core.fk(par, res["joints"][t, 3 * leg:3 * leg + 3]),
-                           res["foot"][t, leg], atol=1e-15)
+        assert np.allclose(
+            core.fk(par, res["joints"][t, 3 * leg : 3 * leg + 3]), res["foot"][t, leg], atol=1e-15
+        )

@@ -1,6 +1,7 @@
 """The house rules of docs/architecture.md, read from the source: every import of every
 module of hexapod/ (at the top or inside a function: a lazy import is still a
 dependency), no circle among them, and each layer importing only those below it."""
+
 import ast
 import re
 import subprocess
@@ -15,8 +16,17 @@ PKG = Path(__file__).resolve().parent.parent / "hexapod"
 # matching prefix, and may import from its own layer and the ones below
 LAYERS = [
     ("core", ["hexapod.params", "hexapod.controller_io", "hexapod.reference", "hexapod._core"]),
-    ("api", ["hexapod._select", "hexapod.gaits", "hexapod.velocity_limits", "hexapod.robot",
-             "hexapod.loop", "hexapod.dxl"]),
+    (
+        "api",
+        [
+            "hexapod._select",
+            "hexapod.gaits",
+            "hexapod.velocity_limits",
+            "hexapod.robot",
+            "hexapod.loop",
+            "hexapod.dxl",
+        ],
+    ),
     ("sim", ["hexapod.sim"]),
     ("bus", ["hexapod.bus"]),
     ("firmware", ["hexapod.firmware"]),
@@ -37,15 +47,19 @@ def module_name(path):
 
 def modules():
     """{dotted name: (path, is a package)} of every .py and the binding's .pyx."""
-    return {module_name(p): (p, p.name == "__init__.py")
-            for p in sorted(PKG.rglob("*.py")) + sorted(PKG.glob("*.pyx"))}
+    return {
+        module_name(p): (p, p.name == "__init__.py")
+        for p in sorted(PKG.rglob("*.py")) + sorted(PKG.glob("*.pyx"))
+    }
 
 
 def imports_of(name, path, is_pkg, known):
     """The hexapod modules `name` imports."""
     if path.suffix == ".pyx":  # Cython: only its `from .x import` lines are Python's
-        text = "\n".join(f"from {m[1]} import _" for m in re.finditer(
-            r"^\s*from\s+([.\w]+)\s+import\b", path.read_text(), re.M))
+        text = "\n".join(
+            f"from {m[1]} import _"
+            for m in re.finditer(r"^\s*from\s+([.\w]+)\s+import\b", path.read_text(), re.M)
+        )
     else:
         text = path.read_text()
     base = name.split(".") if is_pkg else name.split(".")[:-1]
@@ -55,7 +69,7 @@ def imports_of(name, path, is_pkg, known):
             out.update(a.name for a in node.names)
         elif isinstance(node, ast.ImportFrom):
             if node.level:
-                pkg = base[:len(base) - node.level + 1]
+                pkg = base[: len(base) - node.level + 1]
                 mod = ".".join(pkg + ([node.module] if node.module else []))
             else:
                 mod = node.module
@@ -71,8 +85,16 @@ def graph():
 
 
 def layer_of(name):
-    best = max((prefix for _, prefixes in LAYERS for prefix in prefixes
-                if name == prefix or name.startswith(prefix + ".")), key=len, default=None)
+    best = max(
+        (
+            prefix
+            for _, prefixes in LAYERS
+            for prefix in prefixes
+            if name == prefix or name.startswith(prefix + ".")
+        ),
+        key=len,
+        default=None,
+    )
     return next(i for i, (_, prefixes) in enumerate(LAYERS) if best in prefixes)
 
 
@@ -93,7 +115,7 @@ def test_no_import_circle():
         stack.append(n)
         for m in sorted(g.get(n, ())):
             if state.get(m) == "open":
-                cycle = stack[stack.index(m):] + [m]
+                cycle = stack[stack.index(m) :] + [m]
                 pytest.fail("import circle: " + " -> ".join(cycle))
             if m not in state:
                 visit(m)
@@ -110,26 +132,38 @@ def test_every_module_has_a_layer_and_imports_only_downwards():
     for n, deps in sorted(graph().items()):
         for m in sorted(deps):
             if layer_of(m) > layer_of(n):
-                bad.append(f"{n} ({LAYERS[layer_of(n)][0]}) imports {m} "
-                           f"({LAYERS[layer_of(m)][0]})")
+                bad.append(f"{n} ({LAYERS[layer_of(n)][0]}) imports {m} ({LAYERS[layer_of(m)][0]})")
     assert bad == []
 
 
 def test_the_simulation_is_physics_only():
-    above = ("hexapod.bus", "hexapod.firmware", "hexapod.walks", "hexapod.experiments",
-             "hexapod.cli")
-    found = [(n, m) for n, deps in graph().items() if n.startswith("hexapod.sim")
-             for m in deps if m.startswith(above)]
+    above = (
+        "hexapod.bus",
+        "hexapod.firmware",
+        "hexapod.walks",
+        "hexapod.experiments",
+        "hexapod.cli",
+    )
+    found = [
+        (n, m)
+        for n, deps in graph().items()
+        if n.startswith("hexapod.sim")
+        for m in deps
+        if m.startswith(above)
+    ]
     assert found == []
 
 
 def test_help_loads_neither_ode_nor_dask():
-    code = ("import sys\nfrom hexapod.cli import main\ntry:\n    main(['--help'])\n"
-            "except SystemExit:\n    pass\n"
-            "print(sorted(m for m in sys.modules if m in ('hexapod.sim.ode', 'distributed', "
-            "'dask', 'matplotlib', 'serial')), file=sys.stderr)")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       timeout=60, check=True)
+    code = (
+        "import sys\nfrom hexapod.cli import main\ntry:\n    main(['--help'])\n"
+        "except SystemExit:\n    pass\n"
+        "print(sorted(m for m in sys.modules if m in ('hexapod.sim.ode', 'distributed', "
+        "'dask', 'matplotlib', 'serial')), file=sys.stderr)"
+    )
+    r = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True
+    )
     assert "usage: hexapod" in r.stdout
     assert r.stderr.strip().splitlines()[-1] == "[]"
 
@@ -145,8 +179,7 @@ def test_the_registries_name_functions_of_their_own_package():
     for module in COMMANDS.values():
         assert callable(importlib.import_module(f"hexapod.cli.{module}").add_parser)
     for module, function, _ in EXPERIMENTS.values():
-        assert callable(getattr(importlib.import_module(f"hexapod.experiments.{module}"),
-                                function))
+        assert callable(getattr(importlib.import_module(f"hexapod.experiments.{module}"), function))
 
 
 def test_each_command_has_its_module_and_none_is_long():

@@ -1,5 +1,6 @@
 """Own math functions: error bound against correctly rounded values, special values,
 C = Python bit for bit, and one copy of the coefficients."""
+
 import math
 import re
 from pathlib import Path
@@ -7,10 +8,12 @@ from pathlib import Path
 import mpmath as mp
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from hexapod import _core, reference
+from hexapod import reference
 from hexapod.reference import hx_math
+from tests.builds import _core
 
 mp.mp.dps = 40
 ROOT = Path(__file__).resolve().parent.parent
@@ -38,29 +41,34 @@ def ulp_error(got, exact):
 def test_error_bound(name):
     get, exact, (lo, hi), bound = FUNCS[name]
     rng = np.random.default_rng(1)
-    xs = np.concatenate([rng.uniform(lo, hi, 4000), rng.uniform(-1, 1, 2000) * min(1, hi),
-                         np.linspace(lo, hi, 501)])
+    xs = np.concatenate(
+        [rng.uniform(lo, hi, 4000), rng.uniform(-1, 1, 2000) * min(1, hi), np.linspace(lo, hi, 501)]
+    )
     f = get(reference)
     worst = max(ulp_error(f(float(x)), exact(mp.mpf(float(x)))) for x in xs)
     assert worst <= bound, f"{name}: {worst:.2f} ulp"
     # and against Python's math (itself within 1 ulp), where it has the function
     if hasattr(math, name):
         g = getattr(math, name)
-        assert all(abs(f(float(x)) - g(float(x))) <= (bound + 1) * math.ulp(g(float(x)))
-                   for x in xs[:1000])
+        assert all(
+            abs(f(float(x)) - g(float(x))) <= (bound + 1) * math.ulp(g(float(x))) for x in xs[:1000]
+        )
 
 
 def test_atan2_error_bound():
     rng = np.random.default_rng(2)
     pts = rng.normal(size=(6000, 2)) * rng.choice([1e-3, 1.0, 1e3], size=(6000, 1))
-    worst = max(ulp_error(reference.atan2(float(y), float(x)),
-                          mp.atan2(mp.mpf(float(y)), mp.mpf(float(x)))) for y, x in pts)
+    worst = max(
+        ulp_error(reference.atan2(float(y), float(x)), mp.atan2(mp.mpf(float(y)), mp.mpf(float(x))))
+        for y, x in pts
+    )
     assert worst <= 2.0, worst
 
 
 INF, NAN = math.inf, math.nan
 
 
+@pytest.mark.needs_c
 @pytest.mark.parametrize("m", [_core, reference], ids=["c", "ref"])
 def test_special_values(m):
     assert m.exp(0.0) == 1.0 and m.exp(1000.0) == INF and m.exp(-1000.0) == 0.0
@@ -84,13 +92,23 @@ def test_special_values(m):
 finite = st.floats(allow_nan=False, allow_infinity=False)
 
 
+@pytest.mark.needs_c
 @settings(max_examples=3000, deadline=None)
-@given(st.one_of(finite, st.floats(-50, 50), st.floats(-1.5, 1.5), st.just(math.nan),
-                 st.just(math.inf), st.just(-math.inf)),
-       st.one_of(finite, st.floats(-3, 3)))
+@given(
+    st.one_of(
+        finite,
+        st.floats(-50, 50),
+        st.floats(-1.5, 1.5),
+        st.just(math.nan),
+        st.just(math.inf),
+        st.just(-math.inf),
+    ),
+    st.one_of(finite, st.floats(-3, 3)),
+)
 def test_c_math_equals_python_bits(x, y):
     def b(v):
         return np.array(v, np.float64).view(np.uint64).tolist()
+
     for name in ("exp", "tanh", "sigmoid", "asin", "acos", "sincos"):
         assert b(getattr(_core, name)(x)) == b(getattr(reference, name)(x)), name
     assert b(_core.atan2(x, y)) == b(reference.atan2(x, y))
@@ -102,8 +120,10 @@ def c_constants():
     out = {}
     for m in re.finditer(r"static const double (\w+)(\[\d+\])? = (\{[^}]*\}|[^;]*);", src):
         name, body = m.group(1), m.group(3)
-        vals = [float.fromhex(v) if "x" in v else float(v)
-                for v in re.findall(r"-?0x[0-9a-fA-F.]+p[-+]?\d+|-?\d+\.\d+(?:e[-+]?\d+)?", body)]
+        vals = [
+            float.fromhex(v) if "x" in v else float(v)
+            for v in re.findall(r"-?0x[0-9a-fA-F.]+p[-+]?\d+|-?\d+\.\d+(?:e[-+]?\d+)?", body)
+        ]
         out[name] = tuple(vals) if m.group(2) else vals[0]
     return out
 
@@ -128,21 +148,47 @@ def same_bits(a, b):
 
 # mantissas where an estimate is likeliest to land on the wrong integer: all ones, all
 # zeros, alternating, around the halves of a word; exponents at both ends of the range
-PATTERNS = (0, 1, 2, 2**52 - 1, 2**52 - 2, 2**51, 2**51 - 1, 2**26, 2**26 - 1,
-            0x5555555555555, 0xAAAAAAAAAAAAA)
-EDGES = [from_bits(e << 52 | m) for m in PATTERNS
-         for e in (1, 2, 100, 1022, 1023, 1024, 2045, 2046)]
-EDGES += [math.nextafter(v, 0.0) for v in EDGES] + [0.0, -0.0, 5e-324, 2.0**-1022 - 5e-324,
-                                                     INF, -INF, NAN, -1.0, -5e-324]
+PATTERNS = (
+    0,
+    1,
+    2,
+    2**52 - 1,
+    2**52 - 2,
+    2**51,
+    2**51 - 1,
+    2**26,
+    2**26 - 1,
+    0x5555555555555,
+    0xAAAAAAAAAAAAA,
+)
+EDGES = [
+    from_bits(e << 52 | m) for m in PATTERNS for e in (1, 2, 100, 1022, 1023, 1024, 2045, 2046)
+]
+EDGES += [math.nextafter(v, 0.0) for v in EDGES] + [
+    0.0,
+    -0.0,
+    5e-324,
+    2.0**-1022 - 5e-324,
+    INF,
+    -INF,
+    NAN,
+    -1.0,
+    -5e-324,
+]
 
 
+@pytest.mark.needs_c
 def test_sqrt_is_the_correctly_rounded_root():
     """hx_sqrt against libm's sqrt (correctly rounded by IEEE 754): random bit patterns,
     random values of the controller's scale, exact squares and their neighbours (where a
     root is closest to a rounding boundary), the edge patterns."""
     rng = np.random.default_rng(3)
-    xs = np.concatenate([rng.integers(0, 2**63, 100_000, dtype=np.uint64).view(np.float64),
-                         rng.uniform(0.0, 0.1, 50_000)])
+    xs = np.concatenate(
+        [
+            rng.integers(0, 2**63, 100_000, dtype=np.uint64).view(np.float64),
+            rng.uniform(0.0, 0.1, 50_000),
+        ]
+    )
     squares = rng.uniform(0.5, 3.0, 20_000) ** 2
     xs = np.concatenate([xs, squares, np.nextafter(squares, 0), np.nextafter(squares, 9)])
     for x in xs.tolist() + EDGES:
@@ -150,6 +196,7 @@ def test_sqrt_is_the_correctly_rounded_root():
         assert same_bits(_core.sqrt(x), want), x
 
 
+@pytest.mark.needs_c
 def test_div_is_the_correctly_rounded_quotient():
     """hx_div against the hardware's division: random bit patterns (every exponent, so
     subnormal and overflowing quotients take the fallback), controller-scale values,
@@ -157,10 +204,12 @@ def test_div_is_the_correctly_rounded_quotient():
     quotients, all pairs of edge patterns."""
     rng = np.random.default_rng(4)
     n = 100_000
-    a = np.concatenate([rng.integers(0, 2**64, n, dtype=np.uint64).view(np.float64),
-                        rng.uniform(-2.0, 2.0, n)])
-    b = np.concatenate([rng.integers(0, 2**64, n, dtype=np.uint64).view(np.float64),
-                        rng.uniform(-2.0, 2.0, n)])
+    a = np.concatenate(
+        [rng.integers(0, 2**64, n, dtype=np.uint64).view(np.float64), rng.uniform(-2.0, 2.0, n)]
+    )
+    b = np.concatenate(
+        [rng.integers(0, 2**64, n, dtype=np.uint64).view(np.float64), rng.uniform(-2.0, 2.0, n)]
+    )
     near = rng.uniform(1.0, 2.0, 20_000)
     k = rng.integers(-4, 5, near.size)
     pairs = list(zip(a.tolist(), b.tolist()))

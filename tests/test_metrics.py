@@ -1,4 +1,5 @@
 """Walk metrics on synthetic logs whose answers are known by construction."""
+
 import math
 
 import numpy as np
@@ -15,9 +16,14 @@ def synthetic(n=501, vy=0.1, vx=0.0, z=0.1, yaw_rate=0.0, roll=None, dt=P.dt):
     """A body moving at (vx, vy) m/s at height z, yawing at yaw_rate rad/s; tripod-like
     foot forces agreeing with the controller's swing flags; feet fixed in stance."""
     t = np.arange(n) * dt
-    log = {"t": t, "body": np.stack([vx * t, vy * t, np.full(n, z)], axis=1),
-           "rpy": np.zeros((n, 3)), "swing": np.zeros((n, 6), np.int8),
-           "forces": np.full((n, 6), P.leg_load), "feet": np.zeros((n, 6, 3))}
+    log = {
+        "t": t,
+        "body": np.stack([vx * t, vy * t, np.full(n, z)], axis=1),
+        "rpy": np.zeros((n, 3)),
+        "swing": np.zeros((n, 6), np.int8),
+        "forces": np.full((n, 6), P.leg_load),
+        "feet": np.zeros((n, 6, 3)),
+    }
     log["rpy"][:, 2] = yaw_rate * t
     if roll is not None:
         log["rpy"][:, 0] = roll
@@ -32,7 +38,7 @@ def test_a_straight_walk_in_numbers():
     m = walk_metrics(log, P, Terrain(), start=100, gait_period=36)
     assert m["window_s"] == [pytest.approx(2.0), pytest.approx(10.0)]
     assert m["seconds"] == pytest.approx(8.0)
-    assert m["forward_distance_m"] == pytest.approx(0.8)   # over the window, not from 0
+    assert m["forward_distance_m"] == pytest.approx(0.8)  # over the window, not from 0
     assert m["speed_m_s"] == pytest.approx(0.1)
     assert m["straightness"] == pytest.approx(1.0)
     assert m["lateral_deviation_m"] == 0.0 and m["heading_drift_deg"] == 0.0
@@ -47,8 +53,10 @@ def test_body_frame_velocity_on_an_arc():
     n, w, vb = 501, math.radians(25.0), np.array([-0.03, 0.06])
     log = synthetic(n=n)
     yaw = w * log["t"]
-    world_v = np.stack([np.cos(yaw) * vb[0] - np.sin(yaw) * vb[1],
-                        np.sin(yaw) * vb[0] + np.cos(yaw) * vb[1]], axis=1)
+    world_v = np.stack(
+        [np.cos(yaw) * vb[0] - np.sin(yaw) * vb[1], np.sin(yaw) * vb[0] + np.cos(yaw) * vb[1]],
+        axis=1,
+    )
     log["body"][1:, :2] = np.cumsum(world_v[:-1] * P.dt, axis=0)  # v at the step's start
     log["body"][0, :2] = 0.0
     log["rpy"][:, 2] = np.angle(np.exp(1j * yaw))  # wrapped, as an IMU reads it
@@ -92,9 +100,9 @@ def test_roll_sign_and_rms():
 
 def test_falls_slip_and_gait_disagreement():
     log = synthetic()
-    log["body"][300:, 2] = 0.02            # body on the ground from t = 6 s
+    log["body"][300:, 2] = 0.02  # body on the ground from t = 6 s
     log["feet"][:, 0, 1] = np.arange(501) * 0.001  # RF slides 5 cm/s all along
-    log["forces"][:, 5] = P.leg_load       # LH never leaves the ground: half its steps wrong
+    log["forces"][:, 5] = P.leg_load  # LH never leaves the ground: half its steps wrong
     m = walk_metrics(log, P, Terrain(), start=100)
     assert m["fell"] and m["fall_time_s"] == pytest.approx(6.0)
     assert m["solver_blowup_s"] is None
@@ -130,7 +138,8 @@ def test_three_body_heights():
     assert under.std() > 0.002  # the feet cross the terrain's heights
     k = np.arange(n)
     assert m["ground_detrended_sd_m"] == pytest.approx(
-        np.std(under - np.polyval(np.polyfit(k, under, 1), k)))
+        np.std(under - np.polyval(np.polyfit(k, under, 1), k))
+    )
 
 
 def test_a_solver_blowup_is_told_from_a_fall():
@@ -148,8 +157,11 @@ def test_a_solver_blowup_is_told_from_a_fall():
 
 
 def test_stance_threshold_is_strict():
-    log = {"forces": np.array([[P.f_low * P.leg_load, np.nextafter(P.f_low * P.leg_load, 1e9),
-                                0, 1, 1, 1]])}
+    log = {
+        "forces": np.array(
+            [[P.f_low * P.leg_load, np.nextafter(P.f_low * P.leg_load, 1e9), 0, 1, 1, 1]]
+        )
+    }
     assert measured_stance(log, P)[0, :2].tolist() == [False, True]
 
 

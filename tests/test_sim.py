@@ -1,5 +1,6 @@
 """The ODE simulation: standing, determinism, gaits measured from the foot sensors,
 walking, bad input. Needs Debian's libode8 (installed by make setup / .ci/run)."""
+
 import hashlib
 import math
 import subprocess
@@ -43,8 +44,10 @@ def short_walk():
 def test_deterministic_in_process_and_across_processes():
     a = log_digest(run_walk(short_walk())[0])
     b = log_digest(run_walk(short_walk())[0])
-    code = ("from tests.test_sim import short_walk, log_digest; "
-            "from hexapod.walks import run_walk; print(log_digest(run_walk(short_walk())[0]))")
+    code = (
+        "from tests.test_sim import short_walk, log_digest; "
+        "from hexapod.walks import run_walk; print(log_digest(run_walk(short_walk())[0]))"
+    )
     c = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert a == b == c.stdout.strip()
 
@@ -132,7 +135,9 @@ def test_invalid_model_refused_before_ode():
 
 def _provoke_ode_abort():
     import ctypes
+
     from hexapod.sim import ode
+
     L = ode.lib()
     body = L.dBodyCreate(L.dWorldCreate())
     L.dBodySetMass(body, ctypes.byref(ode.Mass()))  # zero mass: ODE asserts and aborts
@@ -161,6 +166,7 @@ def test_ode_messages_are_formatted_once(capfd):
     import platform
 
     from hexapod.sim import ode
+
     L = ode.lib()
     for v in (-1.25e-9, -3e-9):
         L.dll.dMessage(4711, b"LCP internal error, s <= 0 (s=%.4e)", ctypes.c_double(v))
@@ -174,11 +180,14 @@ def test_imu_conventions(axis, index, sign):
     """Roll: about the forward axis (y), right side down positive; pitch: about x, nose
     up positive; yaw: about z, turning left positive (docs/spec.md section 1)."""
     from hexapod.sim.world import rpy_from_rotation
+
     a = 0.2
     c, s = math.cos(a), math.sin(a)
-    R = {"y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],  # x -> (c, 0, -s): right side down
-         "x": [[1, 0, 0], [0, c, -s], [0, s, c]],  # y -> (0, c, s): nose up
-         "z": [[c, -s, 0], [s, c, 0], [0, 0, 1]]}[axis]
+    R = {
+        "y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],  # x -> (c, 0, -s): right side down
+        "x": [[1, 0, 0], [0, c, -s], [0, s, c]],  # y -> (0, c, s): nose up
+        "z": [[c, -s, 0], [s, c, 0], [0, 0, 1]],
+    }[axis]
     flat = [v for row in R for v in (*row, 0.0)]
     rpy = rpy_from_rotation(flat)
     want = np.zeros(3)

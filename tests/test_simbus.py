@@ -1,6 +1,7 @@
 """The simulated robot on the servo bus (docs/bus.md): lockstep (one control period per
 goal SYNC_WRITE, nothing by wall time), the host controller walking it over the bus as far
 as over the direct loop, faults seen in the simulation, and DynamixelSDK reading it."""
+
 import time
 from contextlib import contextmanager
 
@@ -41,7 +42,9 @@ def drive(delay_s, cycles=40):
             time.sleep(delay_s)
             goals[2] = 560 + (k % 10) * 4
             bus.sync_write_int(TAB.goal_position, goals)
-            bus.read(tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size)  # reads: no step
+            bus.read(
+                tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size
+            )  # reads: no step
             bus.read_int(5, TAB.present_position)
         assert sim.frames == cycles
         return sim.truth_log()
@@ -59,8 +62,10 @@ def test_standing_on_the_bus_the_node_reports_the_weight():
     with on_the_bus() as (sim, bus, goals):
         for _ in range(50):  # one second standing
             bus.sync_write_int(TAB.goal_position, goals)
-        seen = [bus.read(tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size)
-                for _ in range(3)]  # reads alone do not move time: the same answers
+        seen = [
+            bus.read(tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size)
+            for _ in range(3)
+        ]  # reads alone do not move time: the same answers
         assert seen[0] == seen[1] == seen[2] and sim.frames == 50
         f, rpy = tables.decode_sensors(seen[0])
         assert sum(f) == pytest.approx(CARRIED, rel=0.02) and max(map(abs, rpy)) < 0.01
@@ -79,19 +84,18 @@ def test_over_the_bus_walks_as_far_as_the_direct_loop():
 def test_an_overheating_servo_goes_limp_in_the_simulation():
     """BusRobot cuts the torque of the servo that reports overheating (RF femur, ID 2):
     the simulated joint no longer follows its target, the RF foot carries little."""
-    log, m = run_walk(Walk(period=5, seconds=4, controller="bus",
-                           faults={"overheat": [2]}))
+    log, m = run_walk(Walk(period=5, seconds=4, controller="bus", faults={"overheat": [2]}))
     lag = np.degrees(np.abs(log["joints_target"] - log["joints_sim"])[100:]).mean(axis=0)
     assert lag[1] > 30 and np.delete(lag, 1).max() < 5  # measured: 77 deg, others <= 2.7
     assert m["duty_factor"][0] < 0.5 < min(m["duty_factor"][1:])  # 0.35; 0.82 unharmed
     assert not m["fell"]
 
 
-def test_a_silent_sensor_node_flags_every_reading():
-    log, m = run_walk(Walk(period=5, seconds=1.6, controller="bus",
-                           faults={"node-silent": True}))
+def test_a_silent_sensor_node_flags_every_reading(monkeypatch):
+    monkeypatch.setattr("hexapod.walks.bus.REPLY_TIMEOUT_S", 0.005)  # the node's cost, 10x less
+    log, m = run_walk(Walk(period=5, seconds=1.6, controller="bus", faults={"node-silent": True}))
     assert np.isnan(log["forces"]).all()
-    assert (log["flags"] & 2).all()               # FLAG_SENSOR_REJECTED, every step
+    assert (log["flags"] & 2).all()  # FLAG_SENSOR_REJECTED, every step
     assert m["bus"]["master_timeouts"] >= len(log["t"]) and not m["fell"]
 
 

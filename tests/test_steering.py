@@ -2,14 +2,17 @@
 random command schedules (non-finite and absurd commands too), never a NaN out, the
 saturation scale and flag, the rate limit (no foot target jumps), and the kinematics:
 stance feet move under the body as the commanded rigid motion says."""
+
 import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
-from hexapod import Params, _core, reference, velocity_limits
+from hexapod import Params, reference, velocity_limits
 from hexapod.params import FLAG_CMD_SATURATED, MODEL_FORWARD, PMAX
+from tests.builds import _core
 
 from .conftest import bits
 
@@ -26,8 +29,9 @@ def schedule(draw):
     """(period, {step: period}, {step: command}) with commands anywhere in the run."""
     p0 = draw(st.integers(1, PMAX))
     gaits = draw(st.dictionaries(st.integers(1, STEPS - 1), st.integers(1, PMAX), max_size=3))
-    cmds = draw(st.dictionaries(st.integers(0, STEPS - 1), st.tuples(speed, speed, yaw),
-                                max_size=8))
+    cmds = draw(
+        st.dictionaries(st.integers(0, STEPS - 1), st.tuples(speed, speed, yaw), max_size=8)
+    )
     return p0, gaits, cmds, draw(st.integers(0, 2**32 - 1))
 
 
@@ -49,17 +53,21 @@ def step_run(core, p0, gaits, cmds, seed, params=P):
     return outs, refused
 
 
+@pytest.mark.needs_c
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(schedule())
 def test_c_equals_reference_under_random_commands(case):
     a, ra = step_run(_core, *case)
     b, rb = step_run(reference, *case)
-    assert ra == rb == [t for t, c in sorted(case[2].items())
-                        if not all(math.isfinite(v) for v in c)]
+    assert (
+        ra == rb == [t for t, c in sorted(case[2].items()) if not all(math.isfinite(v) for v in c)]
+    )
     for t, (x, y) in enumerate(zip(a, b)):
         for k in ("joints", "foot", "command"):
-            assert np.array_equal(bits(np.array(getattr(x, k))),
-                                  bits(np.array(getattr(y, k)))), (t, k)
+            assert np.array_equal(bits(np.array(getattr(x, k))), bits(np.array(getattr(y, k)))), (
+                t,
+                k,
+            )
         assert (x.flags, x.ik_clamped) == (y.flags, y.ik_clamped), t
         assert np.isfinite(x.joints).all() and np.isfinite(x.foot).all()
         assert np.isfinite(x.command).all()
@@ -102,8 +110,7 @@ def test_forward_model_takes_no_command(core):
     with pytest.raises(ValueError, match="forward model"):
         ctl.run(np.zeros((3, 6)), None, [[0.0, 0.1, 0.0]] * 3)
     with pytest.raises(ValueError, match="row 1 is not finite"):
-        core.Controller(P, 4).run(np.zeros((3, 6)), None, [[0, 0, 0], [0, np.inf, 0],
-                                                           [0, 0, 0]])
+        core.Controller(P, 4).run(np.zeros((3, 6)), None, [[0, 0, 0], [0, np.inf, 0], [0, 0, 0]])
 
 
 @pytest.mark.parametrize("p", [4, 5, 8])
@@ -115,8 +122,9 @@ def test_command_within_reach_is_reached_exactly(core, p):
     assert not (r["flags"] & FLAG_CMD_SATURATED).any()
 
 
-@pytest.mark.parametrize("v", [(1.0, 0.0, 0.0), (0.0, -0.5, 0.0), (0.0, 0.0, 3.0),
-                               (0.3, 0.3, -2.0), (1e300, 0.0, 0.0)])
+@pytest.mark.parametrize(
+    "v", [(1.0, 0.0, 0.0), (0.0, -0.5, 0.0), (0.0, 0.0, 3.0), (0.3, 0.3, -2.0), (1e300, 0.0, 0.0)]
+)
 def test_saturated_command_scaled_uniformly_and_flagged(core, v):
     p = 4
     r = run(core, p, {0: v}, 300)
@@ -146,8 +154,13 @@ def test_step_change_of_command_moves_no_foot_target_more_than_walking(core, p):
     continuity rule); without the rate limit a reversal would move one by 0.1 m."""
     paper = run(core, p, {}, 600)
     limit = foot_motion(paper, 200)
-    jumps = {200: (0.0, -1.0, 0.0), 320: (1.0, 0.0, 2.0), 380: (0.0, 0.0, -3.0),
-             470: (-0.5, 0.5, 0.0), 520: (0.0, 0.0, 0.0)}
+    jumps = {
+        200: (0.0, -1.0, 0.0),
+        320: (1.0, 0.0, 2.0),
+        380: (0.0, 0.0, -3.0),
+        470: (-0.5, 0.5, 0.0),
+        520: (0.0, 0.0, 0.0),
+    }
     r = run(core, p, jumps, 800)
     assert foot_motion(r, 200) <= 2 * limit
     # and the velocity in effect ramps: no jump of more than one step's rate limit
@@ -161,8 +174,9 @@ def body_frame(foot, leg):
     return np.stack([side * (P.hip_x + foot[..., 0]), y_hip + foot[..., 1]], axis=-1)
 
 
-@pytest.mark.parametrize("v", [(0.05, 0.0, 0.0), (0.0, -0.08, 0.0), (0.0, 0.0, 0.4),
-                               (0.02, 0.04, -0.2)])
+@pytest.mark.parametrize(
+    "v", [(0.05, 0.0, 0.0), (0.0, -0.08, 0.0), (0.0, 0.0, 0.4), (0.02, 0.04, -0.2)]
+)
 def test_stance_feet_move_as_the_rigid_body_says(core, v):
     """Mid-stance, each foot moves under the body by -(v + w x r) dt (the chord of the
     arc; r its neutral position): the signs and the geometry of the command."""
@@ -193,5 +207,6 @@ def test_gait_change_keeps_the_speed_and_ramps_the_stride(core):
 def test_no_command_reports_the_paper_speed(core):
     for p in (4, 5, 6, 8, 9):
         r = run(core, p, {}, 5)
-        assert r["command"][-1] == pytest.approx((0.0, P.stride / velocity_limits.stance_time(P, p), 0.0),
-                                                 rel=1e-12)
+        assert r["command"][-1] == pytest.approx(
+            (0.0, P.stride / velocity_limits.stance_time(P, p), 0.0), rel=1e-12
+        )

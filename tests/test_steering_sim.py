@@ -2,6 +2,7 @@
 turning in place, sidestepping and walking backwards at 60 % of the gait's limits reach
 the command: yaw rate within 15 %, body velocity within 20 %, less than 2 deg/s of
 unwanted turn. The full table is `hexapod experiment steering`."""
+
 import pytest
 
 from hexapod.experiments.steering import cases, judge

@@ -1,6 +1,7 @@
 """Sweeps on Dask (docs/cli.md, "Sweeps"): the same metrics on one worker, two, and a
 cluster of a scheduler and a worker started as their own processes; an ODE abort costs
 its run only, and a rerun resumes; the grid and the paired statistics."""
+
 import json
 import subprocess
 import sys
@@ -21,21 +22,32 @@ DASK = Path(sys.executable).parent / "dask"
 
 
 def test_grid_values_ranges_and_errors():
-    g = parse_grid(["seed=1..3,7", "terrain=rough,smooth", "feedback=on,0", "r_fast=0.05",
-                    "model=forward"])
-    assert g == {"seed": [1, 2, 3, 7], "terrain": ["rough", "smooth"],
-                 "feedback": [True, False], "r_fast": [0.05], "model": [1]}
+    g = parse_grid(
+        ["seed=1..3,7", "terrain=rough,smooth", "feedback=on,0", "r_fast=0.05", "model=forward"]
+    )
+    assert g == {
+        "seed": [1, 2, 3, 7],
+        "terrain": ["rough", "smooth"],
+        "feedback": [True, False],
+        "r_fast": [0.05],
+        "model": [1],
+    }
     assert len(expand(g)) == 4 * 2 * 2
-    for bad, says in (("seed", "KEY=V1"), ("colour=red", "unknown key"),
-                      ("period=4.5", "not a valid int"), ("seed=5..1", "backwards"),
-                      ("r_fast=nan", "not a valid float")):
+    for bad, says in (
+        ("seed", "KEY=V1"),
+        ("colour=red", "unknown key"),
+        ("period=4.5", "not a valid int"),
+        ("seed=5..1", "backwards"),
+        ("r_fast=nan", "not a valid float"),
+    ):
         with pytest.raises(ValueError, match=says):
             parse_grid([bad])
 
 
 def test_a_run_has_one_key_however_it_is_spelt():
-    assert config_key({"period": 5, "seed": "3", "feedback": "on"}) == \
-        config_key({"feedback": True, "seed": 3.0, "period": "5"})
+    assert config_key({"period": 5, "seed": "3", "feedback": "on"}) == config_key(
+        {"feedback": True, "seed": 3.0, "period": "5"}
+    )
     assert config_key({"period": 5}) != config_key({"period": 5, "seconds": 10})
     assert normalized_config({"period": 5})["seconds"] == 20.0
 
@@ -44,12 +56,36 @@ def start_cluster(tmp_path):
     """A scheduler and one worker as their own processes on the loopback."""
     sched_file = tmp_path / "scheduler.json"
     common = ["--no-dashboard"]
-    sched = subprocess.Popen([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", "0",
-                              "--scheduler-file", str(sched_file), *common],
-                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    worker = subprocess.Popen([str(DASK), "worker", "--scheduler-file", str(sched_file),
-                               "--nthreads", "1", "--nworkers", "1", *common],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    sched = subprocess.Popen(
+        [
+            str(DASK),
+            "scheduler",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            "0",
+            "--scheduler-file",
+            str(sched_file),
+            *common,
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    worker = subprocess.Popen(
+        [
+            str(DASK),
+            "worker",
+            "--scheduler-file",
+            str(sched_file),
+            "--nthreads",
+            "1",
+            "--nworkers",
+            "1",
+            *common,
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     deadline = time.monotonic() + 60
     while not sched_file.exists() and time.monotonic() < deadline:
         time.sleep(0.2)
@@ -92,14 +128,29 @@ def test_metrics_identical_on_one_two_workers_and_a_cluster(tmp_path):
 def test_an_ode_abort_costs_one_run_and_a_rerun_resumes(tmp_path, capsys):
     """One worker: the run after an abort is queued on the worker that dies, and must
     still come through (resubmitted: its own worker died without an ODE message)."""
-    argv = ["sweep", "--grid", "period=5", "--grid", "seed=1..2", "--grid",
-            "inject=none,ode-abort", "--seconds", "3", "--workers", "1", "--out",
-            str(tmp_path), "--json"]
+    argv = [
+        "sweep",
+        "--grid",
+        "period=5",
+        "--grid",
+        "seed=1..2",
+        "--grid",
+        "inject=none,ode-abort",
+        "--seconds",
+        "3",
+        "--workers",
+        "1",
+        "--out",
+        str(tmp_path),
+        "--json",
+    ]
     assert main(argv) == 1
     first = json.loads(capsys.readouterr().out)["results"]
     assert [r["seed"] for r in first["runs"]] == [1, 2]
-    assert [(f["seed"], f["inject"]) for f in first["failed"]] == [(1, "ode-abort"),
-                                                                  (2, "ode-abort")]
+    assert [(f["seed"], f["inject"]) for f in first["failed"]] == [
+        (1, "ode-abort"),
+        (2, "ode-abort"),
+    ]
     assert all("injected abort" in f["error"] for f in first["failed"])
     assert main(argv) == 1
     again = json.loads(capsys.readouterr().out)["results"]
@@ -124,16 +175,22 @@ def test_paired_differences_interval_and_sign_count():
     for s in range(20):
         base = rng.normal(1.0, 0.5)
         for fb, shift in ((0, 0.0), (1, -0.3)):
-            runs.append({"config": {"period": 5, "seed": s, "feedback": fb},
-                         "metrics": {"roll_rms_deg": base + shift + rng.normal(0, 0.05),
-                                     "heading_drift_deg": (-1) ** s * (10 + 5 * fb)}})
+            runs.append(
+                {
+                    "config": {"period": 5, "seed": s, "feedback": fb},
+                    "metrics": {
+                        "roll_rms_deg": base + shift + rng.normal(0, 0.05),
+                        "heading_drift_deg": (-1) ** s * (10 + 5 * fb),
+                    },
+                }
+            )
     (p,) = pair(runs, "feedback")
     roll = p["metrics"]["roll_rms_deg"]
     assert p["group"] == {"period": 5} and p["base"] == 0 and p["other"] == 1
     assert roll["mean"] == pytest.approx(-0.3, abs=0.03)
     assert roll["ci95"][0] < -0.3 < roll["ci95"][1] and roll["ci95"][1] - roll["ci95"][0] < 0.1
-    assert roll["improved"] == 20                     # lower is better, every seed
-    drift = p["metrics"]["heading_drift_deg"]        # compared by magnitude
+    assert roll["improved"] == 20  # lower is better, every seed
+    drift = p["metrics"]["heading_drift_deg"]  # compared by magnitude
     assert drift["mean"] == pytest.approx(5.0) and drift["improved"] == 0
 
 

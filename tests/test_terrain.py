@@ -1,6 +1,7 @@
 """The smooth terrain (docs/spec.md section 12): a seeded piecewise-linear surface as an
 ODE triangle mesh. The robot stands on it as on flat ground, its feet carry its weight,
 and in a walk no foot sinks into it (ODE's heightfield let feet sink up to 52 mm)."""
+
 import numpy as np
 import pytest
 
@@ -27,11 +28,11 @@ def test_heights_are_the_mesh():
     v, tri = t.mesh()
     rng = np.random.default_rng(0)
     k = rng.integers(len(tri), size=300)
-    w = rng.dirichlet([1, 1, 1], size=300)        # random points inside random triangles
+    w = rng.dirichlet([1, 1, 1], size=300)  # random points inside random triangles
     pts = np.einsum("ij,ijk->ik", w, v[tri[k]])
     assert np.allclose(t.heights(pts[:, 0], pts[:, 1]), pts[:, 2], atol=1e-12)
     normals = np.cross(v[tri[:, 1]] - v[tri[:, 0]], v[tri[:, 2]] - v[tri[:, 0]])
-    assert (normals[:, 2] > 0).all()               # counter-clockwise from above: faces up
+    assert (normals[:, 2] > 0).all()  # counter-clockwise from above: faces up
     assert t.heights(np.array([0.0, 5.0]), np.array([0.0, 10.0])).tolist() == [0.0, 0.0]
     h = t.grid()[2]
     assert 0.0 <= h.min() and h.max() <= t.max_height and h.std() > 0.008
@@ -52,5 +53,5 @@ def test_no_foot_sinks_in_a_walk():
     surface = w.terrain.heights(feet[..., 0], feet[..., 1])
     assert (feet[..., 2] >= surface - 0.003).all()  # no foot centre 3 mm below the surface
     sink = surface + RobotModel.FOOT_RADIUS - feet[..., 2]
-    assert sink.max() < 0.005 and not m["fell"]     # the sphere itself: 3.2 mm measured
+    assert sink.max() < 0.005 and not m["fell"]  # the sphere itself: 3.2 mm measured
     assert m["forward_distance_m"] > 2.0

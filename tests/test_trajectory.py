@@ -1,5 +1,6 @@
 """The foot's path in numbers (docs/spec.md section 4) and the frame conventions
 (section 1): where each foot goes, how far, how high, which way, in both builds."""
+
 import math
 
 import numpy as np
@@ -24,19 +25,19 @@ def test_foot_path_geometry(core, p):
     r = steady(core, p)
     foot, swing = r["foot"], r["swing"].astype(bool)
     W = 2 * p + 1
-    assert np.all(foot[:, :, 0] == P.neutral_x)               # no sideways motion
+    assert np.all(foot[:, :, 0] == P.neutral_x)  # no sideways motion
     y = foot[:, :, 1] - P.neutral_y
     assert y.max() == pytest.approx(P.stride / 2, abs=1e-12)  # AEP: stride/2 ahead
     assert y.min() == pytest.approx(-P.stride / 2, abs=1e-12)  # PEP: stride/2 behind
     z = foot[:, :, 2] - P.neutral_z
-    assert np.all(z[~swing] == 0.0)                           # stance on the path
+    assert np.all(z[~swing] == 0.0)  # stance on the path
     assert z.max() == pytest.approx(P.lift * (1 - 1 / W), abs=1e-12)  # the tent's top step
     # stance pushes the foot back (the body goes forward), swing carries it forward
     dy = np.diff(y, axis=0)
     st = ~swing[1:] & ~swing[:-1]
     assert np.all(dy[st] <= 1e-15) and (dy[st] < 0).mean() > 0.95
     assert np.all(dy[swing[1:] & swing[:-1]] > 0)
-    assert (swing.sum(axis=0) == 2 * W).all()                 # W swing steps per cycle
+    assert (swing.sum(axis=0) == 2 * W).all()  # W swing steps per cycle
 
 
 def test_semicircle_reaches_its_top(core):
@@ -63,7 +64,7 @@ def test_ik_exactly_at_full_reach_is_not_clamped(core):
     soon as the squares tell them apart): clamped."""
     x, z = 0.21000000000000002, -0.12
     q, hit = core.ik(P, (x, 0.0, z))
-    assert not hit and q[2] == pytest.approx(0.0, abs=1e-7)    # leg straight
+    assert not hit and q[2] == pytest.approx(0.0, abs=1e-7)  # leg straight
     beyond = x
     for _ in range(8):
         beyond = math.nextafter(beyond, 1.0)

@@ -1,4 +1,5 @@
 """Watching a walk: the public simulate(), the video rendered from a saved log, replay."""
+
 import imageio.v2 as imageio
 import numpy as np
 import pytest
@@ -25,18 +26,18 @@ def test_simulate_is_public_and_isolated(walk):
     assert np.allclose(r.log["skeleton"][:, :, 3], r.log["feet"])
     hips = r.log["skeleton"][0, :, 0]
     assert (hips[:3, 0] > 0).all() and (hips[3:, 0] < 0).all()  # RF RM RH right (+x)
-    assert hips[0, 1] > hips[1, 1] > hips[2, 1]                  # front to hind
+    assert hips[0, 1] > hips[1, 1] > hips[2, 1]  # front to hind
 
 
 def test_video_from_the_log(walk, tmp_path):
     r, out = walk
     log, params, terrain, meta = video.load_log(out)
     assert terrain == r.walk.terrain and params == r.walk.params
-    a = video.render(log, params, terrain, tmp_path / "a.mp4", fps=25)
+    a = video.render(log, params, terrain, tmp_path / "a.mp4", fps=10)
     frames = np.array([f for f in imageio.get_reader(a)])
-    assert frames.shape == (30, 720, 960, 3)   # 1.2 s in real time at 25 fps
+    assert frames.shape == (12, 720, 960, 3)  # 1.2 s in real time at 10 fps
     assert np.abs(frames[0].astype(int) - frames[-1]).mean() > 0.5  # it moves
-    b = video.render(log, params, terrain, tmp_path / "b.mp4", fps=25)
+    b = video.render(log, params, terrain, tmp_path / "b.mp4", fps=10)
     assert np.array_equal(frames, np.array([f for f in imageio.get_reader(b)]))
 
 

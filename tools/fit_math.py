@@ -6,6 +6,7 @@ Each kernel is f(x) = lead(x) + x^m * P(x^2 or x), P fitted in the Chebyshev
 basis against mpmath at 40 digits and converted to powers, so only the small
 correction term carries fitting error.
 """
+
 import sys
 
 import mpmath as mp
@@ -33,23 +34,42 @@ def fit(resid, lo, hi, deg, nodes=400):
 
 KERNELS = {
     # expm1(r) = r + r^2 * P(r),            |r| <= ln2/2
-    "EXPM1": (lambda r: (mp.expm1(r) - r) / r**2 if r else mp.mpf(1) / 2,
-              -0.35, 0.35, 9),
+    "EXPM1": (lambda r: (mp.expm1(r) - r) / r**2 if r else mp.mpf(1) / 2, -0.35, 0.35, 9),
     # tanh(x) = x + x^3 * P(x^2),           |x| <= 0.55
-    "TANH": (lambda v: (mp.tanh(mp.sqrt(v)) / mp.sqrt(v) - 1) / v if v else -mp.mpf(1) / 3,
-             0.0, 0.3025, 10),
+    "TANH": (
+        lambda v: (mp.tanh(mp.sqrt(v)) / mp.sqrt(v) - 1) / v if v else -mp.mpf(1) / 3,
+        0.0,
+        0.3025,
+        10,
+    ),
     # atan(u) = u + u^3 * P(u^2),           |u| <= 0.25
-    "ATAN": (lambda v: (mp.atan(mp.sqrt(v)) / mp.sqrt(v) - 1) / v if v else -mp.mpf(1) / 3,
-             0.0, 0.0625, 7),
+    "ATAN": (
+        lambda v: (mp.atan(mp.sqrt(v)) / mp.sqrt(v) - 1) / v if v else -mp.mpf(1) / 3,
+        0.0,
+        0.0625,
+        7,
+    ),
     # asin(x) = x + x^3 * P(x^2),           |x| <= 0.56
-    "ASIN": (lambda v: (mp.asin(mp.sqrt(v)) / mp.sqrt(v) - 1) / v if v else mp.mpf(1) / 6,
-             0.0, 0.3136, 12),
+    "ASIN": (
+        lambda v: (mp.asin(mp.sqrt(v)) / mp.sqrt(v) - 1) / v if v else mp.mpf(1) / 6,
+        0.0,
+        0.3136,
+        12,
+    ),
     # sin(r) = r + r^3 * P(r^2),            |r| <= pi/4
-    "SIN": (lambda v: (mp.sin(mp.sqrt(v)) / mp.sqrt(v) - 1) / v if v else -mp.mpf(1) / 6,
-            0.0, 0.6169, 6),
+    "SIN": (
+        lambda v: (mp.sin(mp.sqrt(v)) / mp.sqrt(v) - 1) / v if v else -mp.mpf(1) / 6,
+        0.0,
+        0.6169,
+        6,
+    ),
     # cos(r) = 1 - r^2/2 + r^4 * P(r^2),    |r| <= pi/4
-    "COS": (lambda v: (mp.cos(mp.sqrt(v)) - 1 + v / 2) / v**2 if v else mp.mpf(1) / 24,
-            0.0, 0.6169, 6),
+    "COS": (
+        lambda v: (mp.cos(mp.sqrt(v)) - 1 + v / 2) / v**2 if v else mp.mpf(1) / 24,
+        0.0,
+        0.6169,
+        6,
+    ),
 }
 
 if __name__ == "__main__":

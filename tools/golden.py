@@ -4,6 +4,7 @@ tests/golden/walks.json: the metrics and log digests of the fixed walks of
 tests/golden_walks.py (tests/test_golden_walks.py). Rerun this only for a change of
 behaviour that is meant (and say why in the commit): the files are the paper's
 controller and its walks as this project implements them, pinned bit for bit."""
+
 import json
 import sys
 from pathlib import Path
@@ -11,17 +12,18 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from tests.golden_cases import CASES, digests  # noqa: E402
-
 from hexapod import reference  # noqa: E402
+from tests.golden_cases import CASES, digests  # noqa: E402
 
 
 def walks():
     from hexapod.walks import run_walk
     from tests import golden_walks
 
-    return {name: golden_walks.record(*run_walk(golden_walks.walk_of(case)))
-            for name, case in golden_walks.CASES.items()}
+    return {
+        name: golden_walks.record(*run_walk(golden_walks.walk_of(case)))
+        for name, case in golden_walks.CASES.items()
+    }
 
 
 if __name__ == "__main__":

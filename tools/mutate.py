@@ -14,6 +14,7 @@ swaps. The list and the survivors' explanations are in docs/testing.md.
 
     python tools/mutate.py [--only ID ...] [--list] [--json]
 """
+
 import argparse
 import json
 import subprocess
@@ -34,23 +35,31 @@ def needs_build(paths):
 
 
 def build():
-    r = subprocess.run([PY, "setup.py", "-q", "build_ext", "--inplace"], cwd=ROOT,
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [PY, "setup.py", "-q", "build_ext", "--inplace"], cwd=ROOT, capture_output=True, text=True
+    )
     return r.returncode == 0, r.stdout + r.stderr
 
 
 def pytest(args, timeout):
     """(passed?, first failing test or reason)."""
     try:
-        r = subprocess.run([PY, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
-                            *args], cwd=ROOT, capture_output=True, text=True,
-                           timeout=timeout)
+        r = subprocess.run(
+            [PY, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *args],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+        )
     except subprocess.TimeoutExpired:
         return False, f"timed out after {timeout} s"
     if r.returncode == 0:
         return True, ""
-    failed = [line.split(" ", 1)[1] for line in r.stdout.splitlines()
-              if line.startswith(("FAILED ", "ERROR "))]
+    failed = [
+        line.split(" ", 1)[1]
+        for line in r.stdout.splitlines()
+        if line.startswith(("FAILED ", "ERROR "))
+    ]
     return False, (failed[0] if failed else r.stdout.strip().splitlines()[-1])
 
 
@@ -62,8 +71,10 @@ def apply(m):
         current = f.read_text()
         originals.setdefault(path, current)
         if current.count(old) != 1:
-            raise SystemExit(f"mutation {m['id']}: {path} holds {current.count(old)} copies "
-                             f"of {old!r} (need exactly one): the list is out of date")
+            raise SystemExit(
+                f"mutation {m['id']}: {path} holds {current.count(old)} copies "
+                f"of {old!r} (need exactly one): the list is out of date"
+            )
         f.write_text(current.replace(old, new))
     return originals
 
@@ -93,8 +104,9 @@ def run(m):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--only", nargs="+", metavar="ID", help="run these mutations only")
     ap.add_argument("--list", action="store_true", help="list the mutations and stop")
     ap.add_argument("--json", action="store_true", help="print the results as JSON")
@@ -115,14 +127,18 @@ def main():
         t = time.monotonic()
         status, why = run(m)
         results.append({"id": m["id"], "area": m["area"], "status": status, "by": why})
-        print(f"[{k:2d}/{len(todo)}] {m['id']:<28} {status:<8} {time.monotonic() - t:5.1f} s"
-              f"  {why}", flush=True)
+        print(
+            f"[{k:2d}/{len(todo)}] {m['id']:<28} {status:<8} {time.monotonic() - t:5.1f} s  {why}",
+            flush=True,
+        )
     killed = sum(r["status"] == "killed" for r in results)
     score = killed / len(results)
     if args.json:
         print(json.dumps({"score": score, "results": results}, indent=1))
-    print(f"\nscore: {killed} of {len(results)} killed ({100 * score:.0f} %) in "
-          f"{time.monotonic() - t0:.0f} s")
+    print(
+        f"\nscore: {killed} of {len(results)} killed ({100 * score:.0f} %) in "
+        f"{time.monotonic() - t0:.0f} s"
+    )
     for r in results:
         if r["status"] == "survived":
             print(f"  survived: {r['id']}")

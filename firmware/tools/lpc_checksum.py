@@ -1,6 +1,7 @@
 """Patch the LPC17xx boot checksum into a firmware .bin: word 7 becomes the two's
 complement of the sum of words 0-6, so that words 0-7 add up to 0 (the boot ROM runs
 the image only then). Usage: lpc_checksum.py IMAGE.bin [--check]"""
+
 import struct
 import sys
 

@@ -5,6 +5,7 @@ Every servo must answer first; the torque is ramped up; the joint limits are enf
 (BusRobot); and however the run ends (its end, a bus error, a lost port, SIGINT, SIGTERM,
 SIGHUP) signals are then held off, every servo's torque is switched off and read back
 (docs/bus.md, "Failure behaviour")."""
+
 import time
 from dataclasses import dataclass
 
@@ -20,6 +21,7 @@ from .signals import StopOnSignal, Stopped
 class BenchReport:
     """How a bench run ended: `ok` (it walked to the end with its reads good), the signal
     that stopped it (or None), and what the torque-off could verify."""
+
     ok: bool
     signum: int | None
     torque: TorqueReport
@@ -47,17 +49,20 @@ def run_bench(bus, calibration, period, seconds, ramp_s, say, params=None):
             if missing:
                 raise BusError(
                     f"servo(s) {missing} do not answer (protocol {bus.protocol}, "
-                    f"{bus.baudrate} baud): check power, wiring, IDs, protocol and baud")
+                    f"{bus.baudrate} baud): check power, wiring, IDs, protocol and baud"
+                )
             say(f"torque on (ramp {ramp_s:g} s) ...")
             robot.start(ramp_s)
             t0 = time.monotonic()
             log = control_loop(ctl, robot, steps, progress=None, label=f"bench p={period}")
             el = time.monotonic() - t0
             rejected = int((log["flags"] & FLAG_SENSOR_REJECTED != 0).sum())
-            say(f"{steps} ticks in {el:.2f} s ({steps / el:.1f} Hz, target {1 / robot.dt:g} "
+            say(
+                f"{steps} ticks in {el:.2f} s ({steps / el:.1f} Hz, target {1 / robot.dt:g} "
                 f"Hz); bus: {bus.stats}; targets clamped {robot.clamped} times; sensor "
                 f"readings rejected in {rejected} ticks"
-                + (f"; servo faults {robot.faults}" if robot.faults else ""))
+                + (f"; servo faults {robot.faults}" if robot.faults else "")
+            )
             ok = True
             if robot.read_failures * 2 > robot.reads:
                 say(f"error: {robot.read_failures} of {robot.reads} servo reads failed")

@@ -1,5 +1,6 @@
 """The joint map: for each of the 19 joints, its servo ID, the servo position at joint
 angle 0, the sign, and limits. Stored as a small JSON file; see default()."""
+
 import json
 import math
 from dataclasses import asdict, dataclass
@@ -11,17 +12,19 @@ from . import tables
 @dataclass(frozen=True)
 class Joint:
     """One joint's entry in the joint map."""
+
     name: str
     servo_id: int
-    zero: int        # servo position units at joint angle 0
-    sign: int        # +1: servo and joint turn the same way, -1: opposite
-    lo: float        # rad, joint limits enforced before anything is sent
+    zero: int  # servo position units at joint angle 0
+    sign: int  # +1: servo and joint turn the same way, -1: opposite
+    lo: float  # rad, joint limits enforced before anything is sent
     hi: float
 
 
 @dataclass(frozen=True)
 class Calibration:
     """The joint map of all 19 joints, checked on construction (ValueError names the entry)."""
+
     protocol: int
     joints: tuple
 
@@ -33,8 +36,10 @@ class Calibration:
             raise ValueError(f"calibration needs {NJOINTS} joints, has {len(self.joints)}")
         for k, (j, name) in enumerate(zip(self.joints, names)):
             if j.name != name:
-                raise ValueError(f"joint {k} is {j.name!r}, expected {name!r} "
-                                 f"(the joints in the order {', '.join(names)})")
+                raise ValueError(
+                    f"joint {k} is {j.name!r}, expected {name!r} "
+                    f"(the joints in the order {', '.join(names)})"
+                )
             _check_joint(j, self.table)
         ids = [j.servo_id for j in self.joints]
         if len(set(ids)) != len(ids):
@@ -83,8 +88,9 @@ class Calibration:
     def save(self, path):
         """Write the map as JSON (load() reads it back)."""
         with open(path, "w") as f:
-            json.dump({"protocol": self.protocol, "joints": [asdict(j) for j in self.joints]},
-                      f, indent=1)
+            json.dump(
+                {"protocol": self.protocol, "joints": [asdict(j) for j in self.joints]}, f, indent=1
+            )
 
     @classmethod
     def load(cls, path):
@@ -99,8 +105,7 @@ class Calibration:
         try:
             return cls(d["protocol"], tuple(Joint(**j) for j in d["joints"]))
         except (KeyError, TypeError, AttributeError) as e:
-            raise ValueError(f"{path}: not a calibration file ({type(e).__name__}: {e})") \
-                from None
+            raise ValueError(f"{path}: not a calibration file ({type(e).__name__}: {e})") from None
         except ValueError as e:
             raise ValueError(f"{path}: {e}") from None
 
@@ -108,8 +113,9 @@ class Calibration:
 def _check_joint(j, tab):
     for field in ("servo_id", "zero", "sign"):
         if type(getattr(j, field)) is not int:
-            raise ValueError(f"joint {j.name}: {field} must be an integer, "
-                             f"not {getattr(j, field)!r}")
+            raise ValueError(
+                f"joint {j.name}: {field} must be an integer, not {getattr(j, field)!r}"
+            )
     for field in ("lo", "hi"):
         v = getattr(j, field)
         if type(v) not in (int, float) or not math.isfinite(v):
@@ -119,8 +125,10 @@ def _check_joint(j, tab):
     if not j.lo <= j.hi:
         raise ValueError(f"joint {j.name}: limits inverted (lo {j.lo} > hi {j.hi})")
     if not 0 <= j.servo_id <= 252 or j.servo_id == tables.NODE_ID:
-        raise ValueError(f"joint {j.name}: servo ID {j.servo_id} must be in 0..252 and not "
-                         f"{tables.NODE_ID} (the foot-sensor node)")
+        raise ValueError(
+            f"joint {j.name}: servo ID {j.servo_id} must be in 0..252 and not "
+            f"{tables.NODE_ID} (the foot-sensor node)"
+        )
     if not 0 <= j.zero <= tab.ticks:
         raise ValueError(f"joint {j.name}: zero {j.zero} outside the servo's 0..{tab.ticks}")
 
@@ -137,7 +145,10 @@ def default(protocol, params=None):
     lims = [(p.tc_min, p.tc_max), (p.ctr_min, p.ctr_max), (p.fti_min, p.fti_max)]
     centre = tables.TABLES[protocol].centre
     names = joint_names()
-    joints = [Joint(names[3 * i + j], 3 * i + j + 1, centre, 1, *lims[j])
-              for i in range(len(LEGS)) for j in range(3)]
+    joints = [
+        Joint(names[3 * i + j], 3 * i + j + 1, centre, 1, *lims[j])
+        for i in range(len(LEGS))
+        for j in range(3)
+    ]
     joints.append(Joint(names[-1], 19, centre, 1, -0.5, 0.5))
     return Calibration(protocol, tuple(joints))

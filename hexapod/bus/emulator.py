@@ -7,6 +7,7 @@ dropped or corrupted replies, missing IDs, servo error bits, an unplugged adapte
 input never kills it: each packet is served on its own, a malformed request gets the
 protocol's error status, and a packet cut short by silence is dropped (the gap rule).
 """
+
 import math
 import os
 import random
@@ -22,26 +23,33 @@ from . import tables
 SERVO_IDS = tuple(range(1, 20))
 GAP_S = 0.01  # a packet whose bytes are this far apart is dropped (see docs/bus.md)
 # parameter bytes a READ / WRITE / REG_WRITE needs at least (address, length or data)
-MIN_PARAMS = {1: {dxl.READ: 2, dxl.WRITE: 2, dxl.REG_WRITE: 2},
-              2: {dxl.READ: 4, dxl.WRITE: 3, dxl.REG_WRITE: 3}}
+MIN_PARAMS = {
+    1: {dxl.READ: 2, dxl.WRITE: 2, dxl.REG_WRITE: 2},
+    2: {dxl.READ: 4, dxl.WRITE: 3, dxl.REG_WRITE: 3},
+}
 
 
 @dataclass
 class Faults:
     """Faults to inject into the emulated bus (set or change them while it serves)."""
-    drop_rate: float = 0.0        # probability that a reply is not sent
-    corrupt_rate: float = 0.0     # probability that one byte of a reply is flipped
-    drop_next: int = 0            # the next n replies are not sent
-    corrupt_next: int = 0         # the next n replies get a wrong checksum
-    missing: set = field(default_factory=set)   # IDs that do not answer at all
+
+    drop_rate: float = 0.0  # probability that a reply is not sent
+    corrupt_rate: float = 0.0  # probability that one byte of a reply is flipped
+    drop_next: int = 0  # the next n replies are not sent
+    corrupt_next: int = 0  # the next n replies get a wrong checksum
+    missing: set = field(default_factory=set)  # IDs that do not answer at all
     errors: dict = field(default_factory=dict)  # ID -> P1 error bits / P2 hardware bits
     seed: int = 0
 
 
 # a walk's faults as plain data (hexapod.walks.Walk.faults, `--fault KIND[=VALUE]`)
-FAULTS = {"drop": "replies dropped at this rate", "corrupt": "replies corrupted at this rate",
-          "missing": "this servo ID never answers", "overheat": "this servo reports overheating",
-          "node-silent": "the foot-sensor node never answers"}
+FAULTS = {
+    "drop": "replies dropped at this rate",
+    "corrupt": "replies corrupted at this rate",
+    "missing": "this servo ID never answers",
+    "overheat": "this servo reports overheating",
+    "node-silent": "the foot-sensor node never answers",
+}
 
 
 def fault_set(spec):
@@ -60,9 +68,46 @@ def fault_set(spec):
         bad = [i for i in spec.get(kind, ()) if i not in SERVO_IDS]
         if bad:
             raise ValueError(f"fault {kind}={bad[0]} is out of range: a servo ID 1..19")
-    missing = set(spec.get("missing", ())) | ({tables.NODE_ID} if spec.get("node-silent") else set())
-    return Faults(drop_rate=spec.get("drop", 0.0), corrupt_rate=spec.get("corrupt", 0.0),
-                  missing=missing, errors={int(i): 1 << 2 for i in spec.get("overheat", ())})
+    missing = set(spec.get("missing", ())) | (
+        {tables.NODE_ID} if spec.get("node-silent") else set()
+    )
+    return Faults(
+        drop_rate=spec.get("drop", 0.0),
+        corrupt_rate=spec.get("corrupt", 0.0),
+        missing=missing,
+        errors={int(i): 1 << 2 for i in spec.get("overheat", ())},
+    )
+
+
+def faults_from_text(items):
+    """Plain-data faults from "KIND[=VALUE]" strings (`--fault`): drop=RATE,
+    corrupt=RATE, missing=ID, overheat=ID (repeatable), node-silent; None for none.
+    ValueError naming a malformed item or a value out of range."""
+    out: dict = {}
+    for item in items:
+        kind, _, value = item.partition("=")
+        try:
+            if kind in ("drop", "corrupt") and value:
+                out[kind] = float(value)
+            elif kind in ("missing", "overheat") and value:
+                out.setdefault(kind, []).append(int(value))
+            elif kind == "node-silent" and not value:
+                out[kind] = True
+            else:
+                raise ValueError
+        except ValueError:
+            forms = {
+                "drop": "drop=RATE",
+                "corrupt": "corrupt=RATE",
+                "missing": "missing=ID",
+                "overheat": "overheat=ID",
+            }
+            raise ValueError(
+                f"--fault {item}: one of " + ", ".join(forms.get(k, k) for k in FAULTS)
+            ) from None
+    if out:
+        fault_set(out)  # the ranges
+    return out or None
 
 
 class Device:
@@ -74,11 +119,12 @@ class Device:
         self.pending = None  # REG_WRITE
 
     def get(self, item):
-        return int.from_bytes(self.table[item.addr:item.addr + item.size], "little")
+        return int.from_bytes(self.table[item.addr : item.addr + item.size], "little")
 
     def set(self, item, value):
-        self.table[item.addr:item.addr + item.size] = int(value).to_bytes(item.size, "little",
-                                                                          signed=value < 0)
+        self.table[item.addr : item.addr + item.size] = int(value).to_bytes(
+            item.size, "little", signed=value < 0
+        )
 
     def update(self, now):
         """Advance internal state to `now`."""
@@ -92,6 +138,7 @@ class Device:
 
 class Servo(Device):
     """An RX-28 (P1) or XM430 (P2) with a first-order position response."""
+
     TAU = 0.03  # s, first-order response of the position loop
 
     def __init__(self, ident, spec):
@@ -128,14 +175,17 @@ class Servo(Device):
                 if dt <= 0:
                     break
             load = max(-1023, min(1023, int(4 * (goal - self.pos))))
-            self.set(s.present_load, (load if load >= 0 else 1024 - load)
-                     if s.protocol == 1 else (load & 0xFFFF))
+            self.set(
+                s.present_load,
+                (load if load >= 0 else 1024 - load) if s.protocol == 1 else (load & 0xFFFF),
+            )
         self.set(s.present_position, max(0, int(round(self.pos))))
 
     def writable(self, addr, n):
         eeprom_end = 24 if self.spec.protocol == 1 else 64
-        return addr + n <= self.spec.size and (addr >= eeprom_end
-                                               or not self.get(self.spec.torque_enable))
+        return addr + n <= self.spec.size and (
+            addr >= eeprom_end or not self.get(self.spec.torque_enable)
+        )
 
     def after_write(self, addr, n):
         s = self.spec
@@ -152,6 +202,7 @@ class Servo(Device):
 
 class FootNode(Device):
     """The foot-sensor node (ID 100): six forces and the IMU, read-only."""
+
     def __init__(self):
         super().__init__(tables.NODE_ID, tables.NODE_SIZE)
         self.set(tables.NODE_MODEL_NUMBER, tables.NODE_MODEL)
@@ -165,7 +216,7 @@ class FootNode(Device):
 
     def sensors(self, forces, rpy):
         a = tables.NODE_SENSORS.addr
-        self.table[a:a + tables.NODE_SENSORS.size] = tables.encode_sensors(forces, rpy)
+        self.table[a : a + tables.NODE_SENSORS.size] = tables.encode_sensors(forces, rpy)
 
     def update(self, now):
         if self.source is not None:
@@ -180,6 +231,7 @@ def _fine_timer_slack():
     most of a paced reply's error; ask for 1 us. Harmless where it is not supported."""
     try:
         import ctypes
+
         ctypes.CDLL(None).prctl(29, 1000, 0, 0, 0)  # PR_SET_TIMERSLACK, ns
     except (OSError, AttributeError):
         pass
@@ -188,8 +240,17 @@ def _fine_timer_slack():
 class Emulator:
     """The virtual bus. start() serves in a thread; serve() in the calling thread."""
 
-    def __init__(self, protocol=1, baud=1_000_000, pace=False, faults=None, ids=SERVO_IDS,
-                 echo=False, link=None, gap_s=GAP_S):
+    def __init__(
+        self,
+        protocol=1,
+        baud=1_000_000,
+        pace=False,
+        faults=None,
+        ids=SERVO_IDS,
+        echo=False,
+        link=None,
+        gap_s=GAP_S,
+    ):
         if protocol not in (1, 2):
             raise ValueError("protocol must be 1 or 2")
         self.protocol, self.baud, self.pace = protocol, baud, pace
@@ -202,8 +263,17 @@ class Emulator:
         self.devices[tables.NODE_ID] = self.node
         self.link = link  # a symlink to the port, kept pointing at it across unplug()
         self.gap_us = int(gap_s * 1e6)
-        self.stats = {"packets": 0, "replies": 0, "dropped": 0, "corrupted": 0, "errors": 0,
-                      "malformed": 0, "unplugged": 0, "bytes_in": 0, "bytes_out": 0}
+        self.stats = {
+            "packets": 0,
+            "replies": 0,
+            "dropped": 0,
+            "corrupted": 0,
+            "errors": 0,
+            "malformed": 0,
+            "unplugged": 0,
+            "bytes_in": 0,
+            "bytes_out": 0,
+        }
         self.wire_free = 0.0
         self._stop = threading.Event()
         self._thread = None
@@ -309,7 +379,9 @@ class Emulator:
         elif self.rng.random() < f.corrupt_rate:  # anywhere, header and length included
             pkt[self.rng.randrange(2, len(pkt))] ^= 1 << self.rng.randrange(8)
             self.stats["corrupted"] += 1
-        delay = dev.get(dev.spec.return_delay if isinstance(dev, Servo) else tables.NODE_RETURN_DELAY)
+        delay = dev.get(
+            dev.spec.return_delay if isinstance(dev, Servo) else tables.NODE_RETURN_DELAY
+        )
         if self.pace:  # the reply starts when the request is in plus the return delay
             self.wire_free += 2e-6 * delay + self.wire(len(pkt))
             wait = self.wire_free - time.monotonic()
@@ -322,8 +394,11 @@ class Emulator:
         self.stats["bytes_out"] += len(pkt)
 
     def status_level(self, dev):
-        item = dev.spec.status_return_level if isinstance(dev, Servo) else \
-            tables.NODE_STATUS_RETURN_LEVEL
+        item = (
+            dev.spec.status_return_level
+            if isinstance(dev, Servo)
+            else tables.NODE_STATUS_RETURN_LEVEL
+        )
         return dev.get(item)
 
     def err_of(self, dev, code=0):
@@ -337,8 +412,11 @@ class Emulator:
 
     def reply(self, dev, inst, params=b"", code=0):
         level = self.status_level(dev)
-        if inst == dxl.PING or (inst in (dxl.READ, dxl.SYNC_READ, dxl.BULK_READ) and level >= 1) \
-                or level >= 2:
+        if (
+            inst == dxl.PING
+            or (inst in (dxl.READ, dxl.SYNC_READ, dxl.BULK_READ) and level >= 1)
+            or level >= 2
+        ):
             self.send(dev, self.err_of(dev, code), params)
 
     def handle(self, pkt, now):
@@ -376,7 +454,7 @@ class Emulator:
             if addr + n > len(dev.table):
                 self.reply(dev, inst, code=range_err)
             else:
-                self.reply(dev, inst, bytes(dev.table[addr:addr + n]))
+                self.reply(dev, inst, bytes(dev.table[addr : addr + n]))
         elif inst in (dxl.WRITE, dxl.REG_WRITE):
             addr, k = field(0)
             data = p[k:]
@@ -402,7 +480,7 @@ class Emulator:
             self.reply(dev, inst, code=2 if P2 else 1 << 6)  # instruction error
 
     def apply(self, dev, addr, data):
-        dev.table[addr:addr + len(data)] = data
+        dev.table[addr : addr + len(data)] = data
         if isinstance(dev, Servo):
             dev.after_write(addr, len(data))
             new_id = dev.get(dev.spec.id)
@@ -426,7 +504,7 @@ class Emulator:
                 dev = self.devices.get(p[k])
                 if dev is not None and dev.writable(addr, n):
                     dev.update(now)
-                    self.apply(dev, addr, p[k + 1:k + 1 + n])
+                    self.apply(dev, addr, p[k + 1 : k + 1 + n])
                 k += 1 + n
         elif inst == dxl.BULK_WRITE and P2:
             k = 0
@@ -434,7 +512,7 @@ class Emulator:
                 dev = self.devices.get(p[k])
                 addr, n = p[k + 1] | p[k + 2] << 8, p[k + 3] | p[k + 4] << 8
                 if dev is not None and dev.writable(addr, n):
-                    self.apply(dev, addr, p[k + 5:k + 5 + n])
+                    self.apply(dev, addr, p[k + 5 : k + 5 + n])
                 k += 5 + n
         elif inst == dxl.SYNC_READ and P2:
             addr, n = p[0] | p[1] << 8, p[2] | p[3] << 8
@@ -442,8 +520,10 @@ class Emulator:
                 self.read_for(ident, addr, n, now)
         elif inst == dxl.BULK_READ:
             if P2:
-                entries = [(p[k], p[k + 1] | p[k + 2] << 8, p[k + 3] | p[k + 4] << 8)
-                           for k in range(0, len(p) - 4, 5)]
+                entries = [
+                    (p[k], p[k + 1] | p[k + 2] << 8, p[k + 3] | p[k + 4] << 8)
+                    for k in range(0, len(p) - 4, 5)
+                ]
             else:
                 entries = [(p[k + 1], p[k + 2], p[k]) for k in range(1, len(p) - 2, 3)]
             for ident, addr, n in entries:
@@ -467,7 +547,7 @@ class Emulator:
         if dev is None or addr + n > len(dev.table):
             return
         dev.update(now)
-        self.reply(dev, dxl.READ, bytes(dev.table[addr:addr + n]))
+        self.reply(dev, dxl.READ, bytes(dev.table[addr : addr + n]))
 
 
 class EmulatorProcess:
@@ -478,12 +558,26 @@ class EmulatorProcess:
         """args: more `hexapod emulate` options (["--sim", "--terrain", "rough"])."""
         import subprocess
         import sys
-        cmd = [sys.executable, "-m", "hexapod.cli", "emulate", "--protocol", str(protocol),
-               "--baud", str(baud)] + (["--pace"] if pace else []) + (
-            ["--link", str(link)] if link else []) + list(args)
+
+        cmd = (
+            [
+                sys.executable,
+                "-m",
+                "hexapod.cli",
+                "emulate",
+                "--protocol",
+                str(protocol),
+                "--baud",
+                str(baud),
+            ]
+            + (["--pace"] if pace else [])
+            + (["--link", str(link)] if link else [])
+            + list(args)
+        )
         self.protocol = protocol
-        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-                                     text=True)
+        self.proc = subprocess.Popen(
+            cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True
+        )
         assert self.proc.stdout is not None  # stdout=PIPE
         self.path = self.proc.stdout.readline().strip()
         if not (self.path and os.path.exists(self.path)):
@@ -493,6 +587,7 @@ class EmulatorProcess:
     def unplug(self):
         """The adapter out and back in 0.3 s (the port is then reached by the link)."""
         import signal
+
         self.proc.send_signal(signal.SIGUSR1)
 
     def stop(self):

@@ -6,14 +6,15 @@ a bounded number of times, then raises. Servo error bits raise ServoError with n
 A port that goes away (adapter unplugged) raises BusClosed from every call; reopen()
 tries the same path again (an adapter that comes back under the same name).
 """
+
 from __future__ import annotations
 
 import math
 import os
-from collections.abc import Iterator
 import select
 import termios
 import time
+from collections.abc import Iterator
 
 import serial
 
@@ -27,11 +28,13 @@ class BusError(Exception):
 
 class BusTimeout(BusError):
     """No reply within the timeout, after every retry."""
+
     pass
 
 
 class BusChecksumError(BusError):
     """Replies came, but none with a good checksum / CRC."""
+
     pass
 
 
@@ -41,18 +44,28 @@ class BusClosed(BusError):
 
 class ServoError(BusError):
     """A servo answered with error bits set (names in .names, its reply in .data)."""
+
     def __init__(self, ident, protocol, err, data=b""):
         self.ident, self.err, self.data = ident, err, data
         self.names = tables.error_names(protocol, err)
-        super().__init__(f"servo {ident} reports {', '.join(self.names) or hex(err)} "
-                         f"(error byte 0x{err:02x})")
+        super().__init__(
+            f"servo {ident} reports {', '.join(self.names) or hex(err)} (error byte 0x{err:02x})"
+        )
 
 
 class ServoBus:
     """A Dynamixel bus master on one serial port (module docstring); a context manager."""
-    def __init__(self, port: str, baudrate: int = 1_000_000, protocol: int = 1,
-                 timeout: float = 0.02, retries: int = 2, echo: bool = False,
-                 status_return_level: int = 2):
+
+    def __init__(
+        self,
+        port: str,
+        baudrate: int = 1_000_000,
+        protocol: int = 1,
+        timeout: float = 0.02,
+        retries: int = 2,
+        echo: bool = False,
+        status_return_level: int = 2,
+    ):
         if protocol not in (1, 2):
             raise ValueError("protocol must be 1 or 2")
         if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
@@ -65,14 +78,14 @@ class ServoBus:
         self.ser = self._open()
         self.decoder = dxl.Decoder(protocol)
         self._early: list[dxl.Packet] = []  # replies that came with an adapter's echo
-        self._request: dxl.Packet | None = None  # our last request decoded: what an echo of it looks like
-        self.stats = {"sent": 0, "retries": 0, "timeouts": 0, "bad_crc": 0, "echoes": 0,
-                      "stray": 0}
+        self._request: dxl.Packet | None = (
+            None  # our last request decoded: what an echo of it looks like
+        )
+        self.stats = {"sent": 0, "retries": 0, "timeouts": 0, "bad_crc": 0, "echoes": 0, "stray": 0}
 
     def _open(self):
         try:
-            return serial.Serial(self.port, self.baudrate, timeout=self.timeout,
-                                 write_timeout=1.0)
+            return serial.Serial(self.port, self.baudrate, timeout=self.timeout, write_timeout=1.0)
         except (serial.SerialException, OSError, ValueError) as e:
             raise BusError(f"cannot open {self.port}: {e}") from None
 
@@ -95,13 +108,18 @@ class ServoBus:
                 return
             except BusError as e:
                 if time.monotonic() >= deadline:
-                    raise BusClosed(f"{self.port} is gone and did not come back within "
-                                    f"{wait_s:g} s ({e})") from None
+                    raise BusClosed(
+                        f"{self.port} is gone and did not come back within {wait_s:g} s ({e})"
+                    ) from None
                 time.sleep(0.05)
 
     def answers_writes(self, ident: int) -> bool:
         """Whether `ident` sends a status after a write (the foot-sensor node never does)."""
-        level = tables.NODE_STATUS_RETURN_DEFAULT if ident == tables.NODE_ID else self.status_return_level
+        level = (
+            tables.NODE_STATUS_RETURN_DEFAULT
+            if ident == tables.NODE_ID
+            else self.status_return_level
+        )
         return level >= 2
 
     def __enter__(self):
@@ -126,7 +144,7 @@ class ServoBus:
         view = memoryview(pkt)
         while view:
             try:
-                view = view[os.write(fd, view):]
+                view = view[os.write(fd, view) :]
             except BlockingIOError:
                 if not select.select([], [fd], [], 1.0)[1]:
                     raise BusTimeout("the port does not take data (1 s)") from None
@@ -190,6 +208,7 @@ class ServoBus:
                     else:
                         self.stats["stray"] += 1
             return not want - set(got)
+
         pending, self._early = self._early, []
         if not take(pending):
             for chunk in self._chunks(time.monotonic() + self.timeout):
@@ -213,11 +232,14 @@ class ServoBus:
         else:
             missing = sorted(set(ids) - set(got))
             if bad:
-                raise BusChecksumError(f"corrupted reply from servo(s) {missing} "
-                                       f"after {self.retries + 1} attempts")
+                raise BusChecksumError(
+                    f"corrupted reply from servo(s) {missing} after {self.retries + 1} attempts"
+                )
             self.stats["timeouts"] += 1
-            raise BusTimeout(f"no reply from servo(s) {missing} within {self.timeout * 1000:.0f}"
-                             f" ms ({self.retries + 1} attempts)")
+            raise BusTimeout(
+                f"no reply from servo(s) {missing} within {self.timeout * 1000:.0f}"
+                f" ms ({self.retries + 1} attempts)"
+            )
         for ident in ids:
             err = got[ident].inst if self.protocol == 1 else got[ident].error
             if err:
@@ -247,8 +269,7 @@ class ServoBus:
 
     def read(self, ident: int, addr: int, length: int) -> bytes:
         """`length` bytes of servo `ident`'s control table at `addr`."""
-        pkt = self.transact(dxl.read(self.protocol, ident, addr, length), [ident],
-                            length)[ident]
+        pkt = self.transact(dxl.read(self.protocol, ident, addr, length), [ident], length)[ident]
         if len(pkt.params) != length:
             raise BusError(f"servo {ident} sent {len(pkt.params)} bytes, asked for {length}")
         return pkt.params
@@ -273,13 +294,19 @@ class ServoBus:
     def sync_write(self, addr: int, length: int, values: dict[int, bytes]) -> None:
         """values: {id: bytes of `length`}; one packet, no reply."""
         ids = list(values)
-        self._send(dxl.sync_write(self.protocol, addr, length, ids,
-                                  b"".join(bytes(values[i]) for i in ids)))
+        self._send(
+            dxl.sync_write(
+                self.protocol, addr, length, ids, b"".join(bytes(values[i]) for i in ids)
+            )
+        )
 
     def sync_write_int(self, item: tables.Item, values: dict[int, int]) -> None:
         """values: {id: int} for control-table item `item`; one packet, no reply."""
-        self.sync_write(item.addr, item.size,
-                        {i: int(v).to_bytes(item.size, "little") for i, v in values.items()})
+        self.sync_write(
+            item.addr,
+            item.size,
+            {i: int(v).to_bytes(item.size, "little") for i, v in values.items()},
+        )
 
     def sync_read(self, addr: int, length: int, ids) -> dict[int, bytes]:
         """{id: bytes} of `length` at `addr` from each of ids (Protocol 2.0)."""

@@ -3,6 +3,7 @@ all goals, one READ of the foot-sensor node, one servo's state read round-robin;
 wait for the next tick. check() finds who answers, start() ramps the torque up, close()
 turns every servo off and reads back that it is (on a lost port, after opening it again
 where it comes back)."""
+
 from __future__ import annotations
 
 import time
@@ -11,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import dxl
-from ..robot import Robot, Sensors
 from ..params import NJOINTS, Params
+from ..robot import Robot, Sensors
 from . import tables
 from .master import BusClosed, BusError, ServoError
 
@@ -20,10 +21,11 @@ from .master import BusClosed, BusError, ServoError
 @dataclass
 class TorqueReport:
     """What close() could verify: servos read back with torque off / still on / not read."""
+
     off: list
     on: list
     unknown: list
-    error: str = ""   # why some could not be read (a lost port), or ""
+    error: str = ""  # why some could not be read (a lost port), or ""
 
     @property
     def safe(self):
@@ -43,6 +45,7 @@ class TorqueReport:
 
 class BusRobot(Robot):
     """The robot backend over a ServoBus and a joint map (module docstring)."""
+
     def __init__(self, bus, calibration, params=None, realtime=True):
         if bus.protocol != calibration.protocol:
             raise ValueError("bus and calibration speak different protocols")
@@ -52,12 +55,12 @@ class BusRobot(Robot):
         self.realtime = realtime
         self.tab = calibration.table
         self.ids = [j.servo_id for j in calibration.joints]
-        self.joints = np.full(NJOINTS, np.nan)     # last measured, round-robin
+        self.joints = np.full(NJOINTS, np.nan)  # last measured, round-robin
         self.forces = np.full(6, np.nan)
         self.rpy = np.zeros(3)
-        self.faults = {}                           # servo id -> last error names
+        self.faults = {}  # servo id -> last error names
         self.clamped = 0
-        self.reads = self.read_failures = 0        # round-robin servo reads
+        self.reads = self.read_failures = 0  # round-robin servo reads
         self._rr = 0
         self._next = time.monotonic()
 
@@ -81,8 +84,9 @@ class BusRobot(Robot):
         self.bus.sync_write_int(tab.torque_enable, dict.fromkeys(self.ids, 1))
         steps = max(1, int(ramp_s / 0.05))
         for k in range(1, steps + 1):
-            self.bus.sync_write_int(tab.torque_limit,
-                                    dict.fromkeys(self.ids, tab.torque_max * k // steps))
+            self.bus.sync_write_int(
+                tab.torque_limit, dict.fromkeys(self.ids, tab.torque_max * k // steps)
+            )
             time.sleep(ramp_s / steps)
         self._next = time.monotonic()
 
@@ -145,8 +149,9 @@ class BusRobot(Robot):
         rep = TorqueReport([], [], [])
         for ident in self.ids:
             try:
-                (rep.on if self.bus.read_int(ident, self.tab.torque_enable) else rep.off
-                 ).append(ident)
+                (rep.on if self.bus.read_int(ident, self.tab.torque_enable) else rep.off).append(
+                    ident
+                )
             except BusClosed:
                 raise
             except BusError:

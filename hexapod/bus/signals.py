@@ -1,7 +1,8 @@
 """Signals for anything that powers servos: SIGINT, SIGTERM and SIGHUP all end the run
 the same way (an exception in the main thread, so the torque-off in its `finally` runs),
-and once the clean-up has begun, further signals are ignored: none can interrupt it (a second Ctrl-C,
-a service manager's repeated SIGTERM)."""
+and once the clean-up has begun, further signals are ignored: none can interrupt it (a
+second Ctrl-C, a service manager's repeated SIGTERM)."""
+
 import signal
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)

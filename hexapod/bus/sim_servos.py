@@ -13,12 +13,13 @@ byte goes out as 0xFD 0xFD, and a READ or PING that gets no intact reply (a miss
 device, a dropped or corrupted reply) is followed by 0xFD 0x00, "silent past the
 timeout": the firmware's reply timeout without a clock, so the walk repeats to the bit.
 """
+
 import numpy as np
 
 from .. import dxl
 from ..params import NJOINTS
-from .calibration import default as default_calibration
 from . import tables
+from .calibration import default as default_calibration
 from .emulator import SERVO_IDS, Device, Emulator, Servo
 
 FIL_ESCAPE = b"\xfd"  # the mps2 board's FIL wire (firmware/boards/mps2_an385/board.c)
@@ -71,7 +72,7 @@ class SimServos(Emulator):
         lost = self.stats["replies"] == replies or self.stats["corrupted"] > corrupted
         if pkt.inst == dxl.READ and pkt.id == tables.NODE_ID:
             a, n = tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size
-            self.node_reads.append(None if lost else bytes(self.node.table[a:a + n]))
+            self.node_reads.append(None if lost else bytes(self.node.table[a : a + n]))
         if self.fil and pkt.inst in (dxl.READ, dxl.PING) and pkt.id != dxl.BROADCAST and lost:
             super().write_wire(FIL_ESCAPE + b"\x00")
 
@@ -89,8 +90,9 @@ class SimServos(Emulator):
         ticks = [self.devices[j.servo_id].get(tab.goal_position) for j in self.cal.joints]
         self.goals.append(ticks)
         q = np.array([self.cal.rad_of(j, t) for j, t in zip(self.cal.joints, ticks)])
-        limp = np.array([not self.devices[j.servo_id].get(tab.torque_enable)
-                         for j in self.cal.joints])
+        limp = np.array(
+            [not self.devices[j.servo_id].get(tab.torque_enable) for j in self.cal.joints]
+        )
         for i in np.flatnonzero(limp != self._limp):
             r.set_torque(int(i), not limp[i])
         self._limp = limp

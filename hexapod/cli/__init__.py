@@ -10,6 +10,7 @@ servo bus and its firmware.
 Every argument and input file is checked before any work starts; a bad one ends the
 command with one line naming it and exit status 2. Other failures print one line and
 exit 1; --debug (or HEXAPOD_DEBUG=1) shows the traceback instead."""
+
 import os
 import sys
 from importlib import import_module
@@ -18,21 +19,30 @@ from ._args import DefaultsHelpFormatter, OneLineErrorParser, UsageError, stderr
 
 # command -> its module in this package (each: add_parser(sub), one cmd_* function per
 # command). A module imports the library only when its command runs, so --help is cheap.
-COMMANDS = {"gaits": "gaits", "walk": "walk", "replay": "replay",
-            "experiment": "experiment", "sweep": "sweep", "emulate": "emulate",
-            "bus": "bus", "bench": "bench", "firmware": "firmware"}
+COMMANDS = {
+    "gaits": "gaits",
+    "walk": "walk",
+    "replay": "replay",
+    "experiment": "experiment",
+    "sweep": "sweep",
+    "emulate": "emulate",
+    "bus": "bus",
+    "bench": "bench",
+    "firmware": "firmware",
+}
 
 
 def build_parser():
     from .. import __version__
 
-    ap = OneLineErrorParser(prog="hexapod", description=__doc__,
-                            formatter_class=DefaultsHelpFormatter)
+    ap = OneLineErrorParser(
+        prog="hexapod", description=__doc__, formatter_class=DefaultsHelpFormatter
+    )
     ap.add_argument("--version", action="version", version=f"hexapod {__version__}")
-    ap.add_argument("--debug", action="store_true",
-                    help="show tracebacks (also HEXAPOD_DEBUG=1)")
-    sub = ap.add_subparsers(dest="cmd", required=True, parser_class=OneLineErrorParser,
-                            metavar="COMMAND")
+    ap.add_argument("--debug", action="store_true", help="show tracebacks (also HEXAPOD_DEBUG=1)")
+    sub = ap.add_subparsers(
+        dest="cmd", required=True, parser_class=OneLineErrorParser, metavar="COMMAND"
+    )
     for module in COMMANDS.values():
         import_module(f".{module}", __name__).add_parser(sub)
     return ap

@@ -1,4 +1,5 @@
 """python -m hexapod.cli: the `hexapod` command."""
+
 import sys
 
 from . import main

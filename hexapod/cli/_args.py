@@ -1,6 +1,7 @@
 """What every command shares: one-line usage errors, bounded numbers, the output
 directory made before any work, the parser and help formatter, shared option groups, and
 the one JSON shape of --json (docs/cli.md)."""
+
 import argparse
 import json
 import math
@@ -29,18 +30,29 @@ def bounded_number(lo=None, hi=None, integer=False, lo_open=False):
     with lo_open), with an error that names the range."""
     kind = "an integer" if integer else "a number"
     f = "{:d}".format if integer else "{:g}".format
-    rng = (f" in {'(' if lo_open else '['}{f(lo)}, {f(hi)}]" if lo is not None and hi is not None
-           else f" > {f(lo)}" if lo_open else f" >= {f(lo)}" if lo is not None else "")
+    rng = (
+        f" in {'(' if lo_open else '['}{f(lo)}, {f(hi)}]"
+        if lo is not None and hi is not None
+        else f" > {f(lo)}"
+        if lo_open
+        else f" >= {f(lo)}"
+        if lo is not None
+        else ""
+    )
 
     def parse(text):
         try:
             v = int(text) if integer else float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{text!r} is not {kind}{rng}") from None
-        if not math.isfinite(v) or (lo is not None and (v <= lo if lo_open else v < lo)) \
-                or (hi is not None and v > hi):
+        if (
+            not math.isfinite(v)
+            or (lo is not None and (v <= lo if lo_open else v < lo))
+            or (hi is not None and v > hi)
+        ):
             raise argparse.ArgumentTypeError(f"{text} is out of range: {kind}{rng}")
         return v
+
     return parse
 
 
@@ -66,8 +78,13 @@ def emit_json(command, settings, results):
     """Print the one JSON shape of every --json output (docs/cli.md)."""
     from .. import __version__
     from ..loop import jsonable
-    print(json.dumps({"command": command, "version": __version__, "settings": settings,
-                      "results": results}, default=jsonable))
+
+    print(
+        json.dumps(
+            {"command": command, "version": __version__, "settings": settings, "results": results},
+            default=jsonable,
+        )
+    )
 
 
 class OneLineErrorParser(argparse.ArgumentParser):
@@ -84,25 +101,34 @@ class DefaultsHelpFormatter(argparse.RawDescriptionHelpFormatter):
 
     def _get_help_string(self, action):
         h = action.help or ""
-        if action.default not in (None, False, argparse.SUPPRESS) and "%(default)" not in h \
-                and action.option_strings:
+        if (
+            action.default not in (None, False, argparse.SUPPRESS)
+            and "%(default)" not in h
+            and action.option_strings
+        ):
             h += " (default: %(default)s)"
         return h
 
 
 def add_command(sub, name, help, func):
     """A subcommand parser whose description is its help as a sentence."""
-    sp = sub.add_parser(name, help=help, description=help[0].upper() + help[1:] + ".",
-                        formatter_class=DefaultsHelpFormatter)
+    sp = sub.add_parser(
+        name,
+        help=help,
+        description=help[0].upper() + help[1:] + ".",
+        formatter_class=DefaultsHelpFormatter,
+    )
     sp.set_defaults(func=func)
     return sp
 
 
-def gait_args(sp, help="the gait, by name (4 tripod, 5 tetrapod, 6 transition, 8 wave-fast, "
-                       "9 wave-slow)"):
+def gait_args(
+    sp, help="the gait, by name (4 tripod, 5 tetrapod, 6 transition, 8 wave-fast, 9 wave-slow)"
+):
     sp.add_argument("--gait", choices=sorted(GAITS), default="tripod", help=help)
-    sp.add_argument("--period", type=period_number, metavar="P",
-                    help="the CPG period 1..12 instead of --gait")
+    sp.add_argument(
+        "--period", type=period_number, metavar="P", help="the CPG period 1..12 instead of --gait"
+    )
 
 
 def period_of(args):
@@ -110,33 +136,67 @@ def period_of(args):
     return args.period if args.period is not None else GAITS[args.gait]
 
 
+def terrain_args(sp, prefix=""):
+    """--terrain and --seed; `prefix` says when they apply."""
+    sp.add_argument(
+        "--terrain",
+        choices=["flat", "rough", "smooth"],
+        default="flat",
+        help=prefix + "flat ground; rough: 10 cm blocks 0-3.5 cm high (seeded); smooth: "
+        "heights 0-3.5 cm at 10 cm grid points, linear between (seeded)",
+    )
+    sp.add_argument(
+        "--seed",
+        type=bounded_number(0, 2**32 - 1, integer=True),
+        default=0,
+        help=prefix + "the rough or smooth terrain's seed",
+    )
+
+
 def json_arg(sp):
-    sp.add_argument("--json", action="store_true",
-                    help="print {command, version, settings, results} as one JSON "
-                         "object instead of the text report (docs/cli.md)")
+    sp.add_argument(
+        "--json",
+        action="store_true",
+        help="print {command, version, settings, results} as one JSON "
+        "object instead of the text report (docs/cli.md)",
+    )
 
 
 def body_args(sp):
-    sp.add_argument("--heading-hold", action="store_true",
-                    help="hold the heading from the IMU through the yaw-rate command "
-                         "(ours, beyond the paper: docs/spec.md section 11)")
-    sp.add_argument("--level", action="store_true",
-                    help="level the body from the IMU's roll and pitch, through the "
-                         "stance legs' heights (ours: docs/spec.md section 11)")
+    sp.add_argument(
+        "--heading-hold",
+        action="store_true",
+        help="hold the heading from the IMU through the yaw-rate command "
+        "(ours, beyond the paper: docs/spec.md section 11)",
+    )
+    sp.add_argument(
+        "--level",
+        action="store_true",
+        help="level the body from the IMU's roll and pitch, through the "
+        "stance legs' heights (ours: docs/spec.md section 11)",
+    )
 
 
 def engine_args(sp):
     where = sp.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=bounded_number(1, 1024, integer=True), metavar="N",
-                       help="local worker processes (default: one per core)")
-    where.add_argument("--scheduler", metavar="ADDRESS",
-                       help="a running Dask scheduler, e.g. tcp://host:8786 (workers "
-                            "started with `dask worker ADDRESS --nthreads 1`)")
+    where.add_argument(
+        "--workers",
+        type=bounded_number(1, 1024, integer=True),
+        metavar="N",
+        help="local worker processes (default: one per core)",
+    )
+    where.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="a running Dask scheduler, e.g. tcp://host:8786 (workers "
+        "started with `dask worker ADDRESS --nthreads 1`)",
+    )
 
 
 def engine_of(args):
     """The experiment engine of --workers or --scheduler (hexapod.experiments.engine)."""
     from ..experiments.engine import Engine
+
     return Engine(workers=args.workers, scheduler=args.scheduler)
 
 
@@ -145,5 +205,6 @@ def protocol_arg(sp, help="Dynamixel protocol 1 or 2"):
 
 
 def baud_arg(sp, help="bit rate"):
-    sp.add_argument("--baud", type=bounded_number(1200, 10_500_000, integer=True),
-                    default=1_000_000, help=help)
+    sp.add_argument(
+        "--baud", type=bounded_number(1200, 10_500_000, integer=True), default=1_000_000, help=help
+    )

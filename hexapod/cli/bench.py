@@ -1,28 +1,45 @@
 """`hexapod bench`: the controller on real servos (or the emulator) at 50 Hz, torque off
 and verified however it ends (the sequence is hexapod.bus.bench.run_bench)."""
-from ._args import (UsageError, add_command, bounded_number, gait_args, period_of,
-                    stderr_line)
+
+from ._args import UsageError, add_command, bounded_number, gait_args, period_of, stderr_line
 from .bus import open_bus, port_args
 
 
 def add_parser(sub):
-    bn = add_command(sub, "bench", "the controller on real servos (or the emulator) at 50 Hz; "
-                                   "torque off and verified however it ends", cmd_bench)
+    bn = add_command(
+        sub,
+        "bench",
+        "the controller on real servos (or the emulator) at 50 Hz; "
+        "torque off and verified however it ends",
+        cmd_bench,
+    )
     port_args(bn)
     gait_args(bn, help="the gait")
-    bn.add_argument("--seconds", type=bounded_number(0.0, 86400.0, lo_open=True), default=10.0,
-                    help="how long to walk, s")
-    bn.add_argument("--ramp", type=bounded_number(0.0, 60.0), default=1.0,
-                    help="s over which the torque limit rises from 0 at the start")
-    bn.add_argument("--calibration", metavar="FILE",
-                    help="the joint map, JSON (`hexapod bus calibration` writes one; "
-                         "default: IDs 1-19, centred)")
+    bn.add_argument(
+        "--seconds",
+        type=bounded_number(0.0, 86400.0, lo_open=True),
+        default=10.0,
+        help="how long to walk, s",
+    )
+    bn.add_argument(
+        "--ramp",
+        type=bounded_number(0.0, 60.0),
+        default=1.0,
+        help="s over which the torque limit rises from 0 at the start",
+    )
+    bn.add_argument(
+        "--calibration",
+        metavar="FILE",
+        help="the joint map, JSON (`hexapod bus calibration` writes one; "
+        "default: IDs 1-19, centred)",
+    )
 
 
 def load_calibration(path, protocol):
     """The joint map of --calibration (or the default one); UsageError for a bad file or
     one written for the other protocol."""
     from ..bus import calibration
+
     if not path:
         return calibration.default(protocol)
     try:
@@ -30,8 +47,10 @@ def load_calibration(path, protocol):
     except ValueError as e:
         raise UsageError(f"--calibration {e}") from None
     if cal.protocol != protocol:
-        raise UsageError(f"--calibration {path}: written for protocol {cal.protocol}, "
-                         f"the bus speaks --protocol {protocol}")
+        raise UsageError(
+            f"--calibration {path}: written for protocol {cal.protocol}, "
+            f"the bus speaks --protocol {protocol}"
+        )
     return cal
 
 
@@ -45,5 +64,4 @@ def cmd_bench(args):
     except BusError as e:
         stderr_line(f"error: {e}")
         return 1
-    return run_bench(bus, cal, period_of(args), args.seconds, args.ramp,
-                     say=stderr_line).exit_code
+    return run_bench(bus, cal, period_of(args), args.seconds, args.ramp, say=stderr_line).exit_code

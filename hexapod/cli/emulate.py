@@ -1,30 +1,39 @@
 """`hexapod emulate`: a virtual servo bus on a pseudo-terminal, plain or the simulated
 robot."""
+
 import os
 import sys
 
-from ._args import UsageError, add_command, baud_arg, bounded_number, protocol_arg
+from ._args import UsageError, add_command, baud_arg, protocol_arg, terrain_args
 
 
 def add_parser(sub):
-    em = add_command(sub, "emulate", "a virtual servo bus on a pseudo-terminal: 19 servos and "
-                                     "the foot-sensor node (prints the port's path)",
-                     cmd_emulate)
+    em = add_command(
+        sub,
+        "emulate",
+        "a virtual servo bus on a pseudo-terminal: 19 servos and "
+        "the foot-sensor node (prints the port's path)",
+        cmd_emulate,
+    )
     protocol_arg(em, "Dynamixel protocol: 1 (RX-28 servos) or 2 (XM430)")
     baud_arg(em, "the wire's bit rate (for --pace)")
-    em.add_argument("--pace", action="store_true",
-                    help="deliver each reply when a real wire would have")
-    em.add_argument("--sim", action="store_true",
-                    help="the servos are the simulated robot's joints and the node reports "
-                         "its forces and IMU; the simulation advances one control period "
-                         "per SYNC_WRITE of goal positions")
-    em.add_argument("--terrain", choices=["flat", "rough", "smooth"], default="flat",
-                    help="with --sim: the ground")
-    em.add_argument("--seed", type=bounded_number(0, 2**32 - 1, integer=True), default=0,
-                    help="with --sim: the rough or smooth terrain's seed")
-    em.add_argument("--link", metavar="PATH",
-                    help="also reach the port by this symlink, kept across an unplug "
-                         "(SIGUSR1), as udev's /dev/serial/by-id")
+    em.add_argument(
+        "--pace", action="store_true", help="deliver each reply when a real wire would have"
+    )
+    em.add_argument(
+        "--sim",
+        action="store_true",
+        help="the servos are the simulated robot's joints and the node reports "
+        "its forces and IMU; the simulation advances one control period "
+        "per SYNC_WRITE of goal positions",
+    )
+    terrain_args(em, "with --sim: ")
+    em.add_argument(
+        "--link",
+        metavar="PATH",
+        help="also reach the port by this symlink, kept across an unplug "
+        "(SIGUSR1), as udev's /dev/serial/by-id",
+    )
 
 
 def cmd_emulate(args):
@@ -41,19 +50,26 @@ def cmd_emulate(args):
         from ..bus.sim_servos import SimServos
         from ..params import Params
         from ..sim import SimRobot, Terrain
+
         robot = SimRobot(Params(), Terrain(args.terrain, args.seed))
-        em = sim = SimServos(robot, args.protocol, baud=args.baud, pace=args.pace,
-                             link=args.link)
+        em = sim = SimServos(robot, args.protocol, baud=args.baud, pace=args.pace, link=args.link)
     else:
         em = Emulator(args.protocol, args.baud, pace=args.pace, link=args.link)
     print(args.link or em.path, flush=True)
     kind = "RX-28, Protocol 1.0" if args.protocol == 1 else "XM430, Protocol 2.0"
     paced = ", paced" if args.pace else ""
-    what = (f"the simulated robot on {args.terrain} ground (19 servos, {kind}, in lockstep: "
-            "one control period per goal SYNC_WRITE) and its foot-sensor node"
-            if args.sim else f"19 servos ({kind}) and the foot-sensor node (ID 100)")
-    print(f"serving {what} at {args.baud} baud{paced} on {em.path}; SIGUSR1 unplugs and "
-          "replugs the adapter; Ctrl-C stops", file=sys.stderr, flush=True)
+    what = (
+        f"the simulated robot on {args.terrain} ground (19 servos, {kind}, in lockstep: "
+        "one control period per goal SYNC_WRITE) and its foot-sensor node"
+        if args.sim
+        else f"19 servos ({kind}) and the foot-sensor node (ID 100)"
+    )
+    print(
+        f"serving {what} at {args.baud} baud{paced} on {em.path}; SIGUSR1 unplugs and "
+        "replugs the adapter; Ctrl-C stops",
+        file=sys.stderr,
+        flush=True,
+    )
     unplug = threading.Event()
     signal.signal(signal.SIGUSR1, lambda *_: unplug.set())
     signal.signal(signal.SIGTERM, lambda *_: em.stop())
@@ -65,8 +81,11 @@ def cmd_emulate(args):
         em.stop()
         if robot is not None and sim is not None:
             start, end = sim.truth[0]["body"], sim.truth[-1]["body"]
-            print(f"simulated {sim.frames} control cycles ({sim.frames * robot.dt:.2f} s): body "
-                  f"from ({start[0]:+.3f}, {start[1]:+.3f}) to ({end[0]:+.3f}, {end[1]:+.3f}) m",
-                  file=sys.stderr, flush=True)
+            print(
+                f"simulated {sim.frames} control cycles ({sim.frames * robot.dt:.2f} s): body "
+                f"from ({start[0]:+.3f}, {start[1]:+.3f}) to ({end[0]:+.3f}, {end[1]:+.3f}) m",
+                file=sys.stderr,
+                flush=True,
+            )
             robot.close()
     return 0

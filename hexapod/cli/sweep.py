@@ -1,25 +1,54 @@
 """`hexapod sweep`: walks over a grid of settings on Dask, saved as they finish."""
+
 import os
 
-from ._args import (MAX_SECONDS, UsageError, add_command, body_args, bounded_number,
-                    emit_json, engine_args, engine_of, json_arg, out_dir)
+from ._args import (
+    MAX_SECONDS,
+    UsageError,
+    add_command,
+    body_args,
+    bounded_number,
+    emit_json,
+    engine_args,
+    engine_of,
+    json_arg,
+    out_dir,
+)
 
 
 def add_parser(sub):
-    sw = add_command(sub, "sweep", "walks over a grid of settings on Dask, each saved as it "
-                                   "finishes (a rerun resumes), with paired statistics",
-                     cmd_sweep)
-    sw.add_argument("--grid", action="append", required=True, metavar="KEY=V1,V2",
-                    help="a key and its values (integer ranges as A..B); repeat for more "
-                         "keys: every combination runs (docs/cli.md lists the keys)")
-    sw.add_argument("--seconds", type=bounded_number(2.0, MAX_SECONDS), default=20.0,
-                    help="length of each walk, s (unless a --grid seconds=... says)")
-    sw.add_argument("--out", default="out/sweep",
-                    help="directory for runs.jsonl, runs.csv, failed.jsonl, paired.png "
-                         "('' keeps nothing)")
-    sw.add_argument("--pair", metavar="KEY",
-                    help="per-seed differences of every metric between KEY's values (the "
-                         "first is the base), mean, bootstrap 95 %% interval, seeds improved")
+    sw = add_command(
+        sub,
+        "sweep",
+        "walks over a grid of settings on Dask, each saved as it "
+        "finishes (a rerun resumes), with paired statistics",
+        cmd_sweep,
+    )
+    sw.add_argument(
+        "--grid",
+        action="append",
+        required=True,
+        metavar="KEY=V1,V2",
+        help="a key and its values (integer ranges as A..B); repeat for more "
+        "keys: every combination runs (docs/cli.md lists the keys)",
+    )
+    sw.add_argument(
+        "--seconds",
+        type=bounded_number(2.0, MAX_SECONDS),
+        default=20.0,
+        help="length of each walk, s (unless a --grid seconds=... says)",
+    )
+    sw.add_argument(
+        "--out",
+        default="out/sweep",
+        help="directory for runs.jsonl, runs.csv, failed.jsonl, paired.png ('' keeps nothing)",
+    )
+    sw.add_argument(
+        "--pair",
+        metavar="KEY",
+        help="per-seed differences of every metric between KEY's values (the "
+        "first is the base), mean, bootstrap 95 %% interval, seeds improved",
+    )
     body_args(sw)
     engine_args(sw)
     json_arg(sw)
@@ -35,8 +64,9 @@ def cmd_sweep(args):
         fixed = {"seconds": args.seconds}
         for flag, key in ((args.heading_hold, "heading_hold"), (args.level, "level")):
             if flag and key in grid:
-                raise ValueError(f"--{key.replace('_', '-')} and --grid {key}=...: one or "
-                                 "the other")
+                raise ValueError(
+                    f"--{key.replace('_', '-')} and --grid {key}=...: one or the other"
+                )
             if flag:
                 fixed[key] = 1
         configs = expand(grid, fixed)
@@ -54,18 +84,28 @@ def cmd_sweep(args):
     if pairs and args.out:
         fig = pair_figure(pairs, os.path.join(args.out, "paired.png"))
     if args.json:
-        emit_json("sweep", {"grid": grid, "seconds": args.seconds, "runs": len(configs)},
-                  {"runs": [{**r["config"], **r["metrics"]} for r in res["runs"]],
-                   "failed": [{**f["config"], "error": f["error"]} for f in res["failed"]],
-                   "skipped": res["skipped"], "paired": pairs})
+        emit_json(
+            "sweep",
+            {"grid": grid, "seconds": args.seconds, "runs": len(configs)},
+            {
+                "runs": [{**r["config"], **r["metrics"]} for r in res["runs"]],
+                "failed": [{**f["config"], "error": f["error"]} for f in res["failed"]],
+                "skipped": res["skipped"],
+                "paired": pairs,
+            },
+        )
     else:
-        print(f"sweep: {len(configs)} runs, {len(res['runs'])} done "
-              f"({res['skipped']} found in {args.out}), {len(res['failed'])} failed")
+        print(
+            f"sweep: {len(configs)} runs, {len(res['runs'])} done "
+            f"({res['skipped']} found in {args.out}), {len(res['failed'])} failed"
+        )
         for f in res["failed"]:
             print(f"  FAILED {f['config']}: {f['error']}")
         if pairs:
             print(format_pairs(pairs))
         if args.out:
-            print(f"\nruns in {args.out}/runs.csv and runs.jsonl"
-                  + (f", paired plot {fig}" if fig else ""))
+            print(
+                f"\nruns in {args.out}/runs.csv and runs.jsonl"
+                + (f", paired plot {fig}" if fig else "")
+            )
     return 1 if res["failed"] else 0

@@ -1,116 +1,163 @@
 """`hexapod walk`: a simulated walk on ODE, with its report, plots and video."""
+
 import math
 import os
 
-from ._args import (MAX_SECONDS, UsageError, add_command, body_args, bounded_number,
-                    emit_json, gait_args, json_arg, out_dir, period_number, period_of)
+from ._args import (
+    MAX_SECONDS,
+    UsageError,
+    add_command,
+    body_args,
+    bounded_number,
+    emit_json,
+    gait_args,
+    json_arg,
+    out_dir,
+    period_number,
+    period_of,
+    terrain_args,
+)
 
 
 def add_parser(sub):
-    w = add_command(sub, "walk", "a simulated walk on ODE, with its report, plots and video",
-                    cmd_walk)
+    w = add_command(
+        sub, "walk", "a simulated walk on ODE, with its report, plots and video", cmd_walk
+    )
     gait_args(w)
-    w.add_argument("--terrain", choices=["flat", "rough", "smooth"], default="flat",
-                   help="flat ground; rough: 10 cm blocks 0-3.5 cm high (seeded); smooth: "
-                        "heights 0-3.5 cm at 10 cm grid points, linear between (seeded)")
-    w.add_argument("--seed", type=bounded_number(0, 2**32 - 1, integer=True), default=0,
-                   help="the rough or smooth terrain's seed")
-    w.add_argument("--seconds", type=bounded_number(2.0, MAX_SECONDS), default=10.0,
-                   help="length of the walk, s; at least 2 (the first 1.5 s, hand-over "
-                        "and settling, are left out of the metrics)")
+    terrain_args(w)
+    w.add_argument(
+        "--seconds",
+        type=bounded_number(2.0, MAX_SECONDS),
+        default=10.0,
+        help="length of the walk, s; at least 2 (the first 1.5 s, hand-over "
+        "and settling, are left out of the metrics)",
+    )
     w.add_argument("--no-feedback", action="store_true", help="contact-force feedback off")
-    w.add_argument("--forward-model", action="store_true",
-                   help="the paper's baseline: leg signals straight to joints, no IK")
+    w.add_argument(
+        "--forward-model",
+        action="store_true",
+        help="the paper's baseline: leg signals straight to joints, no IK",
+    )
     body_args(w)
-    w.add_argument("--switch-to", type=period_number, metavar="P",
-                   help="change the gait to this period during the walk (with --at)")
-    w.add_argument("--at", type=bounded_number(0.0, MAX_SECONDS), metavar="T",
-                   help="when --switch-to happens, s from the start")
-    w.add_argument("--vx", type=bounded_number(-10.0, 10.0), metavar="M_S",
-                   help="body velocity command, sideways (m/s, + right); with --vy and "
-                        "--yaw-rate (any left out is 0); none of them: the paper's fixed "
-                        "stride (docs/spec.md section 10)")
-    w.add_argument("--vy", type=bounded_number(-10.0, 10.0), metavar="M_S",
-                   help="body velocity command, forward (m/s, - backwards)")
-    w.add_argument("--yaw-rate", type=bounded_number(-573.0, 573.0), metavar="DEG_S",
-                   help="turn rate command (deg/s, + to the left)")
-    w.add_argument("--course", "--commands", dest="course", metavar="FILE",
-                   help="a course: CSV rows t, vx, vy, yaw_rate (s, m/s, m/s, deg/s), each "
-                        "command from its time on (--commands: its name before 0.3)")
-    w.add_argument("--controller", choices=["host", "bus", "firmware"], default="host",
-                   help="host: the controller drives the simulation directly; bus: through "
-                        "the servo bus (ServoBus and BusRobot over a pseudo-terminal to the "
-                        "simulated robot, in lockstep: docs/bus.md); firmware: the firmware "
-                        "image in QEMU on that bus (docs/firmware.md)")
-    w.add_argument("--fault", action="append", metavar="KIND[=VALUE]",
-                   help="with --controller bus or firmware: drop=RATE, corrupt=RATE, "
-                        "missing=ID, overheat=ID, node-silent (repeat for several)")
-    w.add_argument("--stepper", choices=["world", "quick"], default="world",
-                   help="dWorldStep 5 ms (accurate) or QuickStep 5 ms x 100 iterations "
-                        "(faster, 1.6 mm more sag; docs/simulation.md)")
-    w.add_argument("--out", default="out/walk",
-                   help="directory for log.npz, metrics.json and the plots ('' for none)")
+    w.add_argument(
+        "--switch-to",
+        type=period_number,
+        metavar="P",
+        help="change the gait to this period during the walk (with --at)",
+    )
+    w.add_argument(
+        "--at",
+        type=bounded_number(0.0, MAX_SECONDS),
+        metavar="T",
+        help="when --switch-to happens, s from the start",
+    )
+    w.add_argument(
+        "--vx",
+        type=bounded_number(-10.0, 10.0),
+        metavar="M_S",
+        help="body velocity command, sideways (m/s, + right); with --vy and "
+        "--yaw-rate (any left out is 0); none of them: the paper's fixed "
+        "stride (docs/spec.md section 10)",
+    )
+    w.add_argument(
+        "--vy",
+        type=bounded_number(-10.0, 10.0),
+        metavar="M_S",
+        help="body velocity command, forward (m/s, - backwards)",
+    )
+    w.add_argument(
+        "--yaw-rate",
+        type=bounded_number(-573.0, 573.0),
+        metavar="DEG_S",
+        help="turn rate command (deg/s, + to the left)",
+    )
+    w.add_argument(
+        "--course",
+        "--commands",
+        dest="course",
+        metavar="FILE",
+        help="a course: CSV rows t, vx, vy, yaw_rate (s, m/s, m/s, deg/s), each "
+        "command from its time on (--commands: its name before 0.3)",
+    )
+    w.add_argument(
+        "--controller",
+        choices=["host", "bus", "firmware"],
+        default="host",
+        help="host: the controller drives the simulation directly; bus: through "
+        "the servo bus (ServoBus and BusRobot over a pseudo-terminal to the "
+        "simulated robot, in lockstep: docs/bus.md); firmware: the firmware "
+        "image in QEMU on that bus (docs/firmware.md)",
+    )
+    w.add_argument(
+        "--fault",
+        action="append",
+        metavar="KIND[=VALUE]",
+        help="with --controller bus or firmware: drop=RATE, corrupt=RATE, "
+        "missing=ID, overheat=ID, node-silent (repeat for several)",
+    )
+    w.add_argument(
+        "--stepper",
+        choices=["world", "quick"],
+        default="world",
+        help="dWorldStep 5 ms (accurate) or QuickStep 5 ms x 100 iterations "
+        "(faster, 1.6 mm more sag; docs/simulation.md)",
+    )
+    w.add_argument(
+        "--out",
+        default="out/walk",
+        help="directory for log.npz, metrics.json and the plots ('' for none)",
+    )
     json_arg(w)
-    w.add_argument("--video", action="store_true",
-                   help="also write walk.mp4 in --out (25 fps, real time), rendered from "
-                        "the saved log")
+    w.add_argument(
+        "--video",
+        action="store_true",
+        help="also write walk.mp4 in --out (25 fps, real time), rendered from the saved log",
+    )
 
 
 def walk_from_args(args):
     """The Walk of the options; UsageError for a bad one (the Walk's own rules included)."""
+    from ..bus.emulator import faults_from_text
     from ..params import MODEL_FORWARD, MODEL_IK, Params
     from ..sim import SimConfig, Terrain
     from ..walks import Walk
 
     if args.heading_hold and args.forward_model:
-        raise UsageError("--heading-hold steers: it needs the inverse kinematics (no "
-                         "--forward-model)")
+        raise UsageError(
+            "--heading-hold steers: it needs the inverse kinematics (no --forward-model)"
+        )
     if (args.switch_to is None) != (args.at is None):
         raise UsageError("--switch-to and --at go together")
     if args.at is not None and not args.at < args.seconds:
-        raise UsageError(f"--at {args.at:g}: must lie within the walk (< --seconds "
-                         f"{args.seconds:g})")
+        raise UsageError(
+            f"--at {args.at:g}: must lie within the walk (< --seconds {args.seconds:g})"
+        )
     command, course = walk_commands(args)
     out_dir(args.out)
     if args.video and not args.out:
         raise UsageError("--video needs --out (the video is made from the saved log)")
     try:
-        params = Params(feedback=not args.no_feedback,
-                        model=MODEL_FORWARD if args.forward_model else MODEL_IK,
-                        heading_hold=args.heading_hold, level=args.level)
-        return Walk(period=period_of(args), seconds=args.seconds,
-                    terrain=Terrain(args.terrain, args.seed), params=params,
-                    config=SimConfig.preset(args.stepper), switch_to=args.switch_to,
-                    switch_at=args.at, command=command, course=course,
-                    controller=args.controller, faults=faults_of(args.fault))
+        params = Params(
+            feedback=not args.no_feedback,
+            model=MODEL_FORWARD if args.forward_model else MODEL_IK,
+            heading_hold=args.heading_hold,
+            level=args.level,
+        )
+        return Walk(
+            period=period_of(args),
+            seconds=args.seconds,
+            terrain=Terrain(args.terrain, args.seed),
+            params=params,
+            config=SimConfig.preset(args.stepper),
+            switch_to=args.switch_to,
+            switch_at=args.at,
+            command=command,
+            course=course,
+            controller=args.controller,
+            faults=faults_from_text(args.fault or ()),
+        )
     except ValueError as e:
         raise UsageError(str(e)) from None
-
-
-def faults_of(items):
-    """--fault KIND[=VALUE] options as a walk's plain-data faults (None for none); the
-    kinds and ranges are the library's (hexapod.bus.emulator.fault_set)."""
-    from ..bus.emulator import FAULTS
-
-    if not items:
-        return None
-    out: dict = {}
-    for item in items:
-        kind, _, value = item.partition("=")
-        try:
-            if kind in ("drop", "corrupt") and value:
-                out[kind] = float(value)
-            elif kind in ("missing", "overheat") and value:
-                out.setdefault(kind, []).append(int(value))
-            elif kind == "node-silent" and not value:
-                out[kind] = True
-            else:
-                raise ValueError
-        except ValueError:
-            raise UsageError(f"--fault {item}: one of " + ", ".join(
-                f"{k}=RATE" if k in ("drop", "corrupt") else f"{k}=ID" if k in (
-                    "missing", "overheat") else k for k in FAULTS)) from None
-    return out
 
 
 def walk_commands(args):
@@ -122,8 +169,10 @@ def walk_commands(args):
     if not any(given) and args.course is None:
         return None, None
     if args.forward_model:
-        raise UsageError("--vx/--vy/--yaw-rate/--course need the inverse kinematics: the "
-                         "forward model has no Cartesian trajectory")
+        raise UsageError(
+            "--vx/--vy/--yaw-rate/--course need the inverse kinematics: the "
+            "forward model has no Cartesian trajectory"
+        )
     if args.course is None:
         return (args.vx or 0.0, args.vy or 0.0, math.radians(args.yaw_rate or 0.0)), None
     if any(given):
@@ -136,46 +185,46 @@ def walk_commands(args):
         raise UsageError(f"--course {e}") from None
     late = [r for r in course if r[0] >= args.seconds]
     if late:
-        raise UsageError(f"--course {args.course}: a row at t = {late[0][0]:g} s, "
-                         f"after the walk's end (--seconds {args.seconds:g})")
+        raise UsageError(
+            f"--course {args.course}: a row at t = {late[0][0]:g} s, "
+            f"after the walk's end (--seconds {args.seconds:g})"
+        )
     return None, course
 
 
-def render_video(log, params, terrain, path, title, quiet=False):
-    """The walk's video at `path`, with a progress bar; returns the path."""
-    from tqdm import tqdm
-
-    from ..video import render
-    with tqdm(total=1, desc="video", unit="frame", disable=quiet or None,
-              leave=False) as bar:
-        def progress(done, total):
-            bar.total = total
-            bar.update(done - bar.n)
-        return render(log, params, terrain, path, title=title, progress=progress)
-
-
 def cmd_walk(args):
-    from .. import plots, report
+    from .. import plots, report, video
     from ..walks import Result, run_walk
 
     w = walk_from_args(args)
-    log, m = run_walk(w, progress=None if not args.json else False,
-                      label=f"p={w.period} {w.terrain.kind}")
+    log, m = run_walk(
+        w, progress=None if not args.json else False, label=f"p={w.period} {w.terrain.kind}"
+    )
     if args.out:  # made by walk_from_args
         Result(w, log, m).save(args.out)
-        title = report.walk_title(w.period, w.terrain, w.switch_to, w.switch_at, w.command,
-                                  w.course)
+        title = report.walk_title(
+            w.period, w.terrain, w.switch_to, w.switch_at, w.command, w.course
+        )
         files = plots.walk_report(log, w.params, m, args.out, title, terrain=w.terrain)
         if args.video:
-            files["video"] = os.path.basename(render_video(
-                log, w.params, w.terrain, os.path.join(args.out, "walk.mp4"), title,
-                quiet=args.json))
+            files["video"] = os.path.basename(
+                video.render_with_bar(
+                    log,
+                    w.params,
+                    w.terrain,
+                    os.path.join(args.out, "walk.mp4"),
+                    title,
+                    quiet=args.json,
+                )
+            )
     if args.json:
         emit_json("walk", w, m)
         return 0
     print(report.describe(w, args.course))
     print(report.metrics_table(m, commanded=w.command is not None or w.course is not None))
     if args.out:
-        print(f"\nlog, metrics and plots in {args.out}/: log.npz metrics.json "
-              + " ".join(files.values()))
+        print(
+            f"\nlog, metrics and plots in {args.out}/: log.npz metrics.json "
+            + " ".join(files.values())
+        )
     return 0

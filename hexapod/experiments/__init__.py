@@ -4,6 +4,7 @@ config, engine), paired statistics (paired), and the named experiments, by regis
 Each experiment is a function (engine, seeds, seconds, outdir) -> (summary, text, figure
 path) in one of the modules below; EXPERIMENTS names it, and the CLI takes its choices
 from there. Nothing is imported until an experiment runs (the modules load ODE)."""
+
 import os
 from importlib import import_module
 
@@ -12,12 +13,18 @@ EXPERIMENTS = {
     "gaits": ("paper", "gaits", "the five gaits and standing still, flat ground"),
     "ik": ("paper", "ik", "inverse kinematics against the forward model (Fig. 12)"),
     "feedback-flat": ("paper", "feedback_flat", "force feedback on and off, flat ground"),
-    "feedback-rough": ("paper", "feedback_rough",
-                       "force feedback on and off, paired over seeds on rough ground"),
+    "feedback-rough": (
+        "paper",
+        "feedback_rough",
+        "force feedback on and off, paired over seeds on rough ground",
+    ),
     "transition": ("paper", "transition", "the gait transition 6 -> 8 while walking"),
     "steering": ("steering", "steering", "velocity commands reached (ours)"),
-    "adaptive": ("adaptive", "adaptive",
-                 "heading hold and levelling against the paper's controller (ours)"),
+    "adaptive": (
+        "adaptive",
+        "adaptive",
+        "heading hold and levelling against the paper's controller (ours)",
+    ),
 }
 
 

@@ -10,6 +10,7 @@ name (`feedback`, `r_fast`...);
 any `SimConfig` field by name, its ODE seed as `sim_seed`; and `inject` (`none` or
 `ode-abort`: ODE's own abort at the start of the run, to check that a sweep survives one).
 """
+
 import hashlib
 import json
 import math
@@ -17,20 +18,36 @@ from dataclasses import fields
 
 from ..params import Model, Params, SwingProfile
 from ..sim.terrain import KINDS
-from ..walks import CONTROLLERS
 from ..sim.world import SimConfig
+from ..walks import CONTROLLERS
 
 INJECT = ("none", "ode-abort")
 # body-level feedback (docs/spec.md section 11): heading_hold, level
-BODY = {"paper": (False, False), "heading": (True, False), "level": (False, True),
-        "both": (True, True)}
-WALK = {"period": int, "seconds": float, "terrain": str, "seed": int, "vx": float,
-        "vy": float, "yaw_rate_deg_s": float, "controller": str, "inject": str, "body": str}
+BODY = {
+    "paper": (False, False),
+    "heading": (True, False),
+    "level": (False, True),
+    "both": (True, True),
+}
+WALK = {
+    "period": int,
+    "seconds": float,
+    "terrain": str,
+    "seed": int,
+    "vx": float,
+    "vy": float,
+    "yaw_rate_deg_s": float,
+    "controller": str,
+    "inject": str,
+    "body": str,
+}
 TERRAIN = {"cell": float, "max_height": float, "start_patch": float}
 _TYPES = {"int": int, "float": float, "str": str, "bool": bool}
 PARAMS = {f.name: f.type for f in fields(Params)}
-SIM = {("sim_seed" if f.name == "seed" else f.name): _TYPES.get(str(f.type), f.type)
-       for f in fields(SimConfig)}
+SIM = {
+    ("sim_seed" if f.name == "seed" else f.name): _TYPES.get(str(f.type), f.type)
+    for f in fields(SimConfig)
+}
 KEYS = {**WALK, **TERRAIN, **PARAMS, **SIM}
 DEFAULTS = {"period": 4, "seconds": 20.0, "terrain": "flat", "seed": 0}
 TRUE, FALSE = ("1", "true", "on", "yes"), ("0", "false", "off", "no")
@@ -40,8 +57,10 @@ def coerce_value(key, value):
     """value (a string from the command line, or a number) as the key's type; ValueError
     naming the key."""
     if key not in KEYS:
-        raise ValueError(f"unknown key {key!r}: a walk key ({', '.join(WALK)}), a terrain "
-                         f"key ({', '.join(TERRAIN)}), a Params or a SimConfig field")
+        raise ValueError(
+            f"unknown key {key!r}: a walk key ({', '.join(WALK)}), a terrain "
+            f"key ({', '.join(TERRAIN)}), a Params or a SimConfig field"
+        )
     kind = KEYS[key]
     text = str(value).strip().lower()
     try:
@@ -63,8 +82,9 @@ def coerce_value(key, value):
             return f
         return text
     except (ValueError, KeyError, TypeError):
-        raise ValueError(f"{key}={value!r}: not a valid {getattr(kind, '__name__', kind)}") \
-            from None
+        raise ValueError(
+            f"{key}={value!r}: not a valid {getattr(kind, '__name__', kind)}"
+        ) from None
 
 
 def normalized_config(config):
@@ -107,8 +127,15 @@ def walk_from_config(config):
     command = None
     if any(k in c for k in ("vx", "vy", "yaw_rate_deg_s")):
         command = (c.get("vx", 0.0), c.get("vy", 0.0), math.radians(c.get("yaw_rate_deg_s", 0.0)))
-    return Walk(period=c["period"], seconds=c["seconds"], terrain=terrain, params=params,
-                config=sim, command=command, controller=c.get("controller", "host"))
+    return Walk(
+        period=c["period"],
+        seconds=c["seconds"],
+        terrain=terrain,
+        params=params,
+        config=sim,
+        command=command,
+        controller=c.get("controller", "host"),
+    )
 
 
 def run_config(config, message_log=None):

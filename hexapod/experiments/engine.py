@@ -4,16 +4,16 @@ each, one per core) or on a cluster started with `dask scheduler` / `dask worker
 Why Dask and not our own pool: it already schedules across processes and machines, restarts
 a worker that died (an ODE abort ends its process: it cannot be caught), and reports the
 task it was running, which is what a sweep of hundreds of walks needs."""
+
 import logging
 import os
 import tempfile
-from typing import Any
 from pathlib import Path
+from typing import Any
 
 from tqdm import tqdm
 
 from .config import config_key, normalized_config, run_config
-
 
 RETRIES = 2  # for a run lost with a worker that another run killed
 
@@ -42,17 +42,23 @@ class Engine:
             else:
                 # a worker killed by ODE leaves its semaphores to multiprocessing's
                 # tracker, which would warn about them at exit: expected, not news
-                os.environ.setdefault("PYTHONWARNINGS",
-                                      "ignore:resource_tracker:UserWarning")
+                os.environ.setdefault("PYTHONWARNINGS", "ignore:resource_tracker:UserWarning")
                 # one task at a time per worker (saturation 1), so that a worker's death
                 # takes only the run that killed it; and that run fails at once: a walk
                 # that aborted ODE would abort it again on every retry
-                with dask.config.set({"distributed.scheduler.allowed-failures": 0,
-                                      "distributed.scheduler.worker-saturation": 1.0}):
+                with dask.config.set(
+                    {
+                        "distributed.scheduler.allowed-failures": 0,
+                        "distributed.scheduler.worker-saturation": 1.0,
+                    }
+                ):
                     self.cluster = LocalCluster(
-                        n_workers=self.workers or os.cpu_count() or 1, threads_per_worker=1,
-                        processes=True, dashboard_address=None,
-                        silence_logs=logging.CRITICAL)
+                        n_workers=self.workers or os.cpu_count() or 1,
+                        threads_per_worker=1,
+                        processes=True,
+                        dashboard_address=None,
+                        silence_logs=logging.CRITICAL,
+                    )
                 self.client = Client(self.cluster)
         except (OSError, TimeoutError) as e:
             self.close()
@@ -92,15 +98,19 @@ class Engine:
 
         def submit(i, attempt=0):
             log = str(Path(self._messages.name) / f"{config_key(configs[i])}.log")
-            fut = self.client.submit(run_config, configs[i], log, pure=False,
-                                     key=f"walk-{config_key(configs[i])}-{i}-{attempt}")
+            fut = self.client.submit(
+                run_config,
+                configs[i],
+                log,
+                pure=False,
+                key=f"walk-{config_key(configs[i])}-{i}-{attempt}",
+            )
             futures[fut] = (i, log, attempt)
             return fut
 
         pending = as_completed([submit(i) for i in range(len(configs))])
         failed = 0
-        with tqdm(total=len(configs), desc=label, unit="run", leave=False,
-                  disable=None) as bar:
+        with tqdm(total=len(configs), desc=label, unit="run", leave=False, disable=None) as bar:
             for fut in pending:
                 i, log, attempt = futures.pop(fut)
                 metrics = error = None
@@ -124,6 +134,7 @@ def _innocent(e, log):
     """A run whose worker died without ODE saying a word: most likely it was only queued
     on a worker that another run's abort killed."""
     from distributed import KilledWorker
+
     return isinstance(e, KilledWorker) and not os.path.exists(log)
 
 
@@ -133,6 +144,9 @@ def _describe(e, log):
 
     said = Path(log).read_text().strip().splitlines() if os.path.exists(log) else []
     if isinstance(e, KilledWorker):
-        return ("its worker died (ODE aborted?)" + (f": {said[-1]}" if said else
-                ": no ODE message reached this machine; see the worker's log"))
+        return "its worker died (ODE aborted?)" + (
+            f": {said[-1]}"
+            if said
+            else ": no ODE message reached this machine; see the worker's log"
+        )
     return f"{type(e).__name__}: {e}"

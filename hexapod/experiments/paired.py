@@ -2,6 +2,7 @@
 one key, with its mean, a bootstrap 95 % interval and how many seeds improve. Seed-to-seed
 spread on rough ground is far larger than the effects in question (docs/simulation.md),
 so means over seeds compared side by side cannot tell an effect from noise."""
+
 import numpy as np
 
 # metric, label, scale, unit, better (+1 higher, -1 lower, 0 neither), of its magnitude
@@ -49,8 +50,14 @@ def pair(runs, by, seed_key="seed"):
             seeds = sorted(set(base) & set(rows))
             if not seeds:
                 continue
-            item = {"group": dict(g), "by": by, "base": values[0], "other": other,
-                    "seeds": seeds, "metrics": {}}
+            item = {
+                "group": dict(g),
+                "by": by,
+                "base": values[0],
+                "other": other,
+                "seeds": seeds,
+                "metrics": {},
+            }
             for name, _, _, _, better, magnitude in METRICS:
                 if any(name not in base[s] or name not in rows[s] for s in seeds):
                     continue
@@ -60,9 +67,12 @@ def pair(runs, by, seed_key="seed"):
                     a, b = np.abs(a), np.abs(b)
                 d = b - a
                 item["metrics"][name] = {
-                    "base": a.tolist(), "other": b.tolist(), "mean": float(d.mean()),
+                    "base": a.tolist(),
+                    "other": b.tolist(),
+                    "mean": float(d.mean()),
                     "ci95": bootstrap_ci(d, rng),
-                    "improved": int(np.sum(d * better > 0)) if better else None}
+                    "improved": int(np.sum(d * better > 0)) if better else None,
+                }
             out.append(item)
     return out
 
@@ -75,54 +85,72 @@ def format_pairs(pairs):
     meta = {m[0]: m[1:] for m in METRICS}
     lines = []
     for p in pairs:
-        lines.append(f"{_label(p['group'])}: {p['by']} = {p['other']} minus {p['by']} = "
-                     f"{p['base']}, {len(p['seeds'])} seeds paired")
-        lines.append(f"  {'metric':<22} {'base':>9} {'other':>9} {'diff':>9} "
-                     f"{'95 % interval':>21}  improved")
+        lines.append(
+            f"{_label(p['group'])}: {p['by']} = {p['other']} minus {p['by']} = "
+            f"{p['base']}, {len(p['seeds'])} seeds paired"
+        )
+        lines.append(
+            f"  {'metric':<22} {'base':>9} {'other':>9} {'diff':>9} {'95 % interval':>21}  improved"
+        )
         for name, r in p["metrics"].items():
             label, scale, unit, better, _ = meta[name]
             lo, hi = (v * scale for v in r["ci95"])
             imp = f"{r['improved']}/{len(p['seeds'])}" if better else "-"
-            lines.append(f"  {label + (' ' + unit if unit else ''):<22} "
-                         f"{np.mean(r['base']) * scale:>9.3f} {np.mean(r['other']) * scale:>9.3f} "
-                         f"{r['mean'] * scale:>+9.3f} [{lo:>+9.3f}, {hi:>+9.3f}]  {imp:>8}")
+            lines.append(
+                f"  {label + (' ' + unit if unit else ''):<22} "
+                f"{np.mean(r['base']) * scale:>9.3f} {np.mean(r['other']) * scale:>9.3f} "
+                f"{r['mean'] * scale:>+9.3f} [{lo:>+9.3f}, {hi:>+9.3f}]  {imp:>8}"
+            )
     return "\n".join(lines)
 
 
-def pair_figure(pairs, path, names=("straightness", "heading_drift_deg", "roll_rms_deg",
-                                    "pitch_rms_deg", "z_detrended_sd_m", "gait_agreement")):
+def pair_figure(
+    pairs,
+    path,
+    names=(
+        "straightness",
+        "heading_drift_deg",
+        "roll_rms_deg",
+        "pitch_rms_deg",
+        "z_detrended_sd_m",
+        "gait_agreement",
+    ),
+):
     """One row per pairing, one panel per metric: each seed a line from base to other."""
-    from .. import plots  # noqa: F401  (selects the Agg backend)
-    import matplotlib.pyplot as plt
+    from ..plots import plt  # pyplot on the Agg backend
 
     meta = {m[0]: m[1:] for m in METRICS}
     names = [n for n in names if pairs and n in pairs[0]["metrics"]]
-    fig, axes = plt.subplots(len(pairs), len(names), figsize=(2.6 * len(names),
-                                                              2.4 * len(pairs)),
-                             squeeze=False)
+    fig, axes = plt.subplots(
+        len(pairs), len(names), figsize=(2.6 * len(names), 2.4 * len(pairs)), squeeze=False
+    )
     for row, p in zip(axes, pairs):
         for ax, name in zip(row, names):
             r = p["metrics"][name]
             label, scale, unit, better, _ = meta[name]
             a, b = np.array(r["base"]) * scale, np.array(r["other"]) * scale
             for x, y in zip(a, b):
-                colour = "0.6" if not better or x == y else ("C2" if (y - x) * better > 0
-                                                             else "C3")
+                colour = "0.6" if not better or x == y else ("C2" if (y - x) * better > 0 else "C3")
                 ax.plot([0, 1], [x, y], color=colour, lw=0.8, marker="o", ms=2.5)
             lo, hi = (v * scale for v in r["ci95"])
-            ax.set_title(f"{label}\n{r['mean'] * scale:+.2f} [{lo:+.2f}, {hi:+.2f}]"
-                         + (f" {r['improved']}/{len(a)} better" if better else ""),
-                         fontsize=7.5)
-            ax.set_xticks([0, 1], [f"{p['by']}={p['base']}", f"{p['by']}={p['other']}"],
-                          fontsize=7)
+            ax.set_title(
+                f"{label}\n{r['mean'] * scale:+.2f} [{lo:+.2f}, {hi:+.2f}]"
+                + (f" {r['improved']}/{len(a)} better" if better else ""),
+                fontsize=7.5,
+            )
+            ax.set_xticks([0, 1], [f"{p['by']}={p['base']}", f"{p['by']}={p['other']}"], fontsize=7)
             ax.set_xlim(-0.2, 1.2)
             ax.tick_params(axis="y", labelsize=7)
             if unit:
                 ax.set_ylabel(unit, fontsize=7)
-        row[0].annotate(_label(p["group"]), (0, 1.32), xycoords="axes fraction",
-                        fontsize=8, fontweight="bold")
-    fig.suptitle("paired by seed (green: better, red: worse); titles: mean difference "
-                 "[bootstrap 95 % interval]", fontsize=9)
+        row[0].annotate(
+            _label(p["group"]), (0, 1.32), xycoords="axes fraction", fontsize=8, fontweight="bold"
+        )
+    fig.suptitle(
+        "paired by seed (green: better, red: worse); titles: mean difference "
+        "[bootstrap 95 % interval]",
+        fontsize=9,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -12,8 +12,9 @@ def run_walks(engine, configs, label="walks"):
     ran = engine.run(configs, label=label)
     failed = [(c, e) for c, _, e in ran if e is not None]
     if failed:
-        raise RunsFailed(f"{len(failed)} of {len(ran)} runs failed, first {failed[0][0]}: "
-                         f"{failed[0][1]}")
+        raise RunsFailed(
+            f"{len(failed)} of {len(ran)} runs failed, first {failed[0][0]}: {failed[0][1]}"
+        )
     return [m for _, m, _ in ran]
 
 

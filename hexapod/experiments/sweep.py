@@ -2,6 +2,7 @@
 as it arrives (DIR/runs.jsonl, one JSON line per finished run), so that a rerun with the
 same DIR skips what is done and an interrupted sweep loses nothing. DIR/runs.csv is the
 same table flattened, rewritten at the end; DIR/failed.jsonl lists the last failures."""
+
 import csv
 import itertools
 import json
@@ -38,8 +39,10 @@ def parse_grid(items):
 def expand(grid, base=None):
     """Every combination of the grid's values (the last key varying fastest), over base."""
     names = list(grid)
-    return [normalized_config({**(base or {}), **dict(zip(names, values))})
-            for values in itertools.product(*(grid[n] for n in names))]
+    return [
+        normalized_config({**(base or {}), **dict(zip(names, values))})
+        for values in itertools.product(*(grid[n] for n in names))
+    ]
 
 
 class Store:
@@ -52,7 +55,7 @@ class Store:
         self.done = {}
         if os.path.exists(self.runs_file):
             with open(self.runs_file) as f:
-                for n, line in enumerate(f, 1):
+                for line in f:
                     if not line.strip():
                         continue
                     try:
@@ -113,7 +116,11 @@ def run_sweep(configs, engine, out=None, label="sweep"):
 
     ran = engine.run(todo, label=label, on_done=done)
     failed = [{"config": c, "error": e} for c, _, e in ran if e is not None]
-    rows = [{"config": c, "metrics": metrics[config_key(c)]} for c in configs if config_key(c) in metrics]
+    rows = [
+        {"config": c, "metrics": metrics[config_key(c)]}
+        for c in configs
+        if config_key(c) in metrics
+    ]
     if store is not None:
         store.finish(rows, failed)
     return {"runs": rows, "failed": failed, "skipped": len(configs) - len(todo)}

@@ -1,12 +1,13 @@
 """Building the firmware (firmware/) from a source checkout, and the images' sizes against
 the LPC1752's memories."""
+
 import os
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
 FLASH_BYTES = 65536  # LPC1752: 64 KB of flash
-RAM_BYTES = 16352    # 16 KB of SRAM less its top 32 bytes, the boot ROM's (lpc1752.ld)
+RAM_BYTES = 16352  # 16 KB of SRAM less its top 32 bytes, the boot ROM's (lpc1752.ld)
 
 
 class FirmwareError(RuntimeError):
@@ -18,12 +19,17 @@ def source_tree():
     or run from the checkout), or $HEXAPOD_SOURCE. An installed wheel has no firmware/ or
     csrc/: the firmware is built from sources, for a board, with a cross compiler."""
     for root in (os.environ.get("HEXAPOD_SOURCE"), Path(__file__).resolve().parents[2]):
-        if root and (Path(root) / "firmware" / "Makefile").is_file() and (
-                Path(root) / "csrc" / "hx.h").is_file():
+        if (
+            root
+            and (Path(root) / "firmware" / "Makefile").is_file()
+            and (Path(root) / "csrc" / "hx.h").is_file()
+        ):
             return Path(root)
-    raise FirmwareError("the firmware is built from a source checkout (firmware/ and csrc/), "
-                        "which this installation does not have: clone the repository and "
-                        "run from it, or set HEXAPOD_SOURCE to its path")
+    raise FirmwareError(
+        "the firmware is built from a source checkout (firmware/ and csrc/), "
+        "which this installation does not have: clone the repository and "
+        "run from it, or set HEXAPOD_SOURCE to its path"
+    )
 
 
 def build(board="lpc1752", ticks=0, variant="", make_vars=()):
@@ -31,13 +37,22 @@ def build(board="lpc1752", ticks=0, variant="", make_vars=()):
     make variables. Returns the path of the image (ELF, or the host program)."""
     sub = board + (f"-t{ticks}" if ticks else "") + (f"-{variant}" if variant else "")
     fw = source_tree() / "firmware"
-    cmd = ["make", "-s", "-C", str(fw), f"BOARD={board}", f"TICKS={ticks}",
-           f"BUILD=build/{sub}", *make_vars]
+    cmd = [
+        "make",
+        "-s",
+        "-C",
+        str(fw),
+        f"BOARD={board}",
+        f"TICKS={ticks}",
+        f"BUILD=build/{sub}",
+        *make_vars,
+    ]
     try:
         r = subprocess.run(cmd, capture_output=True, text=True)
     except FileNotFoundError:
-        raise FirmwareError("`make` not found: install make (and gcc-arm-none-eabi for the "
-                            "boards)") from None
+        raise FirmwareError(
+            "`make` not found: install make (and gcc-arm-none-eabi for the boards)"
+        ) from None
     if r.returncode != 0:
         raise FirmwareError(f"firmware build failed ({' '.join(cmd)}):\n{r.stdout}{r.stderr}")
     return fw / "build" / sub / ("hexapod" if board == "host" else "hexapod.elf")
@@ -46,6 +61,7 @@ def build(board="lpc1752", ticks=0, variant="", make_vars=()):
 @dataclass
 class Sizes:
     """Section sizes of an image (bytes)."""
+
     text: int
     data: int
     bss: int
@@ -62,8 +78,9 @@ class Sizes:
 def size(elf):
     """Sizes of an ARM image (arm-none-eabi-size)."""
     try:
-        r = subprocess.run(["arm-none-eabi-size", str(elf)], capture_output=True, text=True,
-                           check=True)
+        r = subprocess.run(
+            ["arm-none-eabi-size", str(elf)], capture_output=True, text=True, check=True
+        )
     except FileNotFoundError:
         raise FirmwareError("arm-none-eabi-size not found: install gcc-arm-none-eabi") from None
     text, data, bss = map(int, r.stdout.splitlines()[1].split()[:3])

@@ -1,6 +1,7 @@
 """Firmware in the loop, the firmware's side (docs/firmware.md): the FIL image of a walk
 and QEMU running it with its servo bus on a serial device (the simulated robot's
 pseudo-terminal, hexapod.bus.sim_servos). The walk driver is hexapod.walks.firmware."""
+
 import fcntl
 import subprocess
 import tempfile
@@ -43,7 +44,13 @@ def run_qemu_on(elf, bus_path, timeout):
         d = Path(tmp)
         (d / "cmd.in").write_text("")
         (d / "cmd.out").write_text("")
-        r = run_qemu_argv(qemu_argv(elf, d / "cmd", timeout, bus_device=bus_path), timeout,
-                          what="the firmware walk", stdin=subprocess.DEVNULL,
-                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        r = run_qemu_argv(
+            qemu_argv(elf, d / "cmd", timeout, bus_device=bus_path),
+            timeout,
+            what="the firmware walk",
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
         return r.returncode, (d / "cmd.out").read_text() + r.stderr

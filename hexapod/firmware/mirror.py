@@ -1,6 +1,7 @@
 """The firmware's control loop (firmware/main.c) in Python, on the reference controller
 and codec: the third implementation that the QEMU and host builds are compared with,
 byte for byte on the bus. Also writes the scripted bus input those runs read."""
+
 import math
 
 import numpy as np
@@ -69,7 +70,7 @@ class Firmware:
         self.sched = []  # (tick, command), sorted by tick
         self.line = ""
         self.line_long = False
-        self.out = []    # what the command channel printed
+        self.out = []  # what the command channel printed
         self.forces = [0.0] * 6
         self.rpy = [0.0] * 3
 
@@ -89,8 +90,10 @@ class Firmware:
         return None
 
     def read_sensors(self):
-        p = self.request(dxl.read(PROTO, tables.NODE_ID, tables.NODE_FORCES.addr, tables.NODE_SENSORS.size),
-                         tables.NODE_ID)
+        p = self.request(
+            dxl.read(PROTO, tables.NODE_ID, tables.NODE_FORCES.addr, tables.NODE_SENSORS.size),
+            tables.NODE_ID,
+        )
         if p is not None and p.inst == 0 and len(p.params) == tables.NODE_SENSORS.size:
             self.forces, self.rpy = tables.decode_sensors(p.params)
         else:
@@ -109,8 +112,11 @@ class Firmware:
         p = self.request(dxl.read(PROTO, ident, ADDR_PRESENT_POSITION, 2), ident)
         if p is None:
             return
-        if p.inst & (ERR_OVERHEATING | ERR_OVERLOAD) and ident <= 18 and not (
-                self.leg_fault >> leg & 1):
+        if (
+            p.inst & (ERR_OVERHEATING | ERR_OVERLOAD)
+            and ident <= 18
+            and not (self.leg_fault >> leg & 1)
+        ):
             self.leg_fault |= 1 << leg
             for j in range(3):
                 self.torque(3 * leg + j + 1, 0)
@@ -130,10 +136,10 @@ class Firmware:
 
     @classmethod
     def parse_arg(cls, s, k):
-        """" <integer>" from s[k] on, |value| <= V_MAX: (value, next index) or None."""
+        """ " <integer>" from s[k] on, |value| <= V_MAX: (value, next index) or None."""
         if k >= len(s) or s[k] != " ":
             return None
-        neg = s[k + 1:k + 2] == "-"
+        neg = s[k + 1 : k + 2] == "-"
         r = cls.parse_u(s, k + 1 + neg, V_MAX)
         return None if r is None else (-r[0] if neg else r[0], r[1])
 
@@ -184,7 +190,7 @@ class Firmware:
             if r is None or r[1] == len(s) or s[r[1]] != " ":
                 self.out.append("error: @<tick> <command>")
                 return
-            at, s = r[0], s[r[1]:].lstrip(" ")
+            at, s = r[0], s[r[1] :].lstrip(" ")
         c = self.parse_cmd(s)
         if isinstance(c, str):
             self.out.append(c)

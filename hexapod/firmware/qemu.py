@@ -1,5 +1,6 @@
 """Running the firmware: the mps2 image in QEMU, or the host build, on a scripted bus
 (bus input from a file, commands and telemetry on the command channel)."""
+
 import os
 import re
 import subprocess
@@ -17,12 +18,33 @@ def qemu_argv(elf, command_pipe, timeout, bus_device=None):
     (one instruction per ns, so SysTick counts instructions), semihosting for the exit,
     UART0 = the servo bus (the serial device bus_device, or stdio), UART1 = the command
     channel (the pipe pair command_pipe.in/.out)."""
-    bus = ["-serial", "stdio"] if bus_device is None else [
-        "-chardev", f"serial,id=bus,path={bus_device}", "-serial", "chardev:bus"]
-    return ["timeout", str(timeout), QEMU, "-M", "mps2-an385", "-display", "none",
-            "-monitor", "none", "-semihosting-config", "enable=on,target=native",
-            "-icount", "shift=0", "-kernel", str(elf), *bus,
-            "-chardev", f"pipe,id=cmd,path={command_pipe}", "-serial", "chardev:cmd"]
+    bus = (
+        ["-serial", "stdio"]
+        if bus_device is None
+        else ["-chardev", f"serial,id=bus,path={bus_device}", "-serial", "chardev:bus"]
+    )
+    return [
+        "timeout",
+        str(timeout),
+        QEMU,
+        "-M",
+        "mps2-an385",
+        "-display",
+        "none",
+        "-monitor",
+        "none",
+        "-semihosting-config",
+        "enable=on,target=native",
+        "-icount",
+        "shift=0",
+        "-kernel",
+        str(elf),
+        *bus,
+        "-chardev",
+        f"pipe,id=cmd,path={command_pipe}",
+        "-serial",
+        "chardev:cmd",
+    ]
 
 
 def run_qemu_argv(argv, timeout, what="QEMU", **kwargs):
@@ -40,14 +62,17 @@ def run_qemu_argv(argv, timeout, what="QEMU", **kwargs):
 @dataclass
 class Run:
     """A scripted firmware run's outputs."""
-    bus: bytes            # everything the firmware sent on the servo bus
-    telemetry: str        # the command channel's output
+
+    bus: bytes  # everything the firmware sent on the servo bus
+    telemetry: str  # the command channel's output
     returncode: int
 
     def costs(self):
         """{p: (steps, mean, max)} instructions per controller step, from the report."""
-        return {int(m[1]): (int(m[2]), int(m[3]), int(m[4])) for m in re.finditer(
-            r"C p=(\d+) steps=(\d+) mean=(\d+) max=(\d+)", self.telemetry)}
+        return {
+            int(m[1]): (int(m[2]), int(m[3]), int(m[4]))
+            for m in re.finditer(r"C p=(\d+) steps=(\d+) mean=(\d+) max=(\d+)", self.telemetry)
+        }
 
     def stack(self):
         m = re.search(r"S stack=(\d+)", self.telemetry)
@@ -62,8 +87,13 @@ def run_qemu(elf, bus_in, commands="", timeout=120):
         (d / "cmd.out").write_text("")
         (d / "bus.in").write_bytes(bus_in)
         with open(d / "bus.in", "rb") as fin, open(d / "bus.out", "wb") as fout:
-            r = run_qemu_argv(qemu_argv(elf, d / "cmd", timeout), timeout,
-                              stdin=fin, stdout=fout, stderr=subprocess.PIPE)
+            r = run_qemu_argv(
+                qemu_argv(elf, d / "cmd", timeout),
+                timeout,
+                stdin=fin,
+                stdout=fout,
+                stderr=subprocess.PIPE,
+            )
         return Run((d / "bus.out").read_bytes(), (d / "cmd.out").read_text(), r.returncode)
 
 
@@ -74,10 +104,14 @@ def run_host(exe, bus_in, commands="", ticks=0, timeout=120, stall_at=None):
         d = Path(tmp)
         (d / "bus.in").write_bytes(bus_in)
         (d / "cmd.in").write_text(commands)
-        env = dict(os.environ, HX_BUS_IN=str(d / "bus.in"), HX_BUS_OUT=str(d / "bus.out"),
-                   HX_CMD_IN=str(d / "cmd.in"), HX_TICKS=str(ticks))
+        env = dict(
+            os.environ,
+            HX_BUS_IN=str(d / "bus.in"),
+            HX_BUS_OUT=str(d / "bus.out"),
+            HX_CMD_IN=str(d / "cmd.in"),
+            HX_TICKS=str(ticks),
+        )
         if stall_at is not None:
             env["HX_STALL_AT"] = str(stall_at)
-        r = subprocess.run([str(exe)], env=env, capture_output=True, text=True,
-                           timeout=timeout)
+        r = subprocess.run([str(exe)], env=env, capture_output=True, text=True, timeout=timeout)
         return Run((d / "bus.out").read_bytes(), r.stdout + r.stderr, r.returncode)

@@ -5,8 +5,15 @@ hx_force, hx_ctrl). This package adds the same high-level API as the C binding.
 """
 import math
 
-from ..controller_io import (NO_COMMAND_FORWARD, StepOutput, check_commands, check_forces,
-                       check_imu, check_periods, empty_run)
+from ..controller_io import (
+    NO_COMMAND_FORWARD,
+    StepOutput,
+    check_commands,
+    check_forces,
+    check_imu,
+    check_periods,
+    empty_run,
+)
 from ..params import Params, check_period
 from . import hx_ik as _ik
 from . import hx_math as _m

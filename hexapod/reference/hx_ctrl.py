@@ -1,10 +1,24 @@
 """The fixed-step pipeline and parameter checks: mirror of csrc/hx_ctrl.c."""
-from ..params import (BODY_GAINS, FLAG_CMD_SATURATED, FLAG_CPG_RESTART, FLAG_IK_CLAMPED,
-                      FLAG_SENSOR_REJECTED, NLEGS, MODEL_FORWARD, MODEL_IK, NJOINTS, PMAX,
-                      DELAY_LEN, MAX_DT, MAX_GAIN, MAX_LENGTH, Params, SWING_SEMICIRCLE,
-                      SWING_TENT)
-from .hx_body import (hx_body_init, hx_body_level, hx_body_pivot, hx_body_set_period,
-                      hx_body_step)
+from ..params import (
+    BODY_GAINS,
+    DELAY_LEN,
+    FLAG_CMD_SATURATED,
+    FLAG_CPG_RESTART,
+    FLAG_IK_CLAMPED,
+    FLAG_SENSOR_REJECTED,
+    MAX_DT,
+    MAX_GAIN,
+    MAX_LENGTH,
+    MODEL_FORWARD,
+    MODEL_IK,
+    NJOINTS,
+    NLEGS,
+    PMAX,
+    SWING_SEMICIRCLE,
+    SWING_TENT,
+    Params,
+)
+from .hx_body import hx_body_init, hx_body_level, hx_body_pivot, hx_body_set_period, hx_body_step
 from .hx_cmd import hx_cmd_init, hx_cmd_set_period, hx_cmd_step
 from .hx_cpg import hx_cpg_restart, hx_cpg_step
 from .hx_force import hx_force_step

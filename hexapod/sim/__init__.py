@@ -1,4 +1,5 @@
 """Rigid-body simulation of the robot on ODE (Debian's libode through ctypes)."""
+
 from .isolated import call_isolated
 from .ode import OdeError
 from .terrain import Terrain

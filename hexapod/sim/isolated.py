@@ -1,5 +1,6 @@
 """Run a simulation in a child process, so that ODE aborting (its assertions and its
 error handler end the process; they cannot be caught) costs the child, not the caller."""
+
 import faulthandler
 import multiprocessing
 
@@ -28,8 +29,10 @@ def call_isolated(fn, *args, **kwargs):
         ok, value = recv.recv()
     except EOFError:
         proc.join()
-        raise OdeError(f"the simulation process died (exit code {proc.exitcode}): ODE "
-                       "aborted; its message is printed above") from None
+        raise OdeError(
+            f"the simulation process died (exit code {proc.exitcode}): ODE "
+            "aborted; its message is printed above"
+        ) from None
     finally:
         recv.close()
     proc.join()

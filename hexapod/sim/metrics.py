@@ -6,6 +6,7 @@ Body height three ways (docs/simulation.md): over the ground under the body cent
 trend removed (`z_detrended_sd_m`: the body's own motion and the ground it covers), and
 over the mean ground under the six feet (`height_footprint_*`); that ground's own
 detrended sd (`ground_detrended_sd_m`) says how much of the world z is the terrain."""
+
 import math
 
 import numpy as np
@@ -24,14 +25,19 @@ def body_velocity(body, yaw, dt):
     yaw = np.unwrap(yaw)
     step = np.diff(body[:, :2], axis=0)
     c, s = np.cos(yaw[:-1]), np.sin(yaw[:-1])
-    return np.stack([c * step[:, 0] + s * step[:, 1], -s * step[:, 0] + c * step[:, 1],
-                     np.diff(yaw)], axis=1) / dt
+    return (
+        np.stack(
+            [c * step[:, 0] + s * step[:, 1], -s * step[:, 0] + c * step[:, 1], np.diff(yaw)],
+            axis=1,
+        )
+        / dt
+    )
 
 
 # ODE's contact solver blowing up, not a walk: in 53 walks without one no foot force
 # exceeded 50 N (12 static leg loads) and no foot moved faster than 2.1 m/s; blow-ups
 # read 1,517 and 16,000 N and moved feet 1 m in a step (docs/simulation.md)
-BLOWUP_LOADS = 50.0      # foot force, in static leg loads
+BLOWUP_LOADS = 50.0  # foot force, in static leg loads
 BLOWUP_FOOT_SPEED = 10.0  # m/s
 
 
@@ -58,6 +64,7 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
 
     def detrended(a):  # a with its linear trend over the window removed
         return a - np.polyval(np.polyfit(steps, a, 1), steps)
+
     stance_f = measured_stance(log, params)[start:]
     swing_c = log["swing"][start:].astype(bool)
     feet = log["feet"][start:]
@@ -68,8 +75,9 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
     tilt = np.abs(rpy[:, :2]).max(axis=1)
     fallen = (height < params.body_height / 2 + 0.005) | (tilt > math.radians(45))
     blowup = log["forces"][start:].max(axis=1) > BLOWUP_LOADS * params.leg_load
-    blowup[1:] |= (np.linalg.norm(np.diff(feet, axis=0), axis=2) / dt).max(axis=1) \
-        > BLOWUP_FOOT_SPEED
+    blowup[1:] |= (np.linalg.norm(np.diff(feet, axis=0), axis=2) / dt).max(
+        axis=1
+    ) > BLOWUP_FOOT_SPEED
     yaw = np.unwrap(rpy[:, 2])
 
     def rms(a):
@@ -91,8 +99,9 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
         "yaw_rate_deg_s": math.degrees(yaw[-1] - yaw[0]) / T,
         "command_body_m_s": [float(v) for v in command[:2]],
         "command_yaw_rate_deg_s": math.degrees(float(command[2])),
-        "command_saturated": (float(np.mean(log["flags"][start:] & FLAG_CMD_SATURATED > 0))
-                              if "flags" in log else 0.0),
+        "command_saturated": (
+            float(np.mean(log["flags"][start:] & FLAG_CMD_SATURATED > 0)) if "flags" in log else 0.0
+        ),
         "straightness": float(np.linalg.norm(d) / path) if path > 0 else 1.0,
         "lateral_sway_rms_m": rms(detrended(body[:, 0])),
         "height_mean_m": float(height.mean()),
@@ -110,6 +119,5 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
         "stance_slip_mm_s": float(foot_v[st].mean() * 1000) if st.any() else 0.0,
         "fell": bool(fallen.any()),
         "fall_time_s": float(t[start + np.flatnonzero(fallen)[0]]) if fallen.any() else None,
-        "solver_blowup_s": (float(t[start + np.flatnonzero(blowup)[0]]) if blowup.any()
-                            else None),
+        "solver_blowup_s": (float(t[start + np.flatnonzero(blowup)[0]]) if blowup.any() else None),
     }

@@ -6,6 +6,7 @@ ODE's error handler cannot return control (ODE calls exit after it), so errors a
 prevented upstream: every value handed to ODE is checked first (see world.py), and
 ODE's messages are routed to Python's stderr with a clear prefix.
 """
+
 import ctypes as C
 import ctypes.util
 import sys
@@ -29,15 +30,35 @@ class Mass(C.Structure):
 
 
 class SurfaceParameters(C.Structure):
-    _fields_ = [("mode", C.c_int), ("mu", dReal), ("mu2", dReal), ("rho", dReal),
-                ("rho2", dReal), ("rhoN", dReal), ("bounce", dReal), ("bounce_vel", dReal),
-                ("soft_erp", dReal), ("soft_cfm", dReal), ("motion1", dReal),
-                ("motion2", dReal), ("motionN", dReal), ("slip1", dReal), ("slip2", dReal)]
+    _fields_ = [
+        ("mode", C.c_int),
+        ("mu", dReal),
+        ("mu2", dReal),
+        ("rho", dReal),
+        ("rho2", dReal),
+        ("rhoN", dReal),
+        ("bounce", dReal),
+        ("bounce_vel", dReal),
+        ("soft_erp", dReal),
+        ("soft_cfm", dReal),
+        ("motion1", dReal),
+        ("motion2", dReal),
+        ("motionN", dReal),
+        ("slip1", dReal),
+        ("slip2", dReal),
+    ]
 
 
 class ContactGeom(C.Structure):
-    _fields_ = [("pos", Vec3), ("normal", Vec3), ("depth", dReal), ("g1", ID), ("g2", ID),
-                ("side1", C.c_int), ("side2", C.c_int)]
+    _fields_ = [
+        ("pos", Vec3),
+        ("normal", Vec3),
+        ("depth", dReal),
+        ("g1", ID),
+        ("g2", ID),
+        ("side1", C.c_int),
+        ("side2", C.c_int),
+    ]
 
 
 class Contact(C.Structure):
@@ -82,8 +103,10 @@ _SIGNATURES = {
     "dCreateSphere": (ID, [ID, dReal]),
     "dGeomTriMeshDataCreate": (ID, []),
     "dGeomTriMeshDataDestroy": (None, [ID]),
-    "dGeomTriMeshDataBuildDouble": (None, [ID, C.c_void_p, C.c_int, C.c_int, C.c_void_p,
-                                           C.c_int, C.c_int]),
+    "dGeomTriMeshDataBuildDouble": (
+        None,
+        [ID, C.c_void_p, C.c_int, C.c_int, C.c_void_p, C.c_int, C.c_int],
+    ),
     "dCreateTriMesh": (ID, [ID, ID, C.c_void_p, C.c_void_p, C.c_void_p]),
     "dDebug": (None, [C.c_int, C.c_char_p]),
     "dCreateCapsule": (ID, [ID, dReal, dReal]),
@@ -137,6 +160,7 @@ def _formatter():
     x86-64 a va_list argument is a pointer, which ctypes can pass on. Elsewhere (ARM64
     passes it by value) the format is shown as it is."""
     import platform
+
     if platform.machine() not in ("x86_64", "AMD64"):
         return None
     try:
@@ -166,6 +190,7 @@ def _message(kind):
         if message_log is not None:  # before ODE aborts, which error and debug do
             with open(message_log, "a") as f:
                 f.write(f"ODE {kind} {num}: {text}\n")
+
     return MessageFunction(handler)
 
 
@@ -173,6 +198,7 @@ class _Lib:
     """The loaded library, initialised once per process."""
 
     if TYPE_CHECKING:
+
         def __getattr__(self, name: str) -> Any: ...  # the functions of _SIGNATURES
 
     def __init__(self):
@@ -190,8 +216,9 @@ class _Lib:
             fn.restype, fn.argtypes = res, args
             setattr(self, name, fn)
         if not self.dCheckConfiguration(b"ODE_double_precision"):
-            raise OdeError("libode is not built in double precision: "
-                           + self.dGetConfiguration().decode())
+            raise OdeError(
+                "libode is not built in double precision: " + self.dGetConfiguration().decode()
+            )
         # kept alive for as long as ODE holds them: the whole process
         self.handlers = [_message("error"), _message("debug"), _message("message")]
         self.dSetErrorHandler(self.handlers[0])

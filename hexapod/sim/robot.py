@@ -7,6 +7,7 @@ ODE's own joint-limit softness (implicit, so a stiff spring stays stable at 5 ms
 joints are attached child-first, so ODE's hinge angle is the child's rotation about the
 axis, which is our joint angle minus its value in the build posture.
 """
+
 import ctypes as C
 from dataclasses import dataclass
 
@@ -21,8 +22,8 @@ HIP_Y = (1, 0, -1)  # front, middle, hind in units of hip_y
 
 @dataclass
 class Leg:
-    bodies: list        # coxa, femur, tibia, foot
-    hinges: list        # TC, CTr, FTi
+    bodies: list  # coxa, femur, tibia, foot
+    hinges: list  # TC, CTr, FTi
     slider: int
 
 
@@ -69,8 +70,7 @@ class RobotModel:
         for sign in (1.0, -1.0):  # front, hind
             b = self._body(world, (ox, oy + sign * half / 2, oz))
             m = ode.Mass()
-            L.dMassSetBoxTotal(C.byref(m), par.body_mass / 2, par.body_width, half,
-                               par.body_height)
+            L.dMassSetBoxTotal(C.byref(m), par.body_mass / 2, par.body_width, half, par.body_height)
             L.dBodySetMass(b, C.byref(m))
             g = L.dCreateBox(space, par.body_width, half, par.body_height)
             L.dGeomSetBody(g, b)
@@ -80,8 +80,9 @@ class RobotModel:
         L.dJointAttach(self.backbone, self.halves[1], self.halves[0])
         L.dJointSetHingeAnchor(self.backbone, ox, oy, oz)
         L.dJointSetHingeAxis(self.backbone, 1.0, 0.0, 0.0)
-        self.legs = [self._leg(world, space, leg, np.asarray(origin), physics_dt)
-                     for leg in range(NLEGS)]
+        self.legs = [
+            self._leg(world, space, leg, np.asarray(origin), physics_dt) for leg in range(NLEGS)
+        ]
 
     def _body(self, world, pos):
         b = self.L.dBodyCreate(world)
@@ -124,9 +125,11 @@ class RobotModel:
         geom = L.dCreateSphere(space, self.FOOT_RADIUS)
         L.dGeomSetBody(geom, fb)
         lift_axis = np.cross(d, [0.0, 0.0, 1.0])  # rotating d about it lifts it
-        hinges = [self._hinge(world, coxa, parent, hip, (0.0, 0.0, sx)),
-                  self._hinge(world, femur, coxa, ctr, lift_axis),
-                  self._hinge(world, tibia, femur, knee, lift_axis)]
+        hinges = [
+            self._hinge(world, coxa, parent, hip, (0.0, 0.0, sx)),
+            self._hinge(world, femur, coxa, ctr, lift_axis),
+            self._hinge(world, tibia, femur, knee, lift_axis),
+        ]
         axis = (foot - knee) / np.linalg.norm(foot - knee)
         slider = L.dJointCreateSlider(world, None)
         L.dJointAttach(slider, fb, tibia)

@@ -2,6 +2,7 @@
 heights (vertical edges, where feet catch); `smooth`, the same kind of seeded heights at
 the points of a grid, linear in between (a triangle mesh in ODE). Both leave a flat patch
 where the robot starts."""
+
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -14,13 +15,14 @@ KINDS = ("flat", "rough", "smooth")
 class Terrain:
     """The ground: flat, seeded blocks (`rough`) or a seeded piecewise-linear surface
     (`smooth`), heights uniform in 0..max_height."""
-    kind: str = "flat"          # "flat", "rough" or "smooth"
+
+    kind: str = "flat"  # "flat", "rough" or "smooth"
     seed: int = 0
-    cell: float = 0.10          # m: side of one block (rough), grid spacing (smooth)
-    max_height: float = 0.035   # m, heights uniform in [0, max_height]
+    cell: float = 0.10  # m: side of one block (rough), grid spacing (smooth)
+    max_height: float = 0.035  # m, heights uniform in [0, max_height]
     x_range: tuple = (-1.0, 1.0)
     y_range: tuple = (-0.6, 6.0)
-    start_patch: float = 0.35   # m, radius of the flat patch around the start
+    start_patch: float = 0.35  # m, radius of the flat patch around the start
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -47,8 +49,9 @@ class Terrain:
         i, j = np.meshgrid(np.arange(len(xs) - 1), np.arange(ny - 1), indexing="ij")
         v00 = (i * ny + j).ravel()
         v10, v01, v11 = v00 + ny, v00 + 1, v00 + ny + 1
-        triangles = np.concatenate([np.stack([v00, v10, v11], axis=1),
-                                    np.stack([v00, v11, v01], axis=1)])
+        triangles = np.concatenate(
+            [np.stack([v00, v10, v11], axis=1), np.stack([v00, v11, v01], axis=1)]
+        )
         return vertices, triangles.astype(np.uint32)
 
     def height(self, x, y):
@@ -70,8 +73,9 @@ class Terrain:
                     a, b = i + di, j + dj
                     ok = (a >= 0) & (a < len(xs)) & (b >= 0) & (b < len(ys))
                     a, b = np.where(ok, a, 0), np.where(ok, b, 0)
-                    ok &= ((np.abs(xs[a] - x) <= self.cell / 2)
-                           & (np.abs(ys[b] - y) <= self.cell / 2))
+                    ok &= (np.abs(xs[a] - x) <= self.cell / 2) & (
+                        np.abs(ys[b] - y) <= self.cell / 2
+                    )
                     out = np.maximum(out, np.where(ok, h[a, b], 0.0))
             return out
         xs, ys, h = self.grid()
@@ -80,8 +84,9 @@ class Terrain:
         j = np.clip(np.floor(fy).astype(int), 0, len(ys) - 2)
         u, v = fx - i, fy - j
         h00, h10, h01, h11 = h[i, j], h[i + 1, j], h[i, j + 1], h[i + 1, j + 1]
-        z = np.where(u >= v, h00 + u * (h10 - h00) + v * (h11 - h10),
-                     h00 + v * (h01 - h00) + u * (h11 - h01))
+        z = np.where(
+            u >= v, h00 + u * (h10 - h00) + v * (h11 - h10), h00 + v * (h01 - h00) + u * (h11 - h01)
+        )
         outside = (fx < 0) | (fy < 0) | (fx > len(xs) - 1) | (fy > len(ys) - 1)
         return np.where(outside, 0.0, z)
 

@@ -5,18 +5,19 @@ callback whose exceptions are re-raised after ODE returns), run the servo loops
 (velocity = clip(kp (target - angle), +-speed), torque-limited by FMax), step.
 Per control step (several physics steps): read the foot springs and the IMU.
 """
+
 from __future__ import annotations
 
 import ctypes as C
 import math
-from typing import Any
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from ..robot import Robot, Sensors
 from ..params import NJOINTS, NLEGS, Params
 from ..reference import ik
+from ..robot import Robot, Sensors
 from . import ode
 from .robot import RobotModel, leg_points
 from .terrain import Terrain
@@ -29,14 +30,15 @@ MESH_FLOOR = 0.05  # m: the plane's depth below a smooth terrain's mesh (beyond 
 class SimConfig:
     """The simulator's own settings: stepper, physics step, contact and servo-model
     constants (docs/simulation.md)."""
-    physics_dt: float = 0.005       # s; dWorldStep at 5 ms holds the robot (docs/simulation.md)
-    stepper: str = "world"          # "world" (dWorldStep) or "quick" (dWorldQuickStep)
+
+    physics_dt: float = 0.005  # s; dWorldStep at 5 ms holds the robot (docs/simulation.md)
+    stepper: str = "world"  # "world" (dWorldStep) or "quick" (dWorldQuickStep)
     quick_iterations: int = 20
-    servo_kp: float = 60.0          # 1/s, position loop gain of the servo model
-    mu: float = 1.0                 # foot-ground friction
+    servo_kp: float = 60.0  # 1/s, position loop gain of the servo model
+    mu: float = 1.0  # foot-ground friction
     contact_erp: float = 0.2
     contact_cfm: float = 1e-5
-    seed: int = 0                   # ODE's RNG (QuickStep's constraint order)
+    seed: int = 0  # ODE's RNG (QuickStep's constraint order)
 
     @classmethod
     def preset(cls, name: str) -> SimConfig:
@@ -47,8 +49,10 @@ class SimConfig:
         return cls(**STEPPERS[name])
 
 
-STEPPERS: dict[str, dict[str, Any]] = {"world": {}, "quick": {"stepper": "quick", "physics_dt": 0.005,
-                                   "quick_iterations": 100}}
+STEPPERS: dict[str, dict[str, Any]] = {
+    "world": {},
+    "quick": {"stepper": "quick", "physics_dt": 0.005, "quick_iterations": 100},
+}
 
 
 def rpy_from_rotation(R):
@@ -57,19 +61,33 @@ def rpy_from_rotation(R):
     r = np.array([[R[0], R[1], R[2]], [R[4], R[5], R[6]], [R[8], R[9], R[10]]])
     fwd, right, up = r[:, 1], r[:, 0], r[:, 2]
     yaw = math.atan2(-fwd[0], fwd[1])
-    pitch = math.asin(max(-1.0, min(1.0, fwd[2])))       # nose up positive
-    roll = math.atan2(-right[2], up[2])                   # right side down positive
+    pitch = math.asin(max(-1.0, min(1.0, fwd[2])))  # nose up positive
+    roll = math.atan2(-right[2], up[2])  # right side down positive
     return np.array([roll, pitch, yaw])
 
 
 class SimRobot(Robot):
     """The simulated robot standing at the origin on `terrain`."""
 
-    def __init__(self, params: Params | None = None, terrain: Terrain | None = None,
-                 config: SimConfig | None = None):
+    def __init__(
+        self,
+        params: Params | None = None,
+        terrain: Terrain | None = None,
+        config: SimConfig | None = None,
+    ):
         self.par = (params if params is not None else Params()).validate()
-        for name in ("coxa_mass", "femur_mass", "tibia_mass", "foot_mass", "body_length",
-                     "body_width", "body_height", "foot_k", "servo_torque", "servo_speed"):
+        for name in (
+            "coxa_mass",
+            "femur_mass",
+            "tibia_mass",
+            "foot_mass",
+            "body_length",
+            "body_width",
+            "body_height",
+            "foot_k",
+            "servo_torque",
+            "servo_speed",
+        ):
             if not getattr(self.par, name) > 0:  # ODE would abort the process on these
                 raise ValueError(f"{name} must be > 0 for the simulation")
         if self.par.foot_c < 0:
@@ -79,9 +97,14 @@ class SimRobot(Robot):
         c = self.cfg
         if c.stepper not in ("world", "quick"):
             raise ValueError("stepper must be 'world' or 'quick'")
-        if not (0 < c.physics_dt <= self.par.dt and c.quick_iterations >= 1
-                and c.servo_kp > 0 and c.mu >= 0 and 0 < c.contact_erp <= 1
-                and c.contact_cfm >= 0):
+        if not (
+            0 < c.physics_dt <= self.par.dt
+            and c.quick_iterations >= 1
+            and c.servo_kp > 0
+            and c.mu >= 0
+            and 0 < c.contact_erp <= 1
+            and c.contact_cfm >= 0
+        ):
             raise ValueError(f"invalid simulation settings: {c}")
         self.dt = self.par.dt
         self.substeps = max(1, round(self.dt / self.cfg.physics_dt))
@@ -107,13 +130,20 @@ class SimRobot(Robot):
             L.dGeomSetPosition(g, x, y, hgt / 2)
         self._mesh: tuple | None = None
         if self.terrain.kind == "smooth":  # a triangle mesh, not ODE's heightfield:
-            self._add_mesh()                # docs/simulation.md, "Terrains"
+            self._add_mesh()  # docs/simulation.md, "Terrains"
         neutral = (self.par.neutral_x, self.par.neutral_y, self.par.neutral_z)
         q0, _ = ik(self.par, neutral)
         self.q_build = np.array([q0] * NLEGS)
         height = -self.par.neutral_z + RobotModel.FOOT_RADIUS
-        self.model = RobotModel(L, self.world, self.robot_space, self.par, self.q_build,
-                                (0.0, 0.0, height + self._ground_under_feet()), self.h)
+        self.model = RobotModel(
+            L,
+            self.world,
+            self.robot_space,
+            self.par,
+            self.q_build,
+            (0.0, 0.0, height + self._ground_under_feet()),
+            self.h,
+        )
         self.joints = [j for leg in self.model.legs for j in leg.hinges] + [self.model.backbone]
         self.offset = np.concatenate([self.q_build.ravel(), [0.0]])
         self._anchor = (ode.dReal * 4)()  # dJointGetHingeAnchor writes here (skeleton)
@@ -140,8 +170,9 @@ class SimRobot(Robot):
         v = np.ascontiguousarray(vertices, np.float64)
         t = np.ascontiguousarray(triangles, np.uint32)
         data = self.L.dGeomTriMeshDataCreate()
-        self.L.dGeomTriMeshDataBuildDouble(data, v.ctypes.data, 3 * 8, len(v), t.ctypes.data,
-                                           t.size, 3 * 4)
+        self.L.dGeomTriMeshDataBuildDouble(
+            data, v.ctypes.data, 3 * 8, len(v), t.ctypes.data, t.size, 3 * 4
+        )
         self.L.dCreateTriMesh(self.terrain_space, data, None, None, None)
         self._mesh = (data, v, t)  # ODE reads the arrays in place: keep them alive
 
@@ -173,10 +204,12 @@ class SimRobot(Robot):
         v = self.L.dBodyGetLinearVel(self.model.halves[0])
         p = self.L.dBodyGetPosition(self.model.halves[0])
         if not all(-1e3 < x < 1e3 for x in (v[0], v[1], v[2], p[0], p[1], p[2])):
-            raise ode.OdeError(f"simulation diverged at t = {self.time:.3f} s (body at "
-                               f"{p[0]:.3g}, {p[1]:.3g}, {p[2]:.3g}, velocity "
-                               f"{v[0]:.3g}, {v[1]:.3g}, {v[2]:.3g}); stopped before ODE "
-                               "stepped a broken state")
+            raise ode.OdeError(
+                f"simulation diverged at t = {self.time:.3f} s (body at "
+                f"{p[0]:.3g}, {p[1]:.3g}, {p[2]:.3g}, velocity "
+                f"{v[0]:.3g}, {v[1]:.3g}, {v[2]:.3g}); stopped before ODE "
+                "stepped a broken state"
+            )
 
     def physics_step(self):
         """One physics step: servo motors, collisions, ODE's step."""
@@ -202,14 +235,17 @@ class SimRobot(Robot):
         bad = ~np.isfinite(q) | (q < self.lo - 1e-9) | (q > self.hi + 1e-9)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
-            raise ValueError(f"joint target {i} = {q[i]!r} is not finite or outside "
-                             f"[{self.lo[i]:.3f}, {self.hi[i]:.3f}]; not sent to ODE")
+            raise ValueError(
+                f"joint target {i} = {q[i]!r} is not finite or outside "
+                f"[{self.lo[i]:.3f}, {self.hi[i]:.3f}]; not sent to ODE"
+            )
         self.targets = q
 
     def set_torque(self, joint: int, on: bool) -> None:
         """A servo's torque on or off: off, the joint is limp (its motor holds nothing)."""
-        self.L.dJointSetHingeParam(self.joints[joint], ode.PARAM_FMAX,
-                                   self.par.servo_torque if on else 0.0)
+        self.L.dJointSetHingeParam(
+            self.joints[joint], ode.PARAM_FMAX, self.par.servo_torque if on else 0.0
+        )
 
     def advance(self) -> None:
         """One control period (dt) of physics."""
@@ -277,9 +313,17 @@ class SimRobot(Robot):
     def read_sensors(self) -> Sensors:
         """What the robot's sensors read, and the simulation's truth in .extra."""
         feet = self.foot_positions()
-        return Sensors(forces=self.foot_forces(), rpy=self.rpy(), joints=self.joint_angles(),
-                       extra={"body": self.body_position(), "feet": feet,
-                              "skeleton": self.skeleton(feet), "halves": self.halves_pose()})
+        return Sensors(
+            forces=self.foot_forces(),
+            rpy=self.rpy(),
+            joints=self.joint_angles(),
+            extra={
+                "body": self.body_position(),
+                "feet": feet,
+                "skeleton": self.skeleton(feet),
+                "halves": self.halves_pose(),
+            },
+        )
 
     def close(self) -> None:
         """Free the ODE world (also on leaving the with block)."""

@@ -2,9 +2,30 @@
 (`Walk`), its run by one of three drivers (the host controller directly, over the servo
 bus, or the firmware in QEMU over the bus: host.py, bus.py, firmware.py), and its result
 (`Result`, `simulate`)."""
-from .course import check_course, load_course
-from .walk import (BLEND, CONTROLLERS, SETTLE, WARMUP, Result, Walk, run_walk,
-                   settled_controller, simulate)
 
-__all__ = ["Walk", "Result", "simulate", "run_walk", "settled_controller", "check_course",
-           "load_course", "WARMUP", "BLEND", "SETTLE", "CONTROLLERS"]
+from .course import check_course, load_course
+from .walk import (
+    BLEND,
+    CONTROLLERS,
+    SETTLE,
+    WARMUP,
+    Result,
+    Walk,
+    run_walk,
+    settled_controller,
+    simulate,
+)
+
+__all__ = [
+    "Walk",
+    "Result",
+    "simulate",
+    "run_walk",
+    "settled_controller",
+    "check_course",
+    "load_course",
+    "WARMUP",
+    "BLEND",
+    "SETTLE",
+    "CONTROLLERS",
+]

@@ -1,5 +1,6 @@
 """The bus driver: the host controller drives the simulated robot over the servo bus
 (ServoBus and BusRobot over a pseudo-terminal to SimServos, in lockstep)."""
+
 import numpy as np
 
 from ..bus.emulator import fault_set
@@ -8,21 +9,42 @@ from ..bus.robot import BusRobot
 from ..bus.sim_servos import SimServos
 from ..loop import control_loop
 
+# the master's wait for each reply: in lockstep a reply comes at once or never, so this is
+# only what a missing device costs, with room for a loaded machine's scheduling
+REPLY_TIMEOUT_S = 0.05
 
-def run_on_bus(controller, robot, steps, schedule=None, commands=None, faults=None,
-               blend=0, progress=False, label="walk"):
+
+def run_on_bus(
+    controller,
+    robot,
+    steps,
+    schedule=None,
+    commands=None,
+    faults=None,
+    blend=0,
+    progress=False,
+    label="walk",
+):
     """control_loop with `robot` behind the servo bus (servo-tick and 0.01 N quantisation,
     as the firmware sees it). Returns control_loop's log, with the simulation's truth per
     step and the bus's counts under "bus"."""
     sim = SimServos(robot, faults=fault_set(faults)).start()
     try:
-        with ServoBus(sim.path, protocol=1, timeout=0.05) as bus:
+        with ServoBus(sim.path, protocol=1, timeout=REPLY_TIMEOUT_S) as bus:
             backend = BusRobot(bus, sim.cal, robot.par, realtime=False)
             backend.start(ramp_s=0.0)
             backend.advance()  # the first readings, before the first step
-            log = control_loop(controller, backend, steps, schedule, progress=progress,
-                               label=label, blend=blend, start=robot.offset.copy(),
-                               commands=commands)
+            log = control_loop(
+                controller,
+                backend,
+                steps,
+                schedule,
+                progress=progress,
+                label=label,
+                blend=blend,
+                start=robot.offset.copy(),
+                commands=commands,
+            )
             master = {f"master_{k}": v for k, v in bus.stats.items()}
     finally:
         sim.stop()
@@ -30,8 +52,8 @@ def run_on_bus(controller, robot, steps, schedule=None, commands=None, faults=No
     # sending it, so a count read while it runs can miss the last one
     truth = sim.truth_log()
     for k in ("body", "feet", "skeleton", "halves"):
-        log[k] = truth[k][-steps - 1:-1]  # row k: the state the step-k reading saw
-    log["joints_sim"] = truth["joints"][-steps - 1:-1]  # every joint, every step
+        log[k] = truth[k][-steps - 1 : -1]  # row k: the state the step-k reading saw
+    log["joints_sim"] = truth["joints"][-steps - 1 : -1]  # every joint, every step
     log["goals"] = np.array(sim.goals)  # the goal ticks of each cycle
     log["bus"] = {"frames": sim.frames, **sim.stats, **master}
     return log

@@ -1,5 +1,6 @@
 """A course: body velocity commands over time, rows (t, vx, vy, yaw_rate) in s, m/s, m/s
 and rad/s, each command in effect from its time on (docs/spec.md section 10)."""
+
 import csv
 import math
 
@@ -11,8 +12,9 @@ def check_course(rows):
     for i, row in enumerate(rows):
         row = tuple(float(v) for v in row)
         if len(row) != 4 or not all(math.isfinite(v) for v in row):
-            raise ValueError(f"command row {i + 1}: want 4 finite numbers t, vx, vy, "
-                             f"yaw_rate, got {row}")
+            raise ValueError(
+                f"command row {i + 1}: want 4 finite numbers t, vx, vy, yaw_rate, got {row}"
+            )
         if row[0] < 0 or (out and row[0] <= out[-1][0]):
             raise ValueError(f"command row {i + 1}: times must rise from 0, got t={row[0]}")
         out.append(row)
@@ -33,8 +35,9 @@ def load_course(path: str):
             try:
                 t, vx, vy, yaw = (float(v) for v in row)
             except ValueError:
-                raise ValueError(f"{path} line {n}: want t, vx, vy, yaw_rate (numbers), got "
-                                 f"{','.join(row)!r}") from None
+                raise ValueError(
+                    f"{path} line {n}: want t, vx, vy, yaw_rate (numbers), got {','.join(row)!r}"
+                ) from None
             rows.append((t, vx, vy, math.radians(yaw)))
     try:
         return check_course(rows)

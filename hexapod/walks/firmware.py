@@ -8,6 +8,7 @@ The log's controller columns (swing, feedback state, joint targets...) are the c
 replayed in this process on exactly the readings the firmware was sent; the replay's goal
 ticks are then compared with the firmware's, tick by tick, so the log is the firmware's
 or the walk fails (FirmwareError)."""
+
 import numpy as np
 
 from ..bus import tables
@@ -38,8 +39,18 @@ class Replay(Robot):
         self.k += 1
 
 
-def run_firmware(controller, robot, steps, period, warmup, blend, faults=None, command=None,
-                 progress=False, label="walk"):
+def run_firmware(
+    controller,
+    robot,
+    steps,
+    period,
+    warmup,
+    blend,
+    faults=None,
+    command=None,
+    progress=False,
+    label="walk",
+):
     """The walk under the firmware. Returns control_loop's log (see the module docstring),
     with the bus counts under "bus" and the firmware's telemetry lines under "firmware".
     command: the integer (mm/s, mm/s, mrad/s) one the controller was given
@@ -52,22 +63,36 @@ def run_firmware(controller, robot, steps, period, warmup, blend, faults=None, c
     finally:
         sim.stop()
     if code != 0 or sim.frames != steps:
-        raise FirmwareError(f"the firmware walk ended with status {code} after {sim.frames} "
-                            f"of {steps} cycles:\n{telemetry}")
+        raise FirmwareError(
+            f"the firmware walk ended with status {code} after {sim.frames} "
+            f"of {steps} cycles:\n{telemetry}"
+        )
     truth = sim.truth_log()
-    inputs = [(np.full(6, np.nan), np.full(3, np.nan)) if raw is None else
-              tuple(map(np.array, tables.decode_sensors(raw)))
-              for raw in sim.node_reads[:steps]]
+    inputs = [
+        (np.full(6, np.nan), np.full(3, np.nan))
+        if raw is None
+        else tuple(map(np.array, tables.decode_sensors(raw)))
+        for raw in sim.node_reads[:steps]
+    ]
     replay = Replay(inputs, truth, robot.dt)
-    log = control_loop(controller, replay, steps, progress=progress, label=label,
-                       blend=blend, start=robot.offset.copy())
+    log = control_loop(
+        controller,
+        replay,
+        steps,
+        progress=progress,
+        label=label,
+        blend=blend,
+        start=robot.offset.copy(),
+    )
     log["joints_sim"] = truth["joints"][:steps]
     mine = np.array([sim.cal.to_ticks(q)[0] for q in replay.targets])
     theirs = np.array(sim.goals)
     if not np.array_equal(mine, theirs):
         k = int(np.argwhere(mine != theirs)[0][0])
-        raise FirmwareError(f"the replayed controller differs from the firmware at tick {k}: "
-                            f"{mine[k].tolist()} vs {theirs[k].tolist()}")
+        raise FirmwareError(
+            f"the replayed controller differs from the firmware at tick {k}: "
+            f"{mine[k].tolist()} vs {theirs[k].tolist()}"
+        )
     log["goals"] = theirs
     log["bus"] = {"frames": sim.frames, **sim.stats}
     log["firmware"] = [line for line in telemetry.splitlines() if line.strip()]

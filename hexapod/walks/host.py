@@ -1,10 +1,19 @@
 """The host driver: the controller in this process drives the simulated robot directly."""
+
 from ..loop import control_loop
 
 
-def run_on_host(controller, robot, steps, schedule, commands, blend, progress=False,
-                label="walk"):
+def run_on_host(controller, robot, steps, schedule, commands, blend, progress=False, label="walk"):
     """control_loop on `robot` (a SimRobot), handing over from the pose it stands in over
     `blend` steps; returns the log."""
-    return control_loop(controller, robot, steps, schedule, progress=progress, label=label,
-                        blend=blend, start=robot.offset.copy(), commands=commands)
+    return control_loop(
+        controller,
+        robot,
+        steps,
+        schedule,
+        progress=progress,
+        label=label,
+        blend=blend,
+        start=robot.offset.copy(),
+        commands=commands,
+    )

@@ -8,6 +8,7 @@ transient (0.89 m in 10 s instead of 1.56 m for the tripod). Then BLEND steps ha
 from the standing pose to the controller's targets, and SETTLE more are left out of the
 metrics.
 """
+
 from __future__ import annotations
 
 import json
@@ -18,6 +19,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._select import Controller
+from ..bus.emulator import fault_set
+from ..firmware.fil import firmware_command
 from ..gaits import gait_period
 from ..loop import save_log
 from ..params import NLEGS, Params
@@ -25,16 +28,14 @@ from ..sim.isolated import call_isolated
 from ..sim.metrics import walk_metrics
 from ..sim.terrain import Terrain
 from ..sim.world import SimConfig, SimRobot
-from ..bus.emulator import fault_set
-from ..firmware.fil import firmware_command
 from .bus import run_on_bus
 from .course import check_course
 from .firmware import run_firmware
 from .host import run_on_host
 
-WARMUP = 1000   # controller steps before the robot moves: every gait has settled (docs/spec.md 3)
-BLEND = 25      # steps to hand over from the standing pose to the controller's targets
-SETTLE = 50     # further steps left out of the metrics
+WARMUP = 1000  # controller steps before the robot moves: every gait has settled (docs/spec.md 3)
+BLEND = 25  # steps to hand over from the standing pose to the controller's targets
+SETTLE = 50  # further steps left out of the metrics
 CONTROLLERS = ("host", "bus", "firmware")
 
 
@@ -50,6 +51,7 @@ class Walk:
     firmware image in QEMU over the bus. faults: on the bus, the emulator's faults as
     plain data (hexapod.bus.emulator.fault_set). warmup: open-loop steps before the
     walk, a hook for tests (every walk uses WARMUP)."""
+
     period: int = 4
     seconds: float = 10.0
     terrain: Terrain = field(default_factory=Terrain)
@@ -69,20 +71,24 @@ class Walk:
         if self.faults:
             fault_set(self.faults)  # the kinds and values, checked now
         if self.faults and self.controller == "host":
-            raise ValueError("faults are injected on the bus: they need controller='bus' "
-                             "or 'firmware'")
+            raise ValueError(
+                "faults are injected on the bus: they need controller='bus' or 'firmware'"
+            )
         if self.controller == "firmware" and (self.course or self.switch_to is not None):
-            raise ValueError("the firmware walk takes one command, no course or gait "
-                             "switch yet")
+            raise ValueError("the firmware walk takes one command, no course or gait switch yet")
         if self.controller == "firmware" and self.params != Params().replace(
-                heading_hold=self.params.heading_hold, level=self.params.level):
-            raise ValueError("the firmware walk runs the image's parameters (the defaults); "
-                             "only heading_hold and level are build options")
+            heading_hold=self.params.heading_hold, level=self.params.level
+        ):
+            raise ValueError(
+                "the firmware walk runs the image's parameters (the defaults); "
+                "only heading_hold and level are build options"
+            )
         if (self.switch_to is None) != (self.switch_at is None):
             raise ValueError("switch_to and switch_at go together")
         if self.switch_at is not None and not 0 <= self.switch_at < self.seconds:
-            raise ValueError(f"switch_at {self.switch_at:g} s must lie within the walk "
-                             f"(0 .. {self.seconds:g} s)")
+            raise ValueError(
+                f"switch_at {self.switch_at:g} s must lie within the walk (0 .. {self.seconds:g} s)"
+            )
         if self.command is not None and self.course is not None:
             raise ValueError("give a command or a course, not both")
         if self.course is not None:
@@ -121,16 +127,37 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
         schedule[int(round(w.switch_at / par.dt))] = w.switch_to
     with SimRobot(par, w.terrain, w.config) as robot:
         if w.controller == "bus":
-            log = run_on_bus(ctl, robot, steps, schedule, commands, w.faults, blend=BLEND,
-                             progress=progress, label=label)
+            log = run_on_bus(
+                ctl,
+                robot,
+                steps,
+                schedule,
+                commands,
+                w.faults,
+                blend=BLEND,
+                progress=progress,
+                label=label,
+            )
         elif w.controller == "firmware":
-            log = run_firmware(ctl, robot, steps, w.period, w.warmup, BLEND, w.faults,
-                               fw_command, progress=progress, label=label)
+            log = run_firmware(
+                ctl,
+                robot,
+                steps,
+                w.period,
+                w.warmup,
+                BLEND,
+                w.faults,
+                fw_command,
+                progress=progress,
+                label=label,
+            )
         else:
-            log = run_on_host(ctl, robot, steps, schedule, commands, BLEND, progress=progress,
-                              label=label)
-    metrics = walk_metrics(log, par, w.terrain, start=min(BLEND + SETTLE, steps - 2),
-                           gait_period=gait_period(w.period))
+            log = run_on_host(
+                ctl, robot, steps, schedule, commands, BLEND, progress=progress, label=label
+            )
+    metrics = walk_metrics(
+        log, par, w.terrain, start=min(BLEND + SETTLE, steps - 2), gait_period=gait_period(w.period)
+    )
     for k in ("bus", "firmware"):
         if k in log:
             metrics[k] = log.pop(k)
@@ -141,6 +168,7 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
 class Result:
     """A simulated walk: its settings, its log (numpy arrays, one row per 20 ms step:
     see hexapod.loop.control_loop) and its metrics (docs/simulation.md)."""
+
     walk: Walk
     log: dict
     metrics: dict
@@ -156,11 +184,21 @@ class Result:
         return paths
 
 
-def simulate(period: int = 4, seconds: float = 10.0, terrain: str | Terrain = "flat",
-             seed: int = 0, params: Params | None = None, switch_to: int | None = None,
-             switch_at: float | None = None, config: SimConfig | None = None,
-             command: tuple | None = None, course=None,
-             isolated: bool = True, progress: bool = False, commands=None) -> Result:
+def simulate(
+    period: int = 4,
+    seconds: float = 10.0,
+    terrain: str | Terrain = "flat",
+    seed: int = 0,
+    params: Params | None = None,
+    switch_to: int | None = None,
+    switch_at: float | None = None,
+    config: SimConfig | None = None,
+    command: tuple | None = None,
+    course=None,
+    isolated: bool = True,
+    progress: bool = False,
+    commands=None,
+) -> Result:
     """Simulate a walk on ODE and measure it: the public entry point.
 
     period: the CPG period p (4 tripod, 5 tetrapod, 6 transition, 8 and 9 wave);
@@ -173,15 +211,23 @@ def simulate(period: int = 4, seconds: float = 10.0, terrain: str | Terrain = "f
     OdeError here instead of ending the caller (a notebook, say).
     """
     if commands is not None:
-        warnings.warn("simulate(commands=...) is now simulate(course=...)",
-                      DeprecationWarning, stacklevel=2)
+        warnings.warn(
+            "simulate(commands=...) is now simulate(course=...)", DeprecationWarning, stacklevel=2
+        )
         course = commands if course is None else course
     if not isinstance(terrain, Terrain):
         terrain = Terrain(terrain, seed)
-    w = Walk(period=period, seconds=seconds, terrain=terrain,
-             params=params if params is not None else Params(),
-             config=config if config is not None else SimConfig(), switch_to=switch_to,
-             switch_at=switch_at, command=command, course=course)
+    w = Walk(
+        period=period,
+        seconds=seconds,
+        terrain=terrain,
+        params=params if params is not None else Params(),
+        config=config if config is not None else SimConfig(),
+        switch_to=switch_to,
+        switch_at=switch_at,
+        command=command,
+        course=course,
+    )
     if isolated:
         log, metrics = call_isolated(run_walk, w, progress=progress)
     else:
