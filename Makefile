@@ -5,6 +5,12 @@
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
+# the suite on every core (pytest-xdist): its tests are single-threaded walks for the most part
+PYTEST := $(BIN)/python -m pytest -q -n auto
+# the suite on the reference: what does not use the extension, less the C and firmware
+# files, whose subject is the same whichever build backs the Python API
+PURE := HEXAPOD_PUREPYTHON=1 $(PYTEST) -m 'not slow and not needs_c' \
+	--ignore tests/test_c_api.py --ignore tests/test_lpc_board.py --ignore tests/test_firmware.py
 DEMO_PACKAGES := gcc make libode8
 TEST_PACKAGES := $(DEMO_PACKAGES) git gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
 SOURCES := pyproject.toml setup.py hexapod/_core.pyx hexapod/_dxl.pxi $(wildcard csrc/*.c csrc/*.h)
@@ -40,15 +46,15 @@ $(VENV)/.installed-test: $(VENV)/.installed
 	touch $@
 
 test: setup-test  ## the default suite, the pure-Python backend's, then the slow tests
-	$(BIN)/python -m pytest -q
-	HEXAPOD_PUREPYTHON=1 $(BIN)/python -m pytest -q -m 'not slow and not needs_c'
-	$(BIN)/python -m pytest -q -m slow
+	$(PYTEST)
+	$(PURE)
+	$(PYTEST) -m slow
 
 test-fast: setup-test  ## the default suite alone
-	$(BIN)/python -m pytest -q
+	$(PYTEST)
 
 test-pure: setup-test  ## the suite on the pure-Python reference (no extension needed)
-	HEXAPOD_PUREPYTHON=1 $(BIN)/python -m pytest -q -m 'not slow and not needs_c'
+	$(PURE)
 
 lint: setup-test  ## ruff check, ruff format --check, mypy (docs/architecture.md)
 	$(BIN)/ruff check .

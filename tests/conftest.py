@@ -13,6 +13,24 @@ def pytest_collection_modifyitems(config, items):
                 item.add_marker(skip)
 
 
+@pytest.fixture(scope="session")
+def walked():
+    """run_walk with each distinct walk run once per session, for tests that ask different
+    things of the same walk (a walk repeats to the bit: tests/test_golden_walks.py). The
+    log and metrics are shared: read them, do not change them."""
+    from hexapod.walks import run_walk
+
+    done = {}
+
+    def run(walk):
+        key = repr(walk)
+        if key not in done:
+            done[key] = run_walk(walk)
+        return done[key]
+
+    return run
+
+
 @pytest.fixture(params=list(CORES), ids=list(CORES), scope="session")
 def core(request):
     """Each test taking `core` runs against the C binding and the reference."""

@@ -11,7 +11,7 @@ import numpy as np
 CASES = {
     "host-flat-p4": dict(controller="host", period=4),
     "host-rough-p5-body": dict(
-        controller="host", period=5, terrain=("rough", 7), heading_hold=1, level=1
+        controller="host", period=5, terrain=("rough", 7), heading_hold=True, level=True
     ),
     "host-smooth-p4-course-switch": dict(
         controller="host",
@@ -29,8 +29,8 @@ CASES = {
         controller="firmware",
         period=5,
         terrain=("rough", 7),
-        heading_hold=1,
-        level=1,
+        heading_hold=True,
+        level=True,
         command=(0.0, 0.04, 0.1),
     ),
 }
@@ -47,7 +47,7 @@ def walk_of(case):
         period=case["period"],
         seconds=SECONDS,
         terrain=Terrain(kind, seed),
-        params=Params(heading_hold=case.get("heading_hold", 0), level=case.get("level", 0)),
+        params=Params(heading_hold=bool(case.get("heading_hold")), level=bool(case.get("level"))),
         controller=case["controller"],
         command=case.get("command"),
         course=case.get("course"),

@@ -3,6 +3,7 @@ and the mps2 build in QEMU puts on its bus exactly the bytes of the host build a
 the Python model of the loop. Needs the ARM toolchain and QEMU (installed by .ci/run)."""
 
 import math
+import os
 import shutil
 import struct
 import subprocess
@@ -90,6 +91,7 @@ def test_both_boards_build_warning_free(images):
                 f"BOARD={board}",
                 f"BUILD=build/check-{board}",
                 "-B",
+                f"-j{os.cpu_count() or 1}",
             ],
             capture_output=True,
             text=True,

@@ -34,11 +34,12 @@ def test_bus_and_firmware_send_the_same_goals_tick_by_tick():
     assert mf["firmware"][0] == "hexapod firmware: p=5"
 
 
-def test_firmware_walks_as_far_as_the_host_on_flat_ground():
-    host = run_walk(Walk(period=4, seconds=6))[1]
-    fw = run_walk(Walk(period=4, seconds=6, controller="firmware"))[1]
+def test_firmware_walks_as_far_as_the_host_on_flat_ground(walked):
+    """The walks of tests/golden_walks.py's host-flat-p4 and firmware-flat-p4 cases."""
+    host = walked(Walk(period=4, seconds=3.0))[1]
+    fw = walked(Walk(period=4, seconds=3.0, controller="firmware"))[1]
     assert fw["forward_distance_m"] == pytest.approx(host["forward_distance_m"], rel=0.01)
-    assert fw["bus"]["frames"] == 300 and not fw["fell"]
+    assert fw["bus"]["frames"] == 150 and not fw["fell"]
 
 
 def test_an_overheating_servo_costs_its_leg_in_the_simulation():

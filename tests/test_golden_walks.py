@@ -9,15 +9,14 @@ from pathlib import Path
 
 import pytest
 
-from hexapod.walks import run_walk
 from tests.golden_walks import CASES, record, walk_of
 
 RECORD = json.loads((Path(__file__).parent / "golden" / "walks.json").read_text())
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_walk_matches_the_record(name):
-    got = record(*run_walk(walk_of(CASES[name])))
+def test_walk_matches_the_record(name, walked):
+    got = record(*walked(walk_of(CASES[name])))
     want = RECORD[name]
     changed = sorted(k for k in want["metrics"] if got["metrics"].get(k) != want["metrics"][k])
     assert got["metrics"].keys() == want["metrics"].keys()

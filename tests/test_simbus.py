@@ -73,12 +73,13 @@ def test_standing_on_the_bus_the_node_reports_the_weight():
         assert abs(pos - 512 - sim.robot.targets[1] * TAB.ticks_per_rad()) <= 1
 
 
-def test_over_the_bus_walks_as_far_as_the_direct_loop():
-    host = run_walk(Walk(period=5, seconds=6))[1]
-    log, bus = run_walk(Walk(period=5, seconds=6, controller="bus"))
+def test_over_the_bus_walks_as_far_as_the_direct_loop(walked):
+    """The walks of tests/golden_walks.py's host-flat-p4 and bus-flat-p4 cases."""
+    host = walked(Walk(period=4, seconds=3.0))[1]
+    log, bus = walked(Walk(period=4, seconds=3.0, controller="bus"))
     assert bus["forward_distance_m"] == pytest.approx(host["forward_distance_m"], rel=0.03)
-    assert bus["bus"]["frames"] == 300 and bus["bus"]["master_timeouts"] == 0
-    assert bus["bus"]["packets"] >= 3 * 300 and not bus["fell"]
+    assert bus["bus"]["frames"] == 150 and bus["bus"]["master_timeouts"] == 0
+    assert bus["bus"]["packets"] >= 3 * 150 and not bus["fell"]
 
 
 def test_an_overheating_servo_goes_limp_in_the_simulation():

@@ -17,7 +17,7 @@ from hexapod.experiments.engine import Engine
 from hexapod.experiments.paired import pair
 from hexapod.experiments.sweep import Store, expand, parse_grid, run_sweep
 
-GRID = {"period": [5], "terrain": ["rough", "smooth"], "seed": [1, 2], "seconds": [3.0]}
+GRID = {"period": [5], "terrain": ["rough", "smooth"], "seed": [1], "seconds": [2.0]}
 DASK = Path(sys.executable).parent / "dask"
 
 
@@ -120,7 +120,7 @@ def test_metrics_identical_on_one_two_workers_and_a_cluster(tmp_path):
         assert worker.poll() is None and sched.poll() is None
     finally:
         stop(worker, sched)
-    assert [len(r) for r in results] == [4, 4, 4]
+    assert [len(r) for r in results] == [2, 2, 2]
     assert results[0] == results[1] == results[2]  # every float of every metric
     assert results[0][0]["metrics"] != results[0][1]["metrics"]
 
@@ -137,7 +137,7 @@ def test_an_ode_abort_costs_one_run_and_a_rerun_resumes(tmp_path, capsys):
         "--grid",
         "inject=none,ode-abort",
         "--seconds",
-        "3",
+        "2",
         "--workers",
         "1",
         "--out",

@@ -17,6 +17,8 @@ swaps. The list and the survivors' explanations are in docs/testing.md.
 
 import argparse
 import json
+import os
+import signal
 import subprocess
 import sys
 import time
@@ -42,25 +44,28 @@ def build():
 
 
 def pytest(args, timeout):
-    """(passed?, first failing test or reason)."""
+    """(passed?, first failing test or reason). In a session of its own, so that a hung
+    run's workers (pytest-xdist's, Dask's, QEMU) end with it."""
+    p = subprocess.Popen(
+        [PY, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *args],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
     try:
-        r = subprocess.run(
-            [PY, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *args],
-            cwd=ROOT,
-            capture_output=True,
-            text=True,
-            timeout=timeout,
-        )
+        out, _ = p.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        p.communicate()
         return False, f"timed out after {timeout} s"
-    if r.returncode == 0:
+    if p.returncode == 0:
         return True, ""
     failed = [
-        line.split(" ", 1)[1]
-        for line in r.stdout.splitlines()
-        if line.startswith(("FAILED ", "ERROR "))
+        line.split(" ", 1)[1] for line in out.splitlines() if line.startswith(("FAILED ", "ERROR "))
     ]
-    return False, (failed[0] if failed else r.stdout.strip().splitlines()[-1])
+    return False, (failed[0] if failed else out.strip().splitlines()[-1])
 
 
 def apply(m):
@@ -95,7 +100,7 @@ def run(m):
         ok, why = pytest(m["tests"], timeout=SUITE_TIMEOUT)
         if not ok:
             return "killed", why
-        ok, why = pytest([], timeout=SUITE_TIMEOUT)
+        ok, why = pytest(["-n", "auto"], timeout=SUITE_TIMEOUT)  # the suite as make test runs it
         return ("killed", why) if not ok else ("survived", "")
     finally:
         revert(originals)

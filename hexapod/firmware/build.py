@@ -1,6 +1,7 @@
 """Building the firmware (firmware/) from a source checkout, and the images' sizes against
 the LPC1752's memories."""
 
+import fcntl
 import os
 import subprocess
 from dataclasses import dataclass
@@ -34,12 +35,15 @@ def source_tree():
 
 def build(board="lpc1752", ticks=0, variant="", make_vars=()):
     """make BOARD=board TICKS=ticks into build/<board>[-t<ticks>][-<variant>] with extra
-    make variables. Returns the path of the image (ELF, or the host program)."""
+    make variables, one make at a time per build directory (the workers of a sweep, or
+    of a test run, may ask for the same image at once). Returns the path of the image
+    (ELF, or the host program)."""
     sub = board + (f"-t{ticks}" if ticks else "") + (f"-{variant}" if variant else "")
     fw = source_tree() / "firmware"
     cmd = [
         "make",
         "-s",
+        f"-j{os.cpu_count() or 1}",  # a dozen files, each its own compiler
         "-C",
         str(fw),
         f"BOARD={board}",
@@ -47,8 +51,12 @@ def build(board="lpc1752", ticks=0, variant="", make_vars=()):
         f"BUILD=build/{sub}",
         *make_vars,
     ]
+    lock = fw / "build" / f".{sub}.lock"
     try:
-        r = subprocess.run(cmd, capture_output=True, text=True)
+        lock.parent.mkdir(parents=True, exist_ok=True)
+        with open(lock, "w") as f:
+            fcntl.flock(f, fcntl.LOCK_EX)
+            r = subprocess.run(cmd, capture_output=True, text=True)
     except FileNotFoundError:
         raise FirmwareError(
             "`make` not found: install make (and gcc-arm-none-eabi for the boards)"

@@ -2,12 +2,11 @@
 and QEMU running it with its servo bus on a serial device (the simulated robot's
 pseudo-terminal, hexapod.bus.sim_servos). The walk driver is hexapod.walks.firmware."""
 
-import fcntl
 import subprocess
 import tempfile
 from pathlib import Path
 
-from .build import build, source_tree
+from .build import build
 from .qemu import qemu_argv, run_qemu_argv
 
 
@@ -20,9 +19,9 @@ def firmware_command(command):
 
 
 def image(period, ticks, warmup, blend, command=None, heading_hold=False, level=False):
-    """The FIL image of a walk (built once per setting, then reused; one build at a time,
-    as the workers of a sweep may all ask at once). command: integer mm/s, mm/s, mrad/s;
-    heading_hold, level: the body-level feedback's switches (docs/spec.md section 11)."""
+    """The FIL image of a walk (built once per setting, then reused). command: integer
+    mm/s, mm/s, mrad/s; heading_hold, level: the body-level feedback's switches
+    (docs/spec.md section 11)."""
     defs = f"-DHX_WARMUP={warmup} -DHX_BLEND={blend} -DHX_PERIOD={period} -DFIL=1"
     variant = f"fil-p{period}-w{warmup}-b{blend}"
     if command is not None:
@@ -31,11 +30,7 @@ def image(period, ticks, warmup, blend, command=None, heading_hold=False, level=
     if heading_hold or level:
         defs += f" -DHX_HEADING_HOLD={int(heading_hold)} -DHX_LEVEL={int(level)}"
         variant += f"-h{int(heading_hold)}l{int(level)}"
-    lock = source_tree() / "firmware" / "build" / ".fil.lock"
-    lock.parent.mkdir(parents=True, exist_ok=True)
-    with open(lock, "w") as f:
-        fcntl.flock(f, fcntl.LOCK_EX)
-        return build("mps2_an385", ticks=ticks, variant=variant, make_vars=[f"DEFS={defs}"])
+    return build("mps2_an385", ticks=ticks, variant=variant, make_vars=[f"DEFS={defs}"])
 
 
 def run_qemu_on(elf, bus_path, timeout):
