@@ -166,7 +166,44 @@ def test_a_cut_line_is_run_again(tmp_path):
     s.add(normalized_config({"seed": 1}), {"speed_m_s": 0.1})
     with open(tmp_path / "runs.jsonl", "a") as f:
         f.write('{"key": "abc", "config": {"se')  # the machine died mid-write
-    assert list(Store(str(tmp_path)).done) == [config_key({"seed": 1})]
+    again = Store(str(tmp_path))
+    assert list(again.done) == [config_key({"seed": 1})] and again.unreadable == 1
+
+
+def test_a_torn_line_never_swallows_the_next_run(tmp_path):
+    """The run finished after a torn write is appended on a line of its own: the next
+    resume reads it (before, it was glued to the fragment and ran again)."""
+    Store(str(tmp_path)).add(normalized_config({"seed": 1}), {"speed_m_s": 0.1})
+    with open(tmp_path / "runs.jsonl", "ab") as f:
+        f.write(b'{"key": "abc", "con')  # a full disk, mid-write
+    Store(str(tmp_path)).add(normalized_config({"seed": 2}), {"speed_m_s": 0.2})
+    resumed = Store(str(tmp_path))
+    assert set(resumed.done) == {config_key({"seed": 1}), config_key({"seed": 2})}
+    assert resumed.unreadable == 1
+    assert resumed.done[config_key({"seed": 2})]["metrics"] == {"speed_m_s": 0.2}
+
+
+@pytest.mark.parametrize(
+    "junk",
+    [
+        b"[1, 2]",
+        b"null",
+        b'{"key": "k", "config": {}}',
+        b'{"key": "k", "config": {}, "metrics": "fast"}',
+        b'{"key": 3, "config": {}, "metrics": {}}',
+        b"\xff\xfe\x00garbage",
+        b"\x80" * 40,
+    ],
+    ids=["list", "null", "no metrics", "metrics a string", "key a number", "not utf-8", "bytes"],
+)
+def test_a_wrong_line_is_skipped_and_counted_never_fatal(tmp_path, junk):
+    Store(str(tmp_path)).add(normalized_config({"seed": 1}), {"speed_m_s": 0.1})
+    with open(tmp_path / "runs.jsonl", "ab") as f:
+        f.write(junk + b"\n")
+    Store(str(tmp_path)).add(normalized_config({"seed": 2}), {"speed_m_s": 0.2})
+    resumed = Store(str(tmp_path))
+    assert set(resumed.done) == {config_key({"seed": 1}), config_key({"seed": 2})}
+    assert resumed.unreadable == 1
 
 
 def test_paired_differences_interval_and_sign_count():

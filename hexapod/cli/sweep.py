@@ -13,6 +13,7 @@ from ._args import (
     engine_of,
     json_arg,
     out_dir,
+    stderr_line,
 )
 
 
@@ -91,10 +92,16 @@ def cmd_sweep(args):
                 "runs": [{**r["config"], **r["metrics"]} for r in res["runs"]],
                 "failed": [{**f["config"], "error": f["error"]} for f in res["failed"]],
                 "skipped": res["skipped"],
+                "unreadable": res["unreadable"],
                 "paired": pairs,
             },
         )
     else:
+        if res["unreadable"]:
+            stderr_line(
+                f"sweep: {res['unreadable']} line(s) of {args.out}/runs.jsonl held no finished "
+                "run (cut short, or not this tool's): skipped, their runs run again"
+            )
         print(
             f"sweep: {len(configs)} runs, {len(res['runs'])} done "
             f"({res['skipped']} found in {args.out}), {len(res['failed'])} failed"

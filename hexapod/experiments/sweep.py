@@ -45,32 +45,57 @@ def expand(grid, base=None):
     ]
 
 
+def run_row(line):
+    """A line of runs.jsonl as {"key", "config", "metrics"}, or None for one that is not
+    a finished run (cut by a crash or a full disk, not UTF-8, not JSON, or JSON of
+    another shape)."""
+    try:
+        row = json.loads(line.decode("utf-8"))
+    except ValueError:  # UnicodeDecodeError and JSONDecodeError alike
+        return None
+    ok = (
+        isinstance(row, dict)
+        and isinstance(row.get("key"), str)
+        and isinstance(row.get("config"), dict)
+        and isinstance(row.get("metrics"), dict)
+    )
+    return row if ok else None
+
+
 class Store:
-    """A sweep's directory: runs.jsonl (done), failed.jsonl, runs.csv."""
+    """A sweep's directory: runs.jsonl (done), failed.jsonl, runs.csv. A line of
+    runs.jsonl that is not a finished run is skipped (its run is run again) and counted
+    in `unreadable`, never fatal; and a torn last line is ended before the next run is
+    appended, so that it cannot swallow it."""
 
     def __init__(self, path):
         self.path = path
         os.makedirs(path, exist_ok=True)
         self.runs_file = os.path.join(path, "runs.jsonl")
         self.done = {}
+        self.unreadable = 0
+        self._torn = False
         if os.path.exists(self.runs_file):
-            with open(self.runs_file) as f:
-                for line in f:
-                    if not line.strip():
-                        continue
-                    try:
-                        row = json.loads(line)
-                        self.done[row["key"]] = row
-                    except (ValueError, KeyError):  # a line cut by a crash: run it again
-                        continue
+            with open(self.runs_file, "rb") as f:
+                data = f.read()
+            self._torn = bool(data) and not data.endswith(b"\n")
+            for line in data.splitlines():
+                if not line.strip():
+                    continue
+                row = run_row(line)
+                if row is None:
+                    self.unreadable += 1
+                else:
+                    self.done[row["key"]] = row
 
     def add(self, config, metrics):
         row = {"key": config_key(config), "config": config, "metrics": metrics}
         self.done[row["key"]] = row
         with open(self.runs_file, "a") as f:
-            f.write(json.dumps(row) + "\n")
+            f.write(("\n" if self._torn else "") + json.dumps(row) + "\n")
             f.flush()
             os.fsync(f.fileno())
+        self._torn = False
 
     def finish(self, rows, failed):
         """runs.csv of these rows, failed.jsonl of these failures."""
@@ -103,7 +128,7 @@ def write_csv(path, rows):
 def run_sweep(configs, engine, out=None, label="sweep"):
     """Run the configs not yet in `out` (a directory, or None); returns
     {"runs": [{"config", "metrics"}...] in config order, "failed": [{"config", "error"}...],
-    "skipped": runs found done}."""
+    "skipped": runs found done, "unreadable": lines of runs.jsonl that were no run}."""
     store = Store(out) if out else None
     metrics = {k: r["metrics"] for k, r in store.done.items()} if store else {}
     todo = [c for c in configs if config_key(c) not in metrics]
@@ -123,4 +148,9 @@ def run_sweep(configs, engine, out=None, label="sweep"):
     ]
     if store is not None:
         store.finish(rows, failed)
-    return {"runs": rows, "failed": failed, "skipped": len(configs) - len(todo)}
+    return {
+        "runs": rows,
+        "failed": failed,
+        "skipped": len(configs) - len(todo),
+        "unreadable": store.unreadable if store is not None else 0,
+    }

@@ -1,0 +1,35 @@
+"""The bench's safety sequence as a library call (hexapod.bus.bench.run_bench), on the
+emulated bus in this process: it walks and ends with every servo's torque read back off;
+a servo that does not answer stops it before any torque goes on. The same sequence under
+signals and lost ports, as a command, is tests/test_faults.py's."""
+
+from hexapod.bus import calibration, tables
+from hexapod.bus.bench import run_bench
+from hexapod.bus.emulator import Emulator, Faults
+from hexapod.bus.master import ServoBus
+
+
+def bench(faults=None, seconds=0.3):
+    lines = []
+    with Emulator(1, faults=faults) as emu:
+        bus = ServoBus(emu.path, protocol=1, timeout=0.02)
+        report = run_bench(bus, calibration.default(1), 4, seconds, 0.0, say=lines.append)
+        torque = [emu.devices[i].get(tables.RX28.torque_enable) for i in range(1, 20)]
+    return report, lines, torque
+
+
+def test_a_bench_run_walks_and_ends_with_the_torque_verified_off():
+    report, lines, torque = bench()
+    assert report.ok and report.signum is None and report.exit_code == 0
+    assert report.torque.safe and len(report.torque.off) == 19
+    assert torque == [0] * 19  # the emulated servos themselves
+    assert lines[0].startswith("torque on") and "15 ticks" in lines[1]
+    assert lines[-1] == "torque off, verified on all 19 servos"
+
+
+def test_a_missing_servo_stops_the_bench_before_any_torque():
+    report, lines, torque = bench(Faults(missing={7}))
+    assert not report.ok and report.exit_code == 1
+    assert not any(line.startswith("torque on") for line in lines)
+    assert "servo(s) [7] do not answer" in lines[0]
+    assert report.torque.unknown == [7] and torque == [0] * 19
