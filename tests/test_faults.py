@@ -5,6 +5,7 @@ their torque off (read back from the emulator) and the user sees no traceback.""
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -418,6 +419,49 @@ def test_broken_pipe_and_ctrl_c_print_no_traceback():
         err,
     )
     assert "Traceback" not in err
+
+
+def qemu_running(marker):
+    """PIDs of qemu-system-arm processes whose command line holds `marker`."""
+    pids = []
+    for d in os.listdir("/proc"):
+        try:
+            cmd = open(f"/proc/{d}/cmdline", "rb").read().split(b"\0")
+        except OSError:  # not a process, or gone
+            continue
+        if cmd and cmd[0].endswith(b"qemu-system-arm") and any(marker in a for a in cmd):
+            pids.append(int(d))
+    return pids
+
+
+@pytest.mark.skipif(
+    shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
+    reason="needs gcc-arm-none-eabi and qemu-system-arm (.ci/run installs them)",
+)
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP], ids=str)
+def test_a_firmware_walk_leaves_no_qemu_behind(sig):
+    """However the command ends, QEMU ends with it (it used to live on, reparented to
+    init, after Ctrl-C; after SIGTERM until its time limit)."""
+    seconds = {signal.SIGINT: 41, signal.SIGTERM: 43, signal.SIGHUP: 47}[sig]
+    marker = f"-t{seconds * 50}-fil".encode()  # this walk's image, no other test's
+    p = subprocess.Popen(
+        HEXAPOD + ["walk", "--controller", "firmware", "--seconds", str(seconds), "--out", ""],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    deadline = time.monotonic() + 90  # the image is built first
+    while not qemu_running(marker) and p.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert qemu_running(marker), "QEMU never started"
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=30)
+    assert p.returncode == 128 + sig and "Traceback" not in err, (p.returncode, err)
+    deadline = time.monotonic() + 5
+    while qemu_running(marker) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert qemu_running(marker) == []
 
 
 def test_debug_shows_the_traceback(monkeypatch, capsys):

@@ -12,9 +12,11 @@ command with one line naming it and exit status 2. Other failures print one line
 exit 1; --debug (or HEXAPOD_DEBUG=1) shows the traceback instead."""
 
 import os
+import signal
 import sys
 from importlib import import_module
 
+from ..bus.signals import Stopped
 from ._args import DefaultsHelpFormatter, OneLineErrorParser, UsageError, stderr_line
 
 # command -> its module in this package (each: add_parser(sub), one cmd_* function per
@@ -48,11 +50,19 @@ def build_parser():
     return ap
 
 
+def _stop(signum, frame):
+    raise Stopped(signum)
+
+
 def main(argv=None):
     """The `hexapod` command; returns its exit status."""
     args = build_parser().parse_args(argv)
     debug = args.debug or os.environ.get("HEXAPOD_DEBUG") == "1"
     prog = f"hexapod {args.cmd}" + (f" {args.bus_cmd}" if args.cmd == "bus" else "")
+    # SIGTERM and SIGHUP end a command as Ctrl-C does, through every `finally` on the way
+    # (QEMU, the emulator, a sweep's cluster: nothing is left running)
+    for s in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(s, _stop)
     try:
         return args.func(args)
     except UsageError as e:
@@ -61,6 +71,9 @@ def main(argv=None):
     except KeyboardInterrupt:
         stderr_line("interrupted")
         return 130
+    except Stopped as e:
+        stderr_line(f"{prog}: {e}")
+        return 128 + e.signum
     except BrokenPipeError:  # `| head`: the reader has all it wanted
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141

@@ -39,8 +39,8 @@ def run_qemu_on(elf, bus_path, timeout):
         d = Path(tmp)
         (d / "cmd.in").write_text("")
         (d / "cmd.out").write_text("")
-        r = run_qemu_argv(
-            qemu_argv(elf, d / "cmd", timeout, bus_device=bus_path),
+        code, err = run_qemu_argv(
+            qemu_argv(elf, d / "cmd", bus_device=bus_path),
             timeout,
             what="the firmware walk",
             stdin=subprocess.DEVNULL,
@@ -48,4 +48,4 @@ def run_qemu_on(elf, bus_path, timeout):
             stderr=subprocess.PIPE,
             text=True,
         )
-        return r.returncode, (d / "cmd.out").read_text() + r.stderr
+        return code, (d / "cmd.out").read_text() + err

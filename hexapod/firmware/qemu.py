@@ -1,8 +1,10 @@
 """Running the firmware: the mps2 image in QEMU, or the host build, on a scripted bus
 (bus input from a file, commands and telemetry on the command channel)."""
 
+import ctypes
 import os
 import re
+import signal
 import subprocess
 import tempfile
 from dataclasses import dataclass
@@ -13,19 +15,17 @@ from .build import FirmwareError
 QEMU = "qemu-system-arm"
 
 
-def qemu_argv(elf, command_pipe, timeout, bus_device=None):
-    """The QEMU command line of an mps2-an385 image under `timeout(1)`: -icount shift=0
-    (one instruction per ns, so SysTick counts instructions), semihosting for the exit,
-    UART0 = the servo bus (the serial device bus_device, or stdio), UART1 = the command
-    channel (the pipe pair command_pipe.in/.out)."""
+def qemu_argv(elf, command_pipe, bus_device=None):
+    """The QEMU command line of an mps2-an385 image: -icount shift=0 (one instruction per
+    ns, so SysTick counts instructions), semihosting for the exit, UART0 = the servo bus
+    (the serial device bus_device, or stdio), UART1 = the command channel (the pipe pair
+    command_pipe.in/.out)."""
     bus = (
         ["-serial", "stdio"]
         if bus_device is None
         else ["-chardev", f"serial,id=bus,path={bus_device}", "-serial", "chardev:bus"]
     )
     return [
-        "timeout",
-        str(timeout),
         QEMU,
         "-M",
         "mps2-an385",
@@ -47,16 +47,43 @@ def qemu_argv(elf, command_pipe, timeout, bus_device=None):
     ]
 
 
-def run_qemu_argv(argv, timeout, what="QEMU", **kwargs):
-    """subprocess.run of a qemu_argv command line; FirmwareError if QEMU is missing or
-    `what` outlived `timeout`."""
+def _die_with_parent():
+    """In the child before exec: SIGKILL it when the process that started it dies, however
+    that dies (Linux's PR_SET_PDEATHSIG; elsewhere the `finally` below has to do)."""
     try:
-        r = subprocess.run(argv, timeout=timeout + 10, **kwargs)
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
+def run_qemu_argv(argv, timeout, what="QEMU", stdin=None, stdout=None, stderr=None, text=False):
+    """Run a qemu_argv command line to its end, at most `timeout` s; returns
+    (returncode, stderr). QEMU outlives nothing: it runs in a session of its own (a Ctrl-C
+    meant for us is ours to pass on) and is killed if we stop for any reason first: an
+    exception, a signal turned into one (the CLI's SIGTERM and SIGHUP), or our death.
+    FirmwareError if QEMU is missing or `what` did not finish in time."""
+    try:
+        p = subprocess.Popen(
+            argv,
+            stdin=stdin,
+            stdout=stdout,
+            stderr=stderr,
+            text=text,
+            start_new_session=True,
+            preexec_fn=_die_with_parent,
+        )
     except FileNotFoundError:
         raise FirmwareError(f"{QEMU} not found: install qemu-system-arm") from None
-    if r.returncode == 124:
-        raise FirmwareError(f"{what} did not finish within {timeout} s")
-    return r
+    try:
+        _, err = p.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        raise FirmwareError(f"{what} did not finish within {timeout} s") from None
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+    return p.returncode, err
 
 
 @dataclass
@@ -87,14 +114,10 @@ def run_qemu(elf, bus_in, commands="", timeout=120):
         (d / "cmd.out").write_text("")
         (d / "bus.in").write_bytes(bus_in)
         with open(d / "bus.in", "rb") as fin, open(d / "bus.out", "wb") as fout:
-            r = run_qemu_argv(
-                qemu_argv(elf, d / "cmd", timeout),
-                timeout,
-                stdin=fin,
-                stdout=fout,
-                stderr=subprocess.PIPE,
+            code, _ = run_qemu_argv(
+                qemu_argv(elf, d / "cmd"), timeout, stdin=fin, stdout=fout, stderr=subprocess.PIPE
             )
-        return Run((d / "bus.out").read_bytes(), (d / "cmd.out").read_text(), r.returncode)
+        return Run((d / "bus.out").read_bytes(), (d / "cmd.out").read_text(), code)
 
 
 def run_host(exe, bus_in, commands="", ticks=0, timeout=120, stall_at=None):
