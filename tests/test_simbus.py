@@ -11,7 +11,7 @@ import pytest
 from hexapod import Params
 from hexapod.bus import tables
 from hexapod.bus.emulator import EmulatorProcess
-from hexapod.bus.master import ServoBus
+from hexapod.bus.master import BusTimeout, ServoBus
 from hexapod.bus.sim_servos import SimServos
 from hexapod.sim import SimRobot, Terrain
 from hexapod.walks import Walk, run_walk
@@ -98,6 +98,23 @@ def test_a_silent_sensor_node_flags_every_reading(monkeypatch):
     assert np.isnan(log["forces"]).all()
     assert (log["flags"] & 2).all()  # FLAG_SENSOR_REJECTED, every step
     assert m["bus"]["master_timeouts"] >= len(log["t"]) and not m["fell"]
+
+
+def test_emulate_sim_keeps_the_gap_rule_for_its_clients():
+    """A stray partial header, then pings: every ping is answered (without the gap rule
+    the header swallowed the packets after it: 42 of 50 went unanswered)."""
+    with EmulatorProcess(1, args=["--sim"]) as emu:
+        with ServoBus(emu.path, protocol=1, timeout=0.05, retries=0) as bus:
+            bus.ser.write(b"\xff\xff\x03")  # a header, an ID, then nothing
+            time.sleep(0.05)  # well past the gap
+            answered = 0
+            for _ in range(50):
+                try:
+                    bus.ping(3)
+                    answered += 1
+                except BusTimeout:
+                    pass
+    assert answered == 50
 
 
 def test_sdk_reads_the_simulated_robot():

@@ -40,7 +40,7 @@ def cmd_emulate(args):
     import signal
     import threading
 
-    from ..bus.emulator import Emulator
+    from ..bus.emulator import GAP_S, Emulator
 
     if args.link and os.path.lexists(args.link) and not os.path.islink(args.link):
         raise UsageError(f"--link {args.link}: exists and is not a symlink")
@@ -52,7 +52,11 @@ def cmd_emulate(args):
         from ..sim import SimRobot, Terrain
 
         robot = SimRobot(Params(), Terrain(args.terrain, args.seed))
-        em = sim = SimServos(robot, args.protocol, baud=args.baud, pace=args.pace, link=args.link)
+        # the gap rule as for any external client (docs/bus.md): only a walk's own master,
+        # in lockstep in one process, does without it (hexapod.bus.sim_servos)
+        em = sim = SimServos(
+            robot, args.protocol, baud=args.baud, pace=args.pace, link=args.link, gap_s=GAP_S
+        )
     else:
         em = Emulator(args.protocol, args.baud, pace=args.pace, link=args.link)
     print(args.link or em.path, flush=True)
