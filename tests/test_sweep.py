@@ -2,9 +2,11 @@
 cluster of a scheduler and a worker started as their own processes; an ODE abort costs
 its run only, and a rerun resumes; the grid and the paired statistics."""
 
+import http.server
 import json
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -239,3 +241,37 @@ def test_sweep_usage_errors(capsys):
     assert "unknown key 'colour'" in err[0]
     assert "--pair feedback: not a key of the grid" in err[1]
     assert "stride" in err[2]
+
+
+def test_a_scheduler_address_that_is_no_scheduler_fails_in_bounded_time(tmp_path):
+    """An HTTP server on the loopback (the slip of giving the dashboard's port): the sweep
+    gives up within its bound with one line naming the address, exit 2 (it hung for good:
+    Dask's handshake waits without a timeout)."""
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), http.server.BaseHTTPRequestHandler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    address = f"tcp://127.0.0.1:{server.server_address[1]}"
+    try:
+        t0 = time.monotonic()
+        r = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "hexapod.cli",
+                "sweep",
+                "--grid",
+                "seed=1",
+                "--scheduler",
+                address,
+                "--out",
+                "",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        took = time.monotonic() - t0
+    finally:
+        server.shutdown()
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.count("\n") == 1 and address in r.stderr and "8787" in r.stderr
+    assert took < 60

@@ -7,6 +7,7 @@ import json
 import math
 import os
 import sys
+from contextlib import contextmanager
 
 from ..params import GAITS, PMAX
 
@@ -193,11 +194,20 @@ def engine_args(sp):
     )
 
 
+@contextmanager
 def engine_of(args):
-    """The experiment engine of --workers or --scheduler (hexapod.experiments.engine)."""
-    from ..experiments.engine import Engine
+    """The experiment engine of --workers or --scheduler (hexapod.experiments.engine), for
+    a `with` block; a scheduler that does not answer is a UsageError (exit 2)."""
+    from ..experiments.engine import Engine, SchedulerUnreachable
 
-    return Engine(workers=args.workers, scheduler=args.scheduler)
+    try:
+        engine = Engine(workers=args.workers, scheduler=args.scheduler).__enter__()
+    except SchedulerUnreachable as e:
+        raise UsageError(f"--scheduler {args.scheduler}: {e}") from None
+    try:
+        yield engine
+    finally:
+        engine.close()
 
 
 def protocol_arg(sp, help="Dynamixel protocol 1 or 2"):

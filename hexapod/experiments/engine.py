@@ -8,6 +8,7 @@ task it was running, which is what a sweep of hundreds of walks needs."""
 import logging
 import os
 import tempfile
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -16,10 +17,43 @@ from tqdm import tqdm
 from .config import config_key, normalized_config, run_config
 
 RETRIES = 2  # for a run lost with a worker that another run killed
+CONNECT_S = 10.0  # the whole connection to a scheduler: TCP, then Dask's handshake
 
 
 class EngineError(RuntimeError):
     """The cluster could not be reached or started."""
+
+
+class SchedulerUnreachable(EngineError):
+    """No Dask scheduler answered at the address given."""
+
+
+def connect(address, seconds=CONNECT_S):
+    """A distributed.Client of the scheduler at `address`, within `seconds` wall-clock
+    for the whole connection. Client's own timeout covers the TCP connect but not Dask's
+    handshake (dask/distributed#8071): a server that accepts and says nothing (an HTTP
+    server, the dashboard's port 8787 for the scheduler's 8786) would hang it for good, so
+    the client is made in a thread that is given up on."""
+    from distributed import Client
+
+    made: dict = {}
+
+    def make():
+        try:
+            made["client"] = Client(address, timeout=f"{seconds}s")
+        except Exception as e:  # reported below
+            made["error"] = e
+
+    t = threading.Thread(target=make, name="dask-connect", daemon=True)
+    t.start()
+    t.join(seconds + 1.0)
+    if "client" in made:
+        return made["client"]
+    why = made.get("error") or f"no answer within {seconds:g} s"
+    raise SchedulerUnreachable(
+        f"no Dask scheduler at {address}: {why} (is it the scheduler's address, port 8786 "
+        "by default, not the dashboard's 8787?)"
+    )
 
 
 class Engine:
@@ -38,7 +72,7 @@ class Engine:
 
         try:
             if self.scheduler:
-                self.client = Client(self.scheduler, timeout="10s")
+                self.client = connect(self.scheduler)
             else:
                 # a worker killed by ODE leaves its semaphores to multiprocessing's
                 # tracker, which would warn about them at exit: expected, not news
@@ -60,6 +94,9 @@ class Engine:
                         silence_logs=logging.CRITICAL,
                     )
                 self.client = Client(self.cluster)
+        except SchedulerUnreachable:
+            self.close()
+            raise
         except (OSError, TimeoutError) as e:
             self.close()
             where = self.scheduler or "a local cluster"
