@@ -48,7 +48,7 @@ def metrics_table(m, commanded=True):
         ("heading drift", f"{m['heading_drift_deg']:+.1f} deg"),
         (
             "body velocity",
-            velocity_text(m["velocity_body_m_s"], m["yaw_rate_deg_s"]) + " (measured)",
+            velocity_text(m["velocity_body_m_s"], m["body_yaw_rate_deg_s"]) + " (measured)",
         ),
         (
             "",

@@ -96,7 +96,7 @@ def test_walk_with_a_command(capsys):
     m = doc["results"]
     assert m["command_body_m_s"] == pytest.approx([-0.05, 0.0], abs=1e-9)
     assert m["command_yaw_rate_deg_s"] == pytest.approx(10.0)
-    assert m["velocity_body_m_s"][0] < -0.04 and 8.5 < m["yaw_rate_deg_s"] < 11.5
+    assert m["velocity_body_m_s"][0] < -0.04 and 8.5 < m["body_yaw_rate_deg_s"] < 11.5
 
 
 def test_walk_with_a_course(tmp_path, capsys):

@@ -73,7 +73,7 @@ def test_a_steered_firmware_walk_matches_the_bus():
     ]
     assert np.array_equal(bus["goals"], fw["goals"])
     assert m["velocity_body_m_s"] == pytest.approx(c[:2], rel=0.2)
-    assert m["yaw_rate_deg_s"] == pytest.approx(np.degrees(c[2]), rel=0.15)
+    assert m["body_yaw_rate_deg_s"] == pytest.approx(np.degrees(c[2]), rel=0.15)
 
 
 def test_body_feedback_in_the_loop_matches_the_bus():

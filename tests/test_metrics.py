@@ -37,7 +37,7 @@ def test_a_straight_walk_in_numbers():
     log = synthetic()
     m = walk_metrics(log, P, Terrain(), start=100, gait_period=36)
     assert m["window_s"] == [pytest.approx(2.0), pytest.approx(10.0)]
-    assert m["seconds"] == pytest.approx(8.0)
+    assert m["window_length_s"] == pytest.approx(8.0)
     assert m["forward_distance_m"] == pytest.approx(0.8)  # over the window, not from 0
     assert m["speed_m_s"] == pytest.approx(0.1)
     assert m["straightness"] == pytest.approx(1.0)
@@ -66,7 +66,7 @@ def test_body_frame_velocity_on_an_arc():
     log["flags"][400:] = 8 | 1  # saturated (and clamped IK)
     m = walk_metrics(log, P, Terrain(), start=100)
     assert m["velocity_body_m_s"] == pytest.approx(vb, abs=1e-12)
-    assert m["yaw_rate_deg_s"] == pytest.approx(25.0)  # past 180 deg: unwrapped
+    assert m["body_yaw_rate_deg_s"] == pytest.approx(25.0)  # past 180 deg: unwrapped
     assert m["command_body_m_s"] == pytest.approx(vb * 251 / 401)
     assert m["command_yaw_rate_deg_s"] == pytest.approx(25.0 * 251 / 401)
     assert m["command_saturated"] == pytest.approx(101 / 401)

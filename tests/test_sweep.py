@@ -2,6 +2,7 @@
 cluster of a scheduler and a worker started as their own processes; an ODE abort costs
 its run only, and a rerun resumes; the grid and the paired statistics."""
 
+import csv
 import http.server
 import json
 import subprocess
@@ -160,6 +161,8 @@ def test_an_ode_abort_costs_one_run_and_a_rerun_resumes(tmp_path, capsys):
     assert len(again["failed"]) == 2
     lines = (tmp_path / "runs.csv").read_text().splitlines()
     assert len(lines) == 3 and lines[0].startswith("period,seconds,terrain,seed,inject")
+    assert [row["seconds"] for row in csv.DictReader(lines)] == ["2.0", "2.0"]  # the setting
+    assert {r["seconds"] for r in first["runs"]} == {2.0}
     assert len((tmp_path / "runs.jsonl").read_text().splitlines()) == 2  # not run twice
 
 
@@ -275,3 +278,14 @@ def test_a_scheduler_address_that_is_no_scheduler_fails_in_bounded_time(tmp_path
     assert r.returncode == 2, r.stderr
     assert r.stderr.count("\n") == 1 and address in r.stderr and "8787" in r.stderr
     assert took < 60
+
+
+def test_no_metric_shares_a_name_with_a_setting():
+    """runs.csv and the --json rows put a run's settings and metrics side by side: a
+    metric named like a key (the window's length was `seconds`) overwrote the setting.
+    The names are the recorded walks' (test_golden_walks holds them to the live ones)."""
+    from hexapod.experiments.config import KEYS
+
+    record = json.loads((Path(__file__).parent / "golden" / "walks.json").read_text())
+    names = {k for case in record.values() for k in case["metrics"]}
+    assert "forward_distance_m" in names and sorted(names & set(KEYS)) == []

@@ -20,7 +20,7 @@ VARIANTS = ("paper", "heading", "level", "both")
 # the blocks' mean) the variant that walks further climbs off it within the 20 s and its
 # height compares worse for that alone (docs/simulation.md, "Body-level feedback")
 START_PATCH = 0.0
-# the issue's bounds (docs/simulation.md): roll + pitch rms ratio per terrain, |drift|
+# the acceptance bounds (docs/simulation.md): roll + pitch rms ratio per terrain, |drift|
 ATTITUDE_BOUND = {"rough": 0.5, "smooth": 0.75}
 DRIFT_BOUND_DEG = 5.0
 HEIGHT_BOUND = 1.1

@@ -46,7 +46,7 @@ def judge(c, m):
     tolerances of docs/simulation.md."""
     v_cmd = np.array(c[:2])
     v = np.array(m["velocity_body_m_s"])
-    w_cmd, w = math.degrees(c[2]), m["yaw_rate_deg_s"]
+    w_cmd, w = math.degrees(c[2]), m["body_yaw_rate_deg_s"]
     row = {
         "command": [c[0], c[1], w_cmd],
         "measured": [float(v[0]), float(v[1]), w],

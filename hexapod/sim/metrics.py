@@ -89,14 +89,14 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
     t = log["t"]
     return {
         "window_s": [float(t[start]), float(t[-1])],
-        "seconds": T,
+        "window_length_s": T,
         "forward_distance_m": float(d[1]),
         "speed_m_s": float(d[1] / T),
         "lateral_deviation_m": float(body[-1, 0] - body[0, 0]),
         "lateral_max_m": float(np.abs(body[:, 0] - body[0, 0]).max()),
         "heading_drift_deg": math.degrees(yaw[-1] - yaw[0]),
         "velocity_body_m_s": [float(v) for v in v_body],
-        "yaw_rate_deg_s": math.degrees(yaw[-1] - yaw[0]) / T,
+        "body_yaw_rate_deg_s": math.degrees(yaw[-1] - yaw[0]) / T,
         "command_body_m_s": [float(v) for v in command[:2]],
         "command_yaw_rate_deg_s": math.degrees(float(command[2])),
         "command_saturated": (
