@@ -197,3 +197,11 @@ def test_walk_over_the_bus(capsys):
 def test_walk_rejects_bad_faults(capsys, fault, says):
     assert main(["walk", "--seconds", "3", "--controller", "bus", "--fault", fault]) == 2
     assert says in capsys.readouterr().err
+
+
+def test_the_cli_bounds_of_a_walk_are_the_library_s():
+    """cli/_args.py keeps its own copy (so that --help loads no simulation)."""
+    from hexapod.cli import _args
+    from hexapod.walks import MAX_SECONDS, MIN_MEASURED_S
+
+    assert (_args.MIN_SECONDS, _args.MAX_SECONDS) == (MIN_MEASURED_S, MAX_SECONDS)

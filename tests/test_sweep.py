@@ -246,6 +246,38 @@ def test_sweep_usage_errors(capsys):
     assert "stride" in err[2]
 
 
+@pytest.mark.parametrize(
+    "grid, says",
+    [
+        (["seconds=1"], "at least 2 s"),
+        (["seconds=1e6"], "up to 3600 s"),
+        (["period=0"], "period"),
+        (["period=13"], "period"),
+        (["stepper=fast"], "stepper"),
+        (["physics_dt=0"], "invalid simulation settings"),
+        (["mu=-1"], "invalid simulation settings"),
+        (["model=forward", "vx=0.05"], "forward model takes no velocity command"),
+        (["controller=firmware", "feedback=0"], "image's parameters"),
+        (["seed=1..1000000"], "1,000,000 runs, more than --max-runs 10,000"),
+    ],
+)
+def test_every_run_is_checked_before_any_work(capsys, grid, says):
+    """Each run by the walk's own rules, and the grid's size, before a cluster starts:
+    exit 2 with the reason (these used to start the cluster and fail every run, exit 1,
+    or validate for minutes and submit a million tasks)."""
+    t0 = time.monotonic()
+    argv = ["sweep", "--out", ""] + [a for g in grid for a in ("--grid", g)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert says in err and err.count("\n") == 1, err
+    assert time.monotonic() - t0 < 5  # no cluster was started
+
+
+def test_pairing_on_one_value_is_refused_up_front(capsys):
+    assert main(["sweep", "--grid", "seed=1,2", "--grid", "feedback=1", "--pair", "feedback"]) == 2
+    assert "gives it one value" in capsys.readouterr().err
+
+
 def test_a_scheduler_address_that_is_no_scheduler_fails_in_bounded_time(tmp_path):
     """An HTTP server on the loopback (the slip of giving the dashboard's port): the sweep
     gives up within its bound with one line naming the address, exit 2 (it hung for good:

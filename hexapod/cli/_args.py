@@ -11,7 +11,9 @@ from contextlib import contextmanager
 
 from ..params import GAITS, PMAX
 
-MAX_SECONDS = 3600.0  # a simulated walk: an hour of robot time is already hours of CPU
+# a walk's length, s: hexapod.walks' MIN_MEASURED_S and MAX_SECONDS (tests/test_cli.py holds
+# them equal), here so that --help imports no simulation
+MIN_SECONDS, MAX_SECONDS = 2.0, 3600.0
 
 
 class UsageError(Exception):

@@ -4,6 +4,7 @@ import sys
 
 from ._args import (
     MAX_SECONDS,
+    MIN_SECONDS,
     add_command,
     bounded_number,
     emit_json,
@@ -38,7 +39,7 @@ def add_parser(sub):
     )
     e.add_argument(
         "--seconds",
-        type=bounded_number(2.0, MAX_SECONDS),
+        type=bounded_number(MIN_SECONDS, MAX_SECONDS),
         default=10.0,
         help="length of each walk, s",
     )

@@ -1,9 +1,11 @@
 """`hexapod sweep`: walks over a grid of settings on Dask, saved as they finish."""
 
+import math
 import os
 
 from ._args import (
     MAX_SECONDS,
+    MIN_SECONDS,
     UsageError,
     add_command,
     body_args,
@@ -15,6 +17,8 @@ from ._args import (
     out_dir,
     stderr_line,
 )
+
+MAX_RUNS = 10_000  # a grid's runs, unless --max-runs says more: 10k 20 s walks are a day on 8 cores
 
 
 def add_parser(sub):
@@ -35,7 +39,7 @@ def add_parser(sub):
     )
     sw.add_argument(
         "--seconds",
-        type=bounded_number(2.0, MAX_SECONDS),
+        type=bounded_number(MIN_SECONDS, MAX_SECONDS),
         default=20.0,
         help="length of each walk, s (unless a --grid seconds=... says)",
     )
@@ -49,6 +53,12 @@ def add_parser(sub):
         metavar="KEY",
         help="per-seed differences of every metric between KEY's values (the "
         "first is the base), mean, bootstrap 95 %% interval, seeds improved",
+    )
+    sw.add_argument(
+        "--max-runs",
+        type=bounded_number(1, 10**9, integer=True),
+        default=MAX_RUNS,
+        help="refuse a grid of more runs than this (a typo in a range can ask for millions)",
     )
     body_args(sw)
     engine_args(sw)
@@ -70,13 +80,23 @@ def cmd_sweep(args):
                 )
             if flag:
                 fixed[key] = 1
+        runs = math.prod(len(v) for v in grid.values())
+        if runs > args.max_runs:
+            raise ValueError(
+                f"the grid has {runs:,} runs, more than --max-runs {args.max_runs:,} (raise it "
+                "if you mean it)"
+            )
+        if args.pair and args.pair not in grid:
+            raise ValueError(f"--pair {args.pair}: not a key of the grid ({', '.join(grid)})")
+        if args.pair and len(grid[args.pair]) < 2:
+            raise ValueError(f"--pair {args.pair}: the grid gives it one value; pairing needs two")
         configs = expand(grid, fixed)
-        for c in configs:  # every run valid before the first starts
-            walk_from_config(c).params.validate()
+        for c in configs:  # every run valid by the walk's own rules before the first starts
+            walk_from_config(c)
     except ValueError as e:
         raise UsageError(str(e)) from None
-    if args.pair and args.pair not in grid:
-        raise UsageError(f"--pair {args.pair}: not a key of the grid ({', '.join(grid)})")
+    if not args.json:
+        stderr_line(f"sweep: {len(configs)} runs, each checked")
     out_dir(args.out)
     with engine_of(args) as engine:
         res = run_sweep(configs, engine, out=args.out or None)

@@ -5,6 +5,7 @@ import os
 
 from ._args import (
     MAX_SECONDS,
+    MIN_SECONDS,
     UsageError,
     add_command,
     body_args,
@@ -27,7 +28,7 @@ def add_parser(sub):
     terrain_args(w)
     w.add_argument(
         "--seconds",
-        type=bounded_number(2.0, MAX_SECONDS),
+        type=bounded_number(MIN_SECONDS, MAX_SECONDS),
         default=10.0,
         help="length of the walk, s; at least 2 (the first 1.5 s, hand-over "
         "and settling, are left out of the metrics)",

@@ -115,9 +115,14 @@ def config_key(config):
 def walk_from_config(config):
     """The Walk a config describes."""
     from ..sim.terrain import Terrain
-    from ..walks import Walk
+    from ..walks import MIN_MEASURED_S, Walk
 
     c = normalized_config(config)
+    if c["seconds"] < MIN_MEASURED_S:
+        raise ValueError(
+            f"seconds {c['seconds']:g}: a sweep's walks last at least {MIN_MEASURED_S:g} s "
+            "(their metrics leave out the first 1.5 s)"
+        )
     terrain = Terrain(c["terrain"], c["seed"], **{k: c[k] for k in TERRAIN if k in c})
     params = Params(**{k: c[k] for k in PARAMS if k in c})
     if "body" in c:

@@ -55,6 +55,38 @@ STEPPERS: dict[str, dict[str, Any]] = {
 }
 
 
+def check_simulable(par: Params, c: SimConfig) -> None:
+    """ValueError for parameters or simulator settings ODE cannot take (it would abort
+    the process on these, or step nonsense); checked before any world is built."""
+    for name in (
+        "coxa_mass",
+        "femur_mass",
+        "tibia_mass",
+        "foot_mass",
+        "body_length",
+        "body_width",
+        "body_height",
+        "foot_k",
+        "servo_torque",
+        "servo_speed",
+    ):
+        if not getattr(par, name) > 0:
+            raise ValueError(f"{name} must be > 0 for the simulation")
+    if par.foot_c < 0:
+        raise ValueError("foot_c must be >= 0")
+    if c.stepper not in ("world", "quick"):
+        raise ValueError("stepper must be 'world' or 'quick'")
+    if not (
+        0 < c.physics_dt <= par.dt
+        and c.quick_iterations >= 1
+        and c.servo_kp > 0
+        and c.mu >= 0
+        and 0 < c.contact_erp <= 1
+        and c.contact_cfm >= 0
+    ):
+        raise ValueError(f"invalid simulation settings: {c}")
+
+
 def rpy_from_rotation(R):
     """Roll (about y, forward), pitch (about x, right), yaw (about z) of a body frame
     with y forward, x right, z up; ODE's R is row-major 3x4."""
@@ -76,36 +108,9 @@ class SimRobot(Robot):
         config: SimConfig | None = None,
     ):
         self.par = (params if params is not None else Params()).validate()
-        for name in (
-            "coxa_mass",
-            "femur_mass",
-            "tibia_mass",
-            "foot_mass",
-            "body_length",
-            "body_width",
-            "body_height",
-            "foot_k",
-            "servo_torque",
-            "servo_speed",
-        ):
-            if not getattr(self.par, name) > 0:  # ODE would abort the process on these
-                raise ValueError(f"{name} must be > 0 for the simulation")
-        if self.par.foot_c < 0:
-            raise ValueError("foot_c must be >= 0")
         self.terrain = terrain if terrain is not None else Terrain()
         self.cfg = config if config is not None else SimConfig()
-        c = self.cfg
-        if c.stepper not in ("world", "quick"):
-            raise ValueError("stepper must be 'world' or 'quick'")
-        if not (
-            0 < c.physics_dt <= self.par.dt
-            and c.quick_iterations >= 1
-            and c.servo_kp > 0
-            and c.mu >= 0
-            and 0 < c.contact_erp <= 1
-            and c.contact_cfm >= 0
-        ):
-            raise ValueError(f"invalid simulation settings: {c}")
+        check_simulable(self.par, self.cfg)
         self.dt = self.par.dt
         self.substeps = max(1, round(self.dt / self.cfg.physics_dt))
         self.h = self.dt / self.substeps

@@ -7,6 +7,8 @@ from .course import check_course, load_course
 from .walk import (
     BLEND,
     CONTROLLERS,
+    MAX_SECONDS,
+    MIN_MEASURED_S,
     SETTLE,
     WARMUP,
     Result,
@@ -28,4 +30,6 @@ __all__ = [
     "BLEND",
     "SETTLE",
     "CONTROLLERS",
+    "MAX_SECONDS",
+    "MIN_MEASURED_S",
 ]

@@ -20,14 +20,15 @@ import numpy as np
 
 from .._select import Controller
 from ..bus.emulator import fault_set
+from ..controller_io import NO_COMMAND_FORWARD
 from ..firmware.fil import firmware_command
 from ..gaits import gait_period
 from ..loop import save_log
-from ..params import NLEGS, Params
+from ..params import NLEGS, Params, check_period
 from ..sim.isolated import call_isolated
 from ..sim.metrics import walk_metrics
 from ..sim.terrain import Terrain
-from ..sim.world import SimConfig, SimRobot
+from ..sim.world import SimConfig, SimRobot, check_simulable
 from .bus import run_on_bus
 from .course import check_course
 from .firmware import run_firmware
@@ -37,6 +38,8 @@ WARMUP = 1000  # controller steps before the robot moves: every gait has settled
 BLEND = 25  # steps to hand over from the standing pose to the controller's targets
 SETTLE = 50  # further steps left out of the metrics
 CONTROLLERS = ("host", "bus", "firmware")
+MAX_SECONDS = 3600.0  # an hour of robot time is already hours of CPU
+MIN_MEASURED_S = 2.0  # the shortest walk whose metrics mean something: they leave out 1.5 s
 
 
 @dataclass
@@ -66,6 +69,15 @@ class Walk:
     faults: dict | None = None
 
     def __post_init__(self):
+        """Every rule of a walk, checked before anything runs (a sweep checks each of its
+        walks so before starting a cluster): ValueError naming the first broken one."""
+        self.period = check_period(self.period)
+        if not 0 < self.seconds <= MAX_SECONDS:  # 1e6 s would ask for 27 GB of log
+            raise ValueError(f"seconds {self.seconds:g}: a walk lasts up to {MAX_SECONDS:g} s")
+        self.params.validate()
+        check_simulable(self.params, self.config)
+        if self.switch_to is not None:
+            self.switch_to = check_period(self.switch_to)
         if self.controller not in CONTROLLERS:
             raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)}")
         if self.faults:
@@ -91,6 +103,8 @@ class Walk:
             )
         if self.command is not None and self.course is not None:
             raise ValueError("give a command or a course, not both")
+        if (self.command is not None or self.course is not None) and self.params.model:
+            raise ValueError(NO_COMMAND_FORWARD)
         if self.course is not None:
             self.course = check_course(self.course)
         if self.command is not None:
