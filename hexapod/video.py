@@ -11,6 +11,10 @@ Pillow writes a GIF.
 from __future__ import annotations
 
 import json
+import os
+import tempfile
+import zipfile
+import zlib
 from pathlib import Path
 from typing import Any
 
@@ -25,24 +29,38 @@ SWING, STANCE = "#d62728", "#2ca02c"
 
 
 def load_log(path):
-    """(log arrays, params, terrain, metadata) from a walk's log.npz or its directory."""
+    """(log arrays, params, terrain, metadata) from a walk's log.npz or its directory.
+    FileNotFoundError for none; ValueError naming the file for one that is damaged, is no
+    zip of arrays, or holds malformed settings. Pickled objects are never loaded."""
     path = Path(path)
     if path.is_dir():
         path = path / "log.npz"
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no such log (a walk writes log.npz in its --out)")
-    with np.load(path, allow_pickle=False) as z:
-        log = {k: z[k] for k in z.files if k != "meta"}
-        meta = json.loads(str(z["meta"])) if "meta" in z.files else {}
-    walk = meta.get("walk", {})
-    params = Params(**walk["params"]) if "params" in walk else Params()
-    t = walk.get("terrain", {})
-    terrain = Terrain(
-        **{
-            k: tuple(v) if isinstance(v, list) else v  # type: ignore[arg-type]
-            for k, v in t.items()
-        }
-    )
+    try:
+        z = np.load(path, allow_pickle=False)
+        if not isinstance(z, np.lib.npyio.NpzFile):
+            raise ValueError("one array, not a walk's archive of them")
+        with z:
+            log = {k: z[k] for k in z.files if k != "meta"}
+            meta = json.loads(str(z["meta"])) if "meta" in z.files else {}
+    except (OSError, EOFError, zipfile.BadZipFile, zlib.error) as e:
+        raise ValueError(f"{path}: damaged or not a walk's log ({type(e).__name__})") from None
+    except ValueError as e:  # numpy's own words would suggest allow_pickle: never
+        why = "it holds pickled objects, never loaded" if "pickle" in str(e) else str(e)
+        raise ValueError(f"{path}: not a walk's log ({why})") from None
+    try:
+        walk = meta.get("walk", {})
+        params = Params(**walk["params"]) if "params" in walk else Params()
+        t = walk.get("terrain", {})
+        terrain = Terrain(
+            **{
+                k: tuple(v) if isinstance(v, list) else v  # type: ignore[arg-type]
+                for k, v in t.items()
+            }
+        )
+    except (AttributeError, TypeError, ValueError) as e:
+        raise ValueError(f"{path}: its settings (meta) are malformed ({e})") from None
     if "skeleton" not in log or not np.isfinite(log["skeleton"]).any():
         raise ValueError(
             f"{path}: the log has no simulated skeleton to draw (a walk "
@@ -112,15 +130,50 @@ def render_with_bar(log, params, terrain, out, title="", quiet=False):
         return render(log, params, terrain, out, title=title, progress=progress)
 
 
+VIDEO_SUFFIXES = (".mp4", ".gif")
+
+
+def check_video_path(out):
+    """ValueError, before any frame is drawn, for a video path that cannot be written:
+    another suffix than .mp4 or .gif, a directory, or a place where no file can be made
+    (tried: a missing or read-only directory says so here, not after the rendering)."""
+    out = Path(out)
+    if out.suffix.lower() not in VIDEO_SUFFIXES:
+        raise ValueError(f"{out}: a video is .mp4 or .gif")
+    if out.is_dir():
+        raise ValueError(f"{out}: is a directory")
+    try:
+        with tempfile.NamedTemporaryFile(dir=out.parent or ".", prefix=".", suffix=out.suffix):
+            pass
+    except OSError as e:
+        raise ValueError(f"{out}: cannot write there ({e.strerror})") from None
+
+
 def render(log, params, terrain, out, fps=25, size=(960, 720), title="", progress=None):
-    """Write the video `out` (.mp4, or .gif); returns its path (a .gif if no ffmpeg)."""
+    """Write the video `out` (.mp4, or .gif); returns its path (a .gif if no ffmpeg). It is
+    drawn into a temporary file beside `out` and renamed onto it only when complete: an
+    interrupted rendering leaves what was there before."""
+    check_video_path(out)
+    out = Path(out)
+    fd, tmp = tempfile.mkstemp(dir=out.parent or ".", prefix=f".{out.stem}-", suffix=out.suffix)
+    os.close(fd)
+    try:
+        done = _draw(log, params, terrain, Path(tmp), fps, size, title, progress)
+        final = out.with_suffix(done.suffix)
+        os.replace(done, final)
+        return final
+    finally:
+        for leftover in {Path(tmp), Path(tmp).with_suffix(".gif")}:
+            leftover.unlink(missing_ok=True)
+
+
+def _draw(log, params, terrain, out, fps, size, title, progress):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    out = Path(out)
     rows = frames_of(log, params.dt, fps)
     writer, out = _writer(out, fps)
     dpi = 100

@@ -1,5 +1,7 @@
 """Watching a walk: the public simulate(), the video rendered from a saved log, replay."""
 
+import time
+
 import imageio.v2 as imageio
 import numpy as np
 import pytest
@@ -57,3 +59,72 @@ def test_replay_refuses_a_log_without_a_skeleton(walk, tmp_path, capsys):
     hexapod.Result(r.walk, log, r.metrics).save(tmp_path)
     assert main(["replay", str(tmp_path)]) == 2
     assert "no simulated skeleton" in capsys.readouterr().err
+
+
+def damaged(path, how):
+    """A copy of a good log.npz, damaged one way."""
+    data = bytearray(path.read_bytes())
+    if how == "truncated":
+        return bytes(data[: len(data) // 2])
+    if how == "bad crc":
+        data[len(data) // 3] ^= 0xFF  # inside a compressed member
+        return bytes(data)
+    if how == "not a zip":
+        return b"\x80\x04\x95 pickled, or anything else" * 10
+    if how == "an object array":
+        import io
+
+        buf = io.BytesIO()
+        np.savez(buf, skeleton=np.array([{"x": 1}], dtype=object), allow_pickle=True)
+        return buf.getvalue()
+    raise ValueError(how)
+
+
+@pytest.mark.parametrize("how", ["truncated", "bad crc", "not a zip", "an object array"])
+def test_replay_of_a_damaged_log_is_one_line_naming_the_file(walk, tmp_path, capsys, how):
+    _, out = walk
+    bad = tmp_path / "log.npz"
+    bad.write_bytes(damaged(out / "log.npz", how))
+    assert main(["replay", str(bad), "--video", str(tmp_path / "w.gif")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(bad) in err and "allow_pickle" not in err, err
+    assert not (tmp_path / "w.gif").exists()
+
+
+def test_replay_of_malformed_settings_is_one_line(walk, tmp_path, capsys):
+    r, _ = walk
+    log = dict(r.log)
+    np.savez(tmp_path / "log.npz", meta='{"walk": {"params": {"no_such_field": 1}}}', **log)
+    assert main(["replay", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "malformed" in err, err
+
+
+@pytest.mark.parametrize(
+    "target, says",
+    [("missing/w.mp4", "cannot write there"), ("w.avi", ".mp4 or .gif"), ("file/w.mp4", "cannot")],
+)
+def test_replay_checks_the_video_path_before_rendering(walk, tmp_path, capsys, target, says):
+    _, out = walk
+    (tmp_path / "file").write_text("a file, not a directory")
+    t0 = time.monotonic()
+    assert main(["replay", str(out), "--video", str(tmp_path / target)]) == 2
+    err = capsys.readouterr().err
+    assert says in err and err.count("\n") == 1, err
+    assert time.monotonic() - t0 < 2  # refused before the first frame
+
+
+def test_an_interrupted_rendering_leaves_the_old_video(walk, tmp_path):
+    r, out = walk
+    log, params, terrain, _ = video.load_log(out)
+    good = video.render(log, params, terrain, tmp_path / "w.gif", fps=5)
+    before = good.read_bytes()
+
+    def ctrl_c(done, total):
+        if done == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        video.render(log, params, terrain, tmp_path / "w.gif", fps=5, progress=ctrl_c)
+    assert good.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["w.gif"]  # no temporary left

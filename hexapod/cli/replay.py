@@ -17,12 +17,19 @@ def add_parser(sub):
 
 def cmd_replay(args):
     from ..report import walk_title
-    from ..video import load_log, render_with_bar
+    from ..video import check_video_path, load_log, render_with_bar
 
+    out = args.video or os.path.join(
+        args.log if os.path.isdir(args.log) else os.path.dirname(args.log) or ".", "walk.mp4"
+    )
+    try:
+        check_video_path(out)  # before any work: a rendering takes minutes
+    except ValueError as e:
+        raise UsageError(("--video " if args.video else "the video ") + str(e)) from None
     try:
         log, params, terrain, meta = load_log(args.log)
-    except (OSError, ValueError, KeyError, TypeError) as e:
-        raise UsageError(f"{args.log}: {e}") from None
+    except (OSError, ValueError) as e:  # each names the file
+        raise UsageError(str(e)) from None
     walk = meta.get("walk", {})
     title = (
         walk_title(
@@ -34,9 +41,6 @@ def cmd_replay(args):
             walk.get("course", walk.get("commands")),
         )
         + " (replay)"
-    )
-    out = args.video or os.path.join(
-        args.log if os.path.isdir(args.log) else os.path.dirname(args.log) or ".", "walk.mp4"
     )
     print(f"video: {render_with_bar(log, params, terrain, out, title)}")
     return 0
