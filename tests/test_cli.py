@@ -3,6 +3,7 @@
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 
@@ -205,3 +206,30 @@ def test_the_cli_bounds_of_a_walk_are_the_library_s():
     from hexapod.walks import MAX_SECONDS, MIN_MEASURED_S
 
     assert (_args.MIN_SECONDS, _args.MAX_SECONDS) == (MIN_MEASURED_S, MAX_SECONDS)
+
+
+@pytest.mark.parametrize(
+    "content",
+    [b"t,vx,vy,yaw\n0," + b"9" * 200_000 + b",0,0\n", b"\xff\xfe\x00\x01binary\n"],
+    ids=["a 200 KB field", "not text"],
+)
+def test_a_course_file_that_is_no_csv_is_one_line_naming_it(tmp_path, capsys, content):
+    course = tmp_path / "course.csv"
+    course.write_bytes(content)
+    assert main(["walk", "--seconds", "3", "--course", str(course), "--out", ""]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(course) in err and len(err) < 300, err
+
+
+def test_emulate_link_into_a_missing_directory_is_a_usage_error(tmp_path, capsys):
+    assert main(["emulate", "--link", str(tmp_path / "no" / "such" / "port")]) == 2
+    assert "--link" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(
+    shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
+    reason="needs gcc-arm-none-eabi and qemu-system-arm (.ci/run installs them)",
+)
+def test_firmware_run_takes_a_command_typed_without_its_newline(capsys):
+    assert main(["firmware", "run", "--ticks", "60", "--commands", "g5"]) == 0
+    assert "ok p=5" in capsys.readouterr().out  # the gait change was acted on

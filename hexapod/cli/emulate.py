@@ -44,6 +44,8 @@ def cmd_emulate(args):
 
     if args.link and os.path.lexists(args.link) and not os.path.islink(args.link):
         raise UsageError(f"--link {args.link}: exists and is not a symlink")
+    if args.link and not os.path.isdir(os.path.dirname(os.path.abspath(args.link))):
+        raise UsageError(f"--link {args.link}: no such directory to make it in")
     robot = sim = None
     em: Emulator
     if args.sim:

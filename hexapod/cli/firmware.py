@@ -34,8 +34,9 @@ def add_parser(sub):
     )
     fw.add_argument(
         "--commands",
-        default="t\n",
-        help="for run: what to send on the command channel (docs/firmware.md)",
+        default="t",
+        help="for run: what to send on the command channel, lines of commands "
+        "(docs/firmware.md; a last line without its newline is ended)",
     )
 
 
@@ -60,8 +61,9 @@ def cmd_firmware(args):
             from ..firmware.mirror import script
             from ..params import Params
 
+            commands = args.commands if args.commands.endswith("\n") else args.commands + "\n"
             elf = fw.build("mps2_an385", ticks=args.ticks)
-            r = fw.run_qemu(elf, script(np.full((args.ticks, 6), Params().leg_load)), args.commands)
+            r = fw.run_qemu(elf, script(np.full((args.ticks, 6), Params().leg_load)), commands)
             print(r.telemetry, end="")
             print(f"{len(r.bus)} bytes on the bus; QEMU exit status {r.returncode}")
     except fw.FirmwareError as e:

@@ -28,17 +28,23 @@ def load_course(path: str):
     on the command line); a header row and lines starting with # are skipped. Returns the
     rows in the API's units (yaw rate in rad/s); ValueError naming the bad line."""
     rows = []
+    n = 0
     with open(path, newline="") as f:
-        for n, row in enumerate(csv.reader(f), 1):
-            if not row or row[0].lstrip().startswith("#") or (n == 1 and row[0].strip() == "t"):
-                continue
-            try:
-                t, vx, vy, yaw = (float(v) for v in row)
-            except ValueError:
-                raise ValueError(
-                    f"{path} line {n}: want t, vx, vy, yaw_rate (numbers), got {','.join(row)!r}"
-                ) from None
-            rows.append((t, vx, vy, math.radians(yaw)))
+        try:
+            for n, row in enumerate(csv.reader(f), 1):
+                if not row or row[0].lstrip().startswith("#") or (n == 1 and row[0].strip() == "t"):
+                    continue
+                try:
+                    t, vx, vy, yaw = (float(v) for v in row)
+                except ValueError:
+                    got = ",".join(row)
+                    got = got if len(got) <= 60 else got[:57] + "..."
+                    raise ValueError(
+                        f"{path} line {n}: want t, vx, vy, yaw_rate (numbers), got {got!r}"
+                    ) from None
+                rows.append((t, vx, vy, math.radians(yaw)))
+        except (csv.Error, UnicodeDecodeError) as e:  # a field over csv's limit, binary
+            raise ValueError(f"{path} line {n + 1}: not a CSV course ({e})") from None
     try:
         return check_course(rows)
     except ValueError as e:
