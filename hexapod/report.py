@@ -74,6 +74,14 @@ def metrics_table(m, commanded=True):
         ("stance slip", f"{m['stance_slip_mm_s']:.1f} mm/s"),
         ("fell", "no" if not m["fell"] else f"YES at {m['fall_time_s']:.2f} s"),
     ]
+    if m.get("command_saturated"):
+        rows.append(
+            (
+                "command saturated",
+                f"in {m['command_saturated'] * 100:.1f} % of the steps: beyond the gait's "
+                "reach, scaled down (docs/spec.md section 10)",
+            )
+        )
     if m.get("solver_blowup_s") is not None:
         rows.append(
             (

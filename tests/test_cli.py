@@ -3,9 +3,11 @@
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -233,3 +235,28 @@ def test_emulate_link_into_a_missing_directory_is_a_usage_error(tmp_path, capsys
 def test_firmware_run_takes_a_command_typed_without_its_newline(capsys):
     assert main(["firmware", "run", "--ticks", "60", "--commands", "g5"]) == 0
     assert "ok p=5" in capsys.readouterr().out  # the gait change was acted on
+
+
+def test_a_negative_number_in_any_notation_is_a_value():
+    from hexapod.cli import build_parser
+
+    args = build_parser().parse_args(
+        ["walk", "--vy", "-5e-2", "--vx", "-.01", "--yaw-rate", "-1E1"]
+    )
+    assert (args.vy, args.vx, args.yaw_rate) == (-0.05, -0.01, -10.0)
+
+
+def test_a_course_beyond_the_command_line_bounds_is_refused(tmp_path, capsys):
+    course = tmp_path / "course.csv"
+    course.write_text("0,1e300,0,0\n")
+    assert main(["walk", "--seconds", "3", "--course", str(course), "--out", ""]) == 2
+    assert "within 10 m/s" in capsys.readouterr().err
+
+
+def test_the_report_says_when_the_command_was_saturated():
+    from hexapod.report import metrics_table
+
+    m = json.loads((Path(__file__).parent / "golden" / "walks.json").read_text())
+    metrics = dict(m["host-flat-p4"]["metrics"], command_saturated=0.25)
+    assert re.search(r"command saturated +in 25.0 % of the steps", metrics_table(metrics))
+    assert "saturated" not in metrics_table(m["host-flat-p4"]["metrics"])

@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 from contextlib import contextmanager
 
@@ -14,6 +15,9 @@ from ..params import GAITS, PMAX
 # a walk's length, s: hexapod.walks' MIN_MEASURED_S and MAX_SECONDS (tests/test_cli.py holds
 # them equal), here so that --help imports no simulation
 MIN_SECONDS, MAX_SECONDS = 2.0, 3600.0
+
+
+NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|nan)$", re.I)
 
 
 class UsageError(Exception):
@@ -91,7 +95,13 @@ def emit_json(command, settings, results):
 
 
 class OneLineErrorParser(argparse.ArgumentParser):
-    """argparse with one-line errors (the usage is a --help away)."""
+    """argparse with one-line errors (the usage is a --help away), and negative numbers in
+    any notation taken as values: argparse's own test knows -5 and -0.05 but reads
+    `--vy -5e-2` as a second option."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = NEGATIVE_NUMBER
 
     def error(self, message):
         stderr_line(f"{self.prog}: error: {message} (see {self.prog} --help)")

@@ -4,16 +4,25 @@ and rad/s, each command in effect from its time on (docs/spec.md section 10)."""
 import csv
 import math
 
+MAX_SPEED_M_S = 10.0  # a command's |vx| and |vy|: far beyond any gait (the core scales down)
+MAX_YAW_RATE = 10.0  # rad/s (573 deg/s), likewise
+
 
 def check_course(rows):
-    """Rows (t, vx, vy, yaw_rate), finite, times ascending from >= 0, as a tuple of
-    tuples; ValueError naming the first bad row."""
+    """Rows (t, vx, vy, yaw_rate), finite, times ascending from >= 0, speeds within
+    MAX_SPEED_M_S and yaw rates within MAX_YAW_RATE, as a tuple of tuples; ValueError
+    naming the first bad row."""
     out: list[tuple[float, ...]] = []
     for i, row in enumerate(rows):
         row = tuple(float(v) for v in row)
         if len(row) != 4 or not all(math.isfinite(v) for v in row):
             raise ValueError(
                 f"command row {i + 1}: want 4 finite numbers t, vx, vy, yaw_rate, got {row}"
+            )
+        if max(abs(row[1]), abs(row[2])) > MAX_SPEED_M_S or abs(row[3]) > MAX_YAW_RATE:
+            raise ValueError(
+                f"command row {i + 1}: speeds within {MAX_SPEED_M_S:g} m/s and yaw rates "
+                f"within {math.degrees(MAX_YAW_RATE):.0f} deg/s, got {row}"
             )
         if row[0] < 0 or (out and row[0] <= out[-1][0]):
             raise ValueError(f"command row {i + 1}: times must rise from 0, got t={row[0]}")
