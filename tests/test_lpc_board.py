@@ -128,6 +128,20 @@ def check_clock_order(log):
     src = writes(log, CLKSRCSEL)
     if not osc or not src or osc[0] > src[0][0]:
         bad.append("main oscillator ready (OSCSTAT) before it is selected")
+    cclk = writes(log, CCLKCFG)
+    if not cclk or cclk[-1][0] > connect:
+        bad.append("CCLKCFG set before PLL0 is connected (else the core runs at FCCO)")
+    # UM10360 4.5.13: the clock source and PLL0CFG change only while PLL0 is off, as the
+    # last fed PLL0CON says (disabled and disconnected; unknown before the first feed)
+    fed, pending = None, None
+    for k, (op, a, v) in enumerate(log):
+        if op == "W" and a == PLL0CON:
+            pending = v
+        elif op == "F" and a == PLL0FEED and pending is not None:
+            fed, pending = pending, None
+        elif op == "W" and a in (CLKSRCSEL, PLL0CFG) and fed != 0:
+            name = "CLKSRCSEL" if a == CLKSRCSEL else "PLL0CFG"
+            bad.append(f"{name} written while PLL0 may be on (log line {k})")
     # every PLL0CON / PLL0CFG write takes effect by a feed before the next such write
     pll = [
         (k, op)
@@ -165,6 +179,38 @@ def test_the_old_order_is_caught(tmp_path):
     (tmp_path / "board.c").write_text(moved)
     old, _ = reglog(tmp_path, tmp_path / "board.c")
     assert check_clock_order(old) == ["PCLKSEL0 written after PLL0 is enabled (errata PCLKSELx.1)"]
+
+
+CLOCK_LINES = {
+    "cclk": "    WR(CCLKCFG, 3u - 1u);               /* CCLK = FCCO / 3 = 100 MHz */\n",
+    "src": "    WR(CLKSRCSEL, 1u);                  /* PLL0 from the main oscillator */\n",
+    "cfg": "    WR(PLL0CFG, (25u - 1u) | (2u - 1u) << 16); /* M = 25, N = 2: FCCO = 300 MHz */\n",
+}
+CONNECT = "    WR(PLL0CON, 3u); /* enable and connect */\n    pll_feed();\n"
+DISABLE = "    WR(PLL0CON, 1u); /* disconnect, then disable */\n"
+
+
+@pytest.mark.parametrize(
+    "line, where, says",
+    [
+        ("cclk", "after the connect", "CCLKCFG set before PLL0 is connected"),
+        ("src", "before the disable", "CLKSRCSEL written while PLL0 may be on"),
+        ("cfg", "before the disable", "PLL0CFG written while PLL0 may be on"),
+    ],
+)
+def test_each_reordering_of_the_clock_is_caught(tmp_path, line, where, says):
+    """The order NXP calls critical, not only the values: each of these moves leaves every
+    value as it was and must fail the check."""
+    src = BOARD.read_text()
+    moved = src.replace(CLOCK_LINES[line], "")
+    assert moved != src and CONNECT in moved and DISABLE in moved
+    if where == "after the connect":
+        moved = moved.replace(CONNECT, CONNECT + CLOCK_LINES[line])
+    else:
+        moved = moved.replace(DISABLE, CLOCK_LINES[line] + DISABLE)
+    (tmp_path / "board.c").write_text(moved)
+    bad = check_clock_order(reglog(tmp_path, tmp_path / "board.c")[0])
+    assert any(says in b for b in bad), bad
 
 
 def test_uart1_is_the_rs485_bus_at_1_mbps(log):
