@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+import secrets
 import tempfile
 import zipfile
 import zlib
@@ -155,8 +156,8 @@ def render(log, params, terrain, out, fps=25, size=(960, 720), title="", progres
     interrupted rendering leaves what was there before."""
     check_video_path(out)
     out = Path(out)
-    fd, tmp = tempfile.mkstemp(dir=out.parent or ".", prefix=f".{out.stem}-", suffix=out.suffix)
-    os.close(fd)
+    # a name of its own beside `out` (not mkstemp's: its file would keep mode 0600)
+    tmp = out.parent / f".{out.stem}-{os.getpid()}-{secrets.token_hex(4)}{out.suffix}"
     try:
         done = _draw(log, params, terrain, Path(tmp), fps, size, title, progress)
         final = out.with_suffix(done.suffix)

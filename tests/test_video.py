@@ -1,5 +1,6 @@
 """Watching a walk: the public simulate(), the video rendered from a saved log, replay."""
 
+import os
 import time
 
 import imageio.v2 as imageio
@@ -128,3 +129,12 @@ def test_an_interrupted_rendering_leaves_the_old_video(walk, tmp_path):
         video.render(log, params, terrain, tmp_path / "w.gif", fps=5, progress=ctrl_c)
     assert good.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["w.gif"]  # no temporary left
+
+
+def test_the_video_gets_the_usual_file_mode(walk, tmp_path):
+    r, out = walk
+    log, params, terrain, _ = video.load_log(out)
+    mask = os.umask(0)
+    os.umask(mask)
+    path = video.render(log, params, terrain, tmp_path / "w.gif", fps=5)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~mask
