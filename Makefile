@@ -5,12 +5,17 @@
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
-# the suite on every core (pytest-xdist): its tests are single-threaded walks for the most part
+# the suite on every core (pytest-xdist): its tests are single-threaded walks for the most
+# part; then, alone, the ones marked serial (they time replies and wait on timeouts, and a
+# loaded core makes them lie)
 PYTEST := $(BIN)/python -m pytest -q -n auto
+SERIAL := $(BIN)/python -m pytest -q -m serial
 # the suite on the reference: what does not use the extension, less the C and firmware
 # files, whose subject is the same whichever build backs the Python API
-PURE := HEXAPOD_PUREPYTHON=1 $(PYTEST) -m 'not slow and not needs_c' \
-	--ignore tests/test_c_api.py --ignore tests/test_lpc_board.py --ignore tests/test_firmware.py
+PURE_SKIP := --ignore tests/test_c_api.py --ignore tests/test_lpc_board.py \
+	--ignore tests/test_firmware.py
+PURE := HEXAPOD_PUREPYTHON=1 $(PYTEST) -m 'not slow and not needs_c and not serial' \
+	$(PURE_SKIP) && HEXAPOD_PUREPYTHON=1 $(SERIAL) $(PURE_SKIP)
 DEMO_PACKAGES := gcc make libode8
 TEST_PACKAGES := $(DEMO_PACKAGES) git gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
 SOURCES := pyproject.toml setup.py hexapod/_core.pyx hexapod/_dxl.pxi $(wildcard csrc/*.c csrc/*.h)
@@ -46,12 +51,14 @@ $(VENV)/.installed-test: $(VENV)/.installed
 	touch $@
 
 test: setup-test  ## the default suite, the pure-Python backend's, then the slow tests
-	$(PYTEST)
+	$(PYTEST) -m 'not slow and not serial'
+	$(SERIAL)
 	$(PURE)
 	$(PYTEST) -m slow
 
 test-fast: setup-test  ## the default suite alone
-	$(PYTEST)
+	$(PYTEST) -m 'not slow and not serial'
+	$(SERIAL)
 
 test-pure: setup-test  ## the suite on the pure-Python reference (no extension needed)
 	$(PURE)

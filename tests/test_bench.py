@@ -3,10 +3,14 @@ emulated bus in this process: it walks and ends with every servo's torque read b
 a servo that does not answer stops it before any torque goes on. The same sequence under
 signals and lost ports, as a command, is tests/test_faults.py's."""
 
+import pytest
+
 from hexapod.bus import calibration, tables
 from hexapod.bus.bench import run_bench
 from hexapod.bus.emulator import Emulator, Faults
 from hexapod.bus.master import ServoBus
+
+pytestmark = pytest.mark.serial  # the servos are pinged with a 20 ms timeout
 
 
 def bench(faults=None, seconds=0.3):

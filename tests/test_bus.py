@@ -16,6 +16,8 @@ from hexapod.bus.master import BusChecksumError, BusTimeout, ServoBus, ServoErro
 from hexapod.bus.robot import BusRobot
 from hexapod.loop import control_loop
 
+pytestmark = pytest.mark.serial  # reply timeouts and return delays measured: run alone
+
 sdk = pytest.importorskip("dynamixel_sdk")
 # The SDK's own default (16 ms latency timer, 34 ms per missing reply): on a loaded
 # 2-core machine its 4 ms timeout with LATENCY_TIMER = 1 (as in bench/bus.py) is too

@@ -20,6 +20,8 @@ from hexapod.bus.emulator import Emulator, EmulatorProcess
 from hexapod.bus.master import BusClosed, BusTimeout, ServoBus
 from hexapod.reference import dxl
 
+pytestmark = pytest.mark.serial  # real processes on timeouts and signals: run alone
+
 HEXAPOD = [sys.executable, "-m", "hexapod.cli"]
 
 

@@ -100,6 +100,7 @@ def test_a_silent_sensor_node_flags_every_reading(monkeypatch):
     assert m["bus"]["master_timeouts"] >= len(log["t"]) and not m["fell"]
 
 
+@pytest.mark.serial  # a separate process's replies, on a timeout
 def test_emulate_sim_keeps_the_gap_rule_for_its_clients():
     """A stray partial header, then pings: every ping is answered (without the gap rule
     the header swallowed the packets after it: 42 of 50 went unanswered)."""
@@ -117,6 +118,7 @@ def test_emulate_sim_keeps_the_gap_rule_for_its_clients():
     assert answered == 50
 
 
+@pytest.mark.serial  # a separate process's replies, on a timeout
 def test_sdk_reads_the_simulated_robot():
     sdk = pytest.importorskip("dynamixel_sdk")
     tab = TAB

@@ -100,7 +100,10 @@ def run(m):
         ok, why = pytest(m["tests"], timeout=SUITE_TIMEOUT)
         if not ok:
             return "killed", why
-        ok, why = pytest(["-n", "auto"], timeout=SUITE_TIMEOUT)  # the suite as make test runs it
+        # the suite as make test runs it: in parallel, then the serial tests alone
+        ok, why = pytest(["-n", "auto", "-m", "not slow and not serial"], timeout=SUITE_TIMEOUT)
+        if ok:
+            ok, why = pytest(["-m", "serial"], timeout=SUITE_TIMEOUT)
         return ("killed", why) if not ok else ("survived", "")
     finally:
         revert(originals)
