@@ -8,7 +8,7 @@ BIN := $(VENV)/bin
 # the suite on every core (pytest-xdist): its tests are single-threaded walks for the most
 # part; then, alone, the ones marked serial (they time replies and wait on timeouts, and a
 # loaded core makes them lie)
-PYTEST := $(BIN)/python -m pytest -q -n auto
+PYTEST := $(BIN)/python -m pytest -q -n auto --dist worksteal
 SERIAL := $(BIN)/python -m pytest -q -m serial
 # the suite on the reference: what does not use the extension, less the C and firmware
 # files, whose subject is the same whichever build backs the Python API

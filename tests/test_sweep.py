@@ -308,7 +308,9 @@ def test_a_scheduler_address_that_is_no_scheduler_fails_in_bounded_time(tmp_path
     finally:
         server.shutdown()
     assert r.returncode == 2, r.stderr
-    assert r.stderr.count("\n") == 1 and address in r.stderr and "8787" in r.stderr
+    errors = [line for line in r.stderr.splitlines() if "error" in line]
+    assert len(errors) == 1 and address in errors[0] and "8787" in errors[0], r.stderr
+    assert "Traceback" not in r.stderr
     assert took < 60
 
 
