@@ -314,22 +314,22 @@ def test_a_missing_servo_costs_exactly_its_attempts(emu):
 
 
 def test_return_delay_is_in_2_us_units(emu):
-    """Return delay 250 (RX-28 / XM430 units of 2 us) adds 0.5 ms to a round trip:
-    medians of 40 reads each way, so scheduling noise cancels."""
+    """Return delay 250 (RX-28 / XM430 units of 2 us) holds each reply 0.5 ms; 0 none.
+    The waits are recorded, not timed (medians of round trips failed on a noisy machine:
+    0.03 to 1.5 ms measured for the same 0.5)."""
     tab = tables.TABLES[emu.protocol]
+    waits = []
+    emu.sleep = waits.append
     with ServoBus(emu.path, protocol=emu.protocol, timeout=0.05) as bus:
-
-        def median_rt(delay):
-            bus.write_int(5, tab.return_delay, delay)
-            times = []
-            for _ in range(40):
-                t0 = time.perf_counter()
-                bus.read(5, tab.present_position.addr, 2)
-                times.append(time.perf_counter() - t0)
-            return float(np.median(times))
-
-        extra = median_rt(250) - median_rt(0)
-    assert 0.35e-3 < extra < 0.8e-3, extra
+        bus.write_int(5, tab.return_delay, 250)
+        waits.clear()  # the write's own reply went out at the old delay
+        for _ in range(3):
+            bus.read(5, tab.present_position.addr, 2)
+        assert waits == [pytest.approx(0.5e-3, rel=1e-12)] * 3
+        bus.write_int(5, tab.return_delay, 0)
+        waits.clear()
+        bus.read(5, tab.present_position.addr, 2)
+    assert waits == []
 
 
 def test_calibration_sign_and_zero():

@@ -543,8 +543,8 @@ MUTATIONS = [
         [
             (
                 "hexapod/bus/emulator.py",
-                "            time.sleep(2e-6 * delay)",
-                "            time.sleep(4e-6 * delay)",
+                "            self.sleep(RETURN_DELAY_UNIT_S * delay)",
+                "            self.sleep(2 * RETURN_DELAY_UNIT_S * delay)",
             )
         ],
         BUS_TESTS,

@@ -22,6 +22,7 @@ from . import tables
 
 SERVO_IDS = tuple(range(1, 20))
 GAP_S = 0.01  # a packet whose bytes are this far apart is dropped (see docs/bus.md)
+RETURN_DELAY_UNIT_S = 2e-6  # a servo's return delay register counts 2 us (RX-28, XM430)
 # parameter bytes a READ / WRITE / REG_WRITE needs at least (address, length or data)
 MIN_PARAMS = {
     1: {dxl.READ: 2, dxl.WRITE: 2, dxl.REG_WRITE: 2},
@@ -355,6 +356,11 @@ class Emulator:
                 except Exception:  # never die from what the bus master sends
                     self.stats["errors"] += 1
 
+    def sleep(self, seconds):
+        """Wait before a reply (a method, so that a test can see the waits without timing
+        them: the machines are shared and noisy)."""
+        time.sleep(seconds)
+
     def wire(self, n):
         return 10.0 * n / self.baud
 
@@ -383,12 +389,12 @@ class Emulator:
             dev.spec.return_delay if isinstance(dev, Servo) else tables.NODE_RETURN_DELAY
         )
         if self.pace:  # the reply starts when the request is in plus the return delay
-            self.wire_free += 2e-6 * delay + self.wire(len(pkt))
+            self.wire_free += RETURN_DELAY_UNIT_S * delay + self.wire(len(pkt))
             wait = self.wire_free - time.monotonic()
             if wait > 0:
-                time.sleep(wait)
+                self.sleep(wait)
         elif delay:
-            time.sleep(2e-6 * delay)
+            self.sleep(RETURN_DELAY_UNIT_S * delay)
         self.write_wire(bytes(pkt))
         self.stats["replies"] += 1
         self.stats["bytes_out"] += len(pkt)
