@@ -20,7 +20,9 @@ from hexapod.bus.emulator import Emulator, EmulatorProcess
 from hexapod.bus.master import BusClosed, BusTimeout, ServoBus
 from hexapod.reference import dxl
 
-pytestmark = pytest.mark.serial  # real processes on timeouts and signals: run alone
+# the bus tests run alone (the serial marker): the bench pings with 20 ms timeouts and a
+# loaded core makes a servo 'not answer'
+SERIAL = pytest.mark.serial
 
 HEXAPOD = [sys.executable, "-m", "hexapod.cli"]
 
@@ -68,6 +70,7 @@ def finish(p):
     return p.returncode, err
 
 
+@SERIAL
 @pytest.mark.parametrize(
     "how", ["SIGTERM", "SIGHUP", "double SIGINT", "SIGINT, then SIGINT during the clean-up"]
 )
@@ -105,6 +108,7 @@ def powered_while_running(em, p):
         p.send_signal(signal.SIGCONT)
 
 
+@SERIAL
 def test_bench_survives_an_unplugged_adapter(proto, tmp_path):
     """The port dies mid-walk (the adapter out and back in, under the same link name, as
     udev's /dev/serial/by-id): bench says so in one line, opens the port again, turns
@@ -119,6 +123,7 @@ def test_bench_survives_an_unplugged_adapter(proto, tmp_path):
         assert powered(link, proto) == []
 
 
+@SERIAL
 def test_bench_port_gone_for_good(proto):
     with EmulatorProcess(proto) as em:
         p = start_bench(em.path, proto)
@@ -130,6 +135,7 @@ def test_bench_port_gone_for_good(proto):
     assert "not verified: servo(s) [1, 2" in lines[-1]
 
 
+@SERIAL
 def test_bench_fails_when_most_servo_reads_fail():
     """Servos that answered at the start fall silent (their reply line broken, they still
     listen): the run is a failure, said so, the torque-off reaches them, and bench says
@@ -150,6 +156,7 @@ def test_bench_fails_when_most_servo_reads_fail():
         assert powered(em.path, 1) == []
 
 
+@SERIAL
 def test_bench_on_the_wrong_protocol_fails_before_torque():
     with EmulatorProcess(1) as em:
         r = subprocess.run(
@@ -164,6 +171,7 @@ def test_bench_on_the_wrong_protocol_fails_before_torque():
         assert powered(em.path, 1) == []
 
 
+@SERIAL
 def test_bus_scan_keeps_what_it_found_when_the_port_goes():
     with EmulatorProcess(1) as em:
         p = subprocess.Popen(
@@ -181,6 +189,7 @@ def test_bus_scan_keeps_what_it_found_when_the_port_goes():
 
 
 # --- the master ---------------------------------------------------------------------
+@SERIAL
 def test_two_programs_on_one_port_do_not_crash_the_master(proto):
     """The other program takes some of our replies: we see timeouts, never a crash."""
     with EmulatorProcess(proto) as em:
@@ -205,6 +214,7 @@ def test_two_programs_on_one_port_do_not_crash_the_master(proto):
         assert errors == []
 
 
+@SERIAL
 def test_master_rejects_what_cannot_work(proto):
     with Emulator(proto) as em:
         for bad in (float("nan"), float("inf"), 0, -1):
@@ -227,6 +237,7 @@ def test_master_rejects_what_cannot_work(proto):
         calibration.Calibration(proto, tuple(joints))
 
 
+@SERIAL
 def test_lost_port_is_bus_closed_from_every_call(proto):
     em = Emulator(proto).start()
     bus = ServoBus(em.path, protocol=proto)
@@ -265,6 +276,7 @@ def raw(em, data, wait=0.1):
         os.close(fd)
 
 
+@SERIAL
 def test_emulator_serves_each_packet_of_a_write_on_its_own(proto):
     """A short READ and a short WRITE get the protocol's error status; the good PING in
     the same write is answered all the same."""
@@ -281,6 +293,7 @@ def test_emulator_serves_each_packet_of_a_write_on_its_own(proto):
     assert (by_id[6].error if P2 else by_id[6].inst) == 0
 
 
+@SERIAL
 def test_a_stray_header_costs_no_reply(proto):
     """A client leaves half a header behind (it announces a long packet); the next client
     is answered from its first request on: the emulator's decoder drops bytes that

@@ -278,40 +278,32 @@ def test_pairing_on_one_value_is_refused_up_front(capsys):
     assert "gives it one value" in capsys.readouterr().err
 
 
-def test_a_scheduler_address_that_is_no_scheduler_fails_in_bounded_time(tmp_path):
+def test_a_scheduler_address_that_is_no_scheduler_fails_in_bounded_time(monkeypatch, capsys):
     """An HTTP server on the loopback (the slip of giving the dashboard's port): the sweep
-    gives up within its bound with one line naming the address, exit 2 (it hung for good:
-    Dask's handshake waits without a timeout)."""
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), http.server.BaseHTTPRequestHandler)
+    gives up within its bound (10 s; 1 s injected here) with one line naming the address,
+    exit 2 (it hung for good: Dask's handshake waits without a timeout)."""
+    from hexapod.experiments import engine
+
+    monkeypatch.setattr(engine, "CONNECT_S", 1.0)
+
+    class Quiet(http.server.BaseHTTPRequestHandler):
+        def log_message(self, *args):
+            pass
+
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Quiet)
     threading.Thread(target=server.serve_forever, daemon=True).start()
     address = f"tcp://127.0.0.1:{server.server_address[1]}"
     try:
         t0 = time.monotonic()
-        r = subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "hexapod.cli",
-                "sweep",
-                "--grid",
-                "seed=1",
-                "--scheduler",
-                address,
-                "--out",
-                "",
-            ],
-            capture_output=True,
-            text=True,
-            timeout=120,
-        )
+        code = main(["sweep", "--grid", "seed=1", "--scheduler", address, "--out", ""])
         took = time.monotonic() - t0
     finally:
         server.shutdown()
-    assert r.returncode == 2, r.stderr
-    errors = [line for line in r.stderr.splitlines() if "error" in line]
-    assert len(errors) == 1 and address in errors[0] and "8787" in errors[0], r.stderr
-    assert "Traceback" not in r.stderr
-    assert took < 60
+    err = capsys.readouterr().err
+    errors = [line for line in err.splitlines() if "error" in line]
+    assert code == 2 and len(errors) == 1, err
+    assert address in errors[0] and "8787" in errors[0] and "within 1 s" in errors[0]
+    assert took < 10
 
 
 def test_no_metric_shares_a_name_with_a_setting():

@@ -28,14 +28,15 @@ class SchedulerUnreachable(EngineError):
     """No Dask scheduler answered at the address given."""
 
 
-def connect(address, seconds=CONNECT_S):
-    """A distributed.Client of the scheduler at `address`, within `seconds` wall-clock
-    for the whole connection. Client's own timeout covers the TCP connect but not Dask's
-    handshake (dask/distributed#8071): a server that accepts and says nothing (an HTTP
-    server, the dashboard's port 8787 for the scheduler's 8786) would hang it for good, so
-    the client is made in a thread that is given up on."""
+def connect(address, seconds=None):
+    """A distributed.Client of the scheduler at `address`, within `seconds` (default
+    CONNECT_S) of wall clock for the whole connection. Client's own timeout covers the TCP
+    connect but not Dask's handshake (dask/distributed#8071): a server that accepts and
+    says nothing (an HTTP server, the dashboard's port 8787 for the scheduler's 8786)
+    would hang it for good, so the client is made in a thread that is given up on."""
     from distributed import Client
 
+    seconds = CONNECT_S if seconds is None else seconds
     made: dict = {}
 
     def make():
