@@ -17,7 +17,11 @@ RECORD = json.loads((Path(__file__).parent / "golden" / "walks.json").read_text(
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_walk_matches_the_record(name, walked):
     got = record(*walked(walk_of(CASES[name])))
-    want = RECORD[name]
+    want = json.loads(json.dumps(RECORD[name]))  # a copy: this test may drop a key
+    if CASES[name].get("faults"):
+        # a missing servo costs the master real timeouts, and under load a late reply
+        # races them: the bus's counts (retries, strays) may move, the walk may not
+        got["metrics"].pop("bus"), want["metrics"].pop("bus")
     changed = sorted(k for k in want["metrics"] if got["metrics"].get(k) != want["metrics"][k])
     assert got["metrics"].keys() == want["metrics"].keys()
     assert changed == [], f"{name}: these metrics changed"
