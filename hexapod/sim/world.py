@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import ctypes as C
 import math
+import signal
 from dataclasses import dataclass
 from typing import Any
 
@@ -49,6 +50,7 @@ class SimConfig:
         return cls(**STEPPERS[name])
 
 
+HELD_SIGNALS = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
 STEPPERS: dict[str, dict[str, Any]] = {
     "world": {},
     "quick": {"stepper": "quick", "physics_dt": 0.005, "quick_iterations": 100},
@@ -220,7 +222,14 @@ class SimRobot(Robot):
         """One physics step: servo motors, collisions, ODE's step."""
         L = self.L
         self._check_state()
-        L.dSpaceCollide2(self.robot_space, self.terrain_space, None, self._callback)
+        # the collision callback is Python run by ODE through ctypes: a signal's handler
+        # (Ctrl-C's KeyboardInterrupt, the CLI's SIGTERM) would run inside it, and ctypes
+        # prints and drops its exception, so the signal would be lost. Held until ODE is done.
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, HELD_SIGNALS)
+        try:
+            L.dSpaceCollide2(self.robot_space, self.terrain_space, None, self._callback)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)
         if self._error is not None:
             err, self._error = self._error, None
             L.dJointGroupEmpty(self.contacts)
