@@ -23,8 +23,7 @@ from .reference.dxl import (
     Packet,
 )
 
-_c = core
-if _c.IMPLEMENTATION == "reference":
+if core.IMPLEMENTATION == "reference":
     from .reference.dxl import (
         Decoder,
         action,
@@ -46,17 +45,17 @@ if _c.IMPLEMENTATION == "reference":
     IMPLEMENTATION = "reference"
 else:
     IMPLEMENTATION = "c"
-    crc16 = _c.dxl_crc16_
-    encode = _c.dxl_encode_
-    encode_status = _c.dxl_encode_status_
-    read = _c.dxl_read_
-    reset = _c.dxl_reset_
-    reboot = _c.dxl_reboot_
-    sync_write = _c.dxl_sync_write_
-    sync_read = _c.dxl_sync_read_
-    bulk_read = _c.dxl_bulk_read_
-    bulk_write = _c.dxl_bulk_write_
-    Decoder = _c.DxlDecoder  # type: ignore[misc]  # the reference's is the declared type
+    crc16 = core.dxl_crc16_
+    encode = core.dxl_encode_
+    encode_status = core.dxl_encode_status_
+    read = core.dxl_read_
+    reset = core.dxl_reset_
+    reboot = core.dxl_reboot_
+    sync_write = core.dxl_sync_write_
+    sync_read = core.dxl_sync_read_
+    bulk_read = core.dxl_bulk_read_
+    bulk_write = core.dxl_bulk_write_
+    Decoder = core.DxlDecoder  # type: ignore[misc]  # the reference's is the declared type
 
     def ping(proto, ident):
         return encode(proto, ident, PING)
@@ -65,10 +64,10 @@ else:
         return encode(proto, ident, ACTION)
 
     def write(proto, ident, addr, data):
-        return _c.dxl_write_(proto, ident, addr, data)
+        return core.dxl_write_(proto, ident, addr, data)
 
     def reg_write(proto, ident, addr, data):
-        return _c.dxl_write_(proto, ident, addr, data, reg=True)
+        return core.dxl_write_(proto, ident, addr, data, reg=True)
 
 
 __all__ = [

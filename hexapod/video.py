@@ -159,12 +159,12 @@ def render(log, params, terrain, out, fps=25, size=(960, 720), title="", progres
     # a name of its own beside `out` (not mkstemp's: its file would keep mode 0600)
     tmp = out.parent / f".{out.stem}-{os.getpid()}-{secrets.token_hex(4)}{out.suffix}"
     try:
-        done = _draw(log, params, terrain, Path(tmp), fps, size, title, progress)
+        done = _draw(log, params, terrain, tmp, fps, size, title, progress)
         final = out.with_suffix(done.suffix)
         os.replace(done, final)
         return final
     finally:
-        for leftover in {Path(tmp), Path(tmp).with_suffix(".gif")}:
+        for leftover in {tmp, tmp.with_suffix(".gif")}:
             leftover.unlink(missing_ok=True)
 
 

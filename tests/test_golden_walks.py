@@ -21,7 +21,7 @@ def test_walk_matches_the_record(name, walked):
     if CASES[name].get("faults"):
         # a missing servo costs the master real timeouts, and under load a late reply
         # races them: the bus's counts (retries, strays) may move, the walk may not
-        got["metrics"].pop("bus"), want["metrics"].pop("bus")
+        del got["metrics"]["bus"], want["metrics"]["bus"]
     changed = sorted(k for k in want["metrics"] if got["metrics"].get(k) != want["metrics"][k])
     assert got["metrics"].keys() == want["metrics"].keys()
     assert changed == [], f"{name}: these metrics changed"

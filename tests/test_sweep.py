@@ -261,16 +261,15 @@ def test_sweep_usage_errors(capsys):
         (["seed=1..1000000"], "1,000,000 runs, more than --max-runs 10,000"),
     ],
 )
-def test_every_run_is_checked_before_any_work(capsys, grid, says):
+def test_every_run_is_checked_before_any_work(capsys, monkeypatch, grid, says):
     """Each run by the walk's own rules, and the grid's size, before a cluster starts:
     exit 2 with the reason (these used to start the cluster and fail every run, exit 1,
     or validate for minutes and submit a million tasks)."""
-    t0 = time.monotonic()
+    monkeypatch.setattr(Engine, "__enter__", lambda self: pytest.fail("a cluster was started"))
     argv = ["sweep", "--out", ""] + [a for g in grid for a in ("--grid", g)]
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert says in err and err.count("\n") == 1, err
-    assert time.monotonic() - t0 < 5  # no cluster was started
 
 
 def test_pairing_on_one_value_is_refused_up_front(capsys):

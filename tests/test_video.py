@@ -1,7 +1,6 @@
 """Watching a walk: the public simulate(), the video rendered from a saved log, replay."""
 
 import os
-import time
 
 import imageio.v2 as imageio
 import numpy as np
@@ -105,14 +104,15 @@ def test_replay_of_malformed_settings_is_one_line(walk, tmp_path, capsys):
     "target, says",
     [("missing/w.mp4", "cannot write there"), ("w.avi", ".mp4 or .gif"), ("file/w.mp4", "cannot")],
 )
-def test_replay_checks_the_video_path_before_rendering(walk, tmp_path, capsys, target, says):
+def test_replay_checks_the_video_path_before_rendering(
+    walk, tmp_path, capsys, monkeypatch, target, says
+):
     _, out = walk
     (tmp_path / "file").write_text("a file, not a directory")
-    t0 = time.monotonic()
+    monkeypatch.setattr(video, "load_log", lambda *a: pytest.fail("the log was read first"))
     assert main(["replay", str(out), "--video", str(tmp_path / target)]) == 2
     err = capsys.readouterr().err
     assert says in err and err.count("\n") == 1, err
-    assert time.monotonic() - t0 < 2  # refused before the first frame
 
 
 def test_an_interrupted_rendering_leaves_the_old_video(walk, tmp_path):

@@ -83,7 +83,7 @@ def fault_set(spec):
 def faults_from_text(items):
     """Plain-data faults from "KIND[=VALUE]" strings (`--fault`): drop=RATE,
     corrupt=RATE, missing=ID, overheat=ID (repeatable), node-silent; None for none.
-    ValueError naming a malformed item or a value out of range."""
+    ValueError naming a malformed item; the ranges are fault_set's, which a Walk applies."""
     out: dict = {}
     for item in items:
         kind, _, value = item.partition("=")
@@ -97,17 +97,10 @@ def faults_from_text(items):
             else:
                 raise ValueError
         except ValueError:
-            forms = {
-                "drop": "drop=RATE",
-                "corrupt": "corrupt=RATE",
-                "missing": "missing=ID",
-                "overheat": "overheat=ID",
-            }
+            forms = {"drop": "=RATE", "corrupt": "=RATE", "missing": "=ID", "overheat": "=ID"}
             raise ValueError(
-                f"--fault {item}: one of " + ", ".join(forms.get(k, k) for k in FAULTS)
+                f"fault {item}: one of " + ", ".join(k + forms.get(k, "") for k in FAULTS)
             ) from None
-    if out:
-        fault_set(out)  # the ranges
     return out or None
 
 
