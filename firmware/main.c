@@ -4,7 +4,7 @@
  * the controller, send all 19 goal positions in one Protocol 1.0 SYNC_WRITE, read
  * one servo's state (round-robin) and cut the torque of a leg whose servo reports
  * overload or overheating; then serve the command channel and stream telemetry.
- * hexapod/firmware/model.py mirrors this loop in Python, byte for byte on the bus. */
+ * hexapod/firmware/mirror.py mirrors this loop in Python, byte for byte on the bus. */
 #include <stddef.h>
 #include <stdint.h>
 
@@ -173,24 +173,32 @@ static void send_goals(const double *q)
         board_bus_write(tx, (size_t)n);
 }
 
-static void torque(uint8_t id, uint8_t on)
+/* torque on or off for servos first..first+n-1 in one broadcast SYNC_WRITE: no servo
+ * answers it, so nothing collides on the half-duplex bus (a WRITE per servo, sent back
+ * to back, would meet the first servos' statuses after their return delay) */
+static void torque(uint8_t first, int n, uint8_t on)
 {
-    int n = dxl_write(PROTO, tx, sizeof tx, id, ADDR_TORQUE_ENABLE, &on, 1);
-    if (n > 0)
-        board_bus_write(tx, (size_t)n); /* its status is skipped by the next request */
+    uint8_t ids[NSERVOS], data[NSERVOS];
+    int i, k;
+    for (i = 0; i < n; i++) {
+        ids[i] = (uint8_t)(first + i);
+        data[i] = on;
+    }
+    k = dxl_sync_write(PROTO, tx, sizeof tx, ADDR_TORQUE_ENABLE, 1, ids, data, (size_t)n);
+    if (k > 0)
+        board_bus_write(tx, (size_t)k);
 }
 
 /* one servo's state per tick; a leg whose servo overheats or is overloaded goes limp */
 static void check_servo(void)
 {
     uint8_t id = (uint8_t)(tick % NSERVOS + 1);
-    int leg = (id - 1) / 3, j;
+    int leg = (id - 1) / 3;
     if (!request(dxl_read(PROTO, tx, sizeof tx, id, ADDR_PRESENT_POSITION, 2), id))
         return;
     if ((pkt.inst & (ERR_OVERHEATING | ERR_OVERLOAD)) && id <= 18 && !(leg_fault >> leg & 1)) {
         leg_fault |= 1u << leg;
-        for (j = 0; j < 3; j++)
-            torque((uint8_t)(3 * leg + j + 1), 0);
+        torque((uint8_t)(3 * leg + 1), 3, 0);
         put("F leg ");
         put_u((uint32_t)leg);
         put(" torque off\n");
@@ -423,8 +431,7 @@ int main(void)
     for (i = 0; i < NSERVOS - 1; i++)
         stance[i] = q[i % 3];
     stance[NSERVOS - 1] = 0.0;
-    for (i = 1; i <= NSERVOS; i++)
-        torque((uint8_t)i, 1);
+    torque(1, NSERVOS, 1);
     put("hexapod firmware: p=");
     put_u(HX_PERIOD);
     put("\n");

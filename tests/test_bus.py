@@ -105,6 +105,27 @@ def test_servobus_against_the_emulator(emu):
             }
 
 
+@pytest.mark.parametrize("proto", [1, 2], ids=["P1", "P2"])
+def test_a_master_that_waits_for_each_status_never_collides(proto):
+    """On the half-duplex wire (statuses after the servos' return delay, overlapping
+    talkers garbled) ServoBus's requests each wait for their status: nothing collides,
+    and the broadcast reads' statuses come one after another."""
+    tab = tables.TABLES[proto]
+    with Emulator(proto, half_duplex=True) as em, ServoBus(em.path, protocol=proto) as bus:
+        assert [i for i, _ in bus.scan(range(1, 20))] == list(range(1, 20))
+        for i in range(1, 20):
+            bus.write_int(i, tab.torque_enable, 1)
+        bus.sync_write_int(tab.goal_position, {i: tab.centre - i for i in range(1, 20)})
+        got = bus.bulk_read([(i, tab.goal_position.addr, 2) for i in (4, 5, 6)])
+        assert [int.from_bytes(got[i], "little") for i in (4, 5, 6)] == [
+            tab.centre - i for i in (4, 5, 6)
+        ]
+        if proto == 2:
+            assert len(bus.sync_read(tab.goal_position.addr, 4, list(range(1, 20)))) == 19
+        assert all(em.devices[i].get(tab.torque_enable) == 1 for i in range(1, 20))
+    assert em.stats["garbled"] == 0
+
+
 def test_foot_node_sensor_registers(emu):
     emu.node.sensors([1.0, -2.5, 0.0, np.nan, 650.0, 4.2], [0.1, -0.2, 3.0])
     with ServoBus(emu.path, protocol=emu.protocol) as bus:

@@ -228,6 +228,11 @@ def test_emulate_link_into_a_missing_directory_is_a_usage_error(tmp_path, capsys
     assert "--link" in capsys.readouterr().err
 
 
+def test_emulate_half_duplex_is_the_plain_emulators(capsys):
+    assert main(["emulate", "--sim", "--half-duplex"]) == 2
+    assert "--half-duplex" in capsys.readouterr().err
+
+
 @pytest.mark.skipif(
     shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
     reason="needs gcc-arm-none-eabi and qemu-system-arm (.ci/run installs them)",

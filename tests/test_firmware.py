@@ -317,3 +317,50 @@ def test_model_goal_ticks_round_and_clamp():
     from hexapod.firmware.mirror import TICKS_PER_RAD
 
     assert to_ticks(0.6 / TICKS_PER_RAD) == 513 and to_ticks(0.4 / TICKS_PER_RAD) == 512
+
+
+def torque_bursts(bus):
+    """The firmware's torque packets, grouped into the bursts it sends back to back (no
+    other request between): [[packet bytes, ...], ...]."""
+    from hexapod import dxl
+
+    bursts, dec, k = [], dxl.Decoder(1), 0
+    for pkt in dec.feed(bus, 0):
+        n = 6 + len(pkt.params)
+        raw, k = bus[k : k + n], k + n
+        if pkt.inst in (dxl.WRITE, dxl.SYNC_WRITE) and pkt.params[0] == 24:  # TORQUE_ENABLE
+            if not bursts or bursts[-1][1] != k - n:
+                bursts.append([[], 0])
+            bursts[-1][0].append(raw)
+            bursts[-1][1] = k
+    return [b for b, _ in bursts]
+
+
+def test_torque_reaches_every_servo_on_a_half_duplex_bus(images):
+    """The firmware's torque commands at power-on and for a faulted leg, on a bus where
+    servos answer at status return level 2 after the RX-28's default return delay
+    (500 us) and talkers that overlap garble each other: every servo's torque as
+    commanded (19 WRITEs back to back once lost about half of them)."""
+    import time
+
+    from hexapod.bus.emulator import Emulator
+
+    bus_in, commands = scenario()
+    host = fw.run_host(images["host"], bus_in, commands, 720)  # at 700 servo 17 overloads
+    on, off = torque_bursts(host.bus)
+    leg5_off = [0 if 16 <= i <= 18 else 1 for i in range(1, 20)]
+    with Emulator(1, 1_000_000, half_duplex=True) as em:
+        fd = os.open(em.path, os.O_RDWR | os.O_NOCTTY)
+        try:
+            for burst, want in ((on, [1] * 19), (off, leg5_off)):
+                os.write(fd, b"".join(burst))
+                deadline = time.monotonic() + 2.0
+                while em.stats["packets"] < len(burst) and time.monotonic() < deadline:
+                    time.sleep(0.005)
+                time.sleep(0.01)  # the longest status is out in ~0.6 ms
+                got = [em.devices[i].get(em.devices[i].spec.torque_enable) for i in range(1, 20)]
+                assert got == want, f"torque {got}, garbled {em.stats['garbled']}"
+                em.stats["packets"] = 0
+        finally:
+            os.close(fd)
+    assert em.stats["garbled"] == 0

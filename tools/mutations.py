@@ -889,10 +889,17 @@ MUTATIONS = [
         [
             (
                 "firmware/main.c",
-                "            torque((uint8_t)(3 * leg + j + 1), 0);",
-                "            torque((uint8_t)(3 * leg + j + 1), 1);",
+                "        torque((uint8_t)(3 * leg + 1), 3, 0);",
+                "        torque((uint8_t)(3 * leg + 1), 3, 1);",
             )
         ],
+        FW_TESTS,
+    ),
+    M(
+        "fw-power-on-torque-c",
+        "firmware",
+        "the last servo left without torque at power-on (firmware only)",
+        [("firmware/main.c", "    torque(1, NSERVOS, 1);", "    torque(1, NSERVOS - 1, 1);")],
         FW_TESTS,
     ),
     # --- body-level feedback (docs/spec.md section 11) -------------------------------

@@ -2,7 +2,9 @@
 2.0) and the foot-sensor node, for DynamixelSDK, our ServoBus and the firmware to talk
 to. It blocks in select() between packets (no busy-wait), honours status return level,
 broadcast and return delay, and with pace=True delivers each reply when the wire would
-have (10 bits a byte at the chosen baud, one talker at a time). Faults can be injected:
+have (10 bits a byte at the chosen baud, one talker at a time); with half_duplex=True
+the wire is one shared pair on which talkers that overlap in time garble each other
+(see Emulator). Faults can be injected:
 dropped or corrupted replies, missing IDs, servo error bits, an unplugged adapter. Bad
 input never kills it: each packet is served on its own, a malformed request gets the
 protocol's error status, and a packet cut short by silence is dropped (the gap rule).
@@ -244,7 +246,15 @@ class Emulator:
         echo=False,
         link=None,
         gap_s=GAP_S,
+        half_duplex=False,
     ):
+        """half_duplex: the RS-485 pair as one shared medium, in wire time (10 bits a byte
+        at `baud`). The master's bytes go out back to back from when they arrive; a servo
+        starts its status its return delay after the request's last byte (the servos of
+        one broadcast read one after another). Anything on the wire at the same time as
+        something else is garbled: the request is lost (not applied, not answered) and
+        so is every status it overlaps, as are two statuses that overlap each other.
+        Statuses reach the client when their last byte would have."""
         if protocol not in (1, 2):
             raise ValueError("protocol must be 1 or 2")
         self.protocol, self.baud, self.pace = protocol, baud, pace
@@ -267,8 +277,13 @@ class Emulator:
             "unplugged": 0,
             "bytes_in": 0,
             "bytes_out": 0,
+            "garbled": 0,
         }
         self.wire_free = 0.0
+        self.half_duplex = half_duplex
+        self.master_free = 0.0  # half duplex: when the master's last byte is out
+        self.talk_from = 0.0  # half duplex: the earliest start of the next status
+        self.pending: list = []  # half duplex: [start, end, bytes] of statuses on the wire
         self._stop = threading.Event()
         self._thread = None
         self._plug()
@@ -329,8 +344,12 @@ class Emulator:
                 unplug_requested.clear()
                 self.unplug()
             try:
-                ready, _, _ = select.select([self.master], [], [], 0.05)
+                wait = 0.05
+                if self.pending:
+                    wait = min(wait, max(0.0, self.pending[0][1] - time.monotonic()))
+                ready, _, _ = select.select([self.master], [], [], wait)
                 if not ready:
+                    self._deliver()
                     continue
                 data = os.read(self.master, 4096)
             except OSError:
@@ -348,6 +367,7 @@ class Emulator:
                     self.handle(pkt, now)
                 except Exception:  # never die from what the bus master sends
                     self.stats["errors"] += 1
+            self._deliver()
 
     def sleep(self, seconds):
         """Wait before a reply (a method, so that a test can see the waits without timing
@@ -381,6 +401,9 @@ class Emulator:
         delay = dev.get(
             dev.spec.return_delay if isinstance(dev, Servo) else tables.NODE_RETURN_DELAY
         )
+        if self.half_duplex:
+            self._talk(RETURN_DELAY_UNIT_S * delay, bytes(pkt))
+            return
         if self.pace:  # the reply starts when the request is in plus the return delay
             self.wire_free += RETURN_DELAY_UNIT_S * delay + self.wire(len(pkt))
             wait = self.wire_free - time.monotonic()
@@ -391,6 +414,34 @@ class Emulator:
         self.write_wire(bytes(pkt))
         self.stats["replies"] += 1
         self.stats["bytes_out"] += len(pkt)
+
+    # --- the half-duplex wire ------------------------------------------------------------
+    def _collide(self, start, end):
+        """Drop every pending status on the wire during [start, end); True if any was."""
+        hit = [r for r in self.pending if r[0] < end and start < r[1]]
+        for r in hit:
+            self.pending.remove(r)
+        self.stats["garbled"] += len(hit)
+        return bool(hit)
+
+    def _talk(self, delay_s, pkt):
+        start = self.talk_from + delay_s
+        end = start + self.wire(len(pkt))
+        self.talk_from = end  # the next servo of a broadcast read waits for this one
+        if self._collide(start, end):
+            self.stats["garbled"] += 1
+            return
+        self.pending.append([start, end, pkt])
+        self.pending.sort(key=lambda r: r[1])
+
+    def _deliver(self):
+        """Statuses whose last byte is out by now, to the client."""
+        now = time.monotonic()
+        while self.pending and self.pending[0][1] <= now:
+            pkt = self.pending.pop(0)[2]
+            self.write_wire(pkt)
+            self.stats["replies"] += 1
+            self.stats["bytes_out"] += len(pkt)
 
     def status_level(self, dev):
         item = (
@@ -420,7 +471,13 @@ class Emulator:
 
     def handle(self, pkt, now):
         p, P2 = pkt.params, self.protocol == 2
-        if self.pace:  # the request itself occupies the wire
+        if self.half_duplex:  # the request's bytes on the wire, from when they came
+            start = max(now, self.master_free)
+            self.master_free = self.talk_from = start + self.wire(len(p) + (10 if P2 else 6))
+            if self._collide(start, self.master_free):
+                self.stats["garbled"] += 1
+                return
+        elif self.pace:  # the request itself occupies the wire
             self.wire_free = max(now, self.wire_free) + self.wire(len(p) + (10 if P2 else 6))
 
         def field(off):

@@ -21,6 +21,12 @@ def add_parser(sub):
         "--pace", action="store_true", help="deliver each reply when a real wire would have"
     )
     em.add_argument(
+        "--half-duplex",
+        action="store_true",
+        help="one shared pair, in wire time at --baud: statuses after each servo's return "
+        "delay, and talkers that overlap garble each other (docs/bus.md); not with --sim",
+    )
+    em.add_argument(
         "--sim",
         action="store_true",
         help="the servos are the simulated robot's joints and the node reports "
@@ -46,6 +52,8 @@ def cmd_emulate(args):
         raise UsageError(f"--link {args.link}: exists and is not a symlink")
     if args.link and not os.path.isdir(os.path.dirname(os.path.abspath(args.link))):
         raise UsageError(f"--link {args.link}: no such directory to make it in")
+    if args.half_duplex and args.sim:
+        raise UsageError("--half-duplex is the plain emulator's: not with --sim")
     robot = sim = None
     em: Emulator
     if args.sim:
@@ -57,13 +65,20 @@ def cmd_emulate(args):
         # the gap rule as for any external client (docs/bus.md): only a walk's own master,
         # in lockstep in one process, does without it (hexapod.bus.sim_servos)
         em = sim = SimServos(
-            robot, args.protocol, baud=args.baud, pace=args.pace, link=args.link, gap_s=GAP_S
+            robot,
+            args.protocol,
+            baud=args.baud,
+            pace=args.pace,
+            link=args.link,
+            gap_s=GAP_S,
         )
     else:
-        em = Emulator(args.protocol, args.baud, pace=args.pace, link=args.link)
+        em = Emulator(
+            args.protocol, args.baud, pace=args.pace, link=args.link, half_duplex=args.half_duplex
+        )
     print(args.link or em.path, flush=True)
     kind = "RX-28, Protocol 1.0" if args.protocol == 1 else "XM430, Protocol 2.0"
-    paced = ", paced" if args.pace else ""
+    paced = (", paced" if args.pace else "") + (", half duplex" if args.half_duplex else "")
     what = (
         f"the simulated robot on {args.terrain} ground (19 servos, {kind}, in lockstep: "
         "one control period per goal SYNC_WRITE) and its foot-sensor node"

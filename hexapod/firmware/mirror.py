@@ -103,8 +103,13 @@ class Firmware:
         data = b"".join(to_ticks(v).to_bytes(2, "little") for v in q)
         self.write(dxl.sync_write(PROTO, ADDR_GOAL_POSITION, 2, list(range(1, NJOINTS + 1)), data))
 
-    def torque(self, ident, on):
-        self.write(dxl.write(PROTO, ident, ADDR_TORQUE_ENABLE, bytes([on])))
+    def torque(self, first, n, on):
+        """Servos first..first+n-1 in one broadcast SYNC_WRITE (main.c's torque)."""
+        self.write(
+            dxl.sync_write(
+                PROTO, ADDR_TORQUE_ENABLE, 1, list(range(first, first + n)), bytes([on] * n)
+            )
+        )
 
     def check_servo(self):
         ident = self.tick % NJOINTS + 1
@@ -118,8 +123,7 @@ class Firmware:
             and not (self.leg_fault >> leg & 1)
         ):
             self.leg_fault |= 1 << leg
-            for j in range(3):
-                self.torque(3 * leg + j + 1, 0)
+            self.torque(3 * leg + 1, 3, 0)
             self.out.append(f"F leg {leg} torque off")
 
     # the command channel
@@ -226,8 +230,7 @@ class Firmware:
         HX_STALL_AT)."""
         self.bus_in, self.pos = bytes(bus_in), 0
         self.cmd_in, self.cmd_pos = commands, 0
-        for i in range(1, NJOINTS + 1):
-            self.torque(i, 1)
+        self.torque(1, NJOINTS, 1)
         for _ in range(ticks):
             if self.tick == stall_at:  # the loop missed ticks: safe stance, wait for "r"
                 self.running = False
