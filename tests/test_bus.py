@@ -136,6 +136,31 @@ def test_foot_node_sensor_registers(emu):
     assert np.allclose(rpy, [0.1, -0.2, 3.0])
 
 
+def test_the_node_answers_writes_only_once_told_to(emu):
+    """Status return level 1 from power-on (docs/bus.md): a write to the node gets no
+    status; with level 2 written, the next write gets one."""
+    import select
+
+    from hexapod import dxl
+
+    fd = os.open(emu.path, os.O_RDWR | os.O_NOCTTY)
+
+    def write_and_listen(item, value):
+        os.write(fd, dxl.write(emu.protocol, tables.NODE_ID, item.addr, bytes([value])))
+        got = b""
+        while select.select([fd], [], [], 0.3)[0]:
+            got += os.read(fd, 256)
+        return got
+
+    status = dxl.encode_status(emu.protocol, tables.NODE_ID, 0, b"")
+    try:
+        assert write_and_listen(tables.NODE_RETURN_DELAY, 0) == b""
+        write_and_listen(tables.NODE_STATUS_RETURN_LEVEL, 2)
+        assert write_and_listen(tables.NODE_RETURN_DELAY, 0) == status
+    finally:
+        os.close(fd)
+
+
 def test_missing_servo_times_out_within_the_timeout(emu):
     emu.faults.missing.add(3)
     with ServoBus(emu.path, protocol=emu.protocol, timeout=0.03, retries=1) as bus:

@@ -228,6 +228,11 @@ def test_emulate_link_into_a_missing_directory_is_a_usage_error(tmp_path, capsys
     assert "--link" in capsys.readouterr().err
 
 
+def test_an_experiment_needs_a_directory_for_its_figures(capsys):
+    assert main(["experiment", "gaits", "--out", ""]) == 2  # before any cluster starts
+    assert "--out" in capsys.readouterr().err
+
+
 def test_emulate_half_duplex_is_the_plain_emulators(capsys):
     assert main(["emulate", "--sim", "--half-duplex"]) == 2
     assert "--half-duplex" in capsys.readouterr().err

@@ -479,6 +479,68 @@ def test_a_firmware_walk_leaves_no_qemu_behind(sig):
     assert qemu_running(marker) == []
 
 
+def descendants(pid):
+    """PIDs of every process below pid (Linux /proc)."""
+    parents = {}
+    for d in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            stat = Path(f"/proc/{d}/stat").read_text()
+        except OSError:  # not a process, or gone
+            continue
+        parents[int(d)] = int(stat.rsplit(")", 1)[1].split()[1])
+    out, todo = [], [pid]
+    while todo:
+        parent = todo.pop()
+        kids = [c for c, ppid in parents.items() if ppid == parent]
+        out += kids
+        todo += kids
+    return out
+
+
+def alive(pid):
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["sweep", "--grid", "seed=1..4", "--seconds", "40", "--out", ""],
+        ["experiment", "feedback-rough", "--seeds", "3", "--seconds", "40"],
+    ],
+    ids=["sweep", "experiment"],
+)
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP], ids=str)
+def test_a_cluster_command_leaves_no_worker_behind(argv, sig, tmp_path):
+    """A sweep or an experiment on its local Dask cluster: whatever ends the command,
+    its worker processes (and their nanny and the scheduler's helpers) end with it."""
+    out = [] if "--out" in argv else ["--out", str(tmp_path)]
+    p = subprocess.Popen(
+        HEXAPOD + argv + out + ["--workers", "2"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    deadline = time.monotonic() + 60  # workers up and walking: each has used CPU time
+    kids = []
+    while p.poll() is None and time.monotonic() < deadline:
+        kids = descendants(p.pid)
+        if len(kids) >= 2 and sum(cpu_seconds(k) for k in kids if alive(k)) > 3.0:
+            break
+        time.sleep(0.2)
+    assert len(kids) >= 2, f"no workers started: {kids}"
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 128 + sig and "Traceback" not in err, (p.returncode, err)
+    deadline = time.monotonic() + 10
+    while any(alive(k) for k in kids) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert [k for k in kids if alive(k)] == []
+
+
 def test_debug_shows_the_traceback(monkeypatch, capsys):
     """An unexpected error: one line, or with HEXAPOD_DEBUG=1 (or --debug) the exception."""
     from hexapod import cli

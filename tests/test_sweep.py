@@ -128,6 +128,29 @@ def test_metrics_identical_on_one_two_workers_and_a_cluster(tmp_path):
     assert results[0][0]["metrics"] != results[0][1]["metrics"]
 
 
+def test_a_busy_dashboard_port_is_not_warned_about():
+    """The dashboard is off: a local cluster serves its HTTP routes on a free port, so
+    another program on 8787 (a second sweep, a notebook's cluster) is no news."""
+    import socket
+    import warnings
+
+    busy = socket.socket()
+    busy.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        busy.bind(("", 8787))
+        busy.listen()
+    except OSError:
+        pass  # something already holds it: the same condition
+    try:
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            with Engine(workers=1) as e:
+                assert e.nworkers == 1
+    finally:
+        busy.close()
+    assert not [w for w in seen if "8787" in str(w.message)], [str(w.message) for w in seen]
+
+
 def test_an_ode_abort_costs_one_run_and_a_rerun_resumes(tmp_path, capsys):
     """One worker: the run after an abort is queued on the worker that dies, and must
     still come through (resubmitted: its own worker died without an ODE message)."""

@@ -5,6 +5,7 @@ import sys
 from ._args import (
     MAX_SECONDS,
     MIN_SECONDS,
+    UsageError,
     add_command,
     bounded_number,
     emit_json,
@@ -52,6 +53,8 @@ def cmd_experiment(args):
     from ..experiments import EXPERIMENTS, run_experiment
 
     names = list(EXPERIMENTS) if args.name == "all" else [args.name]
+    if not args.out:
+        raise UsageError("--out '': an experiment's figures need a directory")
     out_dir(args.out)
     results = {}
     with engine_of(args) as engine:

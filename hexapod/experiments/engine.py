@@ -92,6 +92,10 @@ class Engine:
                         threads_per_worker=1,
                         processes=True,
                         dashboard_address=None,
+                        # the scheduler serves HTTP (health, metrics) even without the
+                        # dashboard, on 8787 by default: a free local port instead, so
+                        # that a busy 8787 is not warned about
+                        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
                         silence_logs=logging.CRITICAL,
                     )
                 self.client = Client(self.cluster)
