@@ -25,6 +25,7 @@
 #define HX_MAX_DT 1.0      /* s: the longest control step (hx_params_check) */
 #define HX_MAX_SPEED 10.0  /* m/s, rad/s: a command component beyond it is clamped */
 #define HX_MAX_GAIN 1000.0 /* the largest body-feedback gain or limit (hx_params_check) */
+#define HX_MAX_POSITION 1.0e6 /* m: the largest pose fix coordinate (hx_set_pose_fix) */
 
 enum { HX_OK = 0, HX_EINVAL = -1 };
 enum { HX_MODEL_IK = 0, HX_MODEL_FORWARD = 1 };
@@ -79,6 +80,8 @@ typedef struct {
     double level_tau;                /* low-pass time constant on roll and pitch, s */
     double level_max;                /* each leg's levelling offset, units of lift */
     double level_rate;               /* its change per stance step, lifts (<= 2/W) */
+    /* pose estimate (ours, docs/spec.md section 14; off by default) */
+    int pose;                        /* 1: dead reckoning from the feet and the IMU's yaw */
 } hx_params;
 
 typedef struct {
@@ -98,6 +101,8 @@ typedef struct {
     double x1, x2, mu;               /* CPG outputs and control gain */
     double command[3];               /* velocity in effect (vx, vy, wz): m/s, m/s, rad/s */
     double yaw_correction;           /* heading hold's share of command[2], rad/s */
+    double pose[3];                  /* estimated x, y (m, world: the start at the origin
+                                        facing +y) and yaw (rad); 0 with it off */
     int period;                      /* current CPG period p */
     unsigned flags;                  /* HX_FLAG_* */
     unsigned ik_clamped;             /* bit i: leg i's target was out of reach */
@@ -150,6 +155,14 @@ typedef struct {
     double lv_a, lv_f[2];            /* the low-pass's step dt / (tau + dt), its state */
     double inv_lift;                 /* 1 / lift (levelling only) */
     double dzl[HX_LEGS];             /* each leg's levelling offset, units of lift */
+    /* pose estimate (hx_pose.c) */
+    double pose[3];                  /* x, y (m), yaw (rad) */
+    double pose_foot[HX_LEGS][2];    /* last step's foot targets in the body frame, m */
+    int pose_down[HX_LEGS];          /* last step's feet down */
+    int pose_imu;                    /* the IMU's yaw has been seen */
+    double pose_yaw_off;             /* estimate's yaw minus the IMU's, rad */
+    int pose_fix_pending;            /* a fix waits for the next step */
+    double pose_fix[3];
 } hx_state;
 
 void hx_params_default(hx_params *par);
@@ -159,6 +172,10 @@ int hx_set_period(hx_state *st, int period);          /* no-op if unchanged; HX_
 /* body velocity command (docs/spec.md section 10), body frame: m/s, m/s, rad/s.
  * HX_EINVAL (command kept) if not finite or with the forward model. */
 int hx_set_command(hx_state *st, double vx, double vy, double wz);
+/* pose estimate (docs/spec.md section 14): replace it with (x, y, yaw) from outside (GPS,
+ * motion capture) at the next step. HX_EINVAL (nothing changed) if x or y is beyond
+ * +-HX_MAX_POSITION or NaN, or yaw is not finite or beyond +-2 pi. */
+int hx_set_pose_fix(hx_state *st, double x, double y, double yaw);
 void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out);
 
 /* kinematics in one leg's frame; also used by tests and the simulation */

@@ -18,21 +18,6 @@
 #include "hx_math.h"
 #include "hx_stages.h"
 
-#define TWO_PI (2.0 * HX_PI)
-
-/* an IMU angle; the bound also keeps wrap() to one turn (1e300 - 2 pi is 1e300) */
-static int angle_ok(double a) { return hx_isfinite(a) && a >= -TWO_PI && a <= TWO_PI; }
-
-/* into (-pi, pi], for |a| <= 4 pi */
-static double wrap(double a)
-{
-    while (a > HX_PI)
-        a -= TWO_PI;
-    while (a <= -HX_PI)
-        a += TWO_PI;
-    return a;
-}
-
 static double clampd(double v, double lim) { return v > lim ? lim : v < -lim ? -lim : v; }
 
 static double deadband(double e, double d) { return e > d ? e - d : e < -d ? e + d : 0.0; }
@@ -68,15 +53,15 @@ void hx_body_set_period(hx_state *st)
 static unsigned heading(hx_state *st, double yaw)
 {
     const hx_params *par = &st->par;
-    unsigned rejected = angle_ok(yaw) ? 0u : HX_FLAG_IMU_REJECTED;
+    unsigned rejected = hx_angle_ok(yaw) ? 0u : HX_FLAG_IMU_REJECTED;
     if (st->hh_latched)
-        st->hh_target = wrap(st->hh_target + (st->cmd_on ? st->cmd[2] : 0.0) * par->dt);
+        st->hh_target = hx_wrap(st->hh_target + (st->cmd_on ? st->cmd[2] : 0.0) * par->dt);
     if (!rejected) {
         if (!st->hh_latched) {
-            st->hh_target = wrap(yaw);
+            st->hh_target = hx_wrap(yaw);
             st->hh_latched = 1;
         }
-        st->yaw_corr = clampd(par->heading_gain * st->yaw_lim * wrap(st->hh_target - wrap(yaw)),
+        st->yaw_corr = clampd(par->heading_gain * st->yaw_lim * hx_wrap(st->hh_target - hx_wrap(yaw)),
                               par->heading_max * st->yaw_lim);
     }
     hx_cmd_goal(st);
@@ -88,10 +73,10 @@ static unsigned level(hx_state *st, double roll, double pitch)
     const hx_params *par = &st->par;
     double e[2];
     int i;
-    if (!angle_ok(roll) || !angle_ok(pitch))
+    if (!hx_angle_ok(roll) || !hx_angle_ok(pitch))
         return HX_FLAG_IMU_REJECTED;
-    e[0] = wrap(roll);
-    e[1] = wrap(pitch);
+    e[0] = hx_wrap(roll);
+    e[1] = hx_wrap(pitch);
     for (i = 0; i < 2; i++) {
         if (par->level_tau > 0.0) { /* the IMU low-passed: a bounded loop bandwidth */
             st->lv_f[i] += st->lv_a * (e[i] - st->lv_f[i]);

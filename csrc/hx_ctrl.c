@@ -33,6 +33,7 @@ void hx_params_default(hx_params *par)
         .heading_hold = 0, .heading_gain = 16.0, .heading_max = 1.6,
         .level = 0, .level_kp = 3.0, .level_ki = 8.0, .level_deadband = 0.0025,
         .level_i_max = 0.1, .level_tau = 0.0, .level_max = 0.25, .level_rate = 1.0,
+        .pose = 0,
     };
     *par = d;
 }
@@ -90,7 +91,7 @@ int hx_params_check(const hx_params *par)
     if ((par->latch_reset != 0 && par->latch_reset != 1) ||
         (par->feedback != 0 && par->feedback != 1) ||
         (par->heading_hold != 0 && par->heading_hold != 1) ||
-        (par->level != 0 && par->level != 1) ||
+        (par->level != 0 && par->level != 1) || (par->pose != 0 && par->pose != 1) ||
         (par->model != HX_MODEL_IK && par->model != HX_MODEL_FORWARD) ||
         (par->swing_profile != HX_SWING_TENT && par->swing_profile != HX_SWING_SEMICIRCLE))
         return HX_EINVAL;
@@ -125,6 +126,7 @@ int hx_init(hx_state *st, const hx_params *par, int period)
         st->dz[i] = 0.0;
     hx_cmd_init(st);
     hx_body_init(st);
+    hx_pose_init(st);
     return HX_OK;
 }
 
@@ -221,4 +223,8 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
         out->command[i] = st->cmd_vel[i];
     out->yaw_correction = st->yaw_corr;
     out->period = st->p;
+    if (par->pose)
+        hx_pose_step(st, in, out);
+    for (i = 0; i < 3; i++)
+        out->pose[i] = st->pose[i];
 }

@@ -197,6 +197,18 @@ static double horner(const double *c, int n, double v)
 
 int hx_isfinite(double x) { return (bits(x) & INF_BITS) != INF_BITS; }
 
+/* the bound also keeps hx_wrap to one turn (1e300 - 2 pi is 1e300) */
+int hx_angle_ok(double a) { return hx_isfinite(a) && a >= -2.0 * HX_PI && a <= 2.0 * HX_PI; }
+
+double hx_wrap(double a)
+{
+    while (a > HX_PI)
+        a -= 2.0 * HX_PI;
+    while (a <= -HX_PI)
+        a += 2.0 * HX_PI;
+    return a;
+}
+
 /* nearest integer (ties away from zero); callers guarantee |t| < 2^30 */
 static int round_to_int(double t) { return t >= 0.0 ? (int)(t + 0.5) : (int)(t - 0.5); }
 

@@ -17,5 +17,8 @@ void hx_sincos(double x, double *s, double *c);
 int hx_isfinite(double x);
 double hx_sqrt(double x);       /* = sqrt(x), bit for bit */
 double hx_div(double a, double b); /* = a / b, bit for bit */
+/* an angle a sensor may give: finite, within +-2 pi (so that hx_wrap takes one turn) */
+int hx_angle_ok(double a);
+double hx_wrap(double a); /* into (-pi, pi], for |a| <= 4 pi */
 
 #endif

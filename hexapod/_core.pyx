@@ -62,6 +62,7 @@ cdef extern from "hx.h":
         double level_tau
         double level_max
         double level_rate
+        int pose
 
     ctypedef struct hx_inputs:
         double force[6]
@@ -78,6 +79,7 @@ cdef extern from "hx.h":
         double x1, x2, mu
         double command[3]
         double yaw_correction
+        double pose[3]
         int period
         unsigned flags, ik_clamped, sensor_rejected
 
@@ -88,6 +90,7 @@ cdef extern from "hx.h":
     int hx_init(hx_state *st, const hx_params *par, int period) nogil
     int hx_set_period(hx_state *st, int period) nogil
     int hx_set_command(hx_state *st, double vx, double vy, double wz) nogil
+    int hx_set_pose_fix(hx_state *st, double x, double y, double yaw) nogil
     void hx_step(hx_state *st, const hx_inputs *inp, hx_outputs *out) nogil
     unsigned hx_ik(const hx_params *par, const double foot[3], double q[3])
     void hx_fk(const hx_params *par, const double q[3], double foot[3])
@@ -138,6 +141,14 @@ cdef class Controller:
             raise ValueError(NO_COMMAND_FORWARD if self.par.model != 0
                              else f"command must be finite, got {c}")
 
+    def set_pose_fix(self, x, y, yaw):
+        """Replace the pose estimate with (x, y, yaw) (m, m, rad, world frame) from
+        outside (GPS, motion capture) at the next step (docs/spec.md section 14).
+        ValueError (nothing changed) for |x|, |y| > 1e6 m, |yaw| > 2 pi or NaN."""
+        f = (float(x), float(y), float(yaw))
+        if hx_set_pose_fix(&self.st, f[0], f[1], f[2]) != HX_OK:
+            raise ValueError(f"pose fix must be |x|, |y| <= 1e6 m and |yaw| <= 2 pi, got {f}")
+
     def step(self, forces, roll=0.0, pitch=0.0, yaw=0.0):
         """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading) and
         the IMU's roll, pitch and yaw (rad; used only by the body-level feedback, ours:
@@ -164,7 +175,8 @@ cdef class Controller:
             tuple([out.fb_state[i] for i in range(HX_LEGS)]),
             out.x1, out.x2, out.mu, (out.command[0], out.command[1], out.command[2]),
             out.period, out.flags, out.ik_clamped, out.sensor_rejected,
-            tuple([out.dz_level[i] for i in range(HX_LEGS)]), out.yaw_correction)
+            tuple([out.dz_level[i] for i in range(HX_LEGS)]), out.yaw_correction,
+            (out.pose[0], out.pose[1], out.pose[2]))
 
     def run(self, forces, periods=None, commands=None, imu=None):
         """Step through forces[n, 6] (N), with periods[n] (a gait schedule),
@@ -187,6 +199,7 @@ cdef class Controller:
         cdef double[:, ::1] LZ = res["dz_level"]
         cdef double[::1] YC = res["yaw_correction"]
         cdef double[:, ::1] CO = res["command"]
+        cdef double[:, ::1] PO = res["pose"]
         cdef double[:, ::1] J = res["joints"]
         cdef double[:, :, ::1] FT = res["foot"]
         cdef double[:, ::1] SG = res["signal"]
@@ -228,6 +241,7 @@ cdef class Controller:
                 YC[t] = out.yaw_correction
                 for j in range(3):
                     CO[t, j] = out.command[j]
+                    PO[t, j] = out.pose[j]
                 PER[t] = out.period
                 FL[t] = <unsigned char>out.flags
                 CL[t] = <unsigned char>out.ik_clamped

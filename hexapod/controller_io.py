@@ -29,6 +29,7 @@ RUN_FIELDS = {
     "mu": ((), np.float64),
     "command": ((3,), np.float64),
     "yaw_correction": ((), np.float64),
+    "pose": ((3,), np.float64),
     "period": ((), np.int32),
     "flags": ((), np.uint8),
     "ik_clamped": ((), np.uint8),
@@ -56,6 +57,7 @@ class StepOutput:
     sensor_rejected: int  # bit i: leg i's reading rejected
     dz_level: tuple  # 6 levelling offsets, units of lift (0 with levelling off)
     yaw_correction: float  # heading hold's share of command[2], rad/s (0 with it off)
+    pose: tuple = (0.0, 0.0, 0.0)  # estimated x, y (m, world), yaw (rad); 0s with it off
 
 
 def empty_run(n):

@@ -45,6 +45,7 @@ def control_loop(
         "dz_level": np.zeros((steps, NLEGS)),
         "signal": np.zeros((steps, NLEGS)),
         "yaw_correction": np.zeros(steps),
+        "pose": np.zeros((steps, 3)),  # the controller's pose estimate: x, y (m), yaw (rad)
         "foot_target": np.zeros((steps, NLEGS, 3)),
         "flags": np.zeros(steps, np.uint8),
         "cpg": np.zeros((steps, 3)),  # x1, x2, mu
@@ -87,6 +88,7 @@ def control_loop(
         log["dz"][k] = out.dz
         log["dz_level"][k] = out.dz_level
         log["yaw_correction"][k] = out.yaw_correction
+        log["pose"][k] = out.pose
         log["signal"][k] = out.signal
         log["foot_target"][k] = out.foot
         log["flags"][k] = out.flags

@@ -19,6 +19,7 @@ MAX_LENGTH = 10.0  # m (hx_params_check)
 MAX_DT = 1.0  # s (hx_params_check)
 MAX_SPEED = 10.0  # m/s and rad/s: a command component beyond it is clamped (hx_set_command)
 MAX_GAIN = 1000.0  # the largest body-feedback gain or limit (hx_params_check)
+MAX_POSITION = 1.0e6  # m: the largest pose fix coordinate (hx_set_pose_fix)
 # the body-feedback fields bounded to [0, MAX_GAIN]
 BODY_GAINS = (
     "heading_gain",
@@ -162,6 +163,8 @@ class Params:
         "lifts/step",
         "levelling: the largest change of a stance leg's offset per step (at most 2/W)",
     )
+    # pose estimate: ours, beyond the paper, off by default (section 14)
+    pose: bool = _p(False, "", "estimate the pose: dead reckoning from the feet and the IMU yaw")
 
     @classmethod
     def describe(cls):
@@ -246,6 +249,7 @@ class Params:
             ("feedback", (0, 1)),
             ("heading_hold", (0, 1)),
             ("level", (0, 1)),
+            ("pose", (0, 1)),
             ("model", (MODEL_IK, MODEL_FORWARD)),
             ("swing_profile", (SWING_TENT, SWING_SEMICIRCLE)),
         ):

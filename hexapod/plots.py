@@ -128,6 +128,9 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
 
     # the path: to scale over the ground, and its sideways part stretched
     body = log["body"]
+    seen = body[:, :2]  # what the top view must show: the path, and any estimate of it
+    if "pose_error_m_per_m" in metrics:
+        seen = np.vstack([seen, log["pose"][:, :2] + body[0, :2]])
     fig, (top, side) = plt.subplots(1, 2, figsize=(10, 6), width_ratios=[1, 1.2])
     if terrain is not None and terrain.kind != "flat":
         if terrain.kind == "rough":
@@ -154,9 +157,12 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
             label=f"{'cell' if terrain.kind == 'rough' else 'ground'} height (mm)",
             shrink=0.6,
         )
-        top.set_xlim(body[:, 0].min() - 0.3, body[:, 0].max() + 0.3)
-        top.set_ylim(body[:, 1].min() - 0.3, body[:, 1].max() + 0.3)
-    top.plot(body[:, 0], body[:, 1], lw=1.2, color="C0")
+        top.set_xlim(seen[:, 0].min() - 0.3, seen[:, 0].max() + 0.3)
+        top.set_ylim(seen[:, 1].min() - 0.3, seen[:, 1].max() + 0.3)
+    top.plot(body[:, 0], body[:, 1], lw=1.2, color="C0", label="true path")
+    if "pose_error_m_per_m" in metrics:  # the controller's own estimate, from the start
+        est = log["pose"][:, :2] + body[0, :2]
+        top.plot(est[:, 0], est[:, 1], "--", lw=1.0, color="C3", label="estimated")
     top.plot(*body[0, :2], "go", label="start")
     top.plot(*body[-1, :2], "rs", label="end")
     top.set_aspect("equal", adjustable="box")

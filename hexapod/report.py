@@ -82,6 +82,15 @@ def metrics_table(m, commanded=True):
                 "reach, scaled down (docs/spec.md section 10)",
             )
         )
+    if "pose_error_m_per_m" in m:
+        rows.append(
+            (
+                "pose estimate",
+                f"{m['pose_error_end_m']:.3f} m off at the end, {m['pose_error_m_per_m']:.3f} m "
+                f"per m walked; heading {m['pose_yaw_error_deg']:+.2f} deg (docs/spec.md "
+                "section 14)",
+            )
+        )
     if m.get("solver_blowup_s") is not None:
         rows.append(
             (
@@ -122,6 +131,7 @@ def describe(w, course_file=None):
         + ("forward model" if w.params.model else "inverse kinematics")
         + (", heading hold" if w.params.heading_hold else "")
         + (", levelling" if w.params.level else "")
+        + (", pose estimate" if w.params.pose else "")
         + (f", switch to p = {w.switch_to} at {w.switch_at:g} s" if w.switch_to else "")
         + (f", command {command_text(w.command)}" if w.command else "")
         + (

@@ -110,6 +110,15 @@ CASES = {
         imu(94),
     ),
     "body-off-imu-6": (Params(), 6, forces(6), None, None, imu(6)),
+    # the pose estimate (ours, section 14), with heading hold and a command
+    "pose-steer-5": (
+        Params(pose=True, heading_hold=True),
+        5,
+        forces(55),
+        None,
+        commands((50, 0.02, 0.03, 0.2)),
+        imu(55),
+    ),
 }
 
 

@@ -41,6 +41,12 @@ def add_parser(sub):
     )
     body_args(w)
     w.add_argument(
+        "--pose",
+        action="store_true",
+        help="estimate the pose from the feet and the IMU's yaw, reported against the "
+        "simulation's truth (ours: docs/spec.md section 14)",
+    )
+    w.add_argument(
         "--switch-to",
         type=period_number,
         metavar="P",
@@ -143,6 +149,7 @@ def walk_from_args(args):
             model=MODEL_FORWARD if args.forward_model else MODEL_IK,
             heading_hold=args.heading_hold,
             level=args.level,
+            pose=args.pose,
         )
         return Walk(
             period=period_of(args),

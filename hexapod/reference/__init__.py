@@ -19,6 +19,7 @@ from . import hx_ik as _ik
 from . import hx_math as _m
 from .hx_cmd import hx_set_command
 from .hx_ctrl import NLEGS, hx_init, hx_params_default, hx_set_period, hx_step
+from .hx_pose import hx_set_pose_fix
 
 IMPLEMENTATION = "reference"
 
@@ -64,6 +65,14 @@ class Controller:
             raise ValueError(NO_COMMAND_FORWARD if self.params.model != 0
                              else f"command must be finite, got {tuple(c)}")
 
+    def set_pose_fix(self, x, y, yaw):
+        """Replace the pose estimate with (x, y, yaw) (m, m, rad, world frame) from
+        outside (GPS, motion capture) at the next step (docs/spec.md section 14).
+        ValueError (nothing changed) for |x|, |y| > 1e6 m, |yaw| > 2 pi or NaN."""
+        f = (float(x), float(y), float(yaw))
+        if not hx_set_pose_fix(self._st, *f):
+            raise ValueError(f"pose fix must be |x|, |y| <= 1e6 m and |yaw| <= 2 pi, got {f}")
+
     def step(self, forces, roll=0.0, pitch=0.0, yaw=0.0):
         """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading) and
         the IMU's roll, pitch and yaw (rad; used only by the body-level feedback, ours:
@@ -76,7 +85,7 @@ class Controller:
         return StepOutput(tuple(o.joints), tuple(map(tuple, o.foot)), tuple(o.signal),
                           tuple(o.dz), tuple(o.swing), tuple(o.fb_state), o.x1, o.x2, o.mu,
                           o.command, o.period, o.flags, o.ik_clamped, o.sensor_rejected,
-                          tuple(o.dz_level), o.yaw_correction)
+                          tuple(o.dz_level), o.yaw_correction, tuple(o.pose))
 
     def run(self, forces, periods=None, commands=None, imu=None):
         """Step through forces[n, 6] (N), with periods[n] (a gait schedule),
@@ -98,7 +107,7 @@ class Controller:
             out["foot"][t] = o.foot
             for k in ("signal", "dz", "dz_level", "swing", "fb_state"):
                 out[k][t] = getattr(o, k)
-            for k in ("x1", "x2", "mu", "command", "yaw_correction", "period", "flags",
+            for k in ("x1", "x2", "mu", "command", "yaw_correction", "pose", "period", "flags",
                       "ik_clamped", "sensor_rejected"):
                 out[k][t] = getattr(o, k)
         return out

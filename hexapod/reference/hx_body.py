@@ -4,22 +4,7 @@ import math
 
 from ..params import FLAG_IMU_REJECTED, NLEGS
 from .hx_cmd import hx_cmd_goal, hx_stance_steps
-from .hx_math import PI, is_finite
-
-TWO_PI = 2.0 * PI
-
-
-def _angle_ok(a):
-    return is_finite(a) and -TWO_PI <= a <= TWO_PI
-
-
-def _wrap(a):
-    while a > PI:
-        a -= TWO_PI
-    while a <= -PI:
-        a += TWO_PI
-    return a
-
+from .hx_math import angle_ok, wrap
 
 def _clamp(v, lim):
     return lim if v > lim else -lim if v < -lim else v
@@ -55,14 +40,14 @@ def hx_body_set_period(st):
 
 def _heading(st, yaw):
     par = st.par
-    rejected = 0 if _angle_ok(yaw) else FLAG_IMU_REJECTED
+    rejected = 0 if angle_ok(yaw) else FLAG_IMU_REJECTED
     if st.hh_latched:
-        st.hh_target = _wrap(st.hh_target + (st.cmd[2] if st.cmd_on else 0.0) * par.dt)
+        st.hh_target = wrap(st.hh_target + (st.cmd[2] if st.cmd_on else 0.0) * par.dt)
     if not rejected:
         if not st.hh_latched:
-            st.hh_target = _wrap(yaw)
+            st.hh_target = wrap(yaw)
             st.hh_latched = True
-        st.yaw_corr = _clamp(par.heading_gain * st.yaw_lim * _wrap(st.hh_target - _wrap(yaw)),
+        st.yaw_corr = _clamp(par.heading_gain * st.yaw_lim * wrap(st.hh_target - wrap(yaw)),
                              par.heading_max * st.yaw_lim)
     hx_cmd_goal(st)
     return rejected
@@ -70,9 +55,9 @@ def _heading(st, yaw):
 
 def _level(st, roll, pitch):
     par = st.par
-    if not _angle_ok(roll) or not _angle_ok(pitch):
+    if not angle_ok(roll) or not angle_ok(pitch):
         return FLAG_IMU_REJECTED
-    e = [_wrap(roll), _wrap(pitch)]
+    e = [wrap(roll), wrap(pitch)]
     for i in range(2):
         if par.level_tau > 0.0:  # the IMU low-passed: a bounded loop bandwidth
             st.lv_f[i] += st.lv_a * (e[i] - st.lv_f[i])

@@ -24,6 +24,7 @@ from .hx_cpg import hx_cpg_restart, hx_cpg_step
 from .hx_force import hx_force_step
 from .hx_ik import hx_fk, hx_ik_geom_init, hx_ik_solve
 from .hx_math import is_finite
+from .hx_pose import hx_pose_init, hx_pose_step
 from .hx_post import hx_post_reset, hx_post_set_period, hx_post_signal, hx_post_step
 from .hx_traj import hx_traj
 
@@ -41,7 +42,7 @@ class State:
 class Outputs:
     """hx_outputs of one step."""
     __slots__ = ("joints", "foot", "signal", "dz", "dz_level", "swing", "fb_state", "x1",
-                 "x2", "mu", "command", "yaw_correction", "period", "flags", "ik_clamped",
+                 "x2", "mu", "command", "yaw_correction", "pose", "period", "flags", "ik_clamped",
                  "sensor_rejected")
 
 
@@ -92,7 +93,7 @@ def hx_params_check(par):
             and not (par.heading_hold and par.model != MODEL_IK)
             and not (par.level and not _pos(par.lift))
             and par.latch_reset in (0, 1) and par.feedback in (0, 1)
-            and par.heading_hold in (0, 1) and par.level in (0, 1)
+            and par.heading_hold in (0, 1) and par.level in (0, 1) and par.pose in (0, 1)
             and par.model in (MODEL_IK, MODEL_FORWARD)
             and par.swing_profile in (SWING_TENT, SWING_SEMICIRCLE))
 
@@ -118,6 +119,7 @@ def hx_init(par, period):
     hx_post_reset(st)
     hx_cmd_init(st)
     hx_body_init(st)
+    hx_pose_init(st)
     return st
 
 
@@ -201,4 +203,7 @@ def hx_step(st, force, roll=0.0, pitch=0.0, yaw=0.0):
     out.command = tuple(st.cmd_vel)
     out.yaw_correction = st.yaw_corr
     out.flags, out.ik_clamped, out.sensor_rejected = flags, clamped, rejected
+    if par.pose:
+        hx_pose_step(st, force, yaw, foot, swings)
+    out.pose = tuple(st.pose)
     return out

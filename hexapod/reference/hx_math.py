@@ -74,6 +74,18 @@ def is_finite(x):
     return x - x == 0.0
 
 
+def angle_ok(a):
+    return is_finite(a) and -2.0 * PI <= a <= 2.0 * PI
+
+
+def wrap(a):
+    while a > PI:
+        a -= 2.0 * PI
+    while a <= -PI:
+        a += 2.0 * PI
+    return a
+
+
 def round_to_int(t):
     """Nearest integer (ties away from zero) of |t| < 2^30, as the C cast does."""
     return int(t + 0.5) if t >= 0.0 else int(t - 0.5)

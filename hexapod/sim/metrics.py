@@ -41,6 +41,21 @@ BLOWUP_LOADS = 50.0  # foot force, in static leg loads
 BLOWUP_FOOT_SPEED = 10.0  # m/s
 
 
+def pose_metrics(log):
+    """The pose estimate against the simulation's truth over the whole walk (the estimate
+    starts at the origin facing +y, where the robot stands): the end's position error per
+    metre walked, that error, and the end's heading error."""
+    body, est = log["body"][:, :2] - log["body"][0, :2], log["pose"]
+    walked = float(np.sum(np.linalg.norm(np.diff(body, axis=0), axis=1)))
+    err = float(np.linalg.norm(est[-1, :2] - body[-1]))
+    yaw_err = (est[-1, 2] - log["rpy"][-1, 2] + math.pi) % (2 * math.pi) - math.pi
+    return {
+        "pose_error_m_per_m": err / walked if walked > 0 else 0.0,
+        "pose_error_end_m": err,
+        "pose_yaw_error_deg": math.degrees(yaw_err),
+    }
+
+
 def walk_metrics(log, params, terrain, start, gait_period=None):
     """Metrics over one window, steps start..end (all of them: distances, speeds, rms
     values; `window_s` gives its times, `seconds` its length); gait_period (steps) samples
@@ -120,4 +135,5 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
         "fell": bool(fallen.any()),
         "fall_time_s": float(t[start + np.flatnonzero(fallen)[0]]) if fallen.any() else None,
         "solver_blowup_s": (float(t[start + np.flatnonzero(blowup)[0]]) if blowup.any() else None),
+        **(pose_metrics(log) if params.pose and "pose" in log else {}),
     }

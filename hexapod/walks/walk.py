@@ -124,6 +124,8 @@ def settled_controller(params: Params, period: int, warmup: int = WARMUP, comman
     if command is not None:
         ctl.set_command(*command)
     ctl.run(np.full((warmup, NLEGS), params.leg_load), imu=np.full((warmup, 3), np.nan))
+    if params.pose:  # the walk starts at the origin facing +y, whatever the warm-up counted
+        ctl.set_pose_fix(0.0, 0.0, 0.0)
     return ctl
 
 

@@ -1,0 +1,179 @@
+"""The pose estimate (ours; docs/spec.md section 14): C and reference bit for bit under
+random forces, IMU readings, commands, gait switches and outside fixes; bad fixes
+refused with nothing changed; off, it is all zeros; on static loads it inverts the
+stride the controller commands; in the simulation, its drift per metre walked."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from hexapod import Params, reference
+from hexapod.params import NLEGS, PMAX
+from hexapod.sim import Terrain
+from hexapod.walks import Walk
+from tests.builds import _core
+
+P = Params()
+LOAD = P.leg_load
+STEPS = 300
+value = st.floats(allow_nan=True, allow_infinity=True)
+
+
+@st.composite
+def case(draw):
+    """Params with the estimate on (and the body feedback at random), a start period,
+    per step: forces (some missing or light), an IMU row (some readings bad), maybe a
+    command, a gait switch, a fix (some out of range)."""
+    par = P.replace(
+        pose=True,
+        heading_hold=draw(st.booleans()),
+        level=draw(st.booleans()),
+        feedback=draw(st.booleans()),
+    )
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    forces = rng.uniform(0.0, 2.5 * LOAD, (STEPS, NLEGS))
+    forces[rng.random(forces.shape) < 0.2] = 0.1 * LOAD  # light: not down
+    forces[rng.random(forces.shape) < 0.03] = np.nan
+    t = np.arange(STEPS) * P.dt
+    imu = np.stack([0.05 * np.sin(3 * t), 0.04 * np.cos(2 * t), 3.1 * np.sin(0.4 * t)], axis=1)
+    imu[rng.random(STEPS) < 0.05, 2] = np.nan
+    events = draw(
+        st.dictionaries(
+            st.integers(0, STEPS - 1),
+            st.one_of(
+                st.tuples(st.just("fix"), value, value, value),
+                st.tuples(st.just("fix"), st.floats(-50, 50), st.floats(-50, 50), st.floats(-7, 7)),
+                st.tuples(st.just("period"), st.integers(1, PMAX)),
+                st.tuples(
+                    st.just("command"),
+                    st.floats(-0.3, 0.3),
+                    st.floats(-0.3, 0.3),
+                    st.floats(-2.0, 2.0),
+                ),
+            ),
+            max_size=8,
+        )
+    )
+    return par, draw(st.integers(1, PMAX)), forces, imu, events
+
+
+def walk_through(ctl, forces, imu, events):
+    """Step by step with the events applied; [StepOutput], [whether each fix was taken]."""
+    outs, taken = [], []
+    for k in range(len(forces)):
+        e = events.get(k)
+        if e and e[0] == "fix":
+            try:
+                ctl.set_pose_fix(*e[1:])
+                taken.append(True)
+            except ValueError:
+                taken.append(False)
+        elif e and e[0] == "period":
+            ctl.set_period(e[1])
+        elif e:
+            ctl.set_command(*e[1:])
+        outs.append(ctl.step(forces[k], *imu[k]))
+    return outs, taken
+
+
+@pytest.mark.needs_c
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(case())
+def test_c_equals_reference_under_random_input_and_fixes(c):
+    par, p0, forces, imu, events = c
+    a, fixes_a = walk_through(_core.Controller(par, p0), forces, imu, events)
+    b, fixes_b = walk_through(reference.Controller(par, p0), forces, imu, events)
+    assert fixes_a == fixes_b
+    for k, (x, y) in enumerate(zip(a, b)):
+        assert np.array_equal(np.array(x.pose).view(np.int64), np.array(y.pose).view(np.int64)), k
+        assert x == y, k
+    pose = np.array([o.pose for o in a])
+    assert np.isfinite(pose).all() and (np.abs(pose[:, 2]) <= math.pi).all()
+
+
+@pytest.mark.parametrize(
+    "fix",
+    [(math.nan, 0, 0), (0, math.inf, 0), (1.1e6, 0, 0), (0, 0, 7.0), (0, 0, -math.inf)],
+    ids=["nan-x", "inf-y", "far", "yaw-7", "yaw-inf"],
+)
+def test_a_bad_fix_is_refused_and_changes_nothing(core, fix):
+    par = P.replace(pose=True)
+    a, b = core.Controller(par, 5), core.Controller(par, 5)
+    for _ in range(20):
+        a.step([LOAD] * 6, 0, 0, 0.1)
+        b.step([LOAD] * 6, 0, 0, 0.1)
+    with pytest.raises(ValueError, match="pose fix"):
+        a.set_pose_fix(*fix)
+    for _ in range(20):
+        assert a.step([LOAD] * 6, 0, 0, 0.1) == b.step([LOAD] * 6, 0, 0, 0.1)
+
+
+def test_off_it_is_zeros(core):
+    run = core.Controller(P, 5).run(np.full((200, NLEGS), LOAD), imu=np.full((200, 3), 0.3))
+    assert not run["pose"].any()
+
+
+def static_run(core, command, imu=None, steps=1500, period=5):
+    """The estimate on static loads (every stance foot down) with one command (None: the
+    paper's stride)."""
+    cmds = None
+    if command is not None:
+        cmds = np.full((steps, 3), np.nan)
+        cmds[0] = command
+    imu = np.full((steps, 3), np.nan) if imu is None else imu
+    ctl = core.Controller(P.replace(pose=True), period)
+    return ctl.run(np.full((steps, NLEGS), LOAD), None, cmds, imu)
+
+
+@pytest.mark.parametrize("period", [4, 5, 9])
+def test_on_static_loads_it_inverts_the_stride(core, period):
+    """Feet that never slip: the estimate moves as the command (in effect) says, here in
+    the odometry's own heading (no IMU): a turn to the left while walking forward and to
+    the right."""
+    run = static_run(core, (0.02, 0.04, 0.15), period=period)
+    pose, v = run["pose"][500:], run["command"][500:]
+    dt = P.dt
+    yaw_rate = np.diff(np.unwrap(pose[:, 2])).mean() / dt
+    assert yaw_rate == pytest.approx(v[:, 2].mean(), rel=0.05)
+    step = np.diff(pose[:, :2], axis=0)  # world motion per step, back into the body frame
+    c, s = np.cos(pose[:-1, 2]), np.sin(pose[:-1, 2])
+    body = np.stack([c * step[:, 0] + s * step[:, 1], -s * step[:, 0] + c * step[:, 1]], 1)
+    assert body.mean(axis=0) / dt == pytest.approx(v[:, :2].mean(axis=0), rel=0.05)
+
+
+def test_the_heading_is_the_imus_from_its_first_reading(core):
+    """Until the IMU's first valid yaw the odometry's own heading (straight ahead on the
+    paper's stride once the gait has settled: 270 steps at p = 5), then the IMU's,
+    continued from there."""
+    steps = 900
+    imu = np.zeros((steps, 3))
+    imu[:, 2] = 1.0 + np.linspace(0.0, 0.8, steps)  # facing 1 rad at the start
+    imu[:700, 2] = np.nan
+    run = static_run(core, None, imu, steps)
+    assert np.ptp(run["pose"][500:700, 2]) < 1e-9
+    offset = run["pose"][700, 2] - imu[700, 2]
+    assert offset == pytest.approx(run["pose"][699, 2] - imu[700, 2], abs=1e-12)
+    assert np.allclose(run["pose"][700:, 2], imu[700:, 2] + offset, atol=1e-12)
+
+
+def test_a_fix_replaces_the_estimate_and_the_imu_follows_it(core):
+    ctl = core.Controller(P.replace(pose=True), 5)
+    for k in range(30):
+        ctl.step([LOAD] * 6, 0, 0, 0.2)
+    ctl.set_pose_fix(3.0, -2.0, 1.0)
+    assert ctl.step([LOAD] * 6, 0, 0, 0.2).pose == (3.0, -2.0, 1.0)
+    assert ctl.step([LOAD] * 6, 0, 0, 0.3).pose[2] == pytest.approx(1.1, abs=1e-12)
+
+
+@pytest.mark.parametrize("terrain", ["flat", "smooth"])
+def test_in_the_simulation_it_drifts_by_the_feet_slip(walked, terrain):
+    """Tetrapod, 10 s: the estimate's end error per metre walked (measured 0.10 on flat,
+    0.13 on smooth over 20 s; slipping feet make it overshoot: docs/spec.md section 14),
+    and the IMU's heading exactly."""
+    par = P.replace(pose=True)
+    log, m = walked(Walk(period=5, seconds=10, terrain=Terrain(terrain, 11), params=par))
+    assert m["pose_error_m_per_m"] < 0.2 and abs(m["pose_yaw_error_deg"]) < 1e-6
+    assert log["pose"][-1, 1] > 0.5  # it did walk, and the estimate saw it
