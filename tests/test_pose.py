@@ -161,7 +161,7 @@ def test_the_heading_is_the_imus_from_its_first_reading(core):
 
 def test_a_fix_replaces_the_estimate_and_the_imu_follows_it(core):
     ctl = core.Controller(P.replace(pose=True), 5)
-    for k in range(30):
+    for _ in range(30):
         ctl.step([LOAD] * 6, 0, 0, 0.2)
     ctl.set_pose_fix(3.0, -2.0, 1.0)
     assert ctl.step([LOAD] * 6, 0, 0, 0.2).pose == (3.0, -2.0, 1.0)

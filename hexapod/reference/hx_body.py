@@ -6,6 +6,7 @@ from ..params import FLAG_IMU_REJECTED, NLEGS
 from .hx_cmd import hx_cmd_goal, hx_stance_steps
 from .hx_math import angle_ok, wrap
 
+
 def _clamp(v, lim):
     return lim if v > lim else -lim if v < -lim else v
 
