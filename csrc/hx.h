@@ -25,13 +25,15 @@
 #define HX_MAX_DT 1.0      /* s: the longest control step (hx_params_check) */
 #define HX_MAX_SPEED 10.0  /* m/s, rad/s: a command component beyond it is clamped */
 #define HX_MAX_GAIN 1000.0 /* the largest body-feedback gain or limit (hx_params_check) */
-#define HX_MAX_POSITION 1.0e6 /* m: the largest pose fix coordinate (hx_set_pose_fix) */
+#define HX_MAX_POSITION 1.0e6 /* m: the largest pose fix or waypoint coordinate */
+#define HX_ROUTE_MAX 16       /* waypoints in a route (hx_set_route) */
 
 enum { HX_OK = 0, HX_EINVAL = -1 };
 enum { HX_MODEL_IK = 0, HX_MODEL_FORWARD = 1 };
 enum { HX_SWING_TENT = 0, HX_SWING_SEMICIRCLE = 1 };
 enum { HX_FLAG_IK_CLAMPED = 1u, HX_FLAG_SENSOR_REJECTED = 2u, HX_FLAG_CPG_RESTART = 4u,
-       HX_FLAG_CMD_SATURATED = 8u, HX_FLAG_IMU_REJECTED = 16u };
+       HX_FLAG_CMD_SATURATED = 8u, HX_FLAG_IMU_REJECTED = 16u, HX_FLAG_WAYPOINT = 32u };
+enum { HX_NAV_OFF = 0, HX_NAV_GOING = 1, HX_NAV_ARRIVED = 2 };
 enum { HX_FB_NONE = 0, HX_FB_S1 = 1, HX_FB_S2 = 2, HX_FB_S3 = 3, HX_FB_S4 = 4 };
 
 /* One parameter set: controller constants and robot model (docs/spec.md, sections 2-7).
@@ -82,6 +84,13 @@ typedef struct {
     double level_rate;               /* its change per stance step, lifts (<= 2/W) */
     /* pose estimate (ours, docs/spec.md section 14; off by default) */
     int pose;                        /* 1: dead reckoning from the feet and the IMU's yaw */
+    /* navigator (ours, docs/spec.md section 14; off by default; needs pose) */
+    int nav;                         /* 1: walk the route of hx_set_route */
+    double nav_lookahead, nav_arrive, nav_slow; /* m */
+    double nav_speed;                /* forward speed, share of the gait's */
+    double nav_turn, nav_turn_max;   /* yaw rate per rad of heading error; at most:
+                                        in units of the gait's yaw-rate limit */
+    double nav_heading_full;         /* rad: full speed within it, none beyond 3 times */
 } hx_params;
 
 typedef struct {
@@ -103,6 +112,8 @@ typedef struct {
     double yaw_correction;           /* heading hold's share of command[2], rad/s */
     double pose[3];                  /* estimated x, y (m, world: the start at the origin
                                         facing +y) and yaw (rad); 0 with it off */
+    int waypoint;                    /* the route's waypoint being walked to (n: all) */
+    int nav_state;                   /* HX_NAV_* */
     int period;                      /* current CPG period p */
     unsigned flags;                  /* HX_FLAG_* */
     unsigned ik_clamped;             /* bit i: leg i's target was out of reach */
@@ -163,6 +174,11 @@ typedef struct {
     double pose_yaw_off;             /* estimate's yaw minus the IMU's, rad */
     int pose_fix_pending;            /* a fix waits for the next step */
     double pose_fix[3];
+    /* navigator (hx_nav.c) */
+    double route[2 * HX_ROUTE_MAX];  /* waypoints x, y, world frame, m */
+    int route_n, route_i;            /* waypoints; the one walked to */
+    double route_x0, route_y0;       /* where the route began */
+    int nav_state;                   /* HX_NAV_* */
 } hx_state;
 
 void hx_params_default(hx_params *par);
@@ -176,6 +192,11 @@ int hx_set_command(hx_state *st, double vx, double vy, double wz);
  * motion capture) at the next step. HX_EINVAL (nothing changed) if x or y is beyond
  * +-HX_MAX_POSITION or NaN, or yaw is not finite or beyond +-2 pi. */
 int hx_set_pose_fix(hx_state *st, double x, double y, double yaw);
+/* navigator (docs/spec.md section 14): walk to the n waypoints xy[2 i], xy[2 i + 1] (world
+ * frame, m) in turn, from where the pose estimate stands now. HX_EINVAL (nothing changed)
+ * with par.nav off, n outside 1..HX_ROUTE_MAX, or a coordinate NaN or beyond
+ * +-HX_MAX_POSITION. */
+int hx_set_route(hx_state *st, const double *xy, int n);
 void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out);
 
 /* kinematics in one leg's frame; also used by tests and the simulation */

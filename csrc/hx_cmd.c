@@ -49,13 +49,29 @@ static void velocity(hx_state *st)
         st->cmd_vel[i] = hx_div(st->cmd_stride[i], t);
 }
 
-/* the stride the command asks for at the current period (with heading hold: plus its
- * yaw-rate correction, on the paper's stride if no command is set), scaled to the legs'
- * reach */
+/* goal scaled down uniformly to what lim reaches; 1 if it had to be */
+static int fit(hx_state *st, double lim)
+{
+    double m = max_leg_sq(st, st->cmd_goal), k;
+    int i;
+    if (!(m > lim * lim))
+        return 0;
+    k = hx_div(lim, hx_sqrt(m));
+    for (i = 0; i < 3; i++)
+        st->cmd_goal[i] *= k;
+    return 1;
+}
+
+/* the stride the command asks for at the current period (the paper's stride if no
+ * command is set), scaled to the legs' reach. With heading hold, its yaw-rate
+ * correction on top: the reach is split, the stride gets 1 - h of it and the correction
+ * h = min(heading_max, 1) (its clamp, heading_max times the gait's yaw-rate limit,
+ * moves the furthest foot by at most heading_max strides), so that a correction never
+ * takes the stride's share (docs/spec.md section 11). */
 void hx_cmd_goal(hx_state *st)
 {
-    double t = (double)hx_stance_steps(st) * st->par.dt, r = st->par.stride, m;
-    int i;
+    double t = (double)hx_stance_steps(st) * st->par.dt, r = st->par.stride, lim = r;
+    int i, scaled;
     if (st->cmd_on) {
         for (i = 0; i < 3; i++)
             st->cmd_goal[i] = st->cmd[i] * t;
@@ -65,14 +81,13 @@ void hx_cmd_goal(hx_state *st)
         st->cmd_goal[2] = 0.0;
     }
     if (st->par.heading_hold)
+        lim = r * (1.0 - (st->par.heading_max < 1.0 ? st->par.heading_max : 1.0));
+    scaled = fit(st, lim);
+    st->cmd_sat = st->cmd_clamped || (scaled && st->cmd_on); /* the paper's stride: not asked */
+    if (st->par.heading_hold) {
         st->cmd_goal[2] += st->yaw_corr * t;
-    m = max_leg_sq(st, st->cmd_goal);
-    st->cmd_sat = st->cmd_clamped;
-    if (m > r * r) {
-        double k = hx_div(r, hx_sqrt(m));
-        for (i = 0; i < 3; i++)
-            st->cmd_goal[i] *= k;
-        st->cmd_sat = 1;
+        if (fit(st, r)) /* heading_max beyond 1: the correction alone exceeds the reach */
+            st->cmd_sat = 1;
     }
 }
 

@@ -30,10 +30,12 @@ void hx_params_default(hx_params *par)
         .servo_torque = 2.5, .servo_speed = 6.0, .servo_range = 0x1.4f1a6c638d03fp+2,
         .servo_steps = 1024,
         .foot_k = 1500.0, .foot_c = 20.0, .foot_travel = 0.01,
-        .heading_hold = 0, .heading_gain = 16.0, .heading_max = 1.6,
+        .heading_hold = 0, .heading_gain = 16.0, .heading_max = 0.4,
         .level = 0, .level_kp = 3.0, .level_ki = 8.0, .level_deadband = 0.0025,
         .level_i_max = 0.1, .level_tau = 0.0, .level_max = 0.25, .level_rate = 1.0,
         .pose = 0,
+        .nav = 0, .nav_lookahead = 0.3, .nav_arrive = 0.15, .nav_slow = 0.3, .nav_speed = 0.6,
+        .nav_turn = 2.0, .nav_turn_max = 0.4, .nav_heading_full = 0x1.657184ae74487p-2,
     };
     *par = d;
 }
@@ -84,14 +86,20 @@ int hx_params_check(const hx_params *par)
         return HX_EINVAL;
     if (!gain(par->heading_gain) || !gain(par->heading_max) || !gain(par->level_kp) ||
         !gain(par->level_ki) || !gain(par->level_deadband) || !gain(par->level_i_max) ||
-        !gain(par->level_tau) || !gain(par->level_max) || !gain(par->level_rate))
+        !gain(par->level_tau) || !gain(par->level_max) || !gain(par->level_rate) ||
+        !gain(par->nav_lookahead) || !gain(par->nav_arrive) || !gain(par->nav_slow) ||
+        !gain(par->nav_speed) || !gain(par->nav_turn) || !gain(par->nav_turn_max) ||
+        !gain(par->nav_heading_full))
         return HX_EINVAL;
+    if (par->nav && (!par->pose || par->model != HX_MODEL_IK))
+        return HX_EINVAL; /* the navigator steers by the pose estimate */
     if ((par->heading_hold && par->model != HX_MODEL_IK) || (par->level && !pos(par->lift)))
         return HX_EINVAL; /* heading hold steers; levelling counts in lifts */
     if ((par->latch_reset != 0 && par->latch_reset != 1) ||
         (par->feedback != 0 && par->feedback != 1) ||
         (par->heading_hold != 0 && par->heading_hold != 1) ||
         (par->level != 0 && par->level != 1) || (par->pose != 0 && par->pose != 1) ||
+        (par->nav != 0 && par->nav != 1) ||
         (par->model != HX_MODEL_IK && par->model != HX_MODEL_FORWARD) ||
         (par->swing_profile != HX_SWING_TENT && par->swing_profile != HX_SWING_SEMICIRCLE))
         return HX_EINVAL;
@@ -127,6 +135,7 @@ int hx_init(hx_state *st, const hx_params *par, int period)
     hx_cmd_init(st);
     hx_body_init(st);
     hx_pose_init(st);
+    hx_nav_init(st);
     return HX_OK;
 }
 
@@ -170,6 +179,8 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
     if (hx_cpg_step(st))
         flags |= HX_FLAG_CPG_RESTART;
     hx_post_step(st, st->x1);
+    if (par->nav) /* the command first: heading hold's target follows it */
+        flags |= hx_nav_step(st);
     flags |= hx_body_step(st, in);
     hx_cmd_step(st);
     for (leg = 0; leg < HX_LEGS; leg++) { /* swing while the leg signal rises */
@@ -227,4 +238,6 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
         hx_pose_step(st, in, out);
     for (i = 0; i < 3; i++)
         out->pose[i] = st->pose[i];
+    out->waypoint = st->route_i;
+    out->nav_state = st->nav_state;
 }

@@ -3,7 +3,7 @@
 from libc.math cimport isnan
 
 from .controller_io import (NO_COMMAND_FORWARD, StepOutput, check_commands, check_forces,
-                      check_imu, check_periods, empty_run)
+                      check_imu, check_periods, check_route, empty_run)
 from .params import Params, check_period
 
 IMPLEMENTATION = "c"
@@ -63,6 +63,11 @@ cdef extern from "hx.h":
         double level_max
         double level_rate
         int pose
+        int nav
+        double nav_lookahead, nav_arrive, nav_slow
+        double nav_speed
+        double nav_turn, nav_turn_max
+        double nav_heading_full
 
     ctypedef struct hx_inputs:
         double force[6]
@@ -80,6 +85,8 @@ cdef extern from "hx.h":
         double command[3]
         double yaw_correction
         double pose[3]
+        int waypoint
+        int nav_state
         int period
         unsigned flags, ik_clamped, sensor_rejected
 
@@ -91,6 +98,7 @@ cdef extern from "hx.h":
     int hx_set_period(hx_state *st, int period) nogil
     int hx_set_command(hx_state *st, double vx, double vy, double wz) nogil
     int hx_set_pose_fix(hx_state *st, double x, double y, double yaw) nogil
+    int hx_set_route(hx_state *st, const double *xy, int n) nogil
     void hx_step(hx_state *st, const hx_inputs *inp, hx_outputs *out) nogil
     unsigned hx_ik(const hx_params *par, const double foot[3], double q[3])
     void hx_fk(const hx_params *par, const double q[3], double foot[3])
@@ -149,6 +157,20 @@ cdef class Controller:
         if hx_set_pose_fix(&self.st, f[0], f[1], f[2]) != HX_OK:
             raise ValueError(f"pose fix must be |x|, |y| <= 1e6 m and |yaw| <= 2 pi, got {f}")
 
+    def set_route(self, waypoints):
+        """Walk to each (x, y) of waypoints in turn (m, world frame: the start at the
+        origin facing +y), from where the pose estimate stands now; at the last one,
+        stand (docs/spec.md section 14). Needs Params(nav=True, pose=True). ValueError
+        (nothing changed) for 0 or more than 16 waypoints, or a coordinate NaN or beyond
+        1e6 m."""
+        xy = check_route(waypoints, self.params)
+        cdef double buf[32]
+        cdef int i
+        for i in range(len(xy)):
+            buf[i] = xy[i]
+        if hx_set_route(&self.st, buf, len(xy) // 2) != HX_OK:
+            raise ValueError("route refused by the core")
+
     def step(self, forces, roll=0.0, pitch=0.0, yaw=0.0):
         """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading) and
         the IMU's roll, pitch and yaw (rad; used only by the body-level feedback, ours:
@@ -176,7 +198,7 @@ cdef class Controller:
             out.x1, out.x2, out.mu, (out.command[0], out.command[1], out.command[2]),
             out.period, out.flags, out.ik_clamped, out.sensor_rejected,
             tuple([out.dz_level[i] for i in range(HX_LEGS)]), out.yaw_correction,
-            (out.pose[0], out.pose[1], out.pose[2]))
+            (out.pose[0], out.pose[1], out.pose[2]), out.waypoint, out.nav_state)
 
     def run(self, forces, periods=None, commands=None, imu=None):
         """Step through forces[n, 6] (N), with periods[n] (a gait schedule),
@@ -200,6 +222,7 @@ cdef class Controller:
         cdef double[::1] YC = res["yaw_correction"]
         cdef double[:, ::1] CO = res["command"]
         cdef double[:, ::1] PO = res["pose"]
+        cdef signed char[::1] WP = res["waypoint"], NS = res["nav_state"]
         cdef double[:, ::1] J = res["joints"]
         cdef double[:, :, ::1] FT = res["foot"]
         cdef double[:, ::1] SG = res["signal"]
@@ -243,6 +266,8 @@ cdef class Controller:
                     CO[t, j] = out.command[j]
                     PO[t, j] = out.pose[j]
                 PER[t] = out.period
+                WP[t] = <signed char>out.waypoint
+                NS[t] = <signed char>out.nav_state
                 FL[t] = <unsigned char>out.flags
                 CL[t] = <unsigned char>out.ik_clamped
                 RJ[t] = <unsigned char>out.sensor_rejected

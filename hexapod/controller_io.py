@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import MODEL_IK, NJOINTS, NLEGS, check_period
+from .params import MAX_POSITION, MODEL_IK, NJOINTS, NLEGS, ROUTE_MAX, check_period
 
 NO_COMMAND_FORWARD = (
     "the forward model takes no velocity command: it has no Cartesian "
@@ -30,6 +30,8 @@ RUN_FIELDS = {
     "command": ((3,), np.float64),
     "yaw_correction": ((), np.float64),
     "pose": ((3,), np.float64),
+    "waypoint": ((), np.int8),
+    "nav_state": ((), np.int8),
     "period": ((), np.int32),
     "flags": ((), np.uint8),
     "ik_clamped": ((), np.uint8),
@@ -58,6 +60,8 @@ class StepOutput:
     dz_level: tuple  # 6 levelling offsets, units of lift (0 with levelling off)
     yaw_correction: float  # heading hold's share of command[2], rad/s (0 with it off)
     pose: tuple = (0.0, 0.0, 0.0)  # estimated x, y (m, world), yaw (rad); 0s with it off
+    waypoint: int = 0  # the route's waypoint being walked to (its length: all reached)
+    nav_state: int = 0  # NAV_OFF, NAV_GOING, NAV_ARRIVED
 
 
 def empty_run(n):
@@ -90,6 +94,22 @@ def check_commands(commands, n, model):
     if model != MODEL_IK and not keep.all():
         raise ValueError(NO_COMMAND_FORWARD)
     return a
+
+
+def check_route(waypoints, params):
+    """A route as the flat [x0, y0, x1, y1, ...] both builds give the core, or a
+    ValueError saying what is wrong with it."""
+    if not params.nav:
+        raise ValueError("a route needs the navigator: Params(nav=True, pose=True)")
+    try:
+        xy = np.asarray(waypoints, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError("a route is a sequence of (x, y) waypoints in metres") from None
+    if xy.ndim != 2 or xy.shape[1] != 2 or not 1 <= len(xy) <= ROUTE_MAX:
+        raise ValueError(f"a route is 1 to {ROUTE_MAX} (x, y) waypoints, got shape {xy.shape}")
+    if not (np.abs(xy) <= MAX_POSITION).all():  # NaN fails too
+        raise ValueError(f"waypoints must be finite and within {MAX_POSITION:g} m")
+    return xy.ravel().tolist()
 
 
 def check_imu(imu, n):

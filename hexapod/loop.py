@@ -24,11 +24,14 @@ def control_loop(
     blend=0,
     start=None,
     commands=None,
+    pose_fix_every=0,
 ):
     """Run `steps` control steps; schedule is {step: period} for gait switches, commands
     {step: (vx, vy, yaw_rate)} for velocity commands (m/s, m/s, rad/s). For the first
     `blend` steps the targets sent move linearly from `start` (the robot's pose) to the
-    controller's, so a controller that has already settled takes over smoothly.
+    controller's, so a controller that has already settled takes over smoothly. Every
+    `pose_fix_every` steps (0: never) the controller's pose estimate gets the
+    simulation's truth as an outside fix, as motion capture would give it.
     Returns the log: a dict of numpy arrays, one row per step."""
     schedule = dict(schedule or {})
     commands = dict(commands or {})
@@ -46,6 +49,8 @@ def control_loop(
         "signal": np.zeros((steps, NLEGS)),
         "yaw_correction": np.zeros(steps),
         "pose": np.zeros((steps, 3)),  # the controller's pose estimate: x, y (m), yaw (rad)
+        "waypoint": np.zeros(steps, np.int8),  # the navigator's: the waypoint walked to
+        "nav_state": np.zeros(steps, np.int8),  # NAV_OFF, NAV_GOING, NAV_ARRIVED
         "foot_target": np.zeros((steps, NLEGS, 3)),
         "flags": np.zeros(steps, np.uint8),
         "cpg": np.zeros((steps, 3)),  # x1, x2, mu
@@ -71,6 +76,10 @@ def control_loop(
         if k in commands:
             controller.set_command(*commands[k])
         s = robot.read_sensors()
+        if k == 0 and "body" in s.extra:
+            origin = np.asarray(s.extra["body"][:2], float)
+        if pose_fix_every and k and k % pose_fix_every == 0 and "body" in s.extra:
+            controller.set_pose_fix(*(s.extra["body"][:2] - origin), float(s.rpy[2]))
         out = controller.step(s.forces, *(float(v) for v in s.rpy))
         target = np.asarray(out.joints)
         if k < blend:
@@ -89,6 +98,8 @@ def control_loop(
         log["dz_level"][k] = out.dz_level
         log["yaw_correction"][k] = out.yaw_correction
         log["pose"][k] = out.pose
+        log["waypoint"][k] = out.waypoint
+        log["nav_state"][k] = out.nav_state
         log["signal"][k] = out.signal
         log["foot_target"][k] = out.foot
         log["flags"][k] = out.flags

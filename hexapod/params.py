@@ -19,8 +19,9 @@ MAX_LENGTH = 10.0  # m (hx_params_check)
 MAX_DT = 1.0  # s (hx_params_check)
 MAX_SPEED = 10.0  # m/s and rad/s: a command component beyond it is clamped (hx_set_command)
 MAX_GAIN = 1000.0  # the largest body-feedback gain or limit (hx_params_check)
-MAX_POSITION = 1.0e6  # m: the largest pose fix coordinate (hx_set_pose_fix)
-# the body-feedback fields bounded to [0, MAX_GAIN]
+MAX_POSITION = 1.0e6  # m: the largest pose fix or waypoint coordinate
+ROUTE_MAX = 16  # waypoints in a route (hx_set_route)
+# the body-feedback and navigator fields bounded to [0, MAX_GAIN]
 BODY_GAINS = (
     "heading_gain",
     "heading_max",
@@ -31,10 +32,18 @@ BODY_GAINS = (
     "level_tau",
     "level_max",
     "level_rate",
+    "nav_lookahead",
+    "nav_arrive",
+    "nav_slow",
+    "nav_speed",
+    "nav_turn",
+    "nav_turn_max",
+    "nav_heading_full",
 )
 
 FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, FLAG_CPG_RESTART, FLAG_CMD_SATURATED = 1, 2, 4, 8
-FLAG_IMU_REJECTED = 16
+FLAG_IMU_REJECTED, FLAG_WAYPOINT = 16, 32
+NAV_OFF, NAV_GOING, NAV_ARRIVED = range(3)
 FB_NONE, FB_S1, FB_S2, FB_S3, FB_S4 = range(5)
 
 GAITS = {"tripod": 4, "tetrapod": 5, "transition": 6, "wave-fast": 8, "wave-slow": 9}
@@ -149,7 +158,10 @@ class Params:
         "heading hold: yaw-rate correction per rad of error, in units of the gait's yaw-rate limit",
     )
     heading_max: float = _p(
-        1.6, "", "heading hold: the largest correction, in units of the gait's yaw-rate limit"
+        0.4,
+        "",
+        "heading hold: the largest correction, in units of the gait's yaw-rate limit; "
+        "also the share of the legs' reach kept for it (the stride gets the rest)",
     )
     level: bool = _p(False, "", "level the body from the IMU roll and pitch")
     level_kp: float = _p(3.0, "", "levelling P: body tilt corrected per rad of roll/pitch")
@@ -165,6 +177,19 @@ class Params:
     )
     # pose estimate: ours, beyond the paper, off by default (section 14)
     pose: bool = _p(False, "", "estimate the pose: dead reckoning from the feet and the IMU yaw")
+    # navigator: ours, off by default, needs pose (section 14)
+    nav: bool = _p(False, "", "walk the route given to set_route (needs pose)")
+    nav_lookahead: float = _p(0.3, "m", "navigator: pure pursuit's look-ahead")
+    nav_arrive: float = _p(0.15, "m", "navigator: a waypoint is reached within it")
+    nav_slow: float = _p(0.3, "m", "navigator: slower within it of a waypoint (to a quarter)")
+    nav_speed: float = _p(0.6, "", "navigator: forward speed, share of the gait's")
+    nav_turn: float = _p(
+        2.0, "1/rad", "navigator: yaw rate per rad of heading error, in the gait's yaw limits"
+    )
+    nav_turn_max: float = _p(0.4, "", "navigator: the largest yaw rate, in the gait's yaw limits")
+    nav_heading_full: float = _p(
+        math.radians(20.0), "rad", "navigator: full speed within it, none beyond 3 times it"
+    )
 
     @classmethod
     def describe(cls):
@@ -244,12 +269,15 @@ class Params:
             raise ValueError("heading_hold steers: it needs model=Model.IK")
         if self.level and not self.lift > 0:
             raise ValueError("level counts in lifts: it needs lift > 0")
+        if self.nav and not (self.pose and self.model == MODEL_IK):
+            raise ValueError("nav steers by the pose estimate: it needs pose and model=Model.IK")
         for name, allowed in (
             ("latch_reset", (0, 1)),
             ("feedback", (0, 1)),
             ("heading_hold", (0, 1)),
             ("level", (0, 1)),
             ("pose", (0, 1)),
+            ("nav", (0, 1)),
             ("model", (MODEL_IK, MODEL_FORWARD)),
             ("swing_profile", (SWING_TENT, SWING_SEMICIRCLE)),
         ):

@@ -94,7 +94,7 @@ def body_feedback_figure(log, params, title, save):
     save(fig, "body")
 
 
-def walk_report(log, params, metrics, outdir, title, terrain=None):
+def walk_report(log, params, metrics, outdir, title, terrain=None, route=None):
     """The walk's figures (docs/simulation.md lists what each shows). Returns
     {name: file name} of those written."""
     import os
@@ -131,6 +131,9 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
     seen = body[:, :2]  # what the top view must show: the path, and any estimate of it
     if "pose_error_m_per_m" in metrics:
         seen = np.vstack([seen, log["pose"][:, :2] + body[0, :2]])
+    if route is not None:  # planned from the start through the waypoints
+        plan = np.vstack([[0.0, 0.0], route]) + body[0, :2]
+        seen = np.vstack([seen, plan])
     fig, (top, side) = plt.subplots(1, 2, figsize=(10, 6), width_ratios=[1, 1.2])
     if terrain is not None and terrain.kind != "flat":
         if terrain.kind == "rough":
@@ -159,6 +162,9 @@ def walk_report(log, params, metrics, outdir, title, terrain=None):
         )
         top.set_xlim(seen[:, 0].min() - 0.3, seen[:, 0].max() + 0.3)
         top.set_ylim(seen[:, 1].min() - 0.3, seen[:, 1].max() + 0.3)
+    if route is not None:
+        top.plot(plan[:, 0], plan[:, 1], ":", lw=1.0, color="0.3", label="route")
+        top.plot(plan[1:, 0], plan[1:, 1], "kx", ms=7)
     top.plot(body[:, 0], body[:, 1], lw=1.2, color="C0", label="true path")
     if "pose_error_m_per_m" in metrics:  # the controller's own estimate, from the start
         est = log["pose"][:, :2] + body[0, :2]

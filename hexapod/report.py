@@ -82,6 +82,18 @@ def metrics_table(m, commanded=True):
                 "reach, scaled down (docs/spec.md section 10)",
             )
         )
+    if "waypoints_reached" in m:
+        when = m["route_time_s"]
+        rows.append(
+            (
+                "route",
+                f"{m['waypoints_reached']} waypoints reached (truth, in order)"
+                + (", all" if m["route_reached"] else ", NOT all")
+                + (f"; the navigator arrived at {when:.1f} s" if when is not None else "")
+                + f"; walked {m['path_length_ratio']:.2f} x the planned length, ending "
+                f"{m['route_end_error_m']:.2f} m from the last waypoint",
+            )
+        )
     if "pose_error_m_per_m" in m:
         rows.append(
             (
@@ -121,6 +133,10 @@ def metrics_table(m, commanded=True):
     return "\n".join(f"  {k:<{w}}  {v}" for k, v in rows)
 
 
+def route_text(route):
+    return "; ".join(f"({x:g}, {y:g})" for x, y in route)
+
+
 def describe(w, course_file=None):
     """A Walk (hexapod.walks) in one line: gait, ground, length, the controller's
     switches, command or course (`course_file`: where it came from), driver, faults."""
@@ -132,6 +148,8 @@ def describe(w, course_file=None):
         + (", heading hold" if w.params.heading_hold else "")
         + (", levelling" if w.params.level else "")
         + (", pose estimate" if w.params.pose else "")
+        + (f", route {route_text(w.route)}" if w.route else "")
+        + (f", pose fix every {w.pose_fix_s:g} s" if w.pose_fix_s else "")
         + (f", switch to p = {w.switch_to} at {w.switch_at:g} s" if w.switch_to else "")
         + (f", command {command_text(w.command)}" if w.command else "")
         + (

@@ -141,15 +141,33 @@ def test_heading_hold_turns_back_by_the_bounded_gain(core):
     r = hold(core, par, yaw)
     assert not r["yaw_correction"][:100].any()
     assert r["yaw_correction"][100:] == pytest.approx(-par.heading_gain * lim * 0.02)
-    # the paper's stride is the legs' reach: the turn is scaled with it, in proportion
+    # the reach is split: the paper's stride keeps 1 - heading_max of it whatever the
+    # correction, and the correction comes in full: nothing scaled, nothing saturated
     v = velocity_limits.command_limits(par, 5)["speed_m_s"]
-    assert r["command"][-1, 2] / r["command"][-1, 1] == pytest.approx(
-        -par.heading_gain * lim * 0.02 / v
-    )
-    assert r["command"][-1, 1] < v and r["flags"][-1] & FLAG_CMD_SATURATED
-    yaw[200:] = -1.0  # far to the right: the correction is at its bound
+    assert r["command"][-1, 1] == pytest.approx((1 - par.heading_max) * v)
+    assert r["command"][-1, 2] == pytest.approx(-par.heading_gain * lim * 0.02)
+    assert not (r["flags"] & FLAG_CMD_SATURATED).any()
+    yaw[200:] = -1.0  # far to the right: the correction is at its bound, the stride kept
     r = hold(core, par, yaw)
     assert r["yaw_correction"][-1] == pytest.approx(par.heading_max * lim)
+    assert r["command"][-1, 1] == pytest.approx((1 - par.heading_max) * v)
+    assert r["command"][-1, 2] == pytest.approx(par.heading_max * lim)
+
+
+def test_a_command_beyond_the_strides_share_is_saturated(core):
+    """With heading hold a command gets 1 - heading_max of the reach: beyond it, scaled
+    and flagged; within it, as asked. A correction allowed beyond the reach
+    (heading_max > 1) is scaled with everything, and flagged."""
+    par = P.replace(heading_hold=True)
+    v = velocity_limits.command_limits(par, 5)["speed_m_s"]
+    r = hold(core, par, np.zeros(300), command=(0.0, 0.5 * v, 0.0))
+    assert r["command"][-1, 1] == pytest.approx(0.5 * v) and not r["flags"][-1] & FLAG_CMD_SATURATED
+    r = hold(core, par, np.zeros(300), command=(0.0, 0.9 * v, 0.0))
+    assert r["command"][-1, 1] == pytest.approx(0.6 * v) and r["flags"][-1] & FLAG_CMD_SATURATED
+    yaw = np.r_[np.zeros(100), np.full(200, -1.0)]
+    r = hold(core, par.replace(heading_max=1.6), yaw)
+    assert r["command"][-1, 1] == pytest.approx(0.0, abs=1e-12)  # 1 - min(1.6, 1) = 0
+    assert (r["flags"][150:] & FLAG_CMD_SATURATED).all()
 
 
 def test_heading_error_wraps_and_the_target_follows_the_command(core):

@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hexapod import Params, reference
-from hexapod.params import NLEGS, PMAX
+from hexapod.params import FLAG_WAYPOINT, NAV_ARRIVED, NAV_GOING, NAV_OFF, NLEGS, PMAX
 from hexapod.sim import Terrain
 from hexapod.walks import Walk
 from tests.builds import _core
@@ -177,3 +177,89 @@ def test_in_the_simulation_it_drifts_by_the_feet_slip(walked, terrain):
     log, m = walked(Walk(period=5, seconds=10, terrain=Terrain(terrain, 11), params=par))
     assert m["pose_error_m_per_m"] < 0.2 and abs(m["pose_yaw_error_deg"]) < 1e-6
     assert log["pose"][-1, 1] > 0.5  # it did walk, and the estimate saw it
+
+
+# --- the navigator ---------------------------------------------------------------------
+NAV = P.replace(pose=True, nav=True)
+
+
+def navigate(ctl, route, steps, forces=None):
+    """Settle 600 steps on static loads, fix the pose at the origin, set the route, walk
+    `steps` more; the StepOutputs of those."""
+    load = [LOAD] * 6
+    for _ in range(600):
+        ctl.step(load, 0, 0, math.nan)
+    ctl.set_pose_fix(0.0, 0.0, 0.0)
+    ctl.set_route(route)
+    f = np.full((steps, NLEGS), LOAD) if forces is None else forces
+    return [ctl.step(f[k], 0, 0, math.nan) for k in range(steps)]
+
+
+@pytest.mark.needs_c
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.lists(st.tuples(st.floats(-3, 3), st.floats(-3, 3)), min_size=1, max_size=16),
+    st.integers(1, PMAX),
+    st.booleans(),
+    st.integers(0, 2**32 - 1),
+)
+def test_the_navigator_c_equals_reference(route, period, hold, seed):
+    par = NAV.replace(heading_hold=hold)
+    forces = np.random.default_rng(seed).uniform(0.0, 2.5 * LOAD, (400, NLEGS))
+    a = navigate(_core.Controller(par, period), route, 400, forces)
+    b = navigate(reference.Controller(par, period), route, 400, forces)
+    assert a == b
+
+
+def test_on_static_loads_the_route_is_walked_and_the_robot_stands(core):
+    """Feet that never slip: every waypoint reached by the estimate, each flagged once,
+    then a zero command (in effect once the rate limit has brought the stride down)."""
+    route = [(0.0, 0.6), (0.6, 0.6), (0.6, 0.0)]
+    out = navigate(core.Controller(NAV, 5), route, 2500)
+    reached = [k for k, o in enumerate(out) if o.flags & FLAG_WAYPOINT]
+    assert len(reached) == 3 and out[-1].nav_state == NAV_ARRIVED and out[-1].waypoint == 3
+    for k, (x, y) in zip(reached, route):
+        assert math.hypot(out[k].pose[0] - x, out[k].pose[1] - y) <= NAV.nav_arrive
+    assert out[-1].command == (0.0, 0.0, 0.0)
+    assert all(o.nav_state == NAV_GOING for o in out[: reached[-1]])
+
+
+@pytest.mark.parametrize(
+    "route, says",
+    [
+        ([], "1 to 16"),
+        ([(0, 1)] * 17, "1 to 16"),
+        ([(0, math.nan)], "finite"),
+        ([(2e6, 0)], "finite"),
+        ([(0, 1, 2)], "waypoints"),
+        ("north", "sequence"),
+    ],
+    ids=["empty", "17", "nan", "far", "3-d", "text"],
+)
+def test_a_bad_route_is_refused_and_changes_nothing(core, route, says):
+    ctl = core.Controller(NAV, 5)
+    with pytest.raises(ValueError, match=says):
+        ctl.set_route(route)
+    assert ctl.step([LOAD] * 6).nav_state == NAV_OFF
+    with pytest.raises(ValueError, match="nav=True"):
+        core.Controller(P, 5).set_route([(0, 1)])
+
+
+def test_the_navigator_needs_the_pose_estimate():
+    with pytest.raises(ValueError, match="pose"):
+        P.replace(nav=True).validate()
+
+
+def test_a_route_walked_in_the_simulation_with_an_outside_fix(walked):
+    """Smooth ground, tetrapod, a fix from the simulation's truth every second (motion
+    capture): both waypoints reached by the truth, the navigator's arrival flagged."""
+    w = Walk(
+        period=5,
+        seconds=40,
+        terrain=Terrain("smooth", 11),
+        route=((0.0, 1.0), (0.8, 1.0)),
+        pose_fix_s=1.0,
+    )
+    log, m = walked(w)
+    assert m["route_reached"] and m["route_time_s"] is not None and not m["fell"]
+    assert m["route_end_error_m"] < 0.2 and 1.0 < m["path_length_ratio"] < 1.5

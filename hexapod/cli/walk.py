@@ -87,6 +87,20 @@ def add_parser(sub):
         "command from its time on (--commands: its name before 0.3)",
     )
     w.add_argument(
+        "--route",
+        metavar="X,Y;X,Y",
+        help="walk to these waypoints in turn (m, world frame: the start at the origin "
+        "facing +y) with the navigator and the pose estimate (ours: docs/spec.md section 14)",
+    )
+    w.add_argument("--route-file", metavar="FILE", help="the route from a CSV of x, y rows")
+    w.add_argument(
+        "--pose-fix",
+        type=bounded_number(0.02, MAX_SECONDS),
+        metavar="S",
+        help="every S s the pose estimate gets the simulation's truth as an outside fix "
+        "(as motion capture would give it)",
+    )
+    w.add_argument(
         "--controller",
         choices=["host", "bus", "firmware"],
         default="host",
@@ -163,9 +177,29 @@ def walk_from_args(args):
             course=course,
             controller=args.controller,
             faults=faults_from_text(args.fault or ()),
+            route=walk_route(args),
+            pose_fix_s=args.pose_fix,
         )
     except ValueError as e:
         raise UsageError(str(e)) from None
+
+
+def walk_route(args):
+    """The walk's --route or --route-file, or None; UsageError for a malformed one."""
+    from ..walks import load_route, parse_route
+
+    if args.route is not None and args.route_file is not None:
+        raise UsageError("--route and --route-file exclude each other")
+    try:
+        if args.route is not None:
+            return parse_route(args.route)
+        return load_route(args.route_file) if args.route_file is not None else None
+    except OSError as e:
+        raise UsageError(f"--route-file {args.route_file}: {e.strerror}") from None
+    except ValueError as e:
+        raise UsageError(
+            f"--route {e}" if args.route is not None else f"--route-file {e}"
+        ) from None
 
 
 def walk_commands(args):
@@ -213,7 +247,9 @@ def cmd_walk(args):
         title = report.walk_title(
             w.period, w.terrain, w.switch_to, w.switch_at, w.command, w.course
         )
-        files = plots.walk_report(log, w.params, m, args.out, title, terrain=w.terrain)
+        files = plots.walk_report(
+            log, w.params, m, args.out, title, terrain=w.terrain, route=w.route
+        )
         if args.video:
             files["video"] = os.path.basename(
                 video.render_with_bar(

@@ -12,6 +12,7 @@ from ..controller_io import (
     check_forces,
     check_imu,
     check_periods,
+    check_route,
     empty_run,
 )
 from ..params import Params, check_period
@@ -19,6 +20,7 @@ from . import hx_ik as _ik
 from . import hx_math as _m
 from .hx_cmd import hx_set_command
 from .hx_ctrl import NLEGS, hx_init, hx_params_default, hx_set_period, hx_step
+from .hx_nav import hx_set_route
 from .hx_pose import hx_set_pose_fix
 
 IMPLEMENTATION = "reference"
@@ -73,6 +75,15 @@ class Controller:
         if not hx_set_pose_fix(self._st, *f):
             raise ValueError(f"pose fix must be |x|, |y| <= 1e6 m and |yaw| <= 2 pi, got {f}")
 
+    def set_route(self, waypoints):
+        """Walk to each (x, y) of waypoints in turn (m, world frame: the start at the
+        origin facing +y), from where the pose estimate stands now; at the last one,
+        stand (docs/spec.md section 14). Needs Params(nav=True, pose=True). ValueError
+        (nothing changed) for 0 or more than 16 waypoints, or a coordinate NaN or beyond
+        1e6 m."""
+        if not hx_set_route(self._st, check_route(waypoints, self.params)):
+            raise ValueError("route refused by the core")
+
     def step(self, forces, roll=0.0, pitch=0.0, yaw=0.0):
         """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading) and
         the IMU's roll, pitch and yaw (rad; used only by the body-level feedback, ours:
@@ -85,7 +96,8 @@ class Controller:
         return StepOutput(tuple(o.joints), tuple(map(tuple, o.foot)), tuple(o.signal),
                           tuple(o.dz), tuple(o.swing), tuple(o.fb_state), o.x1, o.x2, o.mu,
                           o.command, o.period, o.flags, o.ik_clamped, o.sensor_rejected,
-                          tuple(o.dz_level), o.yaw_correction, tuple(o.pose))
+                          tuple(o.dz_level), o.yaw_correction, tuple(o.pose), o.waypoint,
+                          o.nav_state)
 
     def run(self, forces, periods=None, commands=None, imu=None):
         """Step through forces[n, 6] (N), with periods[n] (a gait schedule),
@@ -107,7 +119,8 @@ class Controller:
             out["foot"][t] = o.foot
             for k in ("signal", "dz", "dz_level", "swing", "fb_state"):
                 out[k][t] = getattr(o, k)
-            for k in ("x1", "x2", "mu", "command", "yaw_correction", "pose", "period", "flags",
+            for k in ("x1", "x2", "mu", "command", "yaw_correction", "pose", "waypoint",
+                      "nav_state", "period", "flags",
                       "ik_clamped", "sensor_rejected"):
                 out[k][t] = getattr(o, k)
         return out

@@ -36,21 +36,30 @@ def _velocity(st):
     st.cmd_vel = [v / t for v in st.cmd_stride]
 
 
-def hx_cmd_goal(st):
-    """The stride the command asks for at the current period (with heading hold: plus its
-    yaw-rate correction, on the paper's stride if no command is set), scaled to the legs'
-    reach."""
-    t = float(hx_stance_steps(st)) * st.par.dt
-    r = st.par.stride
-    st.cmd_goal = [c * t for c in st.cmd] if st.cmd_on else [0.0, r, 0.0]
-    if st.par.heading_hold:
-        st.cmd_goal[2] += st.yaw_corr * t
+def _fit(st, lim):
     m = _max_leg_sq(st, st.cmd_goal)
-    st.cmd_sat = st.cmd_clamped
-    if m > r * r:
-        k = r / math.sqrt(m)
-        st.cmd_goal = [g * k for g in st.cmd_goal]
-        st.cmd_sat = True
+    if not m > lim * lim:
+        return False
+    k = lim / math.sqrt(m)
+    st.cmd_goal = [g * k for g in st.cmd_goal]
+    return True
+
+
+def hx_cmd_goal(st):
+    """The stride the command asks for at the current period (the paper's stride if no
+    command is set), scaled to the legs' reach; with heading hold the stride gets
+    1 - min(heading_max, 1) of the reach and the yaw-rate correction the rest."""
+    par = st.par
+    t = float(hx_stance_steps(st)) * par.dt
+    r = par.stride
+    st.cmd_goal = [c * t for c in st.cmd] if st.cmd_on else [0.0, r, 0.0]
+    lim = r * (1.0 - (par.heading_max if par.heading_max < 1.0 else 1.0)) if par.heading_hold else r
+    scaled = _fit(st, lim)
+    st.cmd_sat = st.cmd_clamped or (scaled and st.cmd_on)
+    if par.heading_hold:
+        st.cmd_goal[2] += st.yaw_corr * t
+        if _fit(st, r):
+            st.cmd_sat = True
 
 
 def hx_cmd_init(st):

@@ -24,6 +24,7 @@ from .hx_cpg import hx_cpg_restart, hx_cpg_step
 from .hx_force import hx_force_step
 from .hx_ik import hx_fk, hx_ik_geom_init, hx_ik_solve
 from .hx_math import is_finite
+from .hx_nav import hx_nav_init, hx_nav_step
 from .hx_pose import hx_pose_init, hx_pose_step
 from .hx_post import hx_post_reset, hx_post_set_period, hx_post_signal, hx_post_step
 from .hx_traj import hx_traj
@@ -42,7 +43,8 @@ class State:
 class Outputs:
     """hx_outputs of one step."""
     __slots__ = ("joints", "foot", "signal", "dz", "dz_level", "swing", "fb_state", "x1",
-                 "x2", "mu", "command", "yaw_correction", "pose", "period", "flags", "ik_clamped",
+                 "x2", "mu", "command", "yaw_correction", "pose", "waypoint", "nav_state", "period",
+                 "flags", "ik_clamped",
                  "sensor_rejected")
 
 
@@ -94,6 +96,7 @@ def hx_params_check(par):
             and not (par.level and not _pos(par.lift))
             and par.latch_reset in (0, 1) and par.feedback in (0, 1)
             and par.heading_hold in (0, 1) and par.level in (0, 1) and par.pose in (0, 1)
+            and par.nav in (0, 1) and not (par.nav and (not par.pose or par.model != MODEL_IK))
             and par.model in (MODEL_IK, MODEL_FORWARD)
             and par.swing_profile in (SWING_TENT, SWING_SEMICIRCLE))
 
@@ -120,6 +123,7 @@ def hx_init(par, period):
     hx_cmd_init(st)
     hx_body_init(st)
     hx_pose_init(st)
+    hx_nav_init(st)
     return st
 
 
@@ -157,6 +161,8 @@ def hx_step(st, force, roll=0.0, pitch=0.0, yaw=0.0):
     if hx_cpg_step(st):
         flags |= FLAG_CPG_RESTART
     hx_post_step(st, st.x1)
+    if par.nav:  # the command first: heading hold's target follows it
+        flags |= hx_nav_step(st)
     flags |= hx_body_step(st, roll, pitch, yaw)
     hx_cmd_step(st)
     sig = [hx_post_signal(st, leg) for leg in range(NLEGS)]
@@ -206,4 +212,5 @@ def hx_step(st, force, roll=0.0, pitch=0.0, yaw=0.0):
     if par.pose:
         hx_pose_step(st, force, yaw, foot, swings)
     out.pose = tuple(st.pose)
+    out.waypoint, out.nav_state = st.route_i, st.nav_state
     return out

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from ..params import FLAG_CMD_SATURATED
+from ..params import FLAG_CMD_SATURATED, NAV_ARRIVED
 
 
 def measured_stance(log, params):
@@ -56,7 +56,30 @@ def pose_metrics(log):
     }
 
 
-def walk_metrics(log, params, terrain, start, gait_period=None):
+def route_metrics(log, route, arrive):
+    """A route walked, by the simulation's truth: the waypoints reached in order (the
+    body centre within `arrive` of each, after the one before), whether all were, when the
+    navigator said it had arrived, the true path's length over the planned one (from the
+    start through the waypoints), and the end's distance from the last waypoint."""
+    body = log["body"][:, :2] - log["body"][0, :2]
+    reached = 0
+    for k in range(len(body)):
+        if reached < len(route) and np.hypot(*(body[k] - route[reached])) <= arrive:
+            reached += 1
+    planned = np.vstack([[0.0, 0.0], route])
+    plan_len = float(np.sum(np.linalg.norm(np.diff(planned, axis=0), axis=1)))
+    walked = float(np.sum(np.linalg.norm(np.diff(body, axis=0), axis=1)))
+    arrived = np.flatnonzero(log["nav_state"] == NAV_ARRIVED)
+    return {
+        "waypoints_reached": reached,
+        "route_reached": reached == len(route),
+        "route_time_s": float(log["t"][arrived[0]]) if len(arrived) else None,
+        "path_length_ratio": walked / plan_len if plan_len > 0 else None,
+        "route_end_error_m": float(np.hypot(*(body[-1] - route[-1]))),
+    }
+
+
+def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
     """Metrics over one window, steps start..end (all of them: distances, speeds, rms
     values; `window_s` gives its times, `seconds` its length); gait_period (steps) samples
     the path once per cycle for straightness."""
@@ -136,4 +159,5 @@ def walk_metrics(log, params, terrain, start, gait_period=None):
         "fall_time_s": float(t[start + np.flatnonzero(fallen)[0]]) if fallen.any() else None,
         "solver_blowup_s": (float(t[start + np.flatnonzero(blowup)[0]]) if blowup.any() else None),
         **(pose_metrics(log) if params.pose and "pose" in log else {}),
+        **(route_metrics(log, np.asarray(route), params.nav_arrive) if route else {}),
     }

@@ -3,7 +3,7 @@
 bus, or the firmware in QEMU over the bus: host.py, bus.py, firmware.py), and its result
 (`Result`, `simulate`)."""
 
-from .course import check_course, load_course
+from .course import check_course, load_course, load_route, parse_route
 from .walk import (
     BLEND,
     CONTROLLERS,
@@ -26,6 +26,8 @@ __all__ = [
     "settled_controller",
     "check_course",
     "load_course",
+    "load_route",
+    "parse_route",
     "WARMUP",
     "BLEND",
     "SETTLE",

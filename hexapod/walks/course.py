@@ -58,3 +58,39 @@ def load_course(path: str):
         return check_course(rows)
     except ValueError as e:
         raise ValueError(f"{path}: {e}") from None
+
+
+def parse_route(text: str):
+    """A route from "X,Y;X,Y;..." (metres, world frame): ((x, y), ...); ValueError naming
+    the bad waypoint."""
+    points = []
+    for k, item in enumerate(text.split(";"), 1):
+        try:
+            x, y = (float(v) for v in item.split(","))
+        except ValueError:
+            raise ValueError(f"waypoint {k} {item.strip()!r}: want X,Y in metres") from None
+        points.append((x, y))
+    return tuple(points)
+
+
+def load_route(path: str):
+    """A route from a CSV file of `x, y` rows (m; a header row and lines starting with #
+    are skipped); ValueError naming the bad line."""
+    points = []
+    n = 0
+    with open(path, newline="") as f:
+        try:
+            for n, row in enumerate(csv.reader(f), 1):
+                if not row or row[0].lstrip().startswith("#") or (n == 1 and row[0].strip() == "x"):
+                    continue
+                try:
+                    x, y = (float(v) for v in row)
+                except ValueError:
+                    got = ",".join(row)[:60]
+                    raise ValueError(f"{path} line {n}: want x, y (numbers), got {got!r}") from None
+                points.append((x, y))
+        except (csv.Error, UnicodeDecodeError) as e:
+            raise ValueError(f"{path} line {n + 1}: not a CSV route ({e})") from None
+    if not points:
+        raise ValueError(f"{path}: no waypoints")
+    return tuple(points)

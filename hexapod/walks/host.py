@@ -3,7 +3,17 @@
 from ..loop import control_loop
 
 
-def run_on_host(controller, robot, steps, schedule, commands, blend, progress=False, label="walk"):
+def run_on_host(
+    controller,
+    robot,
+    steps,
+    schedule,
+    commands,
+    blend,
+    progress=False,
+    label="walk",
+    pose_fix_every=0,
+):
     """control_loop on `robot` (a SimRobot), handing over from the pose it stands in over
     `blend` steps; returns the log."""
     return control_loop(
@@ -16,4 +26,5 @@ def run_on_host(controller, robot, steps, schedule, commands, blend, progress=Fa
         blend=blend,
         start=robot.offset.copy(),
         commands=commands,
+        pose_fix_every=pose_fix_every,
     )

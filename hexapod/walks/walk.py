@@ -20,7 +20,7 @@ import numpy as np
 
 from .._select import Controller
 from ..bus.emulator import fault_set
-from ..controller_io import NO_COMMAND_FORWARD
+from ..controller_io import NO_COMMAND_FORWARD, check_route
 from ..firmware.fil import firmware_command
 from ..gaits import gait_period
 from ..loop import save_log
@@ -52,8 +52,12 @@ class Walk:
 
     controller: "host", the direct loop; "bus", over the servo bus; "firmware", the
     firmware image in QEMU over the bus. faults: on the bus, the emulator's faults as
-    plain data (hexapod.bus.emulator.fault_set). warmup: open-loop steps before the
-    walk, a hook for tests (every walk uses WARMUP)."""
+    plain data (hexapod.bus.emulator.fault_set). route: waypoints ((x, y), ...) in
+    metres, world frame (the start at the origin facing +y), walked by the navigator
+    (docs/spec.md section 14; it turns on Params.nav and Params.pose). pose_fix_s: every
+    so many seconds the pose estimate gets the simulation's truth as an outside fix (as
+    motion capture would give it; host walks only). warmup: open-loop
+    steps before the walk, a hook for tests (every walk uses WARMUP)."""
 
     period: int = 4
     seconds: float = 10.0
@@ -67,6 +71,8 @@ class Walk:
     course: tuple | None = None
     controller: str = "host"
     faults: dict | None = None
+    route: tuple | None = None
+    pose_fix_s: float | None = None
 
     def __post_init__(self):
         """Every rule of a walk, checked before anything runs (a sweep checks each of its
@@ -109,6 +115,21 @@ class Walk:
             self.course = check_course(self.course)
         if self.command is not None:
             self.command = tuple(check_course([(0.0, *self.command)])[0][1:])
+        if self.route is not None:
+            if self.command is not None or self.course is not None:
+                raise ValueError("give a route or a command or course, not two")
+            if self.controller == "firmware":
+                raise ValueError("the firmware walk takes no route yet")
+            if self.params.model:
+                raise ValueError("the navigator steers: a route needs model=Model.IK")
+            self.params = self.params.replace(pose=True, nav=True).validate()
+            xy = check_route(self.route, self.params)
+            self.route = tuple(zip(xy[::2], xy[1::2]))
+        if self.pose_fix_s is not None:
+            if not (self.params.pose and self.controller == "host"):
+                raise ValueError("pose fixes need the pose estimate (pose or a route), host walks")
+            if not self.params.dt <= self.pose_fix_s <= self.seconds:
+                raise ValueError(f"pose_fix_s {self.pose_fix_s:g}: from one step to the walk")
 
     def command_steps(self) -> dict:
         """{step: (vx, vy, yaw_rate)} of the walk; step 0's is set before the warm-up."""
@@ -137,6 +158,8 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
     if w.controller == "firmware" and 0 in commands:  # in the firmware's units
         fw_command, commands[0] = firmware_command(commands[0])
     ctl = settled_controller(par, w.period, w.warmup, commands.pop(0, None))
+    if w.route is not None:
+        ctl.set_route(w.route)
     steps = int(round(w.seconds / par.dt))
     schedule = {}
     if w.switch_to is not None and w.switch_at is not None:  # both or neither (Walk)
@@ -168,11 +191,25 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
                 label=label,
             )
         else:
+            fix_every = round(w.pose_fix_s / par.dt) if w.pose_fix_s else 0
             log = run_on_host(
-                ctl, robot, steps, schedule, commands, BLEND, progress=progress, label=label
+                ctl,
+                robot,
+                steps,
+                schedule,
+                commands,
+                BLEND,
+                progress=progress,
+                label=label,
+                pose_fix_every=fix_every,
             )
     metrics = walk_metrics(
-        log, par, w.terrain, start=min(BLEND + SETTLE, steps - 2), gait_period=gait_period(w.period)
+        log,
+        par,
+        w.terrain,
+        start=min(BLEND + SETTLE, steps - 2),
+        gait_period=gait_period(w.period),
+        route=w.route,
     )
     for k in ("bus", "firmware"):
         if k in log:
@@ -214,6 +251,8 @@ def simulate(
     isolated: bool = True,
     progress: bool = False,
     commands=None,
+    route=None,
+    pose_fix_s: float | None = None,
 ) -> Result:
     """Simulate a walk on ODE and measure it: the public entry point.
 
@@ -223,6 +262,9 @@ def simulate(
     command: (vx, vy, yaw_rate) in m/s, m/s, rad/s (body frame: x right, y forward), or
     course: rows (t, vx, vy, yaw_rate) (docs/spec.md section 10); `commands`, its name
     before 0.3, still works for this release, with a DeprecationWarning.
+    route: waypoints ((x, y), ...) in m, world frame (the start at the origin facing
+    +y), walked by the navigator on the pose estimate; pose_fix_s: an outside fix of the
+    estimate from the simulation's truth every so many seconds (docs/spec.md section 14).
     isolated: run in a child process, so that ODE aborting (it cannot be caught) raises
     OdeError here instead of ending the caller (a notebook, say).
     """
@@ -243,6 +285,8 @@ def simulate(
         switch_at=switch_at,
         command=command,
         course=course,
+        route=route,
+        pose_fix_s=pose_fix_s,
     )
     if isolated:
         log, metrics = call_isolated(run_walk, w, progress=progress)
