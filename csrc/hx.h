@@ -32,8 +32,10 @@ enum { HX_OK = 0, HX_EINVAL = -1 };
 enum { HX_MODEL_IK = 0, HX_MODEL_FORWARD = 1 };
 enum { HX_SWING_TENT = 0, HX_SWING_SEMICIRCLE = 1 };
 enum { HX_FLAG_IK_CLAMPED = 1u, HX_FLAG_SENSOR_REJECTED = 2u, HX_FLAG_CPG_RESTART = 4u,
-       HX_FLAG_CMD_SATURATED = 8u, HX_FLAG_IMU_REJECTED = 16u, HX_FLAG_WAYPOINT = 32u };
-enum { HX_NAV_OFF = 0, HX_NAV_GOING = 1, HX_NAV_ARRIVED = 2 };
+       HX_FLAG_CMD_SATURATED = 8u, HX_FLAG_IMU_REJECTED = 16u, HX_FLAG_WAYPOINT = 32u,
+       HX_FLAG_STALL = 64u };
+enum { HX_NAV_OFF = 0, HX_NAV_GOING = 1, HX_NAV_ARRIVED = 2, HX_NAV_BACKING = 3,
+       HX_NAV_WAVE = 4, HX_NAV_GAVE_UP = 5 };
 enum { HX_FB_NONE = 0, HX_FB_S1 = 1, HX_FB_S2 = 2, HX_FB_S3 = 3, HX_FB_S4 = 4 };
 
 /* One parameter set: controller constants and robot model (docs/spec.md, sections 2-7).
@@ -88,9 +90,13 @@ typedef struct {
     int nav;                         /* 1: walk the route of hx_set_route */
     double nav_lookahead, nav_arrive, nav_slow; /* m */
     double nav_speed;                /* forward speed, share of the gait's */
-    double nav_turn, nav_turn_max;   /* yaw rate per rad of heading error; at most:
-                                        in units of the gait's yaw-rate limit */
+    double nav_turn, nav_turn_max;   /* yaw rate per rad of error; at most: gait's limits */
     double nav_heading_full;         /* rad: full speed within it, none beyond 3 times */
+    double stall_window;             /* s: progress is judged over it */
+    double stall_progress;           /* a stall: less progress than this share of it */
+    double stall_turn_s;             /* or the turn at its limit for this long, s */
+    double stall_back;               /* m: recovery steps back (and aside) this far */
+    int stall_tries;                 /* recoveries before it gives up */
 } hx_params;
 
 typedef struct {
@@ -179,6 +185,12 @@ typedef struct {
     int route_n, route_i;            /* waypoints; the one walked to */
     double route_x0, route_y0;       /* where the route began */
     int nav_state;                   /* HX_NAV_* */
+    int nav_t, nav_tw;               /* steps in the state; in the progress window */
+    double nav_d0;                   /* distance to the waypoint as the window began, m */
+    int nav_turn_sat;                /* steps with the turn at its limit */
+    int nav_tries, nav_period;       /* recoveries so far; the period to return to */
+    int nav_switch;                  /* a gait period the navigator asks for, or 0 */
+    double nav_turn_k;               /* turn authority: 1, halved after a stall */
 } hx_state;
 
 void hx_params_default(hx_params *par);

@@ -36,6 +36,8 @@ void hx_params_default(hx_params *par)
         .pose = 0,
         .nav = 0, .nav_lookahead = 0.3, .nav_arrive = 0.15, .nav_slow = 0.3, .nav_speed = 0.6,
         .nav_turn = 2.0, .nav_turn_max = 0.4, .nav_heading_full = 0x1.657184ae74487p-2,
+        .stall_window = 3.0, .stall_progress = 0.1, .stall_turn_s = 6.0, .stall_back = 0.1,
+        .stall_tries = 3,
     };
     *par = d;
 }
@@ -89,7 +91,9 @@ int hx_params_check(const hx_params *par)
         !gain(par->level_tau) || !gain(par->level_max) || !gain(par->level_rate) ||
         !gain(par->nav_lookahead) || !gain(par->nav_arrive) || !gain(par->nav_slow) ||
         !gain(par->nav_speed) || !gain(par->nav_turn) || !gain(par->nav_turn_max) ||
-        !gain(par->nav_heading_full))
+        !gain(par->nav_heading_full) || !gain(par->stall_window) ||
+        !gain(par->stall_progress) || !gain(par->stall_turn_s) || !gain(par->stall_back) ||
+        par->stall_tries < 0 || par->stall_tries > 1000)
         return HX_EINVAL;
     if (par->nav && (!par->pose || par->model != HX_MODEL_IK))
         return HX_EINVAL; /* the navigator steers by the pose estimate */
@@ -179,8 +183,13 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
     if (hx_cpg_step(st))
         flags |= HX_FLAG_CPG_RESTART;
     hx_post_step(st, st->x1);
-    if (par->nav) /* the command first: heading hold's target follows it */
+    if (par->nav) { /* the command first: heading hold's target follows it */
         flags |= hx_nav_step(st);
+        if (st->nav_switch) {
+            hx_set_period(st, st->nav_switch);
+            st->nav_switch = 0;
+        }
+    }
     flags |= hx_body_step(st, in);
     hx_cmd_step(st);
     for (leg = 0; leg < HX_LEGS; leg++) { /* swing while the leg signal rises */

@@ -10,17 +10,35 @@
  * it; the forward speed is nav_speed of the gait's (the paper's stride over the stance),
  * in full only while |e| <= nav_heading_full, down to 0 at 3 times that, and slower
  * within nav_slow of the waypoint (down to a quarter: it always arrives). A waypoint is
- * reached within nav_arrive; at the last one the command goes to 0: the robot stands. */
+ * reached within nav_arrive; at the last one the command goes to 0: the robot stands.
+ *
+ * A stall: over stall_window the distance to the waypoint shrank by less than
+ * stall_progress of what the commanded speed would cover, or the turn has been at its
+ * limit for stall_turn_s. Recovery (HX_FLAG_STALL that step): back off stall_back,
+ * backwards and aside (right, then left, by turns), at half the speed; two cycles of the
+ * wave gait (p = 8) walking on; then the gait again, with half the turn authority until
+ * the next waypoint. After stall_tries recoveries, the next stall gives up: the command
+ * goes to 0 and the robot stands (HX_NAV_GAVE_UP). */
 #include "hx_math.h"
 #include "hx_stages.h"
 
 static double clampd(double v, double lo, double hi) { return v < lo ? lo : v > hi ? hi : v; }
 
+static void nav_reset(hx_state *st)
+{
+    st->route_i = st->nav_t = st->nav_tw = st->nav_turn_sat = st->nav_tries = 0;
+    st->nav_switch = 0;
+    st->nav_period = st->p;
+    st->nav_d0 = 0.0;
+    st->nav_turn_k = 1.0;
+}
+
 void hx_nav_init(hx_state *st)
 {
-    st->route_n = st->route_i = 0;
+    st->route_n = 0;
     st->nav_state = HX_NAV_OFF;
     st->route_x0 = st->route_y0 = 0.0;
+    nav_reset(st);
 }
 
 int hx_set_route(hx_state *st, const double *xy, int n)
@@ -34,21 +52,36 @@ int hx_set_route(hx_state *st, const double *xy, int n)
     for (i = 0; i < 2 * n; i++)
         st->route[i] = xy[i];
     st->route_n = n;
-    st->route_i = 0;
     st->route_x0 = st->pose_fix_pending ? st->pose_fix[0] : st->pose[0]; /* where it stands */
     st->route_y0 = st->pose_fix_pending ? st->pose_fix[1] : st->pose[1];
+    nav_reset(st);
+    st->nav_d0 = hx_sqrt((xy[0] - st->route_x0) * (xy[0] - st->route_x0) +
+                         (xy[1] - st->route_y0) * (xy[1] - st->route_y0));
     st->nav_state = HX_NAV_GOING;
     return HX_OK;
 }
 
-static void command(hx_state *st, double vy, double wz)
+static void command(hx_state *st, double vx, double vy, double wz)
 {
     st->cmd_clamped = 0;
-    st->cmd[0] = 0.0;
+    st->cmd[0] = vx;
     st->cmd[1] = vy;
     st->cmd[2] = wz;
     st->cmd_on = 1;
     hx_cmd_goal(st);
+}
+
+/* steps in s seconds (at least 1; bounded, so that the cast is defined) */
+static int steps_of(const hx_state *st, double s)
+{
+    double n = hx_div(s, st->par.dt) + 0.5;
+    return n < 1.0 ? 1 : n > 1.0e8 ? 100000000 : (int)n;
+}
+
+/* the gait's forward speed: the paper's stride over the stance */
+static double gait_speed(const hx_state *st)
+{
+    return hx_div(st->par.stride, (double)hx_stance_steps(st) * st->par.dt);
 }
 
 /* the look-ahead point on the leg a -> b of the route, from the robot at (x, y) */
@@ -74,38 +107,107 @@ static void look_ahead(const hx_state *st, double x, double y, double t[2])
     t[1] = fy + s * dy;
 }
 
-unsigned hx_nav_step(hx_state *st)
+/* distance to the waypoint walked to */
+static double to_waypoint(const hx_state *st)
+{
+    double wx = st->route[2 * st->route_i] - st->pose[0];
+    double wy = st->route[2 * st->route_i + 1] - st->pose[1];
+    return hx_sqrt(wx * wx + wy * wy);
+}
+
+/* pure pursuit towards the waypoint at distance d; 1 if the turn is at its limit */
+static int pursue(hx_state *st, double d)
 {
     const hx_params *par = &st->par;
-    double x = st->pose[0], y = st->pose[1], sn, cs, t[2], wx, wy, bx, by, e, d, k, vmax;
-    if (st->nav_state != HX_NAV_GOING)
-        return 0u;
-    wx = st->route[2 * st->route_i] - x;
-    wy = st->route[2 * st->route_i + 1] - y;
-    d = hx_sqrt(wx * wx + wy * wy);
-    if (d <= par->nav_arrive) {
-        if (++st->route_i == st->route_n) {
-            st->nav_state = HX_NAV_ARRIVED;
-            command(st, 0.0, 0.0);
-        }
-        return HX_FLAG_WAYPOINT;
-    }
-    look_ahead(st, x, y, t);
+    double sn, cs, t[2], wx, wy, bx, by, e, k, lim, wz;
+    look_ahead(st, st->pose[0], st->pose[1], t);
     hx_sincos(st->pose[2], &sn, &cs);
-    wx = t[0] - x;
-    wy = t[1] - y;
+    wx = t[0] - st->pose[0];
+    wy = t[1] - st->pose[1];
     bx = cs * wx + sn * wy; /* into the body frame: x right, y forward */
     by = cs * wy - sn * wx;
     e = hx_atan2(-bx, by); /* + : the point is to the left, turn left */
-    k = par->nav_heading_full > 0.0
-            ? clampd(hx_div(3.0 * par->nav_heading_full - (e < 0.0 ? -e : e),
-                            2.0 * par->nav_heading_full), 0.0, 1.0)
-            : 1.0;
+    k = 1.0;
+    if (par->nav_heading_full > 0.0)
+        k = clampd(hx_div(3.0 * par->nav_heading_full - (e < 0.0 ? -e : e),
+                          2.0 * par->nav_heading_full), 0.0, 1.0);
     if (par->nav_slow > 0.0 && d < par->nav_slow)
         k *= clampd(hx_div(d, par->nav_slow), 0.25, 1.0);
-    vmax = hx_div(par->stride, (double)hx_stance_steps(st) * par->dt);
-    command(st, par->nav_speed * vmax * k,
-            clampd(par->nav_turn * st->yaw_lim * e, -par->nav_turn_max * st->yaw_lim,
-                   par->nav_turn_max * st->yaw_lim));
-    return 0u;
+    lim = st->nav_turn_k * par->nav_turn_max * st->yaw_lim;
+    wz = clampd(par->nav_turn * st->yaw_lim * e, -lim, lim);
+    command(st, 0.0, par->nav_speed * gait_speed(st) * k, wz);
+    return lim > 0.0 && (wz >= lim || wz <= -lim);
+}
+
+static void progress_window(hx_state *st, double d)
+{
+    st->nav_tw = 0;
+    st->nav_d0 = d;
+    st->nav_turn_sat = 0;
+}
+
+/* a stall: recover (back off, then the wave gait with half the turn), or give up */
+static unsigned stalled(hx_state *st)
+{
+    if (++st->nav_tries > st->par.stall_tries) {
+        st->nav_state = HX_NAV_GAVE_UP;
+        command(st, 0.0, 0.0, 0.0);
+    } else {
+        st->nav_state = HX_NAV_BACKING;
+        st->nav_t = 0;
+        st->nav_turn_k = 0.5;
+    }
+    return HX_FLAG_STALL;
+}
+
+unsigned hx_nav_step(hx_state *st)
+{
+    const hx_params *par = &st->par;
+    double d, v;
+    unsigned flags = 0u;
+    if (st->nav_state == HX_NAV_BACKING) { /* back and aside, right and left by turns */
+        v = 0.5 * par->nav_speed * gait_speed(st);
+        command(st, (st->nav_tries & 1) ? v : -v, -v, 0.0);
+        if (++st->nav_t >= steps_of(st, v > 0.0 ? hx_div(par->stall_back, v) : 0.0)) {
+            st->nav_state = HX_NAV_WAVE;
+            st->nav_t = 0;
+            st->nav_period = st->p;
+            st->nav_switch = 8; /* hx_step switches the gait */
+        }
+        return 0u;
+    }
+    if (st->nav_state != HX_NAV_GOING && st->nav_state != HX_NAV_WAVE)
+        return 0u;
+    d = to_waypoint(st);
+    if (d <= par->nav_arrive) {
+        st->nav_turn_k = 1.0; /* the next leg of the route with all of it */
+        if (++st->route_i == st->route_n) {
+            st->nav_state = HX_NAV_ARRIVED;
+            command(st, 0.0, 0.0, 0.0);
+            return HX_FLAG_WAYPOINT;
+        }
+        progress_window(st, to_waypoint(st));
+        return HX_FLAG_WAYPOINT;
+    }
+    if (pursue(st, d))
+        st->nav_turn_sat++;
+    else
+        st->nav_turn_sat = 0;
+    if (st->nav_state == HX_NAV_WAVE) { /* two cycles of p = 8, then the gait again */
+        if (++st->nav_t >= 2 * 8 * 17) {
+            st->nav_switch = st->nav_period;
+            st->nav_state = HX_NAV_GOING;
+            progress_window(st, d);
+        }
+        return 0u;
+    }
+    if (st->nav_turn_sat >= steps_of(st, par->stall_turn_s))
+        flags = stalled(st);
+    else if (++st->nav_tw >= steps_of(st, par->stall_window)) {
+        if (st->nav_d0 - d < par->stall_progress * par->nav_speed * gait_speed(st) *
+                                 par->stall_window)
+            flags = stalled(st);
+        progress_window(st, d);
+    }
+    return flags;
 }

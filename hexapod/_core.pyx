@@ -68,6 +68,11 @@ cdef extern from "hx.h":
         double nav_speed
         double nav_turn, nav_turn_max
         double nav_heading_full
+        double stall_window
+        double stall_progress
+        double stall_turn_s
+        double stall_back
+        int stall_tries
 
     ctypedef struct hx_inputs:
         double force[6]

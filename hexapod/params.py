@@ -39,11 +39,16 @@ BODY_GAINS = (
     "nav_turn",
     "nav_turn_max",
     "nav_heading_full",
+    "stall_window",
+    "stall_progress",
+    "stall_turn_s",
+    "stall_back",
 )
 
 FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, FLAG_CPG_RESTART, FLAG_CMD_SATURATED = 1, 2, 4, 8
-FLAG_IMU_REJECTED, FLAG_WAYPOINT = 16, 32
-NAV_OFF, NAV_GOING, NAV_ARRIVED = range(3)
+FLAG_IMU_REJECTED, FLAG_WAYPOINT, FLAG_STALL = 16, 32, 64
+# the navigator's states (docs/spec.md section 14)
+NAV_OFF, NAV_GOING, NAV_ARRIVED, NAV_BACKING, NAV_WAVE, NAV_GAVE_UP = range(6)
 FB_NONE, FB_S1, FB_S2, FB_S3, FB_S4 = range(5)
 
 GAITS = {"tripod": 4, "tetrapod": 5, "transition": 6, "wave-fast": 8, "wave-slow": 9}
@@ -190,6 +195,13 @@ class Params:
     nav_heading_full: float = _p(
         math.radians(20.0), "rad", "navigator: full speed within it, none beyond 3 times it"
     )
+    stall_window: float = _p(3.0, "s", "stall: progress to the waypoint judged over it")
+    stall_progress: float = _p(
+        0.1, "", "stall: less progress than this share of the commanded speed's"
+    )
+    stall_turn_s: float = _p(6.0, "s", "stall: or the navigator's turn at its limit this long")
+    stall_back: float = _p(0.1, "m", "stall recovery: back off this far, backwards and aside")
+    stall_tries: int = _p(3, "", "stall recoveries before the navigator gives up and stands")
 
     @classmethod
     def describe(cls):
@@ -269,6 +281,8 @@ class Params:
             raise ValueError("heading_hold steers: it needs model=Model.IK")
         if self.level and not self.lift > 0:
             raise ValueError("level counts in lifts: it needs lift > 0")
+        if not 0 <= self.stall_tries <= 1000:
+            raise ValueError("stall_tries must be in 0..1000")
         if self.nav and not (self.pose and self.model == MODEL_IK):
             raise ValueError("nav steers by the pose estimate: it needs pose and model=Model.IK")
         for name, allowed in (

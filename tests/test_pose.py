@@ -11,7 +11,18 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hexapod import Params, reference
-from hexapod.params import FLAG_WAYPOINT, NAV_ARRIVED, NAV_GOING, NAV_OFF, NLEGS, PMAX
+from hexapod.params import (
+    FLAG_STALL,
+    FLAG_WAYPOINT,
+    NAV_ARRIVED,
+    NAV_BACKING,
+    NAV_GAVE_UP,
+    NAV_GOING,
+    NAV_OFF,
+    NAV_WAVE,
+    NLEGS,
+    PMAX,
+)
 from hexapod.sim import Terrain
 from hexapod.walks import Walk
 from tests.builds import _core
@@ -263,3 +274,71 @@ def test_a_route_walked_in_the_simulation_with_an_outside_fix(walked):
     log, m = walked(w)
     assert m["route_reached"] and m["route_time_s"] is not None and not m["fell"]
     assert m["route_end_error_m"] < 0.2 and 1.0 < m["path_length_ratio"] < 1.5
+
+
+# --- stalls ---------------------------------------------------------------------------
+def held_in_place(ctl, steps, route):
+    """The navigator with an outside fix that says, every step, that the robot has not
+    moved (a robot against a wall, seen by motion capture); its StepOutputs."""
+    load = [LOAD] * 6
+    for _ in range(600):
+        ctl.step(load, 0, 0, math.nan)
+    ctl.set_pose_fix(0.0, 0.0, 0.0)
+    ctl.set_route(route)
+    out = []
+    for _ in range(steps):
+        ctl.set_pose_fix(0.0, 0.0, 0.0)
+        out.append(ctl.step(load, 0, 0, math.nan))
+    return out
+
+
+@pytest.mark.needs_c
+@pytest.mark.parametrize("route", [[(0.0, 2.0)], [(1.0, 0.0), (1.0, 1.0)]], ids=["ahead", "aside"])
+def test_stall_recovery_c_equals_reference(route):
+    a = held_in_place(_core.Controller(NAV, 5), 3000, route)
+    b = held_in_place(reference.Controller(NAV, 5), 3000, route)
+    assert a == b
+    assert {o.nav_state for o in a} >= {NAV_GOING, NAV_BACKING, NAV_WAVE}
+
+
+def test_a_stall_is_recovered_from_three_times_then_given_up(core):
+    """No progress for a window: flagged, backed off (backwards and aside), two cycles of
+    p = 8, the gait again; the fourth stall gives up and the robot stands."""
+    out = held_in_place(core.Controller(NAV, 5), 3000, [(0.0, 2.0)])
+    stalls = [k for k, o in enumerate(out) if o.flags & FLAG_STALL]
+    assert len(stalls) == NAV.stall_tries + 1
+    assert stalls[0] == round(NAV.stall_window / NAV.dt) - 1  # the first window's end
+    states = [o.nav_state for o in out]
+    for k in stalls[:-1]:
+        assert states[k] == NAV_BACKING and out[k + 1].command[1] <= out[k - 1].command[1]
+        wave = states.index(NAV_WAVE, k)
+        assert out[wave + 10].period == 8 and out[states.index(NAV_GOING, wave)].period == 5
+    assert states[stalls[-1] :] == [NAV_GAVE_UP] * (len(out) - stalls[-1])
+    assert out[-1].command == (0.0, 0.0, 0.0)
+
+
+def test_backing_off_goes_backwards_and_aside_by_turns(core):
+    out = held_in_place(core.Controller(NAV, 5), 3000, [(0.0, 2.0)])
+    backing = [o.command for o in out if o.nav_state == NAV_BACKING]
+    assert all(c[1] < 0 for c in backing[60:140])  # once the rate limit has turned it
+    sides = [np.sign(o.command[0]) for o in out if o.nav_state == NAV_BACKING]
+    assert 1.0 in sides and -1.0 in sides  # right on the first try, left on the second
+
+
+def test_a_robot_against_a_wall_gives_up_standing(walked):
+    """A wall across the path (docs/spec.md section 14), the pose fixed from the
+    simulation's truth every 0.5 s: the stall is seen, three recoveries are tried, the
+    robot gives up standing, upright, short of the wall."""
+    w = Walk(
+        period=5,
+        seconds=60,
+        terrain=Terrain("flat", wall_y=0.6),
+        route=((0.0, 1.5),),
+        pose_fix_s=0.5,
+    )
+    log, m = walked(w)
+    stalls = np.flatnonzero(log["flags"] & FLAG_STALL)
+    assert len(stalls) == NAV.stall_tries + 1 and log["nav_state"][-1] == NAV_GAVE_UP
+    assert {3, 4} <= set(log["nav_state"].tolist()) and 8 in log["period"]
+    assert not m["fell"] and not m["route_reached"] and log["body"][-1, 1] < 0.6
+    assert np.abs(log["command"][-50:]).max() == 0.0  # standing

@@ -1,6 +1,5 @@
 """`hexapod walk`: a simulated walk on ODE, with its report, plots and video."""
 
-import math
 import os
 
 from ._args import (
@@ -18,6 +17,7 @@ from ._args import (
     period_of,
     terrain_args,
 )
+from ._steering import walk_commands, walk_route
 
 
 def add_parser(sub):
@@ -182,56 +182,6 @@ def walk_from_args(args):
         )
     except ValueError as e:
         raise UsageError(str(e)) from None
-
-
-def walk_route(args):
-    """The walk's --route or --route-file, or None; UsageError for a malformed one."""
-    from ..walks import load_route, parse_route
-
-    if args.route is not None and args.route_file is not None:
-        raise UsageError("--route and --route-file exclude each other")
-    try:
-        if args.route is not None:
-            return parse_route(args.route)
-        return load_route(args.route_file) if args.route_file is not None else None
-    except OSError as e:
-        raise UsageError(f"--route-file {args.route_file}: {e.strerror}") from None
-    except ValueError as e:
-        raise UsageError(
-            f"--route {e}" if args.route is not None else f"--route-file {e}"
-        ) from None
-
-
-def walk_commands(args):
-    """(command, course) of the walk's --vx/--vy/--yaw-rate or --course, in the API's
-    units; (None, None) for the paper's controller."""
-    from ..walks import load_course
-
-    given = [v is not None for v in (args.vx, args.vy, args.yaw_rate)]
-    if not any(given) and args.course is None:
-        return None, None
-    if args.forward_model:
-        raise UsageError(
-            "--vx/--vy/--yaw-rate/--course need the inverse kinematics: the "
-            "forward model has no Cartesian trajectory"
-        )
-    if args.course is None:
-        return (args.vx or 0.0, args.vy or 0.0, math.radians(args.yaw_rate or 0.0)), None
-    if any(given):
-        raise UsageError("--course and --vx/--vy/--yaw-rate exclude each other")
-    try:
-        course = load_course(args.course)
-    except OSError as e:
-        raise UsageError(f"--course {args.course}: {e.strerror}") from None
-    except ValueError as e:
-        raise UsageError(f"--course {e}") from None
-    late = [r for r in course if r[0] >= args.seconds]
-    if late:
-        raise UsageError(
-            f"--course {args.course}: a row at t = {late[0][0]:g} s, "
-            f"after the walk's end (--seconds {args.seconds:g})"
-        )
-    return None, course
 
 
 def cmd_walk(args):

@@ -4,7 +4,8 @@ process runs it (a Dask worker: ODE is loaded there, nothing ctypes crosses a pr
 
 Keys: the walk's `period`, `seconds`, `terrain` (flat, rough, smooth), `seed` (the
 terrain's), `controller` (host, bus, firmware), `cell`, `max_height`, `start_patch` (the
-terrain's shape), a velocity command `vx`, `vy` (m/s), `yaw_rate_deg_s`; `body` (paper,
+terrain's shape), a velocity command `vx`, `vy` (m/s), `yaw_rate_deg_s`; a `route`
+("X:Y;X:Y", m: the navigator's, docs/spec.md section 14) and `pose_fix_s`; `body` (paper,
 heading, level, both: the body-level feedback's switches, ours); any `Params` field by
 name (`feedback`, `r_fast`...);
 any `SimConfig` field by name, its ODE seed as `sim_seed`; and `inject` (`none` or
@@ -40,8 +41,10 @@ WALK = {
     "controller": str,
     "inject": str,
     "body": str,
+    "route": str,
+    "pose_fix_s": float,
 }
-TERRAIN = {"cell": float, "max_height": float, "start_patch": float}
+TERRAIN = {"cell": float, "max_height": float, "start_patch": float, "wall_y": float}
 _TYPES = {"int": int, "float": float, "str": str, "bool": bool}
 PARAMS = {f.name: f.type for f in fields(Params)}
 SIM = {
@@ -98,6 +101,14 @@ def normalized_config(config):
         raise ValueError(f"controller={out['controller']!r}: one of {', '.join(CONTROLLERS)}")
     if out.get("inject", "none") not in INJECT:
         raise ValueError(f"inject={out['inject']!r}: one of {', '.join(INJECT)}")
+    if "route" in out:  # one spelling: the parsed numbers
+        from ..walks import parse_route
+
+        try:
+            points = parse_route(out["route"])
+        except ValueError as e:
+            raise ValueError(f"route={out['route']!r}: {e}") from None
+        out["route"] = ";".join(f"{x!r}:{y!r}" for x, y in points)
     if "body" in out:
         if out["body"] not in BODY:
             raise ValueError(f"body={out['body']!r}: one of {', '.join(BODY)}")
@@ -115,7 +126,7 @@ def config_key(config):
 def walk_from_config(config):
     """The Walk a config describes."""
     from ..sim.terrain import Terrain
-    from ..walks import MIN_MEASURED_S, Walk
+    from ..walks import MIN_MEASURED_S, Walk, parse_route
 
     c = normalized_config(config)
     if c["seconds"] < MIN_MEASURED_S:
@@ -140,6 +151,8 @@ def walk_from_config(config):
         config=sim,
         command=command,
         controller=c.get("controller", "host"),
+        route=parse_route(c["route"]) if "route" in c else None,
+        pose_fix_s=c.get("pose_fix_s"),
     )
 
 

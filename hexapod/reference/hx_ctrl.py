@@ -97,6 +97,7 @@ def hx_params_check(par):
             and par.latch_reset in (0, 1) and par.feedback in (0, 1)
             and par.heading_hold in (0, 1) and par.level in (0, 1) and par.pose in (0, 1)
             and par.nav in (0, 1) and not (par.nav and (not par.pose or par.model != MODEL_IK))
+            and 0 <= par.stall_tries <= 1000
             and par.model in (MODEL_IK, MODEL_FORWARD)
             and par.swing_profile in (SWING_TENT, SWING_SEMICIRCLE))
 
@@ -163,6 +164,9 @@ def hx_step(st, force, roll=0.0, pitch=0.0, yaw=0.0):
     hx_post_step(st, st.x1)
     if par.nav:  # the command first: heading hold's target follows it
         flags |= hx_nav_step(st)
+        if st.nav_switch:
+            hx_set_period(st, st.nav_switch)
+            st.nav_switch = 0
     flags |= hx_body_step(st, roll, pitch, yaw)
     hx_cmd_step(st)
     sig = [hx_post_signal(st, leg) for leg in range(NLEGS)]

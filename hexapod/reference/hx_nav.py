@@ -1,8 +1,19 @@
-"""Navigator, a route of waypoints -> the body velocity command (ours; docs/spec.md section
-14): mirror of csrc/hx_nav.c."""
+"""Navigator, a route of waypoints -> the body velocity command, with stall recovery (ours;
+docs/spec.md section 14): mirror of csrc/hx_nav.c."""
 import math
 
-from ..params import FLAG_WAYPOINT, MAX_POSITION, NAV_ARRIVED, NAV_GOING, NAV_OFF, ROUTE_MAX
+from ..params import (
+    FLAG_STALL,
+    FLAG_WAYPOINT,
+    MAX_POSITION,
+    NAV_ARRIVED,
+    NAV_BACKING,
+    NAV_GAVE_UP,
+    NAV_GOING,
+    NAV_OFF,
+    NAV_WAVE,
+    ROUTE_MAX,
+)
 from .hx_cmd import hx_cmd_goal, hx_stance_steps
 from .hx_math import hx_atan2, hx_sincos
 
@@ -11,11 +22,20 @@ def _clamp(v, lo, hi):
     return lo if v < lo else hi if v > hi else v
 
 
+def _nav_reset(st):
+    st.route_i = st.nav_t = st.nav_tw = st.nav_turn_sat = st.nav_tries = 0
+    st.nav_switch = 0
+    st.nav_period = st.p
+    st.nav_d0 = 0.0
+    st.nav_turn_k = 1.0
+
+
 def hx_nav_init(st):
     st.route = []
-    st.route_n = st.route_i = 0
+    st.route_n = 0
     st.nav_state = NAV_OFF
     st.route_x0 = st.route_y0 = 0.0
+    _nav_reset(st)
 
 
 def hx_set_route(st, xy):
@@ -26,17 +46,29 @@ def hx_set_route(st, xy):
     if not all(-MAX_POSITION <= v <= MAX_POSITION for v in xy):
         return False
     st.route = list(xy)
-    st.route_n, st.route_i = n, 0
+    st.route_n = n
     st.route_x0, st.route_y0 = (st.pose_fix if st.pose_fix_pending else st.pose)[:2]
+    _nav_reset(st)
+    dx, dy = xy[0] - st.route_x0, xy[1] - st.route_y0
+    st.nav_d0 = math.sqrt(dx * dx + dy * dy)
     st.nav_state = NAV_GOING
     return True
 
 
-def _command(st, vy, wz):
+def _command(st, vx, vy, wz):
     st.cmd_clamped = False
-    st.cmd = [0.0, vy, wz]
+    st.cmd = [vx, vy, wz]
     st.cmd_on = True
     hx_cmd_goal(st)
+
+
+def _steps_of(st, s):
+    n = s / st.par.dt + 0.5
+    return 1 if n < 1.0 else 100000000 if n > 1.0e8 else int(n)
+
+
+def _gait_speed(st):
+    return st.par.stride / (float(hx_stance_steps(st)) * st.par.dt)
 
 
 def _look_ahead(st, x, y):
@@ -56,33 +88,93 @@ def _look_ahead(st, x, y):
     return fx + s * dx, fy + s * dy
 
 
-def hx_nav_step(st):
+def _to_waypoint(st):
+    wx = st.route[2 * st.route_i] - st.pose[0]
+    wy = st.route[2 * st.route_i + 1] - st.pose[1]
+    return math.sqrt(wx * wx + wy * wy)
+
+
+def _pursue(st, d):
     par = st.par
-    if st.nav_state != NAV_GOING:
-        return 0
-    x, y = st.pose[0], st.pose[1]
-    wx = st.route[2 * st.route_i] - x
-    wy = st.route[2 * st.route_i + 1] - y
-    d = math.sqrt(wx * wx + wy * wy)
-    if d <= par.nav_arrive:
-        st.route_i += 1
-        if st.route_i == st.route_n:
-            st.nav_state = NAV_ARRIVED
-            _command(st, 0.0, 0.0)
-        return FLAG_WAYPOINT
-    tx, ty = _look_ahead(st, x, y)
+    tx, ty = _look_ahead(st, st.pose[0], st.pose[1])
     sn, cs = hx_sincos(st.pose[2])
-    wx, wy = tx - x, ty - y
+    wx, wy = tx - st.pose[0], ty - st.pose[1]
     bx = cs * wx + sn * wy
     by = cs * wy - sn * wx
     e = hx_atan2(-bx, by)
-    full = par.nav_heading_full
     k = 1.0
+    full = par.nav_heading_full
     if full > 0.0:
         k = _clamp((3.0 * full - (-e if e < 0.0 else e)) / (2.0 * full), 0.0, 1.0)
     if par.nav_slow > 0.0 and d < par.nav_slow:
         k *= _clamp(d / par.nav_slow, 0.25, 1.0)
-    vmax = par.stride / (float(hx_stance_steps(st)) * par.dt)
-    lim = par.nav_turn_max * st.yaw_lim
-    _command(st, par.nav_speed * vmax * k, _clamp(par.nav_turn * st.yaw_lim * e, -lim, lim))
-    return 0
+    lim = st.nav_turn_k * par.nav_turn_max * st.yaw_lim
+    wz = _clamp(par.nav_turn * st.yaw_lim * e, -lim, lim)
+    _command(st, 0.0, par.nav_speed * _gait_speed(st) * k, wz)
+    return lim > 0.0 and (wz >= lim or wz <= -lim)
+
+
+def _progress_window(st, d):
+    st.nav_tw = 0
+    st.nav_d0 = d
+    st.nav_turn_sat = 0
+
+
+def _stalled(st):
+    st.nav_tries += 1
+    if st.nav_tries > st.par.stall_tries:
+        st.nav_state = NAV_GAVE_UP
+        _command(st, 0.0, 0.0, 0.0)
+    else:
+        st.nav_state = NAV_BACKING
+        st.nav_t = 0
+        st.nav_turn_k = 0.5
+    return FLAG_STALL
+
+
+def hx_nav_step(st):
+    par = st.par
+    if st.nav_state == NAV_BACKING:
+        v = 0.5 * par.nav_speed * _gait_speed(st)
+        _command(st, v if st.nav_tries & 1 else -v, -v, 0.0)
+        st.nav_t += 1
+        if st.nav_t >= _steps_of(st, par.stall_back / v if v > 0.0 else 0.0):
+            st.nav_state = NAV_WAVE
+            st.nav_t = 0
+            st.nav_period = st.p
+            st.nav_switch = 8  # hx_step switches the gait
+        return 0
+    if st.nav_state not in (NAV_GOING, NAV_WAVE):
+        return 0
+    d = _to_waypoint(st)
+    if d <= par.nav_arrive:
+        st.nav_turn_k = 1.0
+        st.route_i += 1
+        if st.route_i == st.route_n:
+            st.nav_state = NAV_ARRIVED
+            _command(st, 0.0, 0.0, 0.0)
+            return FLAG_WAYPOINT
+        _progress_window(st, _to_waypoint(st))
+        return FLAG_WAYPOINT
+    if _pursue(st, d):
+        st.nav_turn_sat += 1
+    else:
+        st.nav_turn_sat = 0
+    if st.nav_state == NAV_WAVE:
+        st.nav_t += 1
+        if st.nav_t >= 2 * 8 * 17:
+            st.nav_switch = st.nav_period
+            st.nav_state = NAV_GOING
+            _progress_window(st, d)
+        return 0
+    flags = 0
+    if st.nav_turn_sat >= _steps_of(st, par.stall_turn_s):
+        flags = _stalled(st)
+    else:
+        st.nav_tw += 1
+        if st.nav_tw >= _steps_of(st, par.stall_window):
+            want = par.stall_progress * par.nav_speed * _gait_speed(st) * par.stall_window
+            if st.nav_d0 - d < want:
+                flags = _stalled(st)
+            _progress_window(st, d)
+    return flags

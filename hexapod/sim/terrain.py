@@ -9,6 +9,7 @@ from functools import lru_cache
 import numpy as np
 
 KINDS = ("flat", "rough", "smooth")
+WALL = (0.05, 0.25)  # m: the wall's thickness and height
 
 
 @dataclass(frozen=True)
@@ -23,12 +24,17 @@ class Terrain:
     x_range: tuple = (-1.0, 1.0)
     y_range: tuple = (-0.6, 6.0)
     start_patch: float = 0.35  # m, radius of the flat patch around the start
+    # a wall across the whole width at this y (m), WALL high: a robot that cannot pass
+    # (ours: the navigator's stall test, docs/spec.md section 14); None: no wall
+    wall_y: float | None = None
 
     def __post_init__(self):
         if self.kind not in KINDS:
             raise ValueError(f"terrain must be one of {', '.join(KINDS)}, got {self.kind!r}")
         if not (self.cell > 0 and self.max_height >= 0):
             raise ValueError("terrain cell must be > 0 and max_height >= 0")
+        if self.wall_y is not None and not self.start_patch < self.wall_y <= self.y_range[1]:
+            raise ValueError(f"wall_y must lie beyond the start patch, within {self.y_range}")
 
     def cells(self):
         """(x centre, y centre, height) of every raised block; empty unless rough."""

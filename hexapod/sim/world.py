@@ -21,7 +21,7 @@ from ..reference import ik
 from ..robot import Robot, Sensors
 from . import ode
 from .robot import RobotModel, leg_points
-from .terrain import Terrain
+from .terrain import WALL, Terrain
 
 MAX_CONTACTS = 4
 MESH_FLOOR = 0.05  # m: the plane's depth below a smooth terrain's mesh (beyond its edges)
@@ -135,6 +135,10 @@ class SimRobot(Robot):
         for x, y, hgt in self.terrain.cells():
             g = L.dCreateBox(self.terrain_space, self.terrain.cell, self.terrain.cell, hgt)
             L.dGeomSetPosition(g, x, y, hgt / 2)
+        if self.terrain.wall_y is not None:
+            (x0, x1), (thick, high) = self.terrain.x_range, WALL
+            g = L.dCreateBox(self.terrain_space, x1 - x0, thick, high)
+            L.dGeomSetPosition(g, (x0 + x1) / 2, self.terrain.wall_y, high / 2)
         self._mesh: tuple | None = None
         if self.terrain.kind == "smooth":  # a triangle mesh, not ODE's heightfield:
             self._add_mesh()  # docs/simulation.md, "Terrains"

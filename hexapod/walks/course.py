@@ -61,12 +61,13 @@ def load_course(path: str):
 
 
 def parse_route(text: str):
-    """A route from "X,Y;X,Y;..." (metres, world frame): ((x, y), ...); ValueError naming
-    the bad waypoint."""
+    """A route from "X,Y;X,Y;..." (metres, world frame; "X:Y" too, as a sweep's grid
+    spells it, its commas separating values): ((x, y), ...); ValueError naming the bad
+    waypoint."""
     points = []
     for k, item in enumerate(text.split(";"), 1):
         try:
-            x, y = (float(v) for v in item.split(","))
+            x, y = (float(v) for v in item.replace(":", ",").split(","))
         except ValueError:
             raise ValueError(f"waypoint {k} {item.strip()!r}: want X,Y in metres") from None
         points.append((x, y))
