@@ -909,11 +909,11 @@ MUTATIONS = [
         "heading error with its sign flipped",
         both(
             BODY_C,
-            "wrap(st->hh_target - wrap(yaw))",
-            "wrap(wrap(yaw) - st->hh_target)",
+            "hx_wrap(st->hh_target - hx_wrap(yaw))",
+            "hx_wrap(hx_wrap(yaw) - st->hh_target)",
             BODY_PY,
-            "_wrap(st.hh_target - _wrap(yaw))",
-            "_wrap(_wrap(yaw) - st.hh_target)",
+            "wrap(st.hh_target - wrap(yaw))",
+            "wrap(wrap(yaw) - st.hh_target)",
         ),
         BODY_TESTS,
     ),
@@ -1021,12 +1021,55 @@ MUTATIONS = [
         "IMU readings beyond 2 pi accepted (C only)",
         [
             (
-                BODY_C,
-                "return hx_isfinite(a) && a >= -TWO_PI && a <= TWO_PI;",
+                "csrc/hx_math.c",
+                "return hx_isfinite(a) && a >= -2.0 * HX_PI && a <= 2.0 * HX_PI;",
                 "return hx_isfinite(a);",
             )
         ],
         BODY_TESTS,
+    ),
+    # --- pose estimate, navigator, stalls (docs/spec.md section 14) -------------------
+    M(
+        "pose-rotation-sign-both",
+        "both",
+        "the odometry's rotation with its sign flipped",
+        both(
+            "csrc/hx_pose.c",
+            "num += qy * dx - qx * dy;",
+            "num += qx * dy - qy * dx;",
+            "hexapod/reference/hx_pose.py",
+            "num += qy * dx - qx * dy",
+            "num += qx * dy - qy * dx",
+        ),
+        ["tests/test_pose.py"],
+    ),
+    M(
+        "nav-turn-sign-both",
+        "both",
+        "the navigator turns away from its look-ahead point",
+        both(
+            "csrc/hx_nav.c",
+            "e = hx_atan2(-bx, by);",
+            "e = hx_atan2(bx, by);",
+            "hexapod/reference/hx_nav.py",
+            "e = hx_atan2(-bx, by)",
+            "e = hx_atan2(bx, by)",
+        ),
+        ["tests/test_pose.py"],
+    ),
+    M(
+        "stall-never-gives-up-both",
+        "both",
+        "the navigator recovers from stalls for ever",
+        both(
+            "csrc/hx_nav.c",
+            "if (++st->nav_tries > st->par.stall_tries) {",
+            "if (++st->nav_tries > 1000000) {",
+            "hexapod/reference/hx_nav.py",
+            "if st.nav_tries > st.par.stall_tries:",
+            "if st.nav_tries > 1000000:",
+        ),
+        ["tests/test_pose.py"],
     ),
     M(
         "fw-imu-order-c",
