@@ -105,7 +105,7 @@ def normalized_config(config):
         from ..walks import parse_route
 
         try:
-            points = parse_route(out["route"])
+            points = parse_route(str(out["route"]))
         except ValueError as e:
             raise ValueError(f"route={out['route']!r}: {e}") from None
         out["route"] = ";".join(f"{x!r}:{y!r}" for x, y in points)
