@@ -16,7 +16,7 @@ def add_parser(sub):
         cmd_emulate,
     )
     protocol_arg(em, "Dynamixel protocol: 1 (RX-28 servos) or 2 (XM430)")
-    baud_arg(em, "the wire's bit rate (for --pace)")
+    baud_arg(em, "the wire's bit rate (for --pace and --half-duplex)")
     em.add_argument(
         "--pace", action="store_true", help="deliver each reply when a real wire would have"
     )
