@@ -43,7 +43,7 @@ void hx_nav_init(hx_state *st)
 
 int hx_set_route(hx_state *st, const double *xy, int n)
 {
-    int i;
+    int i, wave = st->nav_state == HX_NAV_WAVE; /* a recovery's gait: back to the walk's */
     if (n < 1 || n > HX_ROUTE_MAX || !st->par.nav)
         return HX_EINVAL;
     for (i = 0; i < 2 * n; i++)
@@ -54,7 +54,14 @@ int hx_set_route(hx_state *st, const double *xy, int n)
     st->route_n = n;
     st->route_x0 = st->pose_fix_pending ? st->pose_fix[0] : st->pose[0]; /* where it stands */
     st->route_y0 = st->pose_fix_pending ? st->pose_fix[1] : st->pose[1];
+    if (wave)
+        st->nav_switch = st->nav_period;
+    i = st->nav_switch;
     nav_reset(st);
+    if (i) { /* the walk's gait from the next step on */
+        st->nav_switch = i;
+        st->nav_period = i;
+    }
     st->nav_d0 = hx_sqrt((xy[0] - st->route_x0) * (xy[0] - st->route_x0) +
                          (xy[1] - st->route_y0) * (xy[1] - st->route_y0));
     st->nav_state = HX_NAV_GOING;

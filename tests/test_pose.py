@@ -342,3 +342,12 @@ def test_a_robot_against_a_wall_gives_up_standing(walked):
     assert {3, 4} <= set(log["nav_state"].tolist()) and 8 in log["period"]
     assert not m["fell"] and not m["route_reached"] and log["body"][-1, 1] < 0.6
     assert np.abs(log["command"][-50:]).max() == 0.0  # standing
+
+
+def test_a_new_route_during_a_recovery_restores_the_walks_gait(core):
+    ctl = core.Controller(NAV, 5)
+    out = held_in_place(ctl, 400, [(0.0, 2.0)])
+    assert out[-1].nav_state == NAV_WAVE and out[-1].period == 8
+    ctl.set_route([(1.0, 1.0)])
+    ctl.step([LOAD] * 6)
+    assert ctl.step([LOAD] * 6).period == 5 and ctl.period == 5

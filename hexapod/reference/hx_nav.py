@@ -48,7 +48,10 @@ def hx_set_route(st, xy):
     st.route = list(xy)
     st.route_n = n
     st.route_x0, st.route_y0 = (st.pose_fix if st.pose_fix_pending else st.pose)[:2]
+    back = st.nav_period if st.nav_state == NAV_WAVE else 0  # a recovery's gait: undone
     _nav_reset(st)
+    if back:
+        st.nav_switch = st.nav_period = back
     dx, dy = xy[0] - st.route_x0, xy[1] - st.route_y0
     st.nav_d0 = math.sqrt(dx * dx + dy * dy)
     st.nav_state = NAV_GOING
