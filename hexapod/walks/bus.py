@@ -10,8 +10,11 @@ from ..bus.sim_servos import SimServos
 from ..loop import control_loop
 
 # the master's wait for each reply: in lockstep a reply comes at once or never, so this is
-# only what a missing device costs, with room for a loaded machine's scheduling
-REPLY_TIMEOUT_S = 0.05
+# only what a missing device costs, with room for a loaded machine's scheduling: the
+# first reply of a cycle waits for the emulator's physics step, which a loaded machine
+# stretched past 50 ms once (CI's pure-Python run: a timeout and a retry moved the bus's
+# counts, not the walk)
+REPLY_TIMEOUT_S = 0.2
 
 
 def run_on_bus(
