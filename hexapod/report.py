@@ -91,7 +91,8 @@ def metrics_table(m, commanded=True):
                 + (", all" if m["route_reached"] else ", NOT all")
                 + (f"; the navigator arrived at {when:.1f} s" if when is not None else "")
                 + f"; walked {m['path_length_ratio']:.2f} x the planned length, ending "
-                f"{m['route_end_error_m']:.2f} m from the last waypoint",
+                f"{m['route_end_error_m']:.2f} m from the last waypoint; "
+                f"{m['stall_events']} stalls" + (", gave up" if m["gave_up"] else ""),
             )
         )
     if "pose_error_m_per_m" in m:

@@ -341,6 +341,7 @@ def test_a_robot_against_a_wall_gives_up_standing(walked):
     assert len(stalls) == NAV.stall_tries + 1 and log["nav_state"][-1] == NAV_GAVE_UP
     assert {3, 4} <= set(log["nav_state"].tolist()) and 8 in log["period"]
     assert not m["fell"] and not m["route_reached"] and log["body"][-1, 1] < 0.6
+    assert m["stall_events"] == NAV.stall_tries + 1 and m["gave_up"]
     assert np.abs(log["command"][-50:]).max() == 0.0  # standing
 
 

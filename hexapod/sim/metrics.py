@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from ..params import FLAG_CMD_SATURATED, NAV_ARRIVED
+from ..params import FLAG_CMD_SATURATED, FLAG_STALL, NAV_ARRIVED, NAV_GAVE_UP
 
 
 def measured_stance(log, params):
@@ -60,7 +60,8 @@ def route_metrics(log, route, arrive):
     """A route walked, by the simulation's truth: the waypoints reached in order (the
     body centre within `arrive` of each, after the one before), whether all were, when the
     navigator said it had arrived, the true path's length over the planned one (from the
-    start through the waypoints), and the end's distance from the last waypoint."""
+    start through the waypoints), the end's distance from the last waypoint, and the
+    navigator's stalls and whether it gave up."""
     body = log["body"][:, :2] - log["body"][0, :2]
     reached = 0
     for k in range(len(body)):
@@ -76,6 +77,8 @@ def route_metrics(log, route, arrive):
         "route_time_s": float(log["t"][arrived[0]]) if len(arrived) else None,
         "path_length_ratio": walked / plan_len if plan_len > 0 else None,
         "route_end_error_m": float(np.hypot(*(body[-1] - route[-1]))),
+        "stall_events": int(np.count_nonzero(log["flags"] & FLAG_STALL)),
+        "gave_up": bool((log["nav_state"] == NAV_GAVE_UP).any()),
     }
 
 
