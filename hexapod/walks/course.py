@@ -32,30 +32,48 @@ def check_course(rows):
     return tuple(out)
 
 
-def load_course(path: str):
-    """A course from a CSV file: rows `t, vx, vy, yaw_rate` in s, m/s, m/s and deg/s (as
-    on the command line); a header row and lines starting with # are skipped. Returns the
-    rows in the API's units (yaw rate in rad/s); ValueError naming the bad line."""
+def _number_rows(path, names, what):
+    """The rows of a CSV file of numbers, `names` per row (a header row starting with the
+    first name and lines starting with # skipped), as float tuples; ValueError naming the
+    bad line."""
     rows = []
     n = 0
     with open(path, newline="") as f:
         try:
             for n, row in enumerate(csv.reader(f), 1):
-                if not row or row[0].lstrip().startswith("#") or (n == 1 and row[0].strip() == "t"):
+                if (
+                    not row
+                    or row[0].lstrip().startswith("#")
+                    or (n == 1 and row[0].strip() == names[0])
+                ):
                     continue
-                try:
-                    t, vx, vy, yaw = (float(v) for v in row)
-                except ValueError:
+                values = tuple(_float_or_none(v) for v in row)
+                if len(values) != len(names) or None in values:
                     got = ",".join(row)
                     got = got if len(got) <= 60 else got[:57] + "..."
                     raise ValueError(
-                        f"{path} line {n}: want t, vx, vy, yaw_rate (numbers), got {got!r}"
-                    ) from None
-                rows.append((t, vx, vy, math.radians(yaw)))
+                        f"{path} line {n}: want {', '.join(names)} (numbers), got {got!r}"
+                    )
+                rows.append(values)
         except (csv.Error, UnicodeDecodeError) as e:  # a field over csv's limit, binary
-            raise ValueError(f"{path} line {n + 1}: not a CSV course ({e})") from None
+            raise ValueError(f"{path} line {n + 1}: not a CSV {what} ({e})") from None
+    return rows
+
+
+def _float_or_none(text):
     try:
-        return check_course(rows)
+        return float(text)
+    except ValueError:
+        return None
+
+
+def load_course(path: str):
+    """A course from a CSV file: rows `t, vx, vy, yaw_rate` in s, m/s, m/s and deg/s (as
+    on the command line); a header row and lines starting with # are skipped. Returns the
+    rows in the API's units (yaw rate in rad/s); ValueError naming the bad line."""
+    rows = _number_rows(path, ("t", "vx", "vy", "yaw_rate"), "course")
+    try:
+        return check_course([(t, vx, vy, math.radians(yaw)) for t, vx, vy, yaw in rows])
     except ValueError as e:
         raise ValueError(f"{path}: {e}") from None
 
@@ -77,21 +95,7 @@ def parse_route(text: str):
 def load_route(path: str):
     """A route from a CSV file of `x, y` rows (m; a header row and lines starting with #
     are skipped); ValueError naming the bad line."""
-    points = []
-    n = 0
-    with open(path, newline="") as f:
-        try:
-            for n, row in enumerate(csv.reader(f), 1):
-                if not row or row[0].lstrip().startswith("#") or (n == 1 and row[0].strip() == "x"):
-                    continue
-                try:
-                    x, y = (float(v) for v in row)
-                except ValueError:
-                    got = ",".join(row)[:60]
-                    raise ValueError(f"{path} line {n}: want x, y (numbers), got {got!r}") from None
-                points.append((x, y))
-        except (csv.Error, UnicodeDecodeError) as e:
-            raise ValueError(f"{path} line {n + 1}: not a CSV route ({e})") from None
+    points = _number_rows(path, ("x", "y"), "route")
     if not points:
         raise ValueError(f"{path}: no waypoints")
     return tuple(points)
