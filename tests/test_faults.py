@@ -124,9 +124,14 @@ def test_bench_survives_an_unplugged_adapter(proto, tmp_path):
 
 
 @SERIAL
-def test_bench_port_gone_for_good(proto):
-    with EmulatorProcess(proto) as em:
-        p = start_bench(em.path, proto)
+def test_bench_port_gone_for_good(proto, tmp_path):
+    """The adapter out for good: its link goes with it (udev), then the port dies. (By
+    the bare /dev/pts path, another test's emulator could get the same number and
+    answer for it.)"""
+    link = tmp_path / "ttyHEX"
+    with EmulatorProcess(proto, link=link) as em:
+        p = start_bench(str(link), proto)
+        link.unlink()
         em.proc.kill()
         code, err = finish(p)
     assert code == 1

@@ -218,8 +218,10 @@ def engine_of(args):
         raise UsageError(f"--scheduler {args.scheduler}: {e}") from None
     try:
         yield engine
-    finally:
-        engine.close()
+    except BaseException:
+        engine.close(abandon=True)  # the runs in flight are not wanted: no waiting for them
+        raise
+    engine.close()
 
 
 def protocol_arg(sp, help="Dynamixel protocol 1 or 2"):

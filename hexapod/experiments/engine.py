@@ -6,18 +6,24 @@ a worker that died (an ODE abort ends its process: it cannot be caught), and rep
 task it was running, which is what a sweep of hundreds of walks needs."""
 
 import logging
+import multiprocessing
 import os
+import signal
 import tempfile
 import threading
+import time
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from tqdm import tqdm
 
+from ..bus.signals import SIGNALS, Stopped
 from .config import config_key, normalized_config, run_config
 
 RETRIES = 2  # for a run lost with a worker that another run killed
 CONNECT_S = 10.0  # the whole connection to a scheduler: TCP, then Dask's handshake
+POLL_S = 0.05  # how often the waits look for a finished run (and a signal)
 
 
 class EngineError(RuntimeError):
@@ -68,55 +74,74 @@ class Engine:
         self._messages = tempfile.TemporaryDirectory(prefix="hexapod-ode-")
 
     def __enter__(self):
-        import dask
-        from distributed import Client, LocalCluster
-
         try:
             if self.scheduler:
                 self.client = connect(self.scheduler)
             else:
-                # a worker killed by ODE leaves its semaphores to multiprocessing's
-                # tracker, which would warn about them at exit: expected, not news
-                os.environ.setdefault("PYTHONWARNINGS", "ignore:resource_tracker:UserWarning")
-                # one task at a time per worker (saturation 1), so that a worker's death
-                # takes only the run that killed it; and that run fails at once: a walk
-                # that aborted ODE would abort it again on every retry
-                with dask.config.set(
-                    {
-                        "distributed.scheduler.allowed-failures": 0,
-                        "distributed.scheduler.worker-saturation": 1.0,
-                    }
-                ):
-                    self.cluster = LocalCluster(
-                        n_workers=self.workers or os.cpu_count() or 1,
-                        threads_per_worker=1,
-                        processes=True,
-                        dashboard_address=None,
-                        # the scheduler serves HTTP (health, metrics) even without the
-                        # dashboard, on 8787 by default: a free local port instead, so
-                        # that a busy 8787 is not warned about
-                        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
-                        silence_logs=logging.CRITICAL,
-                    )
-                self.client = Client(self.cluster)
-        except SchedulerUnreachable:
-            self.close()
-            raise
+                with _signals_at_safe_points():
+                    self._start_local()
         except (OSError, TimeoutError) as e:
             self.close()
             where = self.scheduler or "a local cluster"
             raise EngineError(f"cannot use {where}: {e}") from None
+        except BaseException:
+            self.close(abandon=True)
+            raise
         return self
 
-    def __exit__(self, *exc):
-        self.close()
+    def _start_local(self):
+        import dask
+        from distributed import Client, LocalCluster
 
-    def close(self):
-        for c in (self.client, self.cluster):
-            if c is not None:
-                c.close()
-        self.client = self.cluster = None
-        self._messages.cleanup()
+        # a worker killed by ODE leaves its semaphores to multiprocessing's tracker, which
+        # would warn about them at exit: expected, not news
+        os.environ.setdefault("PYTHONWARNINGS", "ignore:resource_tracker:UserWarning")
+        # quiet through the close too (silence_logs below gives the old level back first):
+        # a close after a signal kills busy workers, which the scheduler would log
+        logging.getLogger("distributed").setLevel(logging.CRITICAL)
+        # one task at a time per worker (saturation 1), so that a worker's death takes only
+        # the run that killed it; and that run fails at once: a walk that aborted ODE would
+        # abort it again on every retry
+        with dask.config.set(
+            {
+                "distributed.scheduler.allowed-failures": 0,
+                "distributed.scheduler.worker-saturation": 1.0,
+            }
+        ):
+            self.cluster = LocalCluster(
+                n_workers=self.workers or os.cpu_count() or 1,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                # the scheduler serves HTTP (health, metrics) even without the dashboard,
+                # on 8787 by default: a free local port instead, so that a busy 8787 is
+                # not warned about
+                scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+                silence_logs=logging.CRITICAL,
+            )
+        self.client = Client(self.cluster)
+
+    def __exit__(self, exc_type, *exc):
+        self.close(abandon=exc_type is not None)
+
+    def close(self, abandon=False):
+        """Close the client and the local cluster. abandon: the runs in flight are not
+        wanted (an error or a signal ends the command), so the local workers are killed
+        first: a worker busy in a walk would hold the cluster's close up by its timeouts
+        (seconds; on a loaded machine far more). A QEMU under a worker dies with it
+        (PR_SET_PDEATHSIG, hexapod.firmware.qemu)."""
+        with _signals_at_safe_points(raise_after=not abandon):
+            if abandon and self.cluster is not None:
+                for nanny in list(self.cluster.workers.values()):
+                    nanny.close_gracefully()  # else a nanny restarts its dead worker
+                    _kill(nanny.pid)
+            for c in (self.client, self.cluster):
+                if c is not None:
+                    c.close()
+            self.client = self.cluster = None
+            for p in multiprocessing.active_children():  # none should be left: be sure
+                _kill(p.pid)
+            self._messages.cleanup()
 
     @property
     def nworkers(self):
@@ -124,7 +149,12 @@ class Engine:
 
     def call(self, fn, *args):
         """fn(*args) on a worker (a walk whose log is wanted: an abort costs the worker)."""
-        return self.client.submit(fn, *args, pure=False).result()
+        fut = self.client.submit(fn, *args, pure=False)
+        with _signals_at_safe_points() as check:
+            while not fut.done():
+                check()
+                time.sleep(POLL_S)
+            return fut.result()
 
     def run(self, configs, label="runs", on_done=None):
         """Run every config; [(config, metrics or None, error or None)] in their order.
@@ -150,10 +180,13 @@ class Engine:
             futures[fut] = (i, log, attempt)
             return fut
 
-        pending = as_completed([submit(i) for i in range(len(configs))])
         failed = 0
-        with tqdm(total=len(configs), desc=label, unit="run", leave=False, disable=None) as bar:
-            for fut in pending:
+        with (
+            _signals_at_safe_points() as check,
+            tqdm(total=len(configs), desc=label, unit="run", leave=False, disable=None) as bar,
+        ):
+            pending = as_completed([submit(i) for i in range(len(configs))])
+            for fut in _finished(pending, check):
                 i, log, attempt = futures.pop(fut)
                 metrics = error = None
                 try:
@@ -170,6 +203,50 @@ class Engine:
                     on_done(*out[i])
                 bar.update()
         return out
+
+
+@contextmanager
+def _signals_at_safe_points(raise_after=True):
+    """SIGINT, SIGTERM and SIGHUP are noted while Dask's client runs and raised only where
+    we `check()` (and, with raise_after, at the end): an exception raised at a random
+    point inside the client can leave it unable to close (seen once in CI: a SIGHUP mid-
+    experiment, and the command still running a minute later). Only the main thread takes
+    signals; elsewhere this does nothing."""
+    got: list[int] = []
+
+    def check():
+        if got:
+            raise KeyboardInterrupt if got[0] == signal.SIGINT else Stopped(got[0])
+
+    if threading.current_thread() is not threading.main_thread():
+        yield check
+        return
+    old = {s: signal.signal(s, lambda signum, frame: got.append(signum)) for s in SIGNALS}
+    try:
+        yield check
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h if h is not None else signal.SIG_DFL)
+    if raise_after:
+        check()
+
+
+def _finished(pending, check):
+    """The futures of an as_completed as they finish, looking for a signal between."""
+    while not pending.is_empty():
+        check()
+        batch = pending.next_batch(block=False)
+        if not batch:
+            time.sleep(POLL_S)
+        yield from batch
+
+
+def _kill(pid):
+    if pid:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
 
 
 def _innocent(e, log):
