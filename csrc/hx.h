@@ -33,7 +33,7 @@ enum { HX_MODEL_IK = 0, HX_MODEL_FORWARD = 1 };
 enum { HX_SWING_TENT = 0, HX_SWING_SEMICIRCLE = 1 };
 enum { HX_FLAG_IK_CLAMPED = 1u, HX_FLAG_SENSOR_REJECTED = 2u, HX_FLAG_CPG_RESTART = 4u,
        HX_FLAG_CMD_SATURATED = 8u, HX_FLAG_IMU_REJECTED = 16u, HX_FLAG_WAYPOINT = 32u,
-       HX_FLAG_STALL = 64u };
+       HX_FLAG_STALL = 64u, HX_FLAG_AVOID = 128u };
 enum { HX_NAV_OFF = 0, HX_NAV_GOING = 1, HX_NAV_ARRIVED = 2, HX_NAV_BACKING = 3,
        HX_NAV_WAVE = 4, HX_NAV_GAVE_UP = 5 };
 enum { HX_FB_NONE = 0, HX_FB_S1 = 1, HX_FB_S2 = 2, HX_FB_S3 = 3, HX_FB_S4 = 4 };
@@ -97,12 +97,19 @@ typedef struct {
     double stall_turn_s;             /* or the turn at its limit for this long, s */
     double stall_back;               /* m: recovery steps back (and aside) this far */
     int stall_tries;                 /* recoveries before it gives up */
+    /* obstacle avoidance (ours, docs/spec.md section 14; off by default; needs nav) */
+    int avoid;                       /* 1: turn away from what the IR sensors see */
+    double avoid_near, avoid_clear;  /* m: near below the one, clear again beyond the other */
+    double avoid_stop;               /* m: no forward speed at or below it */
+    double avoid_turn;               /* the yaw rate away, in the gait's yaw limits */
 } hx_params;
 
 typedef struct {
     double force[HX_LEGS];           /* foot forces, N; non-finite or negative = no reading */
     double roll, pitch, yaw;         /* IMU, rad (docs/spec.md section 11); unused by the
                                         paper's controller */
+    double ir[HX_LEGS];              /* IR distances, m; non-finite or <= 0 = nothing in
+                                        range; used by avoidance only (ours) */
 } hx_inputs;
 
 typedef struct {
@@ -191,6 +198,7 @@ typedef struct {
     int nav_tries, nav_period;       /* recoveries so far; the period to return to */
     int nav_switch;                  /* a gait period the navigator asks for, or 0 */
     double nav_turn_k;               /* turn authority: 1, halved after a stall */
+    int avoid_near[2];               /* the right, left side is near (hysteresis) */
 } hx_state;
 
 void hx_params_default(hx_params *par);

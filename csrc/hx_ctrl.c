@@ -38,6 +38,7 @@ void hx_params_default(hx_params *par)
         .nav_turn = 2.0, .nav_turn_max = 0.4, .nav_heading_full = 0x1.657184ae74487p-2,
         .stall_window = 3.0, .stall_progress = 0.1, .stall_turn_s = 6.0, .stall_back = 0.1,
         .stall_tries = 3,
+        .avoid = 0, .avoid_near = 0.2, .avoid_clear = 0.26, .avoid_stop = 0.08, .avoid_turn = 0.4,
     };
     *par = d;
 }
@@ -93,17 +94,21 @@ int hx_params_check(const hx_params *par)
         !gain(par->nav_speed) || !gain(par->nav_turn) || !gain(par->nav_turn_max) ||
         !gain(par->nav_heading_full) || !gain(par->stall_window) ||
         !gain(par->stall_progress) || !gain(par->stall_turn_s) || !gain(par->stall_back) ||
-        par->stall_tries < 0 || par->stall_tries > 1000)
+        par->stall_tries < 0 || par->stall_tries > 1000 || !gain(par->avoid_near) ||
+        !gain(par->avoid_clear) || !gain(par->avoid_stop) || !gain(par->avoid_turn) ||
+        !(par->avoid_stop < par->avoid_near && par->avoid_near <= par->avoid_clear))
         return HX_EINVAL;
     if (par->nav && (!par->pose || par->model != HX_MODEL_IK))
         return HX_EINVAL; /* the navigator steers by the pose estimate */
+    if (par->avoid && !par->nav)
+        return HX_EINVAL; /* avoidance steers the navigator's command */
     if ((par->heading_hold && par->model != HX_MODEL_IK) || (par->level && !pos(par->lift)))
         return HX_EINVAL; /* heading hold steers; levelling counts in lifts */
     if ((par->latch_reset != 0 && par->latch_reset != 1) ||
         (par->feedback != 0 && par->feedback != 1) ||
         (par->heading_hold != 0 && par->heading_hold != 1) ||
         (par->level != 0 && par->level != 1) || (par->pose != 0 && par->pose != 1) ||
-        (par->nav != 0 && par->nav != 1) ||
+        (par->nav != 0 && par->nav != 1) || (par->avoid != 0 && par->avoid != 1) ||
         (par->model != HX_MODEL_IK && par->model != HX_MODEL_FORWARD) ||
         (par->swing_profile != HX_SWING_TENT && par->swing_profile != HX_SWING_SEMICIRCLE))
         return HX_EINVAL;
@@ -184,7 +189,7 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
         flags |= HX_FLAG_CPG_RESTART;
     hx_post_step(st, st->x1);
     if (par->nav) { /* the command first: heading hold's target follows it */
-        flags |= hx_nav_step(st);
+        flags |= hx_nav_step(st, in);
         if (st->nav_switch) {
             hx_set_period(st, st->nav_switch);
             st->nav_switch = 0;

@@ -18,7 +18,14 @@
  * backwards and aside (right, then left, by turns), at half the speed; two cycles of the
  * wave gait (p = 8) walking on; then the gait again, with half the turn authority until
  * the next waypoint. After stall_tries recoveries, the next stall gives up: the command
- * goes to 0 and the robot stands (HX_NAV_GAVE_UP). */
+ * goes to 0 and the robot stands (HX_NAV_GAVE_UP).
+ *
+ * Avoidance (par.avoid), a reflex on the pursuit's command: a side (the right legs' three
+ * IR sensors, the left's) is near once its nearest reading falls below avoid_near, and
+ * clear again only beyond avoid_clear (hysteresis: no dithering at the threshold). While
+ * a side is near (HX_FLAG_AVOID), the turn is avoid_turn of the gait's yaw-rate limit away
+ * from the nearer side, and the forward speed falls linearly to 0 at avoid_stop; stall
+ * judging pauses. Once both are clear the pursuit takes the robot back to its route. */
 #include "hx_math.h"
 #include "hx_stages.h"
 
@@ -35,6 +42,7 @@ static void nav_reset(hx_state *st)
 
 void hx_nav_init(hx_state *st)
 {
+    st->avoid_near[0] = st->avoid_near[1] = 0;
     st->route_n = 0;
     st->nav_state = HX_NAV_OFF;
     st->route_x0 = st->route_y0 = 0.0;
@@ -122,8 +130,39 @@ static double to_waypoint(const hx_state *st)
     return hx_sqrt(wx * wx + wy * wy);
 }
 
-/* pure pursuit towards the waypoint at distance d; 1 if the turn is at its limit */
-static int pursue(hx_state *st, double d)
+/* the nearest IR reading of the legs first..first+2, m; 1e9 for nothing in range */
+static double side_nearest(const hx_inputs *in, int first)
+{
+    double d = 1.0e9;
+    int i;
+    for (i = first; i < first + 3; i++)
+        if (in->ir[i] > 0.0 && hx_isfinite(in->ir[i]) && in->ir[i] < d)
+            d = in->ir[i];
+    return d;
+}
+
+/* avoidance on the pursuit's yaw rate *wz and speed share *k; 1 while a side is near */
+static int avoid(hx_state *st, const hx_inputs *in, double *wz, double *k)
+{
+    const hx_params *par = &st->par;
+    double d[2], lim;
+    int s;
+    d[0] = side_nearest(in, 0);
+    d[1] = side_nearest(in, 3);
+    for (s = 0; s < 2; s++)
+        st->avoid_near[s] = st->avoid_near[s] ? d[s] <= par->avoid_clear : d[s] < par->avoid_near;
+    if (!st->avoid_near[0] && !st->avoid_near[1])
+        return 0;
+    s = st->avoid_near[0] && (!st->avoid_near[1] || d[0] <= d[1]) ? 0 : 1; /* the nearer */
+    lim = par->avoid_turn * st->yaw_lim;
+    *wz = s == 0 ? lim : -lim; /* right side near: turn left */
+    *k *= clampd(hx_div(d[s] - par->avoid_stop, par->avoid_near - par->avoid_stop), 0.0, 1.0);
+    return 1;
+}
+
+/* pure pursuit towards the waypoint at distance d, with avoidance; HX_FLAG_AVOID while
+ * avoiding, else 1 if the turn is at its limit, else 0 */
+static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
 {
     const hx_params *par = &st->par;
     double sn, cs, t[2], wx, wy, bx, by, e, k, lim, wz;
@@ -142,6 +181,10 @@ static int pursue(hx_state *st, double d)
         k *= clampd(hx_div(d, par->nav_slow), 0.25, 1.0);
     lim = st->nav_turn_k * par->nav_turn_max * st->yaw_lim;
     wz = clampd(par->nav_turn * st->yaw_lim * e, -lim, lim);
+    if (par->avoid && avoid(st, in, &wz, &k)) {
+        command(st, 0.0, par->nav_speed * gait_speed(st) * k, wz);
+        return HX_FLAG_AVOID;
+    }
     command(st, 0.0, par->nav_speed * gait_speed(st) * k, wz);
     return lim > 0.0 && (wz >= lim || wz <= -lim);
 }
@@ -167,11 +210,11 @@ static unsigned stalled(hx_state *st)
     return HX_FLAG_STALL;
 }
 
-unsigned hx_nav_step(hx_state *st)
+unsigned hx_nav_step(hx_state *st, const hx_inputs *in)
 {
     const hx_params *par = &st->par;
     double d, v;
-    unsigned flags = 0u;
+    unsigned flags = 0u, how;
     if (st->nav_state == HX_NAV_BACKING) { /* back and aside, right and left by turns */
         v = 0.5 * par->nav_speed * gait_speed(st);
         command(st, (st->nav_tries & 1) ? v : -v, -v, 0.0);
@@ -196,18 +239,22 @@ unsigned hx_nav_step(hx_state *st)
         progress_window(st, to_waypoint(st));
         return HX_FLAG_WAYPOINT;
     }
-    if (pursue(st, d))
+    how = pursue(st, in, d);
+    if (how == 1u)
         st->nav_turn_sat++;
     else
         st->nav_turn_sat = 0;
+    flags = how & HX_FLAG_AVOID;
     if (st->nav_state == HX_NAV_WAVE) { /* two cycles of p = 8, then the gait again */
         if (++st->nav_t >= 2 * 8 * 17) {
             st->nav_switch = st->nav_period;
             st->nav_state = HX_NAV_GOING;
             progress_window(st, d);
         }
-        return 0u;
+        return flags;
     }
+    if (flags)
+        return flags; /* no stall is judged while it avoids */
     if (st->nav_turn_sat >= steps_of(st, par->stall_turn_s))
         flags = stalled(st);
     else if (++st->nav_tw >= steps_of(st, par->stall_window)) {

@@ -27,7 +27,7 @@ void hx_body_pivot(hx_state *st, const int swing[HX_LEGS]); /* levelling's pivot
 double hx_body_level(hx_state *st, int leg, int swing);    /* leg's levelling offset */
 
 void hx_nav_init(hx_state *st);
-unsigned hx_nav_step(hx_state *st); /* HX_FLAG_WAYPOINT when one was reached, or 0 */
+unsigned hx_nav_step(hx_state *st, const hx_inputs *in); /* HX_FLAG_WAYPOINT, _STALL, _AVOID or 0 */
 
 void hx_pose_init(hx_state *st);
 void hx_pose_step(hx_state *st, const hx_inputs *in, const hx_outputs *out);

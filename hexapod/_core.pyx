@@ -3,7 +3,7 @@
 from libc.math cimport isnan
 
 from .controller_io import (NO_COMMAND_FORWARD, StepOutput, check_commands, check_forces,
-                      check_imu, check_periods, check_route, empty_run)
+                      check_imu, check_ir, check_periods, check_route, empty_run)
 from .params import Params, check_period
 
 IMPLEMENTATION = "c"
@@ -73,10 +73,16 @@ cdef extern from "hx.h":
         double stall_turn_s
         double stall_back
         int stall_tries
+        int avoid
+        double avoid_near
+        double avoid_clear
+        double avoid_stop
+        double avoid_turn
 
     ctypedef struct hx_inputs:
         double force[6]
         double roll, pitch, yaw
+        double ir[6]
 
     ctypedef struct hx_outputs:
         double joints[19]
@@ -176,11 +182,13 @@ cdef class Controller:
         if hx_set_route(&self.st, buf, len(xy) // 2) != HX_OK:
             raise ValueError("route refused by the core")
 
-    def step(self, forces, roll=0.0, pitch=0.0, yaw=0.0):
-        """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading) and
+    def step(self, forces, roll=0.0, pitch=0.0, yaw=0.0, ir=None):
+        """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading),
         the IMU's roll, pitch and yaw (rad; used only by the body-level feedback, ours:
-        docs/spec.md section 11) in, a StepOutput out (19 joint targets in rad, foot
-        targets, leg signals, flags: controller_io.py)."""
+        docs/spec.md section 11) and six IR distances (m; NaN, infinite or <= 0 = nothing
+        in range; None: nothing; used only by avoidance, ours: section 14) in, a
+        StepOutput out (19 joint targets in rad, foot targets, leg signals, flags:
+        controller_io.py)."""
         cdef hx_inputs inp
         cdef hx_outputs out
         cdef int i
@@ -192,6 +200,9 @@ cdef class Controller:
         inp.roll = roll
         inp.pitch = pitch
         inp.yaw = yaw
+        d = check_ir(None if ir is None else [ir], 1)
+        for i in range(HX_LEGS):
+            inp.ir[i] = d[0, i]
         hx_step(&self.st, &inp, &out)
         return StepOutput(
             tuple([out.joints[i] for i in range(HX_NJOINTS)]),
@@ -205,16 +216,18 @@ cdef class Controller:
             tuple([out.dz_level[i] for i in range(HX_LEGS)]), out.yaw_correction,
             (out.pose[0], out.pose[1], out.pose[2]), out.waypoint, out.nav_state)
 
-    def run(self, forces, periods=None, commands=None, imu=None):
+    def run(self, forces, periods=None, commands=None, imu=None, ir=None):
         """Step through forces[n, 6] (N), with periods[n] (a gait schedule),
-        commands[n, 3] (set_command's arguments per step; a row of NaN = no new command)
-        and imu[n, 3] (roll, pitch, yaw, rad; zeros if None) if given; a dict of numpy
-        arrays, one row per step, the fields of controller_io.RUN_FIELDS."""
+        commands[n, 3] (set_command's arguments per step; a row of NaN = no new command),
+        imu[n, 3] (roll, pitch, yaw, rad; zeros if None) and ir[n, 6] (m; nothing if
+        None) if given; a dict of numpy arrays, one row per step, the fields of
+        controller_io.RUN_FIELDS."""
         fa = check_forces(forces)
         cdef Py_ssize_t n = fa.shape[0]
         pa = check_periods(periods, n, self.st.p)
         ca = check_commands(commands, n, self.par.model)
         ia = check_imu(imu, n)
+        ra = check_ir(ir, n)
         if n == 0:
             return empty_run(0)
         res = empty_run(n)
@@ -223,6 +236,7 @@ cdef class Controller:
         cdef bint has_cmd = ca is not None
         cdef const double[:, ::1] CM = ca if has_cmd else fa
         cdef const double[:, ::1] IM = ia
+        cdef const double[:, ::1] IR = ra
         cdef double[:, ::1] LZ = res["dz_level"]
         cdef double[::1] YC = res["yaw_correction"]
         cdef double[:, ::1] CO = res["command"]
@@ -252,6 +266,8 @@ cdef class Controller:
                 inp.roll = IM[t, 0]
                 inp.pitch = IM[t, 1]
                 inp.yaw = IM[t, 2]
+                for i in range(HX_LEGS):
+                    inp.ir[i] = IR[t, i]
                 hx_step(&self.st, &inp, &out)
                 for i in range(HX_NJOINTS):
                     J[t, i] = out.joints[i]

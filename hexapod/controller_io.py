@@ -123,6 +123,17 @@ def check_imu(imu, n):
     return a
 
 
+def check_ir(ir, n):
+    """A per-step float64 (n, 6) array of IR distances (m; zeros, nothing in range, if
+    None), or ValueError. Any value may be a non-reading (NaN, inf, <= 0): nothing."""
+    if ir is None:
+        return np.zeros((n, NLEGS))
+    a = np.ascontiguousarray(ir, dtype=np.float64)
+    if a.shape != (n, NLEGS):
+        raise ValueError(f"ir must have shape ({n}, {NLEGS}), got {a.shape}")
+    return a
+
+
 def check_periods(periods, n, current):
     """A per-step int32 period array of length n (all `current` if None), or ValueError."""
     if periods is None:

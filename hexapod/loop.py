@@ -80,7 +80,7 @@ def control_loop(
             origin = np.asarray(s.extra["body"][:2], float)
         if pose_fix_every and k and k % pose_fix_every == 0 and "body" in s.extra:
             controller.set_pose_fix(*(s.extra["body"][:2] - origin), float(s.rpy[2]))
-        out = controller.step(s.forces, *(float(v) for v in s.rpy))
+        out = controller.step(s.forces, *(float(v) for v in s.rpy), ir=s.ir)
         target = np.asarray(out.joints)
         if k < blend:
             a = (k + 1) / blend
@@ -105,7 +105,14 @@ def control_loop(
         log["flags"][k] = out.flags
         log["cpg"][k] = out.x1, out.x2, out.mu
         log["command"][k] = out.command
+        if s.ir is not None:  # a robot with IR sensors: their distances (m, NaN: nothing)
+            log.setdefault("ir", np.full((steps, NLEGS), np.nan))[k] = s.ir
         for key, value in s.extra.items():
+            if key not in log:  # what only some robots give: the IR rays, collisions
+                shape = (steps, *np.shape(value))
+                log[key] = (
+                    np.zeros(shape, bool) if isinstance(value, bool) else np.full(shape, np.nan)
+                )
             log[key][k] = value
         robot.advance()
         bar.update()

@@ -43,10 +43,14 @@ BODY_GAINS = (
     "stall_progress",
     "stall_turn_s",
     "stall_back",
+    "avoid_near",
+    "avoid_clear",
+    "avoid_stop",
+    "avoid_turn",
 )
 
 FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, FLAG_CPG_RESTART, FLAG_CMD_SATURATED = 1, 2, 4, 8
-FLAG_IMU_REJECTED, FLAG_WAYPOINT, FLAG_STALL = 16, 32, 64
+FLAG_IMU_REJECTED, FLAG_WAYPOINT, FLAG_STALL, FLAG_AVOID = 16, 32, 64, 128
 # the navigator's states (docs/spec.md section 14)
 NAV_OFF, NAV_GOING, NAV_ARRIVED, NAV_BACKING, NAV_WAVE, NAV_GAVE_UP = range(6)
 FB_NONE, FB_S1, FB_S2, FB_S3, FB_S4 = range(5)
@@ -202,6 +206,12 @@ class Params:
     stall_turn_s: float = _p(6.0, "s", "stall: or the navigator's turn at its limit this long")
     stall_back: float = _p(0.1, "m", "stall recovery: back off this far, backwards and aside")
     stall_tries: int = _p(3, "", "stall recoveries before the navigator gives up and stands")
+    # obstacle avoidance by the IR sensors: ours, off by default, needs nav (section 14)
+    avoid: bool = _p(False, "", "navigator: turn away from what the IR sensors see (needs nav)")
+    avoid_near: float = _p(0.20, "m", "avoidance: a side is near below it")
+    avoid_clear: float = _p(0.26, "m", "avoidance: and clear again beyond it")
+    avoid_stop: float = _p(0.08, "m", "avoidance: no forward speed at or below it")
+    avoid_turn: float = _p(0.4, "", "avoidance: the yaw rate away, in the gait's yaw limits")
 
     @classmethod
     def describe(cls):
@@ -285,6 +295,10 @@ class Params:
             raise ValueError("stall_tries must be in 0..1000")
         if self.nav and not (self.pose and self.model == MODEL_IK):
             raise ValueError("nav steers by the pose estimate: it needs pose and model=Model.IK")
+        if self.avoid and not self.nav:
+            raise ValueError("avoid steers the navigator's command: it needs nav")
+        if not self.avoid_stop < self.avoid_near <= self.avoid_clear:
+            raise ValueError("avoid_stop < avoid_near <= avoid_clear required")
         for name, allowed in (
             ("latch_reset", (0, 1)),
             ("feedback", (0, 1)),
@@ -292,6 +306,7 @@ class Params:
             ("level", (0, 1)),
             ("pose", (0, 1)),
             ("nav", (0, 1)),
+            ("avoid", (0, 1)),
             ("model", (MODEL_IK, MODEL_FORWARD)),
             ("swing_profile", (SWING_TENT, SWING_SEMICIRCLE)),
         ):

@@ -94,6 +94,37 @@ def body_feedback_figure(log, params, title, save):
     save(fig, "body")
 
 
+def obstacles_drawn(ax, terrain, log):
+    """The obstacles (grey), where the IR sensors saw something (dots) and where a
+    collision began (red crosses), on a top view."""
+    import numpy as np
+    from matplotlib.patches import Circle, Rectangle
+
+    from .sim import ir
+
+    for o in terrain.obstacle_list():
+        if o.kind == "box":
+            c, s = np.cos(o.yaw), np.sin(o.yaw)
+            corner = (o.x - (c * o.sx - s * o.sy) / 2, o.y - (s * o.sx + c * o.sy) / 2)
+            ax.add_patch(
+                Rectangle(corner, o.sx, o.sy, angle=np.degrees(o.yaw), color="0.55", zorder=1)
+            )
+        else:
+            ax.add_patch(Circle((o.x, o.y), o.sx, color="0.35", zorder=1))
+    if "ir" in log:
+        k, leg = np.nonzero(np.isfinite(log["ir"]))
+        half = np.where(leg % 3 == 2, 1, 0)  # the hind legs' sensors ride the hind half
+        dirs = ir.directions([1, 1, 1, -1, -1, -1])[leg]
+        world = np.einsum("nij,nj->ni", log["halves"][k, half, :, :3], dirs)
+        hits = log["skeleton"][k, leg, 0] + world * log["ir"][k, leg][:, None]
+        ax.plot(hits[:, 0], hits[:, 1], ".", ms=1.5, color="C1", label="IR saw")
+    if "collision" in log:
+        c = log["collision"].astype(bool)
+        begin = np.flatnonzero(c & ~np.concatenate([[False], c[:-1]]))
+        b = log["body"][begin]
+        ax.plot(b[:, 0], b[:, 1], "x", color="red", ms=6, label=f"collision ({len(begin)})")
+
+
 def walk_report(log, params, metrics, outdir, title, terrain=None, route=None):
     """The walk's figures (docs/simulation.md lists what each shows). Returns
     {name: file name} of those written."""
@@ -165,6 +196,8 @@ def walk_report(log, params, metrics, outdir, title, terrain=None, route=None):
     if route is not None:
         top.plot(plan[:, 0], plan[:, 1], ":", lw=1.0, color="0.3", label="route")
         top.plot(plan[1:, 0], plan[1:, 1], "kx", ms=7)
+    if terrain is not None and terrain.obstacle_list():
+        obstacles_drawn(top, terrain, log)
     top.plot(body[:, 0], body[:, 1], lw=1.2, color="C0", label="true path")
     if "pose_error_m_per_m" in metrics:  # the controller's own estimate, from the start
         est = log["pose"][:, :2] + body[0, :2]

@@ -19,6 +19,7 @@ class Sensors:
     forces: np.ndarray  # six foot forces, N (NaN = no reading)
     rpy: np.ndarray  # IMU roll, pitch, yaw, rad
     joints: np.ndarray  # 19 measured joint angles, rad
+    ir: np.ndarray | None = None  # six IR distances, m (NaN: nothing in range); None: no IR
     extra: dict = field(default_factory=dict)  # the robot's own truth (sim: body pose...)
 
 

@@ -94,6 +94,20 @@ def add_parser(sub):
     )
     w.add_argument("--route-file", metavar="FILE", help="the route from a CSV of x, y rows")
     w.add_argument(
+        "--obstacles",
+        type=bounded_number(0, 1000, integer=True),  # the Terrain says how many it takes
+        default=0,
+        metavar="N",
+        help="N seeded boxes and posts along the route (or straight ahead), never within "
+        "0.3 m of the start or a waypoint (ours: docs/spec.md section 14)",
+    )
+    w.add_argument(
+        "--avoid",
+        action="store_true",
+        help="with a route: turn away from what the six IR sensors see (ours: docs/spec.md "
+        "section 14)",
+    )
+    w.add_argument(
         "--pose-fix",
         type=bounded_number(0.02, MAX_SECONDS),
         metavar="S",
@@ -164,11 +178,12 @@ def walk_from_args(args):
             heading_hold=args.heading_hold,
             level=args.level,
             pose=args.pose,
+            avoid=args.avoid,
         )
         return Walk(
             period=period_of(args),
             seconds=args.seconds,
-            terrain=Terrain(args.terrain, args.seed),
+            terrain=Terrain(args.terrain, args.seed, obstacles=args.obstacles),
             params=params,
             config=SimConfig.preset(args.stepper),
             switch_to=args.switch_to,

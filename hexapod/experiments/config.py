@@ -44,7 +44,13 @@ WALK = {
     "route": str,
     "pose_fix_s": float,
 }
-TERRAIN = {"cell": float, "max_height": float, "start_patch": float, "wall_y": float}
+TERRAIN = {
+    "cell": float,
+    "max_height": float,
+    "start_patch": float,
+    "wall_y": float,
+    "obstacles": int,
+}
 _TYPES = {"int": int, "float": float, "str": str, "bool": bool}
 PARAMS = {f.name: f.type for f in fields(Params)}
 SIM = {

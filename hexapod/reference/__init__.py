@@ -11,6 +11,7 @@ from ..controller_io import (
     check_commands,
     check_forces,
     check_imu,
+    check_ir,
     check_periods,
     check_route,
     empty_run,
@@ -84,37 +85,43 @@ class Controller:
         if not hx_set_route(self._st, check_route(waypoints, self.params)):
             raise ValueError("route refused by the core")
 
-    def step(self, forces, roll=0.0, pitch=0.0, yaw=0.0):
-        """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading) and
+    def step(self, forces, roll=0.0, pitch=0.0, yaw=0.0, ir=None):
+        """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading),
         the IMU's roll, pitch and yaw (rad; used only by the body-level feedback, ours:
-        docs/spec.md section 11) in, a StepOutput out (19 joint targets in rad, foot
-        targets, leg signals, flags: controller_io.py)."""
+        docs/spec.md section 11) and six IR distances (m; NaN, infinite or <= 0 = nothing
+        in range; None: nothing; used only by avoidance, ours: section 14) in, a
+        StepOutput out (19 joint targets in rad, foot targets, leg signals, flags:
+        controller_io.py)."""
         f = [float(v) for v in forces]
         if len(f) != NLEGS:
             raise ValueError(f"forces must have {NLEGS} values, got {len(f)}")
-        o = hx_step(self._st, f, float(roll), float(pitch), float(yaw))
+        d = check_ir(None if ir is None else [ir], 1)[0].tolist()
+        o = hx_step(self._st, f, float(roll), float(pitch), float(yaw), d)
         return StepOutput(tuple(o.joints), tuple(map(tuple, o.foot)), tuple(o.signal),
                           tuple(o.dz), tuple(o.swing), tuple(o.fb_state), o.x1, o.x2, o.mu,
                           o.command, o.period, o.flags, o.ik_clamped, o.sensor_rejected,
                           tuple(o.dz_level), o.yaw_correction, tuple(o.pose), o.waypoint,
                           o.nav_state)
 
-    def run(self, forces, periods=None, commands=None, imu=None):
+    def run(self, forces, periods=None, commands=None, imu=None, ir=None):
         """Step through forces[n, 6] (N), with periods[n] (a gait schedule),
-        commands[n, 3] (set_command's arguments per step; a row of NaN = no new command)
-        and imu[n, 3] (roll, pitch, yaw, rad; zeros if None) if given; a dict of numpy
-        arrays, one row per step, the fields of controller_io.RUN_FIELDS."""
+        commands[n, 3] (set_command's arguments per step; a row of NaN = no new command),
+        imu[n, 3] (roll, pitch, yaw, rad; zeros if None) and ir[n, 6] (m; nothing if
+        None) if given; a dict of numpy arrays, one row per step, the fields of
+        controller_io.RUN_FIELDS."""
         forces = check_forces(forces)
         n = len(forces)
         periods = check_periods(periods, n, self.period)
         commands = check_commands(commands, n, self.params.model)
         imu = check_imu(imu, n)
+        ir = check_ir(ir, n)
         out = empty_run(n)
         for t in range(n):
             hx_set_period(self._st, int(periods[t]))
             if commands is not None and not math.isnan(commands[t, 0]):
                 hx_set_command(self._st, *commands[t].tolist())
-            o = hx_step(self._st, forces[t].tolist(), *imu[t].tolist())
+            roll, pitch, yaw = imu[t].tolist()
+            o = hx_step(self._st, forces[t].tolist(), roll, pitch, yaw, ir[t].tolist())
             out["joints"][t] = o.joints
             out["foot"][t] = o.foot
             for k in ("signal", "dz", "dz_level", "swing", "fb_state"):

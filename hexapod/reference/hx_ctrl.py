@@ -29,6 +29,8 @@ from .hx_pose import hx_pose_init, hx_pose_step
 from .hx_post import hx_post_reset, hx_post_set_period, hx_post_signal, hx_post_step
 from .hx_traj import hx_traj
 
+NO_IR = (0.0,) * 6  # IR distances with nothing in range
+
 
 class State:
     """hx_state: everything the controller remembers between steps."""
@@ -97,6 +99,8 @@ def hx_params_check(par):
             and par.latch_reset in (0, 1) and par.feedback in (0, 1)
             and par.heading_hold in (0, 1) and par.level in (0, 1) and par.pose in (0, 1)
             and par.nav in (0, 1) and not (par.nav and (not par.pose or par.model != MODEL_IK))
+            and par.avoid in (0, 1) and not (par.avoid and not par.nav)
+            and par.avoid_stop < par.avoid_near <= par.avoid_clear
             and 0 <= par.stall_tries <= 1000
             and par.model in (MODEL_IK, MODEL_FORWARD)
             and par.swing_profile in (SWING_TENT, SWING_SEMICIRCLE))
@@ -152,7 +156,7 @@ def _forward_model(st, s, z):
             _clamp(st.fti0, par.fti_min, par.fti_max))
 
 
-def hx_step(st, force, roll=0.0, pitch=0.0, yaw=0.0):
+def hx_step(st, force, roll=0.0, pitch=0.0, yaw=0.0, ir=NO_IR):
     par = st.par
     out = Outputs()
     flags = 0
@@ -163,7 +167,7 @@ def hx_step(st, force, roll=0.0, pitch=0.0, yaw=0.0):
         flags |= FLAG_CPG_RESTART
     hx_post_step(st, st.x1)
     if par.nav:  # the command first: heading hold's target follows it
-        flags |= hx_nav_step(st)
+        flags |= hx_nav_step(st, ir)
         if st.nav_switch:
             hx_set_period(st, st.nav_switch)
             st.nav_switch = 0

@@ -3,6 +3,7 @@ docs/spec.md section 14): mirror of csrc/hx_nav.c."""
 import math
 
 from ..params import (
+    FLAG_AVOID,
     FLAG_STALL,
     FLAG_WAYPOINT,
     MAX_POSITION,
@@ -31,6 +32,7 @@ def _nav_reset(st):
 
 
 def hx_nav_init(st):
+    st.avoid_near = [False, False]
     st.route = []
     st.route_n = 0
     st.nav_state = NAV_OFF
@@ -97,7 +99,29 @@ def _to_waypoint(st):
     return math.sqrt(wx * wx + wy * wy)
 
 
-def _pursue(st, d):
+def _side_nearest(ir, first):
+    d = 1.0e9
+    for v in ir[first:first + 3]:
+        if v > 0.0 and math.isfinite(v) and v < d:
+            d = v
+    return d
+
+
+def _avoid(st, ir, wz, k):
+    """(avoiding, wz, k) after avoidance on the pursuit's yaw rate and speed share."""
+    par = st.par
+    d = [_side_nearest(ir, 0), _side_nearest(ir, 3)]
+    for s in (0, 1):
+        st.avoid_near[s] = d[s] <= par.avoid_clear if st.avoid_near[s] else d[s] < par.avoid_near
+    if not (st.avoid_near[0] or st.avoid_near[1]):
+        return False, wz, k
+    s = 0 if st.avoid_near[0] and (not st.avoid_near[1] or d[0] <= d[1]) else 1
+    lim = par.avoid_turn * st.yaw_lim
+    k *= _clamp((d[s] - par.avoid_stop) / (par.avoid_near - par.avoid_stop), 0.0, 1.0)
+    return True, lim if s == 0 else -lim, k
+
+
+def _pursue(st, ir, d):
     par = st.par
     tx, ty = _look_ahead(st, st.pose[0], st.pose[1])
     sn, cs = hx_sincos(st.pose[2])
@@ -113,8 +137,13 @@ def _pursue(st, d):
         k *= _clamp(d / par.nav_slow, 0.25, 1.0)
     lim = st.nav_turn_k * par.nav_turn_max * st.yaw_lim
     wz = _clamp(par.nav_turn * st.yaw_lim * e, -lim, lim)
+    if par.avoid:
+        avoiding, wz, k = _avoid(st, ir, wz, k)
+        if avoiding:
+            _command(st, 0.0, par.nav_speed * _gait_speed(st) * k, wz)
+            return FLAG_AVOID
     _command(st, 0.0, par.nav_speed * _gait_speed(st) * k, wz)
-    return lim > 0.0 and (wz >= lim or wz <= -lim)
+    return 1 if lim > 0.0 and (wz >= lim or wz <= -lim) else 0
 
 
 def _progress_window(st, d):
@@ -135,7 +164,7 @@ def _stalled(st):
     return FLAG_STALL
 
 
-def hx_nav_step(st):
+def hx_nav_step(st, ir):
     par = st.par
     if st.nav_state == NAV_BACKING:
         v = 0.5 * par.nav_speed * _gait_speed(st)
@@ -159,18 +188,21 @@ def hx_nav_step(st):
             return FLAG_WAYPOINT
         _progress_window(st, _to_waypoint(st))
         return FLAG_WAYPOINT
-    if _pursue(st, d):
+    how = _pursue(st, ir, d)
+    if how == 1:
         st.nav_turn_sat += 1
     else:
         st.nav_turn_sat = 0
+    flags = how & FLAG_AVOID
     if st.nav_state == NAV_WAVE:
         st.nav_t += 1
         if st.nav_t >= 2 * 8 * 17:
             st.nav_switch = st.nav_period
             st.nav_state = NAV_GOING
             _progress_window(st, d)
-        return 0
-    flags = 0
+        return flags
+    if flags:
+        return flags  # no stall is judged while it avoids
     if st.nav_turn_sat >= _steps_of(st, par.stall_turn_s):
         flags = _stalled(st)
     else:

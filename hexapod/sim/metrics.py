@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from ..params import FLAG_CMD_SATURATED, FLAG_STALL, NAV_ARRIVED, NAV_GAVE_UP
+from ..params import FLAG_AVOID, FLAG_CMD_SATURATED, FLAG_STALL, NAV_ARRIVED, NAV_GAVE_UP
 
 
 def measured_stance(log, params):
@@ -163,4 +163,17 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
         "solver_blowup_s": (float(t[start + np.flatnonzero(blowup)[0]]) if blowup.any() else None),
         **(pose_metrics(log) if params.pose and "pose" in log else {}),
         **(route_metrics(log, np.asarray(route), params.nav_arrive) if route else {}),
+        **(obstacle_metrics(log) if "collision" in log else {}),
+    }
+
+
+def obstacle_metrics(log):
+    """Over the whole walk: collisions (a link or the body touching an obstacle; each
+    contact that begins counts once), the time in contact, and the time avoiding."""
+    c = log["collision"].astype(bool)
+    dt = float(log["t"][1] - log["t"][0]) if len(c) > 1 else 0.0
+    return {
+        "collisions": int(np.count_nonzero(c[1:] & ~c[:-1]) + c[:1].sum()),
+        "collision_s": float(c.sum() * dt),
+        "avoiding_s": float(np.count_nonzero(log["flags"] & FLAG_AVOID) * dt),
     }

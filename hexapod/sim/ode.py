@@ -101,6 +101,11 @@ _SIGNATURES = {
     "dCreatePlane": (ID, [ID, dReal, dReal, dReal, dReal]),
     "dCreateBox": (ID, [ID, dReal, dReal, dReal]),
     "dCreateSphere": (ID, [ID, dReal]),
+    "dCreateCylinder": (ID, [ID, dReal, dReal]),
+    "dCreateRay": (ID, [ID, dReal]),
+    "dGeomRaySet": (None, [ID, dReal, dReal, dReal, dReal, dReal, dReal]),
+    "dGeomDestroy": (None, [ID]),
+    "dGeomSetRotation": (None, [ID, P(dReal)]),
     "dGeomTriMeshDataCreate": (ID, []),
     "dGeomTriMeshDataDestroy": (None, [ID]),
     "dGeomTriMeshDataBuildDouble": (

@@ -60,10 +60,12 @@ class RobotModel:
     FOOT_RADIUS = 0.01
     LINK_RADIUS = 0.01
 
-    def __init__(self, L, world, space, par, q0, origin, physics_dt):
+    def __init__(self, L, world, space, par, q0, origin, physics_dt, link_space=None):
         self.L, self.par = L, par
+        self.link_space = link_space  # capsules of the links go here, if given
         self.q_build = np.array(q0, dtype=float)  # per-leg (TC, CTr, FTi) at build
         self.masses = []
+        self.feet: set = set()  # the foot geoms
         ox, oy, oz = origin
         half = par.body_length / 2
         self.halves = []
@@ -90,7 +92,8 @@ class RobotModel:
         return b
 
     def _link(self, world, a, b, mass):
-        """A capsule-shaped mass between points a and b (no geom: links never collide)."""
+        """A capsule-shaped mass between points a and b; its geom (in link_space) only
+        where there are obstacles to hit: the links never touch the ground."""
         L = self.L
         body = self._body(world, (a + b) / 2)
         m = ode.Mass()
@@ -99,6 +102,13 @@ class RobotModel:
         L.dMassRotate(C.byref(m), _rotation_z_to(b - a))
         L.dBodySetMass(body, C.byref(m))
         self.masses.append(mass)
+        if self.link_space is not None:
+            # ending a radius short of each joint: the tibia's must not reach the
+            # foot's sphere, so that a foot on an obstacle is not a leg on it
+            r = self.LINK_RADIUS
+            g = L.dCreateCapsule(self.link_space, r, max(length - 4 * r, r))
+            L.dGeomSetBody(g, body)
+            L.dGeomSetOffsetRotation(g, _rotation_z_to(b - a))
         return body
 
     def _hinge(self, world, child, parent, anchor, axis):
@@ -124,6 +134,7 @@ class RobotModel:
         self.masses.append(par.foot_mass)
         geom = L.dCreateSphere(space, self.FOOT_RADIUS)
         L.dGeomSetBody(geom, fb)
+        self.feet.add(geom)
         lift_axis = np.cross(d, [0.0, 0.0, 1.0])  # rotating d about it lifts it
         hinges = [
             self._hinge(world, coxa, parent, hip, (0.0, 0.0, sx)),

@@ -1,15 +1,41 @@
 """Terrain (docs/spec.md section 12): flat ground; `rough`, square blocks of seeded random
 heights (vertical edges, where feet catch); `smooth`, the same kind of seeded heights at
 the points of a grid, linear in between (a triangle mesh in ODE). Both leave a flat patch
-where the robot starts."""
+where the robot starts. Any of them may carry seeded obstacles along the robot's route
+(ours, docs/spec.md section 14)."""
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 
 KINDS = ("flat", "rough", "smooth")
 WALL = (0.05, 0.25)  # m: the wall's thickness and height
+MAX_OBSTACLES = 64
+OBSTACLE_CLEAR = 0.3  # m: no obstacle's edge nearer the start or a waypoint
+OBSTACLE_SPREAD = 0.35  # m: centres at most this far to either side of the route
+BOX_SIDES, BOX_HEIGHTS = (0.05, 0.20), (0.05, 0.30)  # m, uniform
+POST_RADII, POST_HEIGHT = (0.02, 0.05), 0.30  # m
+
+
+class Obstacle(NamedTuple):
+    """A box (sides sx, sy, turned by yaw about z) or a post (a cylinder of radius sx =
+    sy), standing on z = 0 with height h."""
+
+    kind: str  # "box" or "post"
+    x: float
+    y: float
+    sx: float
+    sy: float
+    h: float
+    yaw: float
+
+    @property
+    def radius(self):
+        """Of the circle around its footprint, m."""
+        return math.hypot(self.sx, self.sy) / 2 if self.kind == "box" else self.sx
 
 
 @dataclass(frozen=True)
@@ -27,6 +53,11 @@ class Terrain:
     # a wall across the whole width at this y (m), WALL high: a robot that cannot pass
     # (ours: the navigator's stall test, docs/spec.md section 14); None: no wall
     wall_y: float | None = None
+    obstacles: int = 0  # seeded boxes and posts along `along` (ours)
+    # the route the obstacles line: waypoints ((x, y), ...) from the start at the origin;
+    # () = straight ahead to 1 m short of the far edge (a Walk gives its route)
+    along: tuple = ()
+    placed: tuple = ()  # obstacles (Obstacle) put by hand, besides the seeded ones
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -35,6 +66,14 @@ class Terrain:
             raise ValueError("terrain cell must be > 0 and max_height >= 0")
         if self.wall_y is not None and not self.start_patch < self.wall_y <= self.y_range[1]:
             raise ValueError(f"wall_y must lie beyond the start patch, within {self.y_range}")
+        if not (isinstance(self.obstacles, int) and 0 <= self.obstacles <= MAX_OBSTACLES):
+            raise ValueError(f"obstacles must be a whole number 0..{MAX_OBSTACLES}")
+        object.__setattr__(self, "along", tuple((float(x), float(y)) for x, y in self.along))
+
+    def obstacle_list(self):
+        """The obstacles (Obstacle): those placed by hand, then the seed's (docs/spec.md
+        section 14)."""
+        return tuple(Obstacle(*o) for o in self.placed) + _obstacles(self)
 
     def cells(self):
         """(x centre, y centre, height) of every raised block; empty unless rough."""
@@ -143,3 +182,46 @@ def _grid(t):
     for a in (xs, ys, h):
         a.setflags(write=False)
     return xs, ys, h
+
+
+@lru_cache(maxsize=64)
+def _obstacles(t):
+    """Centres uniform along the route's polyline (the start first) and up to
+    OBSTACLE_SPREAD to either side; half boxes, half posts on average; redrawn while
+    within OBSTACLE_CLEAR of the start or a waypoint or touching another obstacle. Its own
+    random stream: the ground of the same seed does not change."""
+    if not t.obstacles:
+        return ()
+    path = [(0.0, 0.0), *(t.along or [(0.0, t.y_range[1] - 1.0)])]
+    a, b = np.array(path[:-1]), np.array(path[1:])
+    lengths = np.hypot(*(b - a).T)
+    if not lengths.sum() > 2 * OBSTACLE_CLEAR:
+        raise ValueError("the route is too short to place obstacles along")
+    rng = np.random.default_rng([t.seed, 14])
+    out: list[Obstacle] = []
+    for _ in range(1000 * t.obstacles):
+        if len(out) == t.obstacles:
+            return tuple(out)
+        s = rng.uniform(0.0, lengths.sum())
+        i = min(int(np.searchsorted(np.cumsum(lengths), s)), len(lengths) - 1)
+        u = (s - np.cumsum(lengths)[i] + lengths[i]) / lengths[i]
+        d = (b[i] - a[i]) / lengths[i]
+        cx, cy = (
+            a[i]
+            + u * (b[i] - a[i])
+            + rng.uniform(-1, 1) * OBSTACLE_SPREAD * np.array([d[1], -d[0]])
+        )
+        cx, cy = float(cx), float(cy)
+        if rng.uniform() < 0.5:
+            sx, sy = (float(v) for v in rng.uniform(*BOX_SIDES, 2))
+            h, yaw = float(rng.uniform(*BOX_HEIGHTS)), float(rng.uniform(0, math.pi))
+            o = Obstacle("box", cx, cy, sx, sy, h, yaw)
+        else:
+            r = float(rng.uniform(*POST_RADII))
+            o = Obstacle("post", cx, cy, r, r, POST_HEIGHT, 0.0)
+        clear = all(math.hypot(o.x - x, o.y - y) - o.radius >= OBSTACLE_CLEAR for x, y in path)
+        if clear and all(
+            math.hypot(o.x - q.x, o.y - q.y) > o.radius + q.radius + 0.05 for q in out
+        ):
+            out.append(o)
+    raise ValueError(f"cannot place {t.obstacles} obstacles along this route")

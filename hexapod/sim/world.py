@@ -19,8 +19,8 @@ import numpy as np
 from ..params import NJOINTS, NLEGS, Params
 from ..reference import ik
 from ..robot import Robot, Sensors
-from . import ode
-from .robot import RobotModel, leg_points
+from . import ir, ode
+from .robot import HIP_Y, RobotModel, leg_points
 from .terrain import WALL, Terrain
 
 MAX_CONTACTS = 4
@@ -139,6 +139,18 @@ class SimRobot(Robot):
             (x0, x1), (thick, high) = self.terrain.x_range, WALL
             g = L.dCreateBox(self.terrain_space, x1 - x0, thick, high)
             L.dGeomSetPosition(g, (x0 + x1) / 2, self.terrain.wall_y, high / 2)
+        self.obstacles = self.terrain.obstacle_list()
+        self.obstacle_space = L.dSimpleSpaceCreate(None)
+        for o in self.obstacles:
+            if o.kind == "box":
+                g = L.dCreateBox(self.obstacle_space, o.sx, o.sy, o.h)
+                c, sn = math.cos(o.yaw), math.sin(o.yaw)
+                L.dGeomSetRotation(g, (ode.dReal * 12)(c, -sn, 0, 0, sn, c, 0, 0, 0, 0, 1, 0))
+            else:
+                g = L.dCreateCylinder(self.obstacle_space, o.sx, o.h)
+            L.dGeomSetPosition(g, o.x, o.y, o.h / 2)
+        # the links' capsules exist only where they can hit something: the obstacles
+        self.link_space = L.dSimpleSpaceCreate(None) if self.obstacles else None
         self._mesh: tuple | None = None
         if self.terrain.kind == "smooth":  # a triangle mesh, not ODE's heightfield:
             self._add_mesh()  # docs/simulation.md, "Terrains"
@@ -154,6 +166,7 @@ class SimRobot(Robot):
             self.q_build,
             (0.0, 0.0, height + self._ground_under_feet()),
             self.h,
+            link_space=self.link_space,
         )
         self.joints = [j for leg in self.model.legs for j in leg.hinges] + [self.model.backbone]
         self.offset = np.concatenate([self.q_build.ravel(), [0.0]])
@@ -173,6 +186,15 @@ class SimRobot(Robot):
         self._geoms = (ode.ContactGeom * MAX_CONTACTS)()
         self._error: BaseException | None = None
         self._callback = ode.NearCallback(self._near)  # kept alive with the world
+        self._obstacle_callback = ode.NearCallback(self._near_obstacle)
+        self.touching = self._touch = False  # a link or the body on an obstacle
+        # the IR sensors, where something can be seen or the controller looks
+        self.ir_on = bool(self.obstacles) or self.par.avoid
+        self.rays = [L.dCreateRay(None, ir.RAY_LENGTH) for _ in range(NLEGS)] if self.ir_on else []
+        self._ray_callback = ode.NearCallback(self._ray_hit)
+        self._ray_d = math.inf
+        self._ir_dirs = ir.directions([1 if leg < 3 else -1 for leg in range(NLEGS)])
+        self._ir_rng = np.random.default_rng([self.cfg.seed, self.terrain.seed, 17])
         self.time = 0.0
         self.steps = 0
 
@@ -188,19 +210,57 @@ class SimRobot(Robot):
         self._mesh = (data, v, t)  # ODE reads the arrays in place: keep them alive
 
     # --- physics --------------------------------------------------------------------
+    def _contacts(self, g1, g2):
+        """Contact joints between two geoms that touch; how many."""
+        L = self.L
+        n = L.dCollide(g1, g2, MAX_CONTACTS, self._geoms, C.sizeof(ode.ContactGeom))
+        if n:
+            b1, b2 = L.dGeomGetBody(g1), L.dGeomGetBody(g2)
+            for i in range(n):
+                self._contact.geom = self._geoms[i]
+                j = L.dJointCreateContact(self.world, self.contacts, C.byref(self._contact))
+                L.dJointAttach(j, b1, b2)
+        return n
+
     def _near(self, _data, g1, g2):
         try:
-            L = self.L
-            n = L.dCollide(g1, g2, MAX_CONTACTS, self._geoms, C.sizeof(ode.ContactGeom))
-            if n:
-                b1, b2 = L.dGeomGetBody(g1), L.dGeomGetBody(g2)
-                for i in range(n):
-                    self._contact.geom = self._geoms[i]
-                    j = L.dJointCreateContact(self.world, self.contacts, C.byref(self._contact))
-                    L.dJointAttach(j, b1, b2)
+            self._contacts(g1, g2)
         except BaseException as e:  # never let an exception unwind through ODE
             if self._error is None:
                 self._error = e
+
+    def _near_obstacle(self, _data, g1, g2):
+        try:
+            feet = self.model.feet  # a foot on an obstacle is a step, not a collision
+            if self._contacts(g1, g2) and g1 not in feet and g2 not in feet:
+                self._touch = True
+        except BaseException as e:
+            if self._error is None:
+                self._error = e
+
+    def _ray_hit(self, _data, g1, g2):
+        try:
+            if self.L.dCollide(g1, g2, 1, self._geoms, C.sizeof(ode.ContactGeom)):
+                self._ray_d = min(self._ray_d, self._geoms[0].depth)
+        except BaseException as e:
+            if self._error is None:
+                self._error = e
+
+    def _collide(self, pairs):
+        """dSpaceCollide2 on each (a, b, callback). The callbacks are Python run by ODE
+        through ctypes: a signal's handler (Ctrl-C's KeyboardInterrupt, the CLI's SIGTERM)
+        would run inside one, and ctypes prints and drops its exception, so the signal
+        would be lost. Held until ODE is done; an error in a callback raised here."""
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, HELD_SIGNALS)
+        try:
+            for a, b, callback in pairs:
+                self.L.dSpaceCollide2(a, b, None, callback)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        if self._error is not None:
+            err, self._error = self._error, None
+            self.L.dJointGroupEmpty(self.contacts)
+            raise err
 
     def _servo(self):
         L, kp, vmax = self.L, self.cfg.servo_kp, self.par.servo_speed
@@ -226,18 +286,13 @@ class SimRobot(Robot):
         """One physics step: servo motors, collisions, ODE's step."""
         L = self.L
         self._check_state()
-        # the collision callback is Python run by ODE through ctypes: a signal's handler
-        # (Ctrl-C's KeyboardInterrupt, the CLI's SIGTERM) would run inside it, and ctypes
-        # prints and drops its exception, so the signal would be lost. Held until ODE is done.
-        held = signal.pthread_sigmask(signal.SIG_BLOCK, HELD_SIGNALS)
-        try:
-            L.dSpaceCollide2(self.robot_space, self.terrain_space, None, self._callback)
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, held)
-        if self._error is not None:
-            err, self._error = self._error, None
-            L.dJointGroupEmpty(self.contacts)
-            raise err
+        pairs = [(self.robot_space, self.terrain_space, self._callback)]
+        if self.obstacles:
+            pairs += [
+                (self.robot_space, self.obstacle_space, self._obstacle_callback),
+                (self.link_space, self.obstacle_space, self._obstacle_callback),
+            ]
+        self._collide(pairs)
         self._servo()
         step = L.dWorldStep if self.cfg.stepper == "world" else L.dWorldQuickStep
         if not step(self.world, self.h):
@@ -267,8 +322,10 @@ class SimRobot(Robot):
 
     def advance(self) -> None:
         """One control period (dt) of physics."""
+        self._touch = False
         for _ in range(self.substeps):
             self.physics_step()
+        self.touching = self._touch
         self.time += self.dt
         self.steps += 1
         self._check_state()
@@ -328,19 +385,48 @@ class SimRobot(Robot):
             out[k, :, 3] = p[:3]
         return out
 
+    def ir_distances(self, skeleton, halves) -> np.ndarray:
+        """Each IR sensor's true distance to the terrain or an obstacle along its ray,
+        m (inf: nothing within the ray); skeleton, halves: as read_sensors gives them."""
+        out = np.full(NLEGS, math.inf)
+        for leg, ray in enumerate(self.rays):
+            R = halves[0 if HIP_Y[leg % 3] >= 0 else 1, :, :3]
+            d = R @ self._ir_dirs[leg]
+            self.L.dGeomRaySet(ray, *skeleton[leg, 0], *d)
+            self._ray_d = math.inf
+            self._collide(
+                [
+                    (ray, self.terrain_space, self._ray_callback),
+                    (ray, self.obstacle_space, self._ray_callback),
+                ]
+            )
+            out[leg] = self._ray_d
+        return out
+
     def read_sensors(self) -> Sensors:
         """What the robot's sensors read, and the simulation's truth in .extra."""
         feet = self.foot_positions()
+        skeleton, halves = self.skeleton(feet), self.halves_pose()
+        extra: dict[str, Any] = {
+            "body": self.body_position(),
+            "feet": feet,
+            "skeleton": skeleton,
+            "halves": halves,
+        }
+        readings = None
+        if self.ir_on:
+            true = self.ir_distances(skeleton, halves)
+            noise = self._ir_rng.normal(0.0, ir.NOISE_V, NLEGS)
+            readings = ir.metres([ir.reading_mm(d, n) for d, n in zip(true, noise)])
+            extra["ir_true"] = true
+        if self.obstacles:
+            extra["collision"] = self.touching
         return Sensors(
             forces=self.foot_forces(),
             rpy=self.rpy(),
             joints=self.joint_angles(),
-            extra={
-                "body": self.body_position(),
-                "feet": feet,
-                "skeleton": self.skeleton(feet),
-                "halves": self.halves_pose(),
-            },
+            ir=readings,
+            extra=extra,
         )
 
     def close(self) -> None:
@@ -350,6 +436,11 @@ class SimRobot(Robot):
             L.dJointGroupDestroy(self.contacts)
             L.dSpaceDestroy(self.robot_space)
             L.dSpaceDestroy(self.terrain_space)
+            L.dSpaceDestroy(self.obstacle_space)
+            if self.link_space is not None:
+                L.dSpaceDestroy(self.link_space)
+            for ray in self.rays:
+                L.dGeomDestroy(ray)
             if self._mesh is not None:
                 L.dGeomTriMeshDataDestroy(self._mesh[0])
             L.dWorldDestroy(self.world)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 import os
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -80,6 +80,10 @@ class Walk:
         self.period = check_period(self.period)
         if not 0 < self.seconds <= MAX_SECONDS:  # 1e6 s would ask for 27 GB of log
             raise ValueError(f"seconds {self.seconds:g}: a walk lasts up to {MAX_SECONDS:g} s")
+        if self.params.avoid and self.route is None:
+            raise ValueError("avoidance steers the navigator: it needs a route")
+        if self.route is not None and not self.params.model:  # the navigator, on its pose
+            self.params = self.params.replace(pose=True, nav=True)
         self.params.validate()
         check_simulable(self.params, self.config)
         if self.switch_to is not None:
@@ -122,9 +126,14 @@ class Walk:
                 raise ValueError("the firmware walk takes no route yet")
             if self.params.model:
                 raise ValueError("the navigator steers: a route needs model=Model.IK")
-            self.params = self.params.replace(pose=True, nav=True).validate()
             xy = check_route(self.route, self.params)
             self.route = tuple(zip(xy[::2], xy[1::2]))
+            if self.terrain.obstacles and not self.terrain.along:  # they line the route
+                self.terrain = replace(self.terrain, along=self.route)
+        if self.controller != "host" and (self.params.avoid or self.terrain.obstacles):
+            raise ValueError(
+                "obstacles and avoidance are host walks for now (the bus has no IR yet)"
+            )
         if self.pose_fix_s is not None:
             if not (self.params.pose and self.controller == "host"):
                 raise ValueError("pose fixes need the pose estimate (pose or a route), host walks")

@@ -1,0 +1,214 @@
+"""Obstacles, the IR sensors and avoidance (ours; docs/spec.md section 14): the sensor's
+curve and its traps, the rays against placed obstacles, the seeded placement, collisions
+counted for links and body but not feet, and the avoidance reflex in the core: C and
+reference bit for bit, its turn, its stop and its hysteresis."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from hexapod import Params, reference
+from hexapod.params import FLAG_AVOID, NLEGS, PMAX
+from hexapod.sim import SimRobot, Terrain, ir
+from hexapod.sim.terrain import OBSTACLE_CLEAR, Obstacle
+from hexapod.walks import Walk
+from tests.builds import _core
+
+P = Params()
+LOAD = P.leg_load
+AVOID = P.replace(pose=True, nav=True, avoid=True)
+ROUTE = ((0.0, 1.5), (1.5, 1.5), (1.5, 3.0))
+
+
+def post(x, y, r=0.03):
+    return Obstacle("post", x, y, r, r, 0.3, 0.0)
+
+
+# --- the sensor ------------------------------------------------------------------------
+def test_the_curve_meets_the_datasheet_and_folds_back_below_4_cm():
+    assert ir.volts(0.05) == pytest.approx(2.3, abs=0.02)
+    assert ir.volts(0.30) == pytest.approx(0.4, abs=0.01)
+    assert ir.volts(0.02) < ir.volts(0.04) > ir.volts(0.05)  # the peak at 4 cm
+    # the trap: 2 cm reads as about 8 cm
+    assert 70 <= ir.reading_mm(0.02) <= 90
+
+
+@pytest.mark.parametrize("d", np.linspace(0.04, 0.30, 27))
+def test_in_range_a_reading_is_the_distance_within_the_adcs_step(d):
+    step_mm = 10 * ir.FIT_A * (ir.ADC_REF / ir.ADC_MAX) / ir.volts(d) ** 2  # dd/dV x 1 LSB
+    assert abs(ir.reading_mm(d) - 1000 * d) <= step_mm / 2 + 0.5
+
+
+@pytest.mark.parametrize("d", [0.32, 0.4, math.inf])
+def test_beyond_the_range_it_reads_nothing(d):
+    assert ir.reading_mm(d) == ir.NOTHING
+    assert np.isnan(ir.metres([ir.reading_mm(d)])[0])
+
+
+# --- the rays ----------------------------------------------------------------------------
+def ir_true(terrain, params=P):
+    with SimRobot(params, terrain) as robot:
+        s = robot.read_sensors()
+        return s.extra["ir_true"], s.ir
+
+
+@pytest.mark.parametrize(
+    "where, leg",
+    [((0.35, 0.0), 1), ((-0.35, 0.0), 4), ((0.3, 0.35), 0), ((-0.3, 0.35), 3), ((0.3, -0.35), 2)],
+    ids=["right", "left", "right-front", "left-front", "right-hind"],
+)
+def test_a_post_is_seen_by_its_legs_sensor_alone_at_its_distance(where, leg):
+    true, seen = ir_true(Terrain(placed=(post(*where),)))
+    hip = np.array([0.07 if leg < 3 else -0.07, 0.15 * (1 - leg % 3), 0.0])
+    d = ir.directions([1, 1, 1, -1, -1, -1])[leg]
+    # the ray meets the post's circle: |hip + t d - c| = r, nearest t
+    c = np.array([*where, 0.0]) - hip
+    b = d @ c
+    expect = b - math.sqrt(b * b - (c @ c - 0.03**2))
+    assert true[leg] == pytest.approx(expect, abs=2e-3)  # the body sits lower than built
+    others = np.delete(np.arange(NLEGS), leg)
+    assert np.isinf(true[others]).all() and np.isnan(seen[others]).all()
+    # within 4 sigma of the noise and one ADC step, in metres at this distance
+    dd_dv = (100 * true[leg] + ir.FIT_B) ** 2 / ir.FIT_A / 100
+    assert abs(seen[leg] - true[leg]) <= (4 * ir.NOISE_V + ir.ADC_REF / ir.ADC_MAX) * dd_dv
+
+
+def test_on_flat_ground_without_obstacles_nothing_is_seen_not_even_the_robot():
+    true, seen = ir_true(Terrain(), AVOID)
+    assert np.isinf(true).all() and np.isnan(seen).all()
+
+
+def test_without_obstacles_or_avoidance_the_robot_has_no_ir():
+    with SimRobot(P, Terrain()) as robot:
+        s = robot.read_sensors()
+        assert s.ir is None and "ir_true" not in s.extra and "collision" not in s.extra
+
+
+# --- placement ---------------------------------------------------------------------------
+@pytest.mark.parametrize("seed", range(5))
+def test_obstacles_are_seeded_and_keep_clear_of_the_start_and_the_waypoints(seed):
+    t = Terrain("rough", seed, obstacles=8, along=ROUTE)
+    obs = t.obstacle_list()
+    assert len(obs) == 8 and obs == Terrain("rough", seed, obstacles=8, along=ROUTE).obstacle_list()
+    for o in obs:
+        for x, y in ((0.0, 0.0), *ROUTE):
+            assert math.hypot(o.x - x, o.y - y) - o.radius >= OBSTACLE_CLEAR
+    # the ground of the seed is the ground without them
+    assert np.array_equal(t.cells(), Terrain("rough", seed).cells())
+
+
+def test_too_many_obstacles_or_too_short_a_route_is_refused():
+    with pytest.raises(ValueError, match="0..64"):
+        Terrain(obstacles=65)
+    with pytest.raises(ValueError, match="too short"):
+        Terrain(obstacles=1, along=((0.0, 0.3),)).obstacle_list()
+
+
+def test_a_walk_lines_its_route_with_the_obstacles():
+    w = Walk(terrain=Terrain(obstacles=3), route=ROUTE)
+    assert w.terrain.along == ROUTE
+
+
+@pytest.mark.parametrize(
+    "kw, says",
+    [
+        ({"params": AVOID}, "needs a route"),
+        ({"terrain": Terrain(obstacles=2), "controller": "bus"}, "host walks"),
+    ],
+    ids=["avoid-without-route", "bus"],
+)
+def test_what_a_walk_with_obstacles_refuses(kw, says):
+    with pytest.raises(ValueError, match=says):
+        Walk(**kw)
+
+
+# --- collisions --------------------------------------------------------------------------
+def test_a_post_in_the_path_is_a_collision_and_a_low_board_under_the_feet_is_not(walked):
+    """Straight ahead (no route): a post in front of the body is hit; a 1 cm board that
+    the feet walk onto touches nothing but the feet."""
+    hit = Walk(period=4, seconds=6, terrain=Terrain(placed=(post(0.0, 0.45, 0.04),)))
+    _, m = walked(hit)
+    assert m["collisions"] >= 1 and m["collision_s"] > 0.5
+    board = Obstacle("box", 0.0, 0.5, 0.6, 0.4, 0.01, 0.0)
+    _, m = walked(Walk(period=4, seconds=6, terrain=Terrain(placed=(board,))))
+    assert m["collisions"] == 0
+
+
+# --- avoidance in the core ---------------------------------------------------------------
+def navigate(ctl, steps, ir_rows):
+    load = [LOAD] * 6
+    for _ in range(600):
+        ctl.step(load, 0, 0, math.nan)
+    ctl.set_pose_fix(0.0, 0.0, 0.0)
+    ctl.set_route([(0.0, 5.0)])
+    return [ctl.step(load, 0, 0, math.nan, ir=ir_rows[k]) for k in range(steps)]
+
+
+reading = st.one_of(
+    st.floats(0.0, 0.5), st.just(math.nan), st.just(math.inf), st.just(-1.0), st.just(0.0)
+)
+
+
+@pytest.mark.needs_c
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**32 - 1), st.integers(1, PMAX))
+def test_avoidance_c_equals_reference(seed, period):
+    rng = np.random.default_rng(seed)
+    rows = rng.uniform(0.0, 0.4, (300, NLEGS))
+    rows[rng.random(rows.shape) < 0.5] = np.nan
+    rows[rng.random(rows.shape) < 0.05] = -1.0
+    a = navigate(_core.Controller(AVOID, period), 300, rows)
+    b = navigate(reference.Controller(AVOID, period), 300, rows)
+    assert a == b
+
+
+def rows_of(*readings):
+    """One row per reading: (right, left) nearest distances (m; None: nothing)."""
+    out = np.full((len(readings), NLEGS), np.nan)
+    for k, (r, left) in enumerate(readings):
+        if r is not None:
+            out[k, 0] = r
+        if left is not None:
+            out[k, 4] = left
+    return out
+
+
+def test_it_turns_away_from_the_near_side_and_stops_close(core):
+    n = 200
+    out = navigate(core.Controller(AVOID, 5), n, rows_of(*[(0.15, None)] * n))
+    assert all(o.flags & FLAG_AVOID for o in out)
+    assert out[-1].command[2] > 0  # obstacle on the right: turn left
+    out = navigate(core.Controller(AVOID, 5), n, rows_of(*[(None, 0.15)] * n))
+    assert out[-1].command[2] < 0
+    # both near: away from the nearer (the left); below avoid_stop no forward speed
+    out = navigate(core.Controller(AVOID, 5), n, rows_of(*[(0.2, 0.05)] * n))
+    assert out[-1].command[2] < 0 and out[-1].command[1] == 0.0
+    # in between, part of the speed: less than with nothing seen
+    clear = navigate(core.Controller(AVOID, 5), n, rows_of(*[(None, None)] * n))
+    half = navigate(core.Controller(AVOID, 5), n, rows_of(*[(0.14, None)] * n))
+    assert 0.0 < half[-1].command[1] < clear[-1].command[1]
+
+
+def test_hysteresis_enters_below_near_and_leaves_beyond_clear(core):
+    seq = [(0.19, None), (0.24, None), (0.25, None), (0.27, None), (0.22, None)]
+    out = navigate(core.Controller(AVOID, 5), len(seq), rows_of(*seq))
+    avoiding = [bool(o.flags & FLAG_AVOID) for o in out]
+    assert avoiding == [True, True, True, False, False]
+
+
+def test_off_it_ignores_the_ir(core):
+    rows = rows_of(*[(0.05, 0.05)] * 50)
+    par = AVOID.replace(avoid=False)
+    a = navigate(core.Controller(par, 5), 50, rows)
+    b = navigate(core.Controller(par, 5), 50, np.full((50, NLEGS), np.nan))
+    assert a == b and not any(o.flags & FLAG_AVOID for o in a)
+
+
+def test_avoidance_needs_the_navigator():
+    with pytest.raises(ValueError, match="needs nav"):
+        P.replace(avoid=True).validate()
+    with pytest.raises(ValueError, match="avoid_stop < avoid_near <= avoid_clear"):
+        AVOID.replace(avoid_near=0.3, avoid_clear=0.25).validate()
