@@ -16,11 +16,13 @@
 #define NODE_STATUS_RETURN_DEFAULT 1 /* answers PING and READ, never writes */
 #define NODE_ADDR_FORCES 24         /* six int16, RF RM RH LF LM LH, 0.01 N */
 #define NODE_ADDR_RPY 36            /* three int16, 1e-4 rad */
-#define NODE_SENSORS_LEN 18         /* forces and attitude in one read */
-#define NODE_SIZE 42
+#define NODE_ADDR_IR 42             /* six uint16, mm, leg order (ours) */
+#define NODE_SENSORS_LEN 30         /* forces, attitude and IR in one read */
+#define NODE_SIZE 54
 #define NODE_FORCE_NONE (-32768)    /* no reading */
 #define NODE_FORCE_UNIT 0.01        /* N per count */
 #define NODE_ANGLE_NONE (-32768)    /* no reading */
 #define NODE_ANGLE_UNIT 1e-4        /* rad per count */
+#define NODE_IR_NONE 0xFFFF         /* nothing in range */
 
 #endif

@@ -107,7 +107,8 @@ static double node_value(int k, int none, double unit)
     return raw == none ? nan_value() : raw * unit;
 }
 
-/* the foot forces and the IMU's roll, pitch, yaw: one read of the node's sensor block */
+/* the foot forces, the IMU's roll, pitch, yaw and the IR distances: one read of the
+ * node's sensor block */
 static void read_sensors(void)
 {
     int i, node;
@@ -124,6 +125,11 @@ static void read_sensors(void)
     in.roll = node ? node_value(6, NODE_ANGLE_NONE, NODE_ANGLE_UNIT) : nan_value();
     in.pitch = node ? node_value(7, NODE_ANGLE_NONE, NODE_ANGLE_UNIT) : nan_value();
     in.yaw = node ? node_value(8, NODE_ANGLE_NONE, NODE_ANGLE_UNIT) : nan_value();
+    for (i = 0; i < HX_LEGS; i++) { /* mm, or nothing in range: 0 */
+        unsigned mm = node ? (unsigned)(pkt.params[18 + 2 * i] | pkt.params[19 + 2 * i] << 8)
+                           : NODE_IR_NONE;
+        in.ir[i] = mm == NODE_IR_NONE ? 0.0 : mm / 1000.0;
+    }
 }
 
 /* joint angle -> RX-28 position: centred, clamped to the servo's range before the

@@ -127,13 +127,19 @@ def test_a_master_that_waits_for_each_status_never_collides(proto):
 
 
 def test_foot_node_sensor_registers(emu):
-    emu.node.sensors([1.0, -2.5, 0.0, np.nan, 650.0, 4.2], [0.1, -0.2, 3.0])
+    ir = [0.123, np.nan, 0.04, 0.3, np.inf, -1.0]  # m; NaN, inf, <= 0: nothing
+    emu.node.sensors([1.0, -2.5, 0.0, np.nan, 650.0, 4.2], [0.1, -0.2, 3.0], ir)
     with ServoBus(emu.path, protocol=emu.protocol) as bus:
-        f, rpy = tables.decode_sensors(
+        f, rpy, seen = tables.decode_sensors(
             bus.read(tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size)
         )
     assert np.allclose(f, [1.0, -2.5, 0.0, np.nan, np.nan, 4.2], equal_nan=True)  # 650: range
     assert np.allclose(rpy, [0.1, -0.2, 3.0])
+    assert np.array_equal(seen, [0.123, np.nan, 0.04, 0.3, np.nan, np.nan], equal_nan=True)
+    emu.node.sensors([0.0] * 6, [0.0] * 3)  # no IR sensors: nothing, read as None
+    with ServoBus(emu.path, protocol=emu.protocol) as bus:
+        raw = bus.read(tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size)
+    assert tables.decode_sensors(raw)[2] is None
 
 
 def test_the_node_answers_writes_only_once_told_to(emu):
@@ -222,6 +228,8 @@ def test_node_table_has_one_definition():
     assert define("NODE_ID") == tables.NODE_ID and define("NODE_MODEL") == tables.NODE_MODEL
     assert define("NODE_ADDR_FORCES") == tables.NODE_FORCES.addr
     assert define("NODE_ADDR_RPY") == tables.NODE_RPY.addr
+    assert define("NODE_ADDR_IR") == tables.NODE_IR.addr
+    assert define("NODE_IR_NONE") == tables.IR_NONE
     assert define("NODE_SENSORS_LEN") == tables.NODE_SENSORS.size
     assert define("NODE_SIZE") == tables.NODE_SIZE
     assert define("NODE_STATUS_RETURN_DEFAULT") == tables.NODE_STATUS_RETURN_DEFAULT

@@ -112,17 +112,21 @@ def test_a_walk_lines_its_route_with_the_obstacles():
     assert w.terrain.along == ROUTE
 
 
-@pytest.mark.parametrize(
-    "kw, says",
-    [
-        ({"params": AVOID}, "needs a route"),
-        ({"terrain": Terrain(obstacles=2), "controller": "bus"}, "host walks"),
-    ],
-    ids=["avoid-without-route", "bus"],
-)
-def test_what_a_walk_with_obstacles_refuses(kw, says):
-    with pytest.raises(ValueError, match=says):
-        Walk(**kw)
+def test_avoidance_without_a_route_is_refused():
+    with pytest.raises(ValueError, match="needs a route"):
+        Walk(params=AVOID)
+
+
+def test_over_the_bus_the_ir_readings_are_the_simulations(walked):
+    """The node carries each sensor's reading in whole mm: what the controller gets over
+    the bus is what the simulation's sensor read, to the bit, wherever a read arrived."""
+    near = Terrain(placed=(post(0.3, 0.35), post(-0.35, 0.1), post(0.33, 0.6)))
+    w = Walk(period=5, seconds=6, terrain=near, route=ROUTE, controller="bus")
+    log, m = walked(w)
+    assert "collisions" in m
+    seen, sim = log["ir"], log["ir_sim"]
+    assert np.isfinite(sim).sum() > 20  # it saw something
+    assert np.array_equal(seen, sim, equal_nan=True)
 
 
 # --- collisions --------------------------------------------------------------------------

@@ -67,7 +67,8 @@ def test_standing_on_the_bus_the_node_reports_the_weight():
             for _ in range(3)
         ]  # reads alone do not move time: the same answers
         assert seen[0] == seen[1] == seen[2] and sim.frames == 50
-        f, rpy = tables.decode_sensors(seen[0])
+        f, rpy, ir = tables.decode_sensors(seen[0])
+        assert ir is None  # no obstacles: no IR sensors in the simulation
         assert sum(f) == pytest.approx(CARRIED, rel=0.02) and max(map(abs, rpy)) < 0.01
         pos = bus.read_int(2, TAB.present_position)
         assert abs(pos - 512 - sim.robot.targets[1] * TAB.ticks_per_rad()) <= 1

@@ -210,9 +210,9 @@ class FootNode(Device):
         self.sensors(6 * [0.0], [0.0, 0.0, 0.0])
         self.source = None  # optional callable() -> (forces, rpy)
 
-    def sensors(self, forces, rpy):
+    def sensors(self, forces, rpy, ir=None):
         a = tables.NODE_SENSORS.addr
-        self.table[a : a + tables.NODE_SENSORS.size] = tables.encode_sensors(forces, rpy)
+        self.table[a : a + tables.NODE_SENSORS.size] = tables.encode_sensors(forces, rpy, ir)
 
     def update(self, now):
         if self.source is not None:

@@ -58,6 +58,7 @@ class BusRobot(Robot):
         self.joints = np.full(NJOINTS, np.nan)  # last measured, round-robin
         self.forces = np.full(6, np.nan)
         self.rpy = np.zeros(3)
+        self.ir: np.ndarray | None = None  # IR distances, m (None: nothing seen)
         self.faults = {}  # servo id -> last error names
         self.clamped = 0
         self.reads = self.read_failures = 0  # round-robin servo reads
@@ -99,10 +100,11 @@ class BusRobot(Robot):
     def _poll(self):
         try:
             raw = self.bus.read(tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size)
-            f, rpy = tables.decode_sensors(raw)
+            f, rpy, ir = tables.decode_sensors(raw)
             self.forces, self.rpy = np.array(f), np.array(rpy)
+            self.ir = None if ir is None else np.array(ir)
         except BusError:  # no reading: the controller flags it
-            self.forces, self.rpy = np.full(6, np.nan), np.full(3, np.nan)
+            self.forces, self.rpy, self.ir = np.full(6, np.nan), np.full(3, np.nan), None
         ident = self.ids[self._rr]
         k = self._rr
         self._rr = (self._rr + 1) % len(self.ids)
@@ -137,7 +139,12 @@ class BusRobot(Robot):
 
     def read_sensors(self):
         """The last readings: forces (NaN = none), roll/pitch/yaw, joint angles."""
-        return Sensors(forces=self.forces.copy(), rpy=self.rpy.copy(), joints=self.joints.copy())
+        return Sensors(
+            forces=self.forces.copy(),
+            rpy=self.rpy.copy(),
+            joints=self.joints.copy(),
+            ir=None if self.ir is None else self.ir.copy(),
+        )
 
     def torque_off(self) -> TorqueReport:
         """One broadcast, twice (the second after a pause, in case the first landed on a

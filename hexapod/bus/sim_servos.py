@@ -106,8 +106,11 @@ class SimServos(Emulator):
         tab = self.cal.table
         for j, q in zip(self.cal.joints, s.joints):
             self.devices[j.servo_id].set(tab.present_position, self.cal.ticks_of(j, q))
-        self.node.sensors(s.forces, s.rpy)
-        self.truth.append({"forces": s.forces, "rpy": s.rpy, "joints": s.joints, **s.extra})
+        self.node.sensors(s.forces, s.rpy, s.ir)
+        row = {"forces": s.forces, "rpy": s.rpy, "joints": s.joints, **s.extra}
+        if s.ir is not None:  # what the node was given, to set beside what the bus read
+            row["ir_sim"] = s.ir
+        self.truth.append(row)
 
     def truth_log(self):
         """The simulation's truth per frame, as arrays (row k: after k frames)."""

@@ -186,17 +186,19 @@ NODE_STATUS_RETURN_LEVEL = Item(6, 1)
 NODE_STATUS_RETURN_DEFAULT = 1  # the node answers PING and READ, never writes
 NODE_FORCES = Item(24, 12)  # six int16, leg order RF RM RH LF LM LH
 NODE_RPY = Item(36, 6)  # roll, pitch, yaw: three int16
-NODE_SENSORS = Item(24, 18)  # forces and attitude in one read
-NODE_SIZE = 42
+NODE_IR = Item(42, 12)  # six uint16 IR distances, mm, leg order (ours: docs/spec.md 14)
+NODE_SENSORS = Item(24, 30)  # forces, attitude and IR in one read
+NODE_SIZE = 54
 FORCE_UNIT = 0.01  # N per count (-327.67 .. 327.67 N; load cells drift below 0)
 FORCE_NONE = -32768  # no reading (sensor fault, out of range)
 ANGLE_UNIT = 1e-4  # rad per count (+-3.2767 rad)
 ANGLE_NONE = -32768  # no reading (IMU fault)
+IR_NONE = 0xFFFF  # nothing in range (or no sensor)
 
 
-def encode_sensors(forces, rpy):
-    """The node's sensor registers from forces (N, NaN = no reading) and rpy (rad, NaN =
-    no reading)."""
+def encode_sensors(forces, rpy, ir=None):
+    """The node's sensor registers from forces (N, NaN = no reading), rpy (rad, NaN =
+    no reading) and ir (m, NaN = nothing in range; None: no IR sensors)."""
     out = bytearray()
     for f in forces:
         c = int(round(f / FORCE_UNIT)) if f == f and abs(f) <= 32767 * FORCE_UNIT else FORCE_NONE
@@ -204,11 +206,15 @@ def encode_sensors(forces, rpy):
     for a in rpy:
         c = max(-32767, min(32767, int(round(a / ANGLE_UNIT)))) if a == a else ANGLE_NONE
         out += c.to_bytes(2, "little", signed=True)
+    for d in ir if ir is not None else [math.nan] * 6:
+        c = int(round(d * 1000.0)) if 0.0 < d < IR_NONE / 1000.0 else IR_NONE
+        out += c.to_bytes(2, "little")
     return bytes(out)
 
 
 def decode_sensors(raw):
-    """(forces N, rpy rad; NaN for no reading) from the node's 18 sensor bytes."""
+    """(forces N, rpy rad; NaN for no reading; ir m, NaN for nothing in range, or None
+    when no sensor sees anything) from the node's 30 sensor bytes."""
     if len(raw) != NODE_SENSORS.size:
         raise ValueError(f"expected {NODE_SENSORS.size} sensor bytes, got {len(raw)}")
     forces = []
@@ -219,4 +225,10 @@ def decode_sensors(raw):
     for i in range(3):
         c = int.from_bytes(raw[12 + 2 * i : 14 + 2 * i], "little", signed=True)
         rpy.append(math.nan if c == ANGLE_NONE else c * ANGLE_UNIT)
-    return forces, rpy
+    mm = [int.from_bytes(raw[18 + 2 * i : 20 + 2 * i], "little") for i in range(6)]
+    ir = (
+        None
+        if all(c == IR_NONE for c in mm)
+        else [math.nan if c == IR_NONE else c / 1000.0 for c in mm]
+    )
+    return forces, rpy, ir

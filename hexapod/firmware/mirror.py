@@ -73,6 +73,7 @@ class Firmware:
         self.out = []  # what the command channel printed
         self.forces = [0.0] * 6
         self.rpy = [0.0] * 3
+        self.ir = [0.0] * 6  # m, 0 for nothing in range (main.c's in.ir)
 
     # the bus
     def write(self, pkt):
@@ -95,9 +96,10 @@ class Firmware:
             tables.NODE_ID,
         )
         if p is not None and p.inst == 0 and len(p.params) == tables.NODE_SENSORS.size:
-            self.forces, self.rpy = tables.decode_sensors(p.params)
+            self.forces, self.rpy, ir = tables.decode_sensors(p.params)
+            self.ir = [0.0] * 6 if ir is None else [0.0 if v != v else v for v in ir]
         else:
-            self.forces, self.rpy = [math.nan] * 6, [math.nan] * 3
+            self.forces, self.rpy, self.ir = [math.nan] * 6, [math.nan] * 3, [0.0] * 6
 
     def send_goals(self, q):
         data = b"".join(to_ticks(v).to_bytes(2, "little") for v in q)
@@ -237,7 +239,7 @@ class Firmware:
                 self.out.append("W stall: safe stance")
             self.read_sensors()
             if self.running:
-                out = hx_step(self.st, self.forces, *self.rpy)
+                out = hx_step(self.st, self.forces, *self.rpy, self.ir)
                 self.send_goals(out.joints)
             else:
                 self.send_goals(self.stance)

@@ -54,8 +54,9 @@ def run_on_bus(
     # the emulator's counts only now that its thread has ended: it counts a reply after
     # sending it, so a count read while it runs can miss the last one
     truth = sim.truth_log()
-    for k in ("body", "feet", "skeleton", "halves"):
-        log[k] = truth[k][-steps - 1 : -1]  # row k: the state the step-k reading saw
+    for k in ("body", "feet", "skeleton", "halves", "ir_true", "ir_sim", "collision"):
+        if k in truth:  # the last three with obstacles or IR only
+            log[k] = truth[k][-steps - 1 : -1]  # row k: the state the step-k reading saw
     log["joints_sim"] = truth["joints"][-steps - 1 : -1]  # every joint, every step
     log["goals"] = np.array(sim.goals)  # the goal ticks of each cycle
     log["bus"] = {"frames": sim.frames, **sim.stats, **master}

@@ -28,9 +28,11 @@ class Replay(Robot):
         self.targets = []
 
     def read_sensors(self):
-        forces, rpy = self.inputs[self.k]
-        extra = {key: self.truth[key][self.k] for key in ("body", "feet", "skeleton", "halves")}
-        return Sensors(forces=forces, rpy=rpy, joints=self.truth["joints"][self.k], extra=extra)
+        forces, rpy, ir = self.inputs[self.k]
+        keys = ("body", "feet", "skeleton", "halves", "ir_true", "collision")
+        extra = {key: self.truth[key][self.k] for key in keys if key in self.truth}
+        joints = self.truth["joints"][self.k]
+        return Sensors(forces=forces, rpy=rpy, joints=joints, ir=ir, extra=extra)
 
     def write_targets(self, joints):
         self.targets.append(np.asarray(joints, float))
@@ -68,12 +70,16 @@ def run_firmware(
             f"of {steps} cycles:\n{telemetry}"
         )
     truth = sim.truth_log()
-    inputs = [
-        (np.full(6, np.nan), np.full(3, np.nan))
-        if raw is None
-        else tuple(map(np.array, tables.decode_sensors(raw)))
-        for raw in sim.node_reads[:steps]
-    ]
+    inputs = []
+    for raw in sim.node_reads[:steps]:
+        f, rpy, ir = tables.decode_sensors(raw) if raw is not None else (None, None, None)
+        inputs.append(
+            (
+                np.full(6, np.nan) if f is None else np.array(f),
+                np.full(3, np.nan) if rpy is None else np.array(rpy),
+                None if ir is None else np.array(ir),
+            )
+        )
     replay = Replay(inputs, truth, robot.dt)
     log = control_loop(
         controller,

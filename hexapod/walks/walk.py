@@ -130,10 +130,6 @@ class Walk:
             self.route = tuple(zip(xy[::2], xy[1::2]))
             if self.terrain.obstacles and not self.terrain.along:  # they line the route
                 self.terrain = replace(self.terrain, along=self.route)
-        if self.controller != "host" and (self.params.avoid or self.terrain.obstacles):
-            raise ValueError(
-                "obstacles and avoidance are host walks for now (the bus has no IR yet)"
-            )
         if self.pose_fix_s is not None:
             if not (self.params.pose and self.controller == "host"):
                 raise ValueError("pose fixes need the pose estimate (pose or a route), host walks")
