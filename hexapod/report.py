@@ -95,6 +95,15 @@ def metrics_table(m, commanded=True):
                 f"{m['stall_events']} stalls" + (", gave up" if m["gave_up"] else ""),
             )
         )
+    if "collisions" in m:
+        rows.append(
+            (
+                "obstacles",
+                f"{m['collisions']} collisions (the body or a link on an obstacle), "
+                f"{m['collision_s']:.1f} s in contact; avoiding {m['avoiding_s']:.1f} s "
+                "(docs/spec.md section 14)",
+            )
+        )
     if "pose_error_m_per_m" in m:
         rows.append(
             (

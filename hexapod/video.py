@@ -111,6 +111,29 @@ def _cells_near(terrain, x, y, r):
     return faces, shades
 
 
+def _obstacles_near(terrain, x, y, r):
+    """Faces and shades of the obstacles within r of (x, y): boxes, and posts as
+    octagonal prisms."""
+    faces, shades = [], []
+    for o in terrain.obstacle_list():
+        if abs(o.x - x) > r + o.radius or abs(o.y - y) > r + o.radius:
+            continue
+        if o.kind == "box":
+            c, s = np.cos(o.yaw), np.sin(o.yaw)
+            pose = np.array([[c, -s, 0, o.x], [s, c, 0, o.y], [0, 0, 1, o.h / 2]])
+            faces += _box(pose, (o.sx, o.sy, o.h))
+            shades += [0.45] * 6
+        else:
+            a = np.linspace(0, 2 * np.pi, 9)
+            ring = np.stack([o.x + o.sx * np.cos(a), o.y + o.sx * np.sin(a)], axis=1)
+            faces.append(np.column_stack([ring[:-1], np.full(8, o.h)]))
+            shades.append(0.4)
+            for p, q in zip(ring[:-1], ring[1:]):
+                faces.append(np.array([[*p, 0], [*q, 0], [*q, o.h], [*p, o.h]]))
+                shades.append(0.3)
+    return faces, shades
+
+
 def frames_of(log, dt, fps):
     """Log rows to show: real time at fps (every dt-step row whose time has come)."""
     n = len(log["t"])
@@ -216,6 +239,8 @@ def _draw(log, params, terrain, out, fps, size, title, progress):
             if cell_key != last_cells:  # the terrain under the view, when the view moves on
                 last_cells = cell_key
                 faces, shades = _cells_near(terrain, cx, cy, VIEW - terrain.cell / 2)
+                more, tones = _obstacles_near(terrain, cx, cy, VIEW)
+                faces, shades = faces + more, shades + tones
                 v = VIEW
                 floor.set_verts(
                     [

@@ -138,3 +138,22 @@ def test_the_video_gets_the_usual_file_mode(walk, tmp_path):
     os.umask(mask)
     path = video.render(log, params, terrain, tmp_path / "w.gif", fps=5)
     assert path.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_the_obstacles_near_the_view_are_drawn_and_survive_the_saved_log(tmp_path):
+    """A box and a post near the robot are drawn (6 faces, 1 + 8), a far one is not; the
+    terrain saved with a walk's log comes back with the same obstacles."""
+    from hexapod.sim.terrain import Obstacle, Terrain
+
+    near = (
+        Obstacle("box", 0.3, 0.3, 0.1, 0.2, 0.1, 0.5),
+        Obstacle("post", -0.3, 0.2, 0.03, 0.03, 0.3, 0),
+    )
+    far = Obstacle("post", 5.0, 5.0, 0.03, 0.03, 0.3, 0)
+    terrain = Terrain(placed=(*near, far))
+    faces, shades = video._obstacles_near(terrain, 0.0, 0.0, 0.6)
+    assert len(faces) == len(shades) == 6 + 9
+    r = hexapod.simulate(period=4, seconds=2.0, terrain=terrain, isolated=False)
+    r.save(str(tmp_path))
+    _, _, back, _ = video.load_log(str(tmp_path))
+    assert back.obstacle_list() == terrain.obstacle_list()

@@ -68,12 +68,14 @@ class Terrain:
             raise ValueError(f"wall_y must lie beyond the start patch, within {self.y_range}")
         if not (isinstance(self.obstacles, int) and 0 <= self.obstacles <= MAX_OBSTACLES):
             raise ValueError(f"obstacles must be a whole number 0..{MAX_OBSTACLES}")
+        # one spelling (and hashable) however given: a saved log's JSON gives lists
         object.__setattr__(self, "along", tuple((float(x), float(y)) for x, y in self.along))
+        object.__setattr__(self, "placed", tuple(Obstacle(*o) for o in self.placed))
 
     def obstacle_list(self):
         """The obstacles (Obstacle): those placed by hand, then the seed's (docs/spec.md
         section 14)."""
-        return tuple(Obstacle(*o) for o in self.placed) + _obstacles(self)
+        return self.placed + _obstacles(self)
 
     def cells(self):
         """(x centre, y centre, height) of every raised block; empty unless rough."""
