@@ -37,6 +37,12 @@
 #ifndef HX_HEADING_HOLD
 #define HX_HEADING_HOLD 0 /* body-level feedback (ours, docs/spec.md section 11): off */
 #endif
+#ifndef HX_AVOID
+#define HX_AVOID 0 /* with HX_ROUTE: obstacle avoidance by the IR (ours, section 14) */
+#endif
+#ifdef HX_ROUTE /* a route (ours, docs/spec.md section 14): x0,y0,x1,y1,... in mm */
+static const int32_t route_mm[] = {HX_ROUTE};
+#endif
 #ifndef HX_LEVEL
 #define HX_LEVEL 0
 #endif
@@ -408,6 +414,10 @@ int main(void)
     hx_params_default(&par);
     par.heading_hold = HX_HEADING_HOLD;
     par.level = HX_LEVEL;
+#ifdef HX_ROUTE
+    par.pose = par.nav = 1; /* the navigator walks it on the pose estimate */
+    par.avoid = HX_AVOID;
+#endif
     if (hx_init(&st, &par, HX_PERIOD) != HX_OK)
         board_exit(2);
 #ifdef HX_COMMAND
@@ -427,6 +437,16 @@ int main(void)
         in.roll = in.pitch = in.yaw = nan_value(); /* no IMU yet: nothing latched */
         for (i = 0; i < HX_WARMUP; i++)
             hx_step(&st, &in, &out);
+    }
+#endif
+#ifdef HX_ROUTE
+    { /* from the start at the origin facing +y, whatever the warm-up counted */
+        static double xy[2 * HX_ROUTE_MAX];
+        int n = (int)(sizeof route_mm / sizeof route_mm[0]);
+        for (i = 0; i < n && i < 2 * HX_ROUTE_MAX; i++)
+            xy[i] = route_mm[i] / 1000.0;
+        if (hx_set_pose_fix(&st, 0.0, 0.0, 0.0) != HX_OK || hx_set_route(&st, xy, n / 2) != HX_OK)
+            board_exit(2);
     }
 #endif
     dxl_decoder_init(&dec, PROTO);

@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from hexapod import Params
-from hexapod.params import FLAG_IMU_REJECTED
+from hexapod.params import FLAG_AVOID, FLAG_IMU_REJECTED
 from hexapod.sim import Terrain
+from hexapod.sim.terrain import Obstacle
 from hexapod.walks import Walk, run_walk
 
 pytestmark = pytest.mark.skipif(
@@ -88,3 +89,38 @@ def test_body_feedback_in_the_loop_matches_the_bus():
     assert np.array_equal(bus["goals"], fw["goals"])
     assert np.abs(fw["dz_level"]).max() > 0.05 and np.abs(fw["yaw_correction"]).max() > 0
     assert not (fw["flags"] & FLAG_IMU_REJECTED).any()  # every IMU reading taken
+
+
+def test_the_firmware_walks_a_route_around_posts_as_the_host_over_the_bus():
+    """A route in whole mm, the pose estimate, the navigator and avoidance built in; the
+    IR distances read from the node: the firmware sends the goals the host controller
+    sends over the bus, tick by tick, while it avoids (FLAG_AVOID) and reaches the
+    route's first waypoint."""
+    posts = tuple(
+        Obstacle("post", x, y, 0.03, 0.03, 0.3, 0.0) for x, y in ((0.3, 0.35), (-0.33, 0.3))
+    )
+    par = Params(pose=True, nav=True, avoid=True)
+    runs = [
+        run_walk(
+            Walk(
+                period=5,
+                seconds=8,
+                route=((0.0, 0.35), (0.3, 0.6)),
+                terrain=Terrain(placed=posts),
+                params=par,
+                controller=c,
+            )
+        )
+        for c in ("bus", "firmware")
+    ]
+    (bus, _), (fw, m) = runs
+    assert np.array_equal(bus["goals"], fw["goals"])
+    assert (fw["flags"] & FLAG_AVOID).any() and np.isfinite(fw["ir"]).any()
+    assert m["waypoints_reached"] >= 1
+
+
+def test_a_firmware_route_is_walked_in_whole_millimetres():
+    w = Walk(period=5, seconds=1, route=((0.0, 0.3333), (0.1, 0.5)), controller="firmware")
+    assert w.route == ((0.0, 0.333), (0.1, 0.5))
+    with pytest.raises(ValueError, match="only with a route"):
+        Walk(period=5, seconds=1, params=Params(pose=True), controller="firmware")

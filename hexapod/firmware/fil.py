@@ -2,6 +2,7 @@
 and QEMU running it with its servo bus on a serial device (the simulated robot's
 pseudo-terminal, hexapod.bus.sim_servos). The walk driver is hexapod.walks.firmware."""
 
+import hashlib
 import subprocess
 import tempfile
 from pathlib import Path
@@ -18,10 +19,29 @@ def firmware_command(command):
     return ints, tuple(v / 1000.0 for v in ints)
 
 
-def image(period, ticks, warmup, blend, command=None, heading_hold=False, level=False):
+def firmware_route(route):
+    """A route ((x, y), ... m) as the firmware takes it: (ints, floats), the integer mm
+    it is built with and those back in metres, the route the firmware walks."""
+    ints = tuple(int(round(v * 1000.0)) for xy in route for v in xy)
+    back = tuple(v / 1000.0 for v in ints)
+    return ints, tuple(zip(back[::2], back[1::2]))
+
+
+def image(
+    period,
+    ticks,
+    warmup,
+    blend,
+    command=None,
+    heading_hold=False,
+    level=False,
+    route=None,
+    avoid=False,
+):
     """The FIL image of a walk (built once per setting, then reused). command: integer
     mm/s, mm/s, mrad/s; heading_hold, level: the body-level feedback's switches
-    (docs/spec.md section 11)."""
+    (docs/spec.md section 11); route: integer mm x0, y0, x1, ... for the navigator, with
+    avoid its obstacle avoidance (section 14)."""
     defs = f"-DHX_WARMUP={warmup} -DHX_BLEND={blend} -DHX_PERIOD={period} -DFIL=1"
     variant = f"fil-p{period}-w{warmup}-b{blend}"
     if command is not None:
@@ -30,6 +50,10 @@ def image(period, ticks, warmup, blend, command=None, heading_hold=False, level=
     if heading_hold or level:
         defs += f" -DHX_HEADING_HOLD={int(heading_hold)} -DHX_LEVEL={int(level)}"
         variant += f"-h{int(heading_hold)}l{int(level)}"
+    if route is not None:
+        text = ",".join(map(str, route))
+        defs += f" -DHX_ROUTE={text} -DHX_AVOID={int(avoid)}"
+        variant += f"-r{hashlib.sha256(text.encode()).hexdigest()[:10]}a{int(avoid)}"
     return build("mps2_an385", ticks=ticks, variant=variant, make_vars=[f"DEFS={defs}"])
 
 

@@ -187,6 +187,12 @@ class SimRobot(Robot):
         self._error: BaseException | None = None
         self._callback = ode.NearCallback(self._near)  # kept alive with the world
         self._obstacle_callback = ode.NearCallback(self._near_obstacle)
+        self._pairs = [(self.robot_space, self.terrain_space, self._callback)]  # collided
+        if self.obstacles:
+            self._pairs += [
+                (self.robot_space, self.obstacle_space, self._obstacle_callback),
+                (self.link_space, self.obstacle_space, self._obstacle_callback),
+            ]
         self.touching = self._touch = False  # a link or the body on an obstacle
         # the IR sensors, where something can be seen or the controller looks
         self.ir_on = bool(self.obstacles) or self.par.avoid
@@ -286,13 +292,7 @@ class SimRobot(Robot):
         """One physics step: servo motors, collisions, ODE's step."""
         L = self.L
         self._check_state()
-        pairs = [(self.robot_space, self.terrain_space, self._callback)]
-        if self.obstacles:
-            pairs += [
-                (self.robot_space, self.obstacle_space, self._obstacle_callback),
-                (self.link_space, self.obstacle_space, self._obstacle_callback),
-            ]
-        self._collide(pairs)
+        self._collide(self._pairs)
         self._servo()
         step = L.dWorldStep if self.cfg.stepper == "world" else L.dWorldQuickStep
         if not step(self.world, self.h):

@@ -50,15 +50,19 @@ def run_firmware(
     blend,
     faults=None,
     command=None,
+    route=None,
     progress=False,
     label="walk",
 ):
     """The walk under the firmware. Returns control_loop's log (see the module docstring),
     with the bus counts under "bus" and the firmware's telemetry lines under "firmware".
     command: the integer (mm/s, mm/s, mrad/s) one the controller was given
-    (hexapod.firmware.fil.firmware_command)."""
+    (hexapod.firmware.fil.firmware_command); route: the controller's route in integer mm
+    (hexapod.firmware.fil.firmware_route)."""
     par = controller.params
-    elf = image(period, steps, warmup, blend, command, par.heading_hold, par.level)
+    elf = image(
+        period, steps, warmup, blend, command, par.heading_hold, par.level, route, par.avoid
+    )
     sim = SimServos(robot, wire="fil", faults=fault_set(faults)).start()
     try:
         code, telemetry = run_qemu_on(elf, sim.path, timeout=30 + 0.1 * steps)  # 5x margin

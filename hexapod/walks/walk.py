@@ -21,7 +21,7 @@ import numpy as np
 from .._select import Controller
 from ..bus.emulator import fault_set
 from ..controller_io import NO_COMMAND_FORWARD, check_route
-from ..firmware.fil import firmware_command
+from ..firmware.fil import firmware_command, firmware_route
 from ..gaits import gait_period
 from ..loop import save_log
 from ..params import NLEGS, Params, check_period
@@ -98,13 +98,16 @@ class Walk:
             )
         if self.controller == "firmware" and (self.course or self.switch_to is not None):
             raise ValueError("the firmware walk takes one command, no course or gait switch yet")
+        builds = ("heading_hold", "level", "pose", "nav", "avoid")
         if self.controller == "firmware" and self.params != Params().replace(
-            heading_hold=self.params.heading_hold, level=self.params.level
+            **{k: getattr(self.params, k) for k in builds}
         ):
             raise ValueError(
                 "the firmware walk runs the image's parameters (the defaults); "
-                "only heading_hold and level are build options"
+                "only heading_hold, level, a route and avoid are build options"
             )
+        if self.controller == "firmware" and self.params.pose and self.route is None:
+            raise ValueError("the firmware estimates its pose only with a route")
         if (self.switch_to is None) != (self.switch_at is None):
             raise ValueError("switch_to and switch_at go together")
         if self.switch_at is not None and not 0 <= self.switch_at < self.seconds:
@@ -122,12 +125,12 @@ class Walk:
         if self.route is not None:
             if self.command is not None or self.course is not None:
                 raise ValueError("give a route or a command or course, not two")
-            if self.controller == "firmware":
-                raise ValueError("the firmware walk takes no route yet")
             if self.params.model:
                 raise ValueError("the navigator steers: a route needs model=Model.IK")
             xy = check_route(self.route, self.params)
             self.route = tuple(zip(xy[::2], xy[1::2]))
+            if self.controller == "firmware":  # in whole mm, as the image is built
+                self.route = firmware_route(self.route)[1]
             if self.terrain.obstacles and not self.terrain.along:  # they line the route
                 self.terrain = replace(self.terrain, along=self.route)
         if self.pose_fix_s is not None:
@@ -192,6 +195,7 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
                 BLEND,
                 w.faults,
                 fw_command,
+                route=firmware_route(w.route)[0] if w.route is not None else None,
                 progress=progress,
                 label=label,
             )
