@@ -21,7 +21,7 @@ RAY_LENGTH = 0.40  # m: beyond the range, so that the curve's tail is modelled
 FIT_A, FIT_B = 12.1, 0.26  # V cm, cm: V = FIT_A / (d_cm + FIT_B)
 ADC_REF, ADC_MAX = 3.3, 1023  # the node's 10-bit ADC
 NOISE_V = 0.010  # V, 1 sigma: about 1 mm at 10 cm, 8 mm at 30 cm
-TURN = (math.radians(70), 0.0, -math.pi / 4)  # front, middle, hind: from outwards to forwards
+TURN = (math.pi / 4, 0.0, -math.pi / 4)  # front, middle, hind: from outwards to forwards
 
 
 def volts(d):
