@@ -127,20 +127,23 @@ class Engine:
     def close(self, abandon=False):
         """Close the client and the local cluster. abandon: the runs in flight are not
         wanted (an error or a signal ends the command), so the local workers are killed
-        first: a worker busy in a walk would hold the cluster's close up by its timeouts
-        (seconds; on a loaded machine far more). A QEMU under a worker dies with it
-        (PR_SET_PDEATHSIG, hexapod.firmware.qemu)."""
+        first: a worker busy in a walk held the cluster's close up by its timeouts (5 s on
+        an idle machine; once in CI, loaded, over a minute). A QEMU under a worker dies
+        with it (PR_SET_PDEATHSIG, hexapod.firmware.qemu)."""
         with _signals_at_safe_points(raise_after=not abandon):
-            if abandon and self.cluster is not None:
-                for nanny in list(self.cluster.workers.values()):
+            nannies = list(self.cluster.workers.values()) if self.cluster is not None else []
+            ours = {n.pid for n in nannies}
+            if abandon:
+                for nanny in nannies:
                     nanny.close_gracefully()  # else a nanny restarts its dead worker
                     _kill(nanny.pid)
             for c in (self.client, self.cluster):
                 if c is not None:
                     c.close()
             self.client = self.cluster = None
-            for p in multiprocessing.active_children():  # none should be left: be sure
-                _kill(p.pid)
+            for p in multiprocessing.active_children():  # none of ours should be left
+                if p.pid in ours:
+                    _kill(p.pid)
             self._messages.cleanup()
 
     @property
@@ -209,9 +212,9 @@ class Engine:
 def _signals_at_safe_points(raise_after=True):
     """SIGINT, SIGTERM and SIGHUP are noted while Dask's client runs and raised only where
     we `check()` (and, with raise_after, at the end): an exception raised at a random
-    point inside the client can leave it unable to close (seen once in CI: a SIGHUP mid-
-    experiment, and the command still running a minute later). Only the main thread takes
-    signals; elsewhere this does nothing."""
+    point inside the client (a lock taken, a future half made) could leave it in a state
+    its close does not expect. Only the main thread takes signals; elsewhere this does
+    nothing."""
     got: list[int] = []
 
     def check():

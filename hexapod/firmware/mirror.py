@@ -239,7 +239,8 @@ class Firmware:
                 self.out.append("W stall: safe stance")
             self.read_sensors()
             if self.running:
-                out = hx_step(self.st, self.forces, *self.rpy, self.ir)
+                roll, pitch, yaw = self.rpy
+                out = hx_step(self.st, self.forces, roll, pitch, yaw, self.ir)
                 self.send_goals(out.joints)
             else:
                 self.send_goals(self.stance)
