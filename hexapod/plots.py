@@ -191,8 +191,6 @@ def walk_report(log, params, metrics, outdir, title, terrain=None, route=None):
             label=f"{'cell' if terrain.kind == 'rough' else 'ground'} height (mm)",
             shrink=0.6,
         )
-        top.set_xlim(seen[:, 0].min() - 0.3, seen[:, 0].max() + 0.3)
-        top.set_ylim(seen[:, 1].min() - 0.3, seen[:, 1].max() + 0.3)
     if route is not None:
         top.plot(plan[:, 0], plan[:, 1], ":", lw=1.0, color="0.3", label="route")
         top.plot(plan[1:, 0], plan[1:, 1], "kx", ms=7)
@@ -202,6 +200,9 @@ def walk_report(log, params, metrics, outdir, title, terrain=None, route=None):
     if "pose_error_m_per_m" in metrics:  # the controller's own estimate, from the start
         est = log["pose"][:, :2] + body[0, :2]
         top.plot(est[:, 0], est[:, 1], "--", lw=1.0, color="C3", label="estimated")
+    # what was walked and planned, not the whole terrain or every obstacle along it
+    top.set_xlim(seen[:, 0].min() - 0.3, seen[:, 0].max() + 0.3)
+    top.set_ylim(seen[:, 1].min() - 0.3, seen[:, 1].max() + 0.3)
     top.plot(*body[0, :2], "go", label="start")
     top.plot(*body[-1, :2], "rs", label="end")
     top.set_aspect("equal", adjustable="box")
