@@ -37,11 +37,15 @@
 #ifndef HX_HEADING_HOLD
 #define HX_HEADING_HOLD 0 /* body-level feedback (ours, docs/spec.md section 11): off */
 #endif
-#ifndef HX_AVOID
-#define HX_AVOID 0 /* with HX_ROUTE: obstacle avoidance by the IR (ours, section 14) */
-#endif
 #ifdef HX_ROUTE /* a route (ours, docs/spec.md section 14): x0,y0,x1,y1,... in mm */
 static const int32_t route_mm[] = {HX_ROUTE};
+#define HX_NAV 1
+#endif
+#ifndef HX_NAV
+#define HX_NAV 0 /* 1: pose estimate and navigator, routes by "w" and "n" (ours) */
+#endif
+#ifndef HX_AVOID
+#define HX_AVOID 0 /* with HX_NAV: obstacle avoidance by the IR (ours, section 14) */
 #endif
 #ifndef HX_LEVEL
 #define HX_LEVEL 0
@@ -219,7 +223,10 @@ static void check_servo(void)
 
 /* --- the command channel: "g<p>" gait period 1..12, "s" stop, "r" run, "t" telemetry
  * on/off, "v <vx> <vy> <yaw>" body velocity command in mm/s, mm/s, mrad/s (each within
- * +-V_MAX; docs/spec.md section 10); "@<tick> <command>" runs the command at that tick
+ * +-V_MAX; docs/spec.md section 10); "w <x> <y>" a waypoint in mm (world frame, |v| <=
+ * W_MAX) after those given before, "n" the route of them to the navigator (from where
+ * the robot stands; an image built with HX_NAV; section 14); "@<tick> <command>" runs
+ * the command at that tick
  * (scripts stay deterministic).
  * A line is one whole command or it is refused whole: numbers range-checked, nothing
  * after the command, lines over LINE_MAX characters dropped. Scheduled commands run in
@@ -227,6 +234,9 @@ static void check_servo(void)
 #define LINE_MAX 47
 #define NSCHED 16
 #define V_MAX 10000u /* mm/s, mrad/s: HX_MAX_SPEED */
+#define W_MAX 1000000000u /* mm: HX_MAX_POSITION */
+static double route[2 * HX_ROUTE_MAX]; /* waypoints given by "w", m */
+static int route_n;
 typedef struct { char kind; uint32_t arg; int32_t v[3]; } cmd_t;
 static char line[LINE_MAX + 1];
 static int line_n, line_long;
@@ -282,13 +292,21 @@ static const char *parse_cmd(const char *s, cmd_t *c)
                 return err;
         return *s ? err : 0;
     }
+    if (s[0] == 'w') {
+        static const char *err = "error: w <x mm> <y mm>, each -1000000000..1000000000\n";
+        s++;
+        for (i = 0; i < 2; i++)
+            if (!parse_arg(&s, W_MAX, &c->v[i]))
+                return err;
+        return *s ? err : 0;
+    }
     if (s[0] == 'g') {
         s++;
         if (!parse_u(&s, HX_PMAX, &c->arg) || c->arg < 1 || *s)
             return "error: period 1..12\n";
         return 0;
     }
-    if ((s[0] == 's' || s[0] == 'r' || s[0] == 't') && !s[1])
+    if ((s[0] == 's' || s[0] == 'r' || s[0] == 't' || s[0] == 'n') && !s[1])
         return 0;
     return "error: unknown command\n";
 }
@@ -311,6 +329,21 @@ static void execute(const cmd_t *c)
         put("running\n");
     } else if (c->kind == 't') {
         telemetry = !telemetry;
+    } else if (c->kind == 'w') {
+        if (route_n == HX_ROUTE_MAX) {
+            put("error: route full\n");
+        } else {
+            route[2 * route_n] = c->v[0] / 1000.0;
+            route[2 * route_n + 1] = c->v[1] / 1000.0;
+            route_n++;
+            put("ok w ");
+            put_u((uint32_t)route_n);
+            put("\n");
+        }
+    } else if (c->kind == 'n') {
+        put(route_n && hx_set_route(&st, route, route_n) == HX_OK ? "ok n\n"
+                                                                  : "error: route refused\n");
+        route_n = 0;
     } else if (c->kind == 'v') {
         if (hx_set_command(&st, c->v[0] / 1000.0, c->v[1] / 1000.0, c->v[2] / 1000.0) == HX_OK)
             put("ok v\n");
@@ -414,10 +447,8 @@ int main(void)
     hx_params_default(&par);
     par.heading_hold = HX_HEADING_HOLD;
     par.level = HX_LEVEL;
-#ifdef HX_ROUTE
-    par.pose = par.nav = 1; /* the navigator walks it on the pose estimate */
-    par.avoid = HX_AVOID;
-#endif
+    par.pose = par.nav = HX_NAV; /* the navigator walks routes on the pose estimate */
+    par.avoid = HX_NAV && HX_AVOID;
     if (hx_init(&st, &par, HX_PERIOD) != HX_OK)
         board_exit(2);
 #ifdef HX_COMMAND
@@ -439,13 +470,16 @@ int main(void)
             hx_step(&st, &in, &out);
     }
 #endif
+#if HX_NAV /* from the start at the origin facing +y, whatever the warm-up counted */
+    if (hx_set_pose_fix(&st, 0.0, 0.0, 0.0) != HX_OK)
+        board_exit(2);
+#endif
 #ifdef HX_ROUTE
-    { /* from the start at the origin facing +y, whatever the warm-up counted */
-        static double xy[2 * HX_ROUTE_MAX];
+    {
         int n = (int)(sizeof route_mm / sizeof route_mm[0]);
         for (i = 0; i < n && i < 2 * HX_ROUTE_MAX; i++)
-            xy[i] = route_mm[i] / 1000.0;
-        if (hx_set_pose_fix(&st, 0.0, 0.0, 0.0) != HX_OK || hx_set_route(&st, xy, n / 2) != HX_OK)
+            route[i] = route_mm[i] / 1000.0;
+        if (hx_set_route(&st, route, n / 2) != HX_OK)
             board_exit(2);
     }
 #endif

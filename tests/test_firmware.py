@@ -364,3 +364,36 @@ def test_torque_reaches_every_servo_on_a_half_duplex_bus(images):
         finally:
             os.close(fd)
     assert em.stats["garbled"] == 0
+
+
+NAV_DEFS = "DEFS=-DHX_NAV=1 -DHX_AVOID=1"
+
+
+def test_a_route_over_the_command_channel_qemu_host_and_python_agree():
+    """An image built with the navigator and avoidance (ours, docs/spec.md section 14):
+    waypoints given by "w" lines, handed over by "n", IR distances read from the node
+    (some near, some nothing), hostile route lines refused whole: QEMU, the host build and
+    the model put the same bytes on the bus and say the same on the command channel."""
+    ticks = 600
+    rng = np.random.default_rng(22)
+    f = rng.uniform(0.5, 2.0, (ticks, 6)) * LOAD
+    ir = rng.uniform(0.05, 0.35, (ticks, 6))
+    ir[rng.random(ir.shape) < 0.6] = np.nan
+    bus_in = script(f, ir=ir)
+    commands = (
+        "w 1\nw 1 2 3\nw 1000000001 0\nn 3\nw -0 5\n"  # the last is a waypoint: -0 is 0
+        + "@100 w 0 300\n@100 w 300 300\n@101 n\n@102 n\n@300 w 0 0\n@301 n\n"
+    )
+    mps2 = fw.build("mps2_an385", ticks=ticks, variant="nav", make_vars=[NAV_DEFS])
+    host = fw.build("host", variant="nav", make_vars=[NAV_DEFS])
+    model = Firmware(P.replace(pose=True, nav=True, avoid=True))
+    py = model.run(bus_in, commands, ticks)
+    h = fw.run_host(host, bus_in, commands, ticks)
+    q = fw.run_qemu(mps2, bus_in, commands)
+    assert q.returncode == 0 and h.returncode == 0, q.telemetry + h.telemetry
+    assert h.bus == py, first_difference(h.bus, py)
+    assert q.bus == py, first_difference(q.bus, py)
+    said = [line for line in h.telemetry.splitlines() if line.startswith(("ok", "error"))]
+    assert said == model.out[: len(said)] and "ok n" in said and "error: route refused" in said
+    assert said.count("error: w <x mm> <y mm>, each -1000000000..1000000000") == 3
+    assert py != Firmware(P.replace(pose=True, nav=True)).run(bus_in, commands, ticks)  # avoid

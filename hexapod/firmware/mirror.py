@@ -12,6 +12,8 @@ from ..reference import dxl
 from ..reference.hx_cmd import hx_set_command
 from ..reference.hx_ctrl import hx_init, hx_set_period, hx_step
 from ..reference.hx_ik import hx_ik
+from ..reference.hx_nav import hx_set_route
+from ..reference.hx_pose import hx_set_pose_fix
 
 PROTO = 1
 ADDR_TORQUE_ENABLE, ADDR_GOAL_POSITION, ADDR_PRESENT_POSITION = 24, 30, 36
@@ -22,19 +24,23 @@ NSCHED = 16
 LINE_MAX = 47
 V_MAX = 10000  # mm/s, mrad/s
 V_ERROR = "error: v <vx mm/s> <vy mm/s> <yaw mrad/s>, each -10000..10000"
+W_MAX = 1000000000  # mm
+W_ERROR = "error: w <x mm> <y mm>, each -1000000000..1000000000"
+ROUTE_MAX = 16
 U32 = 0xFFFFFFFF
 
 
-def script(forces, rpy=None, servo_errors=None, positions=None):
+def script(forces, rpy=None, servo_errors=None, positions=None, ir=None):
     """The bus input of a scripted run: per tick, the foot-sensor node's reply (forces
-    in N, NaN = no reading) and the round-robin servo's reply (error bits per tick from
-    servo_errors {tick: err})."""
+    in N, NaN = no reading; ir in m, NaN = nothing) and the round-robin servo's reply
+    (error bits per tick from servo_errors {tick: err})."""
     n = len(forces)
     rpy = np.zeros((n, 3)) if rpy is None else rpy
     servo_errors = servo_errors or {}
     out = bytearray()
     for t in range(n):
-        out += dxl.encode_status(PROTO, tables.NODE_ID, 0, tables.encode_sensors(forces[t], rpy[t]))
+        sensors = tables.encode_sensors(forces[t], rpy[t], None if ir is None else ir[t])
+        out += dxl.encode_status(PROTO, tables.NODE_ID, 0, sensors)
         ident = t % NJOINTS + 1
         pos = 512 if positions is None else int(positions[t])
         out += dxl.encode_status(PROTO, ident, servo_errors.get(t, 0), pos.to_bytes(2, "little"))
@@ -54,10 +60,13 @@ class Firmware:
     """main.c, step for step. run(bus_in, commands, ticks) -> the bytes put on the bus."""
 
     def __init__(self, params=None):
-        """params: Params() or, for an image built with HX_HEADING_HOLD / HX_LEVEL, those
-        switches on it."""
+        """params: Params() or, for an image built with HX_HEADING_HOLD / HX_LEVEL /
+        HX_NAV / HX_AVOID, those switches on it."""
         self.par = Params() if params is None else params
         self.st = hx_init(self.par, 4)
+        if self.par.nav:  # from the start at the origin facing +y
+            hx_set_pose_fix(self.st, 0.0, 0.0, 0.0)
+        self.route = []  # waypoints given by "w", m
         q, _ = hx_ik(self.par, (self.par.neutral_x, self.par.neutral_y, self.par.neutral_z))
         self.stance = [q[i % 3] for i in range(NJOINTS - 1)] + [0.0]
         self.dec = dxl.Decoder(PROTO, gap=1)
@@ -141,12 +150,12 @@ class Firmware:
         return int(s[k:j]), j
 
     @classmethod
-    def parse_arg(cls, s, k):
-        """ " <integer>" from s[k] on, |value| <= V_MAX: (value, next index) or None."""
+    def parse_arg(cls, s, k, top=V_MAX):
+        """ " <integer>" from s[k] on, |value| <= top: (value, next index) or None."""
         if k >= len(s) or s[k] != " ":
             return None
         neg = s[k + 1 : k + 2] == "-"
-        r = cls.parse_u(s, k + 1 + neg, V_MAX)
+        r = cls.parse_u(s, k + 1 + neg, top)
         return None if r is None else (-r[0] if neg else r[0], r[1])
 
     @classmethod
@@ -161,12 +170,21 @@ class Firmware:
                 v.append(r[0])
                 k = r[1]
             return V_ERROR if k != len(s) else ("v", tuple(v))
+        if s.startswith("w"):
+            k, v = 1, []
+            for _ in range(2):
+                r = cls.parse_arg(s, k, W_MAX)
+                if r is None:
+                    return W_ERROR
+                v.append(r[0])
+                k = r[1]
+            return W_ERROR if k != len(s) else ("w", tuple(v))
         if s.startswith("g"):
             r = cls.parse_u(s, 1, 12)
             if r is None or r[0] < 1 or r[1] != len(s):
                 return "error: period 1..12"
             return "g", r[0]
-        if s in ("s", "r", "t"):
+        if s in ("s", "r", "t", "n"):
             return s, 0
         return "error: unknown command"
 
@@ -183,6 +201,16 @@ class Firmware:
             self.out.append("running")
         elif kind == "t":
             self.telemetry = not self.telemetry
+        elif kind == "w":
+            if len(self.route) == 2 * ROUTE_MAX:
+                self.out.append("error: route full")
+            else:
+                self.route += [v / 1000.0 for v in arg]
+                self.out.append(f"ok w {len(self.route) // 2}")
+        elif kind == "n":
+            ok = bool(self.route) and hx_set_route(self.st, self.route)
+            self.out.append("ok n" if ok else "error: route refused")
+            self.route = []
         elif kind == "v":
             ok = hx_set_command(self.st, *(v / 1000.0 for v in arg))
             self.out.append("ok v" if ok else "error: v refused")
