@@ -197,16 +197,18 @@ def _obstacles(t):
     path = [(0.0, 0.0), *(t.along or [(0.0, t.y_range[1] - 1.0)])]
     a, b = np.array(path[:-1]), np.array(path[1:])
     lengths = np.hypot(*(b - a).T)
+    a, b, lengths = a[lengths > 0], b[lengths > 0], lengths[lengths > 0]  # a repeated point
     if not lengths.sum() > 2 * OBSTACLE_CLEAR:
         raise ValueError("the route is too short to place obstacles along")
+    ends = np.cumsum(lengths)
     rng = np.random.default_rng([t.seed, 14])
     out: list[Obstacle] = []
     for _ in range(1000 * t.obstacles):
         if len(out) == t.obstacles:
             return tuple(out)
-        s = rng.uniform(0.0, lengths.sum())
-        i = min(int(np.searchsorted(np.cumsum(lengths), s)), len(lengths) - 1)
-        u = (s - np.cumsum(lengths)[i] + lengths[i]) / lengths[i]
+        s = rng.uniform(0.0, ends[-1])
+        i = min(int(np.searchsorted(ends, s)), len(ends) - 1)
+        u = (s - ends[i] + lengths[i]) / lengths[i]
         d = (b[i] - a[i]) / lengths[i]
         cx, cy = (
             a[i]
