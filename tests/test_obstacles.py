@@ -100,6 +100,12 @@ def test_obstacles_are_seeded_and_keep_clear_of_the_start_and_the_waypoints(seed
     assert np.array_equal(t.cells(), Terrain("rough", seed).cells())
 
 
+def test_a_repeated_waypoint_places_obstacles_like_none():
+    twice = Terrain(obstacles=4, along=((0.0, 1.5), (0.0, 1.5), (1.5, 1.5)))
+    once = Terrain(obstacles=4, along=((0.0, 1.5), (1.5, 1.5)))
+    assert twice.obstacle_list() == once.obstacle_list()
+
+
 def test_too_many_obstacles_or_too_short_a_route_is_refused():
     with pytest.raises(ValueError, match="0..64"):
         Terrain(obstacles=65)
