@@ -3,8 +3,10 @@ read around each hx_step: one count = 40 instructions, +-40): instructions per
 controller step, mean and max over at least one gait cycle for each p, without and with a
 body velocity command (an arc, set before the first step: each gait change then ramps the
 stride too), and with the body-level feedback on (heading hold and levelling, ours: an
-image built with HX_HEADING_HOLD=1 HX_LEVEL=1, the IMU swaying and turning); flash and
-RAM of the LPC1752 image; the stack high-water mark. `--json` for one JSON object."""
+image built with HX_HEADING_HOLD=1 HX_LEVEL=1, the IMU swaying and turning), and with
+the pose estimate, the navigator and avoidance on (ours: HX_NAV=1 HX_AVOID=1, a route by
+the command channel, IR readings near and far); flash and RAM of the LPC1752 image; the
+stack high-water mark. `--json` for one JSON object."""
 
 import argparse
 import json
@@ -18,6 +20,7 @@ from hexapod.params import Params
 PERIODS = (4, 5, 6, 8, 9)
 GOAL = 60_000
 COMMAND = "v 20 30 150"  # mm/s, mm/s, mrad/s: within every gait's reach but p = 9's
+ROUTE = "@0 w 0 3000\n@0 w 2000 3000\n@0 n\n"  # mm: far enough to walk on throughout
 
 
 def main():
@@ -46,19 +49,25 @@ def main():
     body = fw.build(
         "mps2_an385", ticks=n, variant="body", make_vars=["DEFS=-DHX_HEADING_HOLD=1 -DHX_LEVEL=1"]
     )
+    nav = fw.build("mps2_an385", ticks=n, variant="nav", make_vars=["DEFS=-DHX_NAV=1 -DHX_AVOID=1"])
+    ir = rng.uniform(0.05, 0.35, (n, 6))  # near (avoiding), in range, and nothing
+    ir[rng.random(ir.shape) < 0.7] = np.nan
     runs = [
         fw.run_qemu(elf, script(forces), gaits),
         fw.run_qemu(elf, script(forces), f"@0 {COMMAND}\n" + gaits),
         fw.run_qemu(body, script(forces, rpy), gaits),
+        fw.run_qemu(nav, script(forces, ir=ir), ROUTE + gaits),
     ]
     for run in runs:
         if run.returncode != 0:
             raise SystemExit(f"QEMU exit status {run.returncode}:\n{run.telemetry}")
     if "ok v" not in runs[1].telemetry:
         raise SystemExit(f"the command was not taken:\n{runs[1].telemetry}")
+    if "ok n" not in runs[3].telemetry:
+        raise SystemExit(f"the route was not taken:\n{runs[3].telemetry}")
     sizes = fw.size(fw.build("lpc1752"))
     run = runs[0]
-    costs, steered, held = run.costs(), runs[1].costs(), runs[2].costs()
+    costs, steered, held, navd = run.costs(), runs[1].costs(), runs[2].costs(), runs[3].costs()
 
     def per_gait(c):
         return {
@@ -70,6 +79,7 @@ def main():
         "instructions_per_step": per_gait(costs),
         "with_command": {"command": COMMAND, "instructions_per_step": per_gait(steered)},
         "with_body_feedback": {"instructions_per_step": per_gait(held)},
+        "with_navigation": {"route": ROUTE, "instructions_per_step": per_gait(navd)},
         "goal_instructions": GOAL,
         "lpc1752_flash_bytes": sizes.flash,
         "lpc1752_ram_bytes": sizes.ram,
@@ -81,25 +91,29 @@ def main():
         return
     print(
         f"{'':>10} {'no command':>22}   {'command ' + COMMAND:>22}   {'ratio':>13}   "
-        f"{'body feedback on':>22}   {'ratio':>13}"
+        f"{'body feedback on':>22}   {'ratio':>13}   {'pose, nav, avoid':>22}   {'ratio':>13}"
     )
     print(
         f"{'p':>3} {'steps':>6} {'mean':>11} {'max':>10}   {'mean':>11} {'max':>10}   "
         f"{'mean':>6} {'max':>6}   {'mean':>11} {'max':>10}   {'mean':>6} {'max':>6}"
+        f"   {'mean':>11} {'max':>10}   {'mean':>6} {'max':>6}"
     )
     for q, c in sorted(costs.items()):
-        s, h = steered[q], held[q]
+        s, h, v = steered[q], held[q], navd[q]
         print(
             f"{q:>3} {c[0]:>6} {c[1]:>11,} {c[2]:>10,}   {s[1]:>11,} {s[2]:>10,}   "
             f"{s[1] / c[1]:>6.3f} {s[2] / c[2]:>6.3f}   {h[1]:>11,} {h[2]:>10,}   "
-            f"{h[1] / c[1]:>6.3f} {h[2] / c[2]:>6.3f}"
+            f"{h[1] / c[1]:>6.3f} {h[2] / c[2]:>6.3f}   {v[1]:>11,} {v[2]:>10,}   "
+            f"{v[1] / c[1]:>6.3f} {v[2] / c[2]:>6.3f}"
         )
     print(
         f"all {'':>6} {max(c[1] for c in costs.values()):>11,} "
         f"{max(c[2] for c in costs.values()):>10,}   "
         f"{max(c[1] for c in steered.values()):>11,} {max(c[2] for c in steered.values()):>10,}"
         f"   {'':>13}   {max(c[1] for c in held.values()):>11,} "
-        f"{max(c[2] for c in held.values()):>10,}   (worst over the gaits)"
+        f"{max(c[2] for c in held.values()):>10,}   {'':>13}   "
+        f"{max(c[1] for c in navd.values()):>11,} {max(c[2] for c in navd.values()):>10,}"
+        "   (worst over the gaits)"
     )
     worst = max(c[2] for c in costs.values())
     print(
