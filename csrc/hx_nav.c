@@ -99,9 +99,10 @@ static double gait_speed(const hx_state *st)
     return hx_div(st->par.stride, (double)hx_stance_steps(st) * st->par.dt);
 }
 
-/* the look-ahead point on the leg a -> b of the route, from the robot at (x, y) */
-static void look_ahead(const hx_state *st, double x, double y, double t[2])
+/* the look-ahead point on the leg a -> b of the route, from where the estimate stands */
+static void look_ahead(const hx_state *st, double t[2])
 {
+    double x = st->pose[0], y = st->pose[1];
     int i = st->route_i;
     double ax = i ? st->route[2 * i - 2] : st->route_x0;
     double ay = i ? st->route[2 * i - 1] : st->route_y0;
@@ -166,7 +167,7 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
 {
     const hx_params *par = &st->par;
     double sn, cs, t[2], wx, wy, bx, by, e, k, lim, wz;
-    look_ahead(st, st->pose[0], st->pose[1], t);
+    look_ahead(st, t);
     hx_sincos(st->pose[2], &sn, &cs);
     wx = t[0] - st->pose[0];
     wy = t[1] - st->pose[1];

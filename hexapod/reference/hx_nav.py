@@ -76,7 +76,8 @@ def _gait_speed(st):
     return st.par.stride / (float(hx_stance_steps(st)) * st.par.dt)
 
 
-def _look_ahead(st, x, y):
+def _look_ahead(st):
+    x, y = st.pose[0], st.pose[1]
     i = st.route_i
     ax = st.route[2 * i - 2] if i else st.route_x0
     ay = st.route[2 * i - 1] if i else st.route_y0
@@ -123,7 +124,7 @@ def _avoid(st, ir, wz, k):
 
 def _pursue(st, ir, d):
     par = st.par
-    tx, ty = _look_ahead(st, st.pose[0], st.pose[1])
+    tx, ty = _look_ahead(st)
     sn, cs = hx_sincos(st.pose[2])
     wx, wy = tx - st.pose[0], ty - st.pose[1]
     bx = cs * wx + sn * wy

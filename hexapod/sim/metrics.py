@@ -41,12 +41,17 @@ BLOWUP_LOADS = 50.0  # foot force, in static leg loads
 BLOWUP_FOOT_SPEED = 10.0  # m/s
 
 
+def true_path(log):
+    """The body centre's path from the start (x, y per step, m) and its length, m."""
+    body = log["body"][:, :2] - log["body"][0, :2]
+    return body, float(np.sum(np.linalg.norm(np.diff(body, axis=0), axis=1)))
+
+
 def pose_metrics(log):
     """The pose estimate against the simulation's truth over the whole walk (the estimate
     starts at the origin facing +y, where the robot stands): the end's position error per
     metre walked, that error, and the end's heading error."""
-    body, est = log["body"][:, :2] - log["body"][0, :2], log["pose"]
-    walked = float(np.sum(np.linalg.norm(np.diff(body, axis=0), axis=1)))
+    (body, walked), est = true_path(log), log["pose"]
     err = float(np.linalg.norm(est[-1, :2] - body[-1]))
     yaw_err = (est[-1, 2] - log["rpy"][-1, 2] + math.pi) % (2 * math.pi) - math.pi
     return {
@@ -62,14 +67,13 @@ def route_metrics(log, route, arrive):
     navigator said it had arrived, the true path's length over the planned one (from the
     start through the waypoints), the end's distance from the last waypoint, and the
     navigator's stalls and whether it gave up."""
-    body = log["body"][:, :2] - log["body"][0, :2]
+    body, walked = true_path(log)
     reached = 0
     for k in range(len(body)):
         if reached < len(route) and np.hypot(*(body[k] - route[reached])) <= arrive:
             reached += 1
     planned = np.vstack([[0.0, 0.0], route])
     plan_len = float(np.sum(np.linalg.norm(np.diff(planned, axis=0), axis=1)))
-    walked = float(np.sum(np.linalg.norm(np.diff(body, axis=0), axis=1)))
     arrived = np.flatnonzero(log["nav_state"] == NAV_ARRIVED)
     return {
         "waypoints_reached": reached,
