@@ -577,3 +577,39 @@ def test_firmware_without_tools_says_what_is_missing():
     assert r.returncode == 1 and r.stderr.strip() == (
         "error: `make` not found: install make (and gcc-arm-none-eabi for the boards)"
     )
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")  # the point
+def test_a_signal_whose_exception_was_swallowed_still_ends_the_command(monkeypatch, capsys):
+    """A signal handler's exception raised inside a garbage-collector callback is printed
+    and dropped by Python (seen in CI: dask.distributed's gc callback ate a SIGTERM and
+    the experiment ran on). The handler records it too: the command ends as stopped."""
+    import gc
+
+    from hexapod import cli
+    from hexapod.cli import gaits
+
+    def swallowed(phase, info):
+        if phase == "start":
+            cli._stop(signal.SIGTERM, None)  # the handler, run inside the callback
+
+    def command(args):
+        gc.callbacks.append(swallowed)
+        try:
+            gc.collect()  # "Exception ignored in ...": the Stopped is lost here
+        finally:
+            gc.callbacks.remove(swallowed)
+        return 0
+
+    monkeypatch.setattr(gaits, "cmd_gaits", command)
+    assert cli.main(["gaits"]) == 128 + signal.SIGTERM
+    assert capsys.readouterr().err.endswith("hexapod gaits: stopped by SIGTERM\n")
+
+
+def test_the_engine_acts_on_a_signal_recorded_before_it_waited():
+    from hexapod.bus.signals import Stopped, record
+    from hexapod.experiments.engine import _signals_at_safe_points
+
+    record(signal.SIGHUP)
+    with pytest.raises(Stopped), _signals_at_safe_points() as check:
+        check()

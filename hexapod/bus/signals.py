@@ -6,6 +6,28 @@ second Ctrl-C, a service manager's repeated SIGTERM)."""
 import signal
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+# Signals received and not yet acted on. An exception raised by a signal's handler is
+# lost when the handler happens to run inside a garbage-collector callback or a __del__
+# (Python prints "Exception ignored in ..." and goes on): seen once in CI, a SIGTERM
+# swallowed by dask.distributed's gc callback and the command running on. So a handler
+# also records the signal, and code that waits looks here (take()).
+_pending: list[int] = []
+
+
+def record(signum):
+    _pending.append(signum)
+
+
+def take():
+    """The first signal recorded and not acted on (all of them now acted on), or None."""
+    first = _pending[0] if _pending else None
+    _pending.clear()
+    return first
+
+
+def stopping(signum):
+    """The exception a signal ends a run with: KeyboardInterrupt for SIGINT, else Stopped."""
+    return KeyboardInterrupt() if signum == signal.SIGINT else Stopped(signum)
 
 
 class Stopped(BaseException):

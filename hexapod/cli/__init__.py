@@ -16,7 +16,7 @@ import signal
 import sys
 from importlib import import_module
 
-from ..bus.signals import Stopped
+from ..bus.signals import Stopped, record, stopping, take
 from ._args import DefaultsHelpFormatter, OneLineErrorParser, UsageError, stderr_line
 
 # command -> its module in this package (each: add_parser(sub), one cmd_* function per
@@ -51,7 +51,8 @@ def build_parser():
 
 
 def _stop(signum, frame):
-    raise Stopped(signum)
+    record(signum)  # in case this exception is lost (hexapod.bus.signals)
+    raise stopping(signum)
 
 
 def main(argv=None):
@@ -60,11 +61,17 @@ def main(argv=None):
     debug = args.debug or os.environ.get("HEXAPOD_DEBUG") == "1"
     prog = f"hexapod {args.cmd}" + (f" {args.bus_cmd}" if args.cmd == "bus" else "")
     # SIGTERM and SIGHUP end a command as Ctrl-C does, through every `finally` on the way
-    # (QEMU, the emulator, a sweep's cluster: nothing is left running)
-    for s in (signal.SIGTERM, signal.SIGHUP):
+    # (QEMU, the emulator, a sweep's cluster: nothing is left running); one whose
+    # exception Python swallowed is acted on at the next wait or at the end
+    take()  # none left from an earlier call in this process
+    for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
         signal.signal(s, _stop)
     try:
-        return args.func(args)
+        status = args.func(args)
+        lost = take()  # a signal whose exception was swallowed on the way
+        if lost is not None:
+            raise stopping(lost)
+        return status
     except UsageError as e:
         stderr_line(f"{prog}: error: {e}")
         return 2

@@ -18,7 +18,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from ..bus.signals import SIGNALS, Stopped
+from ..bus.signals import SIGNALS, record, stopping, take
 from .config import config_key, normalized_config, run_config
 
 RETRIES = 2  # for a run lost with a worker that another run killed
@@ -215,16 +215,16 @@ def _signals_at_safe_points(raise_after=True):
     point inside the client (a lock taken, a future half made) could leave it in a state
     its close does not expect. Only the main thread takes signals; elsewhere this does
     nothing."""
-    got: list[int] = []
 
-    def check():
-        if got:
-            raise KeyboardInterrupt if got[0] == signal.SIGINT else Stopped(got[0])
+    def check():  # also a signal whose exception was lost before (hexapod.bus.signals)
+        signum = take()
+        if signum is not None:
+            raise stopping(signum)
 
     if threading.current_thread() is not threading.main_thread():
         yield check
         return
-    old = {s: signal.signal(s, lambda signum, frame: got.append(signum)) for s in SIGNALS}
+    old = {s: signal.signal(s, lambda signum, frame: record(signum)) for s in SIGNALS}
     try:
         yield check
     finally:
