@@ -167,6 +167,7 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
 {
     const hx_params *par = &st->par;
     double sn, cs, t[2], wx, wy, bx, by, e, k, lim, wz;
+    int avoiding;
     look_ahead(st, t);
     hx_sincos(st->pose[2], &sn, &cs);
     wx = t[0] - st->pose[0];
@@ -182,11 +183,10 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
         k *= clampd(hx_div(d, par->nav_slow), 0.25, 1.0);
     lim = st->nav_turn_k * par->nav_turn_max * st->yaw_lim;
     wz = clampd(par->nav_turn * st->yaw_lim * e, -lim, lim);
-    if (par->avoid && avoid(st, in, &wz, &k)) {
-        command(st, 0.0, par->nav_speed * gait_speed(st) * k, wz);
-        return HX_FLAG_AVOID;
-    }
+    avoiding = par->avoid && avoid(st, in, &wz, &k);
     command(st, 0.0, par->nav_speed * gait_speed(st) * k, wz);
+    if (avoiding)
+        return HX_FLAG_AVOID;
     return lim > 0.0 && (wz >= lim || wz <= -lim);
 }
 

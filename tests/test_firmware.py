@@ -244,15 +244,9 @@ def test_body_feedback_qemu_host_and_python_agree():
     f = rng.uniform(0.3, 2.5, (ticks, 6)) * LOAD
     bus_in = script(f, rpy)
     commands = "@150 g5\n@300 v 0 40 200\n@450 g8\n"
-    mps2 = fw.build("mps2_an385", ticks=ticks, variant="body", make_vars=[BODY_DEFS])
-    host = fw.build("host", variant="body", make_vars=[BODY_DEFS])
-    model = Firmware(P.replace(heading_hold=True, level=True))
-    py = model.run(bus_in, commands, ticks)
-    h = fw.run_host(host, bus_in, commands, ticks)
-    q = fw.run_qemu(mps2, bus_in, commands)
-    assert q.returncode == 0 and h.returncode == 0, q.telemetry + h.telemetry
-    assert h.bus == py, first_difference(h.bus, py)
-    assert q.bus == py, first_difference(q.bus, py)
+    model, py, _ = all_three_agree(
+        "body", BODY_DEFS, P.replace(heading_hold=True, level=True), bus_in, commands, ticks
+    )
     assert py != Firmware().run(bus_in, commands, ticks)
     assert model.st.yaw_corr != 0.0 and any(model.st.dzl)
 
@@ -262,6 +256,21 @@ def test_body_feedback_qemu_host_and_python_agree():
 V_HOSTILE = (
     "v 1 2\nv 1 2 3 \nv 10001 0 0\nv --1 0 0\nv 1  2 3\nv1 2 3\nv 4294967297 0 0\nv 1 2 +3\n"
 )
+
+
+def all_three_agree(variant, defs, params, bus_in, commands, ticks):
+    """An image built with defs run in QEMU and on the host, and the model with params:
+    the same bytes on the bus. Returns (model, its bytes, the host run)."""
+    mps2 = fw.build("mps2_an385", ticks=ticks, variant=variant, make_vars=[defs])
+    host = fw.build("host", variant=variant, make_vars=[defs])
+    model = Firmware(params)
+    py = model.run(bus_in, commands, ticks)
+    h = fw.run_host(host, bus_in, commands, ticks)
+    q = fw.run_qemu(mps2, bus_in, commands)
+    assert q.returncode == 0 and h.returncode == 0, q.telemetry + h.telemetry
+    assert h.bus == py, first_difference(h.bus, py)
+    assert q.bus == py, first_difference(q.bus, py)
+    return model, py, h
 
 
 def first_difference(a, b):
@@ -384,15 +393,9 @@ def test_a_route_over_the_command_channel_qemu_host_and_python_agree():
         "w 1\nw 1 2 3\nw 1000000001 0\nn 3\nw -0 5\n"  # the last is a waypoint: -0 is 0
         + "@100 w 0 300\n@100 w 300 300\n@101 n\n@102 n\n@300 w 0 0\n@301 n\n"
     )
-    mps2 = fw.build("mps2_an385", ticks=ticks, variant="nav", make_vars=[NAV_DEFS])
-    host = fw.build("host", variant="nav", make_vars=[NAV_DEFS])
-    model = Firmware(P.replace(pose=True, nav=True, avoid=True))
-    py = model.run(bus_in, commands, ticks)
-    h = fw.run_host(host, bus_in, commands, ticks)
-    q = fw.run_qemu(mps2, bus_in, commands)
-    assert q.returncode == 0 and h.returncode == 0, q.telemetry + h.telemetry
-    assert h.bus == py, first_difference(h.bus, py)
-    assert q.bus == py, first_difference(q.bus, py)
+    model, py, h = all_three_agree(
+        "nav", NAV_DEFS, P.replace(pose=True, nav=True, avoid=True), bus_in, commands, ticks
+    )
     said = [line for line in h.telemetry.splitlines() if line.startswith(("ok", "error"))]
     assert said == model.out[: len(said)] and "ok n" in said and "error: route refused" in said
     assert said.count("error: w <x mm> <y mm>, each -1000000000..1000000000") == 3

@@ -138,12 +138,12 @@ def _pursue(st, ir, d):
         k *= _clamp(d / par.nav_slow, 0.25, 1.0)
     lim = st.nav_turn_k * par.nav_turn_max * st.yaw_lim
     wz = _clamp(par.nav_turn * st.yaw_lim * e, -lim, lim)
+    avoiding = False
     if par.avoid:
         avoiding, wz, k = _avoid(st, ir, wz, k)
-        if avoiding:
-            _command(st, 0.0, par.nav_speed * _gait_speed(st) * k, wz)
-            return FLAG_AVOID
     _command(st, 0.0, par.nav_speed * _gait_speed(st) * k, wz)
+    if avoiding:
+        return FLAG_AVOID
     return 1 if lim > 0.0 and (wz >= lim or wz <= -lim) else 0
 
 
