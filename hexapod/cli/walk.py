@@ -233,7 +233,7 @@ def cmd_walk(args):
     print(report.metrics_table(m, commanded=w.command is not None or w.course is not None))
     if args.out:
         print(
-            f"\nlog, metrics and plots in {args.out}/: log.npz metrics.json "
+            f"\nlog, metrics and plots in {args.out}/: log.npz walk.mcap metrics.json "
             + " ".join(files.values())
         )
     return 0

@@ -124,6 +124,7 @@ _SIGNATURES = {
     "dBodySetPosition": (None, [ID, dReal, dReal, dReal]),
     "dBodySetRotation": (None, [ID, P(dReal)]),
     "dBodySetMass": (None, [ID, P(Mass)]),
+    "dBodyGetMass": (None, [ID, P(Mass)]),
     "dBodyGetPosition": (P(dReal), [ID]),
     "dBodyGetRotation": (P(dReal), [ID]),
     "dBodyGetLinearVel": (P(dReal), [ID]),

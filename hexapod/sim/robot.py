@@ -18,6 +18,7 @@ from . import ode
 
 RIGHT = (0, 1, 2)
 HIP_Y = (1, 0, -1)  # front, middle, hind in units of hip_y
+BACKBONE_LIMIT = 0.5  # rad either way: the backbone hinge's stops
 
 
 @dataclass

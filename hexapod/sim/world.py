@@ -20,7 +20,7 @@ from ..params import NJOINTS, NLEGS, Params
 from ..reference import ik
 from ..robot import Robot, Sensors
 from . import ir, ode
-from .robot import HIP_Y, RobotModel, leg_points
+from .robot import BACKBONE_LIMIT, HIP_Y, RobotModel, leg_points
 from .terrain import WALL, Terrain
 
 MAX_CONTACTS = 4
@@ -171,8 +171,8 @@ class SimRobot(Robot):
         self.joints = [j for leg in self.model.legs for j in leg.hinges] + [self.model.backbone]
         self.offset = np.concatenate([self.q_build.ravel(), [0.0]])
         self._anchor = (ode.dReal * 4)()  # dJointGetHingeAnchor writes here (skeleton)
-        lo = [self.par.tc_min, self.par.ctr_min, self.par.fti_min] * NLEGS + [-0.5]
-        hi = [self.par.tc_max, self.par.ctr_max, self.par.fti_max] * NLEGS + [0.5]
+        lo = [self.par.tc_min, self.par.ctr_min, self.par.fti_min] * NLEGS + [-BACKBONE_LIMIT]
+        hi = [self.par.tc_max, self.par.ctr_max, self.par.fti_max] * NLEGS + [BACKBONE_LIMIT]
         self.lo, self.hi = np.array(lo), np.array(hi)
         for j, a, b in zip(self.joints, self.lo - self.offset, self.hi - self.offset):
             L.dJointSetHingeParam(j, ode.PARAM_LO_STOP, a)

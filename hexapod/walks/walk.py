@@ -24,10 +24,13 @@ from ..controller_io import NO_COMMAND_FORWARD, check_route
 from ..firmware.fil import firmware_command, firmware_route
 from ..gaits import gait_period
 from ..loop import save_log
+from ..mcap_log import McapLog
 from ..params import NLEGS, Params, check_period
+from ..sim import scene
 from ..sim.isolated import call_isolated
 from ..sim.metrics import walk_metrics
 from ..sim.terrain import Terrain
+from ..sim.urdf import urdf
 from ..sim.world import SimConfig, SimRobot, check_simulable
 from .bus import run_on_bus
 from .course import check_course
@@ -235,15 +238,34 @@ class Result:
     log: dict
     metrics: dict
 
-    def save(self, outdir: str) -> tuple[str, str]:
-        """Write log.npz (with the settings) and metrics.json in outdir; returns their
-        paths."""
+    def save(self, outdir: str) -> tuple[str, ...]:
+        """Write log.npz (with the settings), metrics.json and walk.mcap (the same log
+        with the 3D scene, docs/logs.md) in outdir; returns their paths."""
         os.makedirs(outdir, exist_ok=True)
-        paths = os.path.join(outdir, "log.npz"), os.path.join(outdir, "metrics.json")
-        save_log(paths[0], self.log, {"walk": self.walk, "metrics": self.metrics})
+        paths = tuple(os.path.join(outdir, n) for n in ("log.npz", "metrics.json", "walk.mcap"))
+        meta = {"walk": self.walk, "metrics": self.metrics}
+        save_log(paths[0], self.log, meta)
         with open(paths[1], "w") as f:
             json.dump(self.metrics, f, indent=2)
+        write_mcap(paths[2], self.walk, self.log, meta)
         return paths
+
+
+def write_mcap(path: str, w: Walk, log: dict, meta: dict) -> None:
+    """The walk as MCAP: its log, the links' transforms, the estimated pose, the scene,
+    the metrics at the end and the URDF attached (docs/logs.md)."""
+    par = w.params
+    with McapLog(path, meta) as m:
+        m.write("/scene", "foxglove.SceneUpdate", 0, scene.scene(par, w.terrain, w.route))
+        m.write_log(log)
+        for t_ns, message in scene.transforms(par, log):
+            m.write("/tf", "foxglove.FrameTransforms", t_ns, message)
+        if par.pose:
+            for t_ns, message in scene.pose_estimates(log):
+                m.write("/pose_estimate", "foxglove.PoseInFrame", t_ns, message)
+        end = int(round(log["t"][-1] * 1e9)) if len(log["t"]) else 0
+        m.write("/metrics", "hexapod.Record", end, meta["metrics"])
+        m.attach("robot.urdf", "application/xml", urdf(par).encode())
 
 
 def simulate(
