@@ -11,13 +11,16 @@ BIN := $(VENV)/bin
 PYTEST := $(BIN)/python -m pytest -q -n auto --dist worksteal
 SERIAL := $(BIN)/python -m pytest -q -m serial
 # the suite on the reference: what does not use the extension, less the C and firmware
-# files, whose subject is the same whichever build backs the Python API
+# files and the console in a browser, whose subject is the same whichever build backs the
+# Python API
 PURE_SKIP := --ignore tests/test_c_api.py --ignore tests/test_lpc_board.py \
-	--ignore tests/test_firmware.py
+	--ignore tests/test_firmware.py \
+	--deselect tests/test_console.py::test_the_console_in_a_headless_browser
 PURE := HEXAPOD_PUREPYTHON=1 $(PYTEST) -m 'not slow and not needs_c and not serial' \
 	$(PURE_SKIP) && HEXAPOD_PUREPYTHON=1 $(SERIAL) $(PURE_SKIP)
 DEMO_PACKAGES := gcc make libode8
-TEST_PACKAGES := $(DEMO_PACKAGES) git gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
+TEST_PACKAGES := $(DEMO_PACKAGES) git gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm \
+	chromium chromium-driver
 SOURCES := pyproject.toml setup.py hexapod/_core.pyx hexapod/_dxl.pxi $(wildcard csrc/*.c csrc/*.h)
 
 .PHONY: help setup setup-test test test-fast test-pure lint format demo bench build firmware \
@@ -90,6 +93,7 @@ bench: setup-test  ## the benchmarks (bench/), ratios measured side by side
 	$(BIN)/python bench/sweep.py
 	$(BIN)/python bench/firmware.py
 	$(BIN)/python bench/loop.py
+	$(BIN)/python bench/console.py
 
 firmware:  ## both boards' images
 	$(MAKE) -C firmware BOARD=lpc1752

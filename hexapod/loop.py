@@ -11,7 +11,93 @@ from dataclasses import asdict
 import numpy as np
 from tqdm import tqdm
 
-from .params import NJOINTS, NLEGS
+from .params import NLEGS
+
+# the log's integer columns (every other is float64; a boolean extra stays bool)
+LOG_DTYPES = {
+    "period": np.int32,
+    "swing": np.int8,
+    "fb_state": np.int8,
+    "waypoint": np.int8,  # the navigator's: the waypoint walked to
+    "nav_state": np.int8,  # NAV_OFF, NAV_GOING, NAV_ARRIVED
+    "flags": np.uint8,
+}
+# the simulation's truth, NaN for real robots: body centre, feet, and for drawing the
+# legs' joints and the two body halves' poses, all world frame
+TRUTH_SHAPES = {"body": (3,), "feet": (NLEGS, 3), "skeleton": (NLEGS, 4, 3), "halves": (2, 3, 4)}
+
+
+class Stepper:
+    """The control loop one step at a time (control_loop runs it; so does the live
+    console): read sensors -> controller step -> write joint targets -> advance. For the
+    first `blend` steps the targets sent move linearly from `start` (the robot's pose)
+    to the controller's, so a controller that has already settled takes over smoothly.
+    Every `pose_fix_every` steps (0: never) the controller's pose estimate gets the
+    simulation's truth as an outside fix, as motion capture would give it."""
+
+    def __init__(self, controller, robot, blend=0, start=None, pose_fix_every=0):
+        self.controller, self.robot = controller, robot
+        self.blend, self.start, self.pose_fix_every = blend, start, pose_fix_every
+        self.k = 0
+        self.origin = None
+
+    def step(self) -> dict:
+        """One step; returns the log's row for it: {key: value}, the keys of
+        control_loop's log in its order."""
+        ctl, robot, k = self.controller, self.robot, self.k
+        s = robot.read_sensors()
+        if k == 0 and "body" in s.extra:
+            self.origin = np.asarray(s.extra["body"][:2], float)
+        if self.pose_fix_every and k and k % self.pose_fix_every == 0 and "body" in s.extra:
+            ctl.set_pose_fix(*(s.extra["body"][:2] - self.origin), float(s.rpy[2]))
+        out = ctl.step(s.forces, *(float(v) for v in s.rpy), ir=s.ir)
+        target = np.asarray(out.joints)
+        if k < self.blend:
+            a = (k + 1) / self.blend
+            target = (1 - a) * self.start + a * target
+        robot.write_targets(target)
+        row = {
+            "t": k * robot.dt,
+            "period": out.period,
+            "forces": s.forces,
+            "rpy": s.rpy,
+            "joints_measured": s.joints,
+            "joints_target": target,
+            "swing": out.swing,
+            "fb_state": out.fb_state,
+            "dz": out.dz,
+            "dz_level": out.dz_level,
+            "signal": out.signal,
+            "yaw_correction": out.yaw_correction,
+            "pose": out.pose,  # the controller's pose estimate: x, y (m), yaw (rad)
+            "waypoint": out.waypoint,
+            "nav_state": out.nav_state,
+            "foot_target": out.foot,
+            "flags": out.flags,
+            "cpg": (out.x1, out.x2, out.mu),
+            "command": out.command,  # velocity in effect: vx, vy (m/s), yaw rate (rad/s)
+        }
+        row.update({key: np.full(shape, np.nan) for key, shape in TRUTH_SHAPES.items()})
+        if s.ir is not None:  # a robot with IR sensors: their distances (m, NaN: nothing)
+            row["ir"] = s.ir
+        row.update(s.extra)  # the truth, and what only some robots give (rays, collisions)
+        robot.advance()
+        self.k += 1
+        return row
+
+
+def store(log: dict, k: int, steps: int, row: dict) -> None:
+    """Row k of a log of `steps` rows, its arrays made at the first row that has them."""
+    for key, value in row.items():
+        if key not in log:
+            shape = (steps, *np.shape(value))
+            if isinstance(value, bool | np.bool_):
+                log[key] = np.zeros(shape, bool)
+            elif key in LOG_DTYPES:
+                log[key] = np.zeros(shape, LOG_DTYPES[key])
+            else:
+                log[key] = np.full(shape, np.nan)
+        log[key][k] = value
 
 
 def control_loop(
@@ -26,42 +112,13 @@ def control_loop(
     commands=None,
     pose_fix_every=0,
 ):
-    """Run `steps` control steps; schedule is {step: period} for gait switches, commands
-    {step: (vx, vy, yaw_rate)} for velocity commands (m/s, m/s, rad/s). For the first
-    `blend` steps the targets sent move linearly from `start` (the robot's pose) to the
-    controller's, so a controller that has already settled takes over smoothly. Every
-    `pose_fix_every` steps (0: never) the controller's pose estimate gets the
-    simulation's truth as an outside fix, as motion capture would give it.
-    Returns the log: a dict of numpy arrays, one row per step."""
+    """Run `steps` control steps (Stepper); schedule is {step: period} for gait
+    switches, commands {step: (vx, vy, yaw_rate)} for velocity commands (m/s, m/s,
+    rad/s). Returns the log: a dict of numpy arrays, one row per step."""
     schedule = dict(schedule or {})
     commands = dict(commands or {})
-    log = {
-        "t": np.zeros(steps),
-        "period": np.zeros(steps, np.int32),
-        "forces": np.zeros((steps, NLEGS)),
-        "rpy": np.zeros((steps, 3)),
-        "joints_measured": np.zeros((steps, NJOINTS)),
-        "joints_target": np.zeros((steps, NJOINTS)),
-        "swing": np.zeros((steps, NLEGS), np.int8),
-        "fb_state": np.zeros((steps, NLEGS), np.int8),
-        "dz": np.zeros((steps, NLEGS)),
-        "dz_level": np.zeros((steps, NLEGS)),
-        "signal": np.zeros((steps, NLEGS)),
-        "yaw_correction": np.zeros(steps),
-        "pose": np.zeros((steps, 3)),  # the controller's pose estimate: x, y (m), yaw (rad)
-        "waypoint": np.zeros(steps, np.int8),  # the navigator's: the waypoint walked to
-        "nav_state": np.zeros(steps, np.int8),  # NAV_OFF, NAV_GOING, NAV_ARRIVED
-        "foot_target": np.zeros((steps, NLEGS, 3)),
-        "flags": np.zeros(steps, np.uint8),
-        "cpg": np.zeros((steps, 3)),  # x1, x2, mu
-        "command": np.zeros((steps, 3)),  # velocity in effect: vx, vy (m/s), yaw rate (rad/s)
-        # the simulation's truth (NaN for real robots): body centre, feet, and for
-        # drawing the legs' joints and the two body halves' poses, all world frame
-        "body": np.full((steps, 3), np.nan),
-        "feet": np.full((steps, NLEGS, 3), np.nan),
-        "skeleton": np.full((steps, NLEGS, 4, 3), np.nan),
-        "halves": np.full((steps, 2, 3, 4), np.nan),
-    }
+    stepper = Stepper(controller, robot, blend, start, pose_fix_every)
+    log: dict = {}
     # progress: None = a bar when stderr is a terminal, True always, False never
     bar = tqdm(
         total=steps,
@@ -75,46 +132,7 @@ def control_loop(
             controller.set_period(schedule[k])
         if k in commands:
             controller.set_command(*commands[k])
-        s = robot.read_sensors()
-        if k == 0 and "body" in s.extra:
-            origin = np.asarray(s.extra["body"][:2], float)
-        if pose_fix_every and k and k % pose_fix_every == 0 and "body" in s.extra:
-            controller.set_pose_fix(*(s.extra["body"][:2] - origin), float(s.rpy[2]))
-        out = controller.step(s.forces, *(float(v) for v in s.rpy), ir=s.ir)
-        target = np.asarray(out.joints)
-        if k < blend:
-            a = (k + 1) / blend
-            target = (1 - a) * start + a * target
-        robot.write_targets(target)
-        log["t"][k] = k * robot.dt
-        log["period"][k] = out.period
-        log["forces"][k] = s.forces
-        log["rpy"][k] = s.rpy
-        log["joints_measured"][k] = s.joints
-        log["joints_target"][k] = target
-        log["swing"][k] = out.swing
-        log["fb_state"][k] = out.fb_state
-        log["dz"][k] = out.dz
-        log["dz_level"][k] = out.dz_level
-        log["yaw_correction"][k] = out.yaw_correction
-        log["pose"][k] = out.pose
-        log["waypoint"][k] = out.waypoint
-        log["nav_state"][k] = out.nav_state
-        log["signal"][k] = out.signal
-        log["foot_target"][k] = out.foot
-        log["flags"][k] = out.flags
-        log["cpg"][k] = out.x1, out.x2, out.mu
-        log["command"][k] = out.command
-        if s.ir is not None:  # a robot with IR sensors: their distances (m, NaN: nothing)
-            log.setdefault("ir", np.full((steps, NLEGS), np.nan))[k] = s.ir
-        for key, value in s.extra.items():
-            if key not in log:  # what only some robots give: the IR rays, collisions
-                shape = (steps, *np.shape(value))
-                log[key] = (
-                    np.zeros(shape, bool) if isinstance(value, bool) else np.full(shape, np.nan)
-                )
-            log[key][k] = value
-        robot.advance()
+        store(log, k, steps, stepper.step())
         bar.update()
     bar.close()
     return log

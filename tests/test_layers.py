@@ -33,7 +33,7 @@ LAYERS = [
     ("firmware", ["hexapod.firmware"]),
     ("walks", ["hexapod.walks"]),
     ("package", ["hexapod"]),
-    ("presentation", ["hexapod.report", "hexapod.plots", "hexapod.video"]),
+    ("presentation", ["hexapod.report", "hexapod.plots", "hexapod.video", "hexapod.console"]),
     ("experiments", ["hexapod.experiments"]),
     ("cli", ["hexapod.cli", "hexapod.__main__"]),
 ]

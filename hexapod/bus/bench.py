@@ -41,7 +41,7 @@ def run_bench(bus, calibration, period, seconds, ramp_s, say, params=None):
     par = params if params is not None else Params()
     robot = BusRobot(bus, calibration, par, realtime=True)
     ctl = Controller(par, period)
-    steps = int(round(seconds / robot.dt))
+    steps = max(1, int(round(seconds / robot.dt)))  # a log of at least one row
     ok, signum = False, None
     with StopOnSignal() as stop:
         try:

@@ -6,7 +6,7 @@ servo bus and its firmware.
   gaits               the controller's gait table
   emulate, bus, bench the servo bus: a virtual one, tools, the controller on servos
   firmware            build, size, or run in QEMU
-  urdf                the robot's URDF
+  urdf, console       the robot's URDF; the robot live in the browser
 
 Every argument and input file is checked before any work starts; a bad one ends the
 command with one line naming it and exit status 2. Other failures print one line and
@@ -33,6 +33,7 @@ COMMANDS = {
     "bench": "bench",
     "firmware": "firmware",
     "urdf": "urdf",
+    "console": "console",
 }
 
 

@@ -1,6 +1,8 @@
 """The bus driver: the host controller drives the simulated robot over the servo bus
 (ServoBus and BusRobot over a pseudo-terminal to SimServos, in lockstep)."""
 
+from contextlib import contextmanager
+
 import numpy as np
 
 from ..bus.emulator import fault_set
@@ -17,6 +19,40 @@ from ..loop import control_loop
 REPLY_TIMEOUT_S = 0.2
 
 
+@contextmanager
+def behind_the_bus(robot, faults=None):
+    """`robot` (a SimRobot) behind the servo bus: yields (BusRobot, SimServos, ServoBus),
+    the first readings taken; the emulator stopped on leaving."""
+    sim = SimServos(robot, faults=fault_set(faults)).start()
+    try:
+        with ServoBus(sim.path, protocol=1, timeout=REPLY_TIMEOUT_S) as bus:
+            backend = BusRobot(bus, sim.cal, robot.par, realtime=False)
+            backend.start(ramp_s=0.0)
+            backend.advance()  # the first readings, before the first step
+            yield backend, sim, bus
+    finally:
+        sim.stop()
+
+
+def with_truth(log, sim, steps, master):
+    """The bus walk's log with the simulation's truth per step (from the stopped
+    emulator `sim`) and the bus's counts under "bus" (`master`: the master's)."""
+    # the emulator's counts only now that its thread has ended: it counts a reply after
+    # sending it, so a count read while it runs can miss the last one
+    truth = sim.truth_log()
+    for k in ("body", "feet", "skeleton", "halves", "ir_true", "ir_sim", "collision"):
+        if k in truth:  # the last three with obstacles or IR only
+            log[k] = truth[k][-steps - 1 : -1]  # row k: the state the step-k reading saw
+    log["joints_sim"] = truth["joints"][-steps - 1 : -1]  # every joint, every step
+    log["goals"] = np.array(sim.goals)  # the goal ticks of each cycle
+    log["bus"] = {
+        "frames": sim.frames,
+        **sim.stats,
+        **{f"master_{k}": v for k, v in master.items()},
+    }
+    return log
+
+
 def run_on_bus(
     controller,
     robot,
@@ -31,33 +67,17 @@ def run_on_bus(
     """control_loop with `robot` behind the servo bus (servo-tick and 0.01 N quantisation,
     as the firmware sees it). Returns control_loop's log, with the simulation's truth per
     step and the bus's counts under "bus"."""
-    sim = SimServos(robot, faults=fault_set(faults)).start()
-    try:
-        with ServoBus(sim.path, protocol=1, timeout=REPLY_TIMEOUT_S) as bus:
-            backend = BusRobot(bus, sim.cal, robot.par, realtime=False)
-            backend.start(ramp_s=0.0)
-            backend.advance()  # the first readings, before the first step
-            log = control_loop(
-                controller,
-                backend,
-                steps,
-                schedule,
-                progress=progress,
-                label=label,
-                blend=blend,
-                start=robot.offset.copy(),
-                commands=commands,
-            )
-            master = {f"master_{k}": v for k, v in bus.stats.items()}
-    finally:
-        sim.stop()
-    # the emulator's counts only now that its thread has ended: it counts a reply after
-    # sending it, so a count read while it runs can miss the last one
-    truth = sim.truth_log()
-    for k in ("body", "feet", "skeleton", "halves", "ir_true", "ir_sim", "collision"):
-        if k in truth:  # the last three with obstacles or IR only
-            log[k] = truth[k][-steps - 1 : -1]  # row k: the state the step-k reading saw
-    log["joints_sim"] = truth["joints"][-steps - 1 : -1]  # every joint, every step
-    log["goals"] = np.array(sim.goals)  # the goal ticks of each cycle
-    log["bus"] = {"frames": sim.frames, **sim.stats, **master}
-    return log
+    with behind_the_bus(robot, faults) as (backend, sim, bus):
+        log = control_loop(
+            controller,
+            backend,
+            steps,
+            schedule,
+            progress=progress,
+            label=label,
+            blend=blend,
+            start=robot.offset.copy(),
+            commands=commands,
+        )
+        master = dict(bus.stats)
+    return with_truth(log, sim, steps, master)

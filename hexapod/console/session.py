@@ -1,0 +1,197 @@
+"""A live walk, one control step at a time (ours; docs/logs.md, "The console"): what the
+browser console (hexapod.console.server) drives, and what tests drive without a browser.
+
+Every change the browser asks for is checked as the command line checks it (a command
+as one row of a course; a period as --period; a route as --route) and refused with the
+same one-line message, the walk unchanged. Switching feedback, heading hold or levelling
+restarts the controller with the new parameters (settled in open loop and handed over
+from the robot's present pose, as a walk starts): the core's parameters are fixed for a
+controller's life.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from contextlib import ExitStack
+
+import numpy as np
+
+from ..controller_io import check_route
+from ..gaits import gait_period
+from ..loop import TRUTH_SHAPES, Stepper, store
+from ..params import Params, check_period
+from ..sim.metrics import walk_metrics
+from ..sim.terrain import Terrain
+from ..sim.world import SimRobot
+from ..velocity_limits import command_limits
+from ..walks import BLEND, MIN_MEASURED_S, Result, Walk, settled_controller
+from ..walks.bus import behind_the_bus
+from ..walks.course import check_course
+from ..walks.walk import SETTLE
+
+SWITCHES = ("feedback", "heading_hold", "level")
+CONTROLLERS = ("host", "bus")  # the firmware's loop is QEMU's: not live yet
+KEEP_S = 1800.0  # what Save can save: the last half hour walked
+
+
+class Session:
+    """The simulated robot walking under a controller (`controller`: "host", or "bus":
+    over the emulated servo bus), a step at a time."""
+
+    def __init__(
+        self,
+        period: int = 5,
+        terrain: Terrain | None = None,
+        params: Params | None = None,
+        controller: str = "host",
+    ):
+        if controller not in CONTROLLERS:
+            raise ValueError(
+                f"the console drives controller {' or '.join(CONTROLLERS)} (the firmware's "
+                "loop runs in QEMU, not step by step yet)"
+            )
+        self.period = check_period(period)
+        self.terrain = terrain if terrain is not None else Terrain()
+        self.params = (params if params is not None else Params()).validate()
+        self.controller_kind = controller
+        limits = command_limits(self.params, self.period)
+        self.command = (0.0, round(0.5 * limits["speed_m_s"], 2), 0.0)  # half speed ahead
+        self.route: tuple = ()
+        self._stack: ExitStack | None = None
+        self.open()
+
+    # --- the walk -------------------------------------------------------------------
+    def open(self) -> None:
+        """A fresh walk: the robot standing at the origin, the controller settled."""
+        self.close()
+        self.route = ()
+        stack = self._stack = ExitStack()
+        self.sim = stack.enter_context(SimRobot(self.params, self.terrain))
+        self.bus = None
+        robot = self.sim
+        if self.controller_kind == "bus":
+            robot, self.bus_sim, self.bus = stack.enter_context(behind_the_bus(self.sim))
+        self.robot = robot
+        self.rows: deque = deque(maxlen=int(KEEP_S / self.params.dt))
+        self.events: list = []  # (t, what changed), for the saved walk's settings
+        self.start_params, self.start_period = self.params, self.period
+        self._restart(self.sim.offset.copy(), 0)
+
+    def _restart(self, start, k: int | None = None) -> None:
+        """A new controller with the session's parameters, handed over from `start` (the
+        walk's clock at step k: default, where it is)."""
+        par = self.params
+        if self.route:
+            par = par.replace(pose=True, nav=True)
+        ctl = settled_controller(par, self.period, command=None if self.route else self.command)
+        if self.route:
+            ctl.set_route(self.route)
+        k = self.stepper.k if k is None else k
+        stepper = Stepper(ctl, self.robot, BLEND, start)
+        stepper.k = k
+        self.stepper: Stepper = stepper
+
+    @property
+    def t(self) -> float:
+        return self.stepper.k * self.params.dt
+
+    def step(self) -> dict:
+        """One control step; returns its log row."""
+        truth = self.bus_sim.truth[-1] if self.bus is not None else None
+        row = self.stepper.step()
+        if truth is not None:  # the simulation's state the step's reading saw
+            row.update({k: v for k, v in truth.items() if k in TRUTH_SHAPES})
+            row["joints_sim"] = truth["joints"]
+        self.rows.append(row)
+        return row
+
+    def close(self) -> None:
+        if self._stack is not None:
+            self._stack.close()
+            self._stack = None
+
+    # --- what the browser changes -----------------------------------------------------
+    def set_command(self, vx: float, vy: float, yaw_rate: float) -> None:
+        """Body velocity (m/s right, m/s forward, rad/s left), checked as a course row is;
+        ValueError leaves the walk as it was. A route, if any, is dropped."""
+        ((_, *command),) = check_course([(0.0, vx, vy, yaw_rate)])
+        self.command = tuple(command)
+        if self.route:
+            self.route = ()
+            self._restart(self.robot.read_sensors().joints)
+        else:
+            self.stepper.controller.set_command(*self.command)
+        self.events.append((self.t, "command", self.command))
+
+    def set_period(self, period) -> None:
+        self.period = check_period(period)
+        self.stepper.controller.set_period(self.period)
+        self.events.append((self.t, "period", self.period))
+
+    def set_switch(self, name: str, on: bool) -> None:
+        """Contact-force feedback, heading hold or levelling on or off."""
+        if name not in SWITCHES:
+            raise ValueError(f"switch must be one of {', '.join(SWITCHES)}")
+        self.params = self.params.replace(**{name: bool(on)}).validate()
+        self._restart(self.robot.read_sensors().joints)
+        self.events.append((self.t, name, bool(on)))
+
+    def add_waypoint(self, x: float, y: float) -> None:
+        """Walk to (x, y) (world frame, m) after the route so far: the navigator steers."""
+        route = (*self.route, (float(x), float(y)))
+        xy = check_route(route, self.params.replace(pose=True, nav=True))
+        self.route = tuple(zip(xy[::2], xy[1::2]))
+        self._restart(self.robot.read_sensors().joints)
+        self.events.append((self.t, "route", self.route))
+
+    # --- what was walked ---------------------------------------------------------------
+    def log(self) -> dict:
+        """What was walked (the last KEEP_S at most) as a walk's log."""
+        rows = list(self.rows)
+        out: dict = {}
+        for k, row in enumerate(rows):
+            store(out, k, len(rows), row)
+        if len(rows):
+            out["t"] = out["t"] - out["t"][0]
+        return out
+
+    def save(self, outdir: str) -> Result:
+        """The walk so far as `hexapod walk` would save it (log.npz, metrics.json,
+        walk.mcap; the caller adds the plots). Its settings are those it started with;
+        what changed since is in the log (period, command, flags) and under "console"."""
+        log = self.log()
+        steps = len(log.get("t", ()))
+        if steps * self.params.dt < MIN_MEASURED_S + (BLEND + SETTLE) * self.params.dt:
+            raise ValueError(f"walk at least {MIN_MEASURED_S + 1.5:g} s before saving")
+        w = Walk(
+            period=self.start_period,
+            seconds=steps * self.params.dt,
+            terrain=self.terrain,
+            params=self.start_params,
+            controller=self.controller_kind,
+            warmup=0,
+        )
+        metrics = walk_metrics(
+            log,
+            self.start_params,
+            self.terrain,
+            start=BLEND + SETTLE,
+            gait_period=gait_period(self.start_period),
+            route=self.route or None,
+        )
+        metrics["console"] = [list(e) for e in self.events]
+        result = Result(w, log, metrics)
+        result.save(outdir)
+        return result
+
+    def speed(self, window_s: float = 1.0) -> tuple[float, float]:
+        """The body's true velocity over the last `window_s`, world frame (m/s): x, y."""
+        n = max(2, int(window_s / self.params.dt))
+        rows = list(self.rows)[-n:]
+        if len(rows) < 2 or not np.isfinite(rows[0]["body"]).all():
+            return (math.nan, math.nan)
+        d = (np.asarray(rows[-1]["body"]) - np.asarray(rows[0]["body"])) / (
+            (len(rows) - 1) * self.params.dt
+        )
+        return float(d[0]), float(d[1])

@@ -1,0 +1,212 @@
+"""The live console (hexapod.console; docs/logs.md, "The console"): the session the
+browser drives, checked as the CLI checks its options, and the real thing in a headless
+Chromium: the robot on screen, a slider that moves it, a clean end."""
+
+import math
+import os
+import re
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from hexapod.console.session import Session
+from hexapod.walks.course import check_course
+
+
+def walk(session, seconds):
+    for _ in range(int(seconds / session.params.dt)):
+        session.step()
+
+
+@pytest.fixture
+def session():
+    s = Session(4)
+    yield s
+    s.close()
+
+
+@pytest.mark.parametrize(
+    "command",
+    [(math.nan, 0.0, 0.0), (0.0, math.inf, 0.0), (0.0, 0.0, -math.inf), (11.0, 0.0, 0.0)],
+)
+def test_a_bad_command_is_refused_as_the_cli_refuses_it(session, command):
+    before = session.command
+    with pytest.raises(ValueError) as e:
+        session.set_command(*command)
+    with pytest.raises(ValueError) as cli:
+        check_course([(0.0, *command)])
+    assert str(e.value) == str(cli.value)
+    assert session.command == before
+    walk(session, 0.2)  # and the walk goes on
+    assert session.t == pytest.approx(0.2)
+
+
+def test_bad_periods_waypoints_and_switches_are_refused(session):
+    for bad in (0, 13, 4.5, math.nan):
+        with pytest.raises(ValueError):
+            session.set_period(bad)
+    for x, y in ((math.nan, 1.0), (0.0, math.inf)):
+        with pytest.raises(ValueError):
+            session.add_waypoint(x, y)
+    with pytest.raises(ValueError):
+        session.set_switch("torque", True)
+    assert session.period == 4 and session.route == ()
+
+
+def test_the_sideways_command_moves_the_robot_sideways(session):
+    walk(session, 3.0)
+    assert abs(session.speed()[0]) < 0.02 and session.speed()[1] > 0.03
+    session.set_command(0.15, 0.0, 0.0)
+    walk(session, 3.0)
+    vx, vy = session.speed()
+    assert vx > 0.05 and abs(vy) < 0.03
+
+
+def test_a_switch_restarts_the_controller_and_the_walk_goes_on(session, tmp_path):
+    walk(session, 2.0)
+    y = session.rows[-1]["body"][1]
+    session.set_switch("level", True)
+    assert session.params.level
+    walk(session, 3.0)
+    assert session.t == pytest.approx(5.0)
+    assert session.rows[-1]["body"][1] > y + 0.1  # still walking forwards
+    assert not np.isnan(session.rows[-1]["dz_level"]).any()
+
+
+def test_a_waypoint_hands_the_steering_to_the_navigator(session):
+    session.add_waypoint(0.0, 0.6)
+    walk(session, 12.0)
+    row = session.rows[-1]
+    assert row["nav_state"] == 2  # arrived, by its own estimate (docs/simulation.md)
+    assert math.hypot(row["pose"][0], row["pose"][1] - 0.6) <= session.params.nav_arrive
+    assert 0.3 < row["body"][1] < 0.6 and abs(row["body"][0]) < 0.05
+
+
+def test_save_writes_what_was_walked_as_a_walk(session, tmp_path):
+    with pytest.raises(ValueError, match="walk at least"):
+        session.save(str(tmp_path))
+    walk(session, 4.0)
+    session.set_period(5)
+    walk(session, 1.0)
+    r = session.save(str(tmp_path))
+    assert {"log.npz", "metrics.json", "walk.mcap"} <= set(os.listdir(tmp_path))
+    assert len(r.log["t"]) == 250 and r.log["t"][0] == 0.0
+    assert set(r.log["period"]) == {4, 5}
+    assert r.metrics["console"] == [[4.0, "period", 5]]
+    assert r.metrics["forward_distance_m"] > 0.2
+
+
+def test_over_the_bus_it_walks_the_same_way():
+    s = Session(4, controller="bus")
+    try:
+        walk(s, 2.0)
+        assert s.rows[-1]["body"][1] > 0.1
+        assert "joints_sim" in s.rows[-1]
+    finally:
+        s.close()
+
+
+def test_the_firmware_is_not_driven_live_yet():
+    with pytest.raises(ValueError, match="firmware"):
+        Session(4, controller="firmware")
+
+
+# --- the browser ---------------------------------------------------------------------------
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _browser():
+    pytest.importorskip("viser", reason="the console extra (viser) is not installed")
+    webdriver = pytest.importorskip("selenium.webdriver", reason="selenium is not installed")
+    driver = shutil.which("chromedriver")
+    if not (shutil.which("chromium") and driver):
+        pytest.skip("no chromium and chromedriver here (Debian: apt-get install chromium-driver)")
+    from selenium.webdriver.chrome.service import Service
+
+    options = webdriver.ChromeOptions()
+    for a in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage"):
+        options.add_argument(a)
+    options.add_argument("--window-size=800,500")
+    options.add_argument("--enable-unsafe-swiftshader")  # WebGL in software: no GPU here
+    return webdriver.Chrome(service=Service(driver), options=options)
+
+
+def _status(browser):
+    m = re.search(r"speed x ([-+][0-9.]+), y ([-+][0-9.]+) m/s", browser.page_source)
+    return (float(m.group(1)), float(m.group(2))) if m else None
+
+
+def _wait(what, timeout):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        v = what()
+        if v:
+            return v
+        time.sleep(0.25)
+    return what()
+
+
+def _robot_pixels(png):
+    """Pixels of the robot's blue in the 3D view (the GUI panel, right, is left out)."""
+    import imageio.v3 as iio
+
+    img = iio.imread(png).astype(int)[:, :440, :3]
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    return int(((b > r + 50) & (b > g + 20)).sum())
+
+
+@pytest.mark.serial
+def test_the_console_in_a_headless_browser(tmp_path):
+    browser = _browser()
+    port = _free_port()
+    cmd = [sys.executable, "-m", "hexapod", "console", "--port", str(port), "--seconds", "300"]
+    proc = subprocess.Popen(
+        cmd + ["--out", str(tmp_path)], stderr=subprocess.PIPE, text=True, start_new_session=True
+    )
+    try:
+        line = proc.stderr.readline()
+        assert f"127.0.0.1:{port}" in line, line
+        browser.get(f"http://127.0.0.1:{port}")
+        # walking forwards at the start, seen on the page
+        assert _wait(lambda: (_status(browser) or (0, 0))[1] > 0.03, 60), browser.page_source[:300]
+        png = str(tmp_path / "console.png")  # the robot drawn, once WebGL (software) has
+        assert _wait(lambda: browser.save_screenshot(png) and _robot_pixels(png) > 500, 60)
+        # the vx slider (the first) to its end: the robot walks to its right
+        from selenium.webdriver.common.by import By
+        from selenium.webdriver.common.keys import Keys
+
+        vx = browser.find_elements(By.CSS_SELECTOR, "[role=slider]")[0]
+        vx.click()
+        vx.send_keys(Keys.END)
+        assert _wait(lambda: (_status(browser) or (0, 0))[0] > 0.04, 60), _status(browser)
+        browser.quit()
+        browser = None
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+        assert proc.returncode == 130, err
+        assert "Traceback" not in err
+    finally:
+        if browser is not None:
+            browser.quit()
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+
+
+def test_without_viser_the_command_says_what_to_install(monkeypatch, capsys):
+    from hexapod.cli import main
+
+    monkeypatch.setitem(sys.modules, "viser", None)  # import viser raises ImportError
+    assert main(["console", "--seconds", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "pip install 'hexapod[console]'" in err and "Traceback" not in err
