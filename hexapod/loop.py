@@ -111,14 +111,17 @@ def control_loop(
     start=None,
     commands=None,
     pose_fix_every=0,
+    log=None,
 ):
     """Run `steps` control steps (Stepper); schedule is {step: period} for gait
     switches, commands {step: (vx, vy, yaw_rate)} for velocity commands (m/s, m/s,
-    rad/s). Returns the log: a dict of numpy arrays, one row per step."""
+    rad/s). Returns the log: a dict of numpy arrays, one row per step, filled in `log`
+    if given, so that a caller keeps the steps done when a step raises (the rows not
+    reached have t = NaN: steps_done)."""
     schedule = dict(schedule or {})
     commands = dict(commands or {})
     stepper = Stepper(controller, robot, blend, start, pose_fix_every)
-    log: dict = {}
+    log = {} if log is None else log
     # progress: None = a bar when stderr is a terminal, True always, False never
     bar = tqdm(
         total=steps,
@@ -136,6 +139,14 @@ def control_loop(
         bar.update()
     bar.close()
     return log
+
+
+def steps_done(log: dict) -> dict:
+    """The rows of a control_loop log that were reached (all, once it has returned)."""
+    if "t" not in log:
+        return {}
+    done = np.isfinite(log["t"])
+    return {k: v[done] for k, v in log.items()}
 
 
 def save_log(path, log, meta):

@@ -3,6 +3,7 @@ emulated bus in this process: it walks and ends with every servo's torque read b
 a servo that does not answer stops it before any torque goes on. The same sequence under
 signals and lost ports, as a command, is tests/test_faults.py's."""
 
+import numpy as np
 import pytest
 
 from hexapod.bus import calibration, tables
@@ -37,3 +38,34 @@ def test_a_missing_servo_stops_the_bench_before_any_torque():
     assert not any(line.startswith("torque on") for line in lines)
     assert "servo(s) [7] do not answer" in lines[0]
     assert report.torque.unknown == [7] and torque == [0] * 19
+
+
+@pytest.mark.parametrize("missing", [None, {7}])
+def test_the_bench_log_holds_what_was_walked_however_it_ended(tmp_path, missing):
+    """walked to the end: every step; stopped before the first (a servo missing): an
+    MCAP file all the same, with the bus's counts and how it ended."""
+    import json
+
+    from mcap.reader import make_reader
+
+    from hexapod.mcap_log import read_log
+
+    path = str(tmp_path / "bench.mcap")
+    lines = []
+    with Emulator(1, faults=Faults(missing=missing) if missing else None) as emu:
+        bus = ServoBus(emu.path, protocol=1, timeout=0.02)
+        report = run_bench(
+            bus, calibration.default(1), 4, 0.3, 0.0, say=lines.append, log_path=path
+        )
+    log, meta = read_log(path)
+    assert meta == {"bench": {"period": 4, "seconds": 0.3}}
+    with open(path, "rb") as f:
+        [(_, _, message)] = list(make_reader(f).iter_messages(topics=["/bench"]))
+    record = json.loads(message.data)
+    assert record["ok"] == report.ok and record["bus"]["sent"] > 0
+    if missing:
+        assert log == {} and lines[-1] == f"log: {path} (0 steps)"
+    else:
+        assert len(log["t"]) == 15 and log["joints_measured"].shape == (15, 19)
+        # the first step comes before the first reading (NaN: none); no truth on servos
+        assert np.isfinite(log["forces"][1:]).all() and np.isnan(log["body"]).all()

@@ -10,7 +10,8 @@ import time
 from dataclasses import dataclass
 
 from .._select import Controller
-from ..loop import control_loop
+from ..loop import control_loop, steps_done
+from ..mcap_log import McapLog
 from ..params import FLAG_SENSOR_REJECTED, Params
 from .master import BusClosed, BusError
 from .robot import BusRobot, TorqueReport
@@ -34,15 +35,18 @@ class BenchReport:
         return 0 if self.ok and self.torque.safe else 1
 
 
-def run_bench(bus, calibration, period, seconds, ramp_s, say, params=None):
+def run_bench(bus, calibration, period, seconds, ramp_s, say, params=None, log_path=None):
     """Walk the gait `period` for `seconds` on the servos of `bus` (a ServoBus, closed at
     the end), the torque ramped over `ramp_s`; `say(line)` reports progress and errors.
-    Returns a BenchReport."""
+    With `log_path`, the steps walked (joints, forces, IMU, the controller's outputs) and
+    the bus's counts go there as MCAP (docs/logs.md), however the run ended, after the
+    torque is off. Returns a BenchReport."""
     par = params if params is not None else Params()
     robot = BusRobot(bus, calibration, par, realtime=True)
     ctl = Controller(par, period)
     steps = max(1, int(round(seconds / robot.dt)))  # a log of at least one row
     ok, signum = False, None
+    log: dict = {}
     with StopOnSignal() as stop:
         try:
             missing = robot.check()
@@ -54,7 +58,7 @@ def run_bench(bus, calibration, period, seconds, ramp_s, say, params=None):
             say(f"torque on (ramp {ramp_s:g} s) ...")
             robot.start(ramp_s)
             t0 = time.monotonic()
-            log = control_loop(ctl, robot, steps, progress=None, label=f"bench p={period}")
+            control_loop(ctl, robot, steps, progress=None, label=f"bench p={period}", log=log)
             el = time.monotonic() - t0
             rejected = int((log["flags"] & FLAG_SENSOR_REJECTED != 0).sum())
             say(
@@ -79,4 +83,13 @@ def run_bench(bus, calibration, period, seconds, ramp_s, say, params=None):
             torque = robot.close()  # every servo torque off, whatever happened
             bus.close()
             say(str(torque))
+            if log_path:
+                walked = steps_done(log)
+                record = {"bus": dict(bus.stats), "ok": ok, "torque": str(torque)}
+                with McapLog(log_path, {"bench": {"period": period, "seconds": seconds}}) as m:
+                    if walked:
+                        m.write_log(walked)
+                    end = int(round(walked["t"][-1] * 1e9)) if walked else 0
+                    m.write("/bench", "hexapod.Record", end, record)
+                say(f"log: {log_path} ({len(walked.get('t', ()))} steps)")
     return BenchReport(ok, signum, torque)

@@ -1,6 +1,8 @@
 """`hexapod bench`: the controller on real servos (or the emulator) at 50 Hz, torque off
 and verified however it ends (the sequence is hexapod.bus.bench.run_bench)."""
 
+import os
+
 from ._args import UsageError, add_command, bounded_number, gait_args, period_of, stderr_line
 from .bus import open_bus, port_args
 
@@ -26,6 +28,12 @@ def add_parser(sub):
         type=bounded_number(0.0, 60.0),
         default=1.0,
         help="s over which the torque limit rises from 0 at the start",
+    )
+    bn.add_argument(
+        "--log",
+        metavar="FILE",
+        help="write what was walked (joints, forces, IMU, the controller, the bus's counts) "
+        "here as MCAP, however the run ends (docs/logs.md)",
     )
     bn.add_argument(
         "--calibration",
@@ -59,9 +67,16 @@ def cmd_bench(args):
     from ..bus.master import BusError
 
     cal = load_calibration(args.calibration, args.protocol)
+    if args.log:
+        folder = os.path.dirname(args.log)
+        if folder and not os.path.isdir(folder):
+            raise UsageError(f"--log {args.log}: no such directory {folder}")
     try:
         bus = open_bus(args)
     except BusError as e:
         stderr_line(f"error: {e}")
         return 1
-    return run_bench(bus, cal, period_of(args), args.seconds, args.ramp, say=stderr_line).exit_code
+    report = run_bench(
+        bus, cal, period_of(args), args.seconds, args.ramp, say=stderr_line, log_path=args.log
+    )
+    return report.exit_code
