@@ -27,7 +27,6 @@ from .session import SWITCHES, Session
 SCENE_HZ = 25.0  # robot poses per second to the browser
 PLOT_HZ = 4.0
 PLOT_S = 20.0  # the plots' window
-NO_SHADOWS = {"cast_shadow": False, "receive_shadow": False}  # software WebGL: 10x faster
 CAMERA = np.array([0.5, -0.7, 0.45])  # m from the body: behind it, on its right
 ROBOT_RGB, GROUND_RGB, RAISED_RGB, OBSTACLE_RGB, ROUTE_RGB = (
     (30, 80, 210),
@@ -118,7 +117,6 @@ class Console:
             GROUND_RGB,
             (x1 - x0, y1 - y0, 0.01),
             position=((x0 + x1) / 2, (y0 + y1) / 2, -0.005),
-            **NO_SHADOWS,
         )
         if t.kind == "rough" and len(t.cells()):
             c = t.cells()
@@ -129,7 +127,6 @@ class Console:
                 *_box_mesh(centres, sizes),
                 color=RAISED_RGB,
                 flat_shading=True,
-                **NO_SHADOWS,
             )
         elif t.kind == "smooth":
             vertices, triangles = t.mesh()
@@ -139,7 +136,6 @@ class Console:
                 triangles,
                 color=RAISED_RGB,
                 flat_shading=True,
-                **NO_SHADOWS,
             )
         for i, o in enumerate(t.obstacle_list()):
             wxyz = (math.cos(o.yaw / 2), 0.0, 0.0, math.sin(o.yaw / 2))
@@ -151,12 +147,9 @@ class Console:
                     (o.sx, o.sy, o.h),
                     wxyz=wxyz,
                     position=at,
-                    **NO_SHADOWS,
                 )
             else:
-                s.add_cylinder(
-                    f"/world/obstacle{i}", o.sx, o.h, OBSTACLE_RGB, position=at, **NO_SHADOWS
-                )
+                s.add_cylinder(f"/world/obstacle{i}", o.sx, o.h, OBSTACLE_RGB, position=at)
         self.route_handle = None
 
     def _draw_route(self):
@@ -194,13 +187,11 @@ class Console:
             name = f"{self.path[link]}/shape"
             wxyz = _wxyz(urdf.quaternions(urdf.rotation_rpy(rpy)))
             if kind == "box":
-                s.add_box(name, ROBOT_RGB, size, wxyz=wxyz, position=xyz, **NO_SHADOWS)
+                s.add_box(name, ROBOT_RGB, size, wxyz=wxyz, position=xyz)
             elif kind == "cylinder":
-                s.add_cylinder(
-                    name, size[0], size[1], ROBOT_RGB, wxyz=wxyz, position=xyz, **NO_SHADOWS
-                )
+                s.add_cylinder(name, size[0], size[1], ROBOT_RGB, wxyz=wxyz, position=xyz)
             else:
-                s.add_icosphere(name, size[0], ROBOT_RGB, position=xyz, **NO_SHADOWS)
+                s.add_icosphere(name, size[0], ROBOT_RGB, position=xyz)
 
     def _pose_robot(self, row):
         halves = row.get("halves")
