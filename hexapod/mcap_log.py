@@ -37,10 +37,10 @@ OTHER = "/other"
 LOG_SCHEMA = "hexapod.LogStep"
 
 
-def _time(sec_type="integer"):
+def _time():
     return {
         "type": "object",
-        "properties": {"sec": {"type": sec_type}, "nsec": {"type": "integer"}},
+        "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}},
     }
 
 

@@ -322,7 +322,8 @@ class Console:
                 return
             try:
                 action()
-            except ValueError as e:  # refused as the CLI refuses it; the walk goes on
+            except (ValueError, OSError) as e:  # refused as the CLI refuses it (or a save
+                # that could not be written): said in the browser, the walk goes on
                 for client in self.server.get_clients().values():
                     client.add_notification("refused", str(e), auto_close_seconds=5.0, color="red")
 
@@ -369,7 +370,9 @@ class Console:
                 self._apply()
                 now = time.monotonic()
                 walking = not self.paused and (self.server.get_clients() or not need_browser)
-                if walking and now >= next_step:
+                if not walking:
+                    next_step = max(next_step, now)  # no burst of steps on resuming
+                elif now >= next_step:
                     row = self.session.step()
                     self.stats.steps += 1
                     next_step = max(next_step + dt, now - 0.5)  # behind by more: let it go

@@ -92,6 +92,10 @@ class Session:
         stepper.k = k
         self.stepper: Stepper = stepper
 
+    def _pose_now(self):
+        """The joint angles the robot stands in now (its last reading)."""
+        return np.asarray(self.rows[-1]["joints_measured"]) if self.rows else self.sim.offset.copy()
+
     @property
     def t(self) -> float:
         return self.stepper.k * self.params.dt
@@ -119,7 +123,7 @@ class Session:
         self.command = tuple(command)
         if self.route:
             self.route = ()
-            self._restart(self.robot.read_sensors().joints)
+            self._restart(self._pose_now())
         else:
             self.stepper.controller.set_command(*self.command)
         self.events.append((self.t, "command", self.command))
@@ -134,7 +138,7 @@ class Session:
         if name not in SWITCHES:
             raise ValueError(f"switch must be one of {', '.join(SWITCHES)}")
         self.params = self.params.replace(**{name: bool(on)}).validate()
-        self._restart(self.robot.read_sensors().joints)
+        self._restart(self._pose_now())
         self.events.append((self.t, name, bool(on)))
 
     def add_waypoint(self, x: float, y: float) -> None:
@@ -142,7 +146,7 @@ class Session:
         route = (*self.route, (float(x), float(y)))
         xy = check_route(route, self.params.replace(pose=True, nav=True))
         self.route = tuple(zip(xy[::2], xy[1::2]))
-        self._restart(self.robot.read_sensors().joints)
+        self._restart(self._pose_now())
         self.events.append((self.t, "route", self.route))
 
     # --- what was walked ---------------------------------------------------------------
@@ -162,8 +166,9 @@ class Session:
         what changed since is in the log (period, command, flags) and under "console"."""
         log = self.log()
         steps = len(log.get("t", ()))
-        if steps * self.params.dt < MIN_MEASURED_S + (BLEND + SETTLE) * self.params.dt:
-            raise ValueError(f"walk at least {MIN_MEASURED_S + 1.5:g} s before saving")
+        shortest = MIN_MEASURED_S + (BLEND + SETTLE) * self.params.dt  # what metrics leave out
+        if steps * self.params.dt < shortest:
+            raise ValueError(f"walk at least {shortest:g} s before saving")
         w = Walk(
             period=self.start_period,
             seconds=steps * self.params.dt,
@@ -187,11 +192,10 @@ class Session:
 
     def speed(self, window_s: float = 1.0) -> tuple[float, float]:
         """The body's true velocity over the last `window_s`, world frame (m/s): x, y."""
-        n = max(2, int(window_s / self.params.dt))
-        rows = list(self.rows)[-n:]
-        if len(rows) < 2 or not np.isfinite(rows[0]["body"]).all():
+        n = min(max(2, int(window_s / self.params.dt)), len(self.rows))
+        if n < 2 or not np.isfinite(self.rows[-n]["body"]).all():
             return (math.nan, math.nan)
-        d = (np.asarray(rows[-1]["body"]) - np.asarray(rows[0]["body"])) / (
-            (len(rows) - 1) * self.params.dt
+        d = (np.asarray(self.rows[-1]["body"]) - np.asarray(self.rows[-n]["body"])) / (
+            (n - 1) * self.params.dt
         )
         return float(d[0]), float(d[1])
