@@ -1,8 +1,8 @@
 """The live console's pace, measured side by side in one run (docs/logs.md, "The
 console"): the control steps' real-time factor and the scene frames sent per second while
 serving, with no browser and with a headless Chromium drawing the scene (WebGL in
-software: no GPU here), on this machine's cores. The walk's own cost per step is printed
-beside them, so that what the serving adds shows."""
+software: no GPU here) in a small and a large window, on this machine's cores. The
+walk's own cost per step is printed beside them, so that what the serving adds shows."""
 
 import argparse
 import json
@@ -13,6 +13,8 @@ import time
 from hexapod.console.server import SCENE_HZ, Console
 from hexapod.console.session import Session
 from hexapod.sim.terrain import Terrain
+
+WINDOWS = (None, "800,600", "1280,760")  # no browser; a headless Chromium of these sizes
 
 
 def step_cost(terrain, n=250):
@@ -26,7 +28,7 @@ def step_cost(terrain, n=250):
         s.close()
 
 
-def serve(terrain, seconds, port, browser):
+def serve(terrain, seconds, port, browser, window=None):
     s = Session(4, terrain)
     console = Console(s, port=port)
     chrome = None
@@ -38,6 +40,7 @@ def serve(terrain, seconds, port, browser):
         for a in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage"):
             options.add_argument(a)
         options.add_argument("--enable-unsafe-swiftshader")
+        options.add_argument(f"--window-size={window}")
         chrome = webdriver.Chrome(service=Service(shutil.which("chromedriver")), options=options)
         threading.Thread(target=chrome.get, args=(console.url,), daemon=True).start()
         while not console.server.get_clients():
@@ -60,16 +63,16 @@ def main():
     have_browser = bool(shutil.which("chromium") and shutil.which("chromedriver"))
     if not args.json:
         print(f"scene frames at most {SCENE_HZ:g}/s; the control step is 20 ms of robot time")
-        print(f"{'terrain':<8} {'browser':<8} {'step cost':>10} {'real time':>10} {'frames/s':>9}")
+        print(f"{'terrain':<8} {'browser':<10} {'step cost':>10} {'real time':>10} {'frames/s':>9}")
     for kind in ("flat", "rough"):
         terrain = Terrain(kind, 3)
         cost = step_cost(terrain)
-        for browser in (False, True) if have_browser else (False,):
-            st = serve(terrain, args.seconds, args.port, browser)
+        for browser in WINDOWS if have_browser else (None,):
+            st = serve(terrain, args.seconds, args.port, browser is not None, browser)
             rows.append(
                 {
                     "terrain": kind,
-                    "browser": browser,
+                    "browser_window": browser,
                     "step_cost_s": cost,
                     "real_time_factor": st.real_time_factor,
                     "frames_per_s": st.frames_per_s,
@@ -78,7 +81,7 @@ def main():
             if args.json:
                 continue
             print(
-                f"{kind:<8} {'chromium' if browser else 'none':<8} {cost * 1e3:>8.1f} ms "
+                f"{kind:<8} {browser or 'none':<10} {cost * 1e3:>8.1f} ms "
                 f"{st.real_time_factor:>9.2f}x {st.frames_per_s:>9.1f}"
             )
     if args.json:

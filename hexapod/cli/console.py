@@ -38,6 +38,13 @@ def add_parser(sub):
     )
     gait_args(c, help="the gait to start with")
     terrain_args(c)
+    c.add_argument(
+        "--obstacles",
+        type=bounded_number(0, 1000, integer=True),  # the Terrain says how many it takes
+        default=0,
+        metavar="N",
+        help="N seeded boxes and posts straight ahead (docs/spec.md section 14)",
+    )
     c.add_argument("--out", default="out/console", help="where 'save as a walk' writes")
     c.add_argument(
         "--seconds",
@@ -55,7 +62,11 @@ def cmd_console(args):
     from ..console.session import Session
     from ..sim.terrain import Terrain
 
-    session = Session(period_of(args), Terrain(args.terrain, args.seed), controller=args.controller)
+    try:
+        terrain = Terrain(args.terrain, args.seed, obstacles=args.obstacles)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    session = Session(period_of(args), terrain, controller=args.controller)
     try:
         try:
             console = Console(session, args.host, args.port, args.out)

@@ -19,8 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import GAIT_NAMES, GAITS
+from ..params import GAIT_NAMES, GAITS, NLEGS
 from ..sim import urdf
+from ..sim.robot import RobotModel
 from ..velocity_limits import command_limits
 from .session import SWITCHES, Session
 
@@ -39,7 +40,8 @@ ROBOT_RGB, GROUND_RGB, RAISED_RGB, OBSTACLE_RGB, ROUTE_RGB = (
 
 @dataclass
 class Stats:
-    """What serving measured: control steps and scene frames per second of wall time."""
+    """What serving measured: control steps and scene frames per second of the wall time
+    spent walking (not paused, a browser there)."""
 
     dt: float
     steps: int = 0
@@ -56,9 +58,14 @@ class Stats:
         return self.frames / self.wall_s if self.wall_s else math.nan
 
 
-def _wxyz(q_xyzw):
-    x, y, z, w = q_xyzw
-    return (float(w), float(x), float(y), float(z))
+def _z_to(d):
+    """Quaternions (x, y, z, w) turning z onto the directions d [n, 3] (half way between:
+    a cylinder is the same turned about its axis)."""
+    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    q = np.stack([-d[:, 1], d[:, 0], np.zeros(len(d)), 1.0 + d[:, 2]], axis=1)
+    down = q[:, 3] < 1e-9  # straight down: half a turn about x
+    q[down] = (1.0, 0.0, 0.0, 0.0)
+    return q / np.linalg.norm(q, axis=1, keepdims=True)
 
 
 def _box_mesh(centres, sizes):
@@ -167,43 +174,50 @@ class Console:
             )
 
     def _draw_robot(self):
-        """The URDF's tree as nested frames, each link's shape inside its frame: a pose
-        update is the body's pose and the 19 joints' turns."""
+        """The robot as five batched meshes (the halves' boxes, the coxae, femurs and
+        tibiae as capsules' cylinders, the feet's spheres): a pose update is five
+        messages of the simulation's own poses, whatever the controller thinks."""
+        import trimesh  # viser's own dependency
+
         s, par = self.server.scene, self.session.params
-        self.path = {urdf.HALVES[0]: "/robot"}
-        self.body = s.add_frame("/robot", show_axes=False)
-        self.joints = []
-        for j in urdf.tree(par):
-            self.path[j.child] = f"{self.path[j.parent]}/{j.child}"
-            frame = s.add_frame(
-                self.path[j.child],
-                show_axes=False,
-                position=j.xyz,
-                wxyz=_wxyz(urdf.joint_rotations(j, 0.0)),
+        r = RobotModel.LINK_RADIUS
+        shapes = {
+            "halves": trimesh.creation.box((par.body_width, par.body_length / 2, par.body_height)),
+            **{
+                name: trimesh.creation.cylinder(radius=r, height=length, sections=12)
+                for name, length in zip(urdf.SEGMENTS, (par.l1, par.l2, par.l3))
+            },
+            "feet": trimesh.creation.icosphere(subdivisions=2, radius=RobotModel.FOOT_RADIUS),
+        }
+        self.robot = {}
+        for name, mesh in shapes.items():
+            n = 2 if name == "halves" else NLEGS
+            self.robot[name] = s.add_batched_meshes_simple(
+                f"/robot/{name}",
+                mesh.vertices,
+                mesh.faces,
+                batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)),
+                batched_positions=np.zeros((n, 3)),
+                batched_colors=ROBOT_RGB,
+                lod="off",
             )
-            if j.index is not None:
-                self.joints.append((j, frame))
-        for link, (kind, size, xyz, rpy) in urdf.shapes(par).items():
-            name = f"{self.path[link]}/shape"
-            wxyz = _wxyz(urdf.quaternions(urdf.rotation_rpy(rpy)))
-            if kind == "box":
-                s.add_box(name, ROBOT_RGB, size, wxyz=wxyz, position=xyz)
-            elif kind == "cylinder":
-                s.add_cylinder(name, size[0], size[1], ROBOT_RGB, wxyz=wxyz, position=xyz)
-            else:
-                s.add_icosphere(name, size[0], ROBOT_RGB, position=xyz)
 
     def _pose_robot(self, row):
-        halves = row.get("halves")
-        if halves is None or not np.isfinite(halves).all():
+        halves, skeleton = row.get("halves"), row.get("skeleton")
+        if halves is None or not (np.isfinite(halves).all() and np.isfinite(skeleton).all()):
             return
-        origin, q = urdf.body_poses(self.session.params, halves)
-        q_joints = row.get("joints_sim", row["joints_measured"])
+        poses = {"halves": (halves[:, :, 3], urdf.quaternions(halves[:, :, :3]))}
+        for i, name in enumerate(urdf.SEGMENTS):  # TC to CTr, CTr to FTi, FTi to the foot
+            a, b = skeleton[:, i], skeleton[:, i + 1]
+            poses[name] = ((a + b) / 2, _z_to(b - a))
+        poses["feet"] = (skeleton[:, 3], np.tile([0.0, 0.0, 0.0, 1.0], (NLEGS, 1)))
         with self.server.atomic():
-            self.body.position, self.body.wxyz = tuple(origin), _wxyz(q)
-            for j, frame in self.joints:
-                frame.wxyz = _wxyz(urdf.joint_rotations(j, q_joints[j.index]))
-        self._follow(origin)
+            for name, (position, q_xyzw) in poses.items():
+                handle = self.robot[name]
+                handle.batched_positions = position
+                handle.batched_wxyzs = q_xyzw[:, [3, 0, 1, 2]]
+        body = np.asarray(row["body"], float)
+        self._follow(body)
         self.stats.frames += 1
 
     # --- the GUI ------------------------------------------------------------------------
@@ -364,7 +378,7 @@ class Console:
         """Serve until interrupted (or `seconds` of wall time): the walk steps at real
         time while a browser is connected (always, with need_browser False)."""
         dt = self.session.params.dt
-        t0 = next_step = next_frame = next_plot = time.monotonic()
+        t0 = last = next_step = next_frame = next_plot = time.monotonic()
         try:
             while seconds is None or time.monotonic() - t0 < seconds:
                 self._apply()
@@ -382,7 +396,10 @@ class Console:
                 if now >= next_plot:
                     self._update_plots()
                     next_plot = now + 1 / PLOT_HZ
-                self.stats.wall_s = time.monotonic() - t0
+                now = time.monotonic()
+                if walking:
+                    self.stats.wall_s += now - last
+                last = now
                 pause = min(next_step, next_plot) - time.monotonic()
                 if pause > 0:
                     time.sleep(min(pause, 0.02))
