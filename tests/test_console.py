@@ -112,6 +112,66 @@ def test_over_the_bus_it_walks_the_same_way():
         s.close()
 
 
+def test_a_robot_without_the_truth_is_drawn_from_its_joints_and_imu(session):
+    """On real servos the console draws the URDF's kinematics at the measured angles,
+    turned by the IMU: on the simulation, where both exist, the two drawings agree."""
+    from hexapod.console.server import _drawn_from_joints
+
+    walk(session, 3.0)
+    row = session.rows[-1]
+    halves, skeleton = _drawn_from_joints(session.params, row)
+    assert np.abs(halves[:, :, :3] - row["halves"][:, :, :3]).max() < 1e-9
+    centre, true_centre = halves[:, :, 3].mean(axis=0), row["halves"][:, :, 3].mean(axis=0)
+    # the legs relative to the body: within the feet's springs and ODE's joint error
+    assert np.abs((skeleton - centre) - (row["skeleton"] - true_centre)).max() < 0.005
+
+
+def _servos(missing=None):
+    from hexapod.bus import calibration
+    from hexapod.bus.emulator import Emulator, Faults
+    from hexapod.bus.master import ServoBus
+
+    emu = Emulator(1, faults=Faults(missing=missing) if missing else None).__enter__()
+    return emu, (ServoBus(emu.path, protocol=1, timeout=0.02), calibration.default(1), 0.0)
+
+
+@pytest.mark.serial  # the servos are pinged with a 20 ms timeout
+def test_on_servos_it_walks_stands_when_not_stepped_and_ends_with_the_torque_off():
+    from hexapod.bus import tables
+
+    emu, servos = _servos()
+    try:
+        s = Session(4, controller="servos", servos=servos)
+        goal = tables.RX28.goal_position
+        torque = tables.RX28.torque_enable
+        assert [emu.devices[i].get(torque) for i in range(1, 20)] == [1] * 19
+        walk(s, 0.5)
+        moved = [emu.devices[i].get(goal) for i in range(1, 20)]
+        time.sleep(0.3)  # no browser: no steps, so no goals: the robot stands
+        assert [emu.devices[i].get(goal) for i in range(1, 20)] == moved
+        with pytest.raises(ValueError, match="needs the simulation"):
+            s.save("/nonexistent")
+        s.close()
+        assert s.torque.safe and [emu.devices[i].get(torque) for i in range(1, 20)] == [0] * 19
+    finally:
+        emu.__exit__(None, None, None)
+
+
+@pytest.mark.serial
+def test_on_servos_a_missing_one_stops_it_before_any_torque():
+    from hexapod.bus import tables
+    from hexapod.bus.master import BusError
+
+    emu, servos = _servos(missing={7})
+    try:
+        with pytest.raises(BusError, match=r"servo\(s\) \[7\] do not answer"):
+            Session(4, controller="servos", servos=servos)
+        assert not servos[0].ser.is_open
+        assert [emu.devices[i].get(tables.RX28.torque_enable) for i in range(1, 20)] == [0] * 19
+    finally:
+        emu.__exit__(None, None, None)
+
+
 def test_the_firmware_is_not_driven_live_yet():
     with pytest.raises(ValueError, match="firmware"):
         Session(4, controller="firmware")

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import GAIT_NAMES, GAITS, NLEGS
+from ..params import GAIT_NAMES, GAITS, LEGS, NLEGS
 from ..sim import urdf
 from ..sim.robot import RobotModel
 from ..velocity_limits import command_limits
@@ -66,6 +66,34 @@ def _z_to(d):
     down = q[:, 3] < 1e-9  # straight down: half a turn about x
     q[down] = (1.0, 0.0, 0.0, 0.0)
     return q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+def _drawn_from_joints(par, row):
+    """(halves, skeleton) as the simulation logs them, for a robot without the truth (real
+    servos): the URDF's kinematics at the measured angles, the body over the origin at
+    its standing height turned by the IMU. (None, None) before every joint was read."""
+    q, rpy = np.asarray(row["joints_measured"]), np.asarray(row["rpy"])
+    if not (np.isfinite(q).all() and np.isfinite(rpy).all()):
+        return None, None
+    roll, pitch, yaw = rpy  # the IMU's: roll about y (forward), pitch about x (right)
+    cr, sr, cp, sp, cy, sy = (f(a) for a in (roll, pitch, yaw) for f in (math.cos, math.sin))
+    Rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cp, -sp], [0.0, sp, cp]])
+    Ry = np.array([[cr, 0.0, sr], [0.0, 1.0, 0.0], [-sr, 0.0, cr]])
+    R = Rz @ Rx @ Ry  # hexapod.sim.world.rpy_from_rotation's inverse
+    origin = np.array([0.0, 0.0, -par.neutral_z + RobotModel.FOOT_RADIUS])
+    frames = urdf.link_frames(par, q)
+    half = par.body_length / 4
+    halves = np.empty((2, 3, 4))
+    for k, (name, dy) in enumerate(zip(urdf.HALVES, (half, -half))):
+        p, Rl = frames[name]
+        halves[k, :, :3] = R @ Rl
+        halves[k, :, 3] = origin + R @ (p + Rl @ np.array([0.0, dy, 0.0]))
+    skeleton = np.empty((NLEGS, 4, 3))
+    for i, leg in enumerate(LEGS):
+        points = [frames[f"{leg}_{s}"][0] for s in (*urdf.SEGMENTS, "foot")]
+        skeleton[i] = origin + np.array(points) @ R.T
+    return halves, skeleton
 
 
 def _box_mesh(centres, sizes):
@@ -203,9 +231,11 @@ class Console:
             )
 
     def _pose_robot(self, row):
-        halves, skeleton = row.get("halves"), row.get("skeleton")
-        if halves is None or not (np.isfinite(halves).all() and np.isfinite(skeleton).all()):
-            return
+        halves, skeleton = row["halves"], row["skeleton"]
+        if not (np.isfinite(halves).all() and np.isfinite(skeleton).all()):
+            halves, skeleton = _drawn_from_joints(self.session.params, row)
+            if halves is None:
+                return
         poses = {"halves": (halves[:, :, 3], urdf.quaternions(halves[:, :, :3]))}
         for i, name in enumerate(urdf.SEGMENTS):  # TC to CTr, CTr to FTi, FTi to the foot
             a, b = skeleton[:, i], skeleton[:, i + 1]
@@ -216,8 +246,7 @@ class Console:
                 handle = self.robot[name]
                 handle.batched_positions = position
                 handle.batched_wxyzs = q_xyzw[:, [3, 0, 1, 2]]
-        body = np.asarray(row["body"], float)
-        self._follow(body)
+        self._follow((halves[0, :, 3] + halves[1, :, 3]) / 2)
         self.stats.frames += 1
 
     # --- the GUI ------------------------------------------------------------------------

@@ -17,6 +17,8 @@ from contextlib import ExitStack
 
 import numpy as np
 
+from ..bus.master import BusError
+from ..bus.robot import BusRobot
 from ..controller_io import check_route
 from ..gaits import gait_period
 from ..loop import TRUTH_SHAPES, Stepper, store
@@ -31,13 +33,17 @@ from ..walks.course import check_course
 from ..walks.walk import SETTLE
 
 SWITCHES = ("feedback", "heading_hold", "level")
-CONTROLLERS = ("host", "bus")  # the firmware's loop is QEMU's: not live yet
+# the simulation directly or over the emulated bus; a real robot's servos; not the
+# firmware (its loop is QEMU's, not step by step yet)
+CONTROLLERS = ("host", "bus", "servos")
 KEEP_S = 1800.0  # what Save can save: the last half hour walked
 
 
 class Session:
-    """The simulated robot walking under a controller (`controller`: "host", or "bus":
-    over the emulated servo bus), a step at a time."""
+    """The robot walking under a controller, a step at a time: `controller` "host" (the
+    simulation), "bus" (the simulation over the emulated servo bus) or "servos" (a real
+    robot: `servos` = (ServoBus, Calibration, torque ramp s); as `hexapod bench`: every
+    servo must answer, the torque ramped up, and off and read back at close)."""
 
     def __init__(
         self,
@@ -45,12 +51,17 @@ class Session:
         terrain: Terrain | None = None,
         params: Params | None = None,
         controller: str = "host",
+        servos: tuple | None = None,
     ):
         if controller not in CONTROLLERS:
             raise ValueError(
-                f"the console drives controller {' or '.join(CONTROLLERS)} (the firmware's "
+                f"the console drives controller {', '.join(CONTROLLERS)} (the firmware's "
                 "loop runs in QEMU, not step by step yet)"
             )
+        if (controller == "servos") != (servos is not None):
+            raise ValueError("the servos' bus and calibration go with controller 'servos'")
+        self.servos = servos
+        self.torque = None  # the servos' TorqueReport, once closed
         self.period = check_period(period)
         self.terrain = terrain if terrain is not None else Terrain()
         self.params = (params if params is not None else Params()).validate()
@@ -63,9 +74,23 @@ class Session:
 
     # --- the walk -------------------------------------------------------------------
     def open(self) -> None:
-        """A fresh walk: the robot standing at the origin, the controller settled."""
-        self.close()
+        """A fresh walk: the simulated robot standing at the origin, the controller
+        settled; on real servos, a fresh controller where the robot stands."""
         self.route = ()
+        self.rows: deque = deque(maxlen=int(KEEP_S / self.params.dt))
+        self.events: list = []  # (t, what changed), for the saved walk's settings
+        self.start_params, self.start_period = self.params, self.period
+        if self.servos is not None:
+            if self._stack is None:
+                self._stack = ExitStack()
+                try:
+                    self._start_servos(*self.servos)
+                except BaseException:
+                    self.close()  # the bus closed, the torque off if it went on
+                    raise
+            self._restart(None, 0)
+            return
+        self.close()
         stack = self._stack = ExitStack()
         self.sim = stack.enter_context(SimRobot(self.params, self.terrain))
         self.bus = None
@@ -73,10 +98,26 @@ class Session:
         if self.controller_kind == "bus":
             robot, self.bus_sim, self.bus = stack.enter_context(behind_the_bus(self.sim))
         self.robot = robot
-        self.rows: deque = deque(maxlen=int(KEEP_S / self.params.dt))
-        self.events: list = []  # (t, what changed), for the saved walk's settings
-        self.start_params, self.start_period = self.params, self.period
         self._restart(self.sim.offset.copy(), 0)
+
+    def _start_servos(self, bus, calibration, ramp_s):
+        """The bench's start: every servo answers, then the torque ramps up."""
+        assert self._stack is not None
+        self._stack.callback(bus.close)  # last, whatever happens
+        robot = BusRobot(bus, calibration, self.params, realtime=True)
+        missing = robot.check()
+        if missing:
+            raise BusError(
+                f"servo(s) {missing} do not answer (protocol {bus.protocol}, "
+                f"{bus.baudrate} baud): check power, wiring, IDs, protocol and baud"
+            )
+        self.robot, self.sim, self.bus = robot, None, None
+        self._stack.callback(self._torque_off)
+        robot.start(ramp_s)
+
+    def _torque_off(self):
+        """Every servo's torque off and read back (however the console ends)."""
+        self.torque = self.robot.close()
 
     def _restart(self, start, k: int | None = None) -> None:
         """A new controller with the session's parameters, handed over from `start` (the
@@ -88,13 +129,16 @@ class Session:
         if self.route:
             ctl.set_route(self.route)
         k = self.stepper.k if k is None else k
-        stepper = Stepper(ctl, self.robot, BLEND, start)
+        # on servos no hand-over (the robot's pose is read a servo a tick): as the bench
+        stepper = Stepper(ctl, self.robot, 0 if self.servos else BLEND, start)
         stepper.k = k
         self.stepper: Stepper = stepper
 
     def _pose_now(self):
         """The joint angles the robot stands in now (its last reading)."""
-        return np.asarray(self.rows[-1]["joints_measured"]) if self.rows else self.sim.offset.copy()
+        if self.rows:
+            return np.asarray(self.rows[-1]["joints_measured"])
+        return self.sim.offset.copy() if self.sim is not None else None
 
     @property
     def t(self) -> float:
@@ -164,6 +208,8 @@ class Session:
         """The walk so far as `hexapod walk` would save it (log.npz, metrics.json,
         walk.mcap; the caller adds the plots). Its settings are those it started with;
         what changed since is in the log (period, command, flags) and under "console"."""
+        if self.servos is not None:
+            raise ValueError("save as a walk needs the simulation (on servos: hexapod bench --log)")
         log = self.log()
         steps = len(log.get("t", ()))
         shortest = MIN_MEASURED_S + (BLEND + SETTLE) * self.params.dt  # what metrics leave out
