@@ -273,11 +273,9 @@ class Console:
                 lambda _: self._ask(lambda: ses.set_period(int(self.gait.value.split()[0])))
             )
         with g.add_folder("Feedback"):
-            self.switches = {}
             for name in SWITCHES:
                 box = g.add_checkbox(name.replace("_", " "), bool(getattr(ses.params, name)))
                 box.on_update(self._switch_of(name, box))
-                self.switches[name] = box
         with g.add_folder("Walk"):
             pause = g.add_button("pause / resume")
             pause.on_click(lambda _: self._ask(self._toggle_pause))
