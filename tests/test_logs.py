@@ -146,3 +146,21 @@ def test_every_path_of_the_foxglove_layout_is_in_a_walks_log(walked):
                 assert int(index.rstrip("]")) < log[key].shape[1]
             seen += 1
     assert seen >= 20
+
+
+def test_a_bus_walk_logs_the_bus_too(tmp_path):
+    """Over the servo bus: the goal ticks and the simulation's joints on /other, the
+    bus's counts in /metrics, and still the log bit for bit."""
+    from hexapod.walks import Result, Walk, run_walk
+
+    w = Walk(period=4, seconds=2.5, controller="bus")
+    log, metrics = run_walk(w)
+    Result(w, log, metrics).save(str(tmp_path))
+    back, _ = read_log(str(tmp_path / "walk.mcap"))
+    npz = np.load(tmp_path / "log.npz")
+    assert {"goals", "joints_sim"} <= set(back)
+    for k in set(npz.files) - {"meta"}:
+        assert npz[k].tobytes() == back[k].tobytes(), k
+    [(_, record, _)] = messages(tmp_path / "walk.mcap", "/metrics")
+    assert record["bus"]["frames"] == metrics["bus"]["frames"] > 100
+    assert len(messages(tmp_path / "walk.mcap", "/tf")) == len(npz["t"])
