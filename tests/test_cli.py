@@ -270,3 +270,26 @@ def test_the_report_says_when_the_command_was_saturated():
     metrics = dict(m["host-flat-p4"]["metrics"], command_saturated=0.25)
     assert re.search(r"command saturated +in 25.0 % of the steps", metrics_table(metrics))
     assert "saturated" not in metrics_table(m["host-flat-p4"]["metrics"])
+
+
+def test_the_program_ends_with_its_status_whatever_signal_comes_after(monkeypatch):
+    """hexapod.cli.run: a KeyboardInterrupt that escapes main (a second one, raised while
+    it said the first) is still exit 130, and once main returned no signal is acted on."""
+    import signal
+
+    import hexapod.cli as cli
+
+    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)}
+    try:
+
+        def interrupted_twice():
+            raise KeyboardInterrupt
+
+        monkeypatch.setattr(cli, "main", interrupted_twice)
+        assert cli.run() == 130
+        assert all(signal.getsignal(s) == signal.SIG_IGN for s in old)
+        monkeypatch.setattr(cli, "main", lambda: 0)
+        assert cli.run() == 0
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)

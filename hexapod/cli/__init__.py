@@ -92,3 +92,18 @@ def main(argv=None):
             raise
         stderr_line(f"{prog}: error: {e or type(e).__name__} (--debug shows the traceback)")
         return 1
+
+
+def run():
+    """The `hexapod` program: main(), and then no signal is acted on any more. One SIGINT
+    was seen (strace, 2 of 40 walks) to raise KeyboardInterrupt a second time after main
+    had handled it and said "interrupted", while Python shut down: the process then
+    ended by SIGINT (-2) instead of with its status. The command's outcome is decided
+    once main returns."""
+    try:
+        status = main()
+    except KeyboardInterrupt:  # the second one, raised while main said the first
+        status = 130
+    for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(s, signal.SIG_IGN)
+    return status
