@@ -27,6 +27,15 @@ LOG_DTYPES = {
 TRUTH_SHAPES = {"body": (3,), "feet": (NLEGS, 3), "skeleton": (NLEGS, 4, 3), "halves": (2, 3, 4)}
 
 
+def _read_only_nan(shape):
+    a = np.full(shape, np.nan)
+    a.setflags(write=False)  # shared by every row of a robot without the truth
+    return a
+
+
+NO_TRUTH = {key: _read_only_nan(shape) for key, shape in TRUTH_SHAPES.items()}
+
+
 class Stepper:
     """The control loop one step at a time (control_loop runs it; so does the live
     console): read sensors -> controller step -> write joint targets -> advance. For the
@@ -77,7 +86,7 @@ class Stepper:
             "cpg": (out.x1, out.x2, out.mu),
             "command": out.command,  # velocity in effect: vx, vy (m/s), yaw rate (rad/s)
         }
-        row.update({key: np.full(shape, np.nan) for key, shape in TRUTH_SHAPES.items()})
+        row.update({key: s.extra.get(key, NO_TRUTH[key]) for key in TRUTH_SHAPES})
         if s.ir is not None:  # a robot with IR sensors: their distances (m, NaN: nothing)
             row["ir"] = s.ir
         row.update(s.extra)  # the truth, and what only some robots give (rays, collisions)

@@ -132,6 +132,11 @@ FOXGLOVE = {
 }
 
 
+def nanoseconds(t) -> list[int]:
+    """Times in s (the log's t) as MCAP's integer nanoseconds."""
+    return np.round(np.asarray(t, float) * 1e9).astype(np.int64).tolist()
+
+
 def stamp(t_ns: int) -> dict:
     """Foxglove's time for t_ns nanoseconds."""
     return {"sec": t_ns // 1_000_000_000, "nsec": t_ns % 1_000_000_000}
@@ -204,11 +209,11 @@ class McapLog:
         for key in log:
             groups.setdefault(topic_of.get(key, OTHER), []).append(key)
         arrays = {k: np.asarray(v) for k, v in log.items()}
-        times = np.round(arrays["t"] * 1e9).astype(np.int64)
+        times = nanoseconds(arrays["t"])
         for topic, keys in groups.items():
             kinds = {k: [arrays[k].dtype.str, list(arrays[k].shape[1:])] for k in keys}
             channel = self._channel(topic, LOG_SCHEMA, {"fields": json.dumps(kinds)})
-            for k, t_ns in enumerate(times.tolist()):
+            for k, t_ns in enumerate(times):
                 row = {key: _strict(arrays[key][k]) for key in keys}
                 data = json.dumps(row, separators=(",", ":"), allow_nan=False).encode()
                 self.writer.add_message(channel, t_ns, data, t_ns)

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from .._select import Controller
 from ..loop import control_loop, steps_done
-from ..mcap_log import McapLog
+from ..mcap_log import McapLog, nanoseconds
 from ..params import FLAG_SENSOR_REJECTED, Params
 from .master import BusClosed, BusError
 from .robot import BusRobot, TorqueReport
@@ -89,7 +89,7 @@ def run_bench(bus, calibration, period, seconds, ramp_s, say, params=None, log_p
                 with McapLog(log_path, {"bench": {"period": period, "seconds": seconds}}) as m:
                     if walked:
                         m.write_log(walked)
-                    end = int(round(walked["t"][-1] * 1e9)) if walked else 0
+                    end = nanoseconds(walked["t"][-1:])[0] if walked else 0
                     m.write("/bench", "hexapod.Record", end, record)
                 say(f"log: {log_path} ({len(walked.get('t', ()))} steps)")
     return BenchReport(ok, signum, torque)

@@ -81,6 +81,15 @@ def out_dir(path):
     return path
 
 
+def file_in_a_directory(option, path):
+    """A file option's path whose directory exists (checked before any work), or a
+    UsageError naming the option."""
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise UsageError(f"{option} {path}: no such directory {os.path.dirname(path)}")
+    return path
+
+
 def emit_json(command, settings, results):
     """Print the one JSON shape of every --json output (docs/cli.md)."""
     from .. import __version__

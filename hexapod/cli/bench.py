@@ -1,9 +1,15 @@
 """`hexapod bench`: the controller on real servos (or the emulator) at 50 Hz, torque off
 and verified however it ends (the sequence is hexapod.bus.bench.run_bench)."""
 
-import os
-
-from ._args import UsageError, add_command, bounded_number, gait_args, period_of, stderr_line
+from ._args import (
+    UsageError,
+    add_command,
+    bounded_number,
+    file_in_a_directory,
+    gait_args,
+    period_of,
+    stderr_line,
+)
 from .bus import open_bus, port_args
 
 
@@ -68,9 +74,7 @@ def cmd_bench(args):
 
     cal = load_calibration(args.calibration, args.protocol)
     if args.log:
-        folder = os.path.dirname(args.log)
-        if folder and not os.path.isdir(folder):
-            raise UsageError(f"--log {args.log}: no such directory {folder}")
+        file_in_a_directory("--log", args.log)
     try:
         bus = open_bus(args)
     except BusError as e:

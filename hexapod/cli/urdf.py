@@ -1,9 +1,7 @@
 """`hexapod urdf`: the robot's URDF, generated from its parameters and the simulation's
 model (docs/logs.md, "The URDF")."""
 
-import os
-
-from ._args import UsageError, add_command
+from ._args import add_command, file_in_a_directory
 
 
 def add_parser(sub):
@@ -24,10 +22,7 @@ def cmd_urdf(args):
     if not args.out:
         print(text, end="")
         return 0
-    folder = os.path.dirname(args.out)
-    if folder and not os.path.isdir(folder):
-        raise UsageError(f"--out {args.out}: no such directory {folder}")
-    with open(args.out, "w") as f:
+    with open(file_in_a_directory("--out", args.out), "w") as f:
         f.write(text)
     print(f"URDF: {args.out}")
     return 0

@@ -98,27 +98,13 @@ def _drawn_from_joints(par, row):
 
 def _box_mesh(centres, sizes):
     """Vertices and faces of boxes (centres, sizes: [n, 3]) as one mesh."""
-    corners = np.array([[i, j, k] for i in (-0.5, 0.5) for j in (-0.5, 0.5) for k in (-0.5, 0.5)])
-    faces = np.array(
-        [
-            [0, 2, 1],
-            [1, 2, 3],
-            [4, 5, 6],
-            [5, 7, 6],
-            [0, 1, 4],
-            [1, 5, 4],
-            [2, 6, 3],
-            [3, 6, 7],
-            [0, 4, 2],
-            [2, 4, 6],
-            [1, 3, 5],
-            [3, 7, 5],
-        ]  # fmt: skip
-    )
+    import trimesh  # viser's own dependency
+
+    unit = trimesh.creation.box((1.0, 1.0, 1.0))
     centres, sizes = np.asarray(centres, float), np.asarray(sizes, float)
-    vertices = centres[:, None, :] + corners[None, :, :] * sizes[:, None, :]
-    offsets = 8 * np.arange(len(centres))[:, None, None]
-    return vertices.reshape(-1, 3), (faces[None] + offsets).reshape(-1, 3)
+    vertices = centres[:, None, :] + unit.vertices[None, :, :] * sizes[:, None, :]
+    faces = unit.faces[None] + len(unit.vertices) * np.arange(len(centres))[:, None, None]
+    return vertices.reshape(-1, 3), faces.reshape(-1, 3)
 
 
 class Console:

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from ..mcap_log import stamp
+from ..mcap_log import nanoseconds, stamp
 from ..params import Params
 from . import urdf
 from .terrain import WALL, Terrain
@@ -41,7 +41,7 @@ def transforms(par: Params, log: dict):
     """(t in ns, foxglove.FrameTransforms) per step: world -> body_front where the log
     has the truth (a simulated walk), and every joint of the URDF's tree."""
     q = np.asarray(log["joints_measured"], float)
-    times = np.round(np.asarray(log["t"]) * 1e9).astype(np.int64).tolist()
+    times = nanoseconds(log["t"])
     joints = urdf.tree(par)
     rotations = [
         urdf.joint_rotations(j, q[:, j.index] if j.index is not None else np.zeros(len(q)))
@@ -167,7 +167,7 @@ def scene(par: Params, terrain: Terrain, route=None) -> dict:
 def pose_estimates(log: dict):
     """(t in ns, foxglove.PoseInFrame) per step: the controller's own pose estimate,
     in the world frame (the start at the origin facing +y; its yaw counts from there)."""
-    times = np.round(np.asarray(log["t"]) * 1e9).astype(np.int64).tolist()
+    times = nanoseconds(log["t"])
     for t_ns, (x, y, yaw) in zip(times, np.asarray(log["pose"], float).tolist()):
         yield (
             t_ns,

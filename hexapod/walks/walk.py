@@ -24,7 +24,7 @@ from ..controller_io import NO_COMMAND_FORWARD, check_route
 from ..firmware.fil import firmware_command, firmware_route
 from ..gaits import gait_period
 from ..loop import save_log
-from ..mcap_log import McapLog
+from ..mcap_log import McapLog, nanoseconds
 from ..params import NLEGS, Params, check_period
 from ..sim import scene
 from ..sim.isolated import call_isolated
@@ -263,8 +263,7 @@ def write_mcap(path: str, w: Walk, log: dict, meta: dict) -> None:
         if par.pose:
             for t_ns, message in scene.pose_estimates(log):
                 m.write("/pose_estimate", "foxglove.PoseInFrame", t_ns, message)
-        end = int(round(log["t"][-1] * 1e9)) if len(log["t"]) else 0
-        m.write("/metrics", "hexapod.Record", end, meta["metrics"])
+        m.write("/metrics", "hexapod.Record", nanoseconds(log["t"][-1:])[0], meta["metrics"])
         m.attach("robot.urdf", "application/xml", urdf(par).encode())
 
 
