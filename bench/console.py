@@ -1,10 +1,12 @@
 """The live console's pace, measured side by side in one run (docs/logs.md, "The
 console"): the control steps' real-time factor and the scene frames sent per second while
 serving, with no browser and with a headless Chromium drawing the scene (WebGL in
-software: no GPU here) in a small and a large window, on this machine's cores. The
+software: no GPU here) in a small and a large window, on this machine's cores; with the
+controller in this process and under the firmware in QEMU (where the toolchain is). The
 walk's own cost per step is printed beside them, so that what the serving adds shows."""
 
 import argparse
+import itertools
 import json
 import shutil
 import threading
@@ -17,8 +19,8 @@ from hexapod.sim.terrain import Terrain
 WINDOWS = (None, "800,600", "1280,760")  # no browser; a headless Chromium of these sizes
 
 
-def step_cost(terrain, n=250):
-    s = Session(4, terrain)
+def step_cost(terrain, controller, n=250):
+    s = Session(4, terrain, controller=controller)
     try:
         t0 = time.perf_counter()
         for _ in range(n):
@@ -28,8 +30,8 @@ def step_cost(terrain, n=250):
         s.close()
 
 
-def serve(terrain, seconds, port, browser, window=None):
-    s = Session(4, terrain)
+def serve(terrain, controller, seconds, port, browser, window=None):
+    s = Session(4, terrain, controller=controller)
     console = Console(s, port=port)
     chrome = None
     if browser:
@@ -61,16 +63,23 @@ def main():
     args = ap.parse_args()
     rows = []
     have_browser = bool(shutil.which("chromium") and shutil.which("chromedriver"))
+    have_firmware = bool(shutil.which("arm-none-eabi-gcc") and shutil.which("qemu-system-arm"))
     if not args.json:
         print(f"scene frames at most {SCENE_HZ:g}/s; the control step is 20 ms of robot time")
-        print(f"{'terrain':<8} {'browser':<10} {'step cost':>10} {'real time':>10} {'frames/s':>9}")
-    for kind in ("flat", "rough"):
+        print(
+            f"{'controller':<10} {'terrain':<8} {'browser':<10} {'step cost':>10} "
+            f"{'real time':>10} {'frames/s':>9}"
+        )
+    for controller, kind in itertools.product(
+        ("host", "firmware") if have_firmware else ("host",), ("flat", "rough")
+    ):
         terrain = Terrain(kind, 3)
-        cost = step_cost(terrain)
+        cost = step_cost(terrain, controller)
         for browser in WINDOWS if have_browser else (None,):
-            st = serve(terrain, args.seconds, args.port, browser is not None, browser)
+            st = serve(terrain, controller, args.seconds, args.port, browser is not None, browser)
             rows.append(
                 {
+                    "controller": controller,
                     "terrain": kind,
                     "browser_window": browser,
                     "step_cost_s": cost,
@@ -81,13 +90,15 @@ def main():
             if args.json:
                 continue
             print(
-                f"{kind:<8} {browser or 'none':<10} {cost * 1e3:>8.1f} ms "
+                f"{controller:<10} {kind:<8} {browser or 'none':<10} {cost * 1e3:>8.1f} ms "
                 f"{st.real_time_factor:>9.2f}x {st.frames_per_s:>9.1f}"
             )
     if args.json:
         print(json.dumps(rows, indent=2))
-    elif not have_browser:
+    if not args.json and not have_browser:
         print("(no chromium and chromedriver: the browser rows are left out)")
+    if not args.json and not have_firmware:
+        print("(no gcc-arm-none-eabi and qemu-system-arm: the firmware rows are left out)")
 
 
 if __name__ == "__main__":

@@ -16,7 +16,11 @@ import numpy as np
 import pytest
 
 from hexapod.console.session import Session
+from hexapod.firmware import FirmwareError
+from hexapod.walks import Walk, run_walk
 from hexapod.walks.course import check_course
+
+from .test_faults import HEXAPOD, qemu_running
 
 
 def walk(session, seconds):
@@ -172,9 +176,107 @@ def test_on_servos_a_missing_one_stops_it_before_any_torque():
         emu.__exit__(None, None, None)
 
 
-def test_the_firmware_is_not_driven_live_yet():
-    with pytest.raises(ValueError, match="firmware"):
-        Session(4, controller="firmware")
+# --- under the firmware ------------------------------------------------------------------
+needs_firmware = pytest.mark.skipif(
+    shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
+    reason="needs gcc-arm-none-eabi and qemu-system-arm (.ci/run installs them)",
+)
+
+
+@needs_firmware
+def test_under_the_firmware_it_walks_the_firmware_walk_tick_for_tick():
+    """A cycle per step, each cycle's goals checked against the core's here as it goes;
+    and the whole stream the one `hexapod walk --controller firmware` sends."""
+    s = Session(5, controller="firmware")
+    try:
+        walk(s, 2.0)
+        live = np.array(s.robot.bus.goals[: len(s.rows)])  # the next cycle's are in too
+        assert s.rows[-1]["body"][1] > 0.08
+    finally:
+        s.close()
+    log, _ = run_walk(Walk(period=5, seconds=2.0, controller="firmware", command=s.command))
+    assert live.shape == log["goals"].shape == (100, 19)
+    assert np.array_equal(live, log["goals"])
+
+
+@needs_firmware
+def test_under_the_firmware_commands_reach_both_at_the_tick_it_takes_them():
+    """Velocity, gait and a route on the firmware's command channel; the core here takes
+    each at the tick the firmware said it did (or the next step's goals would differ)."""
+    s = Session(4, controller="firmware")
+    try:
+        walk(s, 0.5)
+        s.set_command(0.04, 0.0, 0.0)
+        s.set_period(5)
+        walk(s, 2.0)
+        assert s.speed()[0] > 0.02 and s.rows[-1]["period"] == 5
+        with pytest.raises(ValueError, match="built into its image"):
+            s.set_switch("level", True)
+        x, y = s.rows[-1]["pose"][:2]
+        s.add_waypoint(x, y + 0.2)
+        for _ in range(50):  # the channel takes a byte a tick: "w X Y" and "n", 13 ticks
+            if s.step()["nav_state"] == 1:  # going
+                break
+        with pytest.raises(ValueError, match="route to the end"):
+            s.set_command(0.0, 0.0, 0.0)
+        for _ in range(1500):
+            if s.step()["nav_state"] == 2:  # arrived
+                break
+        assert s.rows[-1]["nav_state"] == 2
+        s.set_command(0.0, 0.0, 0.0)  # the velocity is the user's again
+        walk(s, 0.3)
+        assert s.robot.refused == [] and s.robot.pending == []
+        assert [e[1] for e in s.events] == ["command", "period", "route", "command"]
+    finally:
+        s.close()
+
+
+@needs_firmware
+def test_under_the_firmware_a_dead_image_is_a_clear_error_and_nothing_is_left():
+    s = Session(4, controller="firmware")
+    try:
+        walk(s, 0.1)
+        qemu = s.robot.qemu
+        qemu.kill()
+        with pytest.raises(FirmwareError, match=r"the firmware ended \(status -9\) at tick"):
+            walk(s, 1.0)
+    finally:
+        s.close()
+    assert qemu.poll() is not None
+
+
+@needs_firmware
+def test_the_firmware_console_ends_on_a_signal_with_qemu(tmp_path):
+    """`hexapod console --controller firmware`: served, then SIGTERM: its status, one
+    line, no QEMU left."""
+    pytest.importorskip("viser", reason="the console extra (viser) is not installed")
+    marker = b"-w1000-b25-nav"  # the live image's build directory
+    p = subprocess.Popen(
+        HEXAPOD
+        + [
+            "console",
+            "--controller",
+            "firmware",
+            "--port",
+            str(_free_port()),
+            "--gait",
+            "wave-slow",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        line = p.stderr.readline()
+        assert line.startswith("console: http://127.0.0.1:"), line
+        assert qemu_running(marker)
+        p.send_signal(signal.SIGTERM)
+        err = p.stderr.read()
+        assert p.wait(timeout=30) == 128 + signal.SIGTERM
+    finally:
+        p.kill()
+    assert "Traceback" not in err and err.strip().endswith("stopped by SIGTERM"), err
+    assert _wait(lambda: not qemu_running(marker), 5)
 
 
 # --- the browser ---------------------------------------------------------------------------

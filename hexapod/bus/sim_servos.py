@@ -12,7 +12,12 @@ With wire="fil" the wire is the firmware's in QEMU (the mps2 board's FIL build):
 byte goes out as 0xFD 0xFD, and a READ or PING that gets no intact reply (a missing
 device, a dropped or corrupted reply) is followed by 0xFD 0x00, "silent past the
 timeout": the firmware's reply timeout without a clock, so the walk repeats to the bit.
+
+With a `Lockstep` the bus waits at each goal write until the caller lets that cycle
+through: the live console steps the firmware in QEMU so, one control period at a time.
 """
+
+import threading
 
 import numpy as np
 
@@ -28,6 +33,43 @@ FIL_ESCAPE = b"\xfd"  # the mps2 board's FIL wire (firmware/boards/mps2_an385/bo
 WIRES = ("plain", "fil")
 
 
+class Lockstep:
+    """A turnstile between the bus's thread and whoever steps the walk: the bus waits at
+    each goal write (`arrive`) until that cycle is let through (`allow`). The master on
+    the other end waits for the replies that follow, so it stops there too."""
+
+    def __init__(self):
+        self._cond = threading.Condition()
+        self.arrived = 0  # goal writes seen
+        self.allowed = 0  # cycles let through
+        self.closed = False
+
+    def arrive(self):
+        with self._cond:
+            self.arrived += 1
+            self._cond.notify_all()
+            while self.allowed < self.arrived and not self.closed:
+                self._cond.wait()
+
+    def allow(self):
+        with self._cond:
+            self.allowed += 1
+            self._cond.notify_all()
+
+    def wait_arrivals(self, n, timeout):
+        """True once n goal writes have arrived, False after `timeout` s without."""
+        with self._cond:
+            return self._cond.wait_for(lambda: self.arrived >= n or self.closed, timeout) and (
+                self.arrived >= n
+            )
+
+    def close(self):
+        """Let everything through from now on (the bus's thread must not wait at stop)."""
+        with self._cond:
+            self.closed = True
+            self._cond.notify_all()
+
+
 class SimJoint(Servo):
     """A servo whose position is the simulated joint's (set by SimServos at each frame)."""
 
@@ -38,9 +80,9 @@ class SimJoint(Servo):
 class SimServos(Emulator):
     """Emulator(protocol, ...) whose servos and node are `robot` (a SimRobot); wire:
     "plain", or "fil" for the firmware's in QEMU (above); other keywords go to Emulator
-    (baud, pace, faults, link)."""
+    (baud, pace, faults, link); gate: a Lockstep, the cycles let through one by one."""
 
-    def __init__(self, robot, protocol=1, calibration=None, wire="plain", **emulator):
+    def __init__(self, robot, protocol=1, calibration=None, wire="plain", gate=None, **emulator):
         if wire not in WIRES:
             raise ValueError(f"wire must be one of {', '.join(WIRES)}")
         # no gap rule: in lockstep the host's timing must not matter, and a packet whose
@@ -49,6 +91,7 @@ class SimServos(Emulator):
         emulator.setdefault("gap_s", 0.0)
         super().__init__(protocol, **emulator)
         self.fil = wire == "fil"
+        self.gate = gate
         spec = tables.TABLES[protocol]
         self.devices: dict[int, Device] = {i: SimJoint(i, spec) for i in SERVO_IDS}
         self.devices[tables.NODE_ID] = self.node
@@ -89,6 +132,8 @@ class SimServos(Emulator):
         tab, r = self.cal.table, self.robot
         ticks = [self.devices[j.servo_id].get(tab.goal_position) for j in self.cal.joints]
         self.goals.append(ticks)
+        if self.gate is not None:
+            self.gate.arrive()
         q = np.array([self.cal.rad_of(j, t) for j, t in zip(self.cal.joints, ticks)])
         limp = np.array(
             [not self.devices[j.servo_id].get(tab.torque_enable) for j in self.cal.joints]
@@ -111,6 +156,11 @@ class SimServos(Emulator):
         if s.ir is not None:  # what the node was given, to set beside what the bus read
             row["ir_sim"] = s.ir
         self.truth.append(row)
+
+    def stop(self):
+        if self.gate is not None:
+            self.gate.close()
+        super().stop()
 
     def truth_log(self):
         """The simulation's truth per frame, as arrays (row k: after k frames)."""

@@ -6,6 +6,7 @@ from ._args import (
     UsageError,
     add_command,
     baud_arg,
+    body_args,
     bounded_number,
     gait_args,
     period_of,
@@ -34,11 +35,14 @@ def add_parser(sub):
     )
     c.add_argument(
         "--controller",
-        choices=["host", "bus"],
+        choices=["host", "bus", "firmware"],
         default="host",
-        help="host: the controller drives the simulation; bus: over the emulated servo bus",
+        help="host: the controller drives the simulation; bus: over the emulated servo bus; "
+        "firmware: the firmware image in QEMU on that bus, its goals checked against the "
+        "core's at every step (its switches are built in: set them here)",
     )
     gait_args(c, help="the gait to start with")
+    body_args(c)
     terrain_args(c)
     c.add_argument(
         "--obstacles",
@@ -81,6 +85,8 @@ def cmd_console(args):
     from ..bus.master import BusError, ServoBus
     from ..bus.signals import StopOnSignal, Stopped
     from ..console.session import Session
+    from ..firmware import FirmwareError
+    from ..params import Params
     from ..sim.terrain import Terrain
     from .bench import load_calibration
 
@@ -102,13 +108,17 @@ def cmd_console(args):
         session = None
         try:
             kind = "servos" if servos else args.controller
-            session = Session(period_of(args), terrain, controller=kind, servos=servos)
+            params = Params(heading_hold=args.heading_hold, level=args.level)
+            session = Session(period_of(args), terrain, params, controller=kind, servos=servos)
             stats = _serve(session, args)
         except Stopped as e:
             stderr_line(f"hexapod console: {e}")
             return 128 + e.signum
         except BusError as e:
             stderr_line(f"bus error: {e}")
+            return 1
+        except FirmwareError as e:
+            stderr_line(f"firmware error: {e}")
             return 1
         finally:
             stop.hold()

@@ -259,9 +259,14 @@ class Console:
                 lambda _: self._ask(lambda: ses.set_period(int(self.gait.value.split()[0])))
             )
         with g.add_folder("Feedback"):
+            built_in = ses.controller_kind == "firmware"  # the image's, set at the start
             for name in SWITCHES:
-                box = g.add_checkbox(name.replace("_", " "), bool(getattr(ses.params, name)))
+                box = g.add_checkbox(
+                    name.replace("_", " "), bool(getattr(ses.params, name)), disabled=built_in
+                )
                 box.on_update(self._switch_of(name, box))
+            if built_in:
+                g.add_markdown("Built into the firmware image: `--heading-hold`, `--level`.")
         with g.add_folder("Walk"):
             pause = g.add_button("pause / resume")
             pause.on_click(lambda _: self._ask(self._toggle_pause))

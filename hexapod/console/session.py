@@ -6,7 +6,9 @@ as one row of a course; a period as --period; a route as --route) and refused wi
 same one-line message, the walk unchanged. Switching feedback, heading hold or levelling
 restarts the controller with the new parameters (settled in open loop and handed over
 from the robot's present pose, as a walk starts): the core's parameters are fixed for a
-controller's life.
+controller's life. Under the firmware they are the image's, fixed for the session's
+life: the switches are refused, and a route, once given, is walked to its end (no
+command of the firmware's takes it back yet).
 """
 
 from __future__ import annotations
@@ -20,9 +22,10 @@ import numpy as np
 from ..bus.master import BusError
 from ..bus.robot import BusRobot
 from ..controller_io import check_route
+from ..firmware.fil import firmware_command, firmware_route
 from ..gaits import gait_period
 from ..loop import TRUTH_SHAPES, Stepper, store
-from ..params import Params, check_period
+from ..params import NAV_BACKING, NAV_GOING, NAV_WAVE, Params, check_period
 from ..sim.metrics import walk_metrics
 from ..sim.terrain import Terrain
 from ..sim.world import SimRobot
@@ -30,20 +33,22 @@ from ..velocity_limits import command_limits
 from ..walks import BLEND, MIN_MEASURED_S, Result, Walk, settled_controller
 from ..walks.bus import behind_the_bus
 from ..walks.course import check_course
-from ..walks.walk import SETTLE
+from ..walks.firmware import LiveFirmware
+from ..walks.walk import SETTLE, WARMUP
 
 SWITCHES = ("feedback", "heading_hold", "level")
-# the simulation directly or over the emulated bus; a real robot's servos; not the
-# firmware (its loop is QEMU's, not step by step yet)
-CONTROLLERS = ("host", "bus", "servos")
+# the simulation directly, over the emulated bus, or under the firmware in QEMU; a real
+# robot's servos
+CONTROLLERS = ("host", "bus", "firmware", "servos")
 KEEP_S = 1800.0  # what Save can save: the last half hour walked
 
 
 class Session:
     """The robot walking under a controller, a step at a time: `controller` "host" (the
-    simulation), "bus" (the simulation over the emulated servo bus) or "servos" (a real
-    robot: `servos` = (ServoBus, Calibration, torque ramp s); as `hexapod bench`: every
-    servo must answer, the torque ramped up, and off and read back at close)."""
+    simulation), "bus" (the simulation over the emulated servo bus), "firmware" (the
+    firmware image in QEMU on that bus, hexapod.walks.firmware.LiveFirmware) or "servos"
+    (a real robot: `servos` = (ServoBus, Calibration, torque ramp s); as `hexapod bench`:
+    every servo must answer, the torque ramped up, and off and read back at close)."""
 
     def __init__(
         self,
@@ -54,10 +59,7 @@ class Session:
         servos: tuple | None = None,
     ):
         if controller not in CONTROLLERS:
-            raise ValueError(
-                f"the console drives controller {', '.join(CONTROLLERS)} (the firmware's "
-                "loop runs in QEMU, not step by step yet)"
-            )
+            raise ValueError(f"the console drives controller {', '.join(CONTROLLERS)}")
         if (controller == "servos") != (servos is not None):
             raise ValueError("the servos' bus and calibration go with controller 'servos'")
         self.servos = servos
@@ -66,8 +68,17 @@ class Session:
         self.terrain = terrain if terrain is not None else Terrain()
         self.params = (params if params is not None else Params()).validate()
         self.controller_kind = controller
+        if controller == "firmware":
+            par = self.params
+            if par != Params().replace(heading_hold=par.heading_hold, level=par.level):
+                raise ValueError(
+                    "the firmware runs its image's parameters: the defaults, with "
+                    "heading hold and levelling as build options"
+                )
         limits = command_limits(self.params, self.period)
         self.command = (0.0, round(0.5 * limits["speed_m_s"], 2), 0.0)  # half speed ahead
+        if controller == "firmware":  # in the firmware's units
+            self.command = firmware_command(self.command)[1]
         self.route: tuple = ()
         self._stack: ExitStack | None = None
         self.open()
@@ -97,6 +108,17 @@ class Session:
         robot = self.sim
         if self.controller_kind == "bus":
             robot, self.bus_sim, self.bus = stack.enter_context(behind_the_bus(self.sim))
+        if self.controller_kind == "firmware":
+            robot = stack.enter_context(
+                LiveFirmware(
+                    self.sim,
+                    self.period,
+                    self.params,
+                    BLEND,
+                    WARMUP,
+                    firmware_command(self.command)[0],
+                )
+            )
         self.robot = robot
         self._restart(self.sim.offset.copy(), 0)
 
@@ -123,7 +145,7 @@ class Session:
         """A new controller with the session's parameters, handed over from `start` (the
         walk's clock at step k: default, where it is)."""
         par = self.params
-        if self.route:
+        if self.route or self.controller_kind == "firmware":  # the image: always on
             par = par.replace(pose=True, nav=True)
         ctl = settled_controller(par, self.period, command=None if self.route else self.command)
         if self.route:
@@ -162,25 +184,45 @@ class Session:
     # --- what the browser changes -----------------------------------------------------
     def set_command(self, vx: float, vy: float, yaw_rate: float) -> None:
         """Body velocity (m/s right, m/s forward, rad/s left), checked as a course row is;
-        ValueError leaves the walk as it was. A route, if any, is dropped."""
+        ValueError leaves the walk as it was. A route, if any, is dropped (the firmware's
+        is walked to its end: refused while it lasts)."""
         ((_, *command),) = check_course([(0.0, vx, vy, yaw_rate)])
-        self.command = tuple(command)
-        if self.route:
-            self.route = ()
-            self._restart(self._pose_now())
+        if isinstance(self.robot, LiveFirmware):
+            going = self.rows and self.rows[-1]["nav_state"] in (NAV_GOING, NAV_BACKING, NAV_WAVE)
+            if going or any(line == "n" for line, _ in self.robot.pending):
+                raise ValueError(
+                    "the firmware walks its route to the end: the velocity is yours "
+                    "again once it has arrived (or given up)"
+                )
+            ints, self.command = firmware_command(command)
+            ctl, v = self.stepper.controller, self.command
+            self.robot.send("v {} {} {}".format(*ints), lambda: ctl.set_command(*v))
         else:
-            self.stepper.controller.set_command(*self.command)
+            self.command = tuple(command)
+            if self.route:
+                self.route = ()
+                self._restart(self._pose_now())
+            else:
+                self.stepper.controller.set_command(*self.command)
         self.events.append((self.t, "command", self.command))
 
     def set_period(self, period) -> None:
-        self.period = check_period(period)
-        self.stepper.controller.set_period(self.period)
-        self.events.append((self.t, "period", self.period))
+        self.period = p = check_period(period)
+        ctl = self.stepper.controller
+        if isinstance(self.robot, LiveFirmware):
+            self.robot.send(f"g{p}", lambda: ctl.set_period(p))
+        else:
+            ctl.set_period(p)
+        self.events.append((self.t, "period", p))
 
     def set_switch(self, name: str, on: bool) -> None:
         """Contact-force feedback, heading hold or levelling on or off."""
         if name not in SWITCHES:
             raise ValueError(f"switch must be one of {', '.join(SWITCHES)}")
+        if self.controller_kind == "firmware":
+            raise ValueError(
+                "the firmware's feedback, heading hold and levelling are built into its image"
+            )
         self.params = self.params.replace(**{name: bool(on)}).validate()
         self._restart(self._pose_now())
         self.events.append((self.t, name, bool(on)))
@@ -189,8 +231,17 @@ class Session:
         """Walk to (x, y) (world frame, m) after the route so far: the navigator steers."""
         route = (*self.route, (float(x), float(y)))
         xy = check_route(route, self.params.replace(pose=True, nav=True))
-        self.route = tuple(zip(xy[::2], xy[1::2]))
-        self._restart(self._pose_now())
+        route = tuple(zip(xy[::2], xy[1::2]))
+        if isinstance(self.robot, LiveFirmware):  # in whole mm, as the firmware takes it
+            ints, route = firmware_route(route)
+            for i in range(0, len(ints), 2):
+                self.robot.send(f"w {ints[i]} {ints[i + 1]}")
+            ctl = self.stepper.controller
+            self.robot.send("n", lambda: ctl.set_route(route))
+            self.route = route
+        else:
+            self.route = route
+            self._restart(self._pose_now())
         self.events.append((self.t, "route", self.route))
 
     # --- what was walked ---------------------------------------------------------------

@@ -37,13 +37,18 @@ def image(
     level=False,
     route=None,
     avoid=False,
+    nav=False,
 ):
     """The FIL image of a walk (built once per setting, then reused). command: integer
     mm/s, mm/s, mrad/s; heading_hold, level: the body-level feedback's switches
     (docs/spec.md section 11); route: integer mm x0, y0, x1, ... for the navigator, with
-    avoid its obstacle avoidance (section 14)."""
+    avoid its obstacle avoidance (section 14); nav: the pose estimate and the navigator
+    without a route, for routes given on the command channel."""
     defs = f"-DHX_WARMUP={warmup} -DHX_BLEND={blend} -DHX_PERIOD={period} -DFIL=1"
     variant = f"fil-p{period}-w{warmup}-b{blend}"
+    if nav and route is None:
+        defs += " -DHX_NAV=1"
+        variant += "-nav"
     if command is not None:
         defs += " -DHX_COMMAND=" + ",".join(map(str, command))
         variant += "-v" + "_".join(map(str, command))

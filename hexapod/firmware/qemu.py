@@ -57,32 +57,34 @@ def _die_with_parent():
         pass
 
 
-def run_qemu_argv(argv, timeout, what="QEMU", stdin=None, stdout=None, stderr=None, text=False):
-    """Run a qemu_argv command line to its end, at most `timeout` s; returns
-    (returncode, stderr). QEMU outlives nothing: it runs in a session of its own (a Ctrl-C
-    meant for us is ours to pass on) and is killed if we stop for any reason first: an
-    exception, a signal turned into one (the CLI's SIGTERM and SIGHUP), or our death.
-    FirmwareError if QEMU is missing or `what` did not finish in time."""
+def start_qemu(argv, **popen):
+    """Start a qemu_argv command line (Popen's keywords) in a session of its own (a Ctrl-C
+    meant for us is ours to pass on), to die with us however we die. FirmwareError if QEMU
+    is missing. Whoever starts it stops it: kill_qemu."""
     try:
-        p = subprocess.Popen(
-            argv,
-            stdin=stdin,
-            stdout=stdout,
-            stderr=stderr,
-            text=text,
-            start_new_session=True,
-            preexec_fn=_die_with_parent,
-        )
+        return subprocess.Popen(argv, start_new_session=True, preexec_fn=_die_with_parent, **popen)
     except FileNotFoundError:
         raise FirmwareError(f"{QEMU} not found: install qemu-system-arm") from None
+
+
+def kill_qemu(p):
+    if p.poll() is None:
+        os.killpg(p.pid, signal.SIGKILL)
+        p.wait()
+
+
+def run_qemu_argv(argv, timeout, what="QEMU", stdin=None, stdout=None, stderr=None, text=False):
+    """Run a qemu_argv command line to its end, at most `timeout` s; returns
+    (returncode, stderr). QEMU outlives nothing: it is killed if we stop for any reason
+    first: an exception, a signal turned into one (the CLI's SIGTERM and SIGHUP), or our
+    death. FirmwareError if QEMU is missing or `what` did not finish in time."""
+    p = start_qemu(argv, stdin=stdin, stdout=stdout, stderr=stderr, text=text)
     try:
         _, err = p.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
         raise FirmwareError(f"{what} did not finish within {timeout} s") from None
     finally:
-        if p.poll() is None:
-            os.killpg(p.pid, signal.SIGKILL)
-            p.wait()
+        kill_qemu(p)
     return p.returncode, err
 
 

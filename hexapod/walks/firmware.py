@@ -7,21 +7,49 @@ as the walk has steps; the simulation advances one period per goal SYNC_WRITE.
 The log's controller columns (swing, feedback state, joint targets...) are the core
 replayed in this process on exactly the readings the firmware was sent; the replay's goal
 ticks are then compared with the firmware's, tick by tick, so the log is the firmware's
-or the walk fails (FirmwareError)."""
+or the walk fails (FirmwareError).
+
+LiveFirmware does the same a step at a time, for the live console: the bus lets one
+cycle through per step (Lockstep), commands go to the firmware's command channel and
+reach the replayed controller at the tick the firmware says it executed them."""
+
+import os
+import subprocess
+import tempfile
+import time
+from pathlib import Path
 
 import numpy as np
 
 from ..bus import tables
 from ..bus.emulator import fault_set
-from ..bus.sim_servos import SimServos
+from ..bus.sim_servos import Lockstep, SimServos
 from ..firmware import FirmwareError
 from ..firmware.fil import image, run_qemu_on
+from ..firmware.qemu import kill_qemu, qemu_argv, start_qemu
 from ..loop import control_loop
 from ..robot import Robot, Sensors
 
+TRUTH_KEYS = ("body", "feet", "skeleton", "halves", "ir_true", "collision")
+LIVE_TICKS = 2**31 - 1  # a live image's ticks: 497 days at 50 Hz, for ever to a console
+START_S = 60.0  # the build and the image's warm-up, at most
+CYCLE_S = 10.0  # one control cycle in QEMU, at most (it takes 5-20 ms)
+
+
+def node_inputs(raw):
+    """(forces, rpy, ir) as the firmware read them from the node's sensor bytes (None:
+    no intact reply)."""
+    f, rpy, ir = tables.decode_sensors(raw) if raw is not None else (None, None, None)
+    return (
+        np.full(6, np.nan) if f is None else np.array(f),
+        np.full(3, np.nan) if rpy is None else np.array(rpy),
+        None if ir is None else np.array(ir),
+    )
+
 
 class Replay(Robot):
-    """The readings the firmware got, tick by tick, with the simulation's truth."""
+    """The readings the firmware got, tick by tick (inputs), with the simulation's truth
+    (rows as SimServos.truth)."""
 
     def __init__(self, inputs, truth, dt):
         self.inputs, self.truth, self.dt, self.k = inputs, truth, dt, 0
@@ -29,16 +57,138 @@ class Replay(Robot):
 
     def read_sensors(self):
         forces, rpy, ir = self.inputs[self.k]
-        keys = ("body", "feet", "skeleton", "halves", "ir_true", "collision")
-        extra = {key: self.truth[key][self.k] for key in keys if key in self.truth}
-        joints = self.truth["joints"][self.k]
-        return Sensors(forces=forces, rpy=rpy, joints=joints, ir=ir, extra=extra)
+        row = self.truth[self.k]
+        extra = {key: row[key] for key in TRUTH_KEYS if key in row}
+        return Sensors(forces=forces, rpy=rpy, joints=row["joints"], ir=ir, extra=extra)
 
     def write_targets(self, joints):
         self.targets.append(np.asarray(joints, float))
 
     def advance(self):
         self.k += 1
+
+
+class LiveFirmware(Replay):
+    """The firmware image in QEMU walking `sim` (a SimRobot) one control period per
+    step, driven by a Stepper whose controller is the image's own, settled as the image
+    settles it (hexapod.walks.settled_controller with the image's parameters, command
+    and period). read_sensors gives the readings the firmware got this tick;
+    write_targets checks the controller's goals against the firmware's (FirmwareError at
+    the first that differs); advance lets the cycle through. `send(line, then)` writes a
+    line to the firmware's command channel and calls `then()` once the firmware has
+    executed it (its "ok"), after the step of that tick, where the firmware took it.
+    command: the integer one the image is built with (firmware_command)."""
+
+    def __init__(self, sim, period, params, blend, warmup, command=None):
+        elf = image(
+            period,
+            LIVE_TICKS,
+            warmup,
+            blend,
+            command,
+            params.heading_hold,
+            params.level,
+            nav=True,
+        )
+        self.gate = Lockstep()
+        self.bus = SimServos(sim, wire="fil", gate=self.gate)
+        super().__init__([], self.bus.truth, sim.dt)
+        self.pending: list = []  # (line, then) sent and not yet executed
+        self.telemetry: list = []  # every other line the firmware wrote
+        self.refused: list = []  # the firmware's errors, with the line refused
+        self._text = b""
+        self._tmp = tempfile.TemporaryDirectory()
+        d = Path(self._tmp.name)
+        for end in ("in", "out"):
+            os.mkfifo(d / f"cmd.{end}")
+        # read-write ends: neither open waits for QEMU's, nor a read for a writer
+        self._cmd_in = os.open(d / "cmd.in", os.O_RDWR)
+        self._cmd_out = os.open(d / "cmd.out", os.O_RDWR | os.O_NONBLOCK)
+        self._err = open(d / "qemu.err", "w+")
+        self.qemu = None
+        try:
+            self.bus.start()
+            self.qemu = start_qemu(
+                qemu_argv(elf, d / "cmd", bus_device=self.bus.path),
+                stdin=subprocess.DEVNULL,
+                stdout=subprocess.DEVNULL,
+                stderr=self._err,
+            )
+            self._wait(1, START_S)
+        except BaseException:
+            self.close()
+            raise
+
+    def _wait(self, n, timeout):
+        """Until the firmware's n-th goal write has come (its reading for tick n - 1 is
+        in, its command channel served after tick n - 2)."""
+        end, qemu = time.monotonic() + timeout, self.qemu
+        assert qemu is not None
+        while not self.gate.wait_arrivals(n, 0.1):
+            if qemu.poll() is not None:
+                self._err.seek(0)
+                raise FirmwareError(
+                    f"the firmware ended (status {qemu.returncode}) at tick {self.k}: "
+                    + (self._err.read().strip() or "no message")
+                )
+            if time.monotonic() > end:
+                raise FirmwareError(f"the firmware did not answer within {timeout:g} s")
+
+    def read_sensors(self):
+        self._wait(self.k + 1, CYCLE_S)
+        self.inputs.append(node_inputs(self.bus.node_reads[self.k]))
+        return super().read_sensors()
+
+    def write_targets(self, joints):
+        mine = self.bus.cal.to_ticks(joints)[0]
+        theirs = self.bus.goals[self.k]
+        if list(mine) != list(theirs):
+            raise FirmwareError(
+                f"the replayed controller differs from the firmware at tick {self.k}: "
+                f"{list(mine)} vs {list(theirs)}"
+            )
+        super().write_targets(joints)
+
+    def advance(self):
+        self.gate.allow()
+        super().advance()
+        self._wait(self.k + 1, CYCLE_S)
+        self._executed()
+
+    def send(self, line, then=None):
+        os.write(self._cmd_in, line.encode() + b"\n")
+        self.pending.append((line, then))
+
+    def _executed(self):
+        """The firmware's replies so far: each "ok" or "error" answers the oldest line
+        sent (the firmware takes them in order)."""
+        try:
+            while chunk := os.read(self._cmd_out, 4096):
+                self._text += chunk
+        except BlockingIOError:
+            pass
+        *lines, self._text = self._text.split(b"\n")
+        for raw in lines:
+            line = raw.decode(errors="replace")
+            if self.pending and line.startswith(("ok", "error")):
+                sent, then = self.pending.pop(0)
+                if line.startswith("error"):
+                    self.refused.append((sent, line))
+                elif then is not None:
+                    then()
+            elif line:
+                self.telemetry.append(line)
+
+    def close(self):
+        if self._err.closed:
+            return
+        if self.qemu is not None:
+            kill_qemu(self.qemu)
+        self.bus.stop()  # the gate first: its thread must not wait
+        for fd in (self._cmd_in, self._cmd_out):
+            os.close(fd)
+        self._err.close()
+        self._tmp.cleanup()
 
 
 def run_firmware(
@@ -74,17 +224,7 @@ def run_firmware(
             f"of {steps} cycles:\n{telemetry}"
         )
     truth = sim.truth_log()
-    inputs = []
-    for raw in sim.node_reads[:steps]:
-        f, rpy, ir = tables.decode_sensors(raw) if raw is not None else (None, None, None)
-        inputs.append(
-            (
-                np.full(6, np.nan) if f is None else np.array(f),
-                np.full(3, np.nan) if rpy is None else np.array(rpy),
-                None if ir is None else np.array(ir),
-            )
-        )
-    replay = Replay(inputs, truth, robot.dt)
+    replay = Replay([node_inputs(raw) for raw in sim.node_reads[:steps]], sim.truth, robot.dt)
     log = control_loop(
         controller,
         replay,
