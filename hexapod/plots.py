@@ -246,6 +246,8 @@ def walk_report(log, params, metrics, outdir, title, terrain=None, route=None):
 
     if (params.heading_hold or params.level) and "dz_level" in log:
         body_feedback_figure(log, params, title, save)
+    if "battery" in log:
+        power_figure(log, title, save)
 
     series("height", [(body[:, 2] * 1000, "body centre z above z = 0")], "height (mm)")
     series(
@@ -349,6 +351,37 @@ def walk_report(log, params, metrics, outdir, title, terrain=None, route=None):
     fig.tight_layout()
     save(fig, "cpg")
     return files
+
+
+def power_figure(log, title, save):
+    """The pack's terminal voltage (and the lowest servo supply) with the per-cell warning
+    and critical levels, the current drawn, the state of charge; brownouts marked."""
+    import numpy as np
+
+    from .sim.battery import CELL_CRITICAL_V, CELL_WARNING_V
+
+    t, (v, a, soc, cells) = log["t"], log["battery"].T
+    cells = cells[0]
+    fig, (ax, ax_a) = plt.subplots(2, 1, figsize=(10, 5), sharex=True)
+    ax.plot(t, v, lw=1, label="pack, terminal")
+    ax.plot(t, log["servo_v"].min(axis=1), lw=0.8, label="lowest servo supply")
+    for level, lab in ((CELL_WARNING_V, "warning"), (CELL_CRITICAL_V, "critical")):
+        ax.axhline(cells * level, color="0.5", lw=0.7, ls="--")
+        ax.text(t[0], cells * level, f" {lab} ({level:g} V a cell)", fontsize=7, va="bottom")
+    for k in np.flatnonzero(log["servo_reset"].any(axis=1)):
+        ax.axvline(t[k], color="red", lw=0.8)
+    ax.set_ylabel("V")
+    ax.legend(fontsize=8, loc="upper right")
+    ax.set_title(f"{title}: battery (red: a servo browned out)", fontsize=9, loc="left")
+    ax_a.plot(t, a, lw=0.8, color="C2", label="current")
+    ax_a.set_ylabel("A")
+    ax_a.set_xlabel("time (s)")
+    twin = ax_a.twinx()
+    twin.plot(t, soc * 100, lw=1, color="C3", label="state of charge")
+    twin.set_ylabel("%")
+    _twin_legend(ax_a, twin, fontsize=8, loc="upper right")
+    fig.tight_layout()
+    save(fig, "power")
 
 
 def velocity_figure(log, params, title, save):

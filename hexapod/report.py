@@ -104,6 +104,16 @@ def metrics_table(m, commanded=True):
                 "(docs/spec.md section 14)",
             )
         )
+    if "battery_min_v" in m:
+        rows.append(
+            (
+                "battery",
+                f"lowest {m['battery_min_v']:.2f} V, mean {m['battery_mean_a']:.1f} A (at most "
+                f"{m['battery_max_a']:.1f} A), {m['battery_used_mah']:.0f} mAh drawn, "
+                f"{m['battery_end_soc'] * 100:.1f} % left; {m['servo_resets']} servo "
+                "brownouts (docs/power.md)",
+            )
+        )
     if "pose_error_m_per_m" in m:
         rows.append(
             (

@@ -17,11 +17,12 @@ from hexapod.sim.urdf import HALVES, link_frames, quaternions
 
 @pytest.fixture(scope="module")
 def walked(tmp_path_factory):
-    """A walk on blocks with a route and obstacles, so that every kind of log key (the
-    IR sensors, collisions, the pose estimate) is there."""
+    """A walk on blocks with a route and obstacles, on a battery, so that every kind of log
+    key (the IR sensors, collisions, the pose estimate, the pack) is there."""
     out = tmp_path_factory.mktemp("walk")
     argv = ["walk", "--period", "5", "--seconds", "3", "--terrain", "rough", "--seed", "4"]
     argv += ["--route", "0,1;0.5,1.5", "--obstacles", "3", "--avoid", "--out", str(out), "--json"]
+    argv += ["--battery", "--battery-soc", "0.5"]
     assert main(argv) == 0
     return out
 
@@ -38,7 +39,8 @@ def test_the_mcap_log_is_log_npz_bit_for_bit(walked):
     npz = np.load(walked / "log.npz")
     log, meta = read_log(str(walked / "walk.mcap"))
     keys = set(npz.files) - {"meta"}
-    assert set(log) == keys and {"ir", "ir_true", "collision", "pose", "skeleton"} <= keys
+    assert set(log) == keys
+    assert {"ir", "ir_true", "collision", "pose", "skeleton", "battery", "servo_reset"} <= keys
     for k in keys:
         a, b = npz[k], log[k]
         assert (a.dtype, a.shape) == (b.dtype, b.shape), k

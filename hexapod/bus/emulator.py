@@ -131,6 +131,13 @@ class Device:
     def error(self, protocol):
         return 0
 
+    def alarms(self):
+        """Hardware alarm bits (bit 0: input voltage; P1 ERR bits, P2 hardware error)."""
+        return 0
+
+    def power_on(self):
+        """Its controller restarted (a brownout)."""
+
 
 class Servo(Device):
     """An RX-28 (P1) or XM430 (P2) with a first-order position response."""
@@ -152,6 +159,8 @@ class Servo(Device):
         self.set(s.torque_limit, s.torque_max)
         self.set(s.goal_position, s.centre)
         self.set(s.present_voltage, 120)
+        self.set(s.voltage_low, s.rated_v[0])  # the rated range, not the factory limits
+        self.set(s.voltage_high, s.rated_v[1])
         self.set(s.present_temperature, 35)
         self.pos = float(s.centre)
         self.t = time.monotonic()
@@ -194,6 +203,19 @@ class Servo(Device):
 
     def error(self, protocol):
         return (1 << 1) if (protocol == 1 and self.limit_error) else 0
+
+    def alarms(self):
+        s = self.spec
+        v = self.get(s.present_voltage)
+        return int(not self.get(s.voltage_low) <= v <= self.get(s.voltage_high))
+
+    def power_on(self):
+        """The RAM table's defaults: the torque off, the goal where it stands."""
+        s = self.spec
+        self.set(s.torque_enable, 0)
+        self.set(s.goal_position, self.get(s.present_position))
+        self.set(s.torque_limit, s.torque_max)
+        self.limit_error = False
 
 
 class FootNode(Device):
@@ -453,11 +475,11 @@ class Emulator:
 
     def err_of(self, dev, code=0):
         """ERR byte: P1 bits (angle limit, injected), P2 error number + alert bit."""
-        injected = self.faults.errors.get(dev.ident, 0)
+        injected = self.faults.errors.get(dev.ident, 0) | dev.alarms()
         if self.protocol == 1:
             return dev.error(1) | injected | code
         if injected and isinstance(dev, Servo):
-            dev.set(dev.spec.hardware_error, injected)
+            dev.set(dev.spec.hardware_error, dev.get(dev.spec.hardware_error) | injected)
         return code | (0x80 if injected else 0)
 
     def reply(self, dev, inst, params=b"", code=0):

@@ -145,12 +145,18 @@ class SimServos(Emulator):
         r.advance()
         self.frames += 1
         self._publish()
+        for i in np.flatnonzero(r.reset_now):  # browned out: restarted, its torque off
+            self.devices[self.cal.joints[i].servo_id].power_on()
+            self._limp[i] = True
 
     def _publish(self):
         s = self.robot.read_sensors()
         tab = self.cal.table
-        for j, q in zip(self.cal.joints, s.joints):
+        supply = s.extra.get("servo_v")  # on a battery: each servo's supply
+        for i, (j, q) in enumerate(zip(self.cal.joints, s.joints)):
             self.devices[j.servo_id].set(tab.present_position, self.cal.ticks_of(j, q))
+            if supply is not None:
+                self.devices[j.servo_id].set(tab.present_voltage, round(10 * supply[i]))
         self.node.sensors(s.forces, s.rpy, s.ir)
         row = {"forces": s.forces, "rpy": s.rpy, "joints": s.joints, **s.extra}
         if s.ir is not None:  # what the node was given, to set beside what the bus read

@@ -32,8 +32,10 @@ class ServoTable:
     moving_speed: Item  # RX: moving speed; X: profile velocity
     present_position: Item
     present_load: Item  # RX: load estimate; X: present current
-    present_voltage: Item
+    present_voltage: Item  # 0.1 V
     present_temperature: Item
+    voltage_low: Item  # the input voltage error's limits (EEPROM), 0.1 V
+    voltage_high: Item
     limit_low: Item  # RX: CW angle limit; X: min position limit
     limit_high: Item  # RX: CCW angle limit; X: max position limit
     torque_limit: Item  # RX: torque limit (RAM); X: goal PWM
@@ -43,6 +45,7 @@ class ServoTable:
     span: float
     centre: int
     torque_max: int  # full value of torque_limit
+    rated_v: tuple  # the e-manual's input voltage range, 0.1 V
 
     def ticks_per_rad(self):
         """Position units per radian."""
@@ -66,6 +69,8 @@ RX28 = ServoTable(
     present_load=Item(40, 2),
     present_voltage=Item(42, 1),
     present_temperature=Item(43, 1),
+    voltage_low=Item(12, 1),
+    voltage_high=Item(13, 1),
     limit_low=Item(6, 2),
     limit_high=Item(8, 2),
     torque_limit=Item(34, 2),
@@ -75,6 +80,7 @@ RX28 = ServoTable(
     span=math.radians(300.0),
     centre=512,
     torque_max=1023,
+    rated_v=(120, 185),
 )
 
 XM430 = ServoTable(
@@ -94,6 +100,8 @@ XM430 = ServoTable(
     present_load=Item(126, 2),
     present_voltage=Item(144, 2),
     present_temperature=Item(146, 1),
+    voltage_low=Item(34, 2),
+    voltage_high=Item(32, 2),
     limit_low=Item(52, 4),
     limit_high=Item(48, 4),
     torque_limit=Item(100, 2),
@@ -103,6 +111,7 @@ XM430 = ServoTable(
     span=2 * math.pi,
     centre=2048,
     torque_max=885,
+    rated_v=(100, 148),
 )
 
 TABLES = {1: RX28, 2: XM430}

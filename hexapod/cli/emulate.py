@@ -4,7 +4,7 @@ robot."""
 import os
 import sys
 
-from ._args import UsageError, add_command, baud_arg, protocol_arg, terrain_args
+from ._args import UsageError, add_command, baud_arg, bounded_number, protocol_arg, terrain_args
 
 
 def add_parser(sub):
@@ -35,6 +35,19 @@ def add_parser(sub):
     )
     terrain_args(em, "with --sim: ")
     em.add_argument(
+        "--battery",
+        action="store_true",
+        help="with --sim: the servos on a 4S LiPo that sags under load (ours, docs/power.md); "
+        "their present voltage and input voltage error follow it",
+    )
+    em.add_argument(
+        "--battery-soc",
+        type=bounded_number(0.0, 1.0),
+        default=1.0,
+        metavar="X",
+        help="with --battery: the pack's state of charge at the start, 0..1",
+    )
+    em.add_argument(
         "--link",
         metavar="PATH",
         help="also reach the port by this symlink, kept across an unplug "
@@ -54,14 +67,19 @@ def cmd_emulate(args):
         raise UsageError(f"--link {args.link}: no such directory to make it in")
     if args.half_duplex and args.sim:
         raise UsageError("--half-duplex is the plain emulator's: not with --sim")
+    if (args.battery or args.battery_soc != 1.0) and not args.sim:
+        raise UsageError("--battery powers the simulated robot: it needs --sim")
+    if args.battery_soc != 1.0 and not args.battery:
+        raise UsageError("--battery-soc sets the pack of --battery")
     robot = sim = None
     em: Emulator
     if args.sim:
         from ..bus.sim_servos import SimServos
         from ..params import Params
-        from ..sim import SimRobot, Terrain
+        from ..sim import SimConfig, SimRobot, Terrain
 
-        robot = SimRobot(Params(), Terrain(args.terrain, args.seed))
+        config = SimConfig(battery=args.battery, battery_soc=args.battery_soc)
+        robot = SimRobot(Params(), Terrain(args.terrain, args.seed), config)
         # the gap rule as for any external client (docs/bus.md): only a walk's own master,
         # in lockstep in one process, does without it (hexapod.bus.sim_servos)
         em = sim = SimServos(

@@ -1,6 +1,7 @@
 """`hexapod walk`: a simulated walk on ODE, with its report, plots and video."""
 
 import os
+from dataclasses import replace
 
 from ._args import (
     MAX_SECONDS,
@@ -131,6 +132,19 @@ def add_parser(sub):
         "missing=ID, overheat=ID, node-silent (repeat for several)",
     )
     w.add_argument(
+        "--battery",
+        action="store_true",
+        help="the servos on a 4S LiPo pack that sags under load: their torque scales with "
+        "its voltage, below 7 V a servo browns out (ours: docs/power.md)",
+    )
+    w.add_argument(
+        "--battery-soc",
+        type=bounded_number(0.0, 1.0),
+        default=1.0,
+        metavar="X",
+        help="the pack's state of charge at the start, 0..1 (with --battery)",
+    )
+    w.add_argument(
         "--stepper",
         choices=["world", "quick"],
         default="world",
@@ -169,6 +183,8 @@ def walk_from_args(args):
         )
     command, course = walk_commands(args)
     out_dir(args.out)
+    if args.battery_soc != 1.0 and not args.battery:
+        raise UsageError("--battery-soc sets the pack of --battery")
     if args.video and not args.out:
         raise UsageError("--video needs --out (the video is made from the saved log)")
     try:
@@ -185,7 +201,9 @@ def walk_from_args(args):
             seconds=args.seconds,
             terrain=Terrain(args.terrain, args.seed, obstacles=args.obstacles),
             params=params,
-            config=SimConfig.preset(args.stepper),
+            config=replace(
+                SimConfig.preset(args.stepper), battery=args.battery, battery_soc=args.battery_soc
+            ),
             switch_to=args.switch_to,
             switch_at=args.at,
             command=command,

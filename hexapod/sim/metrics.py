@@ -168,6 +168,23 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
         **(pose_metrics(log) if params.pose and "pose" in log else {}),
         **(route_metrics(log, np.asarray(route), params.nav_arrive) if route else {}),
         **(obstacle_metrics(log) if "collision" in log else {}),
+        **(battery_metrics(log) if "battery" in log else {}),
+    }
+
+
+def battery_metrics(log):
+    """Over the whole walk: the pack's lowest terminal voltage and its largest current,
+    the state of charge at the end, the charge drawn, and the servos' brownouts (each
+    reset of a servo's controller counts once)."""
+    v, a, soc, _ = log["battery"].T
+    dt = float(log["t"][1] - log["t"][0]) if len(v) > 1 else 0.0
+    return {
+        "battery_min_v": float(v.min()),
+        "battery_max_a": float(a.max()),
+        "battery_mean_a": float(a.mean()),
+        "battery_end_soc": float(soc[-1]),
+        "battery_used_mah": float(a.sum() * dt / 3.6),
+        "servo_resets": int(np.count_nonzero(log["servo_reset"])),
     }
 
 

@@ -147,6 +147,7 @@ _SIGNATURES = {
     "dJointSetHingeParam": (None, [ID, C.c_int, dReal]),
     "dJointGetHingeAngle": (dReal, [ID]),
     "dJointGetHingeAnchor": (None, [ID, P(dReal)]),
+    "dJointGetHingeAxis": (None, [ID, P(dReal)]),
     "dJointGetHingeAngleRate": (dReal, [ID]),
     "dJointSetSliderAxis": (None, [ID, dReal, dReal, dReal]),
     "dJointSetSliderParam": (None, [ID, C.c_int, dReal]),

@@ -20,6 +20,7 @@ from ..params import NJOINTS, NLEGS, Params
 from ..reference import ik
 from ..robot import Robot, Sensors
 from . import ir, ode
+from .battery import Battery, Pack
 from .robot import BACKBONE_LIMIT, HIP_Y, RobotModel, leg_points
 from .terrain import WALL, Terrain
 
@@ -40,6 +41,16 @@ class SimConfig:
     contact_erp: float = 0.2
     contact_cfm: float = 1e-5
     seed: int = 0  # ODE's RNG (QuickStep's constraint order)
+    battery: bool = False  # the servos on a pack that sags (ours: docs/power.md)
+    battery_soc: float = 1.0  # its state of charge at the start, 0..1
+    battery_cells: int = 4
+    battery_ah: float = 2.2
+
+    def pack(self) -> Pack | None:
+        """The battery's pack (None: an ideal supply)."""
+        if not self.battery:
+            return None
+        return Pack(cells=self.battery_cells, capacity_ah=self.battery_ah, soc=self.battery_soc)
 
     @classmethod
     def preset(cls, name: str) -> SimConfig:
@@ -87,6 +98,7 @@ def check_simulable(par: Params, c: SimConfig) -> None:
         and c.contact_cfm >= 0
     ):
         raise ValueError(f"invalid simulation settings: {c}")
+    c.pack()  # its own checks
 
 
 def rpy_from_rotation(R):
@@ -179,6 +191,16 @@ class SimRobot(Robot):
             L.dJointSetHingeParam(j, ode.PARAM_HI_STOP, b)
             L.dJointSetHingeParam(j, ode.PARAM_FMAX, self.par.servo_torque)
         self.targets = self.offset.copy()
+        self.torque_on = np.ones(NJOINTS, bool)  # what set_torque (a servo's table) says
+        pack = self.cfg.pack()
+        self.battery = Battery(pack) if pack is not None else None
+        self.reset_now = np.zeros(NJOINTS, bool)  # servos browned out at this step
+        if self.battery is not None:  # the joints' torques, for the current drawn
+            self._feedback = [ode.JointFeedback() for _ in self.joints]
+            for j, fb in zip(self.joints, self._feedback):
+                L.dJointSetFeedback(j, C.byref(fb))
+            self._axis = (ode.dReal * 4)()
+            self._torque_sum = np.zeros(NJOINTS)
         self._contact = ode.Contact()
         s = self._contact.surface
         s.mode = ode.CONTACT_SOFT_ERP | ode.CONTACT_SOFT_CFM | ode.CONTACT_APPROX1
@@ -298,6 +320,40 @@ class SimRobot(Robot):
         if not step(self.world, self.h):
             raise ode.OdeError("ODE could not step the world (out of memory?)")
         L.dJointGroupEmpty(self.contacts)
+        if self.battery is not None:
+            self._torque_sum += self._joint_torques()
+
+    def _joint_torques(self) -> np.ndarray:
+        """Each joint's torque about its axis in the last physics step, N m: ODE's joint
+        feedback on the first body, along the hinge axis (the motor's, and a stop's when
+        the joint is at one: counted as the motor's, an overestimate there)."""
+        out, axis, get = np.empty(NJOINTS), self._axis, self.L.dJointGetHingeAxis
+        for i, (j, fb) in enumerate(zip(self.joints, self._feedback)):
+            get(j, axis)
+            t = fb.t1
+            out[i] = abs(t[0] * axis[0] + t[1] * axis[1] + t[2] * axis[2])
+        return out
+
+    def _fmax(self, i: int) -> float:
+        """Servo i's torque limit now: none with its torque off; on a battery, scaled
+        by its supply voltage."""
+        if not self.torque_on[i]:
+            return 0.0
+        if self.battery is None:
+            return self.par.servo_torque
+        return self.par.servo_torque * float(self.battery.torque_scale()[i])
+
+    def _supply(self) -> None:
+        """A control step's draw on the battery: the servos' supply voltages, their torque
+        limits, and the servos that brown out (torque off until switched on again)."""
+        assert self.battery is not None
+        # a limp servo's motor draws nothing: what its joint feels is the stops'
+        v = self.battery.draw(self.torque_on * self._torque_sum / self.substeps, self.dt)
+        self._torque_sum[:] = 0.0
+        self.reset_now = self.torque_on & (v < self.battery.pack.brownout_v)
+        self.torque_on &= ~self.reset_now
+        for i, j in enumerate(self.joints):
+            self.L.dJointSetHingeParam(j, ode.PARAM_FMAX, self._fmax(i))
 
     # --- backend interface ----------------------------------------------------------
     def write_targets(self, joints) -> None:
@@ -316,15 +372,16 @@ class SimRobot(Robot):
 
     def set_torque(self, joint: int, on: bool) -> None:
         """A servo's torque on or off: off, the joint is limp (its motor holds nothing)."""
-        self.L.dJointSetHingeParam(
-            self.joints[joint], ode.PARAM_FMAX, self.par.servo_torque if on else 0.0
-        )
+        self.torque_on[joint] = on
+        self.L.dJointSetHingeParam(self.joints[joint], ode.PARAM_FMAX, self._fmax(joint))
 
     def advance(self) -> None:
         """One control period (dt) of physics."""
         self._touch = False
         for _ in range(self.substeps):
             self.physics_step()
+        if self.battery is not None:
+            self._supply()
         self.touching = self._touch
         self.time += self.dt
         self.steps += 1
@@ -421,6 +478,11 @@ class SimRobot(Robot):
             extra["ir_true"] = true
         if self.obstacles:
             extra["collision"] = self.touching
+        if self.battery is not None:  # the pack: terminal V, A drawn, charge, its cells
+            b = self.battery
+            extra["battery"] = np.array([b.voltage, b.current, b.soc, b.pack.cells])
+            extra["servo_v"] = b.servo_v.copy()
+            extra["servo_reset"] = self.reset_now.copy()
         return Sensors(
             forces=self.foot_forces(),
             rpy=self.rpy(),

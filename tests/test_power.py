@@ -1,0 +1,164 @@
+"""The battery and the servos' supply (ours, docs/power.md): the pack's sag and charge,
+the torque that follows the voltage, brownouts that leave a servo limp until its torque
+is switched on again, and what the servo bus reports of it (present voltage, input
+voltage error), as DynamixelSDK reads it."""
+
+import math
+
+import numpy as np
+import pytest
+
+from hexapod import Params
+from hexapod.bus import tables
+from hexapod.bus.emulator import EmulatorProcess
+from hexapod.bus.master import ServoBus
+from hexapod.bus.sim_servos import SimServos
+from hexapod.sim import SimConfig, SimRobot, Terrain
+from hexapod.sim.battery import (
+    BOARD_A,
+    RX28_KT,
+    RX28_STANDBY_A,
+    V_TORQUE,
+    Battery,
+    Pack,
+    open_circuit_v,
+)
+from hexapod.walks import Walk, run_walk
+
+IDLE_A = 19 * RX28_STANDBY_A + BOARD_A
+
+
+def test_the_pack_rests_at_its_cells_voltage_by_charge():
+    assert open_circuit_v(4, 1.0) == pytest.approx(16.8)
+    assert open_circuit_v(4, 0.0) == pytest.approx(4 * 3.27)
+    assert open_circuit_v(3, 0.5) == pytest.approx(3 * 3.84)
+    socs = np.linspace(0, 1, 101)
+    assert np.all(np.diff([open_circuit_v(4, s) for s in socs]) >= 0)  # never rises as it drains
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        {"soc": 1.5},
+        {"soc": math.nan},
+        {"cells": 0},
+        {"capacity_ah": 0.0},
+        {"capacity_ah": math.nan},
+        {"r_int_ohm": -0.1},
+        {"brownout_v": math.nan},
+    ],
+)
+def test_a_pack_that_cannot_be_is_refused(bad):
+    with pytest.raises(ValueError, match="battery"):
+        Pack(**bad)
+
+
+def test_a_walk_on_a_pack_that_cannot_be_is_refused_before_it_runs():
+    with pytest.raises(ValueError, match="battery state of charge"):
+        Walk(config=SimConfig(battery=True, battery_soc=-0.1))
+    with pytest.raises(ValueError, match="battery cells"):
+        Walk(config=SimConfig(battery=True, battery_cells=0))
+
+
+def test_the_draw_sags_the_pack_and_takes_its_charge():
+    pack = Pack(soc=0.5, r_int_ohm=0.1, r_leg_ohm=0.2)
+    b = Battery(pack)
+    torques = np.zeros(19)
+    torques[1] = 2 * RX28_KT  # one femur of the right front leg: 2 A more
+    v = b.draw(torques, 0.02)
+    current = IDLE_A + 2.0
+    assert b.current == pytest.approx(current)
+    assert b.soc == pytest.approx(0.5 - current * 0.02 / (3600 * 2.2))
+    assert b.voltage == pytest.approx(open_circuit_v(4, b.soc) - current * 0.1)
+    leg0 = 3 * RX28_STANDBY_A + 2.0
+    assert v[:3] == pytest.approx(b.voltage - leg0 * 0.2)  # the loaded leg's branch
+    assert v[3:18] == pytest.approx(b.voltage - 3 * RX28_STANDBY_A * 0.2)
+    assert v[18] == b.voltage  # the backbone, on the board
+    assert b.torque_scale() == pytest.approx(v / V_TORQUE)
+
+
+def test_a_walk_on_a_battery_reports_it_and_without_one_nothing_changes(tmp_path):
+    w = Walk(period=4, seconds=3.0, warmup=200, config=SimConfig(battery=True, battery_soc=0.3))
+    log, m = run_walk(w)
+    v, a, soc, cells = log["battery"].T
+    assert (cells == 4).all() and (np.diff(soc) < 0).all()
+    assert m["battery_min_v"] == v.min() < open_circuit_v(4, 0.3)
+    assert m["battery_mean_a"] > 2 * IDLE_A  # a tripod carries its weight on its servos
+    assert m["servo_resets"] == 0 and not m["fell"]
+    assert m["battery_used_mah"] == pytest.approx(a.sum() * 0.02 / 3.6)
+    plain, pm = run_walk(Walk(period=4, seconds=3.0, warmup=200))
+    assert "battery" not in plain and "battery_min_v" not in pm
+
+
+def brownout_robot():
+    """A standing robot on a pack of 1.5 ohm (the default: 0.04) whose servos brown out
+    below 14.5 V (the default: 7 V): taking the load of standing up sags it to 12.7 V;
+    limp, the servos' standby current leaves it at 15.2 V."""
+    robot = SimRobot(Params(), Terrain(), SimConfig(battery=True))
+    robot.battery = Battery(Pack(r_int_ohm=1.5, brownout_v=14.5))
+    return robot
+
+
+def test_a_pack_too_weak_for_the_load_browns_the_servos_out_and_they_stay_limp():
+    with brownout_robot() as robot:
+        z0 = robot.body_position()[2]
+        resets = np.zeros(19, int)
+        for _ in range(100):
+            robot.write_targets(robot.offset)
+            robot.advance()
+            resets += robot.reset_now
+        # every servo restarts once, with its torque off, and the robot sinks onto its belly
+        assert (resets == 1).all() and not robot.torque_on.any()
+        assert robot.battery.current == pytest.approx(IDLE_A, abs=1e-3)
+        assert robot.battery.voltage > 14.5
+        assert robot.body_position()[2] < z0 - 0.03
+
+
+def test_on_the_bus_a_brownout_is_a_servo_restarted_and_torque_on_brings_it_back():
+    tab = tables.TABLES[1]
+    with brownout_robot() as robot:
+        sim = SimServos(robot).start()
+        try:
+            with ServoBus(sim.path, timeout=0.5) as bus:
+                bus.sync_write_int(tab.torque_enable, dict.fromkeys(range(1, 20), 1))
+                goals = {i: sim.devices[i].get(tab.goal_position) for i in range(1, 20)}
+                for _ in range(20):
+                    bus.sync_write_int(tab.goal_position, goals)
+                    bus.read_int(1, tab.present_position)  # the cycle is done
+                assert [bus.read_int(i, tab.torque_enable) for i in range(1, 20)] == [0] * 19
+                robot.battery = Battery(Pack())  # a fresh pack
+                bus.sync_write_int(tab.torque_enable, dict.fromkeys(range(1, 20), 1))
+                bus.sync_write_int(tab.goal_position, goals)
+                bus.read_int(1, tab.present_position)
+                assert robot.torque_on.all()
+                volts = bus.read_int(1, tab.present_voltage)
+                assert volts == round(10 * sim.truth[-1]["servo_v"][0]) > 160
+        finally:
+            sim.stop()
+
+
+@pytest.mark.serial  # a separate process's replies, on a timeout
+@pytest.mark.parametrize("protocol", [1, 2])
+def test_the_sdk_reads_present_voltage_and_the_input_voltage_error(protocol):
+    """A full 4S pack: 16.8 V, within an RX-28's 12-18.5 V, above an XM430's 10-14.8 V,
+    which flags its input voltage error (the alert bit; hardware error status bit 0)."""
+    sdk = pytest.importorskip("dynamixel_sdk")
+    tab = tables.TABLES[protocol]
+    with EmulatorProcess(protocol, args=["--sim", "--battery"]) as emu:
+        port = sdk.PortHandler(emu.path)
+        assert port.openPort()
+        ph = sdk.PacketHandler(float(protocol))
+        try:
+            read = ph.read1ByteTxRx if tab.present_voltage.size == 1 else ph.read2ByteTxRx
+            for i in (1, 10, 19):
+                volts, comm, err = read(port, i, tab.present_voltage.addr)
+                assert comm == sdk.COMM_SUCCESS
+                assert 166 <= volts <= 168  # 16.8 V less the standby draw's sag
+                if protocol == 1:
+                    assert err == 0
+                else:
+                    assert err & 0x80  # the alert bit
+                    hw, comm, _ = ph.read1ByteTxRx(port, i, tab.hardware_error.addr)
+                    assert comm == sdk.COMM_SUCCESS and hw & 1
+        finally:
+            port.closePort()
