@@ -354,14 +354,17 @@ def test_bad_arguments_one_line_exit_2(argv, names, capsys):
     assert len(err) == 1 and names in err[0] and "error" in err[0], err
 
 
-def test_walk_out_is_checked_before_the_walk(tmp_path, capsys):
+def test_walk_out_is_checked_before_the_walk(tmp_path, capsys, monkeypatch):
+    import hexapod.walks
     from hexapod.cli import main
 
+    def walked(*args, **kw):
+        raise AssertionError("the walk ran before its --out was checked")
+
+    monkeypatch.setattr(hexapod.walks, "run_walk", walked)  # refused before, not after
     f = tmp_path / "a-file"
     f.write_text("")
-    t0 = time.monotonic()
     assert main(["walk", "--seconds", "20", "--out", str(f)]) == 2
-    assert time.monotonic() - t0 < 2.0  # refused before 20 s of simulation, not after
     assert "is not a directory" in capsys.readouterr().err
 
 

@@ -24,7 +24,11 @@
 #define UART_DATA(u) REG((u) + 0x00)
 #define UART_STATE(u) REG((u) + 0x04)
 #define UART_CTRL(u) REG((u) + 0x08)
+#define UART_INTCLEAR(u) REG((u) + 0x0C)
 #define UART_BAUDDIV(u) REG((u) + 0x10)
+#define UART_RX_INT 2u          /* INTCLEAR's receive bit; CTRL's enable is this << 2 */
+#define NVIC_ISER0 REG(0xE000E100u)
+#define UART0_RX_IRQ (1u << 0)  /* AN385: UART 0's receive interrupt is IRQ 0 */
 #define SYST_CSR REG(0xE000E010u)
 #define SYST_RVR REG(0xE000E014u)
 #define SYST_CVR REG(0xE000E018u)
@@ -50,6 +54,10 @@ void board_init(void)
 {
     uart_init(UART0, 1000000u);
     uart_init(UART1, 115200u);
+#if FIL
+    UART_CTRL(UART0) |= UART_RX_INT << 2; /* to wake WFI (rx_wait) */
+    NVIC_ISER0 = UART0_RX_IRQ;
+#endif
     SYST_RVR = 0xFFFFFFu;
     SYST_CVR = 0;
     SYST_CSR = 7u; /* enable, interrupt on wrap, processor clock */
@@ -94,10 +102,25 @@ void board_bus_write(const uint8_t *p, size_t n)
 }
 
 #if FIL
+/* UART 0's receive interrupt: only to wake WFI in rx_wait */
+static void uart0_rx(void) { UART_INTCLEAR(UART0) = UART_RX_INT; }
+
+__attribute__((section(".vectors.irq"), used)) void (*const irq_vectors[1])(void) = {
+    uart0_rx,
+};
+
+/* the next byte on the bus. Between bytes the core sleeps (WFI) instead of polling, so
+ * that QEMU gives its host core back while the simulated robot steps. PRIMASK is set
+ * over the test and the WFI: a byte that comes between them leaves the interrupt
+ * pending, which wakes WFI all the same (ARMv7-M), and is taken once PRIMASK clears. */
 static uint8_t rx_wait(void)
 {
-    while (!(UART_STATE(UART0) & 2u))
-        ;
+    while (!(UART_STATE(UART0) & 2u)) {
+        __asm__ volatile("cpsid i" ::: "memory");
+        if (!(UART_STATE(UART0) & 2u))
+            __asm__ volatile("wfi" ::: "memory");
+        __asm__ volatile("cpsie i" ::: "memory");
+    }
     return (uint8_t)UART_DATA(UART0);
 }
 
