@@ -12,6 +12,7 @@ import numpy as np
 from tqdm import tqdm
 
 from .params import NLEGS
+from .power import NORMAL, SAT, SITTING, WARNING, torque_all
 
 # the log's integer columns (every other is float64; a boolean extra stays bool)
 LOG_DTYPES = {
@@ -21,6 +22,7 @@ LOG_DTYPES = {
     "waypoint": np.int8,  # the navigator's: the waypoint walked to
     "nav_state": np.int8,  # NAV_OFF, NAV_GOING, NAV_ARRIVED
     "flags": np.uint8,
+    "power_state": np.int8,  # hexapod.power: NORMAL, WARNING, SITTING, SAT
 }
 # the simulation's truth, NaN for real robots: body centre, feet, and for drawing the
 # legs' joints and the two body halves' poses, all world frame
@@ -42,11 +44,15 @@ class Stepper:
     first `blend` steps the targets sent move linearly from `start` (the robot's pose)
     to the controller's, so a controller that has already settled takes over smoothly.
     Every `pose_fix_every` steps (0: never) the controller's pose estimate gets the
-    simulation's truth as an outside fix, as motion capture would give it."""
+    simulation's truth as an outside fix, as motion capture would give it. A `guard`
+    (hexapod.power.PowerGuard) watches the supply: the slow gait under its warning level;
+    under its critical level its sit-down replaces the controller's targets, and every
+    servo's torque goes off once seated."""
 
-    def __init__(self, controller, robot, blend=0, start=None, pose_fix_every=0):
+    def __init__(self, controller, robot, blend=0, start=None, pose_fix_every=0, guard=None):
         self.controller, self.robot = controller, robot
         self.blend, self.start, self.pose_fix_every = blend, start, pose_fix_every
+        self.guard = guard
         self.k = 0
         self.origin = None
 
@@ -64,6 +70,9 @@ class Stepper:
         if k < self.blend:
             a = (k + 1) / self.blend
             target = (1 - a) * self.start + a * target
+        seated = False
+        if self.guard is not None:
+            target, seated = self._guarded(s, target)
         robot.write_targets(target)
         row = {
             "t": k * robot.dt,
@@ -90,9 +99,27 @@ class Stepper:
         if s.ir is not None:  # a robot with IR sensors: their distances (m, NaN: nothing)
             row["ir"] = s.ir
         row.update(s.extra)  # the truth, and what only some robots give (rays, collisions)
+        if self.guard is not None:
+            row["power_state"] = self.guard.state
         robot.advance()
+        if seated:  # the body rests on its belly: every servo limp
+            torque_all(robot, False)
         self.k += 1
         return row
+
+    def _guarded(self, s, target):
+        """The power guard's say on this step's targets; (targets, seated just now)."""
+        g, before = self.guard, self.guard.state
+        if before in (NORMAL, WARNING):
+            supply = s.supply if s.supply is not None else float("nan")
+            if g.update(supply, target) == WARNING and before == NORMAL:
+                self.controller.set_period(g.limits.slow_period)
+        if g.state == SITTING:
+            target = g.targets()
+            return target, g.state == SAT
+        if g.state == SAT:
+            return g.targets(), False
+        return target, False
 
 
 def store(log: dict, k: int, steps: int, row: dict) -> None:
@@ -121,6 +148,7 @@ def control_loop(
     commands=None,
     pose_fix_every=0,
     log=None,
+    guard=None,
 ):
     """Run `steps` control steps (Stepper); schedule is {step: period} for gait
     switches, commands {step: (vx, vy, yaw_rate)} for velocity commands (m/s, m/s,
@@ -129,7 +157,7 @@ def control_loop(
     reached have t = NaN: steps_done)."""
     schedule = dict(schedule or {})
     commands = dict(commands or {})
-    stepper = Stepper(controller, robot, blend, start, pose_fix_every)
+    stepper = Stepper(controller, robot, blend, start, pose_fix_every, guard)
     log = {} if log is None else log
     # progress: None = a bar when stderr is a terminal, True always, False never
     bar = tqdm(

@@ -32,7 +32,7 @@ TOPICS = {
     "/navigation": ("pose", "waypoint", "nav_state"),
     "/ir": ("ir",),
     "/truth": ("body", "feet", "skeleton", "halves", "ir_true", "collision"),
-    "/power": ("battery", "servo_v", "servo_reset"),
+    "/power": ("battery", "servo_v", "servo_reset", "power_state"),
 }
 OTHER = "/other"
 LOG_SCHEMA = "hexapod.LogStep"

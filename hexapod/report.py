@@ -114,6 +114,20 @@ def metrics_table(m, commanded=True):
                 "brownouts (docs/power.md)",
             )
         )
+    if "sat_down" in m:
+        rows.append(
+            (
+                "power guard",
+                f"{m['power_warnings']} warnings; "
+                + (
+                    f"sat down from {m['sit_down_s']:.2f} s, torque off"
+                    if m["sat_down"]
+                    else f"sitting down from {m['sit_down_s']:.2f} s"
+                    if m["sit_down_s"] is not None
+                    else "no sit-down"
+                ),
+            )
+        )
     if "pose_error_m_per_m" in m:
         rows.append(
             (

@@ -20,6 +20,7 @@ class Sensors:
     rpy: np.ndarray  # IMU roll, pitch, yaw, rad
     joints: np.ndarray  # 19 measured joint angles, rad
     ir: np.ndarray | None = None  # six IR distances, m (NaN: nothing in range); None: no IR
+    supply: float | None = None  # the lowest servo supply, V (NaN: no reading); None: unsensed
     extra: dict = field(default_factory=dict)  # the robot's own truth (sim: body pose...)
 
 
@@ -40,6 +41,10 @@ class Robot(ABC):
     @abstractmethod
     def advance(self) -> None:
         """Let one control step of time pass."""
+
+    def set_torque(self, joint: int, on: bool) -> None:
+        """A servo's torque on or off (the power guard's sit-down ends with all off)."""
+        raise NotImplementedError(f"{type(self).__name__} cannot switch a servo's torque")
 
     def close(self) -> object:
         """Release the robot (torque off, free the world); what it returns, if anything,

@@ -24,6 +24,7 @@ LAYERS = [
             "hexapod.velocity_limits",
             "hexapod.robot",
             "hexapod.loop",
+            "hexapod.power",
             "hexapod.mcap_log",
             "hexapod.dxl",
         ],

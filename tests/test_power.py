@@ -13,6 +13,7 @@ from hexapod.bus import tables
 from hexapod.bus.emulator import EmulatorProcess
 from hexapod.bus.master import ServoBus
 from hexapod.bus.sim_servos import SimServos
+from hexapod.power import NORMAL, SAT, SITTING, WARNING, PowerGuard, PowerLimits, seated, standing
 from hexapod.sim import SimConfig, SimRobot, Terrain
 from hexapod.sim.battery import (
     BOARD_A,
@@ -162,3 +163,70 @@ def test_the_sdk_reads_present_voltage_and_the_input_voltage_error(protocol):
                     assert comm == sdk.COMM_SUCCESS and hw & 1
         finally:
             port.closePort()
+
+
+# --- the power guard (hexapod.power) --------------------------------------------------------
+def test_the_guard_acts_on_a_level_held_not_on_a_dip_nor_on_no_reading():
+    par = Params()
+    g = PowerGuard(PowerLimits(), par)  # 4 cells: warning 14.4 V, critical 13.6 V
+    q = np.zeros(19)
+    hold = round(0.5 / par.dt)
+    for _ in range(hold - 1):
+        assert g.update(13.0, q) == NORMAL  # under both, not for long enough yet
+    assert g.update(float("nan"), q) == NORMAL  # no reading: nothing changes
+    assert g.update(16.0, q) == NORMAL  # back up: the count starts again
+    for _ in range(hold - 1):
+        g.update(14.0, q)
+    assert g.update(14.0, q) == WARNING and g.warnings == 1
+    for _ in range(hold):
+        g.update(16.0, q)
+    assert g.state == WARNING  # a pack does not recover
+    for _ in range(hold - 1):
+        g.update(13.5, q)
+    assert g.state == WARNING
+    assert g.update(13.5, q) == SITTING
+    n = round(1.5 / par.dt)
+    path = [g.targets() for _ in range(n)]
+    assert g.state == SAT
+    assert np.allclose(path[n // 3 - 1], standing(par)) and np.allclose(path[-1], seated(par))
+    assert np.abs(np.diff(path, axis=0)).max() < 0.1  # no jump: 1.5 s, in steps of 20 ms
+
+
+@pytest.mark.parametrize(
+    "bad", [{"cells": 0}, {"critical_v": 3.7}, {"critical_v": 0.0}, {"sit_s": 0.0}]
+)
+def test_guard_limits_that_cannot_be_are_refused(bad):
+    with pytest.raises(ValueError, match="power guard"):
+        PowerLimits(**bad)
+
+
+def test_a_walk_on_an_almost_flat_pack_slows_then_sits_down_without_falling():
+    """2 % charge, tetrapod: the warning at once (the slow wave), the critical level under
+    the wave's load, the sit-down, every servo limp on the belly; not a fall."""
+    w = Walk(
+        period=5,
+        seconds=6.0,
+        warmup=200,
+        config=SimConfig(battery=True, battery_soc=0.02),
+        power_guard=True,
+    )
+    log, m = run_walk(w)
+    state = log["power_state"]
+    assert (np.diff(state) >= 0).all() and state[-1] == SAT
+    warned = np.flatnonzero(state >= WARNING)[0]
+    assert log["period"][warned + 1] == 9  # the slow wave from the next step
+    assert m["power_warnings"] == 1 and m["sat_down"] and not m["fell"]
+    assert m["battery_min_v"] > 7.0 and m["servo_resets"] == 0
+    body_z = log["body"][-1, 2]
+    assert body_z < 0.03  # on its belly (25 mm: half the body's height)
+    assert abs(np.degrees(log["rpy"][-1, :2])).max() < 5  # level
+    # the last targets are the seat, and the torque is off: the motors draw nothing
+    assert np.allclose(log["joints_target"][-1], seated(Params()))
+    assert log["battery"][-1, 1] == pytest.approx(IDLE_A)
+
+
+def test_the_guard_needs_the_battery_and_the_host_loop():
+    with pytest.raises(ValueError, match="needs battery"):
+        Walk(power_guard=True)
+    with pytest.raises(ValueError, match="host loop"):
+        Walk(power_guard=True, config=SimConfig(battery=True), controller="bus")

@@ -145,6 +145,12 @@ def add_parser(sub):
         help="the pack's state of charge at the start, 0..1 (with --battery)",
     )
     w.add_argument(
+        "--power-guard",
+        action="store_true",
+        help="with --battery: under 3.6 V a cell the slow wave gait, under 3.4 V a "
+        "controlled sit-down, then every servo's torque off (ours: docs/power.md)",
+    )
+    w.add_argument(
         "--stepper",
         choices=["world", "quick"],
         default="world",
@@ -212,6 +218,7 @@ def walk_from_args(args):
             faults=faults_from_text(args.fault or ()),
             route=walk_route(args),
             pose_fix_s=args.pose_fix,
+            power_guard=args.power_guard,
         )
     except ValueError as e:
         raise UsageError(str(e)) from None

@@ -5,7 +5,8 @@ process runs it (a Dask worker: ODE is loaded there, nothing ctypes crosses a pr
 Keys: the walk's `period`, `seconds`, `terrain` (flat, rough, smooth), `seed` (the
 terrain's), `controller` (host, bus, firmware), `cell`, `max_height`, `start_patch` (the
 terrain's shape), a velocity command `vx`, `vy` (m/s), `yaw_rate_deg_s`; a `route`
-("X:Y;X:Y", m: the navigator's, docs/spec.md section 14) and `pose_fix_s`; `body` (paper,
+("X:Y;X:Y", m: the navigator's, docs/spec.md section 14) and `pose_fix_s`; `power_guard`
+(docs/power.md); `body` (paper,
 heading, level, both: the body-level feedback's switches, ours); any `Params` field by
 name (`feedback`, `r_fast`...);
 any `SimConfig` field by name, its ODE seed as `sim_seed`; and `inject` (`none` or
@@ -43,6 +44,7 @@ WALK = {
     "body": str,
     "route": str,
     "pose_fix_s": float,
+    "power_guard": bool,
 }
 TERRAIN = {
     "cell": float,
@@ -159,6 +161,7 @@ def walk_from_config(config):
         controller=c.get("controller", "host"),
         route=parse_route(c["route"]) if "route" in c else None,
         pose_fix_s=c.get("pose_fix_s"),
+        power_guard=c.get("power_guard", False),
     )
 
 

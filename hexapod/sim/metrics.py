@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from ..params import FLAG_AVOID, FLAG_CMD_SATURATED, FLAG_STALL, NAV_ARRIVED, NAV_GAVE_UP
+from ..power import SAT, SITTING, WARNING
 
 
 def measured_stance(log, params):
@@ -118,7 +119,10 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
     foot_v = np.linalg.norm(np.diff(feet[:, :, :2], axis=0), axis=2) / dt
     st = stance_f[1:] & stance_f[:-1]
     tilt = np.abs(rpy[:, :2]).max(axis=1)
-    fallen = (height < params.body_height / 2 + 0.005) | (tilt > math.radians(45))
+    low = height < params.body_height / 2 + 0.005
+    if "power_state" in log:  # a body the power guard sat down rests low: not a fall
+        low &= log["power_state"][start:] < SITTING
+    fallen = low | (tilt > math.radians(45))
     blowup = log["forces"][start:].max(axis=1) > BLOWUP_LOADS * params.leg_load
     blowup[1:] |= (np.linalg.norm(np.diff(feet, axis=0), axis=2) / dt).max(
         axis=1
@@ -169,6 +173,21 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
         **(route_metrics(log, np.asarray(route), params.nav_arrive) if route else {}),
         **(obstacle_metrics(log) if "collision" in log else {}),
         **(battery_metrics(log) if "battery" in log else {}),
+        **(guard_metrics(log) if "power_state" in log else {}),
+    }
+
+
+def guard_metrics(log):
+    """The power guard's: how often the warning level was reached, whether (and when)
+    the sit-down began and ended seated."""
+    state = log["power_state"]
+    t = log["t"]
+    began = np.flatnonzero(state >= SITTING)
+    return {
+        "power_warnings": int(np.count_nonzero((state[1:] >= WARNING) & (state[:-1] < WARNING))
+        + (state[0] >= WARNING)),
+        "sat_down": bool((state == SAT).any()),
+        "sit_down_s": float(t[began[0]]) if began.size else None,
     }
 
 

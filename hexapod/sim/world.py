@@ -488,6 +488,7 @@ class SimRobot(Robot):
             rpy=self.rpy(),
             joints=self.joint_angles(),
             ir=readings,
+            supply=float(self.battery.servo_v.min()) if self.battery is not None else None,
             extra=extra,
         )
 

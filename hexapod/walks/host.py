@@ -13,9 +13,10 @@ def run_on_host(
     progress=False,
     label="walk",
     pose_fix_every=0,
+    guard=None,
 ):
     """control_loop on `robot` (a SimRobot), handing over from the pose it stands in over
-    `blend` steps; returns the log."""
+    `blend` steps, with the power guard `guard` if any; returns the log."""
     return control_loop(
         controller,
         robot,
@@ -27,4 +28,5 @@ def run_on_host(
         start=robot.offset.copy(),
         commands=commands,
         pose_fix_every=pose_fix_every,
+        guard=guard,
     )

@@ -26,6 +26,7 @@ from ..gaits import gait_period
 from ..loop import save_log
 from ..mcap_log import McapLog, nanoseconds
 from ..params import NLEGS, Params, check_period
+from ..power import PowerGuard, PowerLimits
 from ..sim import scene
 from ..sim.isolated import call_isolated
 from ..sim.metrics import walk_metrics
@@ -60,7 +61,9 @@ class Walk:
     (docs/spec.md section 14; it turns on Params.nav and Params.pose). pose_fix_s: every
     so many seconds the pose estimate gets the simulation's truth as an outside fix (as
     motion capture would give it; host walks only). warmup: open-loop
-    steps before the walk, a hook for tests (every walk uses WARMUP)."""
+    steps before the walk, a hook for tests (every walk uses WARMUP). power_guard: the
+    control loop watches the battery's supply (hexapod.power; needs config.battery, host
+    walks for now)."""
 
     period: int = 4
     seconds: float = 10.0
@@ -76,6 +79,7 @@ class Walk:
     faults: dict | None = None
     route: tuple | None = None
     pose_fix_s: float | None = None
+    power_guard: bool = False
 
     def __post_init__(self):
         """Every rule of a walk, checked before anything runs (a sweep checks each of its
@@ -136,6 +140,10 @@ class Walk:
                 self.route = firmware_route(self.route)[1]
             if self.terrain.obstacles and not self.terrain.along:  # they line the route
                 self.terrain = replace(self.terrain, along=self.route)
+        if self.power_guard and not self.config.battery:
+            raise ValueError("the power guard watches the battery: it needs battery=True")
+        if self.power_guard and self.controller != "host":
+            raise ValueError("the power guard runs in the host loop for now (issue 25)")
         if self.pose_fix_s is not None:
             if not (self.params.pose and self.controller == "host"):
                 raise ValueError("pose fixes need the pose estimate (pose or a route), host walks")
@@ -214,6 +222,9 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
                 progress=progress,
                 label=label,
                 pose_fix_every=fix_every,
+                guard=PowerGuard(PowerLimits(cells=w.config.battery_cells), par)
+                if w.power_guard
+                else None,
             )
     metrics = walk_metrics(
         log,
