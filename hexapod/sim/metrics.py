@@ -184,8 +184,10 @@ def guard_metrics(log):
     t = log["t"]
     began = np.flatnonzero(state >= SITTING)
     return {
-        "power_warnings": int(np.count_nonzero((state[1:] >= WARNING) & (state[:-1] < WARNING))
-        + (state[0] >= WARNING)),
+        "power_warnings": int(
+            np.count_nonzero((state[1:] >= WARNING) & (state[:-1] < WARNING))
+            + (state[0] >= WARNING)
+        ),
         "sat_down": bool((state == SAT).any()),
         "sit_down_s": float(t[began[0]]) if began.size else None,
     }
