@@ -358,14 +358,14 @@ def power_figure(log, title, save):
     and critical levels, the current drawn, the state of charge; brownouts marked."""
     import numpy as np
 
-    from .sim.battery import CELL_CRITICAL_V, CELL_WARNING_V
+    from .power import PowerLimits
 
     t, (v, a, soc, cells) = log["t"], log["battery"].T
-    cells = cells[0]
+    cells, limits = cells[0], PowerLimits()
     fig, (ax, ax_a) = plt.subplots(2, 1, figsize=(10, 5), sharex=True)
     ax.plot(t, v, lw=1, label="pack, terminal")
     ax.plot(t, log["servo_v"].min(axis=1), lw=0.8, label="lowest servo supply")
-    for level, lab in ((CELL_WARNING_V, "warning"), (CELL_CRITICAL_V, "critical")):
+    for level, lab in ((limits.warning_v, "warning"), (limits.critical_v, "critical")):
         ax.axhline(cells * level, color="0.5", lw=0.7, ls="--")
         ax.text(t[0], cells * level, f" {lab} ({level:g} V a cell)", fontsize=7, va="bottom")
     for k in np.flatnonzero(log["servo_reset"].any(axis=1)):

@@ -18,7 +18,6 @@ from .params import NJOINTS, NLEGS, Params
 from .reference import ik
 
 NORMAL, WARNING, SITTING, SAT = range(4)  # the log's power_state
-STATES = ("normal", "warning", "sitting down", "sat")
 SEAT_Z = -0.03  # m, the feet under the hips when sitting: the body 4 cm up, its belly 1.5
 
 

@@ -226,7 +226,7 @@ def test_a_walk_on_an_almost_flat_pack_slows_then_sits_down_without_falling():
 
 
 def test_the_guard_needs_the_battery_and_the_host_loop():
-    with pytest.raises(ValueError, match="needs battery"):
+    with pytest.raises(ValueError, match="needs one"):
         Walk(power_guard=True)
     with pytest.raises(ValueError, match="host loop"):
         Walk(power_guard=True, config=SimConfig(battery=True), controller="bus")

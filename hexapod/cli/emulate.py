@@ -4,7 +4,14 @@ robot."""
 import os
 import sys
 
-from ._args import UsageError, add_command, baud_arg, bounded_number, protocol_arg, terrain_args
+from ._args import (
+    UsageError,
+    add_command,
+    baud_arg,
+    protocol_arg,
+    terrain_args,
+)
+from ._battery import battery_args, check_battery
 
 
 def add_parser(sub):
@@ -34,19 +41,7 @@ def add_parser(sub):
         "per SYNC_WRITE of goal positions",
     )
     terrain_args(em, "with --sim: ")
-    em.add_argument(
-        "--battery",
-        action="store_true",
-        help="with --sim: the servos on a 4S LiPo that sags under load (ours, docs/power.md); "
-        "their present voltage and input voltage error follow it",
-    )
-    em.add_argument(
-        "--battery-soc",
-        type=bounded_number(0.0, 1.0),
-        default=1.0,
-        metavar="X",
-        help="with --battery: the pack's state of charge at the start, 0..1",
-    )
+    battery_args(em, "with --sim: ")
     em.add_argument(
         "--link",
         metavar="PATH",
@@ -67,10 +62,9 @@ def cmd_emulate(args):
         raise UsageError(f"--link {args.link}: no such directory to make it in")
     if args.half_duplex and args.sim:
         raise UsageError("--half-duplex is the plain emulator's: not with --sim")
-    if (args.battery or args.battery_soc != 1.0) and not args.sim:
+    if args.battery and not args.sim:
         raise UsageError("--battery powers the simulated robot: it needs --sim")
-    if args.battery_soc != 1.0 and not args.battery:
-        raise UsageError("--battery-soc sets the pack of --battery")
+    check_battery(args)
     robot = sim = None
     em: Emulator
     if args.sim:

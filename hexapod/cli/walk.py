@@ -18,6 +18,7 @@ from ._args import (
     period_of,
     terrain_args,
 )
+from ._battery import battery_args, check_battery
 from ._steering import walk_commands, walk_route
 
 
@@ -131,25 +132,7 @@ def add_parser(sub):
         help="with --controller bus or firmware: drop=RATE, corrupt=RATE, "
         "missing=ID, overheat=ID, node-silent (repeat for several)",
     )
-    w.add_argument(
-        "--battery",
-        action="store_true",
-        help="the servos on a 4S LiPo pack that sags under load: their torque scales with "
-        "its voltage, below 7 V a servo browns out (ours: docs/power.md)",
-    )
-    w.add_argument(
-        "--battery-soc",
-        type=bounded_number(0.0, 1.0),
-        default=1.0,
-        metavar="X",
-        help="the pack's state of charge at the start, 0..1 (with --battery)",
-    )
-    w.add_argument(
-        "--power-guard",
-        action="store_true",
-        help="with --battery: under 3.6 V a cell the slow wave gait, under 3.4 V a "
-        "controlled sit-down, then every servo's torque off (ours: docs/power.md)",
-    )
+    battery_args(w, guard=True)
     w.add_argument(
         "--stepper",
         choices=["world", "quick"],
@@ -189,8 +172,7 @@ def walk_from_args(args):
         )
     command, course = walk_commands(args)
     out_dir(args.out)
-    if args.battery_soc != 1.0 and not args.battery:
-        raise UsageError("--battery-soc sets the pack of --battery")
+    check_battery(args)
     if args.video and not args.out:
         raise UsageError("--video needs --out (the video is made from the saved log)")
     try:

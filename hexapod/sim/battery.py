@@ -28,10 +28,6 @@ RX28_KT = 3.7 / 1.9  # N m per A at the output shaft (stall: 3.7 N m at 18.5 V, 
 RX28_STANDBY_A = 0.05  # per servo (e-manual)
 BOARD_A = 0.1  # the controller board and the foot-sensor node (ours: an estimate)
 V_TORQUE = 14.8  # V at which Params.servo_torque is taken: the RX-28's recommended supply
-# a pack under load, per cell (ours, docs/power.md): below the first the robot should slow
-# down, below the second sit down before anything browns out
-CELL_WARNING_V = 3.6
-CELL_CRITICAL_V = 3.4
 
 
 @dataclass(frozen=True)

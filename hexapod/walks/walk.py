@@ -141,7 +141,10 @@ class Walk:
             if self.terrain.obstacles and not self.terrain.along:  # they line the route
                 self.terrain = replace(self.terrain, along=self.route)
         if self.power_guard and not self.config.battery:
-            raise ValueError("the power guard watches the battery: it needs battery=True")
+            raise ValueError(
+                "the power guard watches the battery: it needs one (--battery; "
+                "SimConfig(battery=True))"
+            )
         if self.power_guard and self.controller != "host":
             raise ValueError("the power guard runs in the host loop for now (issue 25)")
         if self.pose_fix_s is not None:
