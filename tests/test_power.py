@@ -4,6 +4,7 @@ is switched on again, and what the servo bus reports of it (present voltage, inp
 voltage error), as DynamixelSDK reads it."""
 
 import math
+import shutil
 
 import numpy as np
 import pytest
@@ -230,3 +231,20 @@ def test_the_guard_needs_the_battery_and_the_host_loop():
         Walk(power_guard=True)
     with pytest.raises(ValueError, match="host loop"):
         Walk(power_guard=True, config=SimConfig(battery=True), controller="bus")
+
+
+@pytest.mark.skipif(
+    shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
+    reason="needs gcc-arm-none-eabi and qemu-system-arm (.ci/run installs them)",
+)
+def test_over_the_bus_and_under_the_firmware_the_pack_is_the_same_to_the_bit():
+    """The battery is the simulation's: the bus and the firmware, sending the same goals,
+    draw the same current from it and log the same pack."""
+    config = SimConfig(battery=True, battery_soc=0.4)
+    bus, fw = (
+        run_walk(Walk(period=5, seconds=2.0, warmup=200, config=config, controller=c))
+        for c in ("bus", "firmware")
+    )
+    assert np.array_equal(bus[0]["goals"], fw[0]["goals"])
+    assert np.array_equal(bus[0]["battery"], fw[0]["battery"])
+    assert bus[1]["battery_min_v"] == fw[1]["battery_min_v"] < open_circuit_v(4, 0.4)

@@ -34,14 +34,28 @@ def behind_the_bus(robot, faults=None):
         sim.stop()
 
 
+# the simulation's truth a bus walk's log takes from the emulated robot
+TRUTH_KEYS = (
+    "body",
+    "feet",
+    "skeleton",
+    "halves",
+    "ir_true",
+    "collision",
+    "battery",
+    "servo_v",
+    "servo_reset",
+)
+
+
 def with_truth(log, sim, steps, master):
     """The bus walk's log with the simulation's truth per step (from the stopped
     emulator `sim`) and the bus's counts under "bus" (`master`: the master's)."""
     # the emulator's counts only now that its thread has ended: it counts a reply after
     # sending it, so a count read while it runs can miss the last one
     truth = sim.truth_log()
-    for k in ("body", "feet", "skeleton", "halves", "ir_true", "ir_sim", "collision"):
-        if k in truth:  # the last three with obstacles or IR only
+    for k in (*TRUTH_KEYS, "ir_sim"):
+        if k in truth:  # those of obstacles, IR or a battery only with them
             log[k] = truth[k][-steps - 1 : -1]  # row k: the state the step-k reading saw
     log["joints_sim"] = truth["joints"][-steps - 1 : -1]  # every joint, every step
     log["goals"] = np.array(sim.goals)  # the goal ticks of each cycle

@@ -29,8 +29,8 @@ from ..firmware.fil import image, run_qemu_on
 from ..firmware.qemu import kill_qemu, qemu_argv, start_qemu
 from ..loop import control_loop
 from ..robot import Robot, Sensors
+from .bus import TRUTH_KEYS
 
-TRUTH_KEYS = ("body", "feet", "skeleton", "halves", "ir_true", "collision")
 LIVE_TICKS = 2**31 - 1  # a live image's ticks: 497 days at 50 Hz, for ever to a console
 START_S = 60.0  # the build and the image's warm-up, at most
 CYCLE_S = 10.0  # one control cycle in QEMU, at most (it takes 5-20 ms)
