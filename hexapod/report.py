@@ -114,6 +114,14 @@ def metrics_table(m, commanded=True):
                 "brownouts (docs/power.md)",
             )
         )
+    if m.get("servo_resets_detected"):
+        rows.append(
+            (
+                "servo restarts",
+                f"{m['servo_resets_detected']} found by the master (torque off unasked), "
+                "the torque switched on again (docs/power.md)",
+            )
+        )
     if "sat_down" in m:
         rows.append(
             (

@@ -229,8 +229,8 @@ def test_a_walk_on_an_almost_flat_pack_slows_then_sits_down_without_falling():
 def test_the_guard_needs_the_battery_and_the_host_loop():
     with pytest.raises(ValueError, match="needs one"):
         Walk(power_guard=True)
-    with pytest.raises(ValueError, match="host loop"):
-        Walk(power_guard=True, config=SimConfig(battery=True), controller="bus")
+    with pytest.raises(ValueError, match="not yet in the firmware"):
+        Walk(power_guard=True, config=SimConfig(battery=True), controller="firmware")
 
 
 @pytest.mark.skipif(
@@ -248,3 +248,31 @@ def test_over_the_bus_and_under_the_firmware_the_pack_is_the_same_to_the_bit():
     assert np.array_equal(bus[0]["goals"], fw[0]["goals"])
     assert np.array_equal(bus[0]["battery"], fw[0]["battery"])
     assert bus[1]["battery_min_v"] == fw[1]["battery_min_v"] < open_circuit_v(4, 0.4)
+
+
+def test_on_the_bus_a_servo_that_restarts_is_found_and_its_leg_restored():
+    """`--fault brownout=5@1.0`: servo 5 (RM's femur) restarts at 1 s, its torque off. The
+    master reads one servo a cycle (RX-28: torque enable to present voltage in one READ):
+    it finds it within 19 cycles and switches its torque on again."""
+    log, m = run_walk(
+        Walk(period=5, seconds=3.0, warmup=200, controller="bus", faults={"brownout": [[5, 1.0]]})
+    )
+    assert m["servo_resets_detected"] == 1 and not m["fell"]
+    (k,), (joint,) = np.nonzero(log["servo_restored"])
+    assert joint == 4 and 1.0 <= log["t"][k] <= 1.0 + 20 * 0.02
+    assert m["bus"]["errors"] == 0
+
+
+def test_on_the_bus_the_guard_reads_the_servos_voltage_and_sits_the_robot_down():
+    w = Walk(
+        period=5,
+        seconds=6.0,
+        warmup=200,
+        controller="bus",
+        config=SimConfig(battery=True, battery_soc=0.02),
+        power_guard=True,
+    )
+    log, m = run_walk(w)
+    assert m["power_warnings"] == 1 and m["sat_down"] and not m["fell"]
+    assert m["servo_resets_detected"] == 0  # the torque it cut is not a restart
+    assert log["battery"][-1, 1] == pytest.approx(IDLE_A)  # every servo limp

@@ -42,6 +42,7 @@ class Faults:
     corrupt_next: int = 0  # the next n replies get a wrong checksum
     missing: set = field(default_factory=set)  # IDs that do not answer at all
     errors: dict = field(default_factory=dict)  # ID -> P1 error bits / P2 hardware bits
+    brownouts: dict = field(default_factory=dict)  # ID -> simulated s: it restarts then
     seed: int = 0
 
 
@@ -52,13 +53,14 @@ FAULTS = {
     "missing": "this servo ID never answers",
     "overheat": "this servo reports overheating",
     "node-silent": "the foot-sensor node never answers",
+    "brownout": "this servo restarts, its torque off, at this simulated time (ID@S)",
 }
 
 
 def fault_set(spec):
     """Faults from a walk's plain-data faults {"drop": rate, "corrupt": rate, "missing":
-    [ids], "overheat": [ids], "node-silent": bool}; None for none. ValueError naming an
-    unknown kind or a value out of range."""
+    [ids], "overheat": [ids], "node-silent": bool, "brownout": [[id, s]]}; None for none.
+    ValueError naming an unknown kind or a value out of range."""
     if not spec:
         return None
     unknown = set(spec) - set(FAULTS)
@@ -71,6 +73,9 @@ def fault_set(spec):
         bad = [i for i in spec.get(kind, ()) if i not in SERVO_IDS]
         if bad:
             raise ValueError(f"fault {kind}={bad[0]} is out of range: a servo ID 1..19")
+    for ident, t in spec.get("brownout", ()):
+        if ident not in SERVO_IDS or not t >= 0:
+            raise ValueError(f"fault brownout={ident}@{t}: a servo ID 1..19 at a time >= 0 s")
     missing = set(spec.get("missing", ())) | (
         {tables.NODE_ID} if spec.get("node-silent") else set()
     )
@@ -79,12 +84,14 @@ def fault_set(spec):
         corrupt_rate=spec.get("corrupt", 0.0),
         missing=missing,
         errors={int(i): 1 << 2 for i in spec.get("overheat", ())},
+        brownouts={int(i): float(t) for i, t in spec.get("brownout", ())},
     )
 
 
 def faults_from_text(items):
     """Plain-data faults from "KIND[=VALUE]" strings (`--fault`): drop=RATE,
-    corrupt=RATE, missing=ID, overheat=ID (repeatable), node-silent; None for none.
+    corrupt=RATE, missing=ID, overheat=ID, brownout=ID@S (repeatable), node-silent; None
+    for none.
     ValueError naming a malformed item; the ranges are fault_set's, which a Walk applies."""
     out: dict = {}
     for item in items:
@@ -96,10 +103,19 @@ def faults_from_text(items):
                 out.setdefault(kind, []).append(int(value))
             elif kind == "node-silent" and not value:
                 out[kind] = True
+            elif kind == "brownout" and "@" in value:
+                ident, _, t = value.partition("@")
+                out.setdefault(kind, []).append([int(ident), float(t)])
             else:
                 raise ValueError
         except ValueError:
-            forms = {"drop": "=RATE", "corrupt": "=RATE", "missing": "=ID", "overheat": "=ID"}
+            forms = {
+                "drop": "=RATE",
+                "corrupt": "=RATE",
+                "missing": "=ID",
+                "overheat": "=ID",
+                "brownout": "=ID@S",
+            }
             raise ValueError(
                 f"fault {item}: one of " + ", ".join(k + forms.get(k, "") for k in FAULTS)
             ) from None

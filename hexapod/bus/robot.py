@@ -6,6 +6,7 @@ where it comes back)."""
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -60,8 +61,13 @@ class BusRobot(Robot):
         self.rpy = np.zeros(3)
         self.ir: np.ndarray | None = None  # IR distances, m (None: nothing seen)
         self.faults = {}  # servo id -> last error names
+        self.protected: set = set()  # servo ids whose torque we cut: not restarts
         self.clamped = 0
         self.reads = self.read_failures = 0  # round-robin servo reads
+        self.volts = np.full(NJOINTS, np.nan)  # last present voltage read, V
+        self.torque_expected = False  # from start() on: a servo read with it off restarted
+        self.restored: list = []  # (read number, servo id): found restarted, torque on again
+        self._restored_now = np.zeros(NJOINTS, bool)
         self._rr = 0
         self._next = time.monotonic()
 
@@ -89,6 +95,7 @@ class BusRobot(Robot):
                 tab.torque_limit, dict.fromkeys(self.ids, tab.torque_max * k // steps)
             )
             time.sleep(ramp_s / steps)
+        self.torque_expected = True
         self._next = time.monotonic()
 
     def write_targets(self, joints):
@@ -109,13 +116,21 @@ class BusRobot(Robot):
         k = self._rr
         self._rr = (self._rr + 1) % len(self.ids)
         self.reads += 1
+        self._restored_now[:] = False
         try:
-            pos = self.bus.read_int(ident, self.tab.present_position)
+            pos, volts, on = self._state(ident)
             self.joints[k] = self.cal.to_rad(ident, pos)
+            self.volts[k] = volts / 10.0
             self.faults.pop(ident, None)
+            if self.torque_expected and not on and ident not in self.protected:
+                # its controller restarted (a brownout): torque on again, the goals follow
+                self.bus.write_int(ident, self.tab.torque_enable, 1)
+                self.restored.append((self.reads, ident))
+                self._restored_now[k] = True
         except ServoError as e:
             self.faults[ident] = e.names
             if {"overheating", "overload", "hardware alert"} & set(e.names):
+                self.protected.add(ident)
                 try:
                     self.bus.write_int(ident, self.tab.torque_enable, 0)  # protect it
                 except ServoError:  # its status reports the same fault; the write took
@@ -125,6 +140,31 @@ class BusRobot(Robot):
         except BusError:
             self.read_failures += 1
             self.joints[k] = np.nan
+
+    def _state(self, ident):
+        """One servo's present position, present voltage (0.1 V) and torque enable: one
+        READ where they lie close (RX-28: 24..42), else one each (XM430)."""
+        t = self.tab
+        lo, hi = t.torque_enable.addr, t.present_voltage.addr + t.present_voltage.size
+        if hi - lo <= 24:
+            raw = self.bus.read(ident, lo, hi - lo)
+
+            def item(i):
+                return int.from_bytes(raw[i.addr - lo : i.addr - lo + i.size], "little")
+
+            return item(t.present_position), item(t.present_voltage), item(t.torque_enable)
+        read = self.bus.read_int
+        return (
+            read(ident, t.present_position),
+            read(ident, t.present_voltage),
+            read(ident, t.torque_enable),
+        )
+
+    def set_torque(self, joint: int, on: bool) -> None:
+        ident = self.ids[joint]
+        if not on:
+            self.protected.add(ident)  # off on purpose: not a restart
+        self.bus.write_int(ident, self.tab.torque_enable, int(on))
 
     def advance(self):
         """Read the sensors and one servo, then wait for the next 20 ms tick."""
@@ -139,11 +179,14 @@ class BusRobot(Robot):
 
     def read_sensors(self):
         """The last readings: forces (NaN = none), roll/pitch/yaw, joint angles."""
+        known = self.volts[np.isfinite(self.volts)]
         return Sensors(
             forces=self.forces.copy(),
             rpy=self.rpy.copy(),
             joints=self.joints.copy(),
             ir=None if self.ir is None else self.ir.copy(),
+            supply=float(known.min()) if known.size else math.nan,
+            extra={"servo_restored": self._restored_now.copy()},
         )
 
     def torque_off(self) -> TorqueReport:

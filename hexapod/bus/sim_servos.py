@@ -145,9 +145,13 @@ class SimServos(Emulator):
         r.advance()
         self.frames += 1
         self._publish()
-        for i in np.flatnonzero(r.reset_now):  # browned out: restarted, its torque off
-            self.devices[self.cal.joints[i].servo_id].power_on()
-            self._limp[i] = True
+        restarted = {self.cal.joints[i].servo_id for i in np.flatnonzero(r.reset_now)}
+        for ident, t in list(self.faults.brownouts.items()):  # injected: at its time
+            if self.frames * r.dt >= t - 1e-9:
+                restarted.add(ident)
+                del self.faults.brownouts[ident]
+        for ident in restarted:  # browned out: restarted, its torque off
+            self.devices[ident].power_on()
 
     def _publish(self):
         s = self.robot.read_sensors()

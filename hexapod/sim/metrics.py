@@ -174,6 +174,11 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
         **(obstacle_metrics(log) if "collision" in log else {}),
         **(battery_metrics(log) if "battery" in log else {}),
         **(guard_metrics(log) if "power_state" in log else {}),
+        **(
+            {"servo_resets_detected": int(np.count_nonzero(log["servo_restored"]))}
+            if "servo_restored" in log
+            else {}
+        ),
     }
 
 

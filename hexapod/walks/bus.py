@@ -77,10 +77,12 @@ def run_on_bus(
     blend=0,
     progress=False,
     label="walk",
+    guard=None,
 ):
     """control_loop with `robot` behind the servo bus (servo-tick and 0.01 N quantisation,
-    as the firmware sees it). Returns control_loop's log, with the simulation's truth per
-    step and the bus's counts under "bus"."""
+    as the firmware sees it), with the power guard `guard` if any (it reads the servos'
+    present voltage). Returns control_loop's log, with the simulation's truth per step and
+    the bus's counts under "bus"."""
     with behind_the_bus(robot, faults) as (backend, sim, bus):
         log = control_loop(
             controller,
@@ -92,6 +94,7 @@ def run_on_bus(
             blend=blend,
             start=robot.offset.copy(),
             commands=commands,
+            guard=guard,
         )
         master = dict(bus.stats)
     return with_truth(log, sim, steps, master)

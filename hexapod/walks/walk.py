@@ -145,8 +145,10 @@ class Walk:
                 "the power guard watches the battery: it needs one (--battery; "
                 "SimConfig(battery=True))"
             )
-        if self.power_guard and self.controller != "host":
-            raise ValueError("the power guard runs in the host loop for now (issue 25)")
+        if self.power_guard and self.controller == "firmware":
+            raise ValueError(
+                "the power guard runs in the host loop and on the bus, not yet in the firmware"
+            )
         if self.pose_fix_s is not None:
             if not (self.params.pose and self.controller == "host"):
                 raise ValueError("pose fixes need the pose estimate (pose or a route), host walks")
@@ -186,6 +188,7 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
     schedule = {}
     if w.switch_to is not None and w.switch_at is not None:  # both or neither (Walk)
         schedule[int(round(w.switch_at / par.dt))] = w.switch_to
+    guard = PowerGuard(PowerLimits(cells=w.config.battery_cells), par) if w.power_guard else None
     with SimRobot(par, w.terrain, w.config) as robot:
         if w.controller == "bus":
             log = run_on_bus(
@@ -198,6 +201,7 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
                 blend=BLEND,
                 progress=progress,
                 label=label,
+                guard=guard,
             )
         elif w.controller == "firmware":
             log = run_firmware(
@@ -225,9 +229,7 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
                 progress=progress,
                 label=label,
                 pose_fix_every=fix_every,
-                guard=PowerGuard(PowerLimits(cells=w.config.battery_cells), par)
-                if w.power_guard
-                else None,
+                guard=guard,
             )
     metrics = walk_metrics(
         log,
