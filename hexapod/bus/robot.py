@@ -162,7 +162,9 @@ class BusRobot(Robot):
 
     def set_torque(self, joint: int, on: bool) -> None:
         ident = self.ids[joint]
-        if not on:
+        if on:
+            self.protected.discard(ident)
+        else:
             self.protected.add(ident)  # off on purpose: not a restart
         self.bus.write_int(ident, self.tab.torque_enable, int(on))
 
