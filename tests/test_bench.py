@@ -69,3 +69,13 @@ def test_the_bench_log_holds_what_was_walked_however_it_ended(tmp_path, missing)
         assert len(log["t"]) == 15 and log["joints_measured"].shape == (15, 19)
         # the first step comes before the first reading (NaN: none); no truth on servos
         assert np.isfinite(log["forces"][1:]).all() and np.isnan(log["body"]).all()
+
+
+def test_a_servo_that_restarts_on_the_bench_is_found_and_its_torque_switched_on_again():
+    """Servo 5 restarts (a brownout: torque off, RAM defaults) 0.4 s into the run: the
+    master's round-robin read finds it torque-off within 19 ticks and switches it on; the
+    run is good (exit 0), says so, and ends with every torque off, verified."""
+    report, lines, torque = bench(Faults(brownouts={5: 0.4}), seconds=1.5)
+    assert report.ok and report.exit_code == 0
+    assert "servos restarted (a brownout?), torque on again: [5]" in lines[1]
+    assert lines[-1] == "torque off, verified on all 19 servos" and torque == [0] * 19

@@ -66,6 +66,12 @@ def run_bench(bus, calibration, period, seconds, ramp_s, say, params=None, log_p
                 f"Hz); bus: {bus.stats}; targets clamped {robot.clamped} times; sensor "
                 f"readings rejected in {rejected} ticks"
                 + (f"; servo faults {robot.faults}" if robot.faults else "")
+                + (
+                    f"; servos restarted (a brownout?), torque on again: "
+                    f"{[ident for _, ident in robot.restored]}"
+                    if robot.restored
+                    else ""
+                )
             )
             ok = True
             if robot.read_failures * 2 > robot.reads:

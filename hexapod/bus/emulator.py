@@ -42,7 +42,7 @@ class Faults:
     corrupt_next: int = 0  # the next n replies get a wrong checksum
     missing: set = field(default_factory=set)  # IDs that do not answer at all
     errors: dict = field(default_factory=dict)  # ID -> P1 error bits / P2 hardware bits
-    brownouts: dict = field(default_factory=dict)  # ID -> simulated s: it restarts then
+    brownouts: dict = field(default_factory=dict)  # ID -> s (Emulator.elapsed): it restarts
     seed: int = 0
 
 
@@ -299,6 +299,7 @@ class Emulator:
         self.echo = echo  # like a USB-RS485 adapter that hears what it sends
         self.faults = faults if faults is not None else Faults()
         self.rng = random.Random(self.faults.seed)
+        self._started = None  # the first request's time (elapsed)
         spec = tables.TABLES[protocol]
         self.devices: dict[int, Device] = {i: Servo(i, spec) for i in ids}
         self.node = FootNode()
@@ -507,7 +508,23 @@ class Emulator:
         ):
             self.send(dev, self.err_of(dev, code), params)
 
+    def elapsed(self, now):
+        """Seconds since the first request: the clock of injected brownouts (SimServos:
+        the simulated time)."""
+        if self._started is None:
+            self._started = now
+        return now - self._started
+
+    def _brownouts(self, now):
+        """Injected brownouts that are due: the servo restarts (torque off, RAM defaults)."""
+        for ident, t in list(self.faults.brownouts.items()):
+            if self.elapsed(now) >= t - 1e-9:
+                del self.faults.brownouts[ident]
+                if ident in self.devices:
+                    self.devices[ident].power_on()
+
     def handle(self, pkt, now):
+        self._brownouts(now)
         p, P2 = pkt.params, self.protocol == 2
         if self.half_duplex:  # the request's bytes on the wire, from when they came
             start = max(now, self.master_free)

@@ -145,13 +145,8 @@ class SimServos(Emulator):
         r.advance()
         self.frames += 1
         self._publish()
-        restarted = {self.cal.joints[i].servo_id for i in np.flatnonzero(r.reset_now)}
-        for ident, t in list(self.faults.brownouts.items()):  # injected: at its time
-            if self.frames * r.dt >= t - 1e-9:
-                restarted.add(ident)
-                del self.faults.brownouts[ident]
-        for ident in restarted:  # browned out: restarted, its torque off
-            self.devices[ident].power_on()
+        for i in np.flatnonzero(r.reset_now):  # browned out: restarted, its torque off
+            self.devices[self.cal.joints[i].servo_id].power_on()
 
     def _publish(self):
         s = self.robot.read_sensors()
@@ -166,6 +161,10 @@ class SimServos(Emulator):
         if s.ir is not None:  # what the node was given, to set beside what the bus read
             row["ir_sim"] = s.ir
         self.truth.append(row)
+
+    def elapsed(self, now):
+        """The simulated time: injected brownouts happen in the walk's time."""
+        return self.frames * self.robot.dt
 
     def stop(self):
         if self.gate is not None:

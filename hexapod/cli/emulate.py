@@ -43,6 +43,13 @@ def add_parser(sub):
     terrain_args(em, "with --sim: ")
     battery_args(em, "with --sim: ")
     em.add_argument(
+        "--fault",
+        action="append",
+        metavar="KIND[=VALUE]",
+        help="inject: drop=RATE, corrupt=RATE, missing=ID, overheat=ID, node-silent, "
+        "brownout=ID@S (S s after the first request; with --sim, of simulated time)",
+    )
+    em.add_argument(
         "--link",
         metavar="PATH",
         help="also reach the port by this symlink, kept across an unplug "
@@ -54,7 +61,7 @@ def cmd_emulate(args):
     import signal
     import threading
 
-    from ..bus.emulator import GAP_S, Emulator
+    from ..bus.emulator import GAP_S, Emulator, fault_set, faults_from_text
 
     if args.link and os.path.lexists(args.link) and not os.path.islink(args.link):
         raise UsageError(f"--link {args.link}: exists and is not a symlink")
@@ -65,6 +72,10 @@ def cmd_emulate(args):
     if args.battery and not args.sim:
         raise UsageError("--battery powers the simulated robot: it needs --sim")
     check_battery(args)
+    try:
+        faults = fault_set(faults_from_text(args.fault or ()))
+    except ValueError as e:
+        raise UsageError(str(e)) from None
     robot = sim = None
     em: Emulator
     if args.sim:
@@ -83,10 +94,16 @@ def cmd_emulate(args):
             pace=args.pace,
             link=args.link,
             gap_s=GAP_S,
+            faults=faults,
         )
     else:
         em = Emulator(
-            args.protocol, args.baud, pace=args.pace, link=args.link, half_duplex=args.half_duplex
+            args.protocol,
+            args.baud,
+            pace=args.pace,
+            link=args.link,
+            half_duplex=args.half_duplex,
+            faults=faults,
         )
     print(args.link or em.path, flush=True)
     kind = "RX-28, Protocol 1.0" if args.protocol == 1 else "XM430, Protocol 2.0"
