@@ -2,8 +2,10 @@
  *
  * Every tick: read the foot forces and the IMU (the foot-sensor node on the bus), step
  * the controller, send all 19 goal positions in one Protocol 1.0 SYNC_WRITE, read
- * one servo's state (round-robin) and cut the torque of a leg whose servo reports
- * overload or overheating; then serve the command channel and stream telemetry.
+ * one servo's state (round-robin: torque enable to present voltage), cut the torque of a
+ * leg whose servo reports overload or overheating and switch on again the torque of a
+ * servo that has restarted (a brownout); then serve the command channel and stream
+ * telemetry.
  * hexapod/firmware/mirror.py mirrors this loop in Python, byte for byte on the bus. */
 #include <stddef.h>
 #include <stdint.h>
@@ -18,6 +20,8 @@
 #define ADDR_TORQUE_ENABLE 24          /* RX-28 control table */
 #define ADDR_GOAL_POSITION 30
 #define ADDR_PRESENT_POSITION 36
+#define ADDR_PRESENT_VOLTAGE 42
+#define STATE_LEN (ADDR_PRESENT_VOLTAGE + 1 - ADDR_TORQUE_ENABLE) /* one READ: 24..42 */
 #define ERR_OVERHEATING (1u << 2)
 #define ERR_OVERLOAD (1u << 5)
 #define TICKS_PER_RAD 0x1.86c1d8ed13414p+7 /* 1023 / (300 deg in rad), as in Python */
@@ -61,6 +65,8 @@ static uint8_t tx[DXL_MAX_PACKET];
 static double stance[NSERVOS];         /* safe stance: the neutral posture */
 static uint32_t tick;
 static unsigned leg_fault;             /* bit i: leg i's torque was cut */
+static uint8_t volts[NSERVOS];         /* each servo's last present voltage, 0.1 V */
+static unsigned volts_said;            /* the lowest of a round, as last said ("V") */
 static int running = 1, telemetry;
 static uint32_t cost_sum[HX_PMAX + 1], cost_max[HX_PMAX + 1], cost_n[HX_PMAX + 1];
 
@@ -205,12 +211,17 @@ static void torque(uint8_t first, int n, uint8_t on)
         board_bus_write(tx, (size_t)k);
 }
 
-/* one servo's state per tick; a leg whose servo overheats or is overloaded goes limp */
+/* one servo's state per tick: a leg whose servo overheats or is overloaded goes limp; a
+ * servo that reads torque off unasked has restarted (its RAM table's defaults: a
+ * brownout) and gets its torque back; once a round the lowest supply voltage, if it
+ * changed ("V" in 0.1 V) */
 static void check_servo(void)
 {
     uint8_t id = (uint8_t)(tick % NSERVOS + 1);
-    int leg = (id - 1) / 3;
-    if (!request(dxl_read(PROTO, tx, sizeof tx, id, ADDR_PRESENT_POSITION, 2), id))
+    int leg = (id - 1) / 3, i;
+    unsigned low = 255;
+    if (!request(dxl_read(PROTO, tx, sizeof tx, id, ADDR_TORQUE_ENABLE, STATE_LEN), id) ||
+        pkt.nparams != STATE_LEN)
         return;
     if ((pkt.inst & (ERR_OVERHEATING | ERR_OVERLOAD)) && id <= 18 && !(leg_fault >> leg & 1)) {
         leg_fault |= 1u << leg;
@@ -218,6 +229,23 @@ static void check_servo(void)
         put("F leg ");
         put_u((uint32_t)leg);
         put(" torque off\n");
+    } else if (!pkt.params[0] && !(id <= 18 && (leg_fault >> leg & 1))) {
+        torque(id, 1, 1);
+        put("R servo ");
+        put_u(id);
+        put(" restarted: torque on\n");
+    }
+    volts[id - 1] = pkt.params[ADDR_PRESENT_VOLTAGE - ADDR_TORQUE_ENABLE];
+    if (id != NSERVOS)
+        return;
+    for (i = 0; i < NSERVOS; i++)
+        if (volts[i] < low)
+            low = volts[i];
+    if (low != volts_said) {
+        volts_said = low;
+        put("V ");
+        put_u(low);
+        put("\n");
     }
 }
 

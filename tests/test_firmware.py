@@ -167,7 +167,9 @@ def test_qemu_host_and_python_put_the_same_bytes_on_the_bus(images):
     assert qemu.bus == py, first_difference(qemu.bus, py)
     model = Firmware()
     model.run(bus_in, commands, TICKS)
-    assert responses(qemu.telemetry) == responses(host.telemetry) == model.out
+    assert responses(qemu.telemetry) == responses(host.telemetry) == responses(model.out)
+    v = supply_lines(qemu.telemetry.splitlines())
+    assert v == supply_lines(host.telemetry.splitlines()) == supply_lines(model.out) == ["V 120"]
     # the scenario did what it says
     for t in ("F leg 5 torque off", "ok p=9", "stopped", "running", "error: period", "ok v"):
         assert t in qemu.telemetry
@@ -176,13 +178,17 @@ def test_qemu_host_and_python_put_the_same_bytes_on_the_bus(images):
 
 
 def responses(telemetry):
-    """The command channel's answers and warnings (no banner, telemetry, cost or stack
-    lines)."""
+    """The command channel's answers and warnings (no banner, telemetry, supply voltage,
+    cost or stack lines: the supply's come at their ticks, the model answers commands at
+    once). telemetry: the channel's text, or the model's lines."""
+    lines = telemetry.splitlines() if isinstance(telemetry, str) else telemetry
     return [
-        line
-        for line in telemetry.splitlines()
-        if not line.startswith(("hexapod firmware", "T ", "C ", "S "))
+        line for line in lines if not line.startswith(("hexapod firmware", "T ", "V ", "C ", "S "))
     ]
+
+
+def supply_lines(lines):
+    return [line for line in lines if line.startswith("V ")]
 
 
 def test_command_channel_is_strict(images):
@@ -197,7 +203,7 @@ def test_command_channel_is_strict(images):
     assert host.bus == py, first_difference(host.bus, py)
     assert (
         responses(host.telemetry)
-        == model.out
+        == responses(model.out)
         == [
             "error: period 1..12",
             "error: unknown command",
@@ -312,7 +318,7 @@ def test_a_stall_stops_the_robot_in_the_safe_stance(images):
     py = model.run(bus_in, "@90 r\n", ticks, stall_at=stall)
     assert host.bus == py, first_difference(host.bus, py)
     assert "W stall: safe stance" in host.telemetry
-    assert responses(host.telemetry) == model.out == ["W stall: safe stance", "running"]
+    assert responses(host.telemetry) == responses(model.out) == ["W stall: safe stance", "running"]
     free = Firmware().run(bus_in, "", ticks)
     assert py != free  # the stall changed what the servos were sent
 
@@ -397,6 +403,10 @@ def test_a_route_over_the_command_channel_qemu_host_and_python_agree():
         "nav", NAV_DEFS, P.replace(pose=True, nav=True, avoid=True), bus_in, commands, ticks
     )
     said = [line for line in h.telemetry.splitlines() if line.startswith(("ok", "error"))]
-    assert said == model.out[: len(said)] and "ok n" in said and "error: route refused" in said
+    assert (
+        said == responses(model.out)[: len(said)]
+        and "ok n" in said
+        and "error: route refused" in said
+    )
     assert said.count("error: w <x mm> <y mm>, each -1000000000..1000000000") == 3
     assert py != Firmware(P.replace(pose=True, nav=True)).run(bus_in, commands, ticks)  # avoid

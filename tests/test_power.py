@@ -276,3 +276,26 @@ def test_on_the_bus_the_guard_reads_the_servos_voltage_and_sits_the_robot_down()
     assert m["power_warnings"] == 1 and m["sat_down"] and not m["fell"]
     assert m["servo_resets_detected"] == 0  # the torque it cut is not a restart
     assert log["battery"][-1, 1] == pytest.approx(IDLE_A)  # every servo limp
+
+
+@pytest.mark.skipif(
+    shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
+    reason="needs gcc-arm-none-eabi and qemu-system-arm (.ci/run installs them)",
+)
+def test_the_firmware_finds_a_restarted_servo_at_the_tick_the_bus_master_does():
+    """servo 5 restarts at 1 s: the firmware reads it torque-off in the same round-robin
+    tick as BusRobot, switches it on again and says so; the two walks stay the same goals
+    to the bit, restart and all; its supply line says the pack's voltage."""
+    faults = {"brownout": [[5, 1.0]]}
+    config = SimConfig(battery=True, battery_soc=0.4)
+    (bus, mb), (fw, mf) = (
+        run_walk(
+            Walk(period=5, seconds=2.5, warmup=200, controller=c, faults=faults, config=config)
+        )
+        for c in ("bus", "firmware")
+    )
+    assert np.array_equal(bus["goals"], fw["goals"])
+    assert mb["servo_resets_detected"] == 1
+    assert "R servo 5 restarted: torque on" in mf["firmware"]
+    volts = [int(line.split()[1]) for line in mf["firmware"] if line.startswith("V ")]
+    assert volts and all(140 <= v <= 160 for v in volts)  # 4S at 40 %: about 15 V

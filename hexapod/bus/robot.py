@@ -141,6 +141,13 @@ class BusRobot(Robot):
             self.read_failures += 1
             self.joints[k] = np.nan
 
+    def first_readings(self) -> None:
+        """The sensors and servo 1 read before the first step; the round-robin then starts
+        again at servo 1, so that step k reads servo k % 19 + 1 as the firmware's tick k
+        does (a restarted servo is then found at the same tick by both)."""
+        self._poll()
+        self._rr = 0
+
     def _state(self, ident):
         """One servo's present position, present voltage (0.1 V) and torque enable: one
         READ where they lie close (RX-28: 24..42), else one each (XM430)."""

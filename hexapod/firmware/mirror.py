@@ -17,6 +17,8 @@ from ..reference.hx_pose import hx_set_pose_fix
 
 PROTO = 1
 ADDR_TORQUE_ENABLE, ADDR_GOAL_POSITION, ADDR_PRESENT_POSITION = 24, 30, 36
+ADDR_PRESENT_VOLTAGE = 42
+STATE_LEN = ADDR_PRESENT_VOLTAGE + 1 - ADDR_TORQUE_ENABLE  # one READ: 24..42
 ERR_OVERHEATING, ERR_OVERLOAD = 1 << 2, 1 << 5
 TICKS_PER_RAD = 1023 / math.radians(300.0)
 CENTRE = 512.0
@@ -30,10 +32,11 @@ ROUTE_MAX = 16
 U32 = 0xFFFFFFFF
 
 
-def script(forces, rpy=None, servo_errors=None, positions=None, ir=None):
+def script(forces, rpy=None, servo_errors=None, positions=None, ir=None, torque_off=()):
     """The bus input of a scripted run: per tick, the foot-sensor node's reply (forces
     in N, NaN = no reading; ir in m, NaN = nothing) and the round-robin servo's reply
-    (error bits per tick from servo_errors {tick: err})."""
+    (torque enable to present voltage: error bits per tick from servo_errors {tick: err};
+    torque enable 0 at the ticks of torque_off, as a restarted servo's; 12.0 V)."""
     n = len(forces)
     rpy = np.zeros((n, 3)) if rpy is None else rpy
     servo_errors = servo_errors or {}
@@ -43,7 +46,11 @@ def script(forces, rpy=None, servo_errors=None, positions=None, ir=None):
         out += dxl.encode_status(PROTO, tables.NODE_ID, 0, sensors)
         ident = t % NJOINTS + 1
         pos = 512 if positions is None else int(positions[t])
-        out += dxl.encode_status(PROTO, ident, servo_errors.get(t, 0), pos.to_bytes(2, "little"))
+        state = bytearray(STATE_LEN)
+        state[0] = 0 if t in torque_off else 1
+        state[ADDR_PRESENT_POSITION - ADDR_TORQUE_ENABLE :][:2] = pos.to_bytes(2, "little")
+        state[ADDR_PRESENT_VOLTAGE - ADDR_TORQUE_ENABLE] = 120
+        out += dxl.encode_status(PROTO, ident, servo_errors.get(t, 0), bytes(state))
     return bytes(out)
 
 
@@ -74,6 +81,8 @@ class Firmware:
         self.tx = bytearray()
         self.tick = 0
         self.leg_fault = 0
+        self.volts = [0] * NJOINTS  # each servo's last present voltage, 0.1 V
+        self.volts_said = 0  # the lowest of a round, as last said ("V")
         self.running = True
         self.telemetry = False
         self.sched = []  # (tick, command), sorted by tick
@@ -125,17 +134,21 @@ class Firmware:
     def check_servo(self):
         ident = self.tick % NJOINTS + 1
         leg = (ident - 1) // 3
-        p = self.request(dxl.read(PROTO, ident, ADDR_PRESENT_POSITION, 2), ident)
-        if p is None:
+        p = self.request(dxl.read(PROTO, ident, ADDR_TORQUE_ENABLE, STATE_LEN), ident)
+        if p is None or len(p.params) != STATE_LEN:
             return
-        if (
-            p.inst & (ERR_OVERHEATING | ERR_OVERLOAD)
-            and ident <= 18
-            and not (self.leg_fault >> leg & 1)
-        ):
+        faulted = ident <= 18 and self.leg_fault >> leg & 1
+        if p.inst & (ERR_OVERHEATING | ERR_OVERLOAD) and ident <= 18 and not faulted:
             self.leg_fault |= 1 << leg
             self.torque(3 * leg + 1, 3, 0)
             self.out.append(f"F leg {leg} torque off")
+        elif not p.params[0] and not faulted:
+            self.torque(ident, 1, 1)
+            self.out.append(f"R servo {ident} restarted: torque on")
+        self.volts[ident - 1] = p.params[ADDR_PRESENT_VOLTAGE - ADDR_TORQUE_ENABLE]
+        if ident == NJOINTS and min(self.volts) != self.volts_said:
+            self.volts_said = min(self.volts)
+            self.out.append(f"V {self.volts_said}")
 
     # the command channel
     @staticmethod

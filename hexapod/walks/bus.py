@@ -28,7 +28,7 @@ def behind_the_bus(robot, faults=None):
         with ServoBus(sim.path, protocol=1, timeout=REPLY_TIMEOUT_S) as bus:
             backend = BusRobot(bus, sim.cal, robot.par, realtime=False)
             backend.start(ramp_s=0.0)
-            backend.advance()  # the first readings, before the first step
+            backend.first_readings()
             yield backend, sim, bus
     finally:
         sim.stop()
