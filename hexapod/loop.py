@@ -114,11 +114,8 @@ class Stepper:
             supply = s.supply if s.supply is not None else float("nan")
             if g.update(supply, target) == WARNING and before == NORMAL:
                 self.controller.set_period(g.limits.slow_period)
-        if g.state == SITTING:
-            target = g.targets()
-            return target, g.state == SAT
-        if g.state == SAT:
-            return g.targets(), False
+        if g.state in (SITTING, SAT):
+            return g.targets(), before != SAT and g.state == SAT
         return target, False
 
 

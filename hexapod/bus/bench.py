@@ -67,8 +67,7 @@ def run_bench(bus, calibration, period, seconds, ramp_s, say, params=None, log_p
                 f"readings rejected in {rejected} ticks"
                 + (f"; servo faults {robot.faults}" if robot.faults else "")
                 + (
-                    f"; servos restarted (a brownout?), torque on again: "
-                    f"{[ident for _, ident in robot.restored]}"
+                    f"; servos restarted (a brownout?), torque on again: {robot.restored}"
                     if robot.restored
                     else ""
                 )

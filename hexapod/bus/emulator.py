@@ -517,6 +517,8 @@ class Emulator:
 
     def _brownouts(self, now):
         """Injected brownouts that are due: the servo restarts (torque off, RAM defaults)."""
+        if not self.faults.brownouts:  # every request passes here
+            return
         for ident, t in list(self.faults.brownouts.items()):
             if self.elapsed(now) >= t - 1e-9:
                 del self.faults.brownouts[ident]

@@ -66,7 +66,7 @@ class BusRobot(Robot):
         self.reads = self.read_failures = 0  # round-robin servo reads
         self.volts = np.full(NJOINTS, np.nan)  # last present voltage read, V
         self.torque_expected = False  # from start() on: a servo read with it off restarted
-        self.restored: list = []  # (read number, servo id): found restarted, torque on again
+        self.restored: list = []  # servo ids found restarted, their torque on again
         self._restored_now = np.zeros(NJOINTS, bool)
         self._rr = 0
         self._next = time.monotonic()
@@ -125,7 +125,7 @@ class BusRobot(Robot):
             if self.torque_expected and not on and ident not in self.protected:
                 # its controller restarted (a brownout): torque on again, the goals follow
                 self.bus.write_int(ident, self.tab.torque_enable, 1)
-                self.restored.append((self.reads, ident))
+                self.restored.append(ident)
                 self._restored_now[k] = True
         except ServoError as e:
             self.faults[ident] = e.names

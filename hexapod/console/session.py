@@ -68,6 +68,8 @@ class Session:
         self.terrain = terrain if terrain is not None else Terrain()
         self.params = (params if params is not None else Params()).validate()
         self.controller_kind = controller
+        limits = command_limits(self.params, self.period)
+        self.command = (0.0, round(0.5 * limits["speed_m_s"], 2), 0.0)  # half speed ahead
         if controller == "firmware":
             par = self.params
             if par != Params().replace(heading_hold=par.heading_hold, level=par.level):
@@ -75,10 +77,7 @@ class Session:
                     "the firmware runs its image's parameters: the defaults, with "
                     "heading hold and levelling as build options"
                 )
-        limits = command_limits(self.params, self.period)
-        self.command = (0.0, round(0.5 * limits["speed_m_s"], 2), 0.0)  # half speed ahead
-        if controller == "firmware":  # in the firmware's units
-            self.command = firmware_command(self.command)[1]
+            self.command = firmware_command(self.command)[1]  # in the firmware's units
         self.route: tuple = ()
         self._stack: ExitStack | None = None
         self.open()

@@ -32,11 +32,11 @@ ROUTE_MAX = 16
 U32 = 0xFFFFFFFF
 
 
-def script(forces, rpy=None, servo_errors=None, positions=None, ir=None, torque_off=()):
+def script(forces, rpy=None, servo_errors=None, ir=None):
     """The bus input of a scripted run: per tick, the foot-sensor node's reply (forces
     in N, NaN = no reading; ir in m, NaN = nothing) and the round-robin servo's reply
-    (torque enable to present voltage: error bits per tick from servo_errors {tick: err};
-    torque enable 0 at the ticks of torque_off, as a restarted servo's; 12.0 V)."""
+    (torque enable to present voltage: torque on, at its centre, 12.0 V; error bits per
+    tick from servo_errors {tick: err})."""
     n = len(forces)
     rpy = np.zeros((n, 3)) if rpy is None else rpy
     servo_errors = servo_errors or {}
@@ -45,10 +45,10 @@ def script(forces, rpy=None, servo_errors=None, positions=None, ir=None, torque_
         sensors = tables.encode_sensors(forces[t], rpy[t], None if ir is None else ir[t])
         out += dxl.encode_status(PROTO, tables.NODE_ID, 0, sensors)
         ident = t % NJOINTS + 1
-        pos = 512 if positions is None else int(positions[t])
         state = bytearray(STATE_LEN)
-        state[0] = 0 if t in torque_off else 1
-        state[ADDR_PRESENT_POSITION - ADDR_TORQUE_ENABLE :][:2] = pos.to_bytes(2, "little")
+        state[0] = 1
+        at = ADDR_PRESENT_POSITION - ADDR_TORQUE_ENABLE
+        state[at : at + 2] = int(CENTRE).to_bytes(2, "little")
         state[ADDR_PRESENT_VOLTAGE - ADDR_TORQUE_ENABLE] = 120
         out += dxl.encode_status(PROTO, ident, servo_errors.get(t, 0), bytes(state))
     return bytes(out)

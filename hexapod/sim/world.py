@@ -192,6 +192,7 @@ class SimRobot(Robot):
             L.dJointSetHingeParam(j, ode.PARAM_FMAX, self.par.servo_torque)
         self.targets = self.offset.copy()
         self.torque_on = np.ones(NJOINTS, bool)  # what set_torque (a servo's table) says
+        self._scale = np.ones(NJOINTS)  # each servo's torque limit, in servo_torque's
         pack = self.cfg.pack()
         self.battery = Battery(pack) if pack is not None else None
         self.reset_now = np.zeros(NJOINTS, bool)  # servos browned out at this step
@@ -337,11 +338,7 @@ class SimRobot(Robot):
     def _fmax(self, i: int) -> float:
         """Servo i's torque limit now: none with its torque off; on a battery, scaled
         by its supply voltage."""
-        if not self.torque_on[i]:
-            return 0.0
-        if self.battery is None:
-            return self.par.servo_torque
-        return self.par.servo_torque * float(self.battery.torque_scale()[i])
+        return self.par.servo_torque * float(self._scale[i]) if self.torque_on[i] else 0.0
 
     def _supply(self) -> None:
         """A control step's draw on the battery: the servos' supply voltages, their torque
@@ -352,6 +349,7 @@ class SimRobot(Robot):
         self._torque_sum[:] = 0.0
         self.reset_now = self.torque_on & (v < self.battery.pack.brownout_v)
         self.torque_on &= ~self.reset_now
+        self._scale = self.battery.torque_scale()
         for i, j in enumerate(self.joints):
             self.L.dJointSetHingeParam(j, ode.PARAM_FMAX, self._fmax(i))
 
