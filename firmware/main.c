@@ -1,11 +1,12 @@
 /* The board-independent control loop of the hexapod firmware.
  *
  * Every tick: read the foot forces and the IMU (the foot-sensor node on the bus), step
- * the controller, send all 19 goal positions in one Protocol 1.0 SYNC_WRITE, read
- * one servo's state (round-robin: torque enable to present voltage), cut the torque of a
- * leg whose servo reports overload or overheating and switch on again the torque of a
- * servo that has restarted (a brownout); then serve the command channel and stream
- * telemetry.
+ * the controller, send all 19 goal positions in one Protocol 1.0 SYNC_WRITE, read the
+ * state of half the servos (torque enable to present voltage; the odd IDs, then the
+ * even), cut the torque of a leg whose servo reports overload or overheating and switch
+ * on again the torque of a servo that has restarted (a brownout); with the power guard
+ * (HX_GUARD), a slower gait on a low supply and a sit-down on a flat pack or a lost
+ * servo; then serve the command channel and stream telemetry.
  * hexapod/firmware/mirror.py mirrors this loop in Python, byte for byte on the bus. */
 #include <stddef.h>
 #include <stdint.h>
@@ -54,6 +55,15 @@ static const int32_t route_mm[] = {HX_ROUTE};
 #ifndef HX_LEVEL
 #define HX_LEVEL 0
 #endif
+#ifndef HX_GUARD
+#define HX_GUARD 0 /* the power guard (ours, docs/power.md): hexapod/power.py to the bit */
+#endif
+#if HX_GUARD /* its limits, from hexapod.power.PowerLimits (hexapod/firmware/fil.py) */
+#if !defined HX_GUARD_WARN || !defined HX_GUARD_CRIT || !defined HX_GUARD_HOLD || \
+    !defined HX_GUARD_SIT || !defined HX_GUARD_SLOW || !defined HX_GUARD_SEAT_Z
+#error "HX_GUARD needs HX_GUARD_WARN, _CRIT (0.1 V), _HOLD, _SIT (ticks), _SLOW, _SEAT_Z (m)"
+#endif
+#endif
 
 static hx_params par;
 static hx_state st;
@@ -65,8 +75,12 @@ static uint8_t tx[DXL_MAX_PACKET];
 static double stance[NSERVOS];         /* safe stance: the neutral posture */
 static uint32_t tick;
 static unsigned leg_fault;             /* bit i: leg i's torque was cut */
+#define VOLTS_NONE 255u
 static uint8_t volts[NSERVOS];         /* each servo's last present voltage, 0.1 V */
 static unsigned volts_said;            /* the lowest of a round, as last said ("V") */
+static uint32_t lost;                  /* bit id - 1: the servo stopped answering */
+static int lost_new;                   /* a servo was lost this tick */
+static int all_off;                    /* the guard cut every servo's torque */
 static int running = 1, telemetry;
 static uint32_t cost_sum[HX_PMAX + 1], cost_max[HX_PMAX + 1], cost_n[HX_PMAX + 1];
 
@@ -211,43 +225,165 @@ static void torque(uint8_t first, int n, uint8_t on)
         board_bus_write(tx, (size_t)k);
 }
 
-/* one servo's state per tick: a leg whose servo overheats or is overloaded goes limp; a
- * servo that reads torque off unasked has restarted (its RAM table's defaults: a
- * brownout) and gets its torque back; once a round the lowest supply voltage, if it
- * changed ("V" in 0.1 V) */
-static void check_servo(void)
+/* the lowest supply read (VOLTS_NONE: none yet) */
+static unsigned lowest(void)
 {
-    uint8_t id = (uint8_t)(tick % NSERVOS + 1);
-    int leg = (id - 1) / 3, i;
-    unsigned low = 255;
-    if (!request(dxl_read(PROTO, tx, sizeof tx, id, ADDR_TORQUE_ENABLE, STATE_LEN), id) ||
-        pkt.nparams != STATE_LEN)
+    unsigned low = VOLTS_NONE;
+    int i;
+    for (i = 0; i < NSERVOS; i++)
+        if (volts[i] < low)
+            low = volts[i];
+    return low;
+}
+
+/* one servo's state: a leg whose servo overheats or is overloaded goes limp; a servo
+ * that reads torque off unasked has restarted (its RAM table's defaults: a brownout)
+ * and gets its torque back; one that does not answer `tries` times is lost */
+static void check_servo(uint8_t id, int tries)
+{
+    int leg = (id - 1) / 3, k;
+    for (k = 0; k < tries; k++) /* a reply lost to noise is asked for once more */
+        if (request(dxl_read(PROTO, tx, sizeof tx, id, ADDR_TORQUE_ENABLE, STATE_LEN), id) &&
+            pkt.nparams == STATE_LEN)
+            break;
+    if (k == tries) {
+        if (!(lost >> (id - 1) & 1)) {
+            lost |= 1u << (id - 1);
+            lost_new = 1;
+            put("L servo ");
+            put_u(id);
+            put(" lost\n");
+        }
         return;
-    if ((pkt.inst & (ERR_OVERHEATING | ERR_OVERLOAD)) && id <= 18 && !(leg_fault >> leg & 1)) {
-        leg_fault |= 1u << leg;
-        torque((uint8_t)(3 * leg + 1), 3, 0);
-        put("F leg ");
-        put_u((uint32_t)leg);
-        put(" torque off\n");
-    } else if (!pkt.params[0] && !(id <= 18 && (leg_fault >> leg & 1))) {
+    }
+    lost &= ~(1u << (id - 1));
+    if (pkt.inst) { /* an error: a leg whose servo overheats or is overloaded goes limp */
+        if ((pkt.inst & (ERR_OVERHEATING | ERR_OVERLOAD)) && id <= 18 &&
+            !(leg_fault >> leg & 1)) {
+            leg_fault |= 1u << leg;
+            torque((uint8_t)(3 * leg + 1), 3, 0);
+            put("F leg ");
+            put_u((uint32_t)leg);
+            put(" torque off\n");
+        }
+        return;
+    }
+    if (!pkt.params[0] && !all_off && !(id <= 18 && (leg_fault >> leg & 1))) {
         torque(id, 1, 1);
         put("R servo ");
         put_u(id);
         put(" restarted: torque on\n");
     }
     volts[id - 1] = pkt.params[ADDR_PRESENT_VOLTAGE - ADDR_TORQUE_ENABLE];
-    if (id != NSERVOS)
-        return;
-    for (i = 0; i < NSERVOS; i++)
-        if (volts[i] < low)
-            low = volts[i];
-    if (low != volts_said) {
+}
+
+/* half the servos per tick, each every two ticks: a restart is found within two; a lost
+ * one is asked again once in NSERVOS ticks, one at a time (a timeout each: all of them
+ * every tick would overrun it); after the even half, the lowest supply if it changed
+ * ("V" in 0.1 V) */
+static void check_servos(void)
+{
+    static uint8_t probe; /* the lost servo last asked again */
+    unsigned low;
+    int i;
+    for (i = (int)(tick & 1u); i < NSERVOS; i += 2)
+        if (!(lost >> i & 1))
+            check_servo((uint8_t)(i + 1), 2);
+    if (lost && tick % NSERVOS == 0) {
+        do
+            probe = (uint8_t)(probe % NSERVOS + 1);
+        while (!(lost >> (probe - 1) & 1));
+        check_servo(probe, 1);
+    }
+    low = lowest();
+    if ((tick & 1u) && low != VOLTS_NONE && low != volts_said) {
         volts_said = low;
         put("V ");
         put_u(low);
         put("\n");
     }
 }
+
+#if HX_GUARD
+/* the power guard (hexapod/power.py): the lowest supply under a level for HX_GUARD_HOLD
+ * ticks in a row: the warning (the slow gait) or the critical level, where the sit-down
+ * replaces the goals: to the safe stance over a third of HX_GUARD_SIT ticks, then to
+ * the seat; seated, every servo's torque goes off. A lost servo sits it down at once. */
+enum { PW_NORMAL, PW_WARNING, PW_SITTING, PW_SAT };
+static int pw_state, pw_below[2], pw_sit;
+static double pw_from[NSERVOS], pw_seat[NSERVOS], pw_goal[NSERVOS];
+
+static void guard_init(void)
+{
+    double foot[3], q[3];
+    int i;
+    foot[0] = par.neutral_x;
+    foot[1] = par.neutral_y;
+    foot[2] = HX_GUARD_SEAT_Z;
+    hx_ik(&par, foot, q);
+    for (i = 0; i < NSERVOS - 1; i++)
+        pw_seat[i] = q[i % 3];
+    pw_seat[NSERVOS - 1] = 0.0;
+}
+
+static const double *guard(const double *q)
+{
+    unsigned low = lowest();
+    int i, k, first = HX_GUARD_SIT / 3;
+    double a;
+    if (pw_state <= PW_WARNING) {
+        if (low != VOLTS_NONE) {
+            pw_below[0] = low < HX_GUARD_WARN ? pw_below[0] + 1 : 0;
+            pw_below[1] = low < HX_GUARD_CRIT ? pw_below[1] + 1 : 0;
+        }
+        if (pw_state == PW_NORMAL && pw_below[0] >= HX_GUARD_HOLD) {
+            pw_state = PW_WARNING;
+            hx_set_period(&st, HX_GUARD_SLOW);
+            put("P warning: supply ");
+            put_u(low);
+            put(": slow gait\n");
+        }
+        if (pw_below[1] >= HX_GUARD_HOLD || lost_new) {
+            pw_state = PW_SITTING;
+            for (i = 0; i < NSERVOS; i++)
+                pw_from[i] = q[i];
+            put(lost_new ? "P servo lost: sitting down\n" : "P critical: sitting down\n");
+        }
+    }
+    lost_new = 0;
+    if (pw_state < PW_SITTING)
+        return q;
+    if (pw_sit < HX_GUARD_SIT)
+        pw_sit++;
+    k = pw_sit;
+    for (i = 0; i < NSERVOS; i++) {
+        if (k <= first) {
+            a = (double)k / (double)first;
+            pw_goal[i] = (1.0 - a) * pw_from[i] + a * stance[i];
+        } else {
+            a = (double)(k - first) / (double)(HX_GUARD_SIT - first);
+            pw_goal[i] = (1.0 - a) * stance[i] + a * pw_seat[i];
+        }
+    }
+    if (k == HX_GUARD_SIT)
+        pw_state = PW_SAT;
+    return pw_goal;
+}
+
+/* seated: every servo limp, once */
+static void guard_seated(void)
+{
+    if (pw_state != PW_SAT || all_off)
+        return;
+    all_off = 1;
+    torque(1, NSERVOS, 0);
+    put("P seated: torque off\n");
+}
+#else
+static void guard_init(void) {}
+static const double *guard(const double *q) { lost_new = 0; return q; }
+static void guard_seated(void) {}
+#endif
 
 /* --- the command channel: "g<p>" gait period 1..12, "s" stop, "r" run, "t" telemetry
  * on/off, "v <vx> <vy> <yaw>" body velocity command in mm/s, mm/s, mrad/s (each within
@@ -519,6 +655,9 @@ int main(void)
     for (i = 0; i < NSERVOS - 1; i++)
         stance[i] = q[i % 3];
     stance[NSERVOS - 1] = 0.0;
+    for (i = 0; i < NSERVOS; i++)
+        volts[i] = VOLTS_NONE;
+    guard_init();
     torque(1, NSERVOS, 1);
     put("hexapod firmware: p=");
     put_u(HX_PERIOD);
@@ -543,11 +682,12 @@ int main(void)
             cost_n[st.p]++;
             if (c > cost_max[st.p])
                 cost_max[st.p] = c;
-            send_goals(blend(out.joints));
+            send_goals(guard(blend(out.joints)));
         } else {
-            send_goals(stance);
+            send_goals(guard(stance));
         }
-        check_servo();
+        check_servos();
+        guard_seated();
         serve_commands();
         if (telemetry) {
             put("T ");

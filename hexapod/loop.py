@@ -112,7 +112,8 @@ class Stepper:
         g, before = self.guard, self.guard.state
         if before in (NORMAL, WARNING):
             supply = s.supply if s.supply is not None else float("nan")
-            if g.update(supply, target) == WARNING and before == NORMAL:
+            lost = bool(np.any(s.extra.get("servo_lost", False)))
+            if g.update(supply, target, lost) == WARNING and before == NORMAL:
                 self.controller.set_period(g.limits.slow_period)
         if g.state in (SITTING, SAT):
             return g.targets(), before != SAT and g.state == SAT

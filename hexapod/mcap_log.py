@@ -32,7 +32,14 @@ TOPICS = {
     "/navigation": ("pose", "waypoint", "nav_state"),
     "/ir": ("ir",),
     "/truth": ("body", "feet", "skeleton", "halves", "ir_true", "collision"),
-    "/power": ("battery", "servo_v", "servo_reset", "power_state"),
+    "/power": (
+        "battery",
+        "servo_v",
+        "servo_reset",
+        "power_state",
+        "servo_restored",
+        "servo_lost",
+    ),
 }
 OTHER = "/other"
 LOG_SCHEMA = "hexapod.LogStep"

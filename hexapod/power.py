@@ -2,7 +2,8 @@
 servos' supply. Under the warning level a flag and the slow wave gait (five feet carry
 the robot: the least torque, so the least current, per servo); under the critical level
 a controlled sit-down (all feet down, the body lowered, then every servo's torque off)
-before anything browns out. A level counts once the supply has stayed under it for
+before anything browns out; the same sit-down at once when a servo is lost (it stopped
+answering: a leg that cannot be restored). A level counts once the supply has stayed under it for
 `hold_s` (a stride's sag is not a flat pack); a pack does not recover, so neither does
 the guard.
 """
@@ -25,7 +26,8 @@ SEAT_Z = -0.03  # m, the feet under the hips when sitting: the body 4 cm up, its
 class PowerLimits:
     """cells: the pack's, in series; warning_v, critical_v: per cell, under load; hold_s:
     under a level this long before it counts; sit_s: the sit-down's length; slow_period:
-    the gait under the warning level."""
+    the gait under the warning level. The firmware's guard is built from them
+    (hexapod.firmware.fil.guard_defs)."""
 
     cells: int = 4
     warning_v: float = 3.6
@@ -41,6 +43,11 @@ class PowerLimits:
             raise ValueError("power guard levels: 0 < critical_v < warning_v")
         if not (self.hold_s >= 0 and self.sit_s > 0):
             raise ValueError("power guard hold_s >= 0 and sit_s > 0")
+
+
+def ticks(limits: PowerLimits, dt: float) -> tuple[int, int]:
+    """(hold, sit-down) in control steps."""
+    return max(1, math.ceil(limits.hold_s / dt)), max(3, round(limits.sit_s / dt))
 
 
 def seated(par: Params) -> np.ndarray:
@@ -62,7 +69,8 @@ class PowerGuard:
     joint targets that replace the controller's."""
 
     def __init__(self, limits: PowerLimits, par: Params):
-        self.limits, self.dt = limits, par.dt
+        self.limits = limits
+        self.hold, self.sit_steps = ticks(limits, par.dt)
         self.state = NORMAL
         self.warnings = 0  # times the warning level was reached
         self._below = [0, 0]  # steps under the warning, the critical level, in a row
@@ -70,9 +78,11 @@ class PowerGuard:
         self._from: np.ndarray | None = None
         self._stand, self._seat = standing(par), seated(par)
 
-    def update(self, supply: float, targets: np.ndarray) -> int:
-        """One step's reading and the controller's targets; returns the new state."""
-        lim, hold = self.limits, max(1, math.ceil(self.limits.hold_s / self.dt))
+    def update(self, supply: float, targets: np.ndarray, lost: bool = False) -> int:
+        """One step's reading, the controller's targets and whether a servo was lost
+        (stopped answering: its leg limp, so the robot sits down at once); returns the
+        new state."""
+        lim, hold = self.limits, self.hold
         if math.isfinite(supply):
             for i, level in enumerate((lim.warning_v, lim.critical_v)):
                 under = supply < lim.cells * level
@@ -80,7 +90,7 @@ class PowerGuard:
         if self.state == NORMAL and self._below[0] >= hold:
             self.state = WARNING
             self.warnings += 1
-        if self.state in (NORMAL, WARNING) and self._below[1] >= hold:
+        if self.state in (NORMAL, WARNING) and (self._below[1] >= hold or lost):
             self.state, self._from = SITTING, np.array(targets, float)
         return self.state
 
@@ -88,7 +98,7 @@ class PowerGuard:
         """While sitting down: the feet down (the neutral stance) over the first third,
         then the body lowered to the seat; once seated, SAT."""
         assert self._from is not None
-        n = max(3, round(self.limits.sit_s / self.dt))
+        n = self.sit_steps
         self._sit += 1
         k = min(self._sit, n)
         first = n // 3

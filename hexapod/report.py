@@ -122,6 +122,14 @@ def metrics_table(m, commanded=True):
                 "the torque switched on again (docs/power.md)",
             )
         )
+    if m.get("servos_lost"):
+        rows.append(
+            (
+                "servos lost",
+                f"{m['servos_lost']} stopped answering (reset to factory ID 1? unplugged?): "
+                "with the power guard the robot sits down (docs/power.md)",
+            )
+        )
     if "sat_down" in m:
         rows.append(
             (

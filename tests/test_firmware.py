@@ -12,8 +12,10 @@ import numpy as np
 import pytest
 
 from hexapod import firmware as fw
-from hexapod.firmware.mirror import Firmware, script
+from hexapod.firmware.fil import guard_defs
+from hexapod.firmware.mirror import Firmware, half, script
 from hexapod.params import Params
+from hexapod.power import PowerLimits, seated
 
 pytestmark = pytest.mark.skipif(
     shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
@@ -37,7 +39,8 @@ def scenario():
     f[rng.random(f.shape) < 0.02] = np.nan  # no reading
     f[rng.random(f.shape) < 0.02] = -0.37  # load cells below zero
     f[1000:1010] = np.nan  # the node's sensors all out
-    errors = {700: 1 << 5, 1500: 1 << 2, 1501: 1 << 1}  # overload, overheating, angle limit
+    # (tick, servo): overload, overheating (the backbone's: no leg to cut), angle limit
+    errors = {(700, 17): 1 << 5, (1500, 19): 1 << 2, (1501, 2): 1 << 1}
     # the hostile lines first: QEMU's UART takes in about a byte a tick, and their errors
     # must all be out before the first scheduled command answers (the model has no time)
     commands = (
@@ -257,6 +260,36 @@ def test_body_feedback_qemu_host_and_python_agree():
     assert model.st.yaw_corr != 0.0 and any(model.st.dzl)
 
 
+def test_the_power_guard_qemu_host_and_python_agree():
+    """HX_GUARD (ours, docs/power.md): the servos' supply 15.0 V, then 14.3 V from tick
+    100 (under the 4S warning level, 14.4), 13.5 V from tick 300 (under the critical, 13.6):
+    the slow wave 25 ticks after the first low reading is in, the sit-down 25 after the
+    second, seated 75 later and every servo's torque off; the same bytes from all three."""
+    ticks = 500
+    volts = np.full(ticks, 150)
+    volts[100:], volts[300:] = 143, 135
+    bus_in = script(np.full((ticks, 6), LOAD), volts=volts)
+    limits = PowerLimits()
+    defs = "DEFS=-DHX_GUARD=1" + "".join(
+        f" -D{k}={v}" for k, v in guard_defs(limits, P.dt).items()
+    )
+    model, py, h = all_three_agree("guard", defs, P, bus_in, "", ticks, limits)
+    said = [line for line in h.telemetry.splitlines() if line.startswith("P ")]
+    assert said == [line for line in model.out if line.startswith("P ")] == [
+        "P warning: supply 143: slow gait",
+        "P critical: sitting down",
+        "P seated: torque off",
+    ]
+    assert model.st.p == 9 and model.all_off
+    off = Firmware()
+    off.torque(1, 19, 0)
+    assert py.count(bytes(off.tx)) == 1  # every servo limp, once
+    seat = Firmware()
+    seat.send_goals(seated(P))
+    assert py.rfind(bytes(seat.tx)) > len(py) - 200  # the last goals: the seat
+    assert py != Firmware().run(bus_in, "", ticks)
+
+
 # velocity commands that are not one: short, trailing text, out of range, doubled signs
 # or spaces, no space after v, a wrapping number
 V_HOSTILE = (
@@ -264,12 +297,12 @@ V_HOSTILE = (
 )
 
 
-def all_three_agree(variant, defs, params, bus_in, commands, ticks):
-    """An image built with defs run in QEMU and on the host, and the model with params:
-    the same bytes on the bus. Returns (model, its bytes, the host run)."""
+def all_three_agree(variant, defs, params, bus_in, commands, ticks, guard=None):
+    """An image built with defs run in QEMU and on the host, and the model with params
+    (and guard): the same bytes on the bus. Returns (model, its bytes, the host run)."""
     mps2 = fw.build("mps2_an385", ticks=ticks, variant=variant, make_vars=[defs])
     host = fw.build("host", variant=variant, make_vars=[defs])
-    model = Firmware(params)
+    model = Firmware(params, guard)
     py = model.run(bus_in, commands, ticks)
     h = fw.run_host(host, bus_in, commands, ticks)
     q = fw.run_qemu(mps2, bus_in, commands)
@@ -301,7 +334,7 @@ def test_ubsan_host_run(tmp_path):
     f[::3] = 327.67
     f[1::3] = -327.67
     f[2::7] = np.nan
-    bus_in = script(f, servo_errors={t: 0x7F for t in range(0, 600, 5)})
+    bus_in = script(f, servo_errors={(t, i): 0x7F for t in range(0, 600, 5) for i in half(t)})
     r = fw.run_host(exe, bus_in, "@100 g12\n@200 g1\n@300 g7\n", 600)
     assert r.returncode == 0, r.telemetry
     assert "runtime error" not in r.telemetry

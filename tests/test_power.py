@@ -226,17 +226,18 @@ def test_a_walk_on_an_almost_flat_pack_slows_then_sits_down_without_falling():
     assert log["battery"][-1, 1] == pytest.approx(IDLE_A)
 
 
-def test_the_guard_needs_the_battery_and_the_host_loop():
+def test_the_guard_needs_the_battery():
     with pytest.raises(ValueError, match="needs one"):
         Walk(power_guard=True)
-    with pytest.raises(ValueError, match="not yet in the firmware"):
-        Walk(power_guard=True, config=SimConfig(battery=True), controller="firmware")
 
 
-@pytest.mark.skipif(
+FIRMWARE = pytest.mark.skipif(
     shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
     reason="needs gcc-arm-none-eabi and qemu-system-arm (.ci/run installs them)",
 )
+
+
+@FIRMWARE
 def test_over_the_bus_and_under_the_firmware_the_pack_is_the_same_to_the_bit():
     """The battery is the simulation's: the bus and the firmware, sending the same goals,
     draw the same current from it and log the same pack."""
@@ -252,14 +253,14 @@ def test_over_the_bus_and_under_the_firmware_the_pack_is_the_same_to_the_bit():
 
 def test_on_the_bus_a_servo_that_restarts_is_found_and_its_leg_restored():
     """`--fault brownout=5@1.0`: servo 5 (RM's femur) restarts at 1 s, its torque off. The
-    master reads one servo a cycle (RX-28: torque enable to present voltage in one READ):
-    it finds it within 19 cycles and switches its torque on again."""
+    master reads half the servos a cycle (RX-28: torque enable to present voltage in one
+    READ each): it finds it within two cycles and switches its torque on again."""
     log, m = run_walk(
         Walk(period=5, seconds=3.0, warmup=200, controller="bus", faults={"brownout": [[5, 1.0]]})
     )
     assert m["servo_resets_detected"] == 1 and not m["fell"]
     (k,), (joint,) = np.nonzero(log["servo_restored"])
-    assert joint == 4 and 1.0 <= log["t"][k] <= 1.0 + 20 * 0.02
+    assert joint == 4 and 1.0 <= log["t"][k] <= 1.0 + 2 * 0.02
     assert m["bus"]["errors"] == 0
 
 
@@ -278,13 +279,10 @@ def test_on_the_bus_the_guard_reads_the_servos_voltage_and_sits_the_robot_down()
     assert log["battery"][-1, 1] == pytest.approx(IDLE_A)  # every servo limp
 
 
-@pytest.mark.skipif(
-    shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
-    reason="needs gcc-arm-none-eabi and qemu-system-arm (.ci/run installs them)",
-)
+@FIRMWARE
 def test_the_firmware_finds_a_restarted_servo_at_the_tick_the_bus_master_does():
-    """servo 5 restarts at 1 s: the firmware reads it torque-off in the same round-robin
-    tick as BusRobot, switches it on again and says so; the two walks stay the same goals
+    """servo 5 restarts at 1 s: the firmware reads it torque-off in the same tick as
+    BusRobot, switches it on again and says so; the two walks stay the same goals
     to the bit, restart and all; its supply line says the pack's voltage."""
     faults = {"brownout": [[5, 1.0]]}
     config = SimConfig(battery=True, battery_soc=0.4)
@@ -299,3 +297,57 @@ def test_the_firmware_finds_a_restarted_servo_at_the_tick_the_bus_master_does():
     assert "R servo 5 restarted: torque on" in mf["firmware"]
     volts = [int(line.split()[1]) for line in mf["firmware"] if line.startswith("V ")]
     assert volts and all(140 <= v <= 160 for v in volts)  # 4S at 40 %: about 15 V
+
+
+@FIRMWARE
+def test_the_firmware_guard_sits_down_as_the_bus_master_does():
+    """2 % charge: the firmware's guard (HX_GUARD, main.c) reads the same supply as
+    BusRobot, slows, sits down and cuts every servo's torque at the same ticks: the two
+    walks send the same goals to the bit; the firmware says each step."""
+    config = SimConfig(battery=True, battery_soc=0.02)
+    (bus, mb), (fw, mf) = (
+        run_walk(
+            Walk(period=5, seconds=5.0, warmup=200, controller=c, config=config, power_guard=True)
+        )
+        for c in ("bus", "firmware")
+    )
+    assert np.array_equal(bus["goals"], fw["goals"])
+    assert np.array_equal(bus["power_state"], fw["power_state"]) and fw["power_state"][-1] == SAT
+    assert mf["sat_down"] and not mf["fell"] and mf["power_warnings"] == 1
+    said = [line.split(":")[0] for line in mf["firmware"] if line.startswith("P ")]
+    assert said == ["P warning", "P critical", "P seated"]
+    assert fw["battery"][-1, 1] == pytest.approx(IDLE_A)  # every servo limp
+
+
+@FIRMWARE
+@pytest.mark.parametrize("guard", [False, True])
+def test_a_servo_reset_to_factory_id_is_found_within_two_cycles(guard):
+    """`--fault factory-reset=5@1.0`: servo 5 comes back as ID 1 at 57600 baud, silent
+    on the 1 Mbps bus, its leg limp. The bus master and the firmware find it lost (no
+    reply, asked again) within two cycles at the same tick; with the guard the robot
+    sits down at once, without falling; the two walks the same goals to the bit."""
+    faults = {"factory-reset": [[5, 1.0]]}
+    config = SimConfig(battery=guard)
+    (bus, mb), (fw, mf) = (
+        run_walk(
+            Walk(
+                period=5,
+                seconds=3.0,
+                warmup=200,
+                controller=c,
+                faults=faults,
+                config=config,
+                power_guard=guard,
+            )
+        )
+        for c in ("bus", "firmware")
+    )
+    assert np.array_equal(bus["goals"], fw["goals"])
+    for log in (bus, fw):
+        (k,), (joint,) = np.nonzero(log["servo_lost"])
+        assert joint == 4 and 1.0 <= log["t"][k] <= 1.0 + 2 * 0.02
+    assert "L servo 5 lost" in mf["firmware"]
+    assert mb["servos_lost"] == mf["servos_lost"] == 1
+    if guard:
+        assert mb["sat_down"] and mf["sat_down"] and not mb["fell"]
+        assert "P servo lost: sitting down" in mf["firmware"]

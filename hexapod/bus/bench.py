@@ -76,6 +76,12 @@ def run_bench(bus, calibration, period, seconds, ramp_s, say, params=None, log_p
             if robot.read_failures * 2 > robot.reads:
                 say(f"error: {robot.read_failures} of {robot.reads} servo reads failed")
                 ok = False
+            elif robot.lost:
+                say(
+                    f"error: servo(s) {sorted(robot.lost)} stopped answering (reset to "
+                    "factory ID 1 by a brownout? unplugged?)"
+                )
+                ok = False
         except Stopped as e:
             say(f"\n{e}")
             signum = e.signum

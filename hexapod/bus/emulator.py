@@ -43,6 +43,10 @@ class Faults:
     missing: set = field(default_factory=set)  # IDs that do not answer at all
     errors: dict = field(default_factory=dict)  # ID -> P1 error bits / P2 hardware bits
     brownouts: dict = field(default_factory=dict)  # ID -> s (Emulator.elapsed): it restarts
+    # ID -> s: it restarts with its EEPROM's factory values, ID 1 at 57600 baud (RX-28):
+    # on the bus's 1 Mbps it hears and answers nothing more, its torque off
+    resets: dict = field(default_factory=dict)
+    deaf: set = field(default_factory=set)  # IDs reset so: nothing reaches them
     seed: int = 0
 
 
@@ -54,12 +58,15 @@ FAULTS = {
     "overheat": "this servo reports overheating",
     "node-silent": "the foot-sensor node never answers",
     "brownout": "this servo restarts, its torque off, at this simulated time (ID@S)",
+    "factory-reset": "this servo restarts as ID 1 at 57600 baud (its EEPROM reset), silent "
+    "on the bus from then on, its torque off (ID@S)",
 }
 
 
 def fault_set(spec):
     """Faults from a walk's plain-data faults {"drop": rate, "corrupt": rate, "missing":
-    [ids], "overheat": [ids], "node-silent": bool, "brownout": [[id, s]]}; None for none.
+    [ids], "overheat": [ids], "node-silent": bool, "brownout": [[id, s]], "factory-reset":
+    [[id, s]]}; None for none.
     ValueError naming an unknown kind or a value out of range."""
     if not spec:
         return None
@@ -73,9 +80,10 @@ def fault_set(spec):
         bad = [i for i in spec.get(kind, ()) if i not in SERVO_IDS]
         if bad:
             raise ValueError(f"fault {kind}={bad[0]} is out of range: a servo ID 1..19")
-    for ident, t in spec.get("brownout", ()):
-        if ident not in SERVO_IDS or not t >= 0:
-            raise ValueError(f"fault brownout={ident}@{t}: a servo ID 1..19 at a time >= 0 s")
+    for kind in ("brownout", "factory-reset"):
+        for ident, t in spec.get(kind, ()):
+            if ident not in SERVO_IDS or not t >= 0:
+                raise ValueError(f"fault {kind}={ident}@{t}: a servo ID 1..19 at a time >= 0 s")
     missing = set(spec.get("missing", ())) | (
         {tables.NODE_ID} if spec.get("node-silent") else set()
     )
@@ -85,12 +93,14 @@ def fault_set(spec):
         missing=missing,
         errors={int(i): 1 << 2 for i in spec.get("overheat", ())},
         brownouts={int(i): float(t) for i, t in spec.get("brownout", ())},
+        resets={int(i): float(t) for i, t in spec.get("factory-reset", ())},
     )
 
 
 def faults_from_text(items):
     """Plain-data faults from "KIND[=VALUE]" strings (`--fault`): drop=RATE,
-    corrupt=RATE, missing=ID, overheat=ID, brownout=ID@S (repeatable), node-silent; None
+    corrupt=RATE, missing=ID, overheat=ID, brownout=ID@S, factory-reset=ID@S (repeatable),
+    node-silent; None
     for none.
     ValueError naming a malformed item; the ranges are fault_set's, which a Walk applies."""
     out: dict = {}
@@ -103,7 +113,7 @@ def faults_from_text(items):
                 out.setdefault(kind, []).append(int(value))
             elif kind == "node-silent" and not value:
                 out[kind] = True
-            elif kind == "brownout" and "@" in value:
+            elif kind in ("brownout", "factory-reset") and "@" in value:
                 ident, _, t = value.partition("@")
                 out.setdefault(kind, []).append([int(ident), float(t)])
             else:
@@ -115,6 +125,7 @@ def faults_from_text(items):
                 "missing": "=ID",
                 "overheat": "=ID",
                 "brownout": "=ID@S",
+                "factory-reset": "=ID@S",
             }
             raise ValueError(
                 f"fault {item}: one of " + ", ".join(k + forms.get(k, "") for k in FAULTS)
@@ -516,14 +527,20 @@ class Emulator:
         return now - self._started
 
     def _brownouts(self, now):
-        """Injected brownouts that are due: the servo restarts (torque off, RAM defaults)."""
-        if not self.faults.brownouts:  # every request passes here
+        """Injected brownouts and factory resets that are due: the servo restarts (torque
+        off, RAM defaults); reset, it is gone from the bus (Faults.resets)."""
+        f = self.faults
+        if not (f.brownouts or f.resets):  # every request passes here
             return
-        for ident, t in list(self.faults.brownouts.items()):
-            if self.elapsed(now) >= t - 1e-9:
-                del self.faults.brownouts[ident]
-                if ident in self.devices:
-                    self.devices[ident].power_on()
+        for due, reset in ((f.brownouts, False), (f.resets, True)):
+            for ident, t in list(due.items()):
+                if self.elapsed(now) >= t - 1e-9:
+                    del due[ident]
+                    if ident in self.devices:
+                        self.devices[ident].power_on()
+                    if reset:
+                        f.missing.add(ident)
+                        f.deaf.add(ident)
 
     def handle(self, pkt, now):
         self._brownouts(now)
@@ -615,7 +632,7 @@ class Emulator:
             n, k = field(k)
             while k + 1 + n <= len(p):
                 dev = self.devices.get(p[k])
-                if dev is not None and dev.writable(addr, n):
+                if dev is not None and p[k] not in self.faults.deaf and dev.writable(addr, n):
                     dev.update(now)
                     self.apply(dev, addr, p[k + 1 : k + 1 + n])
                 k += 1 + n
@@ -651,7 +668,7 @@ class Emulator:
         elif inst == dxl.WRITE:
             addr, k = field(0)
             for dev in list(self.devices.values()):
-                if dev.writable(addr, len(p) - k):
+                if dev.ident not in self.faults.deaf and dev.writable(addr, len(p) - k):
                     dev.update(now)
                     self.apply(dev, addr, p[k:])
 

@@ -1,6 +1,6 @@
 """BusRobot: the robot-backend interface over the servo bus. Per tick: one SYNC_WRITE of
-all goals, one READ of the foot-sensor node, one servo's state read round-robin; then
-wait for the next tick. check() finds who answers, start() ramps the torque up, close()
+all goals, one READ of the foot-sensor node, the state of half the servos (the odd IDs,
+then the even: every servo every two ticks); then wait for the next tick. check() finds who answers, start() ramps the torque up, close()
 turns every servo off and reads back that it is (on a lost port, after opening it again
 where it comes back)."""
 
@@ -17,6 +17,8 @@ from ..params import NJOINTS, Params
 from ..robot import Robot, Sensors
 from . import tables
 from .master import BusClosed, BusError, ServoError
+
+PROBE_TICKS = NJOINTS  # a lost servo is asked again once in so many ticks (one at a time)
 
 
 @dataclass
@@ -56,19 +58,22 @@ class BusRobot(Robot):
         self.realtime = realtime
         self.tab = calibration.table
         self.ids = [j.servo_id for j in calibration.joints]
-        self.joints = np.full(NJOINTS, np.nan)  # last measured, round-robin
+        self.joints = np.full(NJOINTS, np.nan)  # last measured, every two ticks
         self.forces = np.full(6, np.nan)
         self.rpy = np.zeros(3)
         self.ir: np.ndarray | None = None  # IR distances, m (None: nothing seen)
         self.faults = {}  # servo id -> last error names
         self.protected: set = set()  # servo ids whose torque we cut: not restarts
         self.clamped = 0
-        self.reads = self.read_failures = 0  # round-robin servo reads
+        self.reads = self.read_failures = 0  # servo state reads
         self.volts = np.full(NJOINTS, np.nan)  # last present voltage read, V
         self.torque_expected = False  # from start() on: a servo read with it off restarted
         self.restored: list = []  # servo ids found restarted, their torque on again
+        self.lost: list = []  # servo ids that stopped answering (read twice in a cycle)
         self._restored_now = np.zeros(NJOINTS, bool)
-        self._rr = 0
+        self._lost_now = np.zeros(NJOINTS, bool)
+        self._tick = 0  # ticks polled: the half read is tick % 2 (the odd IDs first)
+        self._probe = 0  # the lost servo last asked again
         self._next = time.monotonic()
 
     def check(self) -> list[int]:
@@ -105,6 +110,20 @@ class BusRobot(Robot):
         self.bus.sync_write_int(self.tab.goal_position, dict(zip(self.ids, ticks)))
 
     def _poll(self):
+        self._read_node()
+        half = self._tick % 2
+        self._restored_now[:] = False
+        self._lost_now[:] = False
+        for k in range(half, len(self.ids), 2):
+            if self.ids[k] not in self.lost:
+                self._check(k)
+        if self.lost and self._tick % PROBE_TICKS == 0:  # a lost servo may come back
+            after = [i for i in sorted(self.lost) if i > self._probe]
+            self._probe = (after or sorted(self.lost))[0]
+            self._check(self.ids.index(self._probe))
+        self._tick += 1
+
+    def _read_node(self):
         try:
             raw = self.bus.read(tables.NODE_ID, tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size)
             f, rpy, ir = tables.decode_sensors(raw)
@@ -112,41 +131,53 @@ class BusRobot(Robot):
             self.ir = None if ir is None else np.array(ir)
         except BusError:  # no reading: the controller flags it
             self.forces, self.rpy, self.ir = np.full(6, np.nan), np.full(3, np.nan), None
-        ident = self.ids[self._rr]
-        k = self._rr
-        self._rr = (self._rr + 1) % len(self.ids)
+
+    def _check(self, k):
+        """Joint k's servo: its state; a restart found (torque on again), a fault
+        protected, a servo that does not answer (the master asks three times) lost."""
+        ident = self.ids[k]
         self.reads += 1
-        self._restored_now[:] = False
         try:
             pos, volts, on = self._state(ident)
-            self.joints[k] = self.cal.to_rad(ident, pos)
-            self.volts[k] = volts / 10.0
-            self.faults.pop(ident, None)
-            if self.torque_expected and not on and ident not in self.protected:
-                # its controller restarted (a brownout): torque on again, the goals follow
-                self.bus.write_int(ident, self.tab.torque_enable, 1)
-                self.restored.append(ident)
-                self._restored_now[k] = True
-        except ServoError as e:
-            self.faults[ident] = e.names
-            if {"overheating", "overload", "hardware alert"} & set(e.names):
-                self.protected.add(ident)
-                try:
-                    self.bus.write_int(ident, self.tab.torque_enable, 0)  # protect it
-                except ServoError:  # its status reports the same fault; the write took
-                    pass
+        except ServoError as e:  # it answered, with an error: no state to use
+            if ident in self.lost:
+                self.lost.remove(ident)
+            self._fault(ident, e)
+            return
         except BusClosed:
             raise
         except BusError:
             self.read_failures += 1
             self.joints[k] = np.nan
+            if ident not in self.lost:
+                self.lost.append(ident)
+                self._lost_now[k] = True
+            return
+        self.joints[k] = self.cal.to_rad(ident, pos)
+        self.volts[k] = volts / 10.0
+        self.faults.pop(ident, None)
+        if ident in self.lost:  # it answers again
+            self.lost.remove(ident)
+        if self.torque_expected and not on and ident not in self.protected:
+            # its controller restarted (a brownout): torque on again, the goals follow
+            self.bus.write_int(ident, self.tab.torque_enable, 1)
+            self.restored.append(ident)
+            self._restored_now[k] = True
+
+    def _fault(self, ident, e):
+        self.faults[ident] = e.names
+        if {"overheating", "overload", "hardware alert"} & set(e.names):
+            self.protected.add(ident)
+            try:
+                self.bus.write_int(ident, self.tab.torque_enable, 0)  # protect it
+            except ServoError:  # its status reports the same fault; the write took
+                pass
 
     def first_readings(self) -> None:
-        """The sensors and servo 1 read before the first step; the round-robin then starts
-        again at servo 1, so that step k reads servo k % 19 + 1 as the firmware's tick k
-        does (a restarted servo is then found at the same tick by both)."""
-        self._poll()
-        self._rr = 0
+        """The node read before the first step; the servos' state comes after each
+        step's goals, the odd IDs first, as the firmware's tick k reads the half k % 2
+        (a restart is then found, and a supply read, at the same tick by both)."""
+        self._read_node()
 
     def _state(self, ident):
         """One servo's present position, present voltage (0.1 V) and torque enable: one
@@ -173,10 +204,13 @@ class BusRobot(Robot):
             self.protected.discard(ident)
         else:
             self.protected.add(ident)  # off on purpose: not a restart
-        self.bus.write_int(ident, self.tab.torque_enable, int(on))
+        if ident in self.lost:  # no status to wait for: a SYNC_WRITE has none
+            self.bus.sync_write_int(self.tab.torque_enable, {ident: int(on)})
+        else:
+            self.bus.write_int(ident, self.tab.torque_enable, int(on))
 
     def advance(self):
-        """Read the sensors and one servo, then wait for the next 20 ms tick."""
+        """Read the sensors and half the servos, then wait for the next 20 ms tick."""
         self._poll()
         if self.realtime:
             self._next += self.dt
@@ -195,7 +229,10 @@ class BusRobot(Robot):
             joints=self.joints.copy(),
             ir=None if self.ir is None else self.ir.copy(),
             supply=float(known.min()) if known.size else math.nan,
-            extra={"servo_restored": self._restored_now.copy()},
+            extra={
+                "servo_restored": self._restored_now.copy(),
+                "servo_lost": self._lost_now.copy(),
+            },
         )
 
     def torque_off(self) -> TorqueReport:

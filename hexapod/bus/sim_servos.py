@@ -101,6 +101,9 @@ class SimServos(Emulator):
         self.truth = []  # per frame (and the start): what the simulation's sensors saw
         self.goals = []  # per frame: the goal ticks it was given
         self.node_reads = []  # per READ of the node: the bytes sent intact, or None
+        # per READ of a servo: (frames so far, its ID, (ERR, params) sent intact or None)
+        self.servo_reads = []
+        self._sent = None
         self._limp = np.zeros(NJOINTS, bool)
         for j, q in zip(self.cal.joints, robot.offset):  # goals: the pose it stands in
             self.devices[j.servo_id].set(spec.goal_position, self.cal.ticks_of(j, q))
@@ -109,13 +112,20 @@ class SimServos(Emulator):
     def write_wire(self, data):
         super().write_wire(data.replace(FIL_ESCAPE, FIL_ESCAPE * 2) if self.fil else data)
 
+    def send(self, dev, err, params):
+        self._sent = (err, bytes(params))
+        super().send(dev, err, params)
+
     def handle(self, pkt, now):
         replies, corrupted = self.stats["replies"], self.stats["corrupted"]
+        self._sent = None
         super().handle(pkt, now)
         lost = self.stats["replies"] == replies or self.stats["corrupted"] > corrupted
         if pkt.inst == dxl.READ and pkt.id == tables.NODE_ID:
             a, n = tables.NODE_SENSORS.addr, tables.NODE_SENSORS.size
             self.node_reads.append(None if lost else bytes(self.node.table[a : a + n]))
+        elif pkt.inst == dxl.READ and pkt.id in SERVO_IDS:
+            self.servo_reads.append((self.frames, pkt.id, None if lost else self._sent))
         if self.fil and pkt.inst in (dxl.READ, dxl.PING) and pkt.id != dxl.BROADCAST and lost:
             super().write_wire(FIL_ESCAPE + b"\x00")
 
@@ -123,15 +133,23 @@ class SimServos(Emulator):
         super().broadcast(pkt, field)
         if pkt.inst == dxl.SYNC_WRITE:
             addr, k = field(0)
-            n, _ = field(k)
-            if addr <= self.cal.table.goal_position.addr < addr + n:
-                self.step()
+            n, k = field(k)
+            goal, p = self.cal.table.goal_position, pkt.params
+            if addr <= goal.addr < addr + n:
+                at = k + 1 + goal.addr - addr  # in each servo's entry: its ID, then n bytes
+                sent = {
+                    p[i]: int.from_bytes(p[i + at - k : i + at - k + goal.size], "little")
+                    for i in range(k, len(p) - n, 1 + n)
+                }
+                self.step(sent)
 
-    def step(self):
-        """One control cycle: goals to the simulated servos, one period of physics."""
+    def step(self, sent):
+        """One control cycle: goals to the simulated servos, one period of physics; sent:
+        {ID: goal ticks} as the SYNC_WRITE gave them (a servo gone deaf keeps its old
+        goal, but the record is what was sent)."""
         tab, r = self.cal.table, self.robot
         ticks = [self.devices[j.servo_id].get(tab.goal_position) for j in self.cal.joints]
-        self.goals.append(ticks)
+        self.goals.append([sent.get(j.servo_id, t) for j, t in zip(self.cal.joints, ticks)])
         if self.gate is not None:
             self.gate.arrive()
         q = np.array([self.cal.rad_of(j, t) for j, t in zip(self.cal.joints, ticks)])

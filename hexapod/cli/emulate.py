@@ -47,7 +47,8 @@ def add_parser(sub):
         action="append",
         metavar="KIND[=VALUE]",
         help="inject: drop=RATE, corrupt=RATE, missing=ID, overheat=ID, node-silent, "
-        "brownout=ID@S (S s after the first request; with --sim, of simulated time)",
+        "brownout=ID@S, factory-reset=ID@S (S s after the first request; with --sim, of "
+        "simulated time)",
     )
     em.add_argument(
         "--link",

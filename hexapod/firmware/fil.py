@@ -7,6 +7,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
+from ..power import SEAT_Z, PowerLimits, ticks
 from .build import build
 from .qemu import qemu_argv, run_qemu_argv
 
@@ -27,6 +28,25 @@ def firmware_route(route):
     return ints, tuple(zip(back[::2], back[1::2]))
 
 
+def guard_defs(limits: PowerLimits, dt: float) -> dict[str, str]:
+    """firmware/main.c's HX_GUARD_* for the guard `limits` (hexapod.power): each level as
+    the lowest present voltage (0.1 V) not under it, as the bus master compares a reading
+    / 10 with it; the hold and the sit-down in ticks."""
+
+    def level(v):
+        return next(d for d in range(256) if not d / 10.0 < limits.cells * v)
+
+    hold, sit = ticks(limits, dt)
+    return {
+        "HX_GUARD_WARN": str(level(limits.warning_v)),
+        "HX_GUARD_CRIT": str(level(limits.critical_v)),
+        "HX_GUARD_HOLD": str(hold),
+        "HX_GUARD_SIT": str(sit),
+        "HX_GUARD_SLOW": str(limits.slow_period),
+        "HX_GUARD_SEAT_Z": repr(SEAT_Z),
+    }
+
+
 def image(
     period,
     ticks,
@@ -38,12 +58,15 @@ def image(
     route=None,
     avoid=False,
     nav=False,
+    guard=None,
+    dt=0.02,
 ):
     """The FIL image of a walk (built once per setting, then reused). command: integer
     mm/s, mm/s, mrad/s; heading_hold, level: the body-level feedback's switches
     (docs/spec.md section 11); route: integer mm x0, y0, x1, ... for the navigator, with
     avoid its obstacle avoidance (section 14); nav: the pose estimate and the navigator
-    without a route, for routes given on the command channel."""
+    without a route, for routes given on the command channel; guard: the power guard's
+    PowerLimits (hexapod.power), for control steps of dt."""
     defs = f"-DHX_WARMUP={warmup} -DHX_BLEND={blend} -DHX_PERIOD={period} -DFIL=1"
     variant = f"fil-p{period}-w{warmup}-b{blend}"
     if nav and route is None:
@@ -59,6 +82,10 @@ def image(
         text = ",".join(map(str, route))
         defs += f" -DHX_ROUTE={text} -DHX_AVOID={int(avoid)}"
         variant += f"-r{hashlib.sha256(text.encode()).hexdigest()[:10]}a{int(avoid)}"
+    if guard is not None:
+        g = guard_defs(guard, dt)
+        defs += " -DHX_GUARD=1" + "".join(f" -D{k}={v}" for k, v in g.items())
+        variant += "-g" + hashlib.sha256(str(sorted(g.items())).encode()).hexdigest()[:10]
     return build("mps2_an385", ticks=ticks, variant=variant, make_vars=[f"DEFS={defs}"])
 
 

@@ -8,12 +8,14 @@ import numpy as np
 
 from ..bus import tables
 from ..params import NJOINTS, Params
+from ..power import NORMAL, SAT, SITTING, WARNING, seated
 from ..reference import dxl
 from ..reference.hx_cmd import hx_set_command
 from ..reference.hx_ctrl import hx_init, hx_set_period, hx_step
 from ..reference.hx_ik import hx_ik
 from ..reference.hx_nav import hx_set_route
 from ..reference.hx_pose import hx_set_pose_fix
+from .fil import guard_defs
 
 PROTO = 1
 ADDR_TORQUE_ENABLE, ADDR_GOAL_POSITION, ADDR_PRESENT_POSITION = 24, 30, 36
@@ -30,13 +32,14 @@ W_MAX = 1000000000  # mm
 W_ERROR = "error: w <x mm> <y mm>, each -1000000000..1000000000"
 ROUTE_MAX = 16
 U32 = 0xFFFFFFFF
+VOLTS_NONE = 255  # no reading yet
 
 
-def script(forces, rpy=None, servo_errors=None, ir=None):
+def script(forces, rpy=None, servo_errors=None, ir=None, volts=None):
     """The bus input of a scripted run: per tick, the foot-sensor node's reply (forces
-    in N, NaN = no reading; ir in m, NaN = nothing) and the round-robin servo's reply
-    (torque enable to present voltage: torque on, at its centre, 12.0 V; error bits per
-    tick from servo_errors {tick: err})."""
+    in N, NaN = no reading; ir in m, NaN = nothing) and the replies of that tick's half
+    of the servos (torque enable to present voltage: torque on, at its centre, volts[t]
+    in 0.1 V, 120 without; error bits from servo_errors {(tick, id): err})."""
     n = len(forces)
     rpy = np.zeros((n, 3)) if rpy is None else rpy
     servo_errors = servo_errors or {}
@@ -44,14 +47,19 @@ def script(forces, rpy=None, servo_errors=None, ir=None):
     for t in range(n):
         sensors = tables.encode_sensors(forces[t], rpy[t], None if ir is None else ir[t])
         out += dxl.encode_status(PROTO, tables.NODE_ID, 0, sensors)
-        ident = t % NJOINTS + 1
         state = bytearray(STATE_LEN)
         state[0] = 1
         at = ADDR_PRESENT_POSITION - ADDR_TORQUE_ENABLE
         state[at : at + 2] = int(CENTRE).to_bytes(2, "little")
-        state[ADDR_PRESENT_VOLTAGE - ADDR_TORQUE_ENABLE] = 120
-        out += dxl.encode_status(PROTO, ident, servo_errors.get(t, 0), bytes(state))
+        state[ADDR_PRESENT_VOLTAGE - ADDR_TORQUE_ENABLE] = 120 if volts is None else volts[t]
+        for ident in half(t):
+            out += dxl.encode_status(PROTO, ident, servo_errors.get((t, ident), 0), bytes(state))
     return bytes(out)
+
+
+def half(tick):
+    """The servo IDs read at a tick: the odd ones, then the even (main.c's check_servos)."""
+    return range(tick % 2 + 1, NJOINTS + 1, 2)
 
 
 def to_ticks(q):
@@ -66,10 +74,12 @@ def to_ticks(q):
 class Firmware:
     """main.c, step for step. run(bus_in, commands, ticks) -> the bytes put on the bus."""
 
-    def __init__(self, params=None):
+    def __init__(self, params=None, guard=None):
         """params: Params() or, for an image built with HX_HEADING_HOLD / HX_LEVEL /
-        HX_NAV / HX_AVOID, those switches on it."""
+        HX_NAV / HX_AVOID, those switches on it; guard: the PowerLimits of an image built
+        with HX_GUARD (hexapod.firmware.fil.guard_defs)."""
         self.par = Params() if params is None else params
+        self.guard = guard
         self.st = hx_init(self.par, 4)
         if self.par.nav:  # from the start at the origin facing +y
             hx_set_pose_fix(self.st, 0.0, 0.0, 0.0)
@@ -81,8 +91,18 @@ class Firmware:
         self.tx = bytearray()
         self.tick = 0
         self.leg_fault = 0
-        self.volts = [0] * NJOINTS  # each servo's last present voltage, 0.1 V
+        self.volts = [VOLTS_NONE] * NJOINTS  # each servo's last present voltage, 0.1 V
         self.volts_said = 0  # the lowest of a round, as last said ("V")
+        self.lost = set()  # servo ids that stopped answering
+        self.probe = 0  # the lost servo last asked again
+        self.lost_new = False
+        self.all_off = False
+        if guard is not None:
+            g = {k: int(v) for k, v in guard_defs(guard, self.par.dt).items() if k[-1] != "Z"}
+            self.levels = [g["HX_GUARD_WARN"], g["HX_GUARD_CRIT"]]
+            self.hold, self.sit = g["HX_GUARD_HOLD"], g["HX_GUARD_SIT"]
+            self.pw_state, self.below, self.pw_sit = NORMAL, [0, 0], 0
+            self.seat = list(seated(self.par))
         self.running = True
         self.telemetry = False
         self.sched = []  # (tick, command), sorted by tick
@@ -131,24 +151,80 @@ class Firmware:
             )
         )
 
-    def check_servo(self):
-        ident = self.tick % NJOINTS + 1
+    def check_servo(self, ident, tries):
         leg = (ident - 1) // 3
-        p = self.request(dxl.read(PROTO, ident, ADDR_TORQUE_ENABLE, STATE_LEN), ident)
-        if p is None or len(p.params) != STATE_LEN:
+        for _ in range(tries):  # a reply lost to noise is asked for once more
+            p = self.request(dxl.read(PROTO, ident, ADDR_TORQUE_ENABLE, STATE_LEN), ident)
+            if p is not None and len(p.params) == STATE_LEN:
+                break
+        else:
+            if ident not in self.lost:
+                self.lost.add(ident)
+                self.lost_new = True
+                self.out.append(f"L servo {ident} lost")
             return
+        self.lost.discard(ident)
         faulted = ident <= 18 and self.leg_fault >> leg & 1
-        if p.inst & (ERR_OVERHEATING | ERR_OVERLOAD) and ident <= 18 and not faulted:
-            self.leg_fault |= 1 << leg
-            self.torque(3 * leg + 1, 3, 0)
-            self.out.append(f"F leg {leg} torque off")
-        elif not p.params[0] and not faulted:
+        if p.inst:
+            if p.inst & (ERR_OVERHEATING | ERR_OVERLOAD) and ident <= 18 and not faulted:
+                self.leg_fault |= 1 << leg
+                self.torque(3 * leg + 1, 3, 0)
+                self.out.append(f"F leg {leg} torque off")
+            return
+        if not p.params[0] and not self.all_off and not faulted:
             self.torque(ident, 1, 1)
             self.out.append(f"R servo {ident} restarted: torque on")
         self.volts[ident - 1] = p.params[ADDR_PRESENT_VOLTAGE - ADDR_TORQUE_ENABLE]
-        if ident == NJOINTS and min(self.volts) != self.volts_said:
-            self.volts_said = min(self.volts)
-            self.out.append(f"V {self.volts_said}")
+
+    def check_servos(self):
+        for ident in half(self.tick):
+            if ident not in self.lost:
+                self.check_servo(ident, 2)
+        if self.lost and self.tick % NJOINTS == 0:  # a lost servo is asked again
+            self.probe = min((i for i in self.lost if i > self.probe), default=min(self.lost))
+            self.check_servo(self.probe, 1)
+        low = min(self.volts)
+        if self.tick % 2 and low != VOLTS_NONE and low != self.volts_said:
+            self.volts_said = low
+            self.out.append(f"V {low}")
+
+    def guarded(self, q):
+        """main.c's guard(): the goals sent, the power guard's say on them."""
+        if self.guard is None:
+            self.lost_new = False
+            return q
+        low = min(self.volts)
+        if self.pw_state <= WARNING:
+            if low != VOLTS_NONE:
+                self.below = [b + 1 if low < v else 0 for b, v in zip(self.below, self.levels)]
+            if self.pw_state == NORMAL and self.below[0] >= self.hold:
+                self.pw_state = WARNING
+                hx_set_period(self.st, self.guard.slow_period)
+                self.out.append(f"P warning: supply {low}: slow gait")
+            if self.below[1] >= self.hold or self.lost_new:
+                self.pw_state, self.pw_from = SITTING, list(q)
+                what = "servo lost" if self.lost_new else "critical"
+                self.out.append(f"P {what}: sitting down")
+        self.lost_new = False
+        if self.pw_state < SITTING:
+            return q
+        self.pw_sit = min(self.pw_sit + 1, self.sit)
+        k, first = self.pw_sit, self.sit // 3
+        if k <= first:
+            a = k / first
+            goal = [(1.0 - a) * f + a * s for f, s in zip(self.pw_from, self.stance)]
+        else:
+            a = (k - first) / (self.sit - first)
+            goal = [(1.0 - a) * s + a * z for s, z in zip(self.stance, self.seat)]
+        if k == self.sit:
+            self.pw_state = SAT
+        return goal
+
+    def guard_seated(self):
+        if self.guard is not None and self.pw_state == SAT and not self.all_off:
+            self.all_off = True
+            self.torque(1, NJOINTS, 0)
+            self.out.append("P seated: torque off")
 
     # the command channel
     @staticmethod
@@ -282,10 +358,11 @@ class Firmware:
             if self.running:
                 roll, pitch, yaw = self.rpy
                 out = hx_step(self.st, self.forces, roll, pitch, yaw, self.ir)
-                self.send_goals(out.joints)
+                self.send_goals(self.guarded(out.joints))
             else:
-                self.send_goals(self.stance)
-            self.check_servo()
+                self.send_goals(self.guarded(self.stance))
+            self.check_servos()
+            self.guard_seated()
             self.serve_commands()
             self.tick += 1
         return bytes(self.tx)

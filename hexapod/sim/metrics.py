@@ -25,7 +25,9 @@ def body_velocity(body, yaw, dt):
     each step's world displacement turned by -yaw; one row fewer than body."""
     yaw = np.unwrap(yaw)
     step = np.diff(body[:, :2], axis=0)
-    c, s = np.cos(yaw[:-1]), np.sin(yaw[:-1])
+    # math's, not numpy's SIMD sin and cos: the same bits on every CPU (sim/robot.py)
+    c = np.array([math.cos(v) for v in yaw[:-1]])
+    s = np.array([math.sin(v) for v in yaw[:-1]])
     return (
         np.stack(
             [c * step[:, 0] + s * step[:, 1], -s * step[:, 0] + c * step[:, 1], np.diff(yaw)],
@@ -53,7 +55,7 @@ def pose_metrics(log):
     starts at the origin facing +y, where the robot stands): the end's position error per
     metre walked, that error, and the end's heading error."""
     (body, walked), est = true_path(log), log["pose"]
-    err = float(np.linalg.norm(est[-1, :2] - body[-1]))
+    err = math.hypot(*(est[-1, :2] - body[-1]))
     yaw_err = (est[-1, 2] - log["rpy"][-1, 2] + math.pi) % (2 * math.pi) - math.pi
     return {
         "pose_error_m_per_m": err / walked if walked > 0 else 0.0,
@@ -177,6 +179,11 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
         **(
             {"servo_resets_detected": int(np.count_nonzero(log["servo_restored"]))}
             if "servo_restored" in log
+            else {}
+        ),
+        **(
+            {"servos_lost": int(np.count_nonzero(log["servo_lost"]))}
+            if "servo_lost" in log
             else {}
         ),
     }

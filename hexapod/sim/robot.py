@@ -9,6 +9,7 @@ axis, which is our joint angle minus its value in the build posture.
 """
 
 import ctypes as C
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,20 +33,28 @@ def leg_points(par, leg, q):
     """Body-frame points hip, CTr, knee, foot of `leg` at joint angles q."""
     sx = 1.0 if leg in RIGHT else -1.0
     hip = np.array([sx * par.hip_x, HIP_Y[leg % 3] * par.hip_y, 0.0])
-    d = np.array([sx * np.cos(q[0]), np.sin(q[0]), 0.0])
+    # math's sin and cos, not numpy's: numpy picks a SIMD version by the CPU (AVX-512 or
+    # not), which moves the model, and so every walk, by the last bit between machines
+    d = np.array([sx * math.cos(q[0]), math.sin(q[0]), 0.0])
     z = np.array([0.0, 0.0, 1.0])
     ctr = hip + par.l1 * d
-    knee = ctr + par.l2 * (np.cos(q[1]) * d + np.sin(q[1]) * z)
-    foot = knee + par.l3 * (np.cos(q[1] + q[2]) * d + np.sin(q[1] + q[2]) * z)
+    knee = ctr + par.l2 * (math.cos(q[1]) * d + math.sin(q[1]) * z)
+    foot = knee + par.l3 * (math.cos(q[1] + q[2]) * d + math.sin(q[1] + q[2]) * z)
     return hip, ctr, knee, foot, d
+
+
+def _norm(v):
+    """|v| of a 3-vector, in one order on every machine (np.linalg.norm goes through the
+    CPU's BLAS kernel)."""
+    return math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
 
 
 def _rotation_z_to(v):
     """Row-major 3x4 rotation (ODE layout) whose z axis is the unit vector v."""
-    v = v / np.linalg.norm(v)
+    v = v / _norm(v)
     a = np.array([1.0, 0, 0]) if abs(v[0]) < 0.9 else np.array([0, 1.0, 0])
     x = np.cross(a, v)
-    x /= np.linalg.norm(x)
+    x /= _norm(x)
     y = np.cross(v, x)
     R = np.stack([x, y, v], axis=1)  # columns: the body axes in world coordinates
     out = (ode.dReal * 12)()
@@ -98,7 +107,7 @@ class RobotModel:
         L = self.L
         body = self._body(world, (a + b) / 2)
         m = ode.Mass()
-        length = float(np.linalg.norm(b - a))
+        length = _norm(b - a)
         L.dMassSetCapsuleTotal(C.byref(m), mass, 3, self.LINK_RADIUS, length)
         L.dMassRotate(C.byref(m), _rotation_z_to(b - a))
         L.dBodySetMass(body, C.byref(m))
@@ -142,7 +151,7 @@ class RobotModel:
             self._hinge(world, femur, coxa, ctr, lift_axis),
             self._hinge(world, tibia, femur, knee, lift_axis),
         ]
-        axis = (foot - knee) / np.linalg.norm(foot - knee)
+        axis = (foot - knee) / _norm(foot - knee)
         slider = L.dJointCreateSlider(world, None)
         L.dJointAttach(slider, fb, tibia)
         L.dJointSetSliderAxis(slider, *axis)

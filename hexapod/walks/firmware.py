@@ -13,6 +13,7 @@ LiveFirmware does the same a step at a time, for the live console: the bus lets 
 cycle through per step (Lockstep), commands go to the firmware's command channel and
 reach the replayed controller at the tick the firmware says it executed them."""
 
+import math
 import os
 import subprocess
 import tempfile
@@ -27,7 +28,9 @@ from ..bus.sim_servos import Lockstep, SimServos
 from ..firmware import FirmwareError
 from ..firmware.fil import image, run_qemu_on
 from ..firmware.qemu import kill_qemu, qemu_argv, start_qemu
+from ..firmware.mirror import STATE_LEN
 from ..loop import control_loop
+from ..params import NJOINTS
 from ..robot import Robot, Sensors
 from .bus import TRUTH_KEYS
 
@@ -47,22 +50,58 @@ def node_inputs(raw):
     )
 
 
-class Replay(Robot):
-    """The readings the firmware got, tick by tick (inputs), with the simulation's truth
-    (rows as SimServos.truth)."""
+def servo_states(reads, steps):
+    """What the firmware knew of its servos at each tick, from its servo READs
+    (SimServos.servo_reads), as main.c's check_servo takes them: (supply, lost), the
+    lowest present voltage read before the tick (V; NaN: none yet) and, per servo, lost
+    in the tick before (no reply to both tries)."""
+    supply, lost = np.full(steps, np.nan), np.zeros((steps, NJOINTS), bool)
+    volts: dict = {}
+    gone: set = set()
+    tries: dict = {}
+    for frame, ident, got in reads:  # a READ after tick k's goals: frame k + 1
+        tries.setdefault(frame, {}).setdefault(ident, []).append(got)
+    for k in range(steps):
+        for ident, got in tries.get(k, {}).items():
+            reply = next((g for g in got if g is not None and len(g[1]) == STATE_LEN), None)
+            if reply is None:
+                lost[k, ident - 1] = ident not in gone
+                gone.add(ident)
+                continue
+            gone.discard(ident)
+            if reply[0] == 0:  # no error bit: its state is read
+                volts[ident] = reply[1][STATE_LEN - 1]
+        if volts:
+            supply[k] = min(volts.values()) / 10.0
+    return supply, lost
 
-    def __init__(self, inputs, truth, dt):
+
+class Replay(Robot):
+    """The readings the firmware got, tick by tick (inputs; supply and lost from
+    servo_states), with the simulation's truth (rows as SimServos.truth)."""
+
+    def __init__(self, inputs, truth, dt, supply=None, lost=None):
         self.inputs, self.truth, self.dt, self.k = inputs, truth, dt, 0
+        self.supply, self.lost = supply, lost
         self.targets = []
 
     def read_sensors(self):
         forces, rpy, ir = self.inputs[self.k]
         row = self.truth[self.k]
         extra = {key: row[key] for key in TRUTH_KEYS if key in row}
-        return Sensors(forces=forces, rpy=rpy, joints=row["joints"], ir=ir, extra=extra)
+        supply = math.nan
+        if self.supply is not None:
+            supply = float(self.supply[self.k])
+            extra["servo_lost"] = self.lost[self.k]
+        return Sensors(
+            forces=forces, rpy=rpy, joints=row["joints"], ir=ir, supply=supply, extra=extra
+        )
 
     def write_targets(self, joints):
         self.targets.append(np.asarray(joints, float))
+
+    def set_torque(self, joint, on):
+        """The firmware's guard switched it (main.c): nothing to do here."""
 
     def advance(self):
         self.k += 1
@@ -203,15 +242,27 @@ def run_firmware(
     route=None,
     progress=False,
     label="walk",
+    guard=None,
 ):
     """The walk under the firmware. Returns control_loop's log (see the module docstring),
     with the bus counts under "bus" and the firmware's telemetry lines under "firmware".
     command: the integer (mm/s, mm/s, mrad/s) one the controller was given
     (hexapod.firmware.fil.firmware_command); route: the controller's route in integer mm
-    (hexapod.firmware.fil.firmware_route)."""
+    (hexapod.firmware.fil.firmware_route); guard: a PowerGuard, built into the image
+    (HX_GUARD) and replayed on the supply the firmware read."""
     par = controller.params
     elf = image(
-        period, steps, warmup, blend, command, par.heading_hold, par.level, route, par.avoid
+        period,
+        steps,
+        warmup,
+        blend,
+        command,
+        par.heading_hold,
+        par.level,
+        route,
+        par.avoid,
+        guard=None if guard is None else guard.limits,
+        dt=par.dt,
     )
     sim = SimServos(robot, wire="fil", faults=fault_set(faults)).start()
     try:
@@ -224,7 +275,8 @@ def run_firmware(
             f"of {steps} cycles:\n{telemetry}"
         )
     truth = sim.truth_log()
-    replay = Replay([node_inputs(raw) for raw in sim.node_reads[:steps]], sim.truth, robot.dt)
+    inputs = [node_inputs(raw) for raw in sim.node_reads[:steps]]
+    replay = Replay(inputs, sim.truth, robot.dt, *servo_states(sim.servo_reads, steps))
     log = control_loop(
         controller,
         replay,
@@ -233,6 +285,7 @@ def run_firmware(
         label=label,
         blend=blend,
         start=robot.offset.copy(),
+        guard=guard,
     )
     log["joints_sim"] = truth["joints"][:steps]
     mine = np.array([sim.cal.to_ticks(q)[0] for q in replay.targets])

@@ -145,10 +145,6 @@ class Walk:
                 "the power guard watches the battery: it needs one (--battery; "
                 "SimConfig(battery=True))"
             )
-        if self.power_guard and self.controller == "firmware":
-            raise ValueError(
-                "the power guard runs in the host loop and on the bus, not yet in the firmware"
-            )
         if self.pose_fix_s is not None:
             if not (self.params.pose and self.controller == "host"):
                 raise ValueError("pose fixes need the pose estimate (pose or a route), host walks")
@@ -216,6 +212,7 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
                 route=firmware_route(w.route)[0] if w.route is not None else None,
                 progress=progress,
                 label=label,
+                guard=guard,
             )
         else:
             fix_every = round(w.pose_fix_s / par.dt) if w.pose_fix_s else 0
