@@ -161,7 +161,8 @@ def _strict(o):
         if a.dtype.kind != "f" or np.isfinite(a).all():
             return a.tolist()
         out = a.astype(object)  # JSON has no NaN: protobuf's JSON mapping's strings
-        out[np.isnan(a)], out[np.isposinf(a)], out[np.isneginf(a)] = "NaN", "Infinity", "-Infinity"
+        f = a.astype(np.float64)  # a float kind already: the type numpy's stubs ask for
+        out[np.isnan(f)], out[np.isposinf(f)], out[np.isneginf(f)] = "NaN", "Infinity", "-Infinity"
         return out.tolist()
     if isinstance(o, float) and not np.isfinite(o):
         return "NaN" if o != o else ("Infinity" if o > 0 else "-Infinity")

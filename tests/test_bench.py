@@ -73,9 +73,21 @@ def test_the_bench_log_holds_what_was_walked_however_it_ended(tmp_path, missing)
 
 def test_a_servo_that_restarts_on_the_bench_is_found_and_its_torque_switched_on_again():
     """Servo 5 restarts (a brownout: torque off, RAM defaults) 0.4 s into the run: the
-    master's round-robin read finds it torque-off within 19 ticks and switches it on; the
-    run is good (exit 0), says so, and ends with every torque off, verified."""
+    master's reads of half the servos a tick find it torque-off within two ticks and
+    switch it on; the run is good (exit 0), says so, and ends with every torque off,
+    verified."""
     report, lines, torque = bench(Faults(brownouts={5: 0.4}), seconds=1.5)
     assert report.ok and report.exit_code == 0
     assert "servos restarted (a brownout?), torque on again: [5]" in lines[1]
     assert lines[-1] == "torque off, verified on all 19 servos" and torque == [0] * 19
+
+
+def test_a_servo_reset_to_factory_id_on_the_bench_is_lost_and_the_run_fails():
+    """Servo 5 comes back as ID 1 at 57600 baud 0.4 s into the run (its EEPROM reset by
+    a brownout): silent on the bus, its leg limp. The run fails (exit 1) and says which
+    servo stopped answering; every other servo's torque off, verified; 5's not."""
+    report, lines, torque = bench(Faults(resets={5: 0.4}), seconds=1.0)
+    assert not report.ok and report.exit_code == 1
+    assert any("error: servo(s) [5] stopped answering" in line for line in lines)
+    assert report.torque.unknown == [5] and len(report.torque.off) == 18
+    assert torque == [0] * 19  # the reset left it off

@@ -270,16 +270,18 @@ def test_the_power_guard_qemu_host_and_python_agree():
     volts[100:], volts[300:] = 143, 135
     bus_in = script(np.full((ticks, 6), LOAD), volts=volts)
     limits = PowerLimits()
-    defs = "DEFS=-DHX_GUARD=1" + "".join(
-        f" -D{k}={v}" for k, v in guard_defs(limits, P.dt).items()
-    )
+    defs = "DEFS=-DHX_GUARD=1" + "".join(f" -D{k}={v}" for k, v in guard_defs(limits, P.dt).items())
     model, py, h = all_three_agree("guard", defs, P, bus_in, "", ticks, limits)
     said = [line for line in h.telemetry.splitlines() if line.startswith("P ")]
-    assert said == [line for line in model.out if line.startswith("P ")] == [
-        "P warning: supply 143: slow gait",
-        "P critical: sitting down",
-        "P seated: torque off",
-    ]
+    assert (
+        said
+        == [line for line in model.out if line.startswith("P ")]
+        == [
+            "P warning: supply 143: slow gait",
+            "P critical: sitting down",
+            "P seated: torque off",
+        ]
+    )
     assert model.st.p == 9 and model.all_off
     off = Firmware()
     off.torque(1, 19, 0)

@@ -351,3 +351,39 @@ def test_a_servo_reset_to_factory_id_is_found_within_two_cycles(guard):
     if guard:
         assert mb["sat_down"] and mf["sat_down"] and not mb["fell"]
         assert "P servo lost: sitting down" in mf["firmware"]
+
+
+@FIRMWARE
+def test_a_pack_that_sags_at_once_sits_the_robot_down_bus_and_firmware_alike():
+    """`--fault battery-sag=0.4@1.0` on a half-full pack: 0.4 ohm more in series at 1 s
+    (a failing cell, a loose connector), the tripod's current takes the supply under the
+    critical level; both guards sit the robot down at the same ticks, no fall."""
+    config = SimConfig(battery=True, battery_soc=0.5)
+    faults = {"battery-sag": [[0.4, 1.0]]}
+    (bus, mb), (fw, mf) = (
+        run_walk(
+            Walk(
+                period=4,
+                seconds=4.0,
+                warmup=200,
+                controller=c,
+                faults=faults,
+                config=config,
+                power_guard=True,
+            )
+        )
+        for c in ("bus", "firmware")
+    )
+    assert np.array_equal(bus["goals"], fw["goals"])
+    assert mb["sat_down"] and mf["sat_down"] and not mb["fell"]
+    began = np.flatnonzero(bus["power_state"] >= SITTING)[0] * 0.02
+    assert 1.0 < began < 2.0 and bus["battery"][45, 0] > 15.0  # full voltage before it
+    assert mb["battery_min_v"] < 13.6
+
+
+def test_a_sag_needs_the_battery_and_sane_values():
+    with pytest.raises(ValueError, match="needs the battery"):
+        Walk(controller="bus", faults={"battery-sag": [[0.4, 1.0]]})
+    for bad in ([[0.0, 1.0]], [[0.4, -1.0]], [[1e9, 1.0]]):
+        with pytest.raises(ValueError, match="battery-sag"):
+            Walk(controller="bus", faults={"battery-sag": bad}, config=SimConfig(battery=True))

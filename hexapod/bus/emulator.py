@@ -47,6 +47,8 @@ class Faults:
     # on the bus's 1 Mbps it hears and answers nothing more, its torque off
     resets: dict = field(default_factory=dict)
     deaf: set = field(default_factory=set)  # IDs reset so: nothing reaches them
+    # (s, ohm): the simulated pack's series resistance rises so much then (SimServos)
+    sags: list = field(default_factory=list)
     seed: int = 0
 
 
@@ -60,13 +62,15 @@ FAULTS = {
     "brownout": "this servo restarts, its torque off, at this simulated time (ID@S)",
     "factory-reset": "this servo restarts as ID 1 at 57600 baud (its EEPROM reset), silent "
     "on the bus from then on, its torque off (ID@S)",
+    "battery-sag": "the simulated pack's resistance rises by OHM at this simulated time: a "
+    "failing cell, a loose connector (OHM@S; needs the battery)",
 }
 
 
 def fault_set(spec):
     """Faults from a walk's plain-data faults {"drop": rate, "corrupt": rate, "missing":
     [ids], "overheat": [ids], "node-silent": bool, "brownout": [[id, s]], "factory-reset":
-    [[id, s]]}; None for none.
+    [[id, s]], "battery-sag": [[ohm, s]]}; None for none.
     ValueError naming an unknown kind or a value out of range."""
     if not spec:
         return None
@@ -84,6 +88,9 @@ def fault_set(spec):
         for ident, t in spec.get(kind, ()):
             if ident not in SERVO_IDS or not t >= 0:
                 raise ValueError(f"fault {kind}={ident}@{t}: a servo ID 1..19 at a time >= 0 s")
+    for ohm, t in spec.get("battery-sag", ()):
+        if not (0 < ohm <= 100 and t >= 0):
+            raise ValueError(f"fault battery-sag={ohm}@{t}: 0 < OHM <= 100 at a time >= 0 s")
     missing = set(spec.get("missing", ())) | (
         {tables.NODE_ID} if spec.get("node-silent") else set()
     )
@@ -94,13 +101,14 @@ def fault_set(spec):
         errors={int(i): 1 << 2 for i in spec.get("overheat", ())},
         brownouts={int(i): float(t) for i, t in spec.get("brownout", ())},
         resets={int(i): float(t) for i, t in spec.get("factory-reset", ())},
+        sags=[(float(t), float(ohm)) for ohm, t in spec.get("battery-sag", ())],
     )
 
 
 def faults_from_text(items):
     """Plain-data faults from "KIND[=VALUE]" strings (`--fault`): drop=RATE,
-    corrupt=RATE, missing=ID, overheat=ID, brownout=ID@S, factory-reset=ID@S (repeatable),
-    node-silent; None
+    corrupt=RATE, missing=ID, overheat=ID, brownout=ID@S, factory-reset=ID@S,
+    battery-sag=OHM@S (repeatable), node-silent; None
     for none.
     ValueError naming a malformed item; the ranges are fault_set's, which a Walk applies."""
     out: dict = {}
@@ -116,6 +124,9 @@ def faults_from_text(items):
             elif kind in ("brownout", "factory-reset") and "@" in value:
                 ident, _, t = value.partition("@")
                 out.setdefault(kind, []).append([int(ident), float(t)])
+            elif kind == "battery-sag" and "@" in value:
+                ohm, _, t = value.partition("@")
+                out.setdefault(kind, []).append([float(ohm), float(t)])
             else:
                 raise ValueError
         except ValueError:
@@ -126,6 +137,7 @@ def faults_from_text(items):
                 "overheat": "=ID",
                 "brownout": "=ID@S",
                 "factory-reset": "=ID@S",
+                "battery-sag": "=OHM@S",
             }
             raise ValueError(
                 f"fault {item}: one of " + ", ".join(k + forms.get(k, "") for k in FAULTS)

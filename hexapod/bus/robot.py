@@ -1,8 +1,8 @@
 """BusRobot: the robot-backend interface over the servo bus. Per tick: one SYNC_WRITE of
 all goals, one READ of the foot-sensor node, the state of half the servos (the odd IDs,
-then the even: every servo every two ticks); then wait for the next tick. check() finds who answers, start() ramps the torque up, close()
-turns every servo off and reads back that it is (on a lost port, after opening it again
-where it comes back)."""
+then the even: every servo every two ticks); then wait for the next tick. check() finds
+who answers, start() ramps the torque up, close() turns every servo off and reads back
+that it is (on a lost port, after opening it again where it comes back)."""
 
 from __future__ import annotations
 

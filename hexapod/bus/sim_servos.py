@@ -90,6 +90,8 @@ class SimServos(Emulator):
         # for ever: FIL has no clock)
         emulator.setdefault("gap_s", 0.0)
         super().__init__(protocol, **emulator)
+        if self.faults.sags and robot.battery is None:
+            raise ValueError("fault battery-sag: the simulated robot needs a battery (--battery)")
         self.fil = wire == "fil"
         self.gate = gate
         spec = tables.TABLES[protocol]
@@ -160,6 +162,9 @@ class SimServos(Emulator):
             r.set_torque(int(i), not limp[i])
         self._limp = limp
         r.write_targets(np.clip(q, r.lo, r.hi))  # the robot's own stops, as a real leg's
+        for sag in [x for x in self.faults.sags if self.elapsed(0.0) >= x[0] - 1e-9]:
+            self.faults.sags.remove(sag)
+            r.battery.sag(sag[1])  # checked: a sag needs the battery
         r.advance()
         self.frames += 1
         self._publish()

@@ -4,7 +4,7 @@ from ._args import UsageError, bounded_number
 
 
 def battery_args(sp, prefix="", guard=False):
-    """--battery, --battery-soc; with guard, --power-guard (the walk's host loop)."""
+    """--battery, --battery-soc; with guard, --power-guard (the walk's)."""
     sp.add_argument(
         "--battery",
         action="store_true",
@@ -23,8 +23,9 @@ def battery_args(sp, prefix="", guard=False):
         sp.add_argument(
             "--power-guard",
             action="store_true",
-            help="with --battery: under 3.6 V a cell the slow wave gait, under 3.4 V a "
-            "controlled sit-down, then every servo's torque off (ours: docs/power.md)",
+            help="with --battery: under 3.6 V a cell the slow wave gait, under 3.4 V (or a "
+            "servo lost) a controlled sit-down, then every servo's torque off (ours: "
+            "docs/power.md)",
         )
 
 

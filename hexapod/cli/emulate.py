@@ -48,7 +48,7 @@ def add_parser(sub):
         metavar="KIND[=VALUE]",
         help="inject: drop=RATE, corrupt=RATE, missing=ID, overheat=ID, node-silent, "
         "brownout=ID@S, factory-reset=ID@S (S s after the first request; with --sim, of "
-        "simulated time)",
+        "simulated time), battery-sag=OHM@S (with --sim --battery)",
     )
     em.add_argument(
         "--link",
@@ -77,6 +77,8 @@ def cmd_emulate(args):
         faults = fault_set(faults_from_text(args.fault or ()))
     except ValueError as e:
         raise UsageError(str(e)) from None
+    if faults is not None and faults.sags and not args.battery:
+        raise UsageError("--fault battery-sag sags the simulated pack: it needs --sim --battery")
     robot = sim = None
     em: Emulator
     if args.sim:

@@ -130,8 +130,8 @@ def add_parser(sub):
         action="append",
         metavar="KIND[=VALUE]",
         help="with --controller bus or firmware: drop=RATE, corrupt=RATE, "
-        "missing=ID, overheat=ID, node-silent, brownout=ID@S, factory-reset=ID@S (repeat "
-        "for several)",
+        "missing=ID, overheat=ID, node-silent, brownout=ID@S, factory-reset=ID@S, "
+        "battery-sag=OHM@S (with --battery; repeat for several)",
     )
     battery_args(w, guard=True)
     w.add_argument(

@@ -75,6 +75,12 @@ class Battery:
         self.current = 0.0
         self.voltage = open_circuit_v(pack.cells, pack.soc)
         self.servo_v = np.full(NJOINTS, self.voltage)
+        self.r_ohm = pack.r_int_ohm  # the pack's series resistance, sag() raises it
+
+    def sag(self, ohm: float) -> None:
+        """`ohm` more in series from now on: a failing cell, a loose connector (the fault
+        battery-sag)."""
+        self.r_ohm += ohm
 
     def draw(self, torques, dt: float) -> np.ndarray:
         p = self.pack
@@ -82,7 +88,7 @@ class Battery:
         legs = motor[: 3 * NLEGS].reshape(NLEGS, 3).sum(axis=1)
         self.current = float(motor.sum() + BOARD_A)
         self.soc = max(0.0, self.soc - self.current * dt / (3600.0 * p.capacity_ah))
-        self.voltage = max(0.0, open_circuit_v(p.cells, self.soc) - self.current * p.r_int_ohm)
+        self.voltage = max(0.0, open_circuit_v(p.cells, self.soc) - self.current * self.r_ohm)
         branch = np.append(np.repeat(legs * p.r_leg_ohm, 3), 0.0)  # the backbone: on the board
         self.servo_v = np.maximum(0.0, self.voltage - branch)
         return self.servo_v

@@ -182,9 +182,7 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
             else {}
         ),
         **(
-            {"servos_lost": int(np.count_nonzero(log["servo_lost"]))}
-            if "servo_lost" in log
-            else {}
+            {"servos_lost": int(np.count_nonzero(log["servo_lost"]))} if "servo_lost" in log else {}
         ),
     }
 

@@ -27,8 +27,8 @@ from ..bus.emulator import fault_set
 from ..bus.sim_servos import Lockstep, SimServos
 from ..firmware import FirmwareError
 from ..firmware.fil import image, run_qemu_on
-from ..firmware.qemu import kill_qemu, qemu_argv, start_qemu
 from ..firmware.mirror import STATE_LEN
+from ..firmware.qemu import kill_qemu, qemu_argv, start_qemu
 from ..loop import control_loop
 from ..params import NJOINTS
 from ..robot import Robot, Sensors

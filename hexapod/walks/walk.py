@@ -62,8 +62,8 @@ class Walk:
     so many seconds the pose estimate gets the simulation's truth as an outside fix (as
     motion capture would give it; host walks only). warmup: open-loop
     steps before the walk, a hook for tests (every walk uses WARMUP). power_guard: the
-    control loop watches the battery's supply (hexapod.power; needs config.battery, host
-    walks for now)."""
+    control loop (host, bus) or the firmware watches the battery's supply (hexapod.power;
+    needs config.battery)."""
 
     period: int = 4
     seconds: float = 10.0
@@ -99,6 +99,8 @@ class Walk:
             raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)}")
         if self.faults:
             fault_set(self.faults)  # the kinds and values, checked now
+            if self.faults.get("battery-sag") and not self.config.battery:
+                raise ValueError("fault battery-sag sags the pack: it needs the battery")
         if self.faults and self.controller == "host":
             raise ValueError(
                 "faults are injected on the bus: they need controller='bus' or 'firmware'"
