@@ -80,9 +80,15 @@ class SimJoint(Servo):
 class SimServos(Emulator):
     """Emulator(protocol, ...) whose servos and node are `robot` (a SimRobot); wire:
     "plain", or "fil" for the firmware's in QEMU (above); other keywords go to Emulator
-    (baud, pace, faults, link); gate: a Lockstep, the cycles let through one by one."""
+    (baud, pace, faults, link); gate: a Lockstep, the cycles let through one by one;
+    timed: each reply waits its device's return delay in wall time, as for an outside
+    client (`hexapod emulate --sim`). A walk's own master or firmware, in lockstep, needs
+    none: simulated time runs by goal writes, and the delay (an RX-28's default, 500 us)
+    would only cost wall time, ten replies a cycle."""
 
-    def __init__(self, robot, protocol=1, calibration=None, wire="plain", gate=None, **emulator):
+    def __init__(
+        self, robot, protocol=1, calibration=None, wire="plain", gate=None, timed=False, **emulator
+    ):
         if wire not in WIRES:
             raise ValueError(f"wire must be one of {', '.join(WIRES)}")
         # no gap rule: in lockstep the host's timing must not matter, and a packet whose
@@ -90,6 +96,7 @@ class SimServos(Emulator):
         # for ever: FIL has no clock)
         emulator.setdefault("gap_s", 0.0)
         super().__init__(protocol, **emulator)
+        self.timed = timed
         if self.faults.sags and robot.battery is None:
             raise ValueError("fault battery-sag: the simulated robot needs a battery (--battery)")
         self.fil = wire == "fil"
@@ -184,6 +191,10 @@ class SimServos(Emulator):
         if s.ir is not None:  # what the node was given, to set beside what the bus read
             row["ir_sim"] = s.ir
         self.truth.append(row)
+
+    def sleep(self, seconds):
+        if self.timed:
+            super().sleep(seconds)
 
     def elapsed(self, now):
         """The simulated time: injected brownouts happen in the walk's time."""

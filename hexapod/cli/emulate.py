@@ -98,6 +98,7 @@ def cmd_emulate(args):
             link=args.link,
             gap_s=GAP_S,
             faults=faults,
+            timed=True,
         )
     else:
         em = Emulator(
