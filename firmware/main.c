@@ -242,7 +242,7 @@ static unsigned lowest(void)
 static void check_servo(uint8_t id, int tries)
 {
     int leg = (id - 1) / 3, k;
-    for (k = 0; k < tries; k++) /* a reply lost to noise is asked for once more */
+    for (k = 0; k < tries; k++) /* a reply lost to noise is asked for again */
         if (request(dxl_read(PROTO, tx, sizeof tx, id, ADDR_TORQUE_ENABLE, STATE_LEN), id) &&
             pkt.nparams == STATE_LEN)
             break;
@@ -288,7 +288,7 @@ static void check_servos(void)
     int i;
     for (i = (int)(tick & 1u); i < NSERVOS; i += 2)
         if (!(lost >> i & 1))
-            check_servo((uint8_t)(i + 1), 2);
+            check_servo((uint8_t)(i + 1), 3); /* as the bus master's retries */
     if (lost && tick % NSERVOS == 0) {
         do
             probe = (uint8_t)(probe % NSERVOS + 1);

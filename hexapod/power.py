@@ -3,9 +3,9 @@ servos' supply. Under the warning level a flag and the slow wave gait (five feet
 the robot: the least torque, so the least current, per servo); under the critical level
 a controlled sit-down (all feet down, the body lowered, then every servo's torque off)
 before anything browns out; the same sit-down at once when a servo is lost (it stopped
-answering: a leg that cannot be restored). A level counts once the supply has stayed under it for
-`hold_s` (a stride's sag is not a flat pack); a pack does not recover, so neither does
-the guard.
+answering: a leg that cannot be restored). A level counts once the supply has stayed
+under it for `hold_s` (a stride's sag is not a flat pack); a pack does not recover, so
+neither does the guard.
 """
 
 from __future__ import annotations

@@ -69,7 +69,7 @@ class BusRobot(Robot):
         self.volts = np.full(NJOINTS, np.nan)  # last present voltage read, V
         self.torque_expected = False  # from start() on: a servo read with it off restarted
         self.restored: list = []  # servo ids found restarted, their torque on again
-        self.lost: list = []  # servo ids that stopped answering (read twice in a cycle)
+        self.lost: list = []  # servo ids that stopped answering (the master's tries)
         self._restored_now = np.zeros(NJOINTS, bool)
         self._lost_now = np.zeros(NJOINTS, bool)
         self._tick = 0  # ticks polled: the half read is tick % 2 (the odd IDs first)

@@ -153,7 +153,7 @@ class Firmware:
 
     def check_servo(self, ident, tries):
         leg = (ident - 1) // 3
-        for _ in range(tries):  # a reply lost to noise is asked for once more
+        for _ in range(tries):  # a reply lost to noise is asked for again
             p = self.request(dxl.read(PROTO, ident, ADDR_TORQUE_ENABLE, STATE_LEN), ident)
             if p is not None and len(p.params) == STATE_LEN:
                 break
@@ -179,7 +179,7 @@ class Firmware:
     def check_servos(self):
         for ident in half(self.tick):
             if ident not in self.lost:
-                self.check_servo(ident, 2)
+                self.check_servo(ident, 3)
         if self.lost and self.tick % NJOINTS == 0:  # a lost servo is asked again
             self.probe = min((i for i in self.lost if i > self.probe), default=min(self.lost))
             self.check_servo(self.probe, 1)

@@ -54,7 +54,7 @@ def servo_states(reads, steps):
     """What the firmware knew of its servos at each tick, from its servo READs
     (SimServos.servo_reads), as main.c's check_servo takes them: (supply, lost), the
     lowest present voltage read before the tick (V; NaN: none yet) and, per servo, lost
-    in the tick before (no reply to both tries)."""
+    in the tick before (no reply to any of its tries)."""
     supply, lost = np.full(steps, np.nan), np.zeros((steps, NJOINTS), bool)
     volts: dict = {}
     gone: set = set()
