@@ -92,6 +92,7 @@ typedef struct {
     double nav_speed;                /* forward speed, share of the gait's */
     double nav_turn, nav_turn_max;   /* yaw rate per rad of error; at most: gait's limits */
     double nav_heading_full;         /* rad: full speed within it, none beyond 3 times */
+    int nav_crab;                    /* 1: keep the route's first heading, walk sideways */
     double stall_window;             /* s: progress is judged over it */
     double stall_progress;           /* a stall: less progress than this share of it */
     double stall_turn_s;             /* or the turn at its limit for this long, s */
@@ -191,6 +192,7 @@ typedef struct {
     double route[2 * HX_ROUTE_MAX];  /* waypoints x, y, world frame, m */
     int route_n, route_i;            /* waypoints; the one walked to */
     double route_x0, route_y0;       /* where the route began */
+    double route_yaw0;               /* the heading it began with (nav_crab) */
     int nav_state;                   /* HX_NAV_* */
     int nav_t, nav_tw;               /* steps in the state; in the progress window */
     double nav_d0;                   /* distance to the waypoint as the window began, m */
@@ -198,6 +200,7 @@ typedef struct {
     int nav_tries, nav_period;       /* recoveries so far; the period to return to */
     int nav_switch;                  /* a gait period the navigator asks for, or 0 */
     double nav_turn_k;               /* turn authority: 1, halved after a stall */
+    double nav_back[2];              /* the way it walked as it stalled (body frame, unit) */
     int avoid_near[2];               /* the right, left side is near (hysteresis) */
 } hx_state;
 

@@ -36,6 +36,7 @@ void hx_params_default(hx_params *par)
         .pose = 0,
         .nav = 0, .nav_lookahead = 0.3, .nav_arrive = 0.15, .nav_slow = 0.3, .nav_speed = 0.6,
         .nav_turn = 2.0, .nav_turn_max = 0.4, .nav_heading_full = 0x1.657184ae74487p-2,
+        .nav_crab = 0,
         .stall_window = 3.0, .stall_progress = 0.1, .stall_turn_s = 6.0, .stall_back = 0.1,
         .stall_tries = 3,
         .avoid = 0, .avoid_near = 0.2, .avoid_clear = 0.26, .avoid_stop = 0.08, .avoid_turn = 0.4,
@@ -109,6 +110,7 @@ int hx_params_check(const hx_params *par)
         (par->heading_hold != 0 && par->heading_hold != 1) ||
         (par->level != 0 && par->level != 1) || (par->pose != 0 && par->pose != 1) ||
         (par->nav != 0 && par->nav != 1) || (par->avoid != 0 && par->avoid != 1) ||
+        (par->nav_crab != 0 && par->nav_crab != 1) ||
         (par->model != HX_MODEL_IK && par->model != HX_MODEL_FORWARD) ||
         (par->swing_profile != HX_SWING_TENT && par->swing_profile != HX_SWING_SEMICIRCLE))
         return HX_EINVAL;

@@ -38,6 +38,8 @@ static void nav_reset(hx_state *st)
     st->nav_period = st->p;
     st->nav_d0 = 0.0;
     st->nav_turn_k = 1.0;
+    st->nav_back[0] = 0.0;
+    st->nav_back[1] = 1.0;
 }
 
 void hx_nav_init(hx_state *st)
@@ -45,7 +47,7 @@ void hx_nav_init(hx_state *st)
     st->avoid_near[0] = st->avoid_near[1] = 0;
     st->route_n = 0;
     st->nav_state = HX_NAV_OFF;
-    st->route_x0 = st->route_y0 = 0.0;
+    st->route_x0 = st->route_y0 = st->route_yaw0 = 0.0;
     nav_reset(st);
 }
 
@@ -62,6 +64,7 @@ int hx_set_route(hx_state *st, const double *xy, int n)
     st->route_n = n;
     st->route_x0 = st->pose_fix_pending ? st->pose_fix[0] : st->pose[0]; /* where it stands */
     st->route_y0 = st->pose_fix_pending ? st->pose_fix[1] : st->pose[1];
+    st->route_yaw0 = st->pose_fix_pending ? st->pose_fix[2] : st->pose[2];
     if (wave)
         st->nav_switch = st->nav_period;
     i = st->nav_switch;
@@ -166,7 +169,7 @@ static int avoid(hx_state *st, const hx_inputs *in, double *wz, double *k)
 static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
 {
     const hx_params *par = &st->par;
-    double sn, cs, t[2], wx, wy, bx, by, e, k, lim, wz;
+    double sn, cs, t[2], wx, wy, bx, by, e, k, lim, wz, v;
     int avoiding;
     look_ahead(st, t);
     hx_sincos(st->pose[2], &sn, &cs);
@@ -174,9 +177,12 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
     wy = t[1] - st->pose[1];
     bx = cs * wx + sn * wy; /* into the body frame: x right, y forward */
     by = cs * wy - sn * wx;
-    e = hx_atan2(-bx, by); /* + : the point is to the left, turn left */
     k = 1.0;
-    if (par->nav_heading_full > 0.0)
+    if (par->nav_crab) /* the heading the route began with, whichever way the point lies */
+        e = hx_wrap(st->route_yaw0 - st->pose[2]);
+    else
+        e = hx_atan2(-bx, by); /* + : the point is to the left, turn left */
+    if (par->nav_heading_full > 0.0 && !par->nav_crab)
         k = clampd(hx_div(3.0 * par->nav_heading_full - (e < 0.0 ? -e : e),
                           2.0 * par->nav_heading_full), 0.0, 1.0);
     if (par->nav_slow > 0.0 && d < par->nav_slow)
@@ -184,7 +190,13 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
     lim = st->nav_turn_k * par->nav_turn_max * st->yaw_lim;
     wz = clampd(par->nav_turn * st->yaw_lim * e, -lim, lim);
     avoiding = par->avoid && avoid(st, in, &wz, &k);
-    command(st, 0.0, par->nav_speed * gait_speed(st) * k, wz);
+    v = par->nav_speed * gait_speed(st) * k;
+    if (par->nav_crab) { /* that speed towards the point, in the body frame */
+        e = hx_sqrt(bx * bx + by * by);
+        v = e > 0.0 ? hx_div(v, e) : 0.0;
+        command(st, v * bx, v * by, wz);
+    } else
+        command(st, 0.0, v, wz);
     if (avoiding)
         return HX_FLAG_AVOID;
     return lim > 0.0 && (wz >= lim || wz <= -lim);
@@ -204,6 +216,9 @@ static unsigned stalled(hx_state *st)
         st->nav_state = HX_NAV_GAVE_UP;
         command(st, 0.0, 0.0, 0.0);
     } else {
+        double n = hx_sqrt(st->cmd[0] * st->cmd[0] + st->cmd[1] * st->cmd[1]);
+        st->nav_back[0] = n > 0.0 ? hx_div(st->cmd[0], n) : 0.0; /* the way it walked */
+        st->nav_back[1] = n > 0.0 ? hx_div(st->cmd[1], n) : 1.0;
         st->nav_state = HX_NAV_BACKING;
         st->nav_t = 0;
         st->nav_turn_k = 0.5;
@@ -217,8 +232,12 @@ unsigned hx_nav_step(hx_state *st, const hx_inputs *in)
     double d, v;
     unsigned flags = 0u, how;
     if (st->nav_state == HX_NAV_BACKING) { /* back and aside, right and left by turns */
+        double ux = st->nav_back[0], uy = st->nav_back[1], a = (st->nav_tries & 1) ? 1.0 : -1.0;
         v = 0.5 * par->nav_speed * gait_speed(st);
-        command(st, (st->nav_tries & 1) ? v : -v, -v, 0.0);
+        if (par->nav_crab) /* against the way it walked, and across it */
+            command(st, (a * uy - ux) * v, (-a * ux - uy) * v, 0.0);
+        else
+            command(st, a * v, -v, 0.0);
         if (++st->nav_t >= steps_of(st, v > 0.0 ? hx_div(par->stall_back, v) : 0.0)) {
             st->nav_state = HX_NAV_WAVE;
             st->nav_t = 0;

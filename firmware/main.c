@@ -52,6 +52,9 @@ static const int32_t route_mm[] = {HX_ROUTE};
 #ifndef HX_AVOID
 #define HX_AVOID 0 /* with HX_NAV: obstacle avoidance by the IR (ours, section 14) */
 #endif
+#ifndef HX_NAV_CRAB
+#define HX_NAV_CRAB 0 /* with HX_NAV: routes walked keeping the first heading (ours) */
+#endif
 #ifndef HX_LEVEL
 #define HX_LEVEL 0
 #endif
@@ -613,6 +616,7 @@ int main(void)
     par.level = HX_LEVEL;
     par.pose = par.nav = HX_NAV; /* the navigator walks routes on the pose estimate */
     par.avoid = HX_NAV && HX_AVOID;
+    par.nav_crab = HX_NAV && HX_NAV_CRAB;
     if (hx_init(&st, &par, HX_PERIOD) != HX_OK)
         board_exit(2);
 #ifdef HX_COMMAND

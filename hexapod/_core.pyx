@@ -68,6 +68,7 @@ cdef extern from "hx.h":
         double nav_speed
         double nav_turn, nav_turn_max
         double nav_heading_full
+        int nav_crab
         double stall_window
         double stall_progress
         double stall_turn_s

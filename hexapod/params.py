@@ -199,6 +199,9 @@ class Params:
     nav_heading_full: float = _p(
         math.radians(20.0), "rad", "navigator: full speed within it, none beyond 3 times it"
     )
+    nav_crab: bool = _p(
+        False, "", "navigator: keep the route's first heading and walk sideways (ours)"
+    )
     stall_window: float = _p(3.0, "s", "stall: progress to the waypoint judged over it")
     stall_progress: float = _p(
         0.1, "", "stall: less progress than this share of the commanded speed's"
@@ -306,6 +309,7 @@ class Params:
             ("level", (0, 1)),
             ("pose", (0, 1)),
             ("nav", (0, 1)),
+            ("nav_crab", (0, 1)),
             ("avoid", (0, 1)),
             ("model", (MODEL_IK, MODEL_FORWARD)),
             ("swing_profile", (SWING_TENT, SWING_SEMICIRCLE)),

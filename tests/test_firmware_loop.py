@@ -119,6 +119,28 @@ def test_the_firmware_walks_a_route_around_posts_as_the_host_over_the_bus():
     assert m["waypoints_reached"] >= 1
 
 
+def test_the_firmware_crabs_a_route_as_the_host_over_the_bus():
+    """nav_crab built in (HX_NAV_CRAB): on blocks, to a waypoint at the right and one
+    behind it, the same goals tick by tick; the first reached walking sideways."""
+    par = Params(pose=True, nav=True, nav_crab=True)
+    runs = [
+        run_walk(
+            Walk(
+                period=5,
+                seconds=10,
+                route=((0.35, 0.0), (0.35, -0.2)),
+                terrain=Terrain("rough", 5),
+                params=par,
+                controller=c,
+            )
+        )
+        for c in ("bus", "firmware")
+    ]
+    (bus, _), (fw, m) = runs
+    assert np.array_equal(bus["goals"], fw["goals"])
+    assert m["waypoints_reached"] >= 1 and abs(m["heading_drift_deg"]) < 15
+
+
 def test_a_firmware_route_is_walked_in_whole_millimetres():
     w = Walk(period=5, seconds=1, route=((0.0, 0.3333), (0.1, 0.5)), controller="firmware")
     assert w.route == ((0.0, 0.333), (0.1, 0.5))

@@ -212,10 +212,11 @@ def navigate(ctl, route, steps, forces=None):
     st.lists(st.tuples(st.floats(-3, 3), st.floats(-3, 3)), min_size=1, max_size=16),
     st.integers(1, PMAX),
     st.booleans(),
+    st.booleans(),
     st.integers(0, 2**32 - 1),
 )
-def test_the_navigator_c_equals_reference(route, period, hold, seed):
-    par = NAV.replace(heading_hold=hold)
+def test_the_navigator_c_equals_reference(route, period, hold, crab, seed):
+    par = NAV.replace(heading_hold=hold, nav_crab=crab)
     forces = np.random.default_rng(seed).uniform(0.0, 2.5 * LOAD, (400, NLEGS))
     a = navigate(_core.Controller(par, period), route, 400, forces)
     b = navigate(reference.Controller(par, period), route, 400, forces)
@@ -233,6 +234,39 @@ def test_on_static_loads_the_route_is_walked_and_the_robot_stands(core):
         assert math.hypot(out[k].pose[0] - x, out[k].pose[1] - y) <= NAV.nav_arrive
     assert out[-1].command == (0.0, 0.0, 0.0)
     assert all(o.nav_state == NAV_GOING for o in out[: reached[-1]])
+
+
+def test_crabbing_the_route_is_walked_without_turning(core):
+    """nav_crab: every waypoint reached with the heading the route began with, the way
+    to each walked sideways or backwards as much as forwards (without it the robot turns
+    at each waypoint, and in the same 60 s reaches two of the three)."""
+    route = [(0.5, 0.0), (0.5, -0.5), (0.0, 0.0)]
+    out = navigate(core.Controller(NAV.replace(nav_crab=True), 5), route, 3000)
+    reached = [k for k, o in enumerate(out) if o.flags & FLAG_WAYPOINT]
+    assert len(reached) == 3 and out[-1].nav_state == NAV_ARRIVED
+    # the stride's turn from one way to the next rotates the estimate a little: held
+    assert max(abs(o.pose[2]) for o in out) < math.radians(1.0)
+    assert max(abs(o.command[2]) for o in out) < 0.02  # rad/s; the turn's limit: 0.18
+    first = out[reached[0] // 2].command  # halfway to (0.5, 0): to the right
+    # mostly that way: the pursuit still corrects the curve the rate limit made at the corner
+    assert first[0] > 0.05 and abs(first[1]) < 0.5 * first[0]
+    second = out[(reached[0] + reached[1]) // 2].command  # to (0.5, -0.5): backwards
+    assert second[1] < -0.05 and abs(second[0]) < 0.5 * -second[1]
+
+
+def test_crabbing_needs_a_route():
+    with pytest.raises(ValueError, match="needs a route"):
+        Walk(period=5, seconds=2, params=P.replace(nav_crab=True))
+
+
+def test_crabbing_the_recovery_backs_off_against_the_way_it_walked(core):
+    """Stalled walking to the right: backing off goes left, and aside (forwards and
+    backwards by turns); the C core and the reference alike."""
+    par = NAV.replace(nav_crab=True)
+    out = held_in_place(core.Controller(par, 5), 3000, [(2.0, 0.0)])
+    backing = [o.command for o in out if o.nav_state == NAV_BACKING]
+    assert all(c[0] < 0 for c in backing[60:140])  # once the rate limit has turned it
+    assert {np.sign(c[1]) for c in backing} >= {1.0, -1.0}
 
 
 @pytest.mark.parametrize(
@@ -293,10 +327,12 @@ def held_in_place(ctl, steps, route):
 
 
 @pytest.mark.needs_c
+@pytest.mark.parametrize("crab", [False, True], ids=["turning", "crab"])
 @pytest.mark.parametrize("route", [[(0.0, 2.0)], [(1.0, 0.0), (1.0, 1.0)]], ids=["ahead", "aside"])
-def test_stall_recovery_c_equals_reference(route):
-    a = held_in_place(_core.Controller(NAV, 5), 3000, route)
-    b = held_in_place(reference.Controller(NAV, 5), 3000, route)
+def test_stall_recovery_c_equals_reference(route, crab):
+    par = NAV.replace(nav_crab=crab)
+    a = held_in_place(_core.Controller(par, 5), 3000, route)
+    b = held_in_place(reference.Controller(par, 5), 3000, route)
     assert a == b
     assert {o.nav_state for o in a} >= {NAV_GOING, NAV_BACKING, NAV_WAVE}
 

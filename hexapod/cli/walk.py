@@ -110,6 +110,12 @@ def add_parser(sub):
         "section 14)",
     )
     w.add_argument(
+        "--crab",
+        action="store_true",
+        help="with a route: keep the heading it began with and walk to each waypoint "
+        "forwards, sideways or backwards, never turning (ours: docs/spec.md section 14)",
+    )
+    w.add_argument(
         "--pose-fix",
         type=bounded_number(0.02, MAX_SECONDS),
         metavar="S",
@@ -184,6 +190,7 @@ def walk_from_args(args):
             level=args.level,
             pose=args.pose,
             avoid=args.avoid,
+            nav_crab=args.crab,
         )
         return Walk(
             period=period_of(args),

@@ -58,6 +58,7 @@ def image(
     route=None,
     avoid=False,
     nav=False,
+    crab=False,
     guard=None,
     dt=0.02,
 ):
@@ -80,8 +81,9 @@ def image(
         variant += f"-h{int(heading_hold)}l{int(level)}"
     if route is not None:
         text = ",".join(map(str, route))
-        defs += f" -DHX_ROUTE={text} -DHX_AVOID={int(avoid)}"
-        variant += f"-r{hashlib.sha256(text.encode()).hexdigest()[:10]}a{int(avoid)}"
+        defs += f" -DHX_ROUTE={text} -DHX_AVOID={int(avoid)} -DHX_NAV_CRAB={int(crab)}"
+        digest = hashlib.sha256(text.encode()).hexdigest()[:10]
+        variant += f"-r{digest}a{int(avoid)}" + ("c" if crab else "")
     if guard is not None:
         g = guard_defs(guard, dt)
         defs += " -DHX_GUARD=1" + "".join(f" -D{k}={v}" for k, v in g.items())

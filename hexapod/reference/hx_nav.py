@@ -16,7 +16,7 @@ from ..params import (
     ROUTE_MAX,
 )
 from .hx_cmd import hx_cmd_goal, hx_stance_steps
-from .hx_math import hx_atan2, hx_sincos
+from .hx_math import hx_atan2, hx_sincos, wrap
 
 
 def _clamp(v, lo, hi):
@@ -29,6 +29,7 @@ def _nav_reset(st):
     st.nav_period = st.p
     st.nav_d0 = 0.0
     st.nav_turn_k = 1.0
+    st.nav_back = [0.0, 1.0]
 
 
 def hx_nav_init(st):
@@ -36,7 +37,7 @@ def hx_nav_init(st):
     st.route = []
     st.route_n = 0
     st.nav_state = NAV_OFF
-    st.route_x0 = st.route_y0 = 0.0
+    st.route_x0 = st.route_y0 = st.route_yaw0 = 0.0
     _nav_reset(st)
 
 
@@ -49,7 +50,7 @@ def hx_set_route(st, xy):
         return False
     st.route = list(xy)
     st.route_n = n
-    st.route_x0, st.route_y0 = (st.pose_fix if st.pose_fix_pending else st.pose)[:2]
+    st.route_x0, st.route_y0, st.route_yaw0 = st.pose_fix if st.pose_fix_pending else st.pose
     back = st.nav_period if st.nav_state == NAV_WAVE else 0  # a recovery's gait: undone
     _nav_reset(st)
     if back:
@@ -129,10 +130,10 @@ def _pursue(st, ir, d):
     wx, wy = tx - st.pose[0], ty - st.pose[1]
     bx = cs * wx + sn * wy
     by = cs * wy - sn * wx
-    e = hx_atan2(-bx, by)
     k = 1.0
+    e = wrap(st.route_yaw0 - st.pose[2]) if par.nav_crab else hx_atan2(-bx, by)
     full = par.nav_heading_full
-    if full > 0.0:
+    if full > 0.0 and not par.nav_crab:
         k = _clamp((3.0 * full - (-e if e < 0.0 else e)) / (2.0 * full), 0.0, 1.0)
     if par.nav_slow > 0.0 and d < par.nav_slow:
         k *= _clamp(d / par.nav_slow, 0.25, 1.0)
@@ -141,7 +142,13 @@ def _pursue(st, ir, d):
     avoiding = False
     if par.avoid:
         avoiding, wz, k = _avoid(st, ir, wz, k)
-    _command(st, 0.0, par.nav_speed * _gait_speed(st) * k, wz)
+    v = par.nav_speed * _gait_speed(st) * k
+    if par.nav_crab:  # that speed towards the point, in the body frame
+        n = math.sqrt(bx * bx + by * by)
+        v = v / n if n > 0.0 else 0.0
+        _command(st, v * bx, v * by, wz)
+    else:
+        _command(st, 0.0, v, wz)
     if avoiding:
         return FLAG_AVOID
     return 1 if lim > 0.0 and (wz >= lim or wz <= -lim) else 0
@@ -159,6 +166,8 @@ def _stalled(st):
         st.nav_state = NAV_GAVE_UP
         _command(st, 0.0, 0.0, 0.0)
     else:
+        n = math.sqrt(st.cmd[0] * st.cmd[0] + st.cmd[1] * st.cmd[1])
+        st.nav_back = [st.cmd[0] / n, st.cmd[1] / n] if n > 0.0 else [0.0, 1.0]
         st.nav_state = NAV_BACKING
         st.nav_t = 0
         st.nav_turn_k = 0.5
@@ -168,8 +177,13 @@ def _stalled(st):
 def hx_nav_step(st, ir):
     par = st.par
     if st.nav_state == NAV_BACKING:
+        ux, uy = st.nav_back
+        a = 1.0 if st.nav_tries & 1 else -1.0
         v = 0.5 * par.nav_speed * _gait_speed(st)
-        _command(st, v if st.nav_tries & 1 else -v, -v, 0.0)
+        if par.nav_crab:  # against the way it walked, and across it
+            _command(st, (a * uy - ux) * v, (-a * ux - uy) * v, 0.0)
+        else:
+            _command(st, a * v, -v, 0.0)
         st.nav_t += 1
         if st.nav_t >= _steps_of(st, par.stall_back / v if v > 0.0 else 0.0):
             st.nav_state = NAV_WAVE

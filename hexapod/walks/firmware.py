@@ -261,6 +261,7 @@ def run_firmware(
         par.level,
         route,
         par.avoid,
+        crab=par.nav_crab,
         guard=None if guard is None else guard.limits,
         dt=par.dt,
     )

@@ -89,6 +89,8 @@ class Walk:
             raise ValueError(f"seconds {self.seconds:g}: a walk lasts up to {MAX_SECONDS:g} s")
         if self.params.avoid and self.route is None:
             raise ValueError("avoidance steers the navigator: it needs a route")
+        if self.params.nav_crab and self.route is None:
+            raise ValueError("crabbing (nav_crab) is a way to walk a route: it needs a route")
         if self.route is not None and not self.params.model:  # the navigator, on its pose
             self.params = self.params.replace(pose=True, nav=True)
         self.params.validate()
@@ -107,13 +109,13 @@ class Walk:
             )
         if self.controller == "firmware" and (self.course or self.switch_to is not None):
             raise ValueError("the firmware walk takes one command, no course or gait switch yet")
-        builds = ("heading_hold", "level", "pose", "nav", "avoid")
+        builds = ("heading_hold", "level", "pose", "nav", "avoid", "nav_crab")
         if self.controller == "firmware" and self.params != Params().replace(
             **{k: getattr(self.params, k) for k in builds}
         ):
             raise ValueError(
                 "the firmware walk runs the image's parameters (the defaults); "
-                "only heading_hold, level, a route and avoid are build options"
+                "only heading_hold, level, a route, avoid and nav_crab are build options"
             )
         if self.controller == "firmware" and self.params.pose and self.route is None:
             raise ValueError("the firmware estimates its pose only with a route")
