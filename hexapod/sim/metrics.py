@@ -64,9 +64,13 @@ def pose_metrics(log):
     }
 
 
-def route_metrics(log, route, arrive):
+ROUTE_TOLERANCE = 0.15  # m: a waypoint reached, by the truth (docs/spec.md section 14)
+
+
+def route_metrics(log, route, arrive=ROUTE_TOLERANCE):
     """A route walked, by the simulation's truth: the waypoints reached in order (the
-    body centre within `arrive` of each, after the one before), whether all were, when the
+    body centre within `arrive` of each, after the one before: the judge's tolerance,
+    whatever Params.nav_arrive the navigator aims for), whether all were, when the
     navigator said it had arrived, the true path's length over the planned one (from the
     start through the waypoints), the end's distance from the last waypoint, and the
     navigator's stalls and whether it gave up."""
@@ -172,7 +176,7 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
         "fall_time_s": float(t[start + np.flatnonzero(fallen)[0]]) if fallen.any() else None,
         "solver_blowup_s": (float(t[start + np.flatnonzero(blowup)[0]]) if blowup.any() else None),
         **(pose_metrics(log) if params.pose and "pose" in log else {}),
-        **(route_metrics(log, np.asarray(route), params.nav_arrive) if route else {}),
+        **(route_metrics(log, np.asarray(route)) if route else {}),
         **(obstacle_metrics(log) if "collision" in log else {}),
         **(battery_metrics(log) if "battery" in log else {}),
         **(guard_metrics(log) if "power_state" in log else {}),
