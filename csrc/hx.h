@@ -92,7 +92,7 @@ typedef struct {
     double nav_speed;                /* forward speed, share of the gait's */
     double nav_turn, nav_turn_max;   /* yaw rate per rad of error; at most: gait's limits */
     double nav_heading_full;         /* rad: full speed within it, none beyond 3 times */
-    int nav_crab;                    /* 1: keep the route's first heading, walk sideways */
+    int nav_crab;                    /* 1: keep the route's first heading, walk any way */
     double stall_window;             /* s: progress is judged over it */
     double stall_progress;           /* a stall: less progress than this share of it */
     double stall_turn_s;             /* or the turn at its limit for this long, s */

@@ -11,11 +11,14 @@
  * in full only while |e| <= nav_heading_full, down to 0 at 3 times that, and slower
  * within nav_slow of the waypoint (down to a quarter: it always arrives). A waypoint is
  * reached within nav_arrive; at the last one the command goes to 0: the robot stands.
+ * Crabbing (nav_crab): e is the error to the heading the route began with instead, and
+ * the speed (not cut by e) points at the look-ahead point: forwards, sideways, backwards.
  *
  * A stall: over stall_window the distance to the waypoint shrank by less than
  * stall_progress of what the commanded speed would cover, or the turn has been at its
  * limit for stall_turn_s. Recovery (HX_FLAG_STALL that step): back off stall_back,
- * backwards and aside (right, then left, by turns), at half the speed; two cycles of the
+ * backwards and aside (right, then left, by turns; crabbing, against the way it walked
+ * and across it), at half the speed; two cycles of the
  * wave gait (p = 8) walking on; then the gait again, with half the turn authority until
  * the next waypoint. After stall_tries recoveries, the next stall gives up: the command
  * goes to 0 and the robot stands (HX_NAV_GAVE_UP).
@@ -169,7 +172,7 @@ static int avoid(hx_state *st, const hx_inputs *in, double *wz, double *k)
 static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
 {
     const hx_params *par = &st->par;
-    double sn, cs, t[2], wx, wy, bx, by, e, k, lim, wz, v;
+    double sn, cs, t[2], wx, wy, bx, by, e, k, lim, wz, v, n;
     int avoiding;
     look_ahead(st, t);
     hx_sincos(st->pose[2], &sn, &cs);
@@ -192,8 +195,8 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
     avoiding = par->avoid && avoid(st, in, &wz, &k);
     v = par->nav_speed * gait_speed(st) * k;
     if (par->nav_crab) { /* that speed towards the point, in the body frame */
-        e = hx_sqrt(bx * bx + by * by);
-        v = e > 0.0 ? hx_div(v, e) : 0.0;
+        n = hx_sqrt(bx * bx + by * by);
+        v = n > 0.0 ? hx_div(v, n) : 0.0;
         command(st, v * bx, v * by, wz);
     } else
         command(st, 0.0, v, wz);

@@ -200,7 +200,7 @@ class Params:
         math.radians(20.0), "rad", "navigator: full speed within it, none beyond 3 times it"
     )
     nav_crab: bool = _p(
-        False, "", "navigator: keep the route's first heading and walk sideways (ours)"
+        False, "", "navigator: keep the route's first heading, walk any way to the point"
     )
     stall_window: float = _p(3.0, "s", "stall: progress to the waypoint judged over it")
     stall_progress: float = _p(

@@ -92,6 +92,15 @@ def test_a_waypoint_hands_the_steering_to_the_navigator(session):
     assert 0.3 < row["body"][1] < 0.6 and abs(row["body"][0]) < 0.05
 
 
+def test_crabbing_walks_a_clicked_waypoint_sideways(session):
+    session.set_switch("nav_crab", True)
+    session.add_waypoint(0.5, 0.0)
+    walk(session, 12.0)
+    row = session.rows[-1]
+    assert row["nav_state"] == 2 and abs(math.degrees(row["rpy"][2])) < 5
+    assert 0.3 < row["body"][0] < 0.6 and abs(row["body"][1]) < 0.1
+
+
 def test_save_writes_what_was_walked_as_a_walk(session, tmp_path):
     with pytest.raises(ValueError, match="walk at least"):
         session.save(str(tmp_path))

@@ -258,7 +258,7 @@ class Console:
             self.gait.on_update(
                 lambda _: self._ask(lambda: ses.set_period(int(self.gait.value.split()[0])))
             )
-        with g.add_folder("Feedback"):
+        with g.add_folder("Feedback and routes"):
             built_in = ses.controller_kind == "firmware"  # the image's, set at the start
             for name in SWITCHES:
                 box = g.add_checkbox(

@@ -36,7 +36,7 @@ from ..walks.course import check_course
 from ..walks.firmware import LiveFirmware
 from ..walks.walk import SETTLE, WARMUP
 
-SWITCHES = ("feedback", "heading_hold", "level")
+SWITCHES = ("feedback", "heading_hold", "level", "nav_crab")
 # the simulation directly, over the emulated bus, or under the firmware in QEMU; a real
 # robot's servos
 CONTROLLERS = ("host", "bus", "firmware", "servos")
@@ -215,12 +215,14 @@ class Session:
         self.events.append((self.t, "period", p))
 
     def set_switch(self, name: str, on: bool) -> None:
-        """Contact-force feedback, heading hold or levelling on or off."""
+        """Contact-force feedback, heading hold, levelling or crabbing (routes walked
+        without turning: docs/spec.md section 14) on or off."""
         if name not in SWITCHES:
             raise ValueError(f"switch must be one of {', '.join(SWITCHES)}")
         if self.controller_kind == "firmware":
             raise ValueError(
-                "the firmware's feedback, heading hold and levelling are built into its image"
+                "the firmware's feedback, heading hold, levelling and crabbing are built into "
+                "its image"
             )
         self.params = self.params.replace(**{name: bool(on)}).validate()
         self._restart(self._pose_now())
