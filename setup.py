@@ -44,6 +44,8 @@ class BuildWithCore(build_ext):
         return out
 
     def build_extension(self, ext):
+        if ext.name != "hexapod._core":  # the simulation's own: no core in it
+            return super().build_extension(ext)
         core = self._objects(sorted(glob("csrc/*.c")), CORE_FLAGS, ["csrc"])
         binding = self._objects(ext.sources, BINDING_FLAGS, ext.include_dirs)
         ext.depends = sorted(set(ext.depends) | set(ext.sources))
@@ -59,7 +61,12 @@ setup(
                 ["hexapod/_core.pyx"],
                 include_dirs=["csrc"],
                 depends=sorted(glob("csrc/*.c") + HEADERS),
-            )
+            ),
+            Extension(
+                "hexapod.sim._contacts",
+                ["hexapod/sim/_contacts.pyx"],
+                extra_compile_args=BINDING_FLAGS,
+            ),
         ],  # relink on change
         compiler_directives={"language_level": 3, "embedsignature": True},
     ),

@@ -1,14 +1,17 @@
 """Simulation speed: real-time factor of a walk, and where the time goes, measured side
-by side in one run: the full walk (Python servo loop, collision callback, bindings) with
-ODE's solver and collider calls timed inside it, then bare dWorldStep calls on the
-same world. `--json` for one JSON object."""
+by side in one run, on every terrain with both steppers: the full walk (Python servo
+loop, bindings) with ODE's solver and collider calls timed inside it, then bare
+dWorldStep calls on the same world. The collider is dSpaceCollide2 with the near
+callback in C (hexapod/sim/_contacts.pyx: ODE's broad and narrow phase and the contact
+joints, no Python); without that extension the Python callback runs inside it, and only
+its dCollide calls are ODE's. `--json` for one JSON object."""
 
 import argparse
 import json
 import time
 
 from hexapod import Params
-from hexapod.sim import SimConfig, SimRobot, Terrain
+from hexapod.sim import SimConfig, SimRobot, Terrain, world
 from hexapod.walks import settled_controller
 
 
@@ -34,10 +37,11 @@ def walk_timing(terrain, cfg, seconds):
     step_name = "dWorldStep" if cfg.stepper == "world" else "dWorldQuickStep"
     originals = {n: getattr(L, n) for n in (step_name, "dCollide", "dSpaceCollide2")}
     steps = int(seconds / par.dt)
+    in_c = world.Contacts is not None
     try:
         setattr(L, step_name, Timed(originals[step_name], acc, "solver"))
-        # dSpaceCollide2 includes our Python callback; dCollide inside it is ODE's own work
-        L.dCollide = Timed(originals["dCollide"], acc, "collider")
+        collider = "dSpaceCollide2" if in_c else "dCollide"  # all C, or ODE's part only
+        setattr(L, collider, Timed(originals[collider], acc, "collider"))
         t0 = time.perf_counter()
         for _ in range(steps):
             s = robot.read_sensors()
@@ -60,6 +64,7 @@ def walk_timing(terrain, cfg, seconds):
     return {
         "terrain": terrain.kind,
         "stepper": cfg.stepper,
+        "callback_in_c": in_c,
         "physics_dt": cfg.physics_dt,
         "seconds_simulated": seconds,
         "wall_s": total,
@@ -79,15 +84,18 @@ def main():
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
+    quick = SimConfig(stepper="quick", physics_dt=0.005, quick_iterations=100)
     rows = [
-        walk_timing(Terrain(), SimConfig(), args.seconds),
-        walk_timing(Terrain("rough", 0), SimConfig(), args.seconds),
-        walk_timing(
-            Terrain(),
-            SimConfig(stepper="quick", physics_dt=0.005, quick_iterations=100),
-            args.seconds,
-        ),
+        walk_timing(Terrain(kind, 0), cfg, args.seconds)
+        for cfg in (SimConfig(), quick)
+        for kind in ("flat", "rough", "smooth")
     ]
+    if world.Contacts is not None:  # the same walk with the Python callback, beside it
+        in_c, world.Contacts = world.Contacts, None
+        try:
+            rows.append(walk_timing(Terrain("rough", 0), SimConfig(), args.seconds))
+        finally:
+            world.Contacts = in_c
     if args.json:
         print(json.dumps(rows, indent=1))
         return
@@ -97,11 +105,13 @@ def main():
     )
     for r in rows:
         st = f"{r['stepper']} {r['physics_dt'] * 1000:g} ms"
+        how = "dSpaceCollide2, callback in C" if r["callback_in_c"] else "Python callback"
         print(
             f"{r['terrain']:<6} {st:<14} {r['real_time_factor']:>5.1f} "
             f"{r['us_per_physics_step']:>12.0f} {r['solver_us_per_physics_step']:>7.0f} "
             f"{r['bare_solver_us_per_physics_step']:>11.0f} "
-            f"{r['collider_us_per_physics_step']:>8.1f} {r['share_outside_ode'] * 100:>10.1f}%"
+            f"{r['collider_us_per_physics_step']:>8.1f} "
+            f"{r['share_outside_ode'] * 100:>10.1f}%   {how}"
         )
 
 

@@ -46,6 +46,7 @@ def test_sdist_has_the_sources_and_nothing_generated(installed):
         "pyproject.toml",
         "hexapod/_core.pyx",
         "hexapod/_dxl.pxi",
+        "hexapod/sim/_contacts.pyx",
         "hexapod/py.typed",
         "csrc/hx.h",
         "csrc/hx_ctrl.c",
@@ -54,7 +55,7 @@ def test_sdist_has_the_sources_and_nothing_generated(installed):
         "firmware/Makefile",
     ):
         assert need in names, need
-    assert "hexapod/_core.c" not in names
+    assert "hexapod/_core.c" not in names and "hexapod/sim/_contacts.c" not in names
     assert not any(n.endswith((".so", ".o")) for n in names)
 
 

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from hexapod import Params
-from hexapod.sim import OdeError, SimConfig, SimRobot, Terrain, call_isolated
-from hexapod.walks import Walk, run_walk
+from hexapod.sim import OdeError, SimConfig, SimRobot, Terrain, call_isolated, world
+from hexapod.sim.terrain import Obstacle
+from hexapod.walks import Walk, run_walk, settled_controller
 
 P = Params()
 
@@ -152,7 +153,8 @@ def test_ode_abort_does_not_take_the_caller_down():
         call_isolated(lambda: 1 / 0)
 
 
-def test_exception_in_collision_callback_is_reraised():
+def test_exception_in_collision_callback_is_reraised(monkeypatch):
+    monkeypatch.setattr(world, "Contacts", None)  # the Python callback (no extension built)
     with SimRobot(P) as robot:
         robot.advance()  # feet in contact
         robot._contact = None  # the next contact fails inside ODE's callback
@@ -193,3 +195,43 @@ def test_imu_conventions(axis, index, sign):
     want = np.zeros(3)
     want[index] = sign * a
     assert rpy == pytest.approx(want, abs=1e-12)
+
+
+@pytest.mark.skipif(world.Contacts is None, reason="needs the built extension (make build)")
+@pytest.mark.parametrize("terrain", ["rough", "obstacles"])
+def test_the_c_near_callback_makes_the_pythons_contacts_to_the_bit(terrain, monkeypatch):
+    """hexapod/sim/_contacts.pyx against world.py's Python callback: 2 s on blocks, and
+    among a box and a post the body and the legs run into: the same bodies, joint angles
+    and foot forces every step, the same collisions."""
+    ground = (
+        Terrain("rough", 4)
+        if terrain == "rough"
+        else Terrain(
+            placed=(
+                Obstacle("box", 0.0, 0.3, 0.15, 0.05, 0.08, 0.3),
+                Obstacle("post", 0.2, 0.0, 0.03, 0.03, 0.3, 0.0),
+            )
+        )
+    )
+
+    def walk():
+        robot = SimRobot(P, ground, SimConfig())
+        ctl = settled_controller(P, 5)
+        rows = []
+        try:
+            for _ in range(100):
+                s = robot.read_sensors()
+                robot.write_targets(ctl.step(s.forces).joints)
+                robot.advance()
+                rows.append((s.extra["body"].copy(), s.joints, s.forces, robot.touching))
+        finally:
+            robot.close()
+        return rows
+
+    in_c = walk()
+    monkeypatch.setattr(world, "Contacts", None)
+    in_python = walk()
+    for a, b in zip(in_c, in_python):
+        assert all(np.array_equal(x, y) for x, y in zip(a[:3], b[:3])) and a[3] == b[3]
+    if terrain == "obstacles":
+        assert any(r[3] for r in in_python)  # something was touched

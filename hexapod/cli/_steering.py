@@ -2,7 +2,45 @@
 
 import math
 
-from ._args import UsageError
+from ._args import MAX_SECONDS, UsageError, bounded_number
+
+
+def route_args(w):
+    """walk's options for a route, its obstacles and the pose estimate's outside fix."""
+    w.add_argument(
+        "--route",
+        metavar="X,Y;X,Y",
+        help="walk to these waypoints in turn (m, world frame: the start at the origin "
+        "facing +y) with the navigator and the pose estimate (ours: docs/spec.md section 14)",
+    )
+    w.add_argument("--route-file", metavar="FILE", help="the route from a CSV of x, y rows")
+    w.add_argument(
+        "--obstacles",
+        type=bounded_number(0, 1000, integer=True),  # the Terrain says how many it takes
+        default=0,
+        metavar="N",
+        help="N seeded boxes and posts along the route (or straight ahead), never within "
+        "0.3 m of the start or a waypoint (ours: docs/spec.md section 14)",
+    )
+    w.add_argument(
+        "--avoid",
+        action="store_true",
+        help="with a route: turn away from what the six IR sensors see (ours: docs/spec.md "
+        "section 14)",
+    )
+    w.add_argument(
+        "--crab",
+        action="store_true",
+        help="with a route: keep the heading it began with and walk to each waypoint "
+        "forwards, sideways or backwards, never turning (ours: docs/spec.md section 14)",
+    )
+    w.add_argument(
+        "--pose-fix",
+        type=bounded_number(0.02, MAX_SECONDS),
+        metavar="S",
+        help="every S s the pose estimate gets the simulation's truth as an outside fix "
+        "(as motion capture would give it)",
+    )
 
 
 def walk_route(args):

@@ -24,6 +24,11 @@ from .battery import Battery, Pack
 from .robot import BACKBONE_LIMIT, HIP_Y, RobotModel, leg_points
 from .terrain import WALL, Terrain
 
+try:
+    from ._contacts import Contacts  # the near callback in C (docs/simulation.md, "Speed")
+except ImportError:  # a source tree never built: the same contacts from Python, slower
+    Contacts = None
+
 MAX_CONTACTS = 4
 MESH_FLOOR = 0.05  # m: the plane's depth below a smooth terrain's mesh (beyond its edges)
 
@@ -210,12 +215,13 @@ class SimRobot(Robot):
         self._error: BaseException | None = None
         self._callback = ode.NearCallback(self._near)  # kept alive with the world
         self._obstacle_callback = ode.NearCallback(self._near_obstacle)
-        self._pairs = [(self.robot_space, self.terrain_space, self._callback)]  # collided
+        self._pairs: list[tuple] = [(self.robot_space, self.terrain_space, self._callback)]
         if self.obstacles:
             self._pairs += [
                 (self.robot_space, self.obstacle_space, self._obstacle_callback),
                 (self.link_space, self.obstacle_space, self._obstacle_callback),
             ]
+        self._in_c = self._c_pairs() if Contacts is not None else None
         self.touching = self._touch = False  # a link or the body on an obstacle
         # the IR sensors, where something can be seen or the controller looks
         self.ir_on = bool(self.obstacles) or self.par.avoid
@@ -275,6 +281,39 @@ class SimRobot(Robot):
             if self._error is None:
                 self._error = e
 
+    def _c_pairs(self):
+        """The collided pairs with the C near callback instead: the same contacts in the
+        same order, without a ctypes round trip per pair (hexapod/sim/_contacts.pyx).
+        Returns the obstacles' context (it says whether a link or the body touched)."""
+        L = self.L
+        fns = [
+            C.cast(getattr(L.dll, n), C.c_void_p).value
+            for n in ("dCollide", "dJointCreateContact", "dJointAttach", "dGeomGetBody")
+        ]
+
+        def context(feet=()):
+            return Contacts(
+                fns,
+                self.world,
+                self.contacts,
+                bytes(self._contact),
+                ode.Contact.geom.offset,
+                C.sizeof(ode.ContactGeom),
+                MAX_CONTACTS,
+                feet,
+            )
+
+        ground, obstacles = context(), context(self.model.feet)
+        self._c_contexts = (ground, obstacles)  # kept alive with the world
+        near = ode.NearCallback(ground.callback)
+        self._pairs = [(self.robot_space, self.terrain_space, near, ground.data)]
+        if self.obstacles:
+            self._pairs += [
+                (a, self.obstacle_space, near, obstacles.data)
+                for a in (self.robot_space, self.link_space)
+            ]
+        return obstacles
+
     def _collide(self, pairs):
         """dSpaceCollide2 on each (a, b, callback). The callbacks are Python run by ODE
         through ctypes: a signal's handler (Ctrl-C's KeyboardInterrupt, the CLI's SIGTERM)
@@ -282,8 +321,8 @@ class SimRobot(Robot):
         would be lost. Held until ODE is done; an error in a callback raised here."""
         held = signal.pthread_sigmask(signal.SIG_BLOCK, HELD_SIGNALS)
         try:
-            for a, b, callback in pairs:
-                self.L.dSpaceCollide2(a, b, None, callback)
+            for a, b, callback, *data in pairs:
+                self.L.dSpaceCollide2(a, b, data[0] if data else None, callback)
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, held)
         if self._error is not None:
@@ -315,7 +354,12 @@ class SimRobot(Robot):
         """One physics step: servo motors, collisions, ODE's step."""
         L = self.L
         self._check_state()
-        self._collide(self._pairs)
+        if self._in_c is not None:  # no Python runs inside ODE: no signal to hold
+            for a, b, callback, data in self._pairs:
+                L.dSpaceCollide2(a, b, data, callback)
+            self._touch = self._in_c.take_touched() or self._touch
+        else:
+            self._collide(self._pairs)
         self._servo()
         step = L.dWorldStep if self.cfg.stepper == "world" else L.dWorldQuickStep
         if not step(self.world, self.h):

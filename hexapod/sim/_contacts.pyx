@@ -1,0 +1,109 @@
+# cython: language_level=3
+"""The simulation's near callback in C (docs/simulation.md, "Speed"). ODE calls it for
+every pair of geoms whose boxes overlap (dSpaceCollide2); in Python each call cost a
+ctypes round trip, most of the time the simulation spent outside ODE on blocks. It does
+exactly what world.py's Python callback does, in the same order (dCollide, then one
+contact joint per contact point from the same template), so the walks keep their bits.
+
+libode is loaded by ctypes (hexapod/sim/ode.py), so this module links nothing: it gets
+the functions' addresses from there. The template is a dContact and the points
+dContactGeom, their layout ctypes' (ode.Contact, ode.ContactGeom): offsets and sizes
+come from there too."""
+
+from libc.stdint cimport uintptr_t
+from libc.string cimport memcpy
+
+ctypedef int (*collide_fn)(void *, void *, int, void *, int) noexcept nogil
+ctypedef void *(*create_fn)(void *, void *, const void *) noexcept nogil
+ctypedef void (*attach_fn)(void *, void *, void *) noexcept nogil
+ctypedef void *(*body_fn)(void *) noexcept nogil
+
+cdef enum:
+    MAX_FEET = 8
+    MAX_BYTES = 512  # a dContact: 200 with double dReal
+    POINT_BYTES = 2048  # room for the contact points of one dCollide
+
+
+cdef struct context:
+    collide_fn collide
+    create_fn create
+    attach_fn attach
+    body_fn body
+    void *world
+    void *group
+    int max_points, point_size, geom_offset, contact_size
+    int nfeet
+    void *feet[MAX_FEET]
+    int touched                      # a contact that is not a foot's (obstacles)
+    char contact[MAX_BYTES]          # the dContact template, its surface set
+    char points[POINT_BYTES]
+
+
+cdef void near(void *data, void *g1, void *g2) noexcept nogil:
+    cdef context *c = <context *>data
+    cdef int n = c.collide(g1, g2, c.max_points, c.points, c.point_size), i
+    cdef void *b1
+    cdef void *b2
+    if n <= 0:
+        return
+    b1 = c.body(g1)
+    b2 = c.body(g2)
+    for i in range(n):
+        memcpy(c.contact + c.geom_offset, c.points + i * c.point_size, c.point_size)
+        c.attach(c.create(c.world, c.group, c.contact), b1, b2)
+    if c.nfeet:
+        for i in range(c.nfeet):
+            if g1 == c.feet[i] or g2 == c.feet[i]:
+                return
+        c.touched = 1
+
+
+cdef class Contacts:
+    """One context for the C near callback: `callback` (an address for
+    ode.NearCallback) and `data` (for dSpaceCollide2's data argument). functions: the
+    addresses of dCollide, dJointCreateContact, dJointAttach, dGeomGetBody; contact: the
+    template's bytes; feet: with obstacles, the foot geoms whose contacts are steps."""
+
+    cdef context c
+
+    def __init__(self, functions, world, group, bytes contact, int geom_offset,
+                 int point_size, int max_points, feet=()):
+        cdef uintptr_t a
+        if len(contact) > MAX_BYTES or <size_t>(max_points * point_size) > sizeof(self.c.points):
+            raise ValueError("contact template or points larger than the room for them")
+        if not 0 <= geom_offset <= len(contact) - point_size or len(feet) > MAX_FEET:
+            raise ValueError("contact layout or foot count out of range")
+        a = functions[0]
+        self.c.collide = <collide_fn>a
+        a = functions[1]
+        self.c.create = <create_fn>a
+        a = functions[2]
+        self.c.attach = <attach_fn>a
+        a = functions[3]
+        self.c.body = <body_fn>a
+        a = world
+        self.c.world = <void *>a
+        a = group
+        self.c.group = <void *>a
+        self.c.max_points, self.c.point_size = max_points, point_size
+        self.c.geom_offset, self.c.contact_size = geom_offset, len(contact)
+        memcpy(self.c.contact, <const char *>contact, len(contact))
+        self.c.nfeet = len(feet)
+        for i, g in enumerate(feet):
+            a = g
+            self.c.feet[i] = <void *>a
+        self.c.touched = 0
+
+    @property
+    def callback(self):
+        return <uintptr_t>&near
+
+    @property
+    def data(self):
+        return <uintptr_t>&self.c
+
+    def take_touched(self):
+        """Whether a link or the body touched since the last call."""
+        t = self.c.touched
+        self.c.touched = 0
+        return bool(t)
