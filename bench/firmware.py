@@ -5,8 +5,10 @@ body velocity command (an arc, set before the first step: each gait change then 
 stride too), and with the body-level feedback on (heading hold and levelling, ours: an
 image built with HX_HEADING_HOLD=1 HX_LEVEL=1, the IMU swaying and turning), and with
 the pose estimate, the navigator and avoidance on (ours: HX_NAV=1 HX_AVOID=1, a route by
-the command channel, IR readings near and far); flash and RAM of the LPC1752 image; the
-stack high-water mark. `--json` for one JSON object."""
+the command channel, IR readings near and far), and with all of those at once (the
+body-level feedback, the pose estimate, the navigator and avoidance), turning and
+crabbing (HX_NAV_CRAB=1); flash and RAM of the LPC1752 image; the stack high-water mark.
+`--json` for one JSON object."""
 
 import argparse
 import json
@@ -50,6 +52,11 @@ def main():
         "mps2_an385", ticks=n, variant="body", make_vars=["DEFS=-DHX_HEADING_HOLD=1 -DHX_LEVEL=1"]
     )
     nav = fw.build("mps2_an385", ticks=n, variant="nav", make_vars=["DEFS=-DHX_NAV=1 -DHX_AVOID=1"])
+    every = "DEFS=-DHX_HEADING_HOLD=1 -DHX_LEVEL=1 -DHX_NAV=1 -DHX_AVOID=1"
+    alls = [
+        fw.build("mps2_an385", ticks=n, variant=name, make_vars=[every + crab])
+        for name, crab in (("all", ""), ("all-crab", " -DHX_NAV_CRAB=1"))
+    ]
     ir = rng.uniform(0.05, 0.35, (n, 6))  # near (avoiding), in range, and nothing
     ir[rng.random(ir.shape) < 0.7] = np.nan
     runs = [
@@ -57,17 +64,20 @@ def main():
         fw.run_qemu(elf, script(forces), f"@0 {COMMAND}\n" + gaits),
         fw.run_qemu(body, script(forces, rpy), gaits),
         fw.run_qemu(nav, script(forces, ir=ir), ROUTE + gaits),
+        *(fw.run_qemu(elf_all, script(forces, rpy, ir=ir), ROUTE + gaits) for elf_all in alls),
     ]
     for run in runs:
         if run.returncode != 0:
             raise SystemExit(f"QEMU exit status {run.returncode}:\n{run.telemetry}")
     if "ok v" not in runs[1].telemetry:
         raise SystemExit(f"the command was not taken:\n{runs[1].telemetry}")
-    if "ok n" not in runs[3].telemetry:
-        raise SystemExit(f"the route was not taken:\n{runs[3].telemetry}")
+    for r in runs[3:]:
+        if "ok n" not in r.telemetry:
+            raise SystemExit(f"the route was not taken:\n{r.telemetry}")
     sizes = fw.size(fw.build("lpc1752"))
     run = runs[0]
     costs, steered, held, navd = run.costs(), runs[1].costs(), runs[2].costs(), runs[3].costs()
+    every_on, crabbing = runs[4].costs(), runs[5].costs()
 
     def per_gait(c):
         return {
@@ -80,6 +90,12 @@ def main():
         "with_command": {"command": COMMAND, "instructions_per_step": per_gait(steered)},
         "with_body_feedback": {"instructions_per_step": per_gait(held)},
         "with_navigation": {"route": ROUTE, "instructions_per_step": per_gait(navd)},
+        "with_all_features": {
+            "features": "heading hold, levelling, pose estimate, navigation, avoidance",
+            "route": ROUTE,
+            "instructions_per_step": per_gait(every_on),
+            "crabbing": {"instructions_per_step": per_gait(crabbing)},
+        },
         "goal_instructions": GOAL,
         "lpc1752_flash_bytes": sizes.flash,
         "lpc1752_ram_bytes": sizes.ram,
@@ -115,6 +131,13 @@ def main():
         f"{max(c[1] for c in navd.values()):>11,} {max(c[2] for c in navd.values()):>10,}"
         "   (worst over the gaits)"
     )
+    print(f"\n{'':>10} {'all features, turning':>22}   {'ratio':>13}   {'all, crabbing':>22}")
+    for q, c in sorted(costs.items()):
+        a, b = every_on[q], crabbing[q]
+        print(
+            f"{q:>3} {c[0]:>6} {a[1]:>11,} {a[2]:>10,}   {a[1] / c[1]:>6.3f} {a[2] / c[2]:>6.3f}"
+            f"   {b[1]:>11,} {b[2]:>10,}"
+        )
     worst = max(c[2] for c in costs.values())
     print(
         f"\nworst step {worst:,} instructions: {worst / GOAL:.2f} x the {GOAL:,} goal; "
