@@ -28,7 +28,8 @@
  * clear again only beyond avoid_clear (hysteresis: no dithering at the threshold). While
  * a side is near (HX_FLAG_AVOID), the turn is avoid_turn of the gait's yaw-rate limit away
  * from the nearer side, and the forward speed falls linearly to 0 at avoid_stop; stall
- * judging pauses. Once both are clear the pursuit takes the robot back to its route. */
+ * judging pauses. Once both are clear the pursuit takes the robot back to its route.
+ * Crabbing, it keeps its heading and speed and steps aside instead (sidestep()). */
 #include "hx_math.h"
 #include "hx_stages.h"
 
@@ -167,12 +168,44 @@ static int avoid(hx_state *st, const hx_inputs *in, double *wz, double *k)
     return 1;
 }
 
+/* the IR sensors' directions in the body frame (x right, y forward; docs/spec.md
+ * section 14): the middle pair straight out, the front and hind pairs 45 deg turned */
+#define SQRT_HALF 0x1.6a09e667f3bcdp-1
+static const double ir_dir[HX_LEGS][2] = {
+    {SQRT_HALF, SQRT_HALF}, {1.0, 0.0}, {SQRT_HALF, -SQRT_HALF},
+    {-SQRT_HALF, SQRT_HALF}, {-1.0, 0.0}, {-SQRT_HALF, -SQRT_HALF}};
+
+/* crabbing's avoidance on the velocity (v[0], v[1]): its part into each sensor's
+ * obstacle turned along it, to the side the velocity leans (left on a tie), the more
+ * the nearer (all of it at avoid_stop) */
+static void sidestep(const hx_params *par, const hx_inputs *in, double v[2])
+{
+    double ox = v[0], oy = v[1], w, ux, uy, c, tx, ty;
+    int i;
+    for (i = 0; i < HX_LEGS; i++) {
+        double d = in->ir[i];
+        if (!(d > 0.0 && hx_isfinite(d) && d < par->avoid_clear))
+            continue;
+        w = clampd(hx_div(par->avoid_clear - d, par->avoid_clear - par->avoid_stop), 0.0, 1.0);
+        ux = ir_dir[i][0];
+        uy = ir_dir[i][1];
+        c = v[0] * ux + v[1] * uy;
+        if (c > 0.0) {
+            int left = ox * -uy + oy * ux >= 0.0;
+            tx = left ? -uy : uy;
+            ty = left ? ux : -ux;
+            v[0] += w * c * (tx - ux);
+            v[1] += w * c * (ty - uy);
+        }
+    }
+}
+
 /* pure pursuit towards the waypoint at distance d, with avoidance; HX_FLAG_AVOID while
  * avoiding, else 1 if the turn is at its limit, else 0 */
 static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
 {
     const hx_params *par = &st->par;
-    double sn, cs, t[2], wx, wy, bx, by, e, k, lim, wz, v, n;
+    double sn, cs, t[2], wx, wy, bx, by, e, k, lim, wz, v, n, kv[2], vel[2];
     int avoiding;
     look_ahead(st, t);
     hx_sincos(st->pose[2], &sn, &cs);
@@ -192,12 +225,19 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
         k *= clampd(hx_div(d, par->nav_slow), 0.25, 1.0);
     lim = st->nav_turn_k * par->nav_turn_max * st->yaw_lim;
     wz = clampd(par->nav_turn * st->yaw_lim * e, -lim, lim);
-    avoiding = par->avoid && avoid(st, in, &wz, &k);
+    kv[0] = wz; /* crabbing keeps its heading and speed: it steps aside instead */
+    kv[1] = k;
+    avoiding = par->avoid &&
+               avoid(st, in, par->nav_crab ? &kv[0] : &wz, par->nav_crab ? &kv[1] : &k);
     v = par->nav_speed * gait_speed(st) * k;
     if (par->nav_crab) { /* that speed towards the point, in the body frame */
         n = hx_sqrt(bx * bx + by * by);
         v = n > 0.0 ? hx_div(v, n) : 0.0;
-        command(st, v * bx, v * by, wz);
+        vel[0] = v * bx;
+        vel[1] = v * by;
+        if (avoiding)
+            sidestep(par, in, vel);
+        command(st, vel[0], vel[1], wz);
     } else
         command(st, 0.0, v, wz);
     if (avoiding)

@@ -164,14 +164,15 @@ reading = st.one_of(
 
 @pytest.mark.needs_c
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.integers(0, 2**32 - 1), st.integers(1, PMAX))
-def test_avoidance_c_equals_reference(seed, period):
+@given(st.integers(0, 2**32 - 1), st.integers(1, PMAX), st.booleans())
+def test_avoidance_c_equals_reference(seed, period, crab):
     rng = np.random.default_rng(seed)
     rows = rng.uniform(0.0, 0.4, (300, NLEGS))
     rows[rng.random(rows.shape) < 0.5] = np.nan
     rows[rng.random(rows.shape) < 0.05] = -1.0
-    a = navigate(_core.Controller(AVOID, period), 300, rows)
-    b = navigate(reference.Controller(AVOID, period), 300, rows)
+    par = AVOID.replace(nav_crab=crab)
+    a = navigate(_core.Controller(par, period), 300, rows)
+    b = navigate(reference.Controller(par, period), 300, rows)
     assert a == b
 
 
@@ -200,6 +201,28 @@ def test_it_turns_away_from_the_near_side_and_stops_close(core):
     clear = navigate(core.Controller(AVOID, 5), n, rows_of(*[(None, None)] * n))
     half = navigate(core.Controller(AVOID, 5), n, rows_of(*[(0.14, None)] * n))
     assert 0.0 < half[-1].command[1] < clear[-1].command[1]
+
+
+def test_crabbing_it_steps_aside_keeping_its_heading(core):
+    """Walking forwards (the route ahead), a post seen by the right front sensor: no
+    turn, the speed into it turned to the left; one seen by the middle sensors (across
+    the way) changes nothing; at avoid_stop all of it goes aside."""
+    par = AVOID.replace(nav_crab=True)
+    n = 200
+    clear = navigate(core.Controller(par, 5), n, np.full((n, NLEGS), np.nan))[-1].command
+    rows = np.full((n, NLEGS), np.nan)
+    rows[:, 0] = 0.15
+    out = navigate(core.Controller(par, 5), n, rows)
+    c = out[-1].command
+    assert all(o.flags & FLAG_AVOID for o in out) and abs(c[2]) < 0.01  # turning: 0.18
+    assert c[0] < -0.01 and 0.0 < c[1] < clear[1]  # aside to the left, slower ahead
+    rows = np.full((n, NLEGS), np.nan)
+    rows[:, 1] = rows[:, 4] = 0.15
+    assert navigate(core.Controller(par, 5), n, rows)[-1].command == pytest.approx(clear, abs=1e-4)
+    rows = np.full((n, NLEGS), np.nan)
+    rows[:, 3] = par.avoid_stop  # left front, touching: along it, ahead and right
+    c = navigate(core.Controller(par, 5), n, rows)[-1].command
+    assert c[0] > 0.01 and c[0] == pytest.approx(c[1])
 
 
 def test_hysteresis_enters_below_near_and_leaves_beyond_clear(core):

@@ -123,6 +123,29 @@ def _avoid(st, ir, wz, k):
     return True, lim if s == 0 else -lim, k
 
 
+_H = 0.7071067811865476  # sqrt(1/2)
+# the IR sensors' directions in the body frame (x right, y forward): docs/spec.md section 14
+_IR_DIRS = ((_H, _H), (1.0, 0.0), (_H, -_H), (-_H, _H), (-1.0, 0.0), (-_H, -_H))
+
+
+def _sidestep(par, ir, vx, vy):
+    """Crabbing's avoidance: the velocity's part into each sensor's obstacle turned along
+    it, to the side the velocity already leans (left on a tie), by how near it is."""
+    ox, oy = vx, vy
+    for i in range(6):
+        d = ir[i]
+        if not (d > 0.0 and math.isfinite(d) and d < par.avoid_clear):
+            continue
+        w = _clamp((par.avoid_clear - d) / (par.avoid_clear - par.avoid_stop), 0.0, 1.0)
+        ux, uy = _IR_DIRS[i]
+        c = vx * ux + vy * uy
+        if c > 0.0:
+            tx, ty = (-uy, ux) if ox * -uy + oy * ux >= 0.0 else (uy, -ux)
+            vx += w * c * (tx - ux)
+            vy += w * c * (ty - uy)
+    return vx, vy
+
+
 def _pursue(st, ir, d):
     par = st.par
     tx, ty = _look_ahead(st)
@@ -141,12 +164,17 @@ def _pursue(st, ir, d):
     wz = _clamp(par.nav_turn * st.yaw_lim * e, -lim, lim)
     avoiding = False
     if par.avoid:
-        avoiding, wz, k = _avoid(st, ir, wz, k)
+        avoiding, wz2, k2 = _avoid(st, ir, wz, k)
+        if not par.nav_crab:  # crabbing keeps its heading and speed: it steps aside instead
+            wz, k = wz2, k2
     v = par.nav_speed * _gait_speed(st) * k
     if par.nav_crab:  # that speed towards the point, in the body frame
         n = math.sqrt(bx * bx + by * by)
         v = v / n if n > 0.0 else 0.0
-        _command(st, v * bx, v * by, wz)
+        vx, vy = v * bx, v * by
+        if avoiding:
+            vx, vy = _sidestep(par, ir, vx, vy)
+        _command(st, vx, vy, wz)
     else:
         _command(st, 0.0, v, wz)
     if avoiding:
