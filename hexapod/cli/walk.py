@@ -212,7 +212,8 @@ def cmd_walk(args):
         emit_json("walk", w, m)
         return 0
     print(report.describe(w, args.course))
-    print(report.metrics_table(m, commanded=w.command is not None or w.course is not None))
+    steered = w.command is not None or w.course is not None or w.route is not None
+    print(report.metrics_table(m, commanded=steered))
     if args.out:
         print(
             f"\nlog, metrics and plots in {args.out}/: log.npz walk.mcap metrics.json "
