@@ -205,8 +205,9 @@ def test_it_turns_away_from_the_near_side_and_stops_close(core):
 
 def test_crabbing_it_steps_aside_keeping_its_heading(core):
     """Walking forwards (the route ahead), a post seen by the right front sensor: no
-    turn, the speed into it turned to the left; one seen by the middle sensors (across
-    the way) changes nothing; at avoid_stop all of it goes aside."""
+    turn, the speed into it turned to the left; posts seen by the middle sensors (across
+    the way) change next to nothing; one touching the left front (at avoid_stop): all of
+    the speed into it turned along it, ahead and to the right."""
     par = AVOID.replace(nav_crab=True)
     n = 200
     clear = navigate(core.Controller(par, 5), n, np.full((n, NLEGS), np.nan))[-1].command
