@@ -161,6 +161,8 @@ static int avoid(hx_state *st, const hx_inputs *in, double *wz, double *k)
         st->avoid_near[s] = st->avoid_near[s] ? d[s] <= par->avoid_clear : d[s] < par->avoid_near;
     if (!st->avoid_near[0] && !st->avoid_near[1])
         return 0;
+    if (par->nav_crab)
+        return 1; /* it keeps its heading and speed: it steps aside instead (sidestep) */
     s = st->avoid_near[0] && (!st->avoid_near[1] || d[0] <= d[1]) ? 0 : 1; /* the nearer */
     lim = par->avoid_turn * st->yaw_lim;
     *wz = s == 0 ? lim : -lim; /* right side near: turn left */
@@ -205,7 +207,7 @@ static void sidestep(const hx_params *par, const hx_inputs *in, double v[2])
 static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
 {
     const hx_params *par = &st->par;
-    double sn, cs, t[2], wx, wy, bx, by, e, k, lim, wz, v, n, kv[2], vel[2];
+    double sn, cs, t[2], wx, wy, bx, by, e, k, lim, wz, v, n, vel[2];
     int avoiding;
     look_ahead(st, t);
     hx_sincos(st->pose[2], &sn, &cs);
@@ -225,10 +227,7 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
         k *= clampd(hx_div(d, par->nav_slow), 0.25, 1.0);
     lim = st->nav_turn_k * par->nav_turn_max * st->yaw_lim;
     wz = clampd(par->nav_turn * st->yaw_lim * e, -lim, lim);
-    kv[0] = wz; /* crabbing keeps its heading and speed: it steps aside instead */
-    kv[1] = k;
-    avoiding = par->avoid &&
-               avoid(st, in, par->nav_crab ? &kv[0] : &wz, par->nav_crab ? &kv[1] : &k);
+    avoiding = par->avoid && avoid(st, in, &wz, &k);
     v = par->nav_speed * gait_speed(st) * k;
     if (par->nav_crab) { /* that speed towards the point, in the body frame */
         n = hx_sqrt(bx * bx + by * by);

@@ -20,13 +20,16 @@ pytestmark = pytest.mark.skipif(
 )
 
 
+def bus_and_firmware(**walk):
+    """The same walk with the host controller over the bus, then with the firmware:
+    run_walk's (log, metrics) of each."""
+    return [run_walk(Walk(**walk, controller=c)) for c in ("bus", "firmware")]
+
+
 def test_bus_and_firmware_send_the_same_goals_tick_by_tick():
     """A 4 s tetrapod walk on rough ground: every goal of every cycle, and therefore the
     whole simulated walk, the same bits."""
-    runs = [
-        run_walk(Walk(period=5, seconds=4, terrain=Terrain("rough", 3), controller=c))
-        for c in ("bus", "firmware")
-    ]
+    runs = bus_and_firmware(period=5, seconds=4, terrain=Terrain("rough", 3))
     (bus, mb), (fw, mf) = runs
     assert bus["goals"].shape == fw["goals"].shape == (200, 19)
     assert np.array_equal(bus["goals"], fw["goals"])
@@ -69,9 +72,7 @@ def test_a_steered_firmware_walk_matches_the_bus():
     """One velocity command (in the firmware's mm/s and mrad/s), set before the warm-up in
     both: the same goals every tick, and the robot moves as commanded."""
     c = (0.03, 0.02, 0.2)
-    (bus, _), (fw, m) = [
-        run_walk(Walk(period=5, seconds=4, command=c, controller=k)) for k in ("bus", "firmware")
-    ]
+    (bus, _), (fw, m) = bus_and_firmware(period=5, seconds=4, command=c)
     assert np.array_equal(bus["goals"], fw["goals"])
     assert m["velocity_body_m_s"] == pytest.approx(c[:2], rel=0.2)
     assert m["body_yaw_rate_deg_s"] == pytest.approx(np.degrees(c[2]), rel=0.15)
@@ -81,10 +82,7 @@ def test_body_feedback_in_the_loop_matches_the_bus():
     """Heading hold and levelling on: the firmware reads the simulated IMU from the
     node's registers and sends the goals the host controller sends over the bus."""
     par = Params(heading_hold=True, level=True)
-    runs = [
-        run_walk(Walk(period=8, seconds=3, terrain=Terrain("rough", 2), params=par, controller=c))
-        for c in ("bus", "firmware")
-    ]
+    runs = bus_and_firmware(period=8, seconds=3, terrain=Terrain("rough", 2), params=par)
     (bus, _), (fw, _) = runs
     assert np.array_equal(bus["goals"], fw["goals"])
     assert np.abs(fw["dz_level"]).max() > 0.05 and np.abs(fw["yaw_correction"]).max() > 0
@@ -100,19 +98,13 @@ def test_the_firmware_walks_a_route_around_posts_as_the_host_over_the_bus():
         Obstacle("post", x, y, 0.03, 0.03, 0.3, 0.0) for x, y in ((0.3, 0.35), (-0.33, 0.3))
     )
     par = Params(pose=True, nav=True, avoid=True)
-    runs = [
-        run_walk(
-            Walk(
-                period=5,
-                seconds=8,
-                route=((0.0, 0.35), (0.3, 0.6)),
-                terrain=Terrain(placed=posts),
-                params=par,
-                controller=c,
-            )
-        )
-        for c in ("bus", "firmware")
-    ]
+    runs = bus_and_firmware(
+        period=5,
+        seconds=8,
+        route=((0.0, 0.35), (0.3, 0.6)),
+        terrain=Terrain(placed=posts),
+        params=par,
+    )
     (bus, _), (fw, m) = runs
     assert np.array_equal(bus["goals"], fw["goals"])
     assert (fw["flags"] & FLAG_AVOID).any() and np.isfinite(fw["ir"]).any()
@@ -123,19 +115,13 @@ def test_the_firmware_crabs_a_route_as_the_host_over_the_bus():
     """nav_crab built in (HX_NAV_CRAB): on blocks, to a waypoint at the right and one
     behind it, the same goals tick by tick; the first reached walking sideways."""
     par = Params(pose=True, nav=True, nav_crab=True)
-    runs = [
-        run_walk(
-            Walk(
-                period=5,
-                seconds=10,
-                route=((0.35, 0.0), (0.35, -0.2)),
-                terrain=Terrain("rough", 5),
-                params=par,
-                controller=c,
-            )
-        )
-        for c in ("bus", "firmware")
-    ]
+    runs = bus_and_firmware(
+        period=5,
+        seconds=10,
+        route=((0.35, 0.0), (0.35, -0.2)),
+        terrain=Terrain("rough", 5),
+        params=par,
+    )
     (bus, _), (fw, m) = runs
     assert np.array_equal(bus["goals"], fw["goals"])
     assert m["waypoints_reached"] >= 1 and abs(m["heading_drift_deg"]) < 15

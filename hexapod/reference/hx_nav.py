@@ -117,6 +117,8 @@ def _avoid(st, ir, wz, k):
         st.avoid_near[s] = d[s] <= par.avoid_clear if st.avoid_near[s] else d[s] < par.avoid_near
     if not (st.avoid_near[0] or st.avoid_near[1]):
         return False, wz, k
+    if par.nav_crab:
+        return True, wz, k  # it keeps its heading and speed: it steps aside instead
     s = 0 if st.avoid_near[0] and (not st.avoid_near[1] or d[0] <= d[1]) else 1
     lim = par.avoid_turn * st.yaw_lim
     k *= _clamp((d[s] - par.avoid_stop) / (par.avoid_near - par.avoid_stop), 0.0, 1.0)
@@ -164,9 +166,7 @@ def _pursue(st, ir, d):
     wz = _clamp(par.nav_turn * st.yaw_lim * e, -lim, lim)
     avoiding = False
     if par.avoid:
-        avoiding, wz2, k2 = _avoid(st, ir, wz, k)
-        if not par.nav_crab:  # crabbing keeps its heading and speed: it steps aside instead
-            wz, k = wz2, k2
+        avoiding, wz, k = _avoid(st, ir, wz, k)
     v = par.nav_speed * _gait_speed(st) * k
     if par.nav_crab:  # that speed towards the point, in the body frame
         n = math.sqrt(bx * bx + by * by)

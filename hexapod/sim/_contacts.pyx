@@ -31,7 +31,7 @@ cdef struct context:
     body_fn body
     void *world
     void *group
-    int max_points, point_size, geom_offset, contact_size
+    int max_points, point_size, geom_offset
     int nfeet
     void *feet[MAX_FEET]
     int touched                      # a contact that is not a foot's (obstacles)
@@ -86,7 +86,7 @@ cdef class Contacts:
         a = group
         self.c.group = <void *>a
         self.c.max_points, self.c.point_size = max_points, point_size
-        self.c.geom_offset, self.c.contact_size = geom_offset, len(contact)
+        self.c.geom_offset = geom_offset
         memcpy(self.c.contact, <const char *>contact, len(contact))
         self.c.nfeet = len(feet)
         for i, g in enumerate(feet):

@@ -67,17 +67,17 @@ def pose_metrics(log):
 ROUTE_TOLERANCE = 0.15  # m: a waypoint reached, by the truth (docs/spec.md section 14)
 
 
-def route_metrics(log, route, arrive=ROUTE_TOLERANCE):
+def route_metrics(log, route):
     """A route walked, by the simulation's truth: the waypoints reached in order (the
-    body centre within `arrive` of each, after the one before: the judge's tolerance,
-    whatever Params.nav_arrive the navigator aims for), whether all were, when the
+    body centre within ROUTE_TOLERANCE of each, after the one before: the judge's
+    tolerance, whatever Params.nav_arrive the navigator aims for), whether all were, when the
     navigator said it had arrived, the true path's length over the planned one (from the
     start through the waypoints), the end's distance from the last waypoint, and the
     navigator's stalls and whether it gave up."""
     body, walked = true_path(log)
     reached = 0
     for k in range(len(body)):
-        if reached < len(route) and np.hypot(*(body[k] - route[reached])) <= arrive:
+        if reached < len(route) and np.hypot(*(body[k] - route[reached])) <= ROUTE_TOLERANCE:
             reached += 1
     planned = np.vstack([[0.0, 0.0], route])
     plan_len = float(np.sum(np.linalg.norm(np.diff(planned, axis=0), axis=1)))

@@ -215,13 +215,16 @@ class SimRobot(Robot):
         self._error: BaseException | None = None
         self._callback = ode.NearCallback(self._near)  # kept alive with the world
         self._obstacle_callback = ode.NearCallback(self._near_obstacle)
-        self._pairs: list[tuple] = [(self.robot_space, self.terrain_space, self._callback)]
+        # the collided pairs' (callback, data): the C callback where it is built
+        self._c_obstacles: Any = None  # its obstacles' context: a link or the body touched
+        ground, obstacle = (self._callback, None), (self._obstacle_callback, None)
+        if Contacts is not None:
+            ground, obstacle = self._c_callbacks()
+        self._pairs = [(self.robot_space, self.terrain_space, *ground)]
         if self.obstacles:
             self._pairs += [
-                (self.robot_space, self.obstacle_space, self._obstacle_callback),
-                (self.link_space, self.obstacle_space, self._obstacle_callback),
+                (a, self.obstacle_space, *obstacle) for a in (self.robot_space, self.link_space)
             ]
-        self._in_c = self._c_pairs() if Contacts is not None else None
         self.touching = self._touch = False  # a link or the body on an obstacle
         # the IR sensors, where something can be seen or the controller looks
         self.ir_on = bool(self.obstacles) or self.par.avoid
@@ -281,10 +284,10 @@ class SimRobot(Robot):
             if self._error is None:
                 self._error = e
 
-    def _c_pairs(self):
-        """The collided pairs with the C near callback instead: the same contacts in the
-        same order, without a ctypes round trip per pair (hexapod/sim/_contacts.pyx).
-        Returns the obstacles' context (it says whether a link or the body touched)."""
+    def _c_callbacks(self):
+        """(callback, data) for the ground's pairs and the obstacles' with the C near
+        callback: the same contacts in the same order, without a ctypes round trip per
+        pair (hexapod/sim/_contacts.pyx)."""
         L = self.L
         fns = [
             C.cast(getattr(L.dll, n), C.c_void_p).value
@@ -304,27 +307,23 @@ class SimRobot(Robot):
             )
 
         ground, obstacles = context(), context(self.model.feet)
-        self._c_contexts = (ground, obstacles)  # kept alive with the world
-        near = ode.NearCallback(ground.callback)
-        self._pairs = [(self.robot_space, self.terrain_space, near, ground.data)]
-        if self.obstacles:
-            self._pairs += [
-                (a, self.obstacle_space, near, obstacles.data)
-                for a in (self.robot_space, self.link_space)
-            ]
-        return obstacles
+        self._c_ground, self._c_obstacles = ground, obstacles  # kept alive with the world
+        self._c_near = ode.NearCallback(ground.callback)
+        return (self._c_near, ground.data), (self._c_near, obstacles.data)
 
-    def _collide(self, pairs):
-        """dSpaceCollide2 on each (a, b, callback). The callbacks are Python run by ODE
+    def _collide(self, pairs, python=True):
+        """dSpaceCollide2 on each (a, b, callback, data). Python callbacks run by ODE
         through ctypes: a signal's handler (Ctrl-C's KeyboardInterrupt, the CLI's SIGTERM)
         would run inside one, and ctypes prints and drops its exception, so the signal
-        would be lost. Held until ODE is done; an error in a callback raised here."""
-        held = signal.pthread_sigmask(signal.SIG_BLOCK, HELD_SIGNALS)
+        would be lost. Held until ODE is done (python=False: the C callback, nothing to
+        hold); an error in a callback raised here."""
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, HELD_SIGNALS) if python else None
         try:
-            for a, b, callback, *data in pairs:
-                self.L.dSpaceCollide2(a, b, data[0] if data else None, callback)
+            for a, b, callback, data in pairs:
+                self.L.dSpaceCollide2(a, b, data, callback)
         finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, held)
+            if held is not None:
+                signal.pthread_sigmask(signal.SIG_SETMASK, held)
         if self._error is not None:
             err, self._error = self._error, None
             self.L.dJointGroupEmpty(self.contacts)
@@ -354,12 +353,9 @@ class SimRobot(Robot):
         """One physics step: servo motors, collisions, ODE's step."""
         L = self.L
         self._check_state()
-        if self._in_c is not None:  # no Python runs inside ODE: no signal to hold
-            for a, b, callback, data in self._pairs:
-                L.dSpaceCollide2(a, b, data, callback)
-            self._touch = self._in_c.take_touched() or self._touch
-        else:
-            self._collide(self._pairs)
+        self._collide(self._pairs, python=self._c_obstacles is None)
+        if self._c_obstacles is not None:
+            self._touch = self._c_obstacles.take_touched() or self._touch
         self._servo()
         step = L.dWorldStep if self.cfg.stepper == "world" else L.dWorldQuickStep
         if not step(self.world, self.h):
@@ -495,8 +491,8 @@ class SimRobot(Robot):
             self._ray_d = math.inf
             self._collide(
                 [
-                    (ray, self.terrain_space, self._ray_callback),
-                    (ray, self.obstacle_space, self._ray_callback),
+                    (ray, self.terrain_space, self._ray_callback, None),
+                    (ray, self.obstacle_space, self._ray_callback, None),
                 ]
             )
             out[leg] = self._ray_d
