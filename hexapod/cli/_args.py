@@ -11,6 +11,7 @@ import sys
 from contextlib import contextmanager
 
 from ..params import GAITS, PMAX
+from ..sim.terrain import KINDS
 
 # a walk's length, s: hexapod.walks' MIN_MEASURED_S and MAX_SECONDS (tests/test_cli.py holds
 # them equal), here so that --help imports no simulation
@@ -162,16 +163,18 @@ def terrain_args(sp, prefix=""):
     """--terrain and --seed; `prefix` says when they apply."""
     sp.add_argument(
         "--terrain",
-        choices=["flat", "rough", "smooth"],
+        choices=list(KINDS),
         default="flat",
         help=prefix + "flat ground; rough: 10 cm blocks 0-3.5 cm high (seeded); smooth: "
-        "heights 0-3.5 cm at 10 cm grid points, linear between (seeded)",
+        "heights 0-3.5 cm at 10 cm grid points, linear between (seeded); the paper's "
+        "outdoor surfaces granite, gravel, grass, tile, a slope, and its whole course "
+        "(docs/simulation.md, 'Outdoor terrains')",
     )
     sp.add_argument(
         "--seed",
         type=bounded_number(0, 2**32 - 1, integer=True),
         default=0,
-        help=prefix + "the rough or smooth terrain's seed",
+        help=prefix + "the terrain's seed (its blocks, heights or bumps)",
     )
 
 

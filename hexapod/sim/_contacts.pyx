@@ -58,9 +58,14 @@ cdef void near(void *data, void *g1, void *g2) noexcept nogil:
         c.touched = 1
 
 
+def near_address():
+    """The C near callback's address, for ode.NearCallback."""
+    return <uintptr_t>&near
+
+
 cdef class Contacts:
-    """One context for the C near callback: `callback` (an address for
-    ode.NearCallback) and `data` (for dSpaceCollide2's data argument). functions: the
+    """One context for the C near callback (near_address): `data`, for dSpaceCollide2's
+    data argument. functions: the
     addresses of dCollide, dJointCreateContact, dJointAttach, dGeomGetBody; contact: the
     template's bytes; feet: with obstacles, the foot geoms whose contacts are steps."""
 
@@ -93,10 +98,6 @@ cdef class Contacts:
             a = g
             self.c.feet[i] = <void *>a
         self.c.touched = 0
-
-    @property
-    def callback(self):
-        return <uintptr_t>&near
 
     @property
     def data(self):

@@ -128,6 +128,7 @@ _SIGNATURES = {
     "dBodyGetPosition": (P(dReal), [ID]),
     "dBodyGetRotation": (P(dReal), [ID]),
     "dBodyGetLinearVel": (P(dReal), [ID]),
+    "dBodyAddForce": (None, [ID, dReal, dReal, dReal]),
     "dBodySetLinearVel": (None, [ID, dReal, dReal, dReal]),
     "dBodyGetPosRelPoint": (None, [ID, dReal, dReal, dReal, P(dReal)]),
     "dBodyGetRelPointVel": (None, [ID, dReal, dReal, dReal, P(dReal)]),

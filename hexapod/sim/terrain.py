@@ -1,8 +1,9 @@
 """Terrain (docs/spec.md section 12): flat ground; `rough`, square blocks of seeded random
 heights (vertical edges, where feet catch); `smooth`, the same kind of seeded heights at
 the points of a grid, linear in between (a triangle mesh in ODE). Both leave a flat patch
-where the robot starts. Any of them may carry seeded obstacles along the robot's route
-(ours, docs/spec.md section 14)."""
+where the robot starts. The outdoor kinds (granite, gravel, grass, tile, slope and the
+paper's course, docs/spec.md section 15) are regions of surfaces (regions.py). Any of them
+may carry seeded obstacles along the robot's route (ours, docs/spec.md section 14)."""
 
 import math
 from dataclasses import dataclass
@@ -11,7 +12,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-KINDS = ("flat", "rough", "smooth")
+from . import regions as rg
+
+OUTDOOR = ("granite", "gravel", "grass", "tile", "slope", "course")
+KINDS = ("flat", "rough", "smooth", *OUTDOOR)
 WALL = (0.05, 0.25)  # m: the wall's thickness and height
 MAX_OBSTACLES = 64
 OBSTACLE_CLEAR = 0.3  # m: no obstacle's edge nearer the start or a waypoint
@@ -41,9 +45,10 @@ class Obstacle(NamedTuple):
 @dataclass(frozen=True)
 class Terrain:
     """The ground: flat, seeded blocks (`rough`) or a seeded piecewise-linear surface
-    (`smooth`), heights uniform in 0..max_height."""
+    (`smooth`), heights uniform in 0..max_height; or an outdoor kind (OUTDOOR), whose
+    surfaces set their own bumps (regions.SURFACES). The course has its own ranges."""
 
-    kind: str = "flat"  # "flat", "rough" or "smooth"
+    kind: str = "flat"  # one of KINDS
     seed: int = 0
     cell: float = 0.10  # m: side of one block (rough), grid spacing (smooth)
     max_height: float = 0.035  # m, heights uniform in [0, max_height]
@@ -58,10 +63,16 @@ class Terrain:
     # () = straight ahead to 1 m short of the far edge (a Walk gives its route)
     along: tuple = ()
     placed: tuple = ()  # obstacles (Obstacle) put by hand, besides the seeded ones
+    slope_deg: float = 15.0  # the ramps' angle: slope and course
 
     def __post_init__(self):
         if self.kind not in KINDS:
             raise ValueError(f"terrain must be one of {', '.join(KINDS)}, got {self.kind!r}")
+        if not 0 <= self.slope_deg <= 40:
+            raise ValueError(f"slope_deg must be within 0..40, got {self.slope_deg!r}")
+        if self.kind == "course":
+            object.__setattr__(self, "x_range", rg.COURSE_X)
+            object.__setattr__(self, "y_range", rg.COURSE_Y)
         if not (self.cell > 0 and self.max_height >= 0):
             raise ValueError("terrain cell must be > 0 and max_height >= 0")
         if self.wall_y is not None and not self.start_patch < self.wall_y <= self.y_range[1]:
@@ -85,21 +96,47 @@ class Terrain:
         """(xs, ys, heights[len(xs), len(ys)]) of the smooth surface's points."""
         return _grid(self)
 
+    @property
+    def meshed(self):
+        """Whether its ground is a triangle mesh (smooth and the outdoor kinds)."""
+        return self.kind == "smooth" or self.kind in OUTDOOR
+
+    def regions(self):
+        """The outdoor kinds' regions (regions.Region); () for the others."""
+        if self.kind not in OUTDOOR:
+            return ()
+        return rg.layout(self.kind, self.x_range, self.y_range, self.slope_deg)
+
+    def meshes(self):
+        """(surface name, vertices [n, 3], triangles [m, 3]) per mesh of the ground: the
+        smooth surface's one ("ground"), or one per region."""
+        if self.kind == "smooth":
+            return [(rg.GROUND, *_mesh(*self.grid()))]
+        return [(r.surface, *_mesh(*g)) for r, g in zip(self.regions(), _region_grids(self))]
+
     def mesh(self):
         """(vertices [n, 3], triangles [m, 3] of vertex indices, counter-clockwise seen
-        from above) of the smooth surface: each grid square split along the diagonal from
-        its lowest corner (x, y) to (x + cell, y + cell)."""
-        xs, ys, h = self.grid()
-        gx, gy = np.meshgrid(xs, ys, indexing="ij")
-        vertices = np.stack([gx.ravel(), gy.ravel(), h.ravel()], axis=1)
-        ny = len(ys)
-        i, j = np.meshgrid(np.arange(len(xs) - 1), np.arange(ny - 1), indexing="ij")
-        v00 = (i * ny + j).ravel()
-        v10, v01, v11 = v00 + ny, v00 + 1, v00 + ny + 1
-        triangles = np.concatenate(
-            [np.stack([v00, v10, v11], axis=1), np.stack([v00, v11, v01], axis=1)]
-        )
-        return vertices, triangles.astype(np.uint32)
+        from above) of the whole meshed ground: each grid square split along the
+        diagonal from its lowest corner (x, y) to (x + cell, y + cell)."""
+        parts = self.meshes()
+        offsets = np.cumsum([0] + [len(v) for _, v, _ in parts])
+        vertices = np.concatenate([v for _, v, _ in parts])
+        tris = np.concatenate([t + np.uint32(o) for (_, _, t), o in zip(parts, offsets)])
+        return vertices, tris
+
+    def top(self):
+        """The highest ground, m (max_height for the blocks and the smooth surface)."""
+        if self.kind not in OUTDOOR:
+            return self.max_height
+        return float(max(h.max() for _, _, h in _region_grids(self)))
+
+    def surface_at(self, x, y):
+        """The surface's name under each of the points (regions.GROUND but outdoors)."""
+        x, y = np.asarray(x, float), np.asarray(y, float)
+        out = np.full(np.broadcast(x, y).shape, rg.GROUND, dtype=object)
+        for r in self.regions():
+            out[(x >= r.x0) & (x < r.x1) & (y >= r.y0) & (y < r.y1)] = r.surface
+        return out
 
     def height(self, x, y):
         """Ground height under (x, y)."""
@@ -125,17 +162,15 @@ class Terrain:
                     )
                     out = np.maximum(out, np.where(ok, h[a, b], 0.0))
             return out
-        xs, ys, h = self.grid()
-        fx, fy = (x - xs[0]) / self.cell, (y - ys[0]) / self.cell
-        i = np.clip(np.floor(fx).astype(int), 0, len(xs) - 2)
-        j = np.clip(np.floor(fy).astype(int), 0, len(ys) - 2)
-        u, v = fx - i, fy - j
-        h00, h10, h01, h11 = h[i, j], h[i + 1, j], h[i, j + 1], h[i + 1, j + 1]
-        z = np.where(
-            u >= v, h00 + u * (h10 - h00) + v * (h11 - h10), h00 + v * (h01 - h00) + u * (h11 - h01)
-        )
-        outside = (fx < 0) | (fy < 0) | (fx > len(xs) - 1) | (fy > len(ys) - 1)
-        return np.where(outside, 0.0, z)
+        if self.kind == "smooth":
+            return rg.interpolate(*self.grid(), x, y, self.cell, self.cell)
+        out = np.zeros(np.broadcast(x, y).shape)
+        for r, (xs, ys, h) in zip(self.regions(), _region_grids(self)):
+            inside = (x >= r.x0) & (x <= r.x1) & (y >= r.y0) & (y <= r.y1)
+            if inside.any():
+                z = rg.interpolate(xs, ys, h, x, y, xs[1] - xs[0], ys[1] - ys[0])
+                out = np.where(inside, z, out)
+        return out
 
 
 def _random_heights(t, gx, gy):
@@ -184,6 +219,18 @@ def _grid(t):
     for a in (xs, ys, h):
         a.setflags(write=False)
     return xs, ys, h
+
+
+def _mesh(xs, ys, h):
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    vertices = np.stack([gx.ravel(), gy.ravel(), h.ravel()], axis=1)
+    return vertices, rg.triangles(len(xs), len(ys))
+
+
+@lru_cache(maxsize=64)
+def _region_grids(t):
+    """Each region's grid (regions.grid), once per terrain."""
+    return tuple(rg.grid(r, t.seed, i, t.start_patch) for i, r in enumerate(t.regions()))
 
 
 @lru_cache(maxsize=64)

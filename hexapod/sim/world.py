@@ -22,10 +22,11 @@ from ..robot import Robot, Sensors
 from . import ir, ode
 from .battery import Battery, Pack
 from .robot import BACKBONE_LIMIT, HIP_Y, RobotModel, leg_points
+from .regions import GROUND, SURFACES
 from .terrain import WALL, Terrain
 
 try:
-    from ._contacts import Contacts  # the near callback in C (docs/simulation.md, "Speed")
+    from ._contacts import Contacts, near_address  # the near callback in C
 except ImportError:  # a source tree never built: the same contacts from Python, slower
     Contacts = None
 
@@ -147,7 +148,7 @@ class SimRobot(Robot):
         self.terrain_space = L.dHashSpaceCreate(None)
         # under a mesh the plane lies lower: coplanar with the mesh's flat parts, the two
         # sets of contacts make ODE's LCP degenerate (a foot sank 7.7 mm in one step)
-        floor = -MESH_FLOOR if self.terrain.kind == "smooth" else 0.0
+        floor = -MESH_FLOOR if self.terrain.meshed else 0.0
         L.dCreatePlane(self.terrain_space, 0.0, 0.0, 1.0, floor)
         for x, y, hgt in self.terrain.cells():
             g = L.dCreateBox(self.terrain_space, self.terrain.cell, self.terrain.cell, hgt)
@@ -168,9 +169,21 @@ class SimRobot(Robot):
             L.dGeomSetPosition(g, o.x, o.y, o.h / 2)
         # the links' capsules exist only where they can hit something: the obstacles
         self.link_space = L.dSimpleSpaceCreate(None) if self.obstacles else None
-        self._mesh: tuple | None = None
-        if self.terrain.kind == "smooth":  # a triangle mesh, not ODE's heightfield:
-            self._add_mesh()  # docs/simulation.md, "Terrains"
+        # a triangle mesh, not ODE's heightfield (docs/simulation.md, "Terrains"): the
+        # smooth surface's in terrain_space; the outdoor surfaces' each in its own space,
+        # so that its contacts get its friction and softness
+        self._meshes: list[tuple] = []
+        self.surface_spaces: dict[str, Any] = {}
+        for name, vertices, triangles in self.terrain.meshes():
+            if name == GROUND:
+                space = self.terrain_space
+            else:
+                space = self.surface_spaces.get(name) or L.dSimpleSpaceCreate(None)
+                self.surface_spaces[name] = space
+            self._add_mesh(space, vertices, triangles)
+        self._drag = [
+            r for r in self.terrain.regions() if SURFACES[r.surface].drag > 0
+        ]
         neutral = (self.par.neutral_x, self.par.neutral_y, self.par.neutral_z)
         q0, _ = ik(self.par, neutral)
         self.q_build = np.array([q0] * NLEGS)
@@ -207,21 +220,25 @@ class SimRobot(Robot):
                 L.dJointSetFeedback(j, C.byref(fb))
             self._axis = (ode.dReal * 4)()
             self._torque_sum = np.zeros(NJOINTS)
-        self._contact = ode.Contact()
-        s = self._contact.surface
-        s.mode = ode.CONTACT_SOFT_ERP | ode.CONTACT_SOFT_CFM | ode.CONTACT_APPROX1
-        s.mu, s.soft_erp, s.soft_cfm = self.cfg.mu, self.cfg.contact_erp, self.cfg.contact_cfm
         self._geoms = (ode.ContactGeom * MAX_CONTACTS)()
         self._error: BaseException | None = None
-        self._callback = ode.NearCallback(self._near)  # kept alive with the world
-        self._obstacle_callback = ode.NearCallback(self._near_obstacle)
-        # the collided pairs' (callback, data): the C callback where it is built
+        # the collided pairs (a, b, callback, data): the C callback where it is built
         self._c_obstacles: Any = None  # its obstacles' context: a link or the body touched
-        ground, obstacle = (self._callback, None), (self._obstacle_callback, None)
-        if Contacts is not None:
-            ground, obstacle = self._c_callbacks()
-        self._pairs = [(self.robot_space, self.terrain_space, *ground)]
+        self._keep: list = []  # callbacks and contexts ODE holds: alive with the world
+        if Contacts is not None:  # docs/simulation.md, "Speed"
+            self._c_near = ode.NearCallback(near_address())
+            self._c_fns = [
+                C.cast(getattr(L.dll, n), C.c_void_p).value
+                for n in ("dCollide", "dJointCreateContact", "dJointAttach", "dGeomGetBody")
+            ]
+        ground = self._template(None)
+        self._pairs = [(self.robot_space, self.terrain_space, *self._callback(ground))]
+        self._pairs += [
+            (self.robot_space, space, *self._callback(self._template(SURFACES[name])))
+            for name, space in self.surface_spaces.items()
+        ]
         if self.obstacles:
+            obstacle = self._callback(ground, obstacles=True)
             self._pairs += [
                 (a, self.obstacle_space, *obstacle) for a in (self.robot_space, self.link_space)
             ]
@@ -236,45 +253,77 @@ class SimRobot(Robot):
         self.time = 0.0
         self.steps = 0
 
-    def _add_mesh(self):
-        vertices, triangles = self.terrain.mesh()
+    def _add_mesh(self, space, vertices, triangles):
         v = np.ascontiguousarray(vertices, np.float64)
         t = np.ascontiguousarray(triangles, np.uint32)
         data = self.L.dGeomTriMeshDataCreate()
         self.L.dGeomTriMeshDataBuildDouble(
             data, v.ctypes.data, 3 * 8, len(v), t.ctypes.data, t.size, 3 * 4
         )
-        self.L.dCreateTriMesh(self.terrain_space, data, None, None, None)
-        self._mesh = (data, v, t)  # ODE reads the arrays in place: keep them alive
+        self.L.dCreateTriMesh(space, data, None, None, None)
+        self._meshes.append((data, v, t))  # ODE reads the arrays in place: keep them alive
+
+    def _template(self, surface):
+        """The contact joints' template on a surface (None: the simulator's own ground)."""
+        contact = ode.Contact()
+        s = contact.surface
+        s.mode = ode.CONTACT_SOFT_ERP | ode.CONTACT_SOFT_CFM | ode.CONTACT_APPROX1
+        s.mu, s.soft_erp, s.soft_cfm = self.cfg.mu, self.cfg.contact_erp, self.cfg.contact_cfm
+        if surface is not None:
+            s.mu = surface.mu
+            soft = surface.soft(self.h)
+            if soft is not None:
+                s.soft_erp, s.soft_cfm = soft
+        return contact
 
     # --- physics --------------------------------------------------------------------
-    def _contacts(self, g1, g2):
-        """Contact joints between two geoms that touch; how many."""
+    def _contacts(self, contact, g1, g2):
+        """Contact joints (from the template `contact`) between two geoms that touch;
+        how many."""
         L = self.L
         n = L.dCollide(g1, g2, MAX_CONTACTS, self._geoms, C.sizeof(ode.ContactGeom))
         if n:
             b1, b2 = L.dGeomGetBody(g1), L.dGeomGetBody(g2)
             for i in range(n):
-                self._contact.geom = self._geoms[i]
-                j = L.dJointCreateContact(self.world, self.contacts, C.byref(self._contact))
+                contact.geom = self._geoms[i]
+                j = L.dJointCreateContact(self.world, self.contacts, C.byref(contact))
                 L.dJointAttach(j, b1, b2)
         return n
 
-    def _near(self, _data, g1, g2):
-        try:
-            self._contacts(g1, g2)
-        except BaseException as e:  # never let an exception unwind through ODE
-            if self._error is None:
-                self._error = e
+    def _callback(self, contact, obstacles=False):
+        """(callback, data) for dSpaceCollide2 making contacts from the template; with
+        obstacles, one that also notes a link or the body touching (a foot on an
+        obstacle is a step, not a collision). The C callback where it is built
+        (hexapod/sim/_contacts.pyx): the same contacts in the same order, without a
+        ctypes round trip per pair."""
+        if Contacts is not None:
+            ctx = Contacts(
+                self._c_fns,
+                self.world,
+                self.contacts,
+                bytes(contact),
+                ode.Contact.geom.offset,
+                C.sizeof(ode.ContactGeom),
+                MAX_CONTACTS,
+                self.model.feet if obstacles else (),
+            )
+            if obstacles:
+                self._c_obstacles = ctx
+            self._keep.append(ctx)
+            return self._c_near, ctx.data
 
-    def _near_obstacle(self, _data, g1, g2):
-        try:
-            feet = self.model.feet  # a foot on an obstacle is a step, not a collision
-            if self._contacts(g1, g2) and g1 not in feet and g2 not in feet:
-                self._touch = True
-        except BaseException as e:
-            if self._error is None:
-                self._error = e
+        def near(_data, g1, g2):
+            try:
+                feet = self.model.feet
+                if self._contacts(contact, g1, g2) and obstacles and g1 not in feet and g2 not in feet:
+                    self._touch = True
+            except BaseException as e:  # never let an exception unwind through ODE
+                if self._error is None:
+                    self._error = e
+
+        callback = ode.NearCallback(near)
+        self._keep += [contact, callback]
+        return callback, None
 
     def _ray_hit(self, _data, g1, g2):
         try:
@@ -283,33 +332,6 @@ class SimRobot(Robot):
         except BaseException as e:
             if self._error is None:
                 self._error = e
-
-    def _c_callbacks(self):
-        """(callback, data) for the ground's pairs and the obstacles' with the C near
-        callback: the same contacts in the same order, without a ctypes round trip per
-        pair (hexapod/sim/_contacts.pyx)."""
-        L = self.L
-        fns = [
-            C.cast(getattr(L.dll, n), C.c_void_p).value
-            for n in ("dCollide", "dJointCreateContact", "dJointAttach", "dGeomGetBody")
-        ]
-
-        def context(feet=()):
-            return Contacts(
-                fns,
-                self.world,
-                self.contacts,
-                bytes(self._contact),
-                ode.Contact.geom.offset,
-                C.sizeof(ode.ContactGeom),
-                MAX_CONTACTS,
-                feet,
-            )
-
-        ground, obstacles = context(), context(self.model.feet)
-        self._c_ground, self._c_obstacles = ground, obstacles  # kept alive with the world
-        self._c_near = ode.NearCallback(ground.callback)
-        return (self._c_near, ground.data), (self._c_near, obstacles.data)
 
     def _collide(self, pairs, python=True):
         """dSpaceCollide2 on each (a, b, callback, data). Python callbacks run by ODE
@@ -353,16 +375,34 @@ class SimRobot(Robot):
         """One physics step: servo motors, collisions, ODE's step."""
         L = self.L
         self._check_state()
-        self._collide(self._pairs, python=self._c_obstacles is None)
+        self._collide(self._pairs, python=Contacts is None)
         if self._c_obstacles is not None:
             self._touch = self._c_obstacles.take_touched() or self._touch
         self._servo()
+        if self._drag:
+            self._grass_drag()
         step = L.dWorldStep if self.cfg.stepper == "world" else L.dWorldQuickStep
         if not step(self.world, self.h):
             raise ode.OdeError("ODE could not step the world (out of memory?)")
         L.dJointGroupEmpty(self.contacts)
         if self.battery is not None:
             self._torque_sum += self._joint_torques()
+
+    def _grass_drag(self):
+        """The blades' drag on each foot below their height over the ground: against
+        its horizontal velocity (docs/simulation.md, "Outdoor terrains")."""
+        L = self.L
+        for leg in self.model.legs:
+            foot = leg.bodies[3]
+            p = L.dBodyGetPosition(foot)
+            for r in self._drag:
+                if r.x0 <= p[0] < r.x1 and r.y0 <= p[1] < r.y1:
+                    s = SURFACES[r.surface]
+                    base = r.z0 + (p[1] - r.y0) / (r.y1 - r.y0) * (r.z1 - r.z0)
+                    if p[2] - RobotModel.FOOT_RADIUS - base < s.drag_height:
+                        v = L.dBodyGetLinearVel(foot)
+                        L.dBodyAddForce(foot, -s.drag * v[0], -s.drag * v[1], 0.0)
+                    break
 
     def _joint_torques(self) -> np.ndarray:
         """Each joint's torque about its axis in the last physics step, N m: ODE's joint
@@ -493,6 +533,7 @@ class SimRobot(Robot):
                 [
                     (ray, self.terrain_space, self._ray_callback, None),
                     (ray, self.obstacle_space, self._ray_callback, None),
+                    *((ray, sp, self._ray_callback, None) for sp in self.surface_spaces.values()),
                 ]
             )
             out[leg] = self._ray_d
@@ -542,8 +583,10 @@ class SimRobot(Robot):
                 L.dSpaceDestroy(self.link_space)
             for ray in self.rays:
                 L.dGeomDestroy(ray)
-            if self._mesh is not None:
-                L.dGeomTriMeshDataDestroy(self._mesh[0])
+            for space in self.surface_spaces.values():
+                L.dSpaceDestroy(space)
+            for data, _, _ in self._meshes:
+                L.dGeomTriMeshDataDestroy(data)
             L.dWorldDestroy(self.world)
             self.world = None
 
