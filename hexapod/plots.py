@@ -166,7 +166,10 @@ def walk_report(log, params, metrics, outdir, title, terrain=None, route=None):
         plan = np.vstack([[0.0, 0.0], route]) + body[0, :2]
         seen = np.vstack([seen, plan])
     fig, (top, side) = plt.subplots(1, 2, figsize=(10, 6), width_ratios=[1, 1.2])
-    if terrain is not None and terrain.kind != "flat":
+    if terrain is not None and terrain.regions():  # outdoor: its surfaces, shaded
+        img, extent, how = outdoor_image(terrain, top)
+        top.imshow(img, origin="lower", interpolation=how, extent=extent)
+    elif terrain is not None and terrain.kind != "flat":
         if terrain.kind == "rough":
             img, extent, how = (
                 terrain_grid(terrain),
@@ -420,6 +423,38 @@ def velocity_figure(log, params, title, save):
     axes[0].set_title(f"{title}: body velocity in the body frame", fontsize=9, loc="left")
     fig.tight_layout()
     save(fig, "velocity")
+
+
+def outdoor_image(terrain, ax):
+    """(the surfaces' colours shaded by height, as an image sampled every 1 cm; its
+    extent; its interpolation) of an outdoor terrain, each region's surface named on
+    `ax`."""
+    import numpy as np
+
+    from .sim.regions import SURFACES
+
+    (x0, x1), (y0, y1) = terrain.x_range, terrain.y_range
+    gx, gy = np.meshgrid(np.arange(x0, x1, 0.01), np.arange(y0, y1, 0.01))
+    names = terrain.surface_at(gx, gy)
+    shade = 0.75 + 0.25 * terrain.heights(gx, gy) / max(terrain.top(), 1e-9)
+    img = np.ones(gx.shape + (3,))
+    for name, s in SURFACES.items():
+        img[names == name] = s.colour
+    img *= shade[..., None]
+    for r in terrain.regions():
+        if r.y1 - r.y0 > 0.3:
+            label = r.surface if r.z0 == r.z1 else f"{r.surface} {terrain.slope_deg:g} deg"
+            ax.text(
+                (r.x0 + r.x1) / 2,
+                (r.y0 + r.y1) / 2,
+                label,
+                ha="center",
+                va="center",
+                fontsize=7,
+                color="0.2",
+                rotation=90,
+            )
+    return img, (x0, x1, y0, y1), "nearest"
 
 
 def terrain_grid(terrain):

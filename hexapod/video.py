@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from .params import GAIT_NAMES, Params
+from .sim.regions import SURFACES
 from .sim.terrain import Terrain
 
 CONTACT_N = 0.5  # N on the foot sensor that counts as ground contact
@@ -81,15 +82,17 @@ def _box(pose, size):
 
 
 def _cells_near(terrain, x, y, r):
-    """Top and side faces, and their shades, of the raised cells (or the smooth surface's
-    triangles) within r of (x, y)."""
-    if terrain.kind == "smooth":
-        v, tri = terrain.mesh()
-        centre = v[tri].mean(axis=1)
-        near = tri[(np.abs(centre[:, 0] - x) < r) & (np.abs(centre[:, 1] - y) < r)]
-        return list(v[near]), list(
-            0.55 + 0.4 * v[near][:, :, 2].mean(axis=1) / max(terrain.max_height, 1e-9)
-        )
+    """Top and side faces, and their colours, of the raised cells (or the meshed
+    ground's triangles) within r of (x, y)."""
+    if terrain.meshed:
+        faces, colours, top = [], [], max(terrain.top(), 1e-9)
+        for name, v, tri in terrain.meshes():
+            centre = v[tri].mean(axis=1)
+            near = tri[(np.abs(centre[:, 0] - x) < r) & (np.abs(centre[:, 1] - y) < r)]
+            rgb = np.array(SURFACES[name].colour if name in SURFACES else (1.0, 0.95, 0.85))
+            faces += list(v[near])
+            colours += [tuple(rgb * s) for s in 0.7 + 0.3 * v[near][:, :, 2].mean(axis=1) / top]
+        return faces, colours
     c = terrain.cells()
     if not len(c):
         return [], []
@@ -108,7 +111,12 @@ def _cells_near(terrain, x, y, r):
         ):
             faces.append(np.array([[*p, 0], [*q, 0], [*q, h], [*p, h]]))
             shades.append(0.4 + 0.3 * h / terrain.max_height)
-    return faces, shades
+    return faces, _tones(shades)
+
+
+def _tones(shades):
+    """The ground's warm greys, one per shade 0..1."""
+    return [(s, s * 0.95, s * 0.85) for s in shades]
 
 
 def _obstacles_near(terrain, x, y, r):
@@ -213,7 +221,9 @@ def _draw(log, params, terrain, out, fps, size, title, progress):
     )
     ax.add_collection3d(floor)
     (trail,) = ax.plot([], [], [], color="#888888", lw=1.0, ls="--", zorder=0.5)
-    cells = Poly3DCollection([], edgecolor="0.35", linewidth=0.3, zorder=1)
+    # a fine mesh's edges would hide its faces
+    edge = 0.3 if terrain.kind in ("rough", "smooth") else 0.05
+    cells = Poly3DCollection([], edgecolor="0.35", linewidth=edge, zorder=1)
     ax.add_collection3d(cells)
     body = Poly3DCollection(
         [], facecolor="#4a6fa5", edgecolor="#1d2f4a", linewidth=0.8, alpha=0.95, zorder=3
@@ -238,24 +248,16 @@ def _draw(log, params, terrain, out, fps, size, title, progress):
             cell_key = (round(cx / terrain.cell), round(cy / terrain.cell))
             if cell_key != last_cells:  # the terrain under the view, when the view moves on
                 last_cells = cell_key
-                faces, shades = _cells_near(terrain, cx, cy, VIEW - terrain.cell / 2)
+                faces, colours = _cells_near(terrain, cx, cy, VIEW - terrain.cell / 2)
                 more, tones = _obstacles_near(terrain, cx, cy, VIEW)
-                faces, shades = faces + more, shades + tones
+                faces, colours = faces + more, colours + _tones(tones)
                 v = VIEW
-                floor.set_verts(
-                    [
-                        np.array(
-                            [
-                                [cx - v, cy - v, 0],
-                                [cx + v, cy - v, 0],
-                                [cx + v, cy + v, 0],
-                                [cx - v, cy + v, 0],
-                            ]
-                        )
-                    ]
-                )
+                square = [[cx - v, cy - v, 0], [cx + v, cy - v, 0], [cx + v, cy + v, 0]]
+                square.append([cx - v, cy + v, 0])
+                # outdoors the mesh is everywhere: a floor would show under a raised one
+                floor.set_verts([] if terrain.regions() else [np.array(square)])
                 cells.set_verts(faces)
-                cells.set_facecolor([(s, s * 0.95, s * 0.85) for s in shades])
+                cells.set_facecolor(colours)
             body.set_verts(_box(halves[k, 0], half) + _box(halves[k, 1], half))
             for i, line in enumerate(legs):
                 line.set_data_3d(*skel[k, i].T)

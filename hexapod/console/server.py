@@ -149,7 +149,7 @@ class Console:
                 color=RAISED_RGB,
                 flat_shading=True,
             )
-        elif t.kind == "smooth":
+        elif t.meshed:
             vertices, triangles = t.mesh()
             s.add_mesh_simple(
                 "/world/surface",

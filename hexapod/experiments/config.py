@@ -52,6 +52,7 @@ TERRAIN = {
     "start_patch": float,
     "wall_y": float,
     "obstacles": int,
+    "slope_deg": float,
 }
 _TYPES = {"int": int, "float": float, "str": str, "bool": bool}
 PARAMS = {f.name: f.type for f in fields(Params)}

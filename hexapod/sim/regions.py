@@ -29,6 +29,7 @@ class Surface:
     damping: float = 0.0
     drag: float = 0.0
     drag_height: float = 0.0
+    colour: tuple = (0.8, 0.78, 0.72)  # RGB 0..1, as plots and videos draw it
 
     def soft(self, h):
         """(erp, cfm) of its spring and damper for a physics step h (ODE's manual,
@@ -41,13 +42,21 @@ class Surface:
 
 # docs/spec.md section 15's suggested numbers (ours: the paper gives none)
 SURFACES = {
-    "granite": Surface(mu=0.9, cell=0.05, bump=0.005),
-    "gravel": Surface(mu=0.6, cell=0.02, bump=0.02, stiffness=2e4, damping=100.0),
-    "grass": Surface(
-        mu=0.7, cell=0.10, stiffness=5e3, damping=50.0, drag=3.0, drag_height=0.08
+    "granite": Surface(mu=0.9, cell=0.05, bump=0.005, colour=(0.66, 0.63, 0.63)),
+    "gravel": Surface(
+        mu=0.6, cell=0.02, bump=0.02, stiffness=2e4, damping=100.0, colour=(0.58, 0.54, 0.46)
     ),
-    "tile": Surface(mu=0.4, cell=0.10),
-    "ramp": Surface(mu=0.9, cell=0.10),  # the slope: firm and even
+    "grass": Surface(
+        mu=0.7,
+        cell=0.10,
+        stiffness=5e3,
+        damping=50.0,
+        drag=3.0,
+        drag_height=0.08,
+        colour=(0.47, 0.66, 0.36),
+    ),
+    "tile": Surface(mu=0.4, cell=0.10, colour=(0.88, 0.83, 0.74)),
+    "ramp": Surface(mu=0.9, cell=0.10, colour=(0.72, 0.60, 0.47)),  # the slope: firm, even
 }
 GROUND = "ground"  # flat, rough and smooth: the simulator's own mu and contact
 

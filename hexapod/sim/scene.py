@@ -96,7 +96,7 @@ def _ground(t: Terrain):
             {"pose": _pose((x, y, h / 2)), "size": _vec((t.cell, t.cell, h)), "color": RAISED}
             for x, y, h in t.cells()
         ]
-    elif t.kind == "smooth":
+    elif t.meshed:
         vertices, triangles = t.mesh()
         ground["triangles"] = [
             {

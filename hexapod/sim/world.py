@@ -21,8 +21,8 @@ from ..reference import ik
 from ..robot import Robot, Sensors
 from . import ir, ode
 from .battery import Battery, Pack
-from .robot import BACKBONE_LIMIT, HIP_Y, RobotModel, leg_points
 from .regions import GROUND, SURFACES
+from .robot import BACKBONE_LIMIT, HIP_Y, RobotModel, leg_points
 from .terrain import WALL, Terrain
 
 try:
@@ -181,9 +181,7 @@ class SimRobot(Robot):
                 space = self.surface_spaces.get(name) or L.dSimpleSpaceCreate(None)
                 self.surface_spaces[name] = space
             self._add_mesh(space, vertices, triangles)
-        self._drag = [
-            r for r in self.terrain.regions() if SURFACES[r.surface].drag > 0
-        ]
+        self._drag = [r for r in self.terrain.regions() if SURFACES[r.surface].drag > 0]
         neutral = (self.par.neutral_x, self.par.neutral_y, self.par.neutral_z)
         q0, _ = ik(self.par, neutral)
         self.q_build = np.array([q0] * NLEGS)
@@ -315,7 +313,12 @@ class SimRobot(Robot):
         def near(_data, g1, g2):
             try:
                 feet = self.model.feet
-                if self._contacts(contact, g1, g2) and obstacles and g1 not in feet and g2 not in feet:
+                if (
+                    self._contacts(contact, g1, g2)
+                    and obstacles
+                    and g1 not in feet
+                    and g2 not in feet
+                ):
                     self._touch = True
             except BaseException as e:  # never let an exception unwind through ODE
                 if self._error is None:
