@@ -157,8 +157,8 @@ def test_exception_in_collision_callback_is_reraised(monkeypatch):
     monkeypatch.setattr(world, "Contacts", None)  # the Python callback (no extension built)
     with SimRobot(P) as robot:
         robot.advance()  # feet in contact
-        robot._contact = None  # the next contact fails inside ODE's callback
-        with pytest.raises(AttributeError):
+        robot._contacts = lambda *_: 1 / 0  # the next contact fails inside ODE's callback
+        with pytest.raises(ZeroDivisionError):
             robot.physics_step()
 
 
@@ -198,20 +198,21 @@ def test_imu_conventions(axis, index, sign):
 
 
 @pytest.mark.skipif(world.Contacts is None, reason="needs the built extension (make build)")
-@pytest.mark.parametrize("terrain", ["rough", "obstacles"])
+@pytest.mark.parametrize("terrain", ["rough", "gravel", "obstacles"])
 def test_the_c_near_callback_makes_the_pythons_contacts_to_the_bit(terrain, monkeypatch):
-    """hexapod/sim/_contacts.pyx against world.py's Python callback: 2 s on blocks, and
-    among a box and a post the body and the legs run into: the same bodies, joint angles
-    and foot forces every step, the same collisions."""
+    """hexapod/sim/_contacts.pyx against world.py's Python callback: 2 s on blocks, on
+    gravel (a soft surface's own contact template), and among a box and a post the body
+    and the legs run into: the same bodies, joint angles and foot forces every step, the
+    same collisions."""
     ground = (
-        Terrain("rough", 4)
-        if terrain == "rough"
-        else Terrain(
+        Terrain(
             placed=(
                 Obstacle("box", 0.0, 0.3, 0.15, 0.05, 0.08, 0.3),
                 Obstacle("post", 0.2, 0.0, 0.03, 0.03, 0.3, 0.0),
             )
         )
+        if terrain == "obstacles"
+        else Terrain(terrain, 4)
     )
 
     def walk():

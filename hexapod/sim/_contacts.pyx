@@ -35,6 +35,8 @@ cdef struct context:
     int nfeet
     void *feet[MAX_FEET]
     int touched                      # a contact that is not a foot's (obstacles)
+    int cfm_offset                   # >= 0: a soft surface's, its spring shared by the
+    double cfm                       # points of one dCollide: soft_cfm = cfm * points
     char contact[MAX_BYTES]          # the dContact template, its surface set
     char points[POINT_BYTES]
 
@@ -48,6 +50,8 @@ cdef void near(void *data, void *g1, void *g2) noexcept nogil:
         return
     b1 = c.body(g1)
     b2 = c.body(g2)
+    if c.cfm_offset >= 0:
+        (<double *>(c.contact + c.cfm_offset))[0] = c.cfm * n
     for i in range(n):
         memcpy(c.contact + c.geom_offset, c.points + i * c.point_size, c.point_size)
         c.attach(c.create(c.world, c.group, c.contact), b1, b2)
@@ -67,17 +71,22 @@ cdef class Contacts:
     """One context for the C near callback (near_address): `data`, for dSpaceCollide2's
     data argument. functions: the
     addresses of dCollide, dJointCreateContact, dJointAttach, dGeomGetBody; contact: the
-    template's bytes; feet: with obstacles, the foot geoms whose contacts are steps."""
+    template's bytes; feet: with obstacles, the foot geoms whose contacts are steps;
+    cfm_offset >= 0: a soft surface, each point's soft_cfm (at that offset in the
+    template, a double) cfm times the points of its dCollide."""
 
     cdef context c
 
     def __init__(self, functions, world, group, bytes contact, int geom_offset,
-                 int point_size, int max_points, feet=()):
+                 int point_size, int max_points, feet=(), int cfm_offset=-1,
+                 double cfm=0.0):
         cdef uintptr_t a
         if len(contact) > MAX_BYTES or <size_t>(max_points * point_size) > sizeof(self.c.points):
             raise ValueError("contact template or points larger than the room for them")
         if not 0 <= geom_offset <= len(contact) - point_size or len(feet) > MAX_FEET:
             raise ValueError("contact layout or foot count out of range")
+        if cfm_offset > <int>(len(contact) - sizeof(double)):
+            raise ValueError("soft_cfm's offset beyond the contact template")
         a = functions[0]
         self.c.collide = <collide_fn>a
         a = functions[1]
@@ -98,6 +107,7 @@ cdef class Contacts:
             a = g
             self.c.feet[i] = <void *>a
         self.c.touched = 0
+        self.c.cfm_offset, self.c.cfm = cfm_offset, cfm
 
     @property
     def data(self):

@@ -129,6 +129,7 @@ _SIGNATURES = {
     "dBodyGetRotation": (P(dReal), [ID]),
     "dBodyGetLinearVel": (P(dReal), [ID]),
     "dBodyAddForce": (None, [ID, dReal, dReal, dReal]),
+    "dBodyGetForce": (P(dReal), [ID]),
     "dBodySetLinearVel": (None, [ID, dReal, dReal, dReal]),
     "dBodyGetPosRelPoint": (None, [ID, dReal, dReal, dReal, P(dReal)]),
     "dBodyGetRelPointVel": (None, [ID, dReal, dReal, dReal, P(dReal)]),

@@ -231,10 +231,10 @@ class SimRobot(Robot):
             ]
         ground = self._template(None)
         self._pairs = [(self.robot_space, self.terrain_space, *self._callback(ground))]
-        self._pairs += [
-            (self.robot_space, space, *self._callback(self._template(SURFACES[name])))
-            for name, space in self.surface_spaces.items()
-        ]
+        for name, space in self.surface_spaces.items():
+            soft = SURFACES[name].stiffness is not None
+            contact = self._template(SURFACES[name])
+            self._pairs.append((self.robot_space, space, *self._callback(contact, soft=soft)))
         if self.obstacles:
             obstacle = self._callback(ground, obstacles=True)
             self._pairs += [
@@ -275,12 +275,14 @@ class SimRobot(Robot):
         return contact
 
     # --- physics --------------------------------------------------------------------
-    def _contacts(self, contact, g1, g2):
+    def _contacts(self, contact, g1, g2, cfm=None):
         """Contact joints (from the template `contact`) between two geoms that touch;
-        how many."""
+        how many. cfm: a soft surface's, shared by the points (soft_cfm = cfm x them)."""
         L = self.L
         n = L.dCollide(g1, g2, MAX_CONTACTS, self._geoms, C.sizeof(ode.ContactGeom))
         if n:
+            if cfm is not None:
+                contact.surface.soft_cfm = cfm * n
             b1, b2 = L.dGeomGetBody(g1), L.dGeomGetBody(g2)
             for i in range(n):
                 contact.geom = self._geoms[i]
@@ -288,12 +290,14 @@ class SimRobot(Robot):
                 L.dJointAttach(j, b1, b2)
         return n
 
-    def _callback(self, contact, obstacles=False):
+    def _callback(self, contact, obstacles=False, soft=False):
         """(callback, data) for dSpaceCollide2 making contacts from the template; with
         obstacles, one that also notes a link or the body touching (a foot on an
-        obstacle is a step, not a collision). The C callback where it is built
-        (hexapod/sim/_contacts.pyx): the same contacts in the same order, without a
-        ctypes round trip per pair."""
+        obstacle is a step, not a collision); soft, one whose spring is shared by the
+        points of one dCollide (a foot's 1-4 on a mesh: its stiffness is the foot's). The C
+        callback where it is built (hexapod/sim/_contacts.pyx): the same contacts in the
+        same order, without a ctypes round trip per pair."""
+        cfm = contact.surface.soft_cfm
         if Contacts is not None:
             ctx = Contacts(
                 self._c_fns,
@@ -304,6 +308,8 @@ class SimRobot(Robot):
                 C.sizeof(ode.ContactGeom),
                 MAX_CONTACTS,
                 self.model.feet if obstacles else (),
+                ode.Contact.surface.offset + ode.SurfaceParameters.soft_cfm.offset if soft else -1,
+                cfm,
             )
             if obstacles:
                 self._c_obstacles = ctx
@@ -314,7 +320,7 @@ class SimRobot(Robot):
             try:
                 feet = self.model.feet
                 if (
-                    self._contacts(contact, g1, g2)
+                    self._contacts(contact, g1, g2, cfm if soft else None)
                     and obstacles
                     and g1 not in feet
                     and g2 not in feet
