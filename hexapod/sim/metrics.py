@@ -13,6 +13,7 @@ import numpy as np
 
 from ..params import FLAG_AVOID, FLAG_CMD_SATURATED, FLAG_STALL, NAV_ARRIVED, NAV_GAVE_UP
 from ..power import SAT, SITTING, WARNING
+from .stability import energy_metrics, stability_metrics
 
 
 def measured_stance(log, params):
@@ -117,7 +118,8 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
     def detrended(a):  # a with its linear trend over the window removed
         return a - np.polyval(np.polyfit(steps, a, 1), steps)
 
-    stance_f = measured_stance(log, params)[start:]
+    stance_f_all = measured_stance(log, params)
+    stance_f = stance_f_all[start:]
     swing_c = log["swing"][start:].astype(bool)
     feet = log["feet"][start:]
     under_feet = terrain.heights(feet[..., 0], feet[..., 1]).mean(axis=1)
@@ -179,6 +181,13 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
         **(route_metrics(log, np.asarray(route)) if route else {}),
         **(obstacle_metrics(log) if "collision" in log else {}),
         **(battery_metrics(log) if "battery" in log else {}),
+        **(energy_metrics(log, params, start, path) if "work_j" in log else {}),
+        # outdoors, where slopes are: NaN-free skeletons only (a real robot logs none)
+        **(
+            stability_metrics(log, params, stance_f_all, start)
+            if terrain.regions() and np.isfinite(log["skeleton"]).all()
+            else {}
+        ),
         **(guard_metrics(log) if "power_state" in log else {}),
         **(
             {"servo_resets_detected": int(np.count_nonzero(log["servo_restored"]))}

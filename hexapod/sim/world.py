@@ -51,6 +51,9 @@ class SimConfig:
     battery_soc: float = 1.0  # its state of charge at the start, 0..1
     battery_cells: int = 4
     battery_ah: float = 2.2
+    # the joints' positive mechanical work, for the cost of transport (ours:
+    # docs/simulation.md, "Cost of transport"); off: it reads 19 joints a physics step
+    energy: bool = False
 
     def pack(self) -> Pack | None:
         """The battery's pack (None: an ideal supply)."""
@@ -212,12 +215,13 @@ class SimRobot(Robot):
         pack = self.cfg.pack()
         self.battery = Battery(pack) if pack is not None else None
         self.reset_now = np.zeros(NJOINTS, bool)  # servos browned out at this step
-        if self.battery is not None:  # the joints' torques, for the current drawn
+        if self.battery is not None or self.cfg.energy:  # the joints' torques
             self._feedback = [ode.JointFeedback() for _ in self.joints]
             for j, fb in zip(self.joints, self._feedback):
                 L.dJointSetFeedback(j, C.byref(fb))
             self._axis = (ode.dReal * 4)()
             self._torque_sum = np.zeros(NJOINTS)
+        self.work = 0.0  # J: the joints' positive mechanical work so far (cfg.energy)
         self._geoms = (ode.ContactGeom * MAX_CONTACTS)()
         self._error: BaseException | None = None
         # the collided pairs (a, b, callback, data): the C callback where it is built
@@ -394,8 +398,13 @@ class SimRobot(Robot):
         if not step(self.world, self.h):
             raise ode.OdeError("ODE could not step the world (out of memory?)")
         L.dJointGroupEmpty(self.contacts)
-        if self.battery is not None:
-            self._torque_sum += self._joint_torques()
+        if self.battery is not None or self.cfg.energy:
+            torques = self._joint_torques()
+            self._torque_sum += np.abs(torques)
+            if self.cfg.energy:  # E = sum of max(0, torque x joint speed) dt
+                rate = L.dJointGetHingeAngleRate
+                power = sum(max(0.0, t * rate(j)) for t, j in zip(torques, self.joints))
+                self.work += power * self.h
 
     def _grass_drag(self):
         """The blades' drag on each foot below their height over the ground: against
@@ -414,14 +423,15 @@ class SimRobot(Robot):
                     break
 
     def _joint_torques(self) -> np.ndarray:
-        """Each joint's torque about its axis in the last physics step, N m: ODE's joint
-        feedback on the first body, along the hinge axis (the motor's, and a stop's when
-        the joint is at one: counted as the motor's, an overestimate there)."""
+        """Each joint's torque about its axis in the last physics step, N m, signed as
+        its angle: ODE's joint feedback on the first body, along the hinge axis (the
+        motor's, and a stop's when the joint is at one: counted as the motor's, an
+        overestimate there)."""
         out, axis, get = np.empty(NJOINTS), self._axis, self.L.dJointGetHingeAxis
         for i, (j, fb) in enumerate(zip(self.joints, self._feedback)):
             get(j, axis)
             t = fb.t1
-            out[i] = abs(t[0] * axis[0] + t[1] * axis[1] + t[2] * axis[2])
+            out[i] = t[0] * axis[0] + t[1] * axis[1] + t[2] * axis[2]
         return out
 
     def _fmax(self, i: int) -> float:
@@ -566,6 +576,8 @@ class SimRobot(Robot):
             extra["ir_true"] = true
         if self.obstacles:
             extra["collision"] = self.touching
+        if self.cfg.energy:
+            extra["work_j"] = self.work
         if self.battery is not None:  # the pack: terminal V, A drawn, charge, its cells
             b = self.battery
             extra["battery"] = np.array([b.voltage, b.current, b.soc, b.pack.cells])

@@ -45,6 +45,7 @@ TRUTH_KEYS = (
     "battery",
     "servo_v",
     "servo_reset",
+    "work_j",
 )
 
 
