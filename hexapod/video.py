@@ -23,9 +23,9 @@ import numpy as np
 
 from .params import GAIT_NAMES, Params
 from .sim.regions import SURFACES
+from .sim.stability import CONTACT_N
 from .sim.terrain import Terrain
 
-CONTACT_N = 0.5  # N on the foot sensor that counts as ground contact
 VIEW = 0.35  # m: half the width of the view around the body
 SWING, STANCE = "#d62728", "#2ca02c"
 

@@ -25,6 +25,7 @@ EXPERIMENTS = {
         "adaptive",
         "heading hold and levelling against the paper's controller (ours)",
     ),
+    "slopes": ("slopes", "slopes", "the steepest slope each gait climbs and descends (ours)"),
 }
 
 

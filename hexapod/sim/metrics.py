@@ -118,8 +118,7 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
     def detrended(a):  # a with its linear trend over the window removed
         return a - np.polyval(np.polyfit(steps, a, 1), steps)
 
-    stance_f_all = measured_stance(log, params)
-    stance_f = stance_f_all[start:]
+    stance_f = measured_stance(log, params)[start:]
     swing_c = log["swing"][start:].astype(bool)
     feet = log["feet"][start:]
     under_feet = terrain.heights(feet[..., 0], feet[..., 1]).mean(axis=1)
@@ -184,7 +183,7 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
         **(energy_metrics(log, params, start, path) if "work_j" in log else {}),
         # outdoors, where slopes are: NaN-free skeletons only (a real robot logs none)
         **(
-            stability_metrics(log, params, stance_f_all, start)
+            stability_metrics(log, params, start, slope=terrain.kind == "slope")
             if terrain.regions() and np.isfinite(log["skeleton"]).all()
             else {}
         ),

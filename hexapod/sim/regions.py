@@ -61,6 +61,8 @@ SURFACES = {
 GROUND = "ground"  # flat, rough and smooth: the simulator's own mu and contact
 
 SLOPE_RUN_IN, RAMP, PLATEAU = 0.5, 1.5, 1.0  # m, along y (docs/spec.md section 15)
+SLOPE_Y = (-0.6, 9.0)  # the slope's length: 4.5 m of run-in and ramps, 4.5 m beyond
+SLOPE_END = SLOPE_RUN_IN + 2 * RAMP + PLATEAU  # the ramp down's foot
 # the course: lane A (the way out, x < LANE) and lane B (the way back) side by side
 COURSE_X, COURSE_Y = (-0.6, 1.8), (-0.6, 9.0)
 LANE = 0.6  # m: lane A's centre is x = 0 (the start), lane B's 1.2
@@ -90,7 +92,7 @@ def layout(kind, x_range, y_range, slope_deg):
     rise = RAMP * math.tan(math.radians(slope_deg))
     if kind == "slope":  # run-in, ramp up, plateau, ramp down, flat
         a = SLOPE_RUN_IN
-        b, c, d = a + RAMP, a + RAMP + PLATEAU, a + 2 * RAMP + PLATEAU
+        b, c, d = a + RAMP, a + RAMP + PLATEAU, SLOPE_END
         return (
             Region("ramp", x0, x1, y0, a),
             Region("ramp", x0, x1, a, b, 0.0, rise),

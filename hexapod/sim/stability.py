@@ -13,7 +13,11 @@ import math
 
 import numpy as np
 
+from .regions import SLOPE_END, SLOPE_RUN_IN
 from .robot import RobotModel
+
+CONTACT_N = 0.5  # N on a foot's spring: it carries weight (a corner of the support polygon)
+CLEAR_OF_SLOPE = 0.4  # m: the body centre this far past the ramp's foot has every foot off it
 
 
 def centre_of_mass(skeleton, halves, par):
@@ -74,9 +78,11 @@ def nesm(contacts, com):
     return -best if outside else best
 
 
-def nesm_series(log, par, stance):
-    """The NESM of every step of a log [n] (stance [n, 6]: the feet the foot sensors
-    call down)."""
+def nesm_series(log, par):
+    """The NESM of every step of a log [n], over the feet whose springs carry more than
+    CONTACT_N (the gait's stance threshold, F_L times the static load, would leave out
+    lightly loaded feet that still hold the robot up)."""
+    stance = np.nan_to_num(log["forces"], nan=0.0) > CONTACT_N
     com = centre_of_mass(log["skeleton"], log["halves"], par)
     points = log["feet"] - np.array([0.0, 0.0, RobotModel.FOOT_RADIUS])
     return np.array(
@@ -84,15 +90,18 @@ def nesm_series(log, par, stance):
     )
 
 
-def stability_metrics(log, par, stance, start):
-    """nesm_min_m and nesm_median_m over the window from step `start`, and the share of
-    its steps with the NESM <= 0 or fewer than three feet down."""
-    s = nesm_series(log, par, stance)[start:]
+def stability_metrics(log, par, start, slope=False):
+    """nesm_min_m and nesm_median_m over the window from step `start`, the share of its
+    steps with the NESM <= 0 or fewer than three feet down; and on the slope terrain
+    its slope_metrics."""
+    every = nesm_series(log, par)
+    s = every[start:]
     known = s[np.isfinite(s)]
     return {
         "nesm_min_m": float(known.min()) if len(known) else None,
         "nesm_median_m": float(np.median(known)) if len(known) else None,
         "nesm_unstable": float(np.mean(~(s > 0))) if len(s) else 0.0,
+        **(slope_metrics(log, every, par.dt) if slope else {}),
     }
 
 
@@ -108,4 +117,25 @@ def energy_metrics(log, par, start, path):
         "specific_resistance": (
             e / (par.total_mass * par.gravity * path) if path >= 0.01 else None
         ),
+    }
+
+
+def slope_metrics(log, nesm_all, dt):
+    """On the slope terrain: whether the body went up, over and down (`slope_crossed`:
+    its centre CLEAR_OF_SLOPE past the ramp down's foot), the time from the ramp's foot
+    (`slope_time_s`), the furthest it slid back down (`slide_back_m`: below its own
+    furthest point so far, while on the ramps), the least NESM there and the share of
+    its steps there with the NESM <= 0 or fewer than three feet down; from the log's
+    start (the robot is on the flat run-in until then)."""
+    y = log["body"][:, 1]
+    on = (y >= SLOPE_RUN_IN) & (y <= SLOPE_END + CLEAR_OF_SLOPE)
+    past = np.flatnonzero(y > SLOPE_END + CLEAR_OF_SLOPE)
+    begun = np.flatnonzero(y >= SLOPE_RUN_IN)
+    known = nesm_all[on & np.isfinite(nesm_all)]
+    return {
+        "slope_nesm_unstable": float(np.mean(~(nesm_all[on] > 0))) if on.any() else 0.0,
+        "slope_crossed": bool(len(past)),
+        "slope_time_s": float((past[0] - begun[0]) * dt) if len(past) else None,
+        "slide_back_m": float((np.maximum.accumulate(y) - y)[on].max()) if on.any() else 0.0,
+        "slope_nesm_min_m": float(known.min()) if len(known) else None,
     }

@@ -46,7 +46,8 @@ class Obstacle(NamedTuple):
 class Terrain:
     """The ground: flat, seeded blocks (`rough`) or a seeded piecewise-linear surface
     (`smooth`), heights uniform in 0..max_height; or an outdoor kind (OUTDOOR), whose
-    surfaces set their own bumps (regions.SURFACES). The course has its own ranges."""
+    surfaces set their own bumps (regions.SURFACES). The course and the slope have their
+    own ranges."""
 
     kind: str = "flat"  # one of KINDS
     seed: int = 0
@@ -73,6 +74,8 @@ class Terrain:
         if self.kind == "course":
             object.__setattr__(self, "x_range", rg.COURSE_X)
             object.__setattr__(self, "y_range", rg.COURSE_Y)
+        if self.kind == "slope":  # room beyond the ramp down to walk off it
+            object.__setattr__(self, "y_range", rg.SLOPE_Y)
         if not (self.cell > 0 and self.max_height >= 0):
             raise ValueError("terrain cell must be > 0 and max_height >= 0")
         if self.wall_y is not None and not self.start_patch < self.wall_y <= self.y_range[1]:
