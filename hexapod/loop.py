@@ -47,12 +47,24 @@ class Stepper:
     simulation's truth as an outside fix, as motion capture would give it. A `guard`
     (hexapod.power.PowerGuard) watches the supply: the slow gait under its warning level;
     under its critical level its sit-down replaces the controller's targets, and every
-    servo's torque goes off once seated."""
+    servo's torque goes off once seated. `ground_gait` (an oracle that knows the ground:
+    hexapod.walks.ground_gait) gives each step's period from the simulation's truth,
+    set on the controller when it changes."""
 
-    def __init__(self, controller, robot, blend=0, start=None, pose_fix_every=0, guard=None):
+    def __init__(
+        self,
+        controller,
+        robot,
+        blend=0,
+        start=None,
+        pose_fix_every=0,
+        guard=None,
+        ground_gait=None,
+    ):
         self.controller, self.robot = controller, robot
         self.blend, self.start, self.pose_fix_every = blend, start, pose_fix_every
-        self.guard = guard
+        self.guard, self.ground_gait = guard, ground_gait
+        self.gait = None
         self.k = 0
         self.origin = None
 
@@ -65,6 +77,11 @@ class Stepper:
             self.origin = np.asarray(s.extra["body"][:2], float)
         if self.pose_fix_every and k and k % self.pose_fix_every == 0 and "body" in s.extra:
             ctl.set_pose_fix(*(s.extra["body"][:2] - self.origin), float(s.rpy[2]))
+        if self.ground_gait is not None:
+            p = self.ground_gait(s.extra["body"])  # None: off the terrain's surfaces
+            if p is not None and p != self.gait:
+                ctl.set_period(p)
+                self.gait = p
         out = ctl.step(s.forces, *(float(v) for v in s.rpy), ir=s.ir)
         target = np.asarray(out.joints)
         if k < self.blend:
@@ -147,6 +164,7 @@ def control_loop(
     pose_fix_every=0,
     log=None,
     guard=None,
+    ground_gait=None,
 ):
     """Run `steps` control steps (Stepper); schedule is {step: period} for gait
     switches, commands {step: (vx, vy, yaw_rate)} for velocity commands (m/s, m/s,
@@ -155,7 +173,7 @@ def control_loop(
     reached have t = NaN: steps_done)."""
     schedule = dict(schedule or {})
     commands = dict(commands or {})
-    stepper = Stepper(controller, robot, blend, start, pose_fix_every, guard)
+    stepper = Stepper(controller, robot, blend, start, pose_fix_every, guard, ground_gait)
     log = {} if log is None else log
     # progress: None = a bar when stderr is a terminal, True always, False never
     bar = tqdm(

@@ -183,7 +183,7 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
         **(energy_metrics(log, params, start, path) if "work_j" in log else {}),
         # outdoors, where slopes are: NaN-free skeletons only (a real robot logs none)
         **(
-            stability_metrics(log, params, start, slope=terrain.kind == "slope")
+            stability_metrics(log, params, terrain, start)
             if terrain.regions() and np.isfinite(log["skeleton"]).all()
             else {}
         ),

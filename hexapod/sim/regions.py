@@ -58,6 +58,9 @@ SURFACES = {
     "tile": Surface(mu=0.4, cell=0.10, colour=(0.88, 0.83, 0.74)),
     "ramp": Surface(mu=0.9, cell=0.10, colour=(0.72, 0.60, 0.47)),  # the slope: firm, even
 }
+# the paper's hand choice per surface (its section 4.3): the ramp's up and down in the
+# wave gait (p = 9, the slow one: it is the wave gait the paper's slope was climbed in)
+PAPER_GAITS = {"granite": 4, "gravel": 6, "grass": 5, "ramp": 9, "tile": 4}
 GROUND = "ground"  # flat, rough and smooth: the simulator's own mu and contact
 
 SLOPE_RUN_IN, RAMP, PLATEAU = 0.5, 1.5, 1.0  # m, along y (docs/spec.md section 15)

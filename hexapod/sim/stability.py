@@ -16,7 +16,8 @@ import numpy as np
 from .regions import SLOPE_END, SLOPE_RUN_IN
 from .robot import RobotModel
 
-CONTACT_N = 0.5  # N on a foot's spring: it carries weight (a corner of the support polygon)
+CONTACT_N = 0.5  # N on a foot's spring: it carries weight (what the video marks)
+CONTACT_GAP = 0.002  # m: a foot this near the ground stands on it (the support polygon's)
 CLEAR_OF_SLOPE = 0.4  # m: the body centre this far past the ramp's foot has every foot off it
 
 
@@ -78,30 +79,32 @@ def nesm(contacts, com):
     return -best if outside else best
 
 
-def nesm_series(log, par):
-    """The NESM of every step of a log [n], over the feet whose springs carry more than
-    CONTACT_N (the gait's stance threshold, F_L times the static load, would leave out
-    lightly loaded feet that still hold the robot up)."""
-    stance = np.nan_to_num(log["forces"], nan=0.0) > CONTACT_N
+def nesm_series(log, par, terrain):
+    """The NESM of every step of a log [n], over the feet within CONTACT_GAP of the
+    ground by the simulation's truth. Not by the foot springs: a lightly loaded foot
+    (0.3-0.5 N) still holds the robot up, and a foot just lifted rings on its spring
+    (up to 1.4 N measured 3 mm above the ground)."""
+    feet = log["feet"]
+    points = feet - np.array([0.0, 0.0, RobotModel.FOOT_RADIUS])
+    stance = points[..., 2] - terrain.heights(feet[..., 0], feet[..., 1]) < CONTACT_GAP
     com = centre_of_mass(log["skeleton"], log["halves"], par)
-    points = log["feet"] - np.array([0.0, 0.0, RobotModel.FOOT_RADIUS])
     return np.array(
         [nesm(points[k][stance[k]], com[k]) for k in range(len(com))]
     )
 
 
-def stability_metrics(log, par, start, slope=False):
+def stability_metrics(log, par, terrain, start):
     """nesm_min_m and nesm_median_m over the window from step `start`, the share of its
     steps with the NESM <= 0 or fewer than three feet down; and on the slope terrain
     its slope_metrics."""
-    every = nesm_series(log, par)
+    every = nesm_series(log, par, terrain)
     s = every[start:]
     known = s[np.isfinite(s)]
     return {
         "nesm_min_m": float(known.min()) if len(known) else None,
         "nesm_median_m": float(np.median(known)) if len(known) else None,
         "nesm_unstable": float(np.mean(~(s > 0))) if len(s) else 0.0,
-        **(slope_metrics(log, every, par.dt) if slope else {}),
+        **(slope_metrics(log, every, par.dt) if terrain.kind == "slope" else {}),
     }
 
 

@@ -14,9 +14,11 @@ def run_on_host(
     label="walk",
     pose_fix_every=0,
     guard=None,
+    ground_gait=None,
 ):
     """control_loop on `robot` (a SimRobot), handing over from the pose it stands in over
-    `blend` steps, with the power guard `guard` if any; returns the log."""
+    `blend` steps, with the power guard `guard` and the oracle `ground_gait` if any;
+    returns the log."""
     return control_loop(
         controller,
         robot,
@@ -29,4 +31,5 @@ def run_on_host(
         commands=commands,
         pose_fix_every=pose_fix_every,
         guard=guard,
+        ground_gait=ground_gait,
     )

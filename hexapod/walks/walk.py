@@ -63,7 +63,9 @@ class Walk:
     motion capture would give it; host walks only). warmup: open-loop
     steps before the walk, a hook for tests (every walk uses WARMUP). power_guard: the
     control loop (host, bus) or the firmware watches the battery's supply (hexapod.power;
-    needs config.battery)."""
+    needs config.battery). ground_gaits: ((surface, period), ...), the gait set by the
+    true surface under the body as it changes (an oracle: the paper chose its gaits by
+    hand so, regions.PAPER_GAITS; host walks on an outdoor terrain only)."""
 
     period: int = 4
     seconds: float = 10.0
@@ -80,6 +82,7 @@ class Walk:
     route: tuple | None = None
     pose_fix_s: float | None = None
     power_guard: bool = False
+    ground_gaits: tuple | None = None
 
     def __post_init__(self):
         """Every rule of a walk, checked before anything runs (a sweep checks each of its
@@ -125,6 +128,13 @@ class Walk:
             raise ValueError(
                 f"switch_at {self.switch_at:g} s must lie within the walk (0 .. {self.seconds:g} s)"
             )
+        if self.ground_gaits is not None:
+            self.ground_gaits = check_ground_gaits(self.ground_gaits, self.terrain)
+            if self.controller != "host" or self.switch_to is not None:
+                raise ValueError(
+                    "ground_gaits sets the gait from the simulation's truth: a host walk "
+                    "without a gait switch"
+                )
         if self.command is not None and self.course is not None:
             raise ValueError("give a command or a course, not both")
         if (self.command is not None or self.course is not None) and self.params.model:
@@ -231,6 +241,7 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
                 label=label,
                 pose_fix_every=fix_every,
                 guard=guard,
+                ground_gait=ground_gait(w.terrain, w.ground_gaits) if w.ground_gaits else None,
             )
     metrics = walk_metrics(
         log,
@@ -244,6 +255,25 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
         if k in log:
             metrics[k] = log.pop(k)
     return log, metrics
+
+
+def check_ground_gaits(pairs, terrain):
+    """((surface, period), ...) as a sorted tuple, every surface of the terrain given;
+    ValueError otherwise."""
+    out = tuple(sorted((str(name), check_period(p)) for name, p in dict(pairs).items()))
+    missing = {r.surface for r in terrain.regions()} - {name for name, _ in out}
+    if not terrain.regions() or missing:
+        raise ValueError(
+            f"ground_gaits needs an outdoor terrain and a gait for each of its surfaces"
+            + (f" (missing: {', '.join(sorted(missing))})" if missing else "")
+        )
+    return out
+
+
+def ground_gait(terrain, pairs):
+    """The oracle: the body's (x, y, z) -> the period for the surface under it."""
+    gaits = dict(pairs)
+    return lambda body: gaits.get(str(terrain.surface_at(body[0], body[1])), None)
 
 
 @dataclass
