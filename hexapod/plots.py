@@ -482,3 +482,50 @@ def _shade_swing(ax, t, swing):
         transform=ax.get_xaxis_transform(),
         linewidth=0,
     )
+
+
+def course_timeline(log, params, terrain, path, title):
+    """The outdoor course over time: the segment under the body, the gait's period,
+    the body's pitch and its speed (over 1 s)."""
+    import numpy as np
+
+    from .sim.regions import SURFACES
+
+    t, body = log["t"], log["body"]
+    names = [terrain.segment_at(x, y) for x, y in body[:, :2]]
+    order = list(dict.fromkeys(n for n in names if n is not None))
+    shade = {"ramp up": 0.85, "plateau": 1.0, "ramp down": 0.7}
+
+    def colour(n):
+        base = np.array(SURFACES["ramp" if n in shade else n].colour)
+        return base * shade.get(n, 1.0)
+
+    fig, axes = plt.subplots(4, 1, figsize=(10, 7), sharex=True, height_ratios=[0.5, 1, 1, 1])
+    band = np.array([[colour(n) if n is not None else (1.0, 1.0, 1.0) for n in names]])
+    axes[0].imshow(band, aspect="auto", extent=(t[0], t[-1], 0, 1), interpolation="nearest")
+    axes[0].set_yticks([])
+    axes[0].set_ylabel("ground", rotation=0, ha="right", va="center")
+    handles = [plt.Rectangle((0, 0), 1, 1, color=colour(n)) for n in order]
+    axes[0].legend(
+        handles,
+        order,
+        ncol=len(order),
+        fontsize=7,
+        loc="lower center",
+        bbox_to_anchor=(0.5, 1.0),
+        frameon=False,
+    )
+    axes[1].step(t, log["period"], where="post", color="k", lw=1)
+    axes[1].set_ylabel("period p")
+    axes[1].set_yticks([4, 5, 6, 8, 9])
+    axes[2].plot(t, np.degrees(log["rpy"][:, 1]), lw=0.6, color="C1")
+    axes[2].set_ylabel("pitch (deg)")
+    k = max(1, int(round(1.0 / params.dt)))
+    v = np.linalg.norm(body[k:, :2] - body[:-k, :2], axis=1) / (k * params.dt)
+    axes[3].plot(t[k:], v * 100, lw=0.8, color="C0")
+    axes[3].set_ylabel("speed (cm/s, 1 s)")
+    axes[3].set_xlabel("time (s)")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

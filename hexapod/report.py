@@ -144,6 +144,50 @@ def metrics_table(m, commanded=True):
                 ),
             )
         )
+    if "specific_resistance" in m:
+        sr = m["specific_resistance"]
+        rows.append(
+            (
+                "cost of transport",
+                f"{m['energy_j']:.0f} J of positive joint work, {m['mechanical_power_w']:.2f} W;"
+                + (f" specific resistance {sr:.2f}" if sr is not None else " too short a path")
+                + " (mechanical: docs/spec.md section 15)",
+            )
+        )
+    if "nesm_min_m" in m and m["nesm_min_m"] is not None:
+        rows.append(
+            (
+                "stability (NESM)",
+                f"least {m['nesm_min_m'] * 1000:.1f} mm, median "
+                f"{m['nesm_median_m'] * 1000:.1f} mm; {m['nesm_unstable'] * 100:.1f} % of "
+                "the steps not statically stable",
+            )
+        )
+    if "slope_crossed" in m:
+        rows.append(
+            (
+                "slope",
+                (
+                    f"up, over and down in {m['slope_time_s']:.1f} s"
+                    if m["slope_crossed"]
+                    else "not over it in the walk's time"
+                )
+                + f"; slid back at most {m['slide_back_m'] * 100:.1f} cm",
+            )
+        )
+    if "course_completed" in m:
+        segments = ", ".join(f"{k} {v:.0f} s" for k, v in m["segment_time_s"].items())
+        rows.append(
+            (
+                "course",
+                (
+                    f"completed in {m['course_time_s']:.1f} s"
+                    if m["course_completed"]
+                    else "not completed"
+                )
+                + f"; time over each segment: {segments}",
+            )
+        )
     if "pose_error_m_per_m" in m:
         rows.append(
             (
@@ -191,7 +235,15 @@ def describe(w, course_file=None):
     """A Walk (hexapod.walks) in one line: gait, ground, length, the controller's
     switches, command or course (`course_file`: where it came from), driver, faults."""
     return (
-        f"walk: p = {w.period} ({GAIT_NAMES.get(w.period, '-')}), {w.terrain.kind} ground"
+        f"walk: p = {w.period} ({GAIT_NAMES.get(w.period, '-')})"
+        + (
+            ", then the gait by the ground ("
+            + ", ".join(f"{name} {p}" for name, p in w.ground_gaits)
+            + ")"
+            if w.ground_gaits
+            else ""
+        )
+        + f", {w.terrain.kind} ground"
         + (f" (seed {w.terrain.seed})" if w.terrain.kind != "flat" else "")
         + f", {w.seconds:g} s, feedback {'on' if w.params.feedback else 'off'}, "
         + ("forward model" if w.params.model else "inverse kinematics")

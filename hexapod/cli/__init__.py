@@ -2,6 +2,7 @@
 servo bus and its firmware.
 
   walk, replay        a simulated walk (report, plots, video) and its video again
+  course              the paper's outdoor course, walked with each choice of gait
   experiment, sweep   the paper's experiments and ours; walks over a grid of settings
   gaits               the controller's gait table
   emulate, bus, bench the servo bus: a virtual one, tools, the controller on servos
@@ -25,6 +26,7 @@ from ._args import DefaultsHelpFormatter, OneLineErrorParser, UsageError, stderr
 COMMANDS = {
     "gaits": "gaits",
     "walk": "walk",
+    "course": "course",
     "replay": "replay",
     "experiment": "experiment",
     "sweep": "sweep",

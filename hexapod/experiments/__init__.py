@@ -26,6 +26,7 @@ EXPERIMENTS = {
         "heading hold and levelling against the paper's controller (ours)",
     ),
     "slopes": ("slopes", "slopes", "the steepest slope each gait climbs and descends (ours)"),
+    "course": ("course", "course", "the outdoor course with each way of choosing the gait"),
 }
 
 

@@ -24,6 +24,8 @@ from ..sim.world import SimConfig
 from ..walks import CONTROLLERS
 
 INJECT = ("none", "ode-abort")
+# the gait by the true ground under the body (an oracle): the paper's hand schedule
+GROUND_GAITS = ("paper",)
 # body-level feedback (docs/spec.md section 11): heading_hold, level
 BODY = {
     "paper": (False, False),
@@ -45,6 +47,7 @@ WALK = {
     "route": str,
     "pose_fix_s": float,
     "power_guard": bool,
+    "ground_gaits": str,
 }
 TERRAIN = {
     "cell": float,
@@ -108,6 +111,8 @@ def normalized_config(config):
         raise ValueError(f"terrain={out['terrain']!r}: one of {', '.join(KINDS)}")
     if out.get("controller", "host") not in CONTROLLERS:
         raise ValueError(f"controller={out['controller']!r}: one of {', '.join(CONTROLLERS)}")
+    if out.get("ground_gaits", "paper") not in GROUND_GAITS:
+        raise ValueError(f"ground_gaits={out['ground_gaits']!r}: one of {', '.join(GROUND_GAITS)}")
     if out.get("inject", "none") not in INJECT:
         raise ValueError(f"inject={out['inject']!r}: one of {', '.join(INJECT)}")
     if "route" in out:  # one spelling: the parsed numbers
@@ -134,6 +139,7 @@ def config_key(config):
 
 def walk_from_config(config):
     """The Walk a config describes."""
+    from ..sim.regions import PAPER_GAITS
     from ..sim.terrain import Terrain
     from ..walks import MIN_MEASURED_S, Walk, parse_route
 
@@ -163,6 +169,7 @@ def walk_from_config(config):
         route=parse_route(c["route"]) if "route" in c else None,
         pose_fix_s=c.get("pose_fix_s"),
         power_guard=c.get("power_guard", False),
+        ground_gaits=tuple(PAPER_GAITS.items()) if "ground_gaits" in c else None,
     )
 
 

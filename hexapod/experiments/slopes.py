@@ -60,7 +60,9 @@ def format_summary(table, steepest):
         for a in ANGLES:
             c = cells[a]
             nesm = c.get("slope_nesm_min_m")
-            row += f"{c['outcome']:>8}" + (f" {nesm * 1000:>5.0f}" if nesm is not None else "      ")
+            row += f"{c['outcome']:>8}" + (
+                f" {nesm * 1000:>5.0f}" if nesm is not None else "      "
+            )
         s = steepest[(setting, p)]
         lines.append(row + f"   {s} deg" if s is not None else row + "   none")
     return "\n".join(lines)

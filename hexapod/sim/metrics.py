@@ -143,6 +143,7 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
     command = log["command"][start:].mean(axis=0) if "command" in log else np.full(3, np.nan)
 
     t = log["t"]
+    walked = route_metrics(log, np.asarray(route)) if route else {}
     return {
         "window_s": [float(t[start]), float(t[-1])],
         "window_length_s": T,
@@ -177,7 +178,12 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
         "fall_time_s": float(t[start + np.flatnonzero(fallen)[0]]) if fallen.any() else None,
         "solver_blowup_s": (float(t[start + np.flatnonzero(blowup)[0]]) if blowup.any() else None),
         **(pose_metrics(log) if params.pose and "pose" in log else {}),
-        **(route_metrics(log, np.asarray(route)) if route else {}),
+        **walked,
+        **(
+            course_metrics(walked, log, terrain, start, dt, bool(fallen.any()))
+            if route and terrain.kind == "course"
+            else {}
+        ),
         **(obstacle_metrics(log) if "collision" in log else {}),
         **(battery_metrics(log) if "battery" in log else {}),
         **(energy_metrics(log, params, start, path) if "work_j" in log else {}),
@@ -196,6 +202,26 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
         **(
             {"servos_lost": int(np.count_nonzero(log["servo_lost"]))} if "servo_lost" in log else {}
         ),
+    }
+
+
+def course_metrics(route, log, terrain, start, dt, fell):
+    """The outdoor course's (docs/spec.md section 15), from its route_metrics `route`:
+    course_completed (every waypoint reached, no fall), course_time_s (when the
+    navigator arrived, if completed), and segment_time_s, the time the body centre spent
+    over each of its segments until then."""
+    done = bool(route["route_reached"]) and not fell
+    arrived = np.flatnonzero(log["nav_state"] == NAV_ARRIVED)
+    body = log["body"][start : arrived[0] if len(arrived) else None]  # then it stands
+    names = [terrain.segment_at(x, y) for x, y in body[:, :2]]
+    seconds: dict = {}
+    for name in names:
+        if name is not None:
+            seconds[name] = seconds.get(name, 0.0) + dt
+    return {
+        "course_completed": done,
+        "course_time_s": route["route_time_s"] if done else None,
+        "segment_time_s": seconds,
     }
 
 

@@ -121,7 +121,18 @@ def layout(kind, x_range, y_range, slope_deg):
     raise ValueError(f"{kind!r} is not an outdoor terrain")
 
 
-def course_route(slope_deg=15.0):
+def segment(region, x, lanes):
+    """A region's name as a walk meets it at x: its surface; a ramp's, "ramp up" or
+    "ramp down" (with the course's two lanes: up in lane A, down in lane B); a raised
+    level one's, "plateau"."""
+    if region.surface != "ramp" or region.z0 == region.z1 == 0.0:
+        return region.surface
+    if region.z0 == region.z1:
+        return "plateau"
+    return "ramp up" if (x < LANE if lanes else region.z1 > region.z0) else "ramp down"
+
+
+def course_route():
     """The course's waypoints: out along lane A and up the ramp, across the plateau (the
     turn), down the ramp in lane B and along the tiles."""
     top = COURSE_RAMP[1] + 0.7

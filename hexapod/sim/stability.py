@@ -88,9 +88,7 @@ def nesm_series(log, par, terrain):
     points = feet - np.array([0.0, 0.0, RobotModel.FOOT_RADIUS])
     stance = points[..., 2] - terrain.heights(feet[..., 0], feet[..., 1]) < CONTACT_GAP
     com = centre_of_mass(log["skeleton"], log["halves"], par)
-    return np.array(
-        [nesm(points[k][stance[k]], com[k]) for k in range(len(com))]
-    )
+    return np.array([nesm(points[k][stance[k]], com[k]) for k in range(len(com))])
 
 
 def stability_metrics(log, par, terrain, start):

@@ -133,6 +133,13 @@ class Terrain:
             return self.max_height
         return float(max(h.max() for _, _, h in _region_grids(self)))
 
+    def segment_at(self, x, y):
+        """The segment under a point, as regions.segment names it; None off them."""
+        for r in self.regions():
+            if r.x0 <= x < r.x1 and r.y0 <= y < r.y1:
+                return rg.segment(r, x, self.kind == "course")
+        return None
+
     def surface_at(self, x, y):
         """The surface's name under each of the points (regions.GROUND but outdoors)."""
         x, y = np.asarray(x, float), np.asarray(y, float)

@@ -264,7 +264,7 @@ def check_ground_gaits(pairs, terrain):
     missing = {r.surface for r in terrain.regions()} - {name for name, _ in out}
     if not terrain.regions() or missing:
         raise ValueError(
-            f"ground_gaits needs an outdoor terrain and a gait for each of its surfaces"
+            "ground_gaits needs an outdoor terrain and a gait for each of its surfaces"
             + (f" (missing: {', '.join(sorted(missing))})" if missing else "")
         )
     return out
