@@ -19,7 +19,7 @@ from .runs import run_walks
 
 COURSE_SECONDS = 600.0
 POSE_FIX_S = 1.0
-PAPER = "paper schedule"
+PAPER = "paper"  # the paper's hand schedule
 # variant -> its config's keys: the oracle starts in the granite's gait
 VARIANTS = {
     PAPER: {"ground_gaits": "paper", "period": PAPER_GAITS["granite"]},
