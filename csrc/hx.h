@@ -84,6 +84,9 @@ typedef struct {
     double level_tau;                /* low-pass time constant on roll and pitch, s */
     double level_max;                /* each leg's levelling offset, units of lift */
     double level_rate;               /* its change per stance step, lifts (<= 2/W) */
+    int incline;                     /* 1: shift the body uphill over the feet (posture) */
+    double incline_tau;              /* low-pass time constant on roll and pitch, s */
+    double incline_max;              /* the largest shift each way, m */
     /* pose estimate (ours, docs/spec.md section 14; off by default) */
     int pose;                        /* 1: dead reckoning from the feet and the IMU's yaw */
     /* navigator (ours, docs/spec.md section 14; off by default; needs pose) */
@@ -180,6 +183,8 @@ typedef struct {
     double lv_a, lv_f[2];            /* the low-pass's step dt / (tau + dt), its state */
     double inv_lift;                 /* 1 / lift (levelling only) */
     double dzl[HX_LEGS];             /* each leg's levelling offset, units of lift */
+    double in_a, in_f[2];            /* inclination: low-pass step and state (roll, pitch) */
+    double in_shift[2];              /* the body's shift uphill, body frame x, y, m */
     /* pose estimate (hx_pose.c) */
     double pose[3];                  /* x, y (m), yaw (rad) */
     double pose_foot[HX_LEGS][2];    /* last step's foot targets in the body frame, m */

@@ -13,6 +13,12 @@
  * (x - cx) u_roll (the low side's feet push down, the others lift as much: the body
  * turns about its support and does not rise), in units of lift, at most level_max,
  * added to the force-feedback offset (hx_ctrl.c).
+ * Inclination posture (docs/spec.md section 15): on a slope the centre of mass, h =
+ * -neutral_z over the feet, lies h sin(a) downhill of their centre; the body moves
+ * uphill in its own plane by h tan(a), a the roll and pitch low-passed over incline_tau
+ * (the gait's rocking averaged out), at most incline_max each way: along y by
+ * h tan(pitch) (nose up: uphill ahead), along x by -h tan(roll) (right side down:
+ * uphill to the left).
  * A reading that is not finite or beyond +-2 pi is rejected and flagged; the feature
  * holds its last output (the heading to hold still advances). */
 #include "hx_math.h"
@@ -40,6 +46,8 @@ void hx_body_init(hx_state *st)
     st->inv_lift = st->par.level ? hx_div(1.0, st->par.lift) : 0.0;
     st->lv_a = hx_div(st->par.dt, st->par.level_tau + st->par.dt);
     st->lv_f[0] = st->lv_f[1] = 0.0;
+    st->in_a = hx_div(st->par.dt, st->par.incline_tau + st->par.dt);
+    st->in_f[0] = st->in_f[1] = st->in_shift[0] = st->in_shift[1] = 0.0;
     hx_body_set_period(st);
 }
 
@@ -89,6 +97,24 @@ static unsigned level(hx_state *st, double roll, double pitch)
     return 0u;
 }
 
+static unsigned incline(hx_state *st, double roll, double pitch)
+{
+    const hx_params *par = &st->par;
+    double e[2], s, c, h = -par->neutral_z;
+    int i;
+    if (!hx_angle_ok(roll) || !hx_angle_ok(pitch))
+        return HX_FLAG_IMU_REJECTED;
+    e[0] = hx_wrap(roll);
+    e[1] = hx_wrap(pitch);
+    for (i = 0; i < 2; i++) {
+        st->in_f[i] += st->in_a * (e[i] - st->in_f[i]);
+        hx_sincos(st->in_f[i], &s, &c);
+        st->in_shift[i] = clampd(c > 0.0 ? hx_div(h * s, c) : 0.0, par->incline_max);
+    }
+    st->in_shift[0] = -st->in_shift[0];
+    return 0u;
+}
+
 /* the centroid of this step's stance feet (neutral positions), levelling's pivot */
 void hx_body_pivot(hx_state *st, const int swing[HX_LEGS])
 {
@@ -111,6 +137,8 @@ unsigned hx_body_step(hx_state *st, const hx_inputs *in)
         rejected |= heading(st, in->yaw);
     if (st->par.level)
         rejected |= level(st, in->roll, in->pitch);
+    if (st->par.incline)
+        rejected |= incline(st, in->roll, in->pitch);
     return rejected;
 }
 

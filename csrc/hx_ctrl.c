@@ -33,6 +33,7 @@ void hx_params_default(hx_params *par)
         .heading_hold = 0, .heading_gain = 16.0, .heading_max = 0.4,
         .level = 0, .level_kp = 3.0, .level_ki = 8.0, .level_deadband = 0.0025,
         .level_i_max = 0.1, .level_tau = 0.0, .level_max = 0.25, .level_rate = 1.0,
+        .incline = 0, .incline_tau = 1.0, .incline_max = 0.05,
         .pose = 0,
         .nav = 0, .nav_lookahead = 0.3, .nav_arrive = 0.15, .nav_slow = 0.3, .nav_speed = 0.6,
         .nav_turn = 2.0, .nav_turn_max = 0.4, .nav_heading_full = 0x1.657184ae74487p-2,
@@ -91,6 +92,7 @@ int hx_params_check(const hx_params *par)
     if (!gain(par->heading_gain) || !gain(par->heading_max) || !gain(par->level_kp) ||
         !gain(par->level_ki) || !gain(par->level_deadband) || !gain(par->level_i_max) ||
         !gain(par->level_tau) || !gain(par->level_max) || !gain(par->level_rate) ||
+        !gain(par->incline_tau) || !gain(par->incline_max) ||
         !gain(par->nav_lookahead) || !gain(par->nav_arrive) || !gain(par->nav_slow) ||
         !gain(par->nav_speed) || !gain(par->nav_turn) || !gain(par->nav_turn_max) ||
         !gain(par->nav_heading_full) || !gain(par->stall_window) ||
@@ -105,12 +107,15 @@ int hx_params_check(const hx_params *par)
         return HX_EINVAL; /* avoidance steers the navigator's command */
     if ((par->heading_hold && par->model != HX_MODEL_IK) || (par->level && !pos(par->lift)))
         return HX_EINVAL; /* heading hold steers; levelling counts in lifts */
+    if (par->incline && par->model != HX_MODEL_IK)
+        return HX_EINVAL; /* the posture moves the feet's Cartesian targets */
     if ((par->latch_reset != 0 && par->latch_reset != 1) ||
         (par->feedback != 0 && par->feedback != 1) ||
         (par->heading_hold != 0 && par->heading_hold != 1) ||
         (par->level != 0 && par->level != 1) || (par->pose != 0 && par->pose != 1) ||
         (par->nav != 0 && par->nav != 1) || (par->avoid != 0 && par->avoid != 1) ||
         (par->nav_crab != 0 && par->nav_crab != 1) ||
+        (par->incline != 0 && par->incline != 1) ||
         (par->model != HX_MODEL_IK && par->model != HX_MODEL_FORWARD) ||
         (par->swing_profile != HX_SWING_TENT && par->swing_profile != HX_SWING_SEMICIRCLE))
         return HX_EINVAL;
@@ -224,6 +229,11 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
             foot[0] = par->neutral_x + ty * st->half_stride[leg][0];
             foot[1] = par->neutral_y + ty * st->half_stride[leg][1];
             foot[2] = par->neutral_z + z * par->lift;
+            if (par->incline) { /* the body uphill: the feet back under it (leg frame x
+                                   mirrored on the left) */
+                foot[0] -= leg < 3 ? st->in_shift[0] : -st->in_shift[0];
+                foot[1] -= st->in_shift[1];
+            }
             if (hx_ik_solve(par, &st->geom, foot, q))
                 out->ik_clamped |= 1u << leg;
         } else {

@@ -58,6 +58,9 @@ static const int32_t route_mm[] = {HX_ROUTE};
 #ifndef HX_LEVEL
 #define HX_LEVEL 0
 #endif
+#ifndef HX_INCLINE
+#define HX_INCLINE 0 /* the inclination posture (ours, docs/spec.md section 15): off */
+#endif
 #ifndef HX_GUARD
 #define HX_GUARD 0 /* the power guard (ours, docs/power.md): hexapod/power.py to the bit */
 #endif
@@ -614,6 +617,7 @@ int main(void)
     hx_params_default(&par);
     par.heading_hold = HX_HEADING_HOLD;
     par.level = HX_LEVEL;
+    par.incline = HX_INCLINE;
     par.pose = par.nav = HX_NAV; /* the navigator walks routes on the pose estimate */
     par.avoid = HX_NAV && HX_AVOID;
     par.nav_crab = HX_NAV && HX_NAV_CRAB;

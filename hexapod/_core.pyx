@@ -62,6 +62,8 @@ cdef extern from "hx.h":
         double level_tau
         double level_max
         double level_rate
+        int incline
+        double incline_tau, incline_max
         int pose
         int nav
         double nav_lookahead, nav_arrive, nav_slow

@@ -32,6 +32,8 @@ BODY_GAINS = (
     "level_tau",
     "level_max",
     "level_rate",
+    "incline_tau",
+    "incline_max",
     "nav_lookahead",
     "nav_arrive",
     "nav_slow",
@@ -184,6 +186,10 @@ class Params:
         "lifts/step",
         "levelling: the largest change of a stance leg's offset per step (at most 2/W)",
     )
+    # inclination posture: ours, beyond the paper, off by default (section 15)
+    incline: bool = _p(False, "", "on a slope, shift the body uphill over the feet (posture)")
+    incline_tau: float = _p(1.0, "s", "inclination posture: low-pass time constant on the tilt")
+    incline_max: float = _p(0.05, "m", "inclination posture: the largest shift each way")
     # pose estimate: ours, beyond the paper, off by default (section 14)
     pose: bool = _p(False, "", "estimate the pose: dead reckoning from the feet and the IMU yaw")
     # navigator: ours, off by default, needs pose (section 14)
@@ -294,6 +300,8 @@ class Params:
             raise ValueError("heading_hold steers: it needs model=Model.IK")
         if self.level and not self.lift > 0:
             raise ValueError("level counts in lifts: it needs lift > 0")
+        if self.incline and self.model != MODEL_IK:
+            raise ValueError("incline moves the feet's targets: it needs model=Model.IK")
         if not 0 <= self.stall_tries <= 1000:
             raise ValueError("stall_tries must be in 0..1000")
         if self.nav and not (self.pose and self.model == MODEL_IK):
@@ -307,6 +315,7 @@ class Params:
             ("feedback", (0, 1)),
             ("heading_hold", (0, 1)),
             ("level", (0, 1)),
+            ("incline", (0, 1)),
             ("pose", (0, 1)),
             ("nav", (0, 1)),
             ("nav_crab", (0, 1)),

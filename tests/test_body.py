@@ -49,7 +49,8 @@ gain = st.floats(0.0, MAX_GAIN) | st.sampled_from([0.0, MAX_GAIN])
 
 @st.composite
 def case(draw):
-    """Params with both features (random gains), a start period, a gait schedule,
+    """Params with heading hold, levelling and maybe the inclination posture (random
+    gains), a start period, a gait schedule,
     commands, and IMU rows: a smooth sway, with random readings spliced in."""
     par = BODY.replace(
         heading_gain=draw(gain),
@@ -61,6 +62,9 @@ def case(draw):
         level_tau=draw(st.floats(0.0, 0.5) | gain),
         level_max=draw(st.floats(0.0, 1.0) | gain),
         level_rate=draw(st.floats(0.0, 0.3) | gain),
+        incline=draw(st.booleans()),
+        incline_tau=draw(st.floats(0.0, 5.0) | gain),
+        incline_max=draw(st.floats(0.0, 0.1) | gain),
         feedback=draw(st.booleans()),
     )
     p0 = draw(st.integers(1, PMAX))
@@ -290,3 +294,22 @@ def test_body_feedback_parameters_are_checked(core):
     ):
         with pytest.raises(ValueError, match=msg):
             core.Controller(P.replace(**bad), 5)
+
+
+def test_the_inclination_posture_moves_the_body_uphill(core):
+    """Tilted nose up by a (and right side down by b) long past incline_tau: every foot
+    target moved back by h tan(a) (and to the right, mirrored in the left legs' frames,
+    by h tan(b)), h = -neutral_z; at most incline_max; none with it off."""
+    a, b = math.radians(15.0), math.radians(5.0)
+    h = -P.neutral_z
+    forces = np.full((800, NLEGS), LOAD)  # 16 s: 16 incline_tau, settled to 1e-7
+    imu = np.tile([b, a, 0.0], (800, 1))
+    plain = core.Controller(P, 1).run(forces, imu=imu)["foot"][-1]
+    posed = core.Controller(P.replace(incline=True), 1).run(forces, imu=imu)["foot"][-1]
+    shift = posed - plain
+    right = np.array([1, 1, 1, -1, -1, -1])  # leg frame x: outwards on either side
+    assert shift[:, 1] == pytest.approx(np.full(NLEGS, -h * math.tan(a)), abs=1e-8)
+    assert shift[:, 0] == pytest.approx(right * h * math.tan(b), abs=1e-8)
+    assert (shift[:, 2] == 0).all()
+    capped = core.Controller(P.replace(incline=True, incline_max=0.01), 1).run(forces, imu=imu)
+    assert np.abs(capped["foot"][-1] - plain)[:, :2].max() == pytest.approx(0.01)

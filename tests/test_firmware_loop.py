@@ -89,6 +89,17 @@ def test_body_feedback_in_the_loop_matches_the_bus():
     assert not (fw["flags"] & FLAG_IMU_REJECTED).any()  # every IMU reading taken
 
 
+def test_the_inclination_posture_in_the_loop_matches_the_bus():
+    """Up a 20 deg ramp with the inclination posture built in (HX_INCLINE): the firmware
+    sends the goals the host controller sends over the bus."""
+    runs = bus_and_firmware(
+        period=4, seconds=6, terrain=Terrain("slope", 0, slope_deg=20), params=Params(incline=True)
+    )
+    (bus, _), (fw, _) = runs
+    assert np.array_equal(bus["goals"], fw["goals"])
+    assert np.degrees(fw["rpy"][-1, 1]) > 10  # on the ramp: the posture at work
+
+
 def test_the_firmware_walks_a_route_around_posts_as_the_host_over_the_bus():
     """A route in whole mm, the pose estimate, the navigator and avoidance built in; the
     IR distances read from the node: the firmware sends the goals the host controller

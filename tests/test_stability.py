@@ -10,8 +10,8 @@ import pytest
 
 from hexapod import Params
 from hexapod.cli import main
-from hexapod.experiments.course import VARIANTS, config
 from hexapod.experiments.config import walk_from_config
+from hexapod.experiments.course import VARIANTS, config
 from hexapod.sim import SimConfig, SimRobot, Terrain, ode
 from hexapod.sim.regions import PAPER_GAITS, SLOPE_RUN_IN
 from hexapod.sim.stability import centre_of_mass, nesm, slope_metrics

@@ -202,6 +202,15 @@ def body_args(sp):
     )
 
 
+def incline_arg(sp):
+    sp.add_argument(
+        "--incline",
+        action="store_true",
+        help="on a slope, shift the body uphill over the feet: the inclination posture "
+        "(ours: docs/spec.md section 15)",
+    )
+
+
 def engine_args(sp):
     where = sp.add_mutually_exclusive_group()
     where.add_argument(

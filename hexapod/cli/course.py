@@ -11,6 +11,7 @@ from ._args import (
     emit_json,
     engine_args,
     engine_of,
+    incline_arg,
     json_arg,
     out_dir,
 )
@@ -53,6 +54,7 @@ def add_parser(sub):
     )
     c.add_argument("--heading-hold", action="store_true", help="hold the IMU heading (ours)")
     c.add_argument("--level", action="store_true", help="level the body from the IMU (ours)")
+    incline_arg(c)
     c.add_argument(
         "--crab",
         action="store_true",
@@ -84,6 +86,7 @@ def _config(args, variant):
         seconds=args.seconds,
         heading_hold=args.heading_hold,
         level=args.level,
+        incline=args.incline,
         nav_crab=args.crab,
     )
 

@@ -12,6 +12,7 @@ from ._args import (
     bounded_number,
     emit_json,
     gait_args,
+    incline_arg,
     json_arg,
     out_dir,
     period_number,
@@ -42,6 +43,7 @@ def add_parser(sub):
         help="the paper's baseline: leg signals straight to joints, no IK",
     )
     body_args(w)
+    incline_arg(w)
     w.add_argument(
         "--pose",
         action="store_true",
@@ -155,6 +157,7 @@ def walk_from_args(args):
             model=MODEL_FORWARD if args.forward_model else MODEL_IK,
             heading_hold=args.heading_hold,
             level=args.level,
+            incline=args.incline,
             pose=args.pose,
             avoid=args.avoid,
             nav_crab=args.crab,

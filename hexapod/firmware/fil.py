@@ -61,13 +61,15 @@ def image(
     crab=False,
     guard=None,
     dt=0.02,
+    incline=False,
 ):
     """The FIL image of a walk (built once per setting, then reused). command: integer
     mm/s, mm/s, mrad/s; heading_hold, level: the body-level feedback's switches
-    (docs/spec.md section 11); route: integer mm x0, y0, x1, ... for the navigator, with
-    avoid its obstacle avoidance (section 14); nav: the pose estimate and the navigator
-    without a route, for routes given on the command channel; guard: the power guard's
-    PowerLimits (hexapod.power), for control steps of dt."""
+    (docs/spec.md section 11), incline the inclination posture's (section 15); route:
+    integer mm x0, y0, x1, ... for the navigator, with avoid its obstacle avoidance
+    (section 14); nav: the pose estimate and the navigator without a route, for routes
+    given on the command channel; guard: the power guard's PowerLimits
+    (hexapod.power), for control steps of dt."""
     defs = f"-DHX_WARMUP={warmup} -DHX_BLEND={blend} -DHX_PERIOD={period} -DFIL=1"
     variant = f"fil-p{period}-w{warmup}-b{blend}"
     if nav and route is None:
@@ -79,6 +81,9 @@ def image(
     if heading_hold or level:
         defs += f" -DHX_HEADING_HOLD={int(heading_hold)} -DHX_LEVEL={int(level)}"
         variant += f"-h{int(heading_hold)}l{int(level)}"
+    if incline:
+        defs += " -DHX_INCLINE=1"
+        variant += "-i"
     if route is not None:
         text = ",".join(map(str, route))
         defs += f" -DHX_ROUTE={text} -DHX_AVOID={int(avoid)} -DHX_NAV_CRAB={int(crab)}"

@@ -1,10 +1,10 @@
-"""Body-level feedback, heading hold and levelling (ours; docs/spec.md section 11): mirror
-of csrc/hx_body.c."""
+"""Body-level feedback, heading hold, levelling and the inclination posture (ours;
+docs/spec.md sections 11 and 15): mirror of csrc/hx_body.c."""
 import math
 
 from ..params import FLAG_IMU_REJECTED, NLEGS
 from .hx_cmd import hx_cmd_goal, hx_stance_steps
-from .hx_math import angle_ok, wrap
+from .hx_math import angle_ok, hx_sincos, wrap
 
 
 def _clamp(v, lim):
@@ -31,6 +31,9 @@ def hx_body_init(st):
     st.inv_lift = 1.0 / st.par.lift if st.par.level else 0.0
     st.lv_a = st.par.dt / (st.par.level_tau + st.par.dt)
     st.lv_f = [0.0, 0.0]
+    st.in_a = st.par.dt / (st.par.incline_tau + st.par.dt)
+    st.in_f = [0.0, 0.0]
+    st.in_shift = [0.0, 0.0]
     hx_body_set_period(st)
 
 
@@ -69,6 +72,20 @@ def _level(st, roll, pitch):
     return 0
 
 
+def _incline(st, roll, pitch):
+    par = st.par
+    h = -par.neutral_z
+    if not angle_ok(roll) or not angle_ok(pitch):
+        return FLAG_IMU_REJECTED
+    e = [wrap(roll), wrap(pitch)]
+    for i in range(2):
+        st.in_f[i] += st.in_a * (e[i] - st.in_f[i])
+        s, c = hx_sincos(st.in_f[i])
+        st.in_shift[i] = _clamp(h * s / c if c > 0.0 else 0.0, par.incline_max)
+    st.in_shift[0] = -st.in_shift[0]
+    return 0
+
+
 def hx_body_pivot(st, swing):
     sx = sy = 0.0
     n = 0
@@ -87,6 +104,8 @@ def hx_body_step(st, roll, pitch, yaw):
         rejected |= _heading(st, yaw)
     if st.par.level:
         rejected |= _level(st, roll, pitch)
+    if st.par.incline:
+        rejected |= _incline(st, roll, pitch)
     return rejected
 
 

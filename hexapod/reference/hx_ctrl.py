@@ -96,6 +96,7 @@ def hx_params_check(par):
             and all(_gain(getattr(par, name)) for name in BODY_GAINS)
             and not (par.heading_hold and par.model != MODEL_IK)
             and not (par.level and not _pos(par.lift))
+            and not (par.incline and par.model != MODEL_IK) and par.incline in (0, 1)
             and par.latch_reset in (0, 1) and par.feedback in (0, 1)
             and par.heading_hold in (0, 1) and par.level in (0, 1) and par.pose in (0, 1)
             and par.nav in (0, 1) and not (par.nav and (not par.pose or par.model != MODEL_IK))
@@ -193,6 +194,9 @@ def hx_step(st, force, roll=0.0, pitch=0.0, yaw=0.0, ir=NO_IR):
             half_x, half_y = st.half_stride[leg]
             ft = (par.neutral_x + ty * half_x, par.neutral_y + ty * half_y,
                   par.neutral_z + z * par.lift)
+            if par.incline:  # the body uphill: the feet back under it (x mirrored left)
+                sx = st.in_shift[0]
+                ft = (ft[0] - (sx if leg < 3 else -sx), ft[1] - st.in_shift[1], ft[2])
             q, hit = hx_ik_solve(par, st.geom, ft)
             if hit:
                 clamped |= 1 << leg

@@ -128,6 +128,7 @@ class LiveFirmware(Replay):
             params.heading_hold,
             params.level,
             nav=True,
+            incline=params.incline,
         )
         self.gate = Lockstep()
         self.bus = SimServos(sim, wire="fil", gate=self.gate)
@@ -264,6 +265,7 @@ def run_firmware(
         crab=par.nav_crab,
         guard=None if guard is None else guard.limits,
         dt=par.dt,
+        incline=par.incline,
     )
     sim = SimServos(robot, wire="fil", faults=fault_set(faults)).start()
     try:
