@@ -11,7 +11,7 @@ from dataclasses import asdict
 import numpy as np
 from tqdm import tqdm
 
-from .params import NLEGS
+from .params import NAV_ARRIVED, NAV_GAVE_UP, NLEGS
 from .power import NORMAL, SAT, SITTING, WARNING, torque_all
 
 # the log's integer columns (every other is float64; a boolean extra stays bool)
@@ -165,12 +165,14 @@ def control_loop(
     log=None,
     guard=None,
     ground_gait=None,
+    linger=None,
 ):
     """Run `steps` control steps (Stepper); schedule is {step: period} for gait
     switches, commands {step: (vx, vy, yaw_rate)} for velocity commands (m/s, m/s,
-    rad/s). Returns the log: a dict of numpy arrays, one row per step, filled in `log`
-    if given, so that a caller keeps the steps done when a step raises (the rows not
-    reached have t = NaN: steps_done)."""
+    rad/s); linger: stop that many steps after the navigator has arrived or given up
+    (None: run them all). Returns the log: a dict of numpy arrays, one row per step,
+    filled in `log` if given, so that a caller keeps the steps done when a step raises
+    (the rows not reached have t = NaN: steps_done); stopped early, the rows reached."""
     schedule = dict(schedule or {})
     commands = dict(commands or {})
     stepper = Stepper(controller, robot, blend, start, pose_fix_every, guard, ground_gait)
@@ -183,14 +185,23 @@ def control_loop(
         leave=False,
         disable=None if progress is None else not progress,
     )
+    end = steps
     for k in range(steps):
         if k in schedule:
             controller.set_period(schedule[k])
         if k in commands:
             controller.set_command(*commands[k])
-        store(log, k, steps, stepper.step())
+        row = stepper.step()
+        store(log, k, steps, row)
         bar.update()
+        if linger is not None and end == steps and row["nav_state"] in (NAV_ARRIVED, NAV_GAVE_UP):
+            end = min(steps, k + 1 + linger)
+        if k + 1 == end:
+            break
     bar.close()
+    if end < steps:
+        for key in log:
+            log[key] = log[key][:end]
     return log
 
 

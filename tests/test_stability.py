@@ -158,3 +158,16 @@ def test_hexapod_course_reports_the_course(tmp_path, capsys):
     assert m["course_completed"] is False and m["segment_time_s"]["granite"] > 9
     with pytest.raises(SystemExit, match="2"):
         main(["course", "--gait", "hop"])
+
+
+def test_a_walk_can_end_with_its_route():
+    """end_with_route: a second after the navigator arrives the walk is over; the
+    metrics are those of the steps walked."""
+    w = Walk(period=4, seconds=60.0, route=((0.0, 0.6),), end_with_route=True, pose_fix_s=0.5)
+    log, m = run_walk(w)
+    arrived = m["route_time_s"]
+    assert m["route_reached"] and arrived is not None
+    assert log["t"][-1] == pytest.approx(arrived + 1.0, abs=0.021) and len(log["t"]) < 3000
+    assert np.isfinite(log["t"]).all() and m["window_s"][1] == log["t"][-1]
+    with pytest.raises(ValueError, match="end_with_route"):
+        Walk(end_with_route=True)

@@ -48,6 +48,7 @@ WALK = {
     "pose_fix_s": float,
     "power_guard": bool,
     "ground_gaits": str,
+    "end_with_route": bool,
 }
 TERRAIN = {
     "cell": float,
@@ -170,6 +171,7 @@ def walk_from_config(config):
         pose_fix_s=c.get("pose_fix_s"),
         power_guard=c.get("power_guard", False),
         ground_gaits=tuple(PAPER_GAITS.items()) if "ground_gaits" in c else None,
+        end_with_route=c.get("end_with_route", False),
     )
 
 

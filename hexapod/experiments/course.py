@@ -7,7 +7,8 @@ them all over seeds, side by side.
 Ours, and stated: the course's surfaces and sizes (docs/spec.md section 15); the pose
 estimate gets the simulation's truth every POSE_FIX_S (the robot's own odometry does
 not finish a route: docs/simulation.md, "Routes and the pose estimate"); the walk ends
-at COURSE_SECONDS, the paper's ten minutes."""
+at COURSE_SECONDS, the paper's ten minutes, or a second after the navigator arrives or
+gives up."""
 
 import os
 
@@ -45,6 +46,7 @@ def config(variant, seed, slope_deg=15.0, seconds=COURSE_SECONDS, **params):
         "route": route_text(),
         "pose_fix_s": POSE_FIX_S,
         "energy": True,
+        "end_with_route": True,
         **VARIANTS[variant],
         **params,
     }

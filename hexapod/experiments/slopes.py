@@ -1,9 +1,10 @@
 """`hexapod experiment slopes`: the steepest slope each gait climbs up, walks over and
-down without a fall or a slide back, with and without levelling (ours; docs/spec.md
-section 15, docs/simulation.md "Slopes"). The slope terrain: a flat run-in, a 1.5 m
-ramp up at the angle, a 1 m plateau, the ramp down. One walk per gait, angle and
-setting: the ramp has no bumps, so seeds would only repeat it. Each walk lasts twice
-the time the gait's stride would take over the whole slope on flat ground."""
+down without a fall or a slide back: the paper's controller, with levelling, and with
+the inclination posture (ours; docs/spec.md section 15, docs/simulation.md "Slopes").
+The slope terrain: a flat run-in, a 1.5 m ramp up at the angle, a 1 m plateau, the ramp
+down. One walk per gait, angle and setting: the ramp has no bumps, so seeds would only
+repeat it. Each walk lasts twice the time the gait's stride would take over the whole
+slope on flat ground."""
 
 import os
 
@@ -17,7 +18,7 @@ from .runs import run_walks
 
 ANGLES = (10, 15, 20, 25, 30)  # deg
 PERIODS = (4, 5, 6, 8, 9)
-SETTINGS = {"paper": {}, "level": {"level": True}}
+SETTINGS = {"paper": {}, "level": {"level": True}, "incline": {"incline": True}}
 SLIDE_LIMIT = 0.05  # m: the body this far below its furthest point on a ramp has slid
 
 

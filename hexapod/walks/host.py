@@ -15,10 +15,11 @@ def run_on_host(
     pose_fix_every=0,
     guard=None,
     ground_gait=None,
+    linger=None,
 ):
     """control_loop on `robot` (a SimRobot), handing over from the pose it stands in over
-    `blend` steps, with the power guard `guard` and the oracle `ground_gait` if any;
-    returns the log."""
+    `blend` steps, with the power guard `guard` and the oracle `ground_gait` if any,
+    stopping `linger` steps after a route's end if given; returns the log."""
     return control_loop(
         controller,
         robot,
@@ -32,4 +33,5 @@ def run_on_host(
         pose_fix_every=pose_fix_every,
         guard=guard,
         ground_gait=ground_gait,
+        linger=linger,
     )

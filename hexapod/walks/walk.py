@@ -43,6 +43,7 @@ BLEND = 25  # steps to hand over from the standing pose to the controller's targ
 SETTLE = 50  # further steps left out of the metrics
 CONTROLLERS = ("host", "bus", "firmware")
 MAX_SECONDS = 3600.0  # an hour of robot time is already hours of CPU
+LINGER_S = 1.0  # s a walk that ends with its route goes on standing (it has come to rest)
 MIN_MEASURED_S = 2.0  # the shortest walk whose metrics mean something: they leave out 1.5 s
 
 
@@ -65,7 +66,8 @@ class Walk:
     control loop (host, bus) or the firmware watches the battery's supply (hexapod.power;
     needs config.battery). ground_gaits: ((surface, period), ...), the gait set by the
     true surface under the body as it changes (an oracle: the paper chose its gaits by
-    hand so, regions.PAPER_GAITS; host walks on an outdoor terrain only)."""
+    hand so, regions.PAPER_GAITS; host walks on an outdoor terrain only). end_with_route:
+    the walk ends LINGER_S after the navigator arrives or gives up (host walks)."""
 
     period: int = 4
     seconds: float = 10.0
@@ -83,6 +85,7 @@ class Walk:
     pose_fix_s: float | None = None
     power_guard: bool = False
     ground_gaits: tuple | None = None
+    end_with_route: bool = False
 
     def __post_init__(self):
         """Every rule of a walk, checked before anything runs (a sweep checks each of its
@@ -129,6 +132,8 @@ class Walk:
             raise ValueError(
                 f"switch_at {self.switch_at:g} s must lie within the walk (0 .. {self.seconds:g} s)"
             )
+        if self.end_with_route and (self.route is None or self.controller != "host"):
+            raise ValueError("end_with_route ends a host walk with its route: it needs a route")
         if self.ground_gaits is not None:
             self.ground_gaits = check_ground_gaits(self.ground_gaits, self.terrain)
             if self.controller != "host" or self.switch_to is not None:
@@ -243,12 +248,13 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
                 pose_fix_every=fix_every,
                 guard=guard,
                 ground_gait=ground_gait(w.terrain, w.ground_gaits) if w.ground_gaits else None,
+                linger=round(LINGER_S / par.dt) if w.end_with_route else None,
             )
     metrics = walk_metrics(
         log,
         par,
         w.terrain,
-        start=min(BLEND + SETTLE, steps - 2),
+        start=min(BLEND + SETTLE, len(log["t"]) - 2),
         gait_period=gait_period(w.period),
         route=w.route,
     )
