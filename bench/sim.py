@@ -1,5 +1,6 @@
 """Simulation speed: real-time factor of a walk, and where the time goes, measured side
-by side in one run, on every terrain with both steppers: the full walk (Python servo
+by side in one run, on every terrain (the outdoor ones' walks straight ahead: the course's
+on its granite) with both steppers: the full walk (Python servo
 loop, bindings) with ODE's solver and collider calls timed inside it, then bare
 dWorldStep calls on the same world. The collider is dSpaceCollide2 with the near
 callback in C (hexapod/sim/_contacts.pyx: ODE's broad and narrow phase and the contact
@@ -52,7 +53,8 @@ def walk_timing(terrain, cfg, seconds):
         for n, f in originals.items():
             setattr(L, n, f)
     # bare ODE on the same world: the solver alone, with the contacts of the last step
-    L.dSpaceCollide2(robot.robot_space, robot.terrain_space, None, robot._callback)
+    for a, b, callback, data in robot._pairs:
+        L.dSpaceCollide2(a, b, data, callback)
     fn = originals[step_name]
     n_bare = robot.substeps * 100
     t0 = time.perf_counter()
@@ -88,7 +90,7 @@ def main():
     rows = [
         walk_timing(Terrain(kind, 0), cfg, args.seconds)
         for cfg in (SimConfig(), quick)
-        for kind in ("flat", "rough", "smooth")
+        for kind in ("flat", "rough", "smooth", "granite", "gravel", "grass", "course")
     ]
     if world.Contacts is not None:  # the same walk with the Python callback, beside it
         in_c, world.Contacts = world.Contacts, None
@@ -100,14 +102,14 @@ def main():
         print(json.dumps(rows, indent=1))
         return
     print(
-        f"{'terrain':<6} {'stepper':<14} {'RTF':>5} {'us/phys step':>12} {'solver':>7} "
+        f"{'terrain':<8} {'stepper':<14} {'RTF':>5} {'us/phys step':>12} {'solver':>7} "
         f"{'bare solver':>11} {'collider':>8} {'outside ODE':>11}"
     )
     for r in rows:
         st = f"{r['stepper']} {r['physics_dt'] * 1000:g} ms"
         how = "dSpaceCollide2, callback in C" if r["callback_in_c"] else "Python callback"
         print(
-            f"{r['terrain']:<6} {st:<14} {r['real_time_factor']:>5.1f} "
+            f"{r['terrain']:<8} {st:<14} {r['real_time_factor']:>5.1f} "
             f"{r['us_per_physics_step']:>12.0f} {r['solver_us_per_physics_step']:>7.0f} "
             f"{r['bare_solver_us_per_physics_step']:>11.0f} "
             f"{r['collider_us_per_physics_step']:>8.1f} "

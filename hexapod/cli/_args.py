@@ -165,10 +165,8 @@ def terrain_args(sp, prefix=""):
         "--terrain",
         choices=list(KINDS),
         default="flat",
-        help=prefix + "flat ground; rough: 10 cm blocks 0-3.5 cm high (seeded); smooth: "
-        "heights 0-3.5 cm at 10 cm grid points, linear between (seeded); the paper's "
-        "outdoor surfaces granite, gravel, grass, tile, a slope, and its whole course "
-        "(docs/simulation.md, 'Outdoor terrains')",
+        help=prefix + "rough: 10 cm blocks 0-3.5 cm high; smooth: a surface as high; the "
+        "paper's outdoor surfaces, a slope, its course (docs/spec.md sections 12, 15)",
     )
     sp.add_argument(
         "--seed",
@@ -200,9 +198,6 @@ def body_args(sp):
         help="level the body from the IMU's roll and pitch, through the "
         "stance legs' heights (ours: docs/spec.md section 11)",
     )
-
-
-def incline_arg(sp):
     sp.add_argument(
         "--incline",
         action="store_true",

@@ -108,7 +108,7 @@ def cmd_console(args):
         session = None
         try:
             kind = "servos" if servos else args.controller
-            params = Params(heading_hold=args.heading_hold, level=args.level)
+            params = Params(heading_hold=args.heading_hold, level=args.level, incline=args.incline)
             session = Session(period_of(args), terrain, params, controller=kind, servos=servos)
             stats = _serve(session, args)
         except Stopped as e:

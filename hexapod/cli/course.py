@@ -7,11 +7,11 @@ from ._args import (
     MAX_SECONDS,
     UsageError,
     add_command,
+    body_args,
     bounded_number,
     emit_json,
     engine_args,
     engine_of,
-    incline_arg,
     json_arg,
     out_dir,
 )
@@ -52,9 +52,7 @@ def add_parser(sub):
         default=COURSE_SECONDS,
         help="time allowed, s",
     )
-    c.add_argument("--heading-hold", action="store_true", help="hold the IMU heading (ours)")
-    c.add_argument("--level", action="store_true", help="level the body from the IMU (ours)")
-    incline_arg(c)
+    body_args(c)
     c.add_argument(
         "--crab",
         action="store_true",

@@ -73,7 +73,11 @@ def cmd_sweep(args):
     try:
         grid = parse_grid(args.grid)
         fixed = {"seconds": args.seconds}
-        for flag, key in ((args.heading_hold, "heading_hold"), (args.level, "level")):
+        for flag, key in (
+            (args.heading_hold, "heading_hold"),
+            (args.level, "level"),
+            (args.incline, "incline"),
+        ):
             if flag and key in grid:
                 raise ValueError(
                     f"--{key.replace('_', '-')} and --grid {key}=...: one or the other"

@@ -12,7 +12,6 @@ from ._args import (
     bounded_number,
     emit_json,
     gait_args,
-    incline_arg,
     json_arg,
     out_dir,
     period_number,
@@ -43,7 +42,6 @@ def add_parser(sub):
         help="the paper's baseline: leg signals straight to joints, no IK",
     )
     body_args(w)
-    incline_arg(w)
     w.add_argument(
         "--pose",
         action="store_true",

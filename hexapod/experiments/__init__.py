@@ -27,6 +27,7 @@ EXPERIMENTS = {
     ),
     "slopes": ("slopes", "slopes", "the steepest slope each gait climbs and descends (ours)"),
     "course": ("course", "course", "the outdoor course with each way of choosing the gait"),
+    "transport": ("transport", "transport", "the cost of transport per gait and surface"),
 }
 
 
