@@ -22,7 +22,7 @@ COURSE_SECONDS = 600.0
 POSE_FIX_S = 1.0
 PAPER = "paper"  # the paper's hand schedule
 # variant -> its config's keys: the oracle starts in the granite's gait
-VARIANTS = {
+VARIANTS: dict[str, dict] = {
     PAPER: {"ground_gaits": "paper", "period": PAPER_GAITS["granite"]},
     **{name: {"period": p} for name, p in GAITS.items()},
 }

@@ -173,7 +173,8 @@ class Terrain:
                     out = np.maximum(out, np.where(ok, h[a, b], 0.0))
             return out
         if self.kind == "smooth":
-            return rg.interpolate(*self.grid(), x, y, self.cell, self.cell)
+            xs, ys, h = self.grid()
+            return rg.interpolate(xs, ys, h, x, y, self.cell, self.cell)
         out = np.zeros(np.broadcast(x, y).shape)
         for r, (xs, ys, h) in zip(self.regions(), _region_grids(self)):
             inside = (x >= r.x0) & (x <= r.x1) & (y >= r.y0) & (y <= r.y1)
