@@ -453,6 +453,8 @@ def outdoor_image(terrain, ax):
                 fontsize=7,
                 color="0.2",
                 rotation=90,
+                clip_on=True,  # the view is cut to the path: the names beyond it hidden
+                in_layout=False,
             )
     return img, (x0, x1, y0, y1), "nearest"
 
