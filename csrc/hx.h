@@ -36,6 +36,8 @@ enum { HX_FLAG_IK_CLAMPED = 1u, HX_FLAG_SENSOR_REJECTED = 2u, HX_FLAG_CPG_RESTAR
        HX_FLAG_STALL = 64u, HX_FLAG_AVOID = 128u };
 enum { HX_NAV_OFF = 0, HX_NAV_GOING = 1, HX_NAV_ARRIVED = 2, HX_NAV_BACKING = 3,
        HX_NAV_WAVE = 4, HX_NAV_GAVE_UP = 5 };
+enum { HX_TERRAIN_NONE = 0, HX_TERRAIN_FIRM = 1, HX_TERRAIN_GRAVEL = 2, HX_TERRAIN_GRASS = 3,
+       HX_TERRAIN_SLOPE = 4 };
 enum { HX_FB_NONE = 0, HX_FB_S1 = 1, HX_FB_S2 = 2, HX_FB_S3 = 3, HX_FB_S4 = 4 };
 
 /* One parameter set: controller constants and robot model (docs/spec.md, sections 2-7).
@@ -87,6 +89,14 @@ typedef struct {
     int incline;                     /* 1: shift the body uphill over the feet (posture) */
     double incline_tau;              /* low-pass time constant on roll and pitch, s */
     double incline_max;              /* the largest shift each way, m */
+    int auto_gait;                   /* 1: the gait by the sensed ground (hx_terrain.c) */
+    double terrain_tilt;             /* rad: a slope beyond this mean pitch */
+    double terrain_rough, terrain_bumpy; /* irregularity (leg loads): gravel, bumpy firm */
+    double terrain_soft;             /* grass: rocking beyond this many times calm ground's */
+    double terrain_calm4, terrain_calm5, terrain_calm6, terrain_calm8, terrain_calm9; /* rad */
+    int terrain_hold;                /* cycles a class is seen in a row before its gait */
+    int terrain_settle;              /* cycles of a new period not classified (>= 1) */
+    int gait_firm, gait_gravel, gait_grass, gait_slope; /* each class's period */
     /* pose estimate (ours, docs/spec.md section 14; off by default) */
     int pose;                        /* 1: dead reckoning from the feet and the IMU's yaw */
     /* navigator (ours, docs/spec.md section 14; off by default; needs pose) */
@@ -131,6 +141,8 @@ typedef struct {
                                         facing +y) and yaw (rad); 0 with it off */
     int waypoint;                    /* the route's waypoint being walked to (n: all) */
     int nav_state;                   /* HX_NAV_* */
+    int terrain;                     /* HX_TERRAIN_*: the ground sensed (auto_gait) */
+    double terrain_features[3];      /* the last cycle's tilt, rocking (rad), irregularity */
     int period;                      /* current CPG period p */
     unsigned flags;                  /* HX_FLAG_* */
     unsigned ik_clamped;             /* bit i: leg i's target was out of reach */
@@ -185,6 +197,12 @@ typedef struct {
     double dzl[HX_LEGS];             /* each leg's levelling offset, units of lift */
     double in_a, in_f[2];            /* inclination: low-pass step and state (roll, pitch) */
     double in_shift[2];              /* the body's shift uphill, body frame x, y, m */
+    int tr_k, tr_cycles, tr_n;       /* terrain: step in the cycle, cycles in this period,
+                                        IMU samples in this cycle */
+    double tr_sp, tr_sp2;            /* their pitch sums */
+    double tr_peak[HX_LEGS], tr_last[HX_LEGS]; /* stance peak forces: now (N), last (loads) */
+    int tr_class, tr_seen, tr_run;   /* the class sensed; the one seen, how many in a row */
+    double tr_feat[3];               /* the last cycle's tilt, rocking (rad), irregularity */
     /* pose estimate (hx_pose.c) */
     double pose[3];                  /* x, y (m), yaw (rad) */
     double pose_foot[HX_LEGS][2];    /* last step's foot targets in the body frame, m */

@@ -34,6 +34,10 @@ void hx_params_default(hx_params *par)
         .level = 0, .level_kp = 3.0, .level_ki = 8.0, .level_deadband = 0.0025,
         .level_i_max = 0.1, .level_tau = 0.0, .level_max = 0.25, .level_rate = 1.0,
         .incline = 0, .incline_tau = 1.0, .incline_max = 0.05,
+        .auto_gait = 0, .terrain_tilt = 0.12, .terrain_rough = 0.26, .terrain_bumpy = 0.11,
+        .terrain_soft = 1.2, .terrain_calm4 = 0.0047, .terrain_calm5 = 0.0086,
+        .terrain_calm6 = 0.0099, .terrain_calm8 = 0.0046, .terrain_calm9 = 0.0049,
+        .terrain_hold = 2, .terrain_settle = 2, .gait_firm = 4, .gait_gravel = 6, .gait_grass = 5, .gait_slope = 9,
         .pose = 0,
         .nav = 0, .nav_lookahead = 0.3, .nav_arrive = 0.15, .nav_slow = 0.3, .nav_speed = 0.6,
         .nav_turn = 2.0, .nav_turn_max = 0.4, .nav_heading_full = 0x1.657184ae74487p-2,
@@ -92,7 +96,14 @@ int hx_params_check(const hx_params *par)
     if (!gain(par->heading_gain) || !gain(par->heading_max) || !gain(par->level_kp) ||
         !gain(par->level_ki) || !gain(par->level_deadband) || !gain(par->level_i_max) ||
         !gain(par->level_tau) || !gain(par->level_max) || !gain(par->level_rate) ||
-        !gain(par->incline_tau) || !gain(par->incline_max) ||
+        !gain(par->incline_tau) || !gain(par->incline_max) || !gain(par->terrain_tilt) ||
+        !gain(par->terrain_rough) || !gain(par->terrain_bumpy) || !gain(par->terrain_soft) ||
+        !gain(par->terrain_calm4) || !gain(par->terrain_calm5) || !gain(par->terrain_calm6) ||
+        !gain(par->terrain_calm8) || !gain(par->terrain_calm9) || par->terrain_hold < 1 ||
+        par->terrain_hold > 1000 || par->terrain_settle < 1 || par->terrain_settle > 1000 ||
+        par->gait_firm < 1 || par->gait_firm > HX_PMAX ||
+        par->gait_gravel < 1 || par->gait_gravel > HX_PMAX || par->gait_grass < 1 ||
+        par->gait_grass > HX_PMAX || par->gait_slope < 1 || par->gait_slope > HX_PMAX ||
         !gain(par->nav_lookahead) || !gain(par->nav_arrive) || !gain(par->nav_slow) ||
         !gain(par->nav_speed) || !gain(par->nav_turn) || !gain(par->nav_turn_max) ||
         !gain(par->nav_heading_full) || !gain(par->stall_window) ||
@@ -116,6 +127,7 @@ int hx_params_check(const hx_params *par)
         (par->nav != 0 && par->nav != 1) || (par->avoid != 0 && par->avoid != 1) ||
         (par->nav_crab != 0 && par->nav_crab != 1) ||
         (par->incline != 0 && par->incline != 1) ||
+        (par->auto_gait != 0 && par->auto_gait != 1) ||
         (par->model != HX_MODEL_IK && par->model != HX_MODEL_FORWARD) ||
         (par->swing_profile != HX_SWING_TENT && par->swing_profile != HX_SWING_SEMICIRCLE))
         return HX_EINVAL;
@@ -152,6 +164,7 @@ int hx_init(hx_state *st, const hx_params *par, int period)
     hx_body_init(st);
     hx_pose_init(st);
     hx_nav_init(st);
+    hx_terrain_init(st);
     return HX_OK;
 }
 
@@ -165,6 +178,7 @@ int hx_set_period(hx_state *st, int period)
         hx_post_set_period(st);
         hx_cmd_set_period(st);
         hx_body_set_period(st);
+        hx_terrain_set_period(st);
     }
     return HX_OK;
 }
@@ -266,4 +280,12 @@ void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out)
         out->pose[i] = st->pose[i];
     out->waypoint = st->route_i;
     out->nav_state = st->nav_state;
+    if (par->auto_gait) { /* last: a new gait starts with the next step */
+        int p = hx_terrain_step(st, in, sw);
+        if (p)
+            hx_set_period(st, p);
+    }
+    out->terrain = st->tr_class;
+    for (i = 0; i < 3; i++)
+        out->terrain_features[i] = st->tr_feat[i];
 }

@@ -29,6 +29,11 @@ double hx_body_level(hx_state *st, int leg, int swing);    /* leg's levelling of
 void hx_nav_init(hx_state *st);
 unsigned hx_nav_step(hx_state *st, const hx_inputs *in); /* HX_FLAG_WAYPOINT, _STALL, _AVOID or 0 */
 
+void hx_terrain_init(hx_state *st);
+void hx_terrain_set_period(hx_state *st);
+/* at a gait cycle's end the period the sensed ground asks for, else 0 */
+int hx_terrain_step(hx_state *st, const hx_inputs *in, const int swing[HX_LEGS]);
+
 void hx_pose_init(hx_state *st);
 void hx_pose_step(hx_state *st, const hx_inputs *in, const hx_outputs *out);
 

@@ -58,6 +58,9 @@ static const int32_t route_mm[] = {HX_ROUTE};
 #ifndef HX_LEVEL
 #define HX_LEVEL 0
 #endif
+#ifndef HX_AUTO_GAIT
+#define HX_AUTO_GAIT 0 /* the gait by the sensed ground (ours, docs/spec.md section 15): off */
+#endif
 #ifndef HX_INCLINE
 #define HX_INCLINE 0 /* the inclination posture (ours, docs/spec.md section 15): off */
 #endif
@@ -618,6 +621,7 @@ int main(void)
     par.heading_hold = HX_HEADING_HOLD;
     par.level = HX_LEVEL;
     par.incline = HX_INCLINE;
+    par.auto_gait = HX_AUTO_GAIT;
     par.pose = par.nav = HX_NAV; /* the navigator walks routes on the pose estimate */
     par.avoid = HX_NAV && HX_AVOID;
     par.nav_crab = HX_NAV && HX_NAV_CRAB;

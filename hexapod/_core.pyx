@@ -64,6 +64,11 @@ cdef extern from "hx.h":
         double level_rate
         int incline
         double incline_tau, incline_max
+        int auto_gait
+        double terrain_tilt, terrain_rough, terrain_bumpy, terrain_soft
+        double terrain_calm4, terrain_calm5, terrain_calm6, terrain_calm8, terrain_calm9
+        int terrain_hold, terrain_settle
+        int gait_firm, gait_gravel, gait_grass, gait_slope
         int pose
         int nav
         double nav_lookahead, nav_arrive, nav_slow
@@ -101,6 +106,8 @@ cdef extern from "hx.h":
         double pose[3]
         int waypoint
         int nav_state
+        int terrain
+        double terrain_features[3]
         int period
         unsigned flags, ik_clamped, sensor_rejected
 
@@ -217,10 +224,13 @@ cdef class Controller:
             out.x1, out.x2, out.mu, (out.command[0], out.command[1], out.command[2]),
             out.period, out.flags, out.ik_clamped, out.sensor_rejected,
             tuple([out.dz_level[i] for i in range(HX_LEGS)]), out.yaw_correction,
-            (out.pose[0], out.pose[1], out.pose[2]), out.waypoint, out.nav_state)
+            (out.pose[0], out.pose[1], out.pose[2]), out.waypoint, out.nav_state,
+            out.terrain,
+            (out.terrain_features[0], out.terrain_features[1], out.terrain_features[2]))
 
     def run(self, forces, periods=None, commands=None, imu=None, ir=None):
-        """Step through forces[n, 6] (N), with periods[n] (a gait schedule),
+        """Step through forces[n, 6] (N), with periods[n] (a gait schedule; None: the
+        period the controller has, and any it sets itself),
         commands[n, 3] (set_command's arguments per step; a row of NaN = no new command),
         imu[n, 3] (roll, pitch, yaw, rad; zeros if None) and ir[n, 6] (m; nothing if
         None) if given; a dict of numpy arrays, one row per step, the fields of
@@ -228,6 +238,7 @@ cdef class Controller:
         fa = check_forces(forces)
         cdef Py_ssize_t n = fa.shape[0]
         pa = check_periods(periods, n, self.st.p)
+        cdef bint has_per = periods is not None  # else the controller's own (auto gait)
         ca = check_commands(commands, n, self.par.model)
         ia = check_imu(imu, n)
         ra = check_ir(ir, n)
@@ -245,6 +256,8 @@ cdef class Controller:
         cdef double[:, ::1] CO = res["command"]
         cdef double[:, ::1] PO = res["pose"]
         cdef signed char[::1] WP = res["waypoint"], NS = res["nav_state"]
+        cdef signed char[::1] TR = res["terrain"]
+        cdef double[:, ::1] TF = res["terrain_features"]
         cdef double[:, ::1] J = res["joints"]
         cdef double[:, :, ::1] FT = res["foot"]
         cdef double[:, ::1] SG = res["signal"]
@@ -261,7 +274,8 @@ cdef class Controller:
         cdef int i, j
         with nogil:
             for t in range(n):
-                hx_set_period(&self.st, P[t])
+                if has_per:
+                    hx_set_period(&self.st, P[t])
                 if has_cmd and not isnan(CM[t, 0]):
                     hx_set_command(&self.st, CM[t, 0], CM[t, 1], CM[t, 2])
                 for i in range(HX_LEGS):
@@ -292,6 +306,9 @@ cdef class Controller:
                 PER[t] = out.period
                 WP[t] = <signed char>out.waypoint
                 NS[t] = <signed char>out.nav_state
+                TR[t] = <signed char>out.terrain
+                for j in range(3):
+                    TF[t, j] = out.terrain_features[j]
                 FL[t] = <unsigned char>out.flags
                 CL[t] = <unsigned char>out.ik_clamped
                 RJ[t] = <unsigned char>out.sensor_rejected

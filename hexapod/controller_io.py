@@ -32,6 +32,8 @@ RUN_FIELDS = {
     "pose": ((3,), np.float64),
     "waypoint": ((), np.int8),
     "nav_state": ((), np.int8),
+    "terrain": ((), np.int8),
+    "terrain_features": ((3,), np.float64),
     "period": ((), np.int32),
     "flags": ((), np.uint8),
     "ik_clamped": ((), np.uint8),
@@ -62,6 +64,8 @@ class StepOutput:
     pose: tuple = (0.0, 0.0, 0.0)  # estimated x, y (m, world), yaw (rad); 0s with it off
     waypoint: int = 0  # the route's waypoint being walked to (its length: all reached)
     nav_state: int = 0  # NAV_OFF, NAV_GOING, NAV_ARRIVED
+    terrain: int = 0  # TERRAIN_*: the ground sensed (auto gait; 0: none yet, or it is off)
+    terrain_features: tuple = (0.0, 0.0, 0.0)  # the last cycle's tilt, rocking, irregularity
 
 
 def empty_run(n):

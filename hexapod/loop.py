@@ -21,6 +21,7 @@ LOG_DTYPES = {
     "fb_state": np.int8,
     "waypoint": np.int8,  # the navigator's: the waypoint walked to
     "nav_state": np.int8,  # NAV_OFF, NAV_GOING, NAV_ARRIVED
+    "terrain": np.int8,  # TERRAIN_*
     "flags": np.uint8,
     "power_state": np.int8,  # hexapod.power: NORMAL, WARNING, SITTING, SAT
 }
@@ -112,6 +113,9 @@ class Stepper:
             "cpg": (out.x1, out.x2, out.mu),
             "command": out.command,  # velocity in effect: vx, vy (m/s), yaw rate (rad/s)
         }
+        if ctl.params.auto_gait:  # the ground it sensed, and what it sensed it by
+            row["terrain"] = out.terrain
+            row["terrain_features"] = out.terrain_features
         row.update({key: s.extra.get(key, NO_TRUTH[key]) for key in TRUTH_SHAPES})
         if s.ir is not None:  # a robot with IR sensors: their distances (m, NaN: nothing)
             row["ir"] = s.ir

@@ -34,6 +34,15 @@ BODY_GAINS = (
     "level_rate",
     "incline_tau",
     "incline_max",
+    "terrain_tilt",
+    "terrain_rough",
+    "terrain_bumpy",
+    "terrain_soft",
+    "terrain_calm4",
+    "terrain_calm5",
+    "terrain_calm6",
+    "terrain_calm8",
+    "terrain_calm9",
     "nav_lookahead",
     "nav_arrive",
     "nav_slow",
@@ -55,6 +64,9 @@ FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, FLAG_CPG_RESTART, FLAG_CMD_SATURATED = 1,
 FLAG_IMU_REJECTED, FLAG_WAYPOINT, FLAG_STALL, FLAG_AVOID = 16, 32, 64, 128
 # the navigator's states (docs/spec.md section 14)
 NAV_OFF, NAV_GOING, NAV_ARRIVED, NAV_BACKING, NAV_WAVE, NAV_GAVE_UP = range(6)
+# the ground the auto gait senses (csrc/hx_terrain.c), and names for each
+TERRAIN_NONE, TERRAIN_FIRM, TERRAIN_GRAVEL, TERRAIN_GRASS, TERRAIN_SLOPE = range(5)
+TERRAIN_NAMES = ("none", "firm", "gravel", "grass", "slope")
 FB_NONE, FB_S1, FB_S2, FB_S3, FB_S4 = range(5)
 
 GAITS = {"tripod": 4, "tetrapod": 5, "transition": 6, "wave-fast": 8, "wave-slow": 9}
@@ -190,6 +202,29 @@ class Params:
     incline: bool = _p(False, "", "on a slope, shift the body uphill over the feet (posture)")
     incline_tau: float = _p(1.0, "s", "inclination posture: low-pass time constant on the tilt")
     incline_max: float = _p(0.05, "m", "inclination posture: the largest shift each way")
+    # the gait by the sensed ground: ours, off by default (section 15, csrc/hx_terrain.c);
+    # the thresholds and calm levels read off tools/terrain_features.py's table (seeds
+    # 101-102; docs/simulation.md, "Sensing the ground")
+    auto_gait: bool = _p(False, "", "choose the gait by the ground sensed each gait cycle")
+    terrain_tilt: float = _p(0.12, "rad", "auto gait: a slope beyond this mean pitch")
+    terrain_rough: float = _p(0.26, "loads", "auto gait: gravel beyond this irregularity")
+    terrain_bumpy: float = _p(0.11, "loads", "auto gait: bumpy firm ground beyond it")
+    terrain_soft: float = _p(
+        1.2, "", "auto gait: grass where the rocking exceeds this many times calm ground's"
+    )
+    terrain_calm4: float = _p(0.0047, "rad", "auto gait: pitch rms on calm ground, p = 4")
+    terrain_calm5: float = _p(0.0086, "rad", "auto gait: pitch rms on calm ground, p = 5")
+    terrain_calm6: float = _p(0.0099, "rad", "auto gait: pitch rms on calm ground, p = 6")
+    terrain_calm8: float = _p(0.0046, "rad", "auto gait: pitch rms on calm ground, p = 8")
+    terrain_calm9: float = _p(0.0049, "rad", "auto gait: pitch rms on calm ground, p = 9")
+    terrain_hold: int = _p(2, "cycles", "auto gait: a class seen so often in a row sets its gait")
+    terrain_settle: int = _p(
+        2, "cycles", "auto gait: a new period's first cycles, not classified (its transition)"
+    )
+    gait_firm: int = _p(4, "", "auto gait: the period on firm ground (the paper: tripod)")
+    gait_gravel: int = _p(6, "", "auto gait: the period on gravel (the paper: transition)")
+    gait_grass: int = _p(5, "", "auto gait: the period on grass (the paper: tetrapod)")
+    gait_slope: int = _p(9, "", "auto gait: the period on a slope (the paper: wave)")
     # pose estimate: ours, beyond the paper, off by default (section 14)
     pose: bool = _p(False, "", "estimate the pose: dead reckoning from the feet and the IMU yaw")
     # navigator: ours, off by default, needs pose (section 14)
@@ -304,6 +339,12 @@ class Params:
             raise ValueError("incline moves the feet's targets: it needs model=Model.IK")
         if not 0 <= self.stall_tries <= 1000:
             raise ValueError("stall_tries must be in 0..1000")
+        for name in ("terrain_hold", "terrain_settle"):
+            if not 1 <= getattr(self, name) <= 1000:
+                raise ValueError(f"{name} must be in 1..1000")
+        for name in ("gait_firm", "gait_gravel", "gait_grass", "gait_slope"):
+            if not 1 <= getattr(self, name) <= PMAX:
+                raise ValueError(f"{name} must be a period in 1..{PMAX}")
         if self.nav and not (self.pose and self.model == MODEL_IK):
             raise ValueError("nav steers by the pose estimate: it needs pose and model=Model.IK")
         if self.avoid and not self.nav:
@@ -316,6 +357,7 @@ class Params:
             ("heading_hold", (0, 1)),
             ("level", (0, 1)),
             ("incline", (0, 1)),
+            ("auto_gait", (0, 1)),
             ("pose", (0, 1)),
             ("nav", (0, 1)),
             ("nav_crab", (0, 1)),

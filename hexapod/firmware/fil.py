@@ -62,10 +62,12 @@ def image(
     guard=None,
     dt=0.02,
     incline=False,
+    auto_gait=False,
 ):
     """The FIL image of a walk (built once per setting, then reused). command: integer
     mm/s, mm/s, mrad/s; heading_hold, level: the body-level feedback's switches
-    (docs/spec.md section 11), incline the inclination posture's (section 15); route:
+    (docs/spec.md section 11), incline the inclination posture's and auto_gait the gait
+    by the sensed ground's (section 15); route:
     integer mm x0, y0, x1, ... for the navigator, with avoid its obstacle avoidance
     (section 14); nav: the pose estimate and the navigator without a route, for routes
     given on the command channel; guard: the power guard's PowerLimits
@@ -84,6 +86,9 @@ def image(
     if incline:
         defs += " -DHX_INCLINE=1"
         variant += "-i"
+    if auto_gait:
+        defs += " -DHX_AUTO_GAIT=1"
+        variant += "-ag"
     if route is not None:
         text = ",".join(map(str, route))
         defs += f" -DHX_ROUTE={text} -DHX_AVOID={int(avoid)} -DHX_NAV_CRAB={int(crab)}"

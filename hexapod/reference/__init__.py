@@ -101,23 +101,25 @@ class Controller:
                           tuple(o.dz), tuple(o.swing), tuple(o.fb_state), o.x1, o.x2, o.mu,
                           o.command, o.period, o.flags, o.ik_clamped, o.sensor_rejected,
                           tuple(o.dz_level), o.yaw_correction, tuple(o.pose), o.waypoint,
-                          o.nav_state)
+                          o.nav_state, o.terrain, tuple(o.terrain_features))
 
     def run(self, forces, periods=None, commands=None, imu=None, ir=None):
-        """Step through forces[n, 6] (N), with periods[n] (a gait schedule),
-        commands[n, 3] (set_command's arguments per step; a row of NaN = no new command),
+        """Step through forces[n, 6] (N), with periods[n] (a gait schedule; None: the
+        period the controller has, and any it sets itself), commands[n, 3] (set_command's arguments per step; a row of NaN = no new command),
         imu[n, 3] (roll, pitch, yaw, rad; zeros if None) and ir[n, 6] (m; nothing if
         None) if given; a dict of numpy arrays, one row per step, the fields of
         controller_io.RUN_FIELDS."""
         forces = check_forces(forces)
         n = len(forces)
+        scheduled = periods is not None  # else the controller's own (auto gait)
         periods = check_periods(periods, n, self.period)
         commands = check_commands(commands, n, self.params.model)
         imu = check_imu(imu, n)
         ir = check_ir(ir, n)
         out = empty_run(n)
         for t in range(n):
-            hx_set_period(self._st, int(periods[t]))
+            if scheduled:
+                hx_set_period(self._st, int(periods[t]))
             if commands is not None and not math.isnan(commands[t, 0]):
                 hx_set_command(self._st, *commands[t].tolist())
             roll, pitch, yaw = imu[t].tolist()
@@ -127,7 +129,7 @@ class Controller:
             for k in ("signal", "dz", "dz_level", "swing", "fb_state"):
                 out[k][t] = getattr(o, k)
             for k in ("x1", "x2", "mu", "command", "yaw_correction", "pose", "waypoint",
-                      "nav_state", "period", "flags",
+                      "nav_state", "terrain", "terrain_features", "period", "flags",
                       "ik_clamped", "sensor_rejected"):
                 out[k][t] = getattr(o, k)
         return out

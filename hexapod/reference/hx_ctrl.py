@@ -26,6 +26,7 @@ from .hx_ik import hx_fk, hx_ik_geom_init, hx_ik_solve
 from .hx_math import is_finite
 from .hx_nav import hx_nav_init, hx_nav_step
 from .hx_pose import hx_pose_init, hx_pose_step
+from .hx_terrain import hx_terrain_init, hx_terrain_set_period, hx_terrain_step
 from .hx_post import hx_post_reset, hx_post_set_period, hx_post_signal, hx_post_step
 from .hx_traj import hx_traj
 
@@ -45,7 +46,8 @@ class State:
 class Outputs:
     """hx_outputs of one step."""
     __slots__ = ("joints", "foot", "signal", "dz", "dz_level", "swing", "fb_state", "x1",
-                 "x2", "mu", "command", "yaw_correction", "pose", "waypoint", "nav_state", "period",
+                 "x2", "mu", "command", "yaw_correction", "pose", "waypoint", "nav_state",
+                 "terrain", "terrain_features", "period",
                  "flags", "ik_clamped",
                  "sensor_rejected")
 
@@ -97,6 +99,10 @@ def hx_params_check(par):
             and not (par.heading_hold and par.model != MODEL_IK)
             and not (par.level and not _pos(par.lift))
             and not (par.incline and par.model != MODEL_IK) and par.incline in (0, 1)
+            and par.auto_gait in (0, 1) and 1 <= par.terrain_hold <= 1000
+            and 1 <= par.terrain_settle <= 1000
+            and all(1 <= getattr(par, g) <= PMAX
+                    for g in ("gait_firm", "gait_gravel", "gait_grass", "gait_slope"))
             and par.latch_reset in (0, 1) and par.feedback in (0, 1)
             and par.heading_hold in (0, 1) and par.level in (0, 1) and par.pose in (0, 1)
             and par.nav in (0, 1) and not (par.nav and (not par.pose or par.model != MODEL_IK))
@@ -130,6 +136,7 @@ def hx_init(par, period):
     hx_body_init(st)
     hx_pose_init(st)
     hx_nav_init(st)
+    hx_terrain_init(st)
     return st
 
 
@@ -143,6 +150,7 @@ def hx_set_period(st, period):
         hx_post_set_period(st)
         hx_cmd_set_period(st)
         hx_body_set_period(st)
+        hx_terrain_set_period(st)
     return True
 
 
@@ -225,4 +233,10 @@ def hx_step(st, force, roll=0.0, pitch=0.0, yaw=0.0, ir=NO_IR):
         hx_pose_step(st, force, yaw, foot, swings)
     out.pose = tuple(st.pose)
     out.waypoint, out.nav_state = st.route_i, st.nav_state
+    if par.auto_gait:  # last: a new gait starts with the next step
+        p = hx_terrain_step(st, force, pitch, swings)
+        if p:
+            hx_set_period(st, p)
+    out.terrain = st.tr_class
+    out.terrain_features = tuple(st.tr_feat)
     return out

@@ -129,6 +129,7 @@ class LiveFirmware(Replay):
             params.level,
             nav=True,
             incline=params.incline,
+            auto_gait=params.auto_gait,
         )
         self.gate = Lockstep()
         self.bus = SimServos(sim, wire="fil", gate=self.gate)
@@ -266,6 +267,7 @@ def run_firmware(
         guard=None if guard is None else guard.limits,
         dt=par.dt,
         incline=par.incline,
+        auto_gait=par.auto_gait,
     )
     sim = SimServos(robot, wire="fil", faults=fault_set(faults)).start()
     try:

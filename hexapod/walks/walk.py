@@ -115,14 +115,23 @@ class Walk:
             )
         if self.controller == "firmware" and (self.course or self.switch_to is not None):
             raise ValueError("the firmware walk takes one command, no course or gait switch yet")
-        builds = ("heading_hold", "level", "incline", "pose", "nav", "avoid", "nav_crab")
+        builds = (
+            "heading_hold",
+            "level",
+            "incline",
+            "auto_gait",
+            "pose",
+            "nav",
+            "avoid",
+            "nav_crab",
+        )
         if self.controller == "firmware" and self.params != Params().replace(
             **{k: getattr(self.params, k) for k in builds}
         ):
             raise ValueError(
                 "the firmware walk runs the image's parameters (the defaults); "
-                "only heading_hold, level, incline, a route, avoid and nav_crab are build "
-                "options"
+                "only heading_hold, level, incline, auto_gait, a route, avoid and nav_crab "
+                "are build options"
             )
         if self.controller == "firmware" and self.params.pose and self.route is None:
             raise ValueError("the firmware estimates its pose only with a route")

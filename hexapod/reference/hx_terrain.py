@@ -1,0 +1,104 @@
+"""Terrain sensing and the gait chosen by it (ours; docs/spec.md section 15): mirror of
+csrc/hx_terrain.c."""
+import math
+
+from ..params import (
+    NAV_BACKING,
+    NAV_WAVE,
+    NLEGS,
+    TERRAIN_FIRM,
+    TERRAIN_GRASS,
+    TERRAIN_GRAVEL,
+    TERRAIN_NONE,
+    TERRAIN_SLOPE,
+)
+from .hx_math import angle_ok, is_finite, wrap
+
+
+def hx_terrain_set_period(st):
+    st.tr_k = 0
+    st.tr_cycles = 0
+    st.tr_n = 0
+    st.tr_sp = st.tr_sp2 = 0.0
+    st.tr_peak = [0.0] * NLEGS
+
+
+def hx_terrain_init(st):
+    hx_terrain_set_period(st)
+    st.tr_last = [0.0] * NLEGS
+    st.tr_class = TERRAIN_NONE
+    st.tr_seen = TERRAIN_NONE
+    st.tr_run = 0
+    st.tr_feat = [0.0, 0.0, 0.0]
+
+
+def _calm(par, p):
+    return {4: par.terrain_calm4, 5: par.terrain_calm5, 6: par.terrain_calm6,
+            8: par.terrain_calm8, 9: par.terrain_calm9}.get(p, 0.0)
+
+
+def _classify(st, tilt, rock, irr):
+    par = st.par
+    calm = _calm(par, st.p)
+    if tilt > par.terrain_tilt or tilt < -par.terrain_tilt:
+        return TERRAIN_SLOPE
+    if irr > par.terrain_rough:
+        return TERRAIN_GRAVEL
+    if irr > par.terrain_bumpy:
+        return TERRAIN_FIRM
+    if calm > 0.0 and rock > par.terrain_soft * calm:
+        return TERRAIN_GRASS
+    return TERRAIN_FIRM
+
+
+def _gait_of(par, terrain):
+    return {TERRAIN_GRAVEL: par.gait_gravel, TERRAIN_GRASS: par.gait_grass,
+            TERRAIN_SLOPE: par.gait_slope}.get(terrain, par.gait_firm)
+
+
+def _cycle_end(st):
+    par = st.par
+    tilt = rock = irr = 0.0
+    n = st.tr_n
+    for leg in range(NLEGS):
+        peak = st.tr_peak[leg] * st.inv_leg_load
+        irr += peak - st.tr_last[leg] if peak > st.tr_last[leg] else st.tr_last[leg] - peak
+        st.tr_last[leg] = peak
+        st.tr_peak[leg] = 0.0
+    irr = irr / float(NLEGS)
+    if n > 0:
+        tilt = st.tr_sp / float(n)
+        v = st.tr_sp2 / float(n) - tilt * tilt
+        rock = math.sqrt(v) if v > 0.0 else 0.0
+    st.tr_n = 0
+    st.tr_sp = st.tr_sp2 = 0.0
+    st.tr_cycles += 1
+    if st.tr_cycles <= par.terrain_settle or n == 0:  # the transition, or no IMU: no class
+        return 0
+    st.tr_feat = [tilt, rock, irr]
+    c = _classify(st, tilt, rock, irr)
+    st.tr_class = c
+    st.tr_run = st.tr_run + 1 if c == st.tr_seen else 1
+    st.tr_seen = c
+    if (st.tr_run >= par.terrain_hold and st.nav_state not in (NAV_BACKING, NAV_WAVE)
+            and _gait_of(par, c) != st.p):
+        return _gait_of(par, c)
+    return 0
+
+
+def hx_terrain_step(st, force, pitch, swing):
+    """At a gait cycle's end the period the sensed ground asks for, else 0."""
+    for leg in range(NLEGS):
+        f = force[leg]
+        if not swing[leg] and is_finite(f) and f > st.tr_peak[leg]:
+            st.tr_peak[leg] = f
+    if angle_ok(pitch):
+        a = wrap(pitch)
+        st.tr_sp += a
+        st.tr_sp2 += a * a
+        st.tr_n += 1
+    st.tr_k += 1
+    if st.tr_k < st.p * (2 * st.p + 1):
+        return 0
+    st.tr_k = 0
+    return _cycle_end(st)
