@@ -96,6 +96,8 @@ typedef struct {
     double terrain_calm4, terrain_calm5, terrain_calm6, terrain_calm8, terrain_calm9; /* rad */
     int terrain_hold;                /* cycles a class is seen in a row before its gait */
     int terrain_settle;              /* cycles of a new period not classified (>= 1) */
+    double terrain_turn;             /* a steady command: turning and its change within
+                                        this share of the gait's limits */
     int gait_firm, gait_gravel, gait_grass, gait_slope; /* each class's period */
     /* pose estimate (ours, docs/spec.md section 14; off by default) */
     int pose;                        /* 1: dead reckoning from the feet and the IMU's yaw */
@@ -203,6 +205,8 @@ typedef struct {
     double tr_peak[HX_LEGS], tr_last[HX_LEGS]; /* stance peak forces: now (N), last (loads) */
     int tr_class, tr_seen, tr_run;   /* the class sensed; the one seen, how many in a row */
     double tr_feat[3];               /* the last cycle's tilt, rocking (rad), irregularity */
+    double tr_cmd[3];                /* the command as the cycle began */
+    int tr_steady;                   /* the last cycle was walked at a steady command */
     /* pose estimate (hx_pose.c) */
     double pose[3];                  /* x, y (m), yaw (rad) */
     double pose_foot[HX_LEGS][2];    /* last step's foot targets in the body frame, m */

@@ -10,7 +10,10 @@
  * beyond terrain_bumpy; grass where the rocking exceeds terrain_soft times the gait's
  * own level on calm ground (terrain_calm4..9; none for the other periods); else firm.
  * The first terrain_settle cycles of a period (the CPG's transition, and a cycle to
- * compare with) give no class. A class seen
+ * compare with) give no class; nor does a cycle over which, or over the one before it,
+ * the command turned faster than terrain_turn of the gait's yaw-rate limit or changed
+ * speed by that share of its speed limit (a navigator's corrections change the feet's
+ * loads cycle to cycle whatever the ground). A class seen
  * terrain_hold cycles in a row sets its gait (gait_firm, _gravel, _grass, _slope), at a
  * cycle's end, where the delay line has gone round; never while the navigator recovers
  * from a stall (it has chosen its own gait). */
@@ -32,6 +35,8 @@ void hx_terrain_init(hx_state *st)
 {
     int leg;
     hx_terrain_set_period(st);
+    st->tr_cmd[0] = st->tr_cmd[1] = st->tr_cmd[2] = 0.0;
+    st->tr_steady = 0;
     for (leg = 0; leg < HX_LEGS; leg++)
         st->tr_last[leg] = 0.0;
     st->tr_class = HX_TERRAIN_NONE;
@@ -77,12 +82,29 @@ static int gait_of(const hx_params *par, int terrain)
     }
 }
 
+static double absd(double v) { return v < 0.0 ? -v : v; }
+
+/* whether the command held still over the cycle (and the next starts from it): a
+   turn, or a change of speed, changes the feet's loads cycle to cycle whatever the
+   ground */
+static int calm_command(hx_state *st)
+{
+    double lim = st->par.terrain_turn * st->yaw_lim;
+    int calm = absd(st->cmd_vel[2]) <= lim && absd(st->tr_cmd[2]) <= lim &&
+               absd(st->cmd_vel[0] - st->tr_cmd[0]) + absd(st->cmd_vel[1] - st->tr_cmd[1]) <=
+                   lim * st->foot_r;
+    int i;
+    for (i = 0; i < 3; i++)
+        st->tr_cmd[i] = st->cmd_vel[i];
+    return calm;
+}
+
 /* the cycle's end: its features, its class; the gait that follows, or 0 */
 static int cycle_end(hx_state *st)
 {
     const hx_params *par = &st->par;
     double tilt = 0.0, rock = 0.0, irr = 0.0;
-    int leg, c, n = st->tr_n;
+    int leg, c, n = st->tr_n, steady;
     for (leg = 0; leg < HX_LEGS; leg++) {
         double peak = st->tr_peak[leg] * st->inv_leg_load;
         irr += peak > st->tr_last[leg] ? peak - st->tr_last[leg] : st->tr_last[leg] - peak;
@@ -98,9 +120,11 @@ static int cycle_end(hx_state *st)
     }
     st->tr_n = 0;
     st->tr_sp = st->tr_sp2 = 0.0;
+    steady = st->tr_steady;
+    st->tr_steady = calm_command(st);
     /* the first cycles of a period are the CPG's transition, and the one after them has
        no settled cycle before it: no class; nor without the IMU */
-    if (++st->tr_cycles <= par->terrain_settle || n == 0)
+    if (++st->tr_cycles <= par->terrain_settle || n == 0 || !steady || !st->tr_steady)
         return 0;
     st->tr_feat[0] = tilt;
     st->tr_feat[1] = rock;

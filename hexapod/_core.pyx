@@ -68,6 +68,7 @@ cdef extern from "hx.h":
         double terrain_tilt, terrain_rough, terrain_bumpy, terrain_soft
         double terrain_calm4, terrain_calm5, terrain_calm6, terrain_calm8, terrain_calm9
         int terrain_hold, terrain_settle
+        double terrain_turn
         int gait_firm, gait_gravel, gait_grass, gait_slope
         int pose
         int nav

@@ -43,6 +43,7 @@ BODY_GAINS = (
     "terrain_calm6",
     "terrain_calm8",
     "terrain_calm9",
+    "terrain_turn",
     "nav_lookahead",
     "nav_arrive",
     "nav_slow",
@@ -220,6 +221,10 @@ class Params:
     terrain_hold: int = _p(2, "cycles", "auto gait: a class seen so often in a row sets its gait")
     terrain_settle: int = _p(
         2, "cycles", "auto gait: a new period's first cycles, not classified (its transition)"
+    )
+    terrain_turn: float = _p(
+        0.1, "", "auto gait: only cycles turning, and changing the command, within this "
+        "share of the gait's limits are classified"
     )
     gait_firm: int = _p(4, "", "auto gait: the period on firm ground (the paper: tripod)")
     gait_gravel: int = _p(6, "", "auto gait: the period on gravel (the paper: transition)")

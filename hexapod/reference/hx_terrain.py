@@ -30,6 +30,8 @@ def hx_terrain_init(st):
     st.tr_seen = TERRAIN_NONE
     st.tr_run = 0
     st.tr_feat = [0.0, 0.0, 0.0]
+    st.tr_cmd = [0.0, 0.0, 0.0]
+    st.tr_steady = False
 
 
 def _calm(par, p):
@@ -56,6 +58,15 @@ def _gait_of(par, terrain):
             TERRAIN_SLOPE: par.gait_slope}.get(terrain, par.gait_firm)
 
 
+def _calm_command(st):
+    lim = st.par.terrain_turn * st.yaw_lim
+    c, c0 = st.cmd_vel, st.tr_cmd
+    calm = (abs(c[2]) <= lim and abs(c0[2]) <= lim
+            and abs(c[0] - c0[0]) + abs(c[1] - c0[1]) <= lim * st.foot_r)
+    st.tr_cmd = list(c)
+    return calm
+
+
 def _cycle_end(st):
     par = st.par
     tilt = rock = irr = 0.0
@@ -72,8 +83,11 @@ def _cycle_end(st):
         rock = math.sqrt(v) if v > 0.0 else 0.0
     st.tr_n = 0
     st.tr_sp = st.tr_sp2 = 0.0
+    steady = st.tr_steady
+    st.tr_steady = _calm_command(st)
     st.tr_cycles += 1
-    if st.tr_cycles <= par.terrain_settle or n == 0:  # the transition, or no IMU: no class
+    # the transition, no IMU, or an unsteady command: no class
+    if st.tr_cycles <= par.terrain_settle or n == 0 or not steady or not st.tr_steady:
         return 0
     st.tr_feat = [tilt, rock, irr]
     c = _classify(st, tilt, rock, irr)
