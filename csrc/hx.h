@@ -96,8 +96,7 @@ typedef struct {
     double terrain_calm4, terrain_calm5, terrain_calm6, terrain_calm8, terrain_calm9; /* rad */
     int terrain_hold;                /* cycles a class is seen in a row before its gait */
     int terrain_settle;              /* cycles of a new period not classified (>= 1) */
-    double terrain_turn;             /* a steady command: turning and its change within
-                                        this share of the gait's limits */
+    double terrain_turn;             /* steady: turn, change within this share of limits */
     int gait_firm, gait_gravel, gait_grass, gait_slope; /* each class's period */
     /* pose estimate (ours, docs/spec.md section 14; off by default) */
     int pose;                        /* 1: dead reckoning from the feet and the IMU's yaw */

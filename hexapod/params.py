@@ -204,27 +204,29 @@ class Params:
     incline_tau: float = _p(1.0, "s", "inclination posture: low-pass time constant on the tilt")
     incline_max: float = _p(0.05, "m", "inclination posture: the largest shift each way")
     # the gait by the sensed ground: ours, off by default (section 15, csrc/hx_terrain.c);
-    # the thresholds and calm levels read off tools/terrain_features.py's table (seeds
-    # 101-102; docs/simulation.md, "Sensing the ground")
+    # the thresholds and calm levels fitted by tools/fit_terrain.py on the course in every
+    # fixed gait, seeds 101-102 (docs/simulation.md, "Sensing the ground")
     auto_gait: bool = _p(False, "", "choose the gait by the ground sensed each gait cycle")
     terrain_tilt: float = _p(0.12, "rad", "auto gait: a slope beyond this mean pitch")
-    terrain_rough: float = _p(0.26, "loads", "auto gait: gravel beyond this irregularity")
-    terrain_bumpy: float = _p(0.11, "loads", "auto gait: bumpy firm ground beyond it")
+    terrain_rough: float = _p(0.28, "loads", "auto gait: gravel beyond this irregularity")
+    terrain_bumpy: float = _p(0.08, "loads", "auto gait: bumpy firm ground beyond it")
     terrain_soft: float = _p(
-        1.2, "", "auto gait: grass where the rocking exceeds this many times calm ground's"
+        1.1, "", "auto gait: grass where the rocking exceeds this many times calm ground's"
     )
-    terrain_calm4: float = _p(0.0047, "rad", "auto gait: pitch rms on calm ground, p = 4")
-    terrain_calm5: float = _p(0.0086, "rad", "auto gait: pitch rms on calm ground, p = 5")
-    terrain_calm6: float = _p(0.0099, "rad", "auto gait: pitch rms on calm ground, p = 6")
-    terrain_calm8: float = _p(0.0046, "rad", "auto gait: pitch rms on calm ground, p = 8")
-    terrain_calm9: float = _p(0.0049, "rad", "auto gait: pitch rms on calm ground, p = 9")
+    terrain_calm4: float = _p(0.0031, "rad", "auto gait: pitch rms on calm ground, p = 4")
+    terrain_calm5: float = _p(0.0082, "rad", "auto gait: pitch rms on calm ground, p = 5")
+    terrain_calm6: float = _p(0.0104, "rad", "auto gait: pitch rms on calm ground, p = 6")
+    terrain_calm8: float = _p(0.0062, "rad", "auto gait: pitch rms on calm ground, p = 8")
+    terrain_calm9: float = _p(0.0068, "rad", "auto gait: pitch rms on calm ground, p = 9")
     terrain_hold: int = _p(2, "cycles", "auto gait: a class seen so often in a row sets its gait")
     terrain_settle: int = _p(
         2, "cycles", "auto gait: a new period's first cycles, not classified (its transition)"
     )
     terrain_turn: float = _p(
-        0.1, "", "auto gait: only cycles turning, and changing the command, within this "
-        "share of the gait's limits are classified"
+        0.1,
+        "",
+        "auto gait: only cycles turning, and changing the command, within this "
+        "share of the gait's limits are classified",
     )
     gait_firm: int = _p(4, "", "auto gait: the period on firm ground (the paper: tripod)")
     gait_gravel: int = _p(6, "", "auto gait: the period on gravel (the paper: transition)")

@@ -487,7 +487,8 @@ def _shade_swing(ax, t, swing):
 
 
 def course_timeline(log, params, terrain, path, title):
-    """The outdoor course over time: the segment under the body, the gait's period,
+    """The outdoor course over time: the segment under the body (and, with the auto
+    gait, the ground it sensed: firm as granite, a slope as the ramp), the gait's period,
     the body's pitch and its speed (over 1 s)."""
     import numpy as np
 
@@ -504,9 +505,18 @@ def course_timeline(log, params, terrain, path, title):
 
     fig, axes = plt.subplots(4, 1, figsize=(10, 7), sharex=True, height_ratios=[0.5, 1, 1, 1])
     band = np.array([[colour(n) if n is not None else (1.0, 1.0, 1.0) for n in names]])
-    axes[0].imshow(band, aspect="auto", extent=(t[0], t[-1], 0, 1), interpolation="nearest")
-    axes[0].set_yticks([])
-    axes[0].set_ylabel("ground", rotation=0, ha="right", va="center")
+    rows = ["ground"]
+    if "terrain" in log:  # beneath it, what the auto gait sensed (the ground's colours)
+        from .params import TERRAIN_NAMES
+
+        like = {"firm": "granite", "gravel": "gravel", "grass": "grass", "slope": "ramp up"}
+        sensed = [TERRAIN_NAMES[int(c)] for c in log["terrain"]]
+        band = np.vstack(
+            [band, [[colour(like[c]) if c in like else (1.0, 1.0, 1.0) for c in sensed]]]
+        )
+        rows.append("sensed")
+    axes[0].imshow(band, aspect="auto", extent=(t[0], t[-1], 0, len(rows)), interpolation="nearest")
+    axes[0].set_yticks([len(rows) - 0.5 - i for i in range(len(rows))], rows)
     handles = [plt.Rectangle((0, 0), 1, 1, color=colour(n)) for n in order]
     axes[0].legend(
         handles,

@@ -188,6 +188,20 @@ def metrics_table(m, commanded=True):
                 + f"; time over each segment: {segments}",
             )
         )
+    if m.get("classification_accuracy") is not None:
+        lat = m["switch_latency_cycles"]
+        rows.append(
+            (
+                "auto gait",
+                f"{m['classification_accuracy'] * 100:.1f} % of its cycles sensed right; "
+                + (
+                    f"the gait switched {lat:.2f} cycles (median) after new ground"
+                    if lat is not None
+                    else "no switch needed"
+                )
+                + f", {m['switches_missed']} missed (docs/spec.md section 15)",
+            )
+        )
     if "pose_error_m_per_m" in m:
         rows.append(
             (
@@ -249,6 +263,8 @@ def describe(w, course_file=None):
         + ("forward model" if w.params.model else "inverse kinematics")
         + (", heading hold" if w.params.heading_hold else "")
         + (", levelling" if w.params.level else "")
+        + (", inclination posture" if w.params.incline else "")
+        + (", auto gait" if w.params.auto_gait else "")
         + (", pose estimate" if w.params.pose else "")
         + (f", route {route_text(w.route)}" if w.route else "")
         + (f", pose fix every {w.pose_fix_s:g} s" if w.pose_fix_s else "")

@@ -18,7 +18,7 @@ from ._args import (
 
 
 def add_parser(sub):
-    from ..experiments.course import COURSE_SECONDS, PAPER, VARIANTS
+    from ..experiments.course import AUTO, COURSE_SECONDS, PAPER, VARIANTS
 
     c = add_command(
         sub,
@@ -30,9 +30,10 @@ def add_parser(sub):
         "--gait",
         choices=list(VARIANTS),
         default=PAPER,
-        help=f"how the gait is chosen: '{PAPER}', the paper's by hand (granite and tile "
-        "tripod, gravel the transition gait, grass tetrapod, the slope the slow wave "
-        "gait: an oracle that knows the ground under the body), or one gait throughout",
+        help=f"how the gait is chosen: '{AUTO}', by the robot from the ground it senses "
+        f"(ours: docs/spec.md section 15); '{PAPER}', the paper's by hand (granite and "
+        "tile tripod, gravel the transition gait, grass tetrapod, the slope the slow "
+        "wave gait: an oracle that knows the ground under the body); or one gait",
     )
     c.add_argument(
         "--seed",

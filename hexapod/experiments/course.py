@@ -1,8 +1,9 @@
 """The paper's outdoor course (its section 4.3; docs/spec.md section 15), walked along its
-route by the navigator with each way of choosing the gait: every fixed gait, and the
-paper's hand schedule as an oracle that knows the ground under the body
-(regions.PAPER_GAITS). `hexapod course` walks one; `hexapod experiment course` walks
-them all over seeds, side by side.
+route by the navigator with each way of choosing the gait: every fixed gait, the paper's
+hand schedule as an oracle that knows the ground under the body (regions.PAPER_GAITS),
+and the robot's own choice by the ground it senses (auto gait, csrc/hx_terrain.c; it
+starts in tripod, as the oracle). `hexapod course` walks one; `hexapod experiment
+course` walks them all over seeds, side by side.
 
 Ours, and stated: the course's surfaces and sizes (docs/spec.md section 15); the pose
 estimate gets the simulation's truth every POSE_FIX_S (the robot's own odometry does
@@ -21,8 +22,10 @@ from .runs import run_walks
 COURSE_SECONDS = 600.0
 POSE_FIX_S = 1.0
 PAPER = "paper"  # the paper's hand schedule
+AUTO = "auto"  # the gait by the ground the robot senses (Params.auto_gait)
 # variant -> its config's keys: the oracle starts in the granite's gait
 VARIANTS: dict[str, dict] = {
+    AUTO: {"auto_gait": True, "period": PAPER_GAITS["granite"]},
     PAPER: {"ground_gaits": "paper", "period": PAPER_GAITS["granite"]},
     **{name: {"period": p} for name, p in GAITS.items()},
 }
@@ -68,6 +71,7 @@ def summarize(plan, ms):
             "falls": sum(bool(m["fell"]) for _, m in runs),
             "median_time_s": float(np.median(times)) if times else None,
             "median_specific_resistance": float(np.median(sr)) if sr else None,
+            **_sensing(runs),
             "per_seed": {
                 str(seed): {
                     "completed": m["course_completed"],
@@ -81,17 +85,32 @@ def summarize(plan, ms):
     return out
 
 
+def _sensing(runs):
+    """The auto gait's medians over seeds: per-cycle accuracy, switch latency."""
+    acc = [m["classification_accuracy"] for _, m in runs if m.get("classification_accuracy")]
+    lat = [m["switch_latency_cycles"] for _, m in runs if m.get("switch_latency_cycles")]
+    if not acc:
+        return {}
+    return {
+        "median_accuracy": float(np.median(acc)),
+        "median_latency_cycles": float(np.median(lat)) if lat else None,
+        "switches_missed": sum(m["switches_missed"] for _, m in runs),
+    }
+
+
 def format_summary(summary):
     lines = [
         f"{'gait choice':<16}{'completed':>11}{'falls':>7}{'median time':>13}"
-        f"{'spec. resistance':>18}"
+        f"{'spec. resistance':>18}{'accuracy':>10}{'latency':>9}"
     ]
     for variant, r in summary.items():
         t = f"{r['median_time_s']:.0f} s" if r["median_time_s"] is not None else "-"
         sr = r["median_specific_resistance"]
+        acc, lat = r.get("median_accuracy"), r.get("median_latency_cycles")
         lines.append(
             f"{variant:<16}{r['completed']:>5} of {r['n']:<3}{r['falls']:>7}{t:>13}"
             + (f"{sr:>18.2f}" if sr is not None else f"{'-':>18}")
+            + (f"{acc:>10.3f}{lat:>9.2f}" if acc is not None and lat is not None else "")
         )
     return "\n".join(lines)
 

@@ -105,9 +105,10 @@ class Controller:
 
     def run(self, forces, periods=None, commands=None, imu=None, ir=None):
         """Step through forces[n, 6] (N), with periods[n] (a gait schedule; None: the
-        period the controller has, and any it sets itself), commands[n, 3] (set_command's arguments per step; a row of NaN = no new command),
-        imu[n, 3] (roll, pitch, yaw, rad; zeros if None) and ir[n, 6] (m; nothing if
-        None) if given; a dict of numpy arrays, one row per step, the fields of
+        period the controller has, and any it sets itself), commands[n, 3]
+        (set_command's arguments per step; a row of NaN = no new command), imu[n, 3]
+        (roll, pitch, yaw, rad; zeros if None) and ir[n, 6] (m; nothing if None) if
+        given; a dict of numpy arrays, one row per step, the fields of
         controller_io.RUN_FIELDS."""
         forces = check_forces(forces)
         n = len(forces)

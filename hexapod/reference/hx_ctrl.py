@@ -26,8 +26,8 @@ from .hx_ik import hx_fk, hx_ik_geom_init, hx_ik_solve
 from .hx_math import is_finite
 from .hx_nav import hx_nav_init, hx_nav_step
 from .hx_pose import hx_pose_init, hx_pose_step
-from .hx_terrain import hx_terrain_init, hx_terrain_set_period, hx_terrain_step
 from .hx_post import hx_post_reset, hx_post_set_period, hx_post_signal, hx_post_step
+from .hx_terrain import hx_terrain_init, hx_terrain_set_period, hx_terrain_step
 from .hx_traj import hx_traj
 
 NO_IR = (0.0,) * 6  # IR distances with nothing in range

@@ -11,8 +11,17 @@ import math
 
 import numpy as np
 
-from ..params import FLAG_AVOID, FLAG_CMD_SATURATED, FLAG_STALL, NAV_ARRIVED, NAV_GAVE_UP
+from ..gaits import gait_period
+from ..params import (
+    FLAG_AVOID,
+    FLAG_CMD_SATURATED,
+    FLAG_STALL,
+    NAV_ARRIVED,
+    NAV_GAVE_UP,
+    TERRAIN_NAMES,
+)
 from ..power import SAT, SITTING, WARNING
+from .regions import SENSED
 from .stability import energy_metrics, stability_metrics
 
 
@@ -180,7 +189,7 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
         **(pose_metrics(log) if params.pose and "pose" in log else {}),
         **walked,
         **(
-            course_metrics(walked, log, terrain, start, dt, bool(fallen.any()))
+            course_metrics(walked, log, terrain, params, start, bool(fallen.any()))
             if route and terrain.kind == "course"
             else {}
         ),
@@ -205,7 +214,7 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
     }
 
 
-def course_metrics(route, log, terrain, start, dt, fell):
+def course_metrics(route, log, terrain, params, start, fell):
     """The outdoor course's (docs/spec.md section 15), from its route_metrics `route`:
     course_completed (every waypoint reached, no fall), course_time_s (when the
     navigator arrived, if completed), and segment_time_s, the time the body centre spent
@@ -217,11 +226,57 @@ def course_metrics(route, log, terrain, start, dt, fell):
     seconds: dict = {}
     for name in names:
         if name is not None:
-            seconds[name] = seconds.get(name, 0.0) + dt
+            seconds[name] = seconds.get(name, 0.0) + params.dt
     return {
         "course_completed": done,
         "course_time_s": route["route_time_s"] if done else None,
         "segment_time_s": seconds,
+        **(sensing_metrics(log, terrain, params) if "terrain" in log else {}),
+    }
+
+
+def sensing_metrics(log, terrain, params):
+    """The auto gait's, against the segment under the body (docs/spec.md section 15):
+    `classification_accuracy` over its classified cycles, their `confusion` (segment ->
+    sensed -> cycles), and `switch_latency_cycles`, the median over the body's entries
+    onto ground of another class (where the gait should change) of the gait cycles until
+    the period is that ground's (`switches_missed`: entries it never switched for)."""
+    body, feat, period = log["body"], log["terrain_features"], log["period"]
+    sensed = log["terrain"]
+    ends = np.flatnonzero(np.any(np.diff(feat, axis=0) != 0, axis=1)) + 1
+    confusion: dict = {}
+    right = 0
+    for k in ends:
+        seg = terrain.segment_at(body[k, 0], body[k, 1])
+        if seg is None:
+            continue
+        name = TERRAIN_NAMES[sensed[k]]
+        confusion.setdefault(seg, {})[name] = confusion.setdefault(seg, {}).get(name, 0) + 1
+        right += SENSED[seg] == name
+    n = sum(sum(row.values()) for row in confusion.values())
+    gait = {
+        "firm": params.gait_firm,
+        "gravel": params.gait_gravel,
+        "grass": params.gait_grass,
+        "slope": params.gait_slope,
+    }
+    truth = [SENSED.get(terrain.segment_at(x, y) or "", None) for x, y in body[:, :2]]
+    latencies, missed = [], 0
+    for k in range(1, len(truth)):
+        if truth[k] is None or truth[k] == truth[k - 1] or period[k] == gait[truth[k]]:
+            continue
+        j = k
+        while j < len(truth) and truth[j] == truth[k] and period[j] != gait[truth[k]]:
+            j += 1
+        if j < len(truth) and truth[j] == truth[k]:
+            latencies.append((j - k) / gait_period(int(period[k])))
+        else:
+            missed += 1
+    return {
+        "classification_accuracy": right / n if n else None,
+        "confusion": confusion,
+        "switch_latency_cycles": float(np.median(latencies)) if latencies else None,
+        "switches_missed": missed,
     }
 
 

@@ -61,6 +61,17 @@ SURFACES = {
 # the paper's hand choice per surface (its section 4.3): the ramp's up and down in the
 # wave gait (p = 9, the slow one: it is the wave gait the paper's slope was climbed in)
 PAPER_GAITS = {"granite": 4, "gravel": 6, "grass": 5, "ramp": 9, "tile": 4}
+# the ground the auto gait senses (hexapod.params.TERRAIN_NAMES) that each segment is:
+# granite, tile and the plateau are firm and level, the ramps a slope
+SENSED = {
+    "granite": "firm",
+    "tile": "firm",
+    "plateau": "firm",
+    "gravel": "gravel",
+    "grass": "grass",
+    "ramp up": "slope",
+    "ramp down": "slope",
+}
 GROUND = "ground"  # flat, rough and smooth: the simulator's own mu and contact
 
 SLOPE_RUN_IN, RAMP, PLATEAU = 0.5, 1.5, 1.0  # m, along y (docs/spec.md section 15)
