@@ -100,6 +100,21 @@ def test_the_inclination_posture_in_the_loop_matches_the_bus():
     assert np.degrees(fw["rpy"][-1, 1]) > 10  # on the ramp: the posture at work
 
 
+def test_the_auto_gait_in_the_loop_matches_the_bus():
+    """Tripod onto a 20 deg ramp with the auto gait built in (HX_AUTO_GAIT): the
+    firmware senses the slope and changes to the slope's gait with the host controller
+    over the bus, goal for goal."""
+    runs = bus_and_firmware(
+        period=4,
+        seconds=9,
+        terrain=Terrain("slope", 0, slope_deg=20),
+        params=Params(auto_gait=True),
+    )
+    (bus, _), (fw, _) = runs
+    assert np.array_equal(bus["goals"], fw["goals"])
+    assert fw["period"][0] == 4 and fw["period"][-1] == Params().gait_slope
+
+
 def test_the_firmware_walks_a_route_around_posts_as_the_host_over_the_bus():
     """A route in whole mm, the pose estimate, the navigator and avoidance built in; the
     IR distances read from the node: the firmware sends the goals the host controller
