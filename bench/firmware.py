@@ -6,8 +6,9 @@ stride too), and with the body-level feedback on (heading hold and levelling, ou
 image built with HX_HEADING_HOLD=1 HX_LEVEL=1, the IMU swaying and turning), and with
 the pose estimate, the navigator and avoidance on (ours: HX_NAV=1 HX_AVOID=1, a route by
 the command channel, IR readings near and far), and with all of those at once (the
-body-level feedback, the pose estimate, the navigator and avoidance), turning and
-crabbing (HX_NAV_CRAB=1); flash and RAM of the LPC1752 image; the stack high-water mark.
+body-level feedback, the inclination posture, the pose estimate, the navigator,
+avoidance and the auto gait: HX_INCLINE=1 HX_AUTO_GAIT=1), turning and crabbing
+(HX_NAV_CRAB=1); flash and RAM of the LPC1752 image; the stack high-water mark.
 `--json` for one JSON object."""
 
 import argparse
@@ -52,7 +53,10 @@ def main():
         "mps2_an385", ticks=n, variant="body", make_vars=["DEFS=-DHX_HEADING_HOLD=1 -DHX_LEVEL=1"]
     )
     nav = fw.build("mps2_an385", ticks=n, variant="nav", make_vars=["DEFS=-DHX_NAV=1 -DHX_AVOID=1"])
-    every = "DEFS=-DHX_HEADING_HOLD=1 -DHX_LEVEL=1 -DHX_NAV=1 -DHX_AVOID=1"
+    every = (
+        "DEFS=-DHX_HEADING_HOLD=1 -DHX_LEVEL=1 -DHX_INCLINE=1 -DHX_NAV=1 -DHX_AVOID=1 "
+        "-DHX_AUTO_GAIT=1"
+    )
     alls = [
         fw.build("mps2_an385", ticks=n, variant=name, make_vars=[every + crab])
         for name, crab in (("all", ""), ("all-crab", " -DHX_NAV_CRAB=1"))
@@ -91,7 +95,8 @@ def main():
         "with_body_feedback": {"instructions_per_step": per_gait(held)},
         "with_navigation": {"route": ROUTE, "instructions_per_step": per_gait(navd)},
         "with_all_features": {
-            "features": "heading hold, levelling, pose estimate, navigation, avoidance",
+            "features": "heading hold, levelling, inclination posture, pose estimate, "
+            "navigation, avoidance, auto gait",
             "route": ROUTE,
             "instructions_per_step": per_gait(every_on),
             "crabbing": {"instructions_per_step": per_gait(crabbing)},
