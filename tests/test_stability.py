@@ -141,7 +141,8 @@ def test_course_configs_name_every_way_of_choosing_the_gait():
     w = walk_from_config(config("paper", 7, heading_hold=True))
     assert w.terrain.kind == "course" and w.route is not None and w.ground_gaits
     assert w.params.heading_hold and w.pose_fix_s == 1.0 and w.config.energy
-    assert walk_from_config(config("wave-slow", 7)).period == 9 and len(VARIANTS) == 6
+    assert walk_from_config(config("wave-slow", 7)).period == 9 and len(VARIANTS) == 7
+    assert walk_from_config(config("auto", 7)).params.auto_gait
     with pytest.raises(ValueError, match="gait choice"):
         config("hopping", 1)
 

@@ -43,6 +43,12 @@ def add_parser(sub):
     )
     body_args(w)
     w.add_argument(
+        "--auto-gait",
+        action="store_true",
+        help="choose the gait by the ground sensed each gait cycle: firm tripod, gravel "
+        "p = 6, grass tetrapod, a slope the slow wave gait (ours: docs/spec.md section 15)",
+    )
+    w.add_argument(
         "--pose",
         action="store_true",
         help="estimate the pose from the feet and the IMU's yaw, reported against the "
@@ -156,6 +162,7 @@ def walk_from_args(args):
             heading_hold=args.heading_hold,
             level=args.level,
             incline=args.incline,
+            auto_gait=args.auto_gait,
             pose=args.pose,
             avoid=args.avoid,
             nav_crab=args.crab,

@@ -188,6 +188,7 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
         "solver_blowup_s": (float(t[start + np.flatnonzero(blowup)[0]]) if blowup.any() else None),
         **(pose_metrics(log) if params.pose and "pose" in log else {}),
         **walked,
+        **(sensing_metrics(log, terrain, params) if "terrain" in log and terrain.regions() else {}),
         **(
             course_metrics(walked, log, terrain, params, start, bool(fallen.any()))
             if route and terrain.kind == "course"
@@ -231,7 +232,6 @@ def course_metrics(route, log, terrain, params, start, fell):
         "course_completed": done,
         "course_time_s": route["route_time_s"] if done else None,
         "segment_time_s": seconds,
-        **(sensing_metrics(log, terrain, params) if "terrain" in log else {}),
     }
 
 

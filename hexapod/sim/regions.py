@@ -62,11 +62,13 @@ SURFACES = {
 # wave gait (p = 9, the slow one: it is the wave gait the paper's slope was climbed in)
 PAPER_GAITS = {"granite": 4, "gravel": 6, "grass": 5, "ramp": 9, "tile": 4}
 # the ground the auto gait senses (hexapod.params.TERRAIN_NAMES) that each segment is:
-# granite, tile and the plateau are firm and level, the ramps a slope
+# granite, tile, the plateau and the slope terrain's level ends are firm, the ramps a
+# slope
 SENSED = {
     "granite": "firm",
     "tile": "firm",
     "plateau": "firm",
+    "level": "firm",
     "gravel": "gravel",
     "grass": "grass",
     "ramp up": "slope",
@@ -134,10 +136,12 @@ def layout(kind, x_range, y_range, slope_deg):
 
 def segment(region, x, lanes):
     """A region's name as a walk meets it at x: its surface; a ramp's, "ramp up" or
-    "ramp down" (with the course's two lanes: up in lane A, down in lane B); a raised
-    level one's, "plateau"."""
-    if region.surface != "ramp" or region.z0 == region.z1 == 0.0:
+    "ramp down" (with the course's two lanes: up in lane A, down in lane B); the ramp
+    surface's level ones, "plateau" raised and "level" on the ground."""
+    if region.surface != "ramp":
         return region.surface
+    if region.z0 == region.z1 == 0.0:
+        return "level"
     if region.z0 == region.z1:
         return "plateau"
     return "ramp up" if (x < LANE if lanes else region.z1 > region.z0) else "ramp down"
