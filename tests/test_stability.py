@@ -150,7 +150,10 @@ def test_course_configs_name_every_way_of_choosing_the_gait():
 def test_hexapod_course_reports_the_course(tmp_path, capsys):
     """A short course walk as a user runs it: the report, its timeline, the JSON."""
     out = tmp_path / "c"
-    assert main(["course", "--seconds", "12", "--seed", "2", "--out", str(out)]) == 0
+    assert (
+        main(["course", "--seconds", "12", "--seed", "2", "--gait", "paper", "--out", str(out)])
+        == 0
+    )
     text = capsys.readouterr().out
     assert "then the gait by the ground" in text and "course  " in text and "not completed" in text
     assert (out / "course.png").stat().st_size > 0 and (out / "path.png").exists()

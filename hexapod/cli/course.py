@@ -29,7 +29,7 @@ def add_parser(sub):
     c.add_argument(
         "--gait",
         choices=list(VARIANTS),
-        default=PAPER,
+        default=AUTO,
         help=f"how the gait is chosen: '{AUTO}', by the robot from the ground it senses "
         f"(ours: docs/spec.md section 15); '{PAPER}', the paper's by hand (granite and "
         "tile tripod, gravel the transition gait, grass tetrapod, the slope the slow "
