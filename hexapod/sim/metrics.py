@@ -260,16 +260,17 @@ def sensing_metrics(log, terrain, params):
         "grass": params.gait_grass,
         "slope": params.gait_slope,
     }
-    truth = [SENSED.get(terrain.segment_at(x, y) or "", None) for x, y in body[:, :2]]
+    # the period each step's ground asks for (0 off the segments)
+    want = [gait.get(SENSED.get(terrain.segment_at(x, y) or "", ""), 0) for x, y in body[:, :2]]
     latencies, missed = [], 0
-    for k in range(1, len(truth)):
-        if truth[k] is None or truth[k] == truth[k - 1] or period[k] == gait[truth[k]]:
+    for i in range(1, len(want)):
+        if not want[i] or want[i] == want[i - 1] or period[i] == want[i]:
             continue
-        j = k
-        while j < len(truth) and truth[j] == truth[k] and period[j] != gait[truth[k]]:
+        j = i
+        while j < len(want) and want[j] == want[i] and period[j] != want[i]:
             j += 1
-        if j < len(truth) and truth[j] == truth[k]:
-            latencies.append((j - k) / gait_period(int(period[k])))
+        if j < len(want) and want[j] == want[i]:
+            latencies.append((j - i) / gait_period(int(period[i])))
         else:
             missed += 1
     return {
