@@ -12,7 +12,10 @@ from hexapod import Params
 from hexapod.cli import main
 from hexapod.experiments.config import walk_from_config
 from hexapod.experiments.course import VARIANTS, config
+from hexapod.gaits import gait_period
+from hexapod.params import TERRAIN_FIRM, TERRAIN_GRAVEL
 from hexapod.sim import SimConfig, SimRobot, Terrain, ode
+from hexapod.sim.metrics import sensing_metrics
 from hexapod.sim.regions import PAPER_GAITS, SLOPE_RUN_IN
 from hexapod.sim.stability import centre_of_mass, nesm, slope_metrics
 from hexapod.walks import Walk, run_walk
@@ -175,3 +178,28 @@ def test_a_walk_can_end_with_its_route():
     assert np.isfinite(log["t"]).all() and m["window_s"][1] == log["t"][-1]
     with pytest.raises(ValueError, match="end_with_route"):
         Walk(end_with_route=True)
+
+
+def test_sensing_metrics_of_a_made_up_walk():
+    """Across the course's granite onto its gravel (at y = 2 m): cycles sensed firm, then
+    gravel one cycle late; the period changes to the gravel's 1.5 tripod cycles after the
+    body reached it."""
+    L = gait_period(4)
+    n = 10 * L
+    y = np.linspace(1.5, 2.5, n)
+    body = np.stack([np.zeros(n), y, np.zeros(n)], axis=1)
+    onto = int(np.flatnonzero(y >= 2.0)[0])
+    feat = np.zeros((n, 3))
+    terrain = np.zeros(n, np.int8)
+    for c in range(1, 10):  # a cycle ends every L steps: its features and class from then
+        k = c * L
+        feat[k:] = c
+        terrain[k:] = TERRAIN_GRAVEL if k > onto + L else TERRAIN_FIRM
+    period = np.where(np.arange(n) >= onto + int(1.5 * L), P.gait_gravel, 4)
+    log = {"body": body, "terrain_features": feat, "terrain": terrain, "period": period}
+    m = sensing_metrics(log, Terrain("course", 0), P)
+    ends = [c * L for c in range(1, 10)]
+    wrong = sum(1 for k in ends if onto <= k <= onto + L)  # gravel under it, firm sensed
+    assert m["classification_accuracy"] == pytest.approx(1 - wrong / len(ends))
+    assert m["switch_latency_cycles"] == pytest.approx(int(1.5 * L) / L)
+    assert m["switches_missed"] == 0 and sum(m["confusion"]["gravel"].values()) > 0
