@@ -1,9 +1,10 @@
 """SimRobot: the ODE world with the robot and its terrain, as a robot backend.
 
-Per physics step: collide robot geoms against terrain geoms (dSpaceCollide2, a Python
-callback whose exceptions are re-raised after ODE returns), run the servo loops
-(velocity = clip(kp (target - angle), +-speed), torque-limited by FMax), step.
-Per control step (several physics steps): read the foot springs and the IMU.
+Per physics step: collide robot geoms against terrain geoms (dSpaceCollide2; the near
+callback in C, or in Python with its exceptions re-raised after ODE returns), each
+outdoor surface with its own contact template; the grass's drag on the feet; run the
+servo loops (velocity = clip(kp (target - angle), +-speed), torque-limited by FMax),
+step. Per control step (several physics steps): read the foot springs and the IMU.
 """
 
 from __future__ import annotations
