@@ -13,10 +13,10 @@
  * compare with) give no class; nor does a cycle over which, or over the one before it,
  * the command turned faster than terrain_turn of the gait's yaw-rate limit or changed
  * speed by that share of its speed limit (a navigator's corrections change the feet's
- * loads cycle to cycle whatever the ground). A class seen
- * terrain_hold cycles in a row sets its gait (gait_firm, _gravel, _grass, _slope), at a
- * cycle's end, where the delay line has gone round; never while the navigator recovers
- * from a stall (it has chosen its own gait). */
+ * loads cycle to cycle whatever the ground). A class seen terrain_hold cycles in a row
+ * sets its gait (gait_firm, _gravel, _grass, _slope) at that cycle's end, where the gait
+ * has gone round once more; never while the navigator recovers from a stall (it has
+ * chosen its own gait). The thresholds: tools/fit_terrain.py. */
 #include "hx_math.h"
 #include "hx_stages.h"
 
