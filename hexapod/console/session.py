@@ -36,7 +36,7 @@ from ..walks.course import check_course
 from ..walks.firmware import LiveFirmware
 from ..walks.walk import SETTLE, WARMUP
 
-SWITCHES = ("feedback", "heading_hold", "level", "nav_crab")
+SWITCHES = ("feedback", "heading_hold", "level", "incline", "auto_gait", "nav_crab")
 # the simulation directly, over the emulated bus, or under the firmware in QEMU; a real
 # robot's servos
 CONTROLLERS = ("host", "bus", "firmware", "servos")
@@ -215,14 +215,15 @@ class Session:
         self.events.append((self.t, "period", p))
 
     def set_switch(self, name: str, on: bool) -> None:
-        """Contact-force feedback, heading hold, levelling or crabbing (routes walked
-        without turning: docs/spec.md section 14) on or off."""
+        """Contact-force feedback, heading hold, levelling, the inclination posture, the
+        auto gait (docs/spec.md section 15) or crabbing (routes walked without turning:
+        section 14) on or off."""
         if name not in SWITCHES:
             raise ValueError(f"switch must be one of {', '.join(SWITCHES)}")
         if self.controller_kind == "firmware":
             raise ValueError(
-                "the firmware's feedback, heading hold, levelling and crabbing are built into "
-                "its image"
+                "the firmware's feedback, heading hold, levelling, posture, auto gait and "
+                "crabbing are built into its image"
             )
         self.params = self.params.replace(**{name: bool(on)}).validate()
         self._restart(self._pose_now())
