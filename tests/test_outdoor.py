@@ -17,16 +17,9 @@ from hexapod.sim.robot import RobotModel
 from hexapod.sim.terrain import OUTDOOR
 from hexapod.walks import Walk, run_walk
 
+from .test_terrain import CARRIED, stand
+
 P = Params()
-CARRIED = (P.total_mass - 6 * P.foot_mass) * P.gravity  # what the foot springs hold
-
-
-def stand(terrain, steps=100):
-    with SimRobot(P, terrain) as r:
-        for _ in range(steps):
-            r.write_targets(r.offset)
-            r.advance()
-        return r.body_position()[2], r.read_sensors().forces
 
 
 @pytest.mark.parametrize("kind", OUTDOOR)

@@ -197,7 +197,8 @@ def test_sensing_metrics_of_a_made_up_walk():
         terrain[k:] = TERRAIN_GRAVEL if k > onto + L else TERRAIN_FIRM
     period = np.where(np.arange(n) >= onto + int(1.5 * L), P.gait_gravel, 4)
     log = {"body": body, "terrain_features": feat, "terrain": terrain, "period": period}
-    m = sensing_metrics(log, Terrain("course", 0), P)
+    course = Terrain("course", 0)
+    m = sensing_metrics(log, [course.segment_at(x, y) for x, y in body[:, :2]], P)
     ends = [c * L for c in range(1, 10)]
     wrong = sum(1 for k in ends if onto <= k <= onto + L)  # gravel under it, firm sensed
     assert m["classification_accuracy"] == pytest.approx(1 - wrong / len(ends))

@@ -12,9 +12,11 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
+from hexapod import Params
 from hexapod.experiments.config import walk_from_config
 from hexapod.experiments.course import config
 from hexapod.params import GAITS, TERRAIN_NAMES
+from hexapod.reference.hx_terrain import classify
 from hexapod.sim.regions import SENSED
 from hexapod.walks import run_walk
 
@@ -36,21 +38,15 @@ def cycles(job):
     return out
 
 
-def accuracy(rows, tilt, rough, bumpy, soft, calm):
-    ok = 0
-    for p, seg, t, rock, irr in rows:
-        if abs(t) > tilt:
-            c = "slope"
-        elif irr > rough:
-            c = "gravel"
-        elif irr > bumpy:
-            c = "firm"
-        elif calm.get(p, 0) > 0 and rock > soft * calm[p]:
-            c = "grass"
-        else:
-            c = "firm"
-        ok += c == SENSED[seg]
-    return ok / len(rows)
+def accuracy(rows, **thresholds):
+    """The share of rows the core's decision list (the reference's) classifies right
+    with these Params thresholds."""
+    par = Params().replace(**thresholds)
+    right = sum(
+        TERRAIN_NAMES[classify(par, p, t, rock, irr)] == SENSED[seg]
+        for p, seg, t, rock, irr in rows
+    )
+    return right / len(rows)
 
 
 def main():
@@ -76,8 +72,20 @@ def main():
         for p in sorted({r[0] for r in rows})
         if any(r[0] == p and r[1] in ("tile", "plateau") for r in rows)
     }
+    calm_fields = {f"terrain_calm{p}": v for p, v in calm.items()}
     best = max(
-        (accuracy(rows, 0.12, rough, bumpy, soft, calm), rough, bumpy, soft)
+        (
+            accuracy(
+                rows,
+                terrain_rough=float(rough),
+                terrain_bumpy=float(bumpy),
+                terrain_soft=float(soft),
+                **calm_fields,
+            ),
+            rough,
+            bumpy,
+            soft,
+        )
         for rough in np.arange(0.12, 0.41, 0.02)
         for bumpy in np.arange(0.04, 0.25, 0.02)
         if bumpy < rough

@@ -73,7 +73,9 @@ def figure(summary, path):
     names = list(summary)
     for i, kind in enumerate(SURFACES):
         values = [summary[n][kind]["specific_resistance"] or 0.0 for n in names]
-        ax.bar(np.arange(len(names)) + (i - 2) * width, values, width, label=kind)
+        ax.bar(
+            np.arange(len(names)) + (i - (len(SURFACES) - 1) / 2) * width, values, width, label=kind
+        )
     ax.set_xticks(range(len(names)), names)
     ax.set_ylabel("specific resistance (mechanical)")
     ax.legend(fontsize=8, ncol=len(SURFACES))

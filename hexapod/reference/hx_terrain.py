@@ -39,9 +39,9 @@ def _calm(par, p):
             8: par.terrain_calm8, 9: par.terrain_calm9}.get(p, 0.0)
 
 
-def _classify(st, tilt, rock, irr):
-    par = st.par
-    calm = _calm(par, st.p)
+def classify(par, p, tilt, rock, irr):
+    """The class (TERRAIN_*) of a cycle's features walked at period p (C: classify)."""
+    calm = _calm(par, p)
     if tilt > par.terrain_tilt or tilt < -par.terrain_tilt:
         return TERRAIN_SLOPE
     if irr > par.terrain_rough:
@@ -90,7 +90,7 @@ def _cycle_end(st):
     if st.tr_cycles <= par.terrain_settle or n == 0 or not steady or not st.tr_steady:
         return 0
     st.tr_feat = [tilt, rock, irr]
-    c = _classify(st, tilt, rock, irr)
+    c = classify(par, st.p, tilt, rock, irr)
     st.tr_class = c
     st.tr_run = st.tr_run + 1 if c == st.tr_seen else 1
     st.tr_seen = c

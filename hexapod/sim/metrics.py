@@ -153,6 +153,10 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
 
     t = log["t"]
     walked = route_metrics(log, np.asarray(route)) if route else {}
+    # outdoors, the segment under the body at each step (the course's and sensing's)
+    segments = (
+        [terrain.segment_at(x, y) for x, y in log["body"][:, :2]] if terrain.regions() else []
+    )
     return {
         "window_s": [float(t[start]), float(t[-1])],
         "window_length_s": T,
@@ -188,9 +192,9 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
         "solver_blowup_s": (float(t[start + np.flatnonzero(blowup)[0]]) if blowup.any() else None),
         **(pose_metrics(log) if params.pose and "pose" in log else {}),
         **walked,
-        **(sensing_metrics(log, terrain, params) if "terrain" in log and terrain.regions() else {}),
+        **(sensing_metrics(log, segments, params) if "terrain" in log and segments else {}),
         **(
-            course_metrics(walked, log, terrain, params, start, bool(fallen.any()))
+            course_metrics(walked, log, segments, params, start, bool(fallen.any()))
             if route and terrain.kind == "course"
             else {}
         ),
@@ -215,17 +219,16 @@ def walk_metrics(log, params, terrain, start, gait_period=None, route=None):
     }
 
 
-def course_metrics(route, log, terrain, params, start, fell):
-    """The outdoor course's (docs/spec.md section 15), from its route_metrics `route`:
+def course_metrics(route, log, segments, params, start, fell):
+    """The outdoor course's (docs/spec.md section 15), from its route_metrics `route` and
+    the segment under the body at each step (Terrain.segment_at):
     course_completed (every waypoint reached, no fall), course_time_s (when the
     navigator arrived, if completed), and segment_time_s, the time the body centre spent
     over each of its segments until then."""
     done = bool(route["route_reached"]) and not fell
     arrived = np.flatnonzero(log["nav_state"] == NAV_ARRIVED)
-    body = log["body"][start : arrived[0] if len(arrived) else None]  # then it stands
-    names = [terrain.segment_at(x, y) for x, y in body[:, :2]]
     seconds: dict = {}
-    for name in names:
+    for name in segments[start : arrived[0] if len(arrived) else None]:  # then it stands
         if name is not None:
             seconds[name] = seconds.get(name, 0.0) + params.dt
     return {
@@ -235,23 +238,24 @@ def course_metrics(route, log, terrain, params, start, fell):
     }
 
 
-def sensing_metrics(log, terrain, params):
-    """The auto gait's, against the segment under the body (docs/spec.md section 15):
+def sensing_metrics(log, segments, params):
+    """The auto gait's, against the segment under the body at each step (`segments`,
+    Terrain.segment_at; docs/spec.md section 15):
     `classification_accuracy` over its classified cycles, their `confusion` (segment ->
     sensed -> cycles), and `switch_latency_cycles`, the median over the body's entries
     onto ground of another class (where the gait should change) of the gait cycles until
     the period is that ground's (`switches_missed`: entries it never switched for)."""
-    body, feat, period = log["body"], log["terrain_features"], log["period"]
-    sensed = log["terrain"]
+    feat, period, sensed = log["terrain_features"], log["period"], log["terrain"]
     ends = np.flatnonzero(np.any(np.diff(feat, axis=0) != 0, axis=1)) + 1
     confusion: dict = {}
     right = 0
     for k in ends:
-        seg = terrain.segment_at(body[k, 0], body[k, 1])
+        seg = segments[k]
         if seg is None:
             continue
         name = TERRAIN_NAMES[sensed[k]]
-        confusion.setdefault(seg, {})[name] = confusion.setdefault(seg, {}).get(name, 0) + 1
+        row = confusion.setdefault(seg, {})
+        row[name] = row.get(name, 0) + 1
         right += SENSED[seg] == name
     n = sum(sum(row.values()) for row in confusion.values())
     gait = {
@@ -261,7 +265,7 @@ def sensing_metrics(log, terrain, params):
         "slope": params.gait_slope,
     }
     # the period each step's ground asks for (0 off the segments)
-    want = [gait.get(SENSED.get(terrain.segment_at(x, y) or "", ""), 0) for x, y in body[:, :2]]
+    want = [gait.get(SENSED.get(seg or "", ""), 0) for seg in segments]
     latencies, missed = [], 0
     for i in range(1, len(want)):
         if not want[i] or want[i] == want[i - 1] or period[i] == want[i]:

@@ -113,19 +113,13 @@ class Terrain:
     def meshes(self):
         """(surface name, vertices [n, 3], triangles [m, 3]) per mesh of the ground: the
         smooth surface's one ("ground"), or one per region."""
-        if self.kind == "smooth":
-            return [(rg.GROUND, *_mesh(*self.grid()))]
-        return [(r.surface, *_mesh(*g)) for r, g in zip(self.regions(), _region_grids(self))]
+        return _meshes(self)
 
     def mesh(self):
         """(vertices [n, 3], triangles [m, 3] of vertex indices, counter-clockwise seen
         from above) of the whole meshed ground: each grid square split along the
         diagonal from its lowest corner (x, y) to (x + cell, y + cell)."""
-        parts = self.meshes()
-        offsets = np.cumsum([0] + [len(v) for _, v, _ in parts])
-        vertices = np.concatenate([v for _, v, _ in parts])
-        tris = np.concatenate([t + np.uint32(o) for (_, _, t), o in zip(parts, offsets)])
-        return vertices, tris
+        return _whole_mesh(self)
 
     def top(self):
         """The highest ground, m (max_height for the blocks and the smooth surface)."""
@@ -133,12 +127,17 @@ class Terrain:
             return self.max_height
         return float(max(h.max() for _, _, h in _region_grids(self)))
 
-    def segment_at(self, x, y):
-        """The segment under a point, as regions.segment names it; None off them."""
+    def region_at(self, x, y):
+        """The region (regions.Region) under one point; None off them."""
         for r in self.regions():
             if r.x0 <= x < r.x1 and r.y0 <= y < r.y1:
-                return rg.segment(r, x, self.kind == "course")
+                return r
         return None
+
+    def segment_at(self, x, y):
+        """The segment under a point, as regions.segment names it; None off them."""
+        r = self.region_at(x, y)
+        return rg.segment(r, x, self.kind == "course") if r is not None else None
 
     def surface_at(self, x, y):
         """The surface's name under each of the points (regions.GROUND but outdoors)."""
@@ -235,7 +234,30 @@ def _grid(t):
 def _mesh(xs, ys, h):
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
     vertices = np.stack([gx.ravel(), gy.ravel(), h.ravel()], axis=1)
-    return vertices, rg.triangles(len(xs), len(ys))
+    triangles = rg.triangles(len(xs), len(ys))
+    for a in (vertices, triangles):
+        a.setflags(write=False)  # shared by every caller (the cache's)
+    return vertices, triangles
+
+
+@lru_cache(maxsize=64)
+def _meshes(t):
+    """Terrain.meshes, once per terrain (drawing asks for them each time the view moves)."""
+    if t.kind == "smooth":
+        return ((rg.GROUND, *_mesh(*t.grid())),)
+    return tuple((r.surface, *_mesh(*g)) for r, g in zip(t.regions(), _region_grids(t)))
+
+
+@lru_cache(maxsize=64)
+def _whole_mesh(t):
+    """Terrain.mesh, once per terrain."""
+    parts = _meshes(t)
+    offsets = np.cumsum([0] + [len(v) for _, v, _ in parts])
+    vertices = np.concatenate([v for _, v, _ in parts])
+    tris = np.concatenate([tr + np.uint32(o) for (_, _, tr), o in zip(parts, offsets)])
+    for a in (vertices, tris):
+        a.setflags(write=False)
+    return vertices, tris
 
 
 @lru_cache(maxsize=64)

@@ -185,7 +185,9 @@ class SimRobot(Robot):
                 space = self.surface_spaces.get(name) or L.dSimpleSpaceCreate(None)
                 self.surface_spaces[name] = space
             self._add_mesh(space, vertices, triangles)
-        self._drag = [r for r in self.terrain.regions() if SURFACES[r.surface].drag > 0]
+        self._drag = [  # (region, surface) where blades drag on the feet
+            (r, SURFACES[r.surface]) for r in self.terrain.regions() if SURFACES[r.surface].drag
+        ]
         neutral = (self.par.neutral_x, self.par.neutral_y, self.par.neutral_z)
         q0, _ = ik(self.par, neutral)
         self.q_build = np.array([q0] * NLEGS)
@@ -414,9 +416,8 @@ class SimRobot(Robot):
         for leg in self.model.legs:
             foot = leg.bodies[3]
             p = L.dBodyGetPosition(foot)
-            for r in self._drag:
+            for r, s in self._drag:
                 if r.x0 <= p[0] < r.x1 and r.y0 <= p[1] < r.y1:
-                    s = SURFACES[r.surface]
                     base = r.z0 + (p[1] - r.y0) / (r.y1 - r.y0) * (r.z1 - r.z0)
                     if p[2] - RobotModel.FOOT_RADIUS - base < s.drag_height:
                         v = L.dBodyGetLinearVel(foot)

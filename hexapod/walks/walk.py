@@ -289,7 +289,12 @@ def check_ground_gaits(pairs, terrain):
 def ground_gait(terrain, pairs):
     """The oracle: the body's (x, y, z) -> the period for the surface under it."""
     gaits = dict(pairs)
-    return lambda body: gaits.get(str(terrain.surface_at(body[0], body[1])), None)
+
+    def period(body):
+        r = terrain.region_at(body[0], body[1])
+        return gaits.get(r.surface) if r is not None else None
+
+    return period
 
 
 @dataclass
