@@ -102,7 +102,7 @@ def image(
 
 
 def run_qemu_on(elf, bus_path, timeout):
-    """QEMU with UART0 on the serial device bus_path. Returns (returncode, telemetry)."""
+    """QEMU with the image's bus on the serial device bus_path. Returns (returncode, telemetry)."""
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
         (d / "cmd.in").write_text("")

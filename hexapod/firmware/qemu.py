@@ -17,14 +17,11 @@ QEMU = "qemu-system-arm"
 
 def qemu_argv(elf, command_pipe, bus_device=None):
     """The QEMU command line of an mps2-an385 image: -icount shift=0 (one instruction per
-    ns, so SysTick counts instructions), semihosting for the exit, UART0 = the servo bus
-    (the serial device bus_device, or stdio), UART1 = the command channel (the pipe pair
-    command_pipe.in/.out)."""
-    bus = (
-        ["-serial", "stdio"]
-        if bus_device is None
-        else ["-chardev", f"serial,id=bus,path={bus_device}", "-serial", "chardev:bus"]
-    )
+    ns, so SysTick counts instructions), semihosting for the exit, the servo bus on UART0
+    (stdio) or, for a FIL image, on the serial device bus_device, which the image opens
+    by semihosting (firmware/boards/mps2_an385/board.c says why); UART1 = the command
+    channel (the pipe pair command_pipe.in/.out)."""
+    semihosting = "enable=on,target=native" + ("" if bus_device is None else f",arg={bus_device}")
     return [
         QEMU,
         "-M",
@@ -34,12 +31,13 @@ def qemu_argv(elf, command_pipe, bus_device=None):
         "-monitor",
         "none",
         "-semihosting-config",
-        "enable=on,target=native",
+        semihosting,
         "-icount",
         "shift=0",
         "-kernel",
         str(elf),
-        *bus,
+        "-serial",
+        "stdio" if bus_device is None else "null",
         "-chardev",
         f"pipe,id=cmd,path={command_pipe}",
         "-serial",

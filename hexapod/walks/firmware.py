@@ -1,8 +1,9 @@
 """The firmware driver (docs/firmware.md): the mps2-an385 image in QEMU walks the
-simulated robot over the servo bus. QEMU's UART0 is the pseudo-terminal of SimServos on
-the FIL wire (the reply timeout as a token on the wire, in no clock); the image is built
-with the walk's gait, the same warm-up and hand-over as the host loop, and as many ticks
-as the walk has steps; the simulation advances one period per goal SYNC_WRITE.
+simulated robot over the servo bus. The image's bus is the pseudo-terminal of SimServos
+(opened by semihosting: hexapod.firmware.qemu) on the FIL wire (the reply timeout as a
+token on the wire, in no clock); the image is built with the walk's gait, the same
+warm-up and hand-over as the host loop, and as many ticks as the walk has steps; the
+simulation advances one period per goal SYNC_WRITE.
 
 The log's controller columns (swing, feedback state, joint targets...) are the core
 replayed in this process on exactly the readings the firmware was sent; the replay's goal

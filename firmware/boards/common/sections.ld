@@ -7,7 +7,6 @@ SECTIONS
     .text :
     {
         KEEP(*(.vectors))
-        KEEP(*(.vectors.irq))  /* a board's interrupt vectors after the 16 core ones */
         . = DEFINED(CRP_OFFSET) ? CRP_OFFSET : .;  /* LPC17xx: the CRP word at 0x2FC */
         KEEP(*(.crp))
         *(.text*)

@@ -4,10 +4,13 @@
  * TICKS > 0 (a build option) runs that many ticks back to back, reading every reply
  * without a timeout, then exits through semihosting: the scripted runs of the tests.
  * TICKS = 0 runs forever at the real tick rate. Memory is held to the LPC1752's.
- * FIL = 1 (with TICKS, a walk in the loop: docs/firmware.md): UART0 is the simulated bus
- * (hexapod/bus/simbus.py), which escapes 0xFD as 0xFD 0xFD and sends 0xFD 0x00 where
- * the line stays silent past any reply timeout: the timeout, in no clock at all, so that
- * the walk does not depend on how fast the host is. */
+ * FIL = 1 (with TICKS, a walk in the loop: docs/firmware.md): the bus is the simulated
+ * robot's pseudo-terminal (hexapod/bus/sim_servos.py), which escapes 0xFD as 0xFD 0xFD
+ * and sends 0xFD 0x00 where the line stays silent past any reply timeout: the timeout,
+ * in no clock at all, so that the walk does not depend on how fast the host is. It is
+ * reached through semihosting (its path is QEMU's semihosting argument), a packet or
+ * what has come in of a reply per call, not through UART0: QEMU 7.2 feeds a UART one
+ * byte per turn of its main loop, about 70 us a byte, most of a walk's time. */
 #include "board.h"
 
 #ifndef TICKS
@@ -24,11 +27,7 @@
 #define UART_DATA(u) REG((u) + 0x00)
 #define UART_STATE(u) REG((u) + 0x04)
 #define UART_CTRL(u) REG((u) + 0x08)
-#define UART_INTCLEAR(u) REG((u) + 0x0C)
 #define UART_BAUDDIV(u) REG((u) + 0x10)
-#define UART_RX_INT 2u          /* INTCLEAR's receive bit; CTRL's enable is this << 2 */
-#define NVIC_ISER0 REG(0xE000E100u)
-#define UART0_RX_IRQ (1u << 0)  /* AN385: UART 0's receive interrupt is IRQ 0 */
 #define SYST_CSR REG(0xE000E010u)
 #define SYST_RVR REG(0xE000E014u)
 #define SYST_CVR REG(0xE000E018u)
@@ -50,13 +49,16 @@ static void uart_init(uint32_t u, uint32_t baud)
     UART_CTRL(u) = 3u; /* TX and RX enable */
 }
 
+#if FIL
+static void bus_open(void);
+#endif
+
 void board_init(void)
 {
     uart_init(UART0, 1000000u);
     uart_init(UART1, 115200u);
 #if FIL
-    UART_CTRL(UART0) |= UART_RX_INT << 2; /* to wake WFI (rx_wait) */
-    NVIC_ISER0 = UART0_RX_IRQ;
+    bus_open();
 #endif
     SYST_RVR = 0xFFFFFFu;
     SYST_CVR = 0;
@@ -95,33 +97,63 @@ static void putc_uart(uint32_t u, uint8_t c)
     UART_DATA(u) = c;
 }
 
-void board_bus_write(const uint8_t *p, size_t n)
+#if FIL
+/* semihosting: operation r0 on the parameter block r1; returns r0 */
+static uint32_t semihost(uint32_t op, volatile uint32_t *block)
 {
-    while (n--)
-        putc_uart(UART0, *p++);
+    register uint32_t r0 __asm__("r0") = op;
+    register volatile uint32_t *r1 __asm__("r1") = block;
+    __asm__ volatile("bkpt 0xab" : "+r"(r0) : "r"(r1) : "memory");
+    return r0;
 }
 
-#if FIL
-/* UART 0's receive interrupt: only to wake WFI in rx_wait */
-static void uart0_rx(void) { UART_INTCLEAR(UART0) = UART_RX_INT; }
+#define SYS_OPEN 0x01u
+#define SYS_WRITE 0x05u
+#define SYS_READ 0x06u
+#define SYS_GET_CMDLINE 0x15u
+#define OPEN_RW_BINARY 3u /* "r+b" */
 
-__attribute__((section(".vectors.irq"), used)) void (*const irq_vectors[1])(void) = {
-    uart0_rx,
-};
+static int32_t bus_fd = -1;
+static uint8_t rx_buf[64];
+static uint32_t rx_len, rx_at;
 
-/* the next byte on the bus. Between bytes the core sleeps (WFI) instead of polling, so
- * that QEMU gives its host core back while the simulated robot steps. PRIMASK is set
- * over the test and the WFI: a byte that comes between them leaves the interrupt
- * pending, which wakes WFI all the same (ARMv7-M), and is taken once PRIMASK clears. */
+/* the bus device named by QEMU's semihosting argument; board_exit(3) if there is none */
+static void bus_open(void)
+{
+    static char path[128];
+    volatile uint32_t cmd[2] = {(uint32_t)path, sizeof path};
+    if (semihost(SYS_GET_CMDLINE, cmd) != 0u || cmd[1] == 0u)
+        board_exit(3);
+    volatile uint32_t open[3] = {(uint32_t)path, OPEN_RW_BINARY, cmd[1]};
+    bus_fd = (int32_t)semihost(SYS_OPEN, open);
+    if (bus_fd < 0)
+        board_exit(3);
+}
+
+void board_bus_write(const uint8_t *p, size_t n)
+{
+    while (n) {
+        volatile uint32_t w[3] = {(uint32_t)bus_fd, (uint32_t)p, n};
+        uint32_t left = semihost(SYS_WRITE, w); /* bytes not written */
+        if (left >= n)
+            board_exit(3); /* the host side is gone */
+        p += n - left;
+        n = left;
+    }
+}
+
+/* the next byte on the bus: a read returns what has come, at least a byte */
 static uint8_t rx_wait(void)
 {
-    while (!(UART_STATE(UART0) & 2u)) {
-        __asm__ volatile("cpsid i" ::: "memory");
-        if (!(UART_STATE(UART0) & 2u))
-            __asm__ volatile("wfi" ::: "memory");
-        __asm__ volatile("cpsie i" ::: "memory");
+    while (rx_at == rx_len) {
+        volatile uint32_t r[3] = {(uint32_t)bus_fd, (uint32_t)rx_buf, sizeof rx_buf};
+        uint32_t left = semihost(SYS_READ, r); /* bytes not read */
+        if (left >= sizeof rx_buf)
+            board_exit(3); /* end of file: the host side is gone */
+        rx_len = sizeof rx_buf - left;
+        rx_at = 0;
     }
-    return (uint8_t)UART_DATA(UART0);
+    return rx_buf[rx_at++];
 }
 
 int board_bus_getc(uint8_t *c, uint32_t timeout_us)
@@ -133,6 +165,12 @@ int board_bus_getc(uint8_t *c, uint32_t timeout_us)
     return 1;
 }
 #else
+void board_bus_write(const uint8_t *p, size_t n)
+{
+    while (n--)
+        putc_uart(UART0, *p++);
+}
+
 int board_bus_getc(uint8_t *c, uint32_t timeout_us)
 {
     uint32_t t0 = board_cycles(), limit = timeout_us * (CLOCK / 1000000u);
