@@ -9,10 +9,21 @@ the command channel, IR readings near and far), and with all of those at once (t
 body-level feedback, the inclination posture, the pose estimate, the navigator,
 avoidance and the auto gait: HX_INCLINE=1 HX_AUTO_GAIT=1), turning and crabbing
 (HX_NAV_CRAB=1); flash and RAM of the LPC1752 image; the stack high-water mark.
-`--json` for one JSON object."""
+
+Then where a step's instructions go, for the paper's controller and with every feature
+on: QEMU traces every block of code it runs (-d in_asm,exec,nochain), each block's
+instructions are counted once from its translation, and a call stack rebuilt from the
+blocks that start a function gives each stage its instructions with what it calls
+(inclusive) and each function those in its own code (self: soft float, the core's own
+maths, the rest). `--json` for one JSON object."""
 
 import argparse
+import bisect
 import json
+import subprocess
+import tempfile
+from collections import Counter
+from pathlib import Path
 
 import numpy as np
 
@@ -24,6 +35,133 @@ PERIODS = (4, 5, 6, 8, 9)
 GOAL = 60_000
 COMMAND = "v 20 30 150"  # mm/s, mm/s, mrad/s: within every gait's reach but p = 9's
 ROUTE = "@0 w 0 3000\n@0 w 2000 3000\n@0 n\n"  # mm: far enough to walk on throughout
+EVERY = "-DHX_HEADING_HOLD=1 -DHX_LEVEL=1 -DHX_INCLINE=1 -DHX_NAV=1 -DHX_AVOID=1 -DHX_AUTO_GAIT=1"
+PROFILE_TICKS, PROFILE_P = 50, 5  # the trace: ~3 MB a tick with every feature
+STAGES = (  # (label, the core's function; its inclusive cost)
+    ("CPG", "hx_cpg_step"),
+    ("post-processing, delay line", "hx_post_step"),
+    ("command: stride, rate limit", "hx_cmd_step"),
+    ("trajectory", "hx_traj"),
+    ("inverse kinematics", "hx_ik_solve"),
+    ("force feedback", "hx_force_step"),
+    ("body: heading hold, posture", "hx_body_step"),
+    ("body: levelling", "hx_body_level"),
+    ("pose estimate", "hx_pose_step"),
+    ("navigator, avoidance", "hx_nav_step"),
+    ("auto gait", "hx_terrain_step"),
+)
+KINDS = (  # (label, name prefixes of the functions whose own code it counts)
+    ("soft float: add, subtract", ("__aeabi_dadd", "__aeabi_dsub", "__aeabi_drsub")),
+    ("soft float: multiply", ("__aeabi_dmul",)),
+    ("soft float: compare", ("__aeabi_cd", "__aeabi_dcmp", "__eqdf2", "__cmpdf2")),
+    ("soft float: divide, convert", ("__aeabi_ddiv", "__aeabi_i2d", "__aeabi_ui2d", "__aeabi_d2")),
+    ("own atan2", ("hx_atan2", "atan_ratio", "atan_kernel")),
+    ("own sin, cos", ("hx_sincos", "sin_kernel", "cos_kernel")),
+    ("own exp, tanh, sigmoid", ("hx_exp", "hx_tanh", "hx_sigmoid", "expm1_kernel", "tanh_kernel")),
+    ("own square root, division", ("hx_sqrt", "hx_div", "scaled")),
+)
+
+
+def functions(elf):
+    """The image's functions: (sorted start addresses, {address: name}), a name from the
+    aliases at an address (libgcc's __aeabi_ ones first)."""
+    nm = subprocess.run(
+        ["arm-none-eabi-nm", "--defined-only", str(elf)], capture_output=True, text=True
+    )
+    names: dict[int, list[str]] = {}
+    for line in nm.stdout.splitlines():
+        addr, kind, name = line.split()
+        if kind in "tTwW":
+            names.setdefault(int(addr, 16) & ~1, []).append(name)
+    canon = {
+        a: min(v, key=lambda n: (not n.startswith("__aeabi"), len(n))) for a, v in names.items()
+    }
+    return sorted(canon), canon
+
+
+def profile(elf, bus_in):
+    """(steps, self, inclusive): instructions per hx_step by function name, from QEMU's
+    trace of the scripted run; only what runs inside hx_step counts."""
+    starts, name = functions(elf)
+    step = next(a for a, n in name.items() if n == "hx_step")
+    size: dict[str, int] = {}  # instructions of each translated block (by its host address)
+    own, incl, steps = Counter(), Counter(), 0
+    stack: list[int] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        log = Path(tmp) / "trace"
+        run = fw.run_qemu(elf, bus_in, qemu_args=("-d", "in_asm,exec,nochain", "-D", str(log)))
+        if run.returncode != 0:
+            raise SystemExit(f"QEMU exit status {run.returncode}:\n{run.telemetry}")
+        block, count = None, 0
+        with open(log) as f:
+            for line in f:
+                if line.startswith("0x"):
+                    count += 1
+                elif line.startswith("IN:"):
+                    block, count = True, 0
+                elif line.startswith("Trace"):
+                    fields = line.split()
+                    if block:  # the block just translated is this one
+                        size[fields[2]], block = count, None
+                    pc = int(fields[3].strip("[]").split("/")[1], 16)
+                    fn = starts[bisect.bisect_right(starts, pc) - 1]
+                    if pc == fn:  # a call (or a jump to a function's start: a tail call)
+                        stack.append(fn)
+                        steps += fn == step
+                    elif fn in stack:  # back in a caller
+                        del stack[len(stack) - stack[::-1].index(fn) :]
+                    else:  # entered other than at its start
+                        stack.append(fn)
+                    if step in stack:
+                        k = size.get(fields[2], 0)
+                        own[name[fn]] += k
+                        for g in set(stack):
+                            incl[name[g]] += k
+    return steps, own, incl
+
+
+def where_it_goes(n, forces, rpy, ir):
+    """{"paper", "all_features"}: per step, each stage's inclusive and each kind's own
+    instructions over n ticks at PROFILE_P: images with the gait and the route built in,
+    so that every tick profiled runs them (the command channel takes a byte or so a
+    tick)."""
+    at_p = f"-DHX_PERIOD={PROFILE_P}"
+    route = "-DHX_ROUTE=0,3000,2000,3000 -DHX_AVOID=1"
+    every = EVERY.replace("-DHX_NAV=1 -DHX_AVOID=1", route)
+    out = {}
+    for key, defs, bus in (
+        ("paper", at_p, script(forces)),
+        ("all_features", f"{at_p} {every}", script(forces, rpy, ir=ir)),
+    ):
+        elf = fw.build("mps2_an385", ticks=n, variant=f"profile-{key}", make_vars=[f"DEFS={defs}"])
+        steps, own, incl = profile(elf, bus)
+        kinds = {
+            label: sum(v for name, v in own.items() if name.startswith(prefixes)) / steps
+            for label, prefixes in KINDS
+        }
+        kinds["the controller's own code"] = sum(own.values()) / steps - sum(kinds.values())
+        out[key] = {
+            "steps": steps,
+            "total": incl["hx_step"] / steps,
+            "stages": {label: incl[fn] / steps for label, fn in STAGES},
+            "kinds": kinds,
+        }
+    return out
+
+
+def print_profile(prof):
+    a, b = prof["paper"], prof["all_features"]
+    print(
+        f"\nwhere a step's instructions go (QEMU's trace, {a['steps']} steps at p = "
+        f"{PROFILE_P}; per step):"
+    )
+    print(f"  {'stage, with what it calls':<34} {'paper':>9} {'all features':>13}")
+    for label in a["stages"]:
+        print(f"  {label:<34} {a['stages'][label]:>9,.0f} {b['stages'][label]:>13,.0f}")
+    print(f"  {'the whole step (hx_step)':<34} {a['total']:>9,.0f} {b['total']:>13,.0f}")
+    print(f"  {'in its own code':<34} {'paper':>9} {'all features':>13}")
+    for label in a["kinds"]:
+        print(f"  {label:<34} {a['kinds'][label]:>9,.0f} {b['kinds'][label]:>13,.0f}")
 
 
 def main():
@@ -53,12 +191,8 @@ def main():
         "mps2_an385", ticks=n, variant="body", make_vars=["DEFS=-DHX_HEADING_HOLD=1 -DHX_LEVEL=1"]
     )
     nav = fw.build("mps2_an385", ticks=n, variant="nav", make_vars=["DEFS=-DHX_NAV=1 -DHX_AVOID=1"])
-    every = (
-        "DEFS=-DHX_HEADING_HOLD=1 -DHX_LEVEL=1 -DHX_INCLINE=1 -DHX_NAV=1 -DHX_AVOID=1 "
-        "-DHX_AUTO_GAIT=1"
-    )
     alls = [
-        fw.build("mps2_an385", ticks=n, variant=name, make_vars=[every + crab])
+        fw.build("mps2_an385", ticks=n, variant=name, make_vars=[f"DEFS={EVERY}{crab}"])
         for name, crab in (("all", ""), ("all-crab", " -DHX_NAV_CRAB=1"))
     ]
     ir = rng.uniform(0.05, 0.35, (n, 6))  # near (avoiding), in range, and nothing
@@ -78,6 +212,8 @@ def main():
     for r in runs[3:]:
         if "ok n" not in r.telemetry:
             raise SystemExit(f"the route was not taken:\n{r.telemetry}")
+    k = PROFILE_TICKS
+    prof = where_it_goes(k, forces[:k], rpy[:k], ir[:k])
     sizes = fw.size(fw.build("lpc1752"))
     run = runs[0]
     costs, steered, held, navd = run.costs(), runs[1].costs(), runs[2].costs(), runs[3].costs()
@@ -106,6 +242,7 @@ def main():
         "lpc1752_ram_bytes": sizes.ram,
         "stack_high_water_bytes": run.stack(),
         "ms_per_step_at_100MHz_cpi_1": max(c[2] for c in costs.values()) / 1e5,
+        "profile": prof,
     }
     if args.json:
         print(json.dumps(out, indent=1))
@@ -153,6 +290,7 @@ def main():
         f"LPC1752 image: flash {sizes.flash:,} B of 65,536; RAM {sizes.ram:,} B of 16,352 "
         f"(+ stack); stack high-water {run.stack()} B"
     )
+    print_profile(prof)
 
 
 if __name__ == "__main__":

@@ -34,7 +34,7 @@ LDFLAGS := $(CPU) -nostartfiles -Wl,--gc-sections -Wl,-Map=$(BUILD)/hexapod.map 
 	-Lboards/common -T boards/$(BOARD)/$(BOARD).ld
 # sqrt and the soft-float routines from newlib/libgcc; nothing else from libm
 LDLIBS := -lm -lc -lgcc
-SRC += boards/common/startup.c
+SRC += boards/common/startup.c boards/common/dcmp.c
 OUT := $(BUILD)/hexapod.elf
 endif
 

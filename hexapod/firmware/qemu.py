@@ -106,8 +106,9 @@ class Run:
         return int(m[1]) if m else None
 
 
-def run_qemu(elf, bus_in, commands="", timeout=120):
-    """The mps2 image in QEMU, bus input from bus_in, commands from `commands`."""
+def run_qemu(elf, bus_in, commands="", timeout=120, qemu_args=()):
+    """The mps2 image in QEMU, bus input from bus_in, commands from `commands`; qemu_args:
+    more of QEMU's options (bench/firmware.py's trace)."""
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
         (d / "cmd.in").write_text(commands)
@@ -115,7 +116,11 @@ def run_qemu(elf, bus_in, commands="", timeout=120):
         (d / "bus.in").write_bytes(bus_in)
         with open(d / "bus.in", "rb") as fin, open(d / "bus.out", "wb") as fout:
             code, _ = run_qemu_argv(
-                qemu_argv(elf, d / "cmd"), timeout, stdin=fin, stdout=fout, stderr=subprocess.PIPE
+                [*qemu_argv(elf, d / "cmd"), *qemu_args],
+                timeout,
+                stdin=fin,
+                stdout=fout,
+                stderr=subprocess.PIPE,
             )
         return Run((d / "bus.out").read_bytes(), (d / "cmd.out").read_text(), code)
 
