@@ -211,6 +211,14 @@ def metrics_table(m, commanded=True):
                 "section 14)",
             )
         )
+    if m.get("solver_steps_redone"):
+        rows.append(
+            (
+                "ODE's solver",
+                f"gave up on {m['solver_steps_redone']} physics step(s), each redone by "
+                'QuickStep (docs/simulation.md, "When ODE\'s solver gives up")',
+            )
+        )
     if m.get("solver_blowup_s") is not None:
         rows.append(
             (

@@ -136,3 +136,16 @@ def test_sweeps_name_the_outdoor_terrains():
     assert w.terrain == Terrain("slope", 3, slope_deg=22.5)
     with pytest.raises(ValueError, match="slope_deg"):
         Terrain("slope", 0, slope_deg=60)
+
+
+@pytest.mark.slow
+def test_the_auto_gaits_fall_on_the_ramp_was_odes_solver_and_is_gone():
+    """Course seed 7011, the auto gait: at 125.6 s ODE's Dantzig solver gave up on a step
+    ("LCP internal error"), the right hind foot sank 9 cm through the ramp and the robot
+    tipped over (pitch 45 deg at 125.9 s: the one fall of the course experiment). With
+    the step redone (world.py) it walks on up the ramp."""
+    from hexapod.experiments.course import config
+
+    _, m = run_walk(walk_from_config(config("auto", 7011, seconds=130.0)))
+    assert m["solver_steps_redone"] >= 1
+    assert not m["fell"]

@@ -236,3 +236,57 @@ def test_the_c_near_callback_makes_the_pythons_contacts_to_the_bit(terrain, monk
         assert all(np.array_equal(x, y) for x, y in zip(a[:3], b[:3])) and a[3] == b[3]
     if terrain == "obstacles":
         assert any(r[3] for r in in_python)  # something was touched
+
+
+def _walk_with(fail, bodies=True, monkeypatch=None):
+    """30 steps on blocks; at step 20 `fail(L)` gives the next dWorldStep its stand-in.
+    Returns the body's position after, and how many physics steps were redone."""
+    if not bodies:
+        monkeypatch.setattr(world, "Bodies", None)
+    robot = SimRobot(P, Terrain("rough", 4), SimConfig())
+    ctl = settled_controller(P, 5)
+    step = robot.L.dWorldStep
+    try:
+        for k in range(30):
+            s = robot.read_sensors()
+            robot.write_targets(ctl.step(s.forces).joints)
+            if k == 20:
+                once = [True]
+
+                def stand_in(w, h):
+                    if once.pop() if once else False:
+                        return fail(robot.L, step, w, h)
+                    return step(w, h)
+
+                robot.L.dWorldStep = stand_in
+            robot.advance()
+        return robot.body_position(), robot.steps_redone
+    finally:
+        robot.L.dWorldStep = step
+        robot.close()
+
+
+def _gives_up(L, step, w, h):
+    """dWorldStep as when its LCP solver stops part way: a step taken, and the message."""
+    from hexapod.sim import ode
+
+    ok = step(w, h)
+    ode.lcp_errors += 1
+    return ok
+
+
+@pytest.mark.parametrize("bodies", [True, False], ids=["C", "Python"])
+def test_a_step_odes_solver_gave_up_on_is_redone_by_quickstep(bodies, monkeypatch):
+    """world.py's answer to "LCP internal error" (docs/simulation.md, "When ODE's solver
+    gives up"): the bodies put back as they were before the step, which QuickStep then
+    takes: the state of a walk whose step was QuickStep's from the start (to 1e-12 m: ODE
+    normalises the quaternion put back), not the step given up on (0.5 mm off ten steps
+    later); with the extension's Bodies and with the Python one."""
+    if bodies and world.Bodies is None:
+        pytest.skip("needs the built extension (make build)")
+    redone_body, redone = _walk_with(_gives_up, bodies, monkeypatch)
+    quick_body, none = _walk_with(lambda L, step, w, h: L.dWorldQuickStep(w, h))
+    plain_body, _ = _walk_with(lambda L, step, w, h: step(w, h))
+    assert (redone, none) == (1, 0)
+    assert np.abs(redone_body - quick_body).max() < 1e-12
+    assert np.abs(redone_body - plain_body).max() > 1e-4

@@ -118,3 +118,67 @@ cdef class Contacts:
         t = self.c.touched
         self.c.touched = 0
         return bool(t)
+
+
+ctypedef const double *(*get_fn)(void *) noexcept nogil
+ctypedef void (*set3_fn)(void *, double, double, double) noexcept nogil
+ctypedef void (*setq_fn)(void *, const double *) noexcept nogil
+
+cdef enum:
+    MAX_BODIES = 64
+    STATE = 13  # position 3, quaternion 4, linear and angular velocity 3 each
+
+
+cdef class Bodies:
+    """The bodies' state (position, orientation, velocities), saved before a physics step
+    and put back to redo it (world.py: a step whose LCP ODE's solver gave up on).
+    functions: the addresses of dBodyGetPosition, dBodyGetQuaternion, dBodyGetLinearVel,
+    dBodyGetAngularVel, dBodySetPosition, dBodySetQuaternion, dBodySetLinearVel,
+    dBodySetAngularVel; bodies: their IDs."""
+
+    cdef get_fn get[4]
+    cdef set3_fn set_position, set_linear, set_angular
+    cdef setq_fn set_quaternion
+    cdef int n
+    cdef void *bodies[MAX_BODIES]
+    cdef double state[MAX_BODIES][STATE]
+
+    def __init__(self, functions, bodies):
+        cdef uintptr_t a
+        if len(bodies) > MAX_BODIES:
+            raise ValueError("more bodies than the room for them")
+        for i in range(4):
+            a = functions[i]
+            self.get[i] = <get_fn>a
+        a = functions[4]
+        self.set_position = <set3_fn>a
+        a = functions[5]
+        self.set_quaternion = <setq_fn>a
+        a = functions[6]
+        self.set_linear = <set3_fn>a
+        a = functions[7]
+        self.set_angular = <set3_fn>a
+        self.n = len(bodies)
+        for i, b in enumerate(bodies):
+            a = b
+            self.bodies[i] = <void *>a
+
+    def save(self):
+        cdef int i
+        cdef double *s
+        for i in range(self.n):
+            s = self.state[i]
+            memcpy(s, self.get[0](self.bodies[i]), 3 * sizeof(double))
+            memcpy(s + 3, self.get[1](self.bodies[i]), 4 * sizeof(double))
+            memcpy(s + 7, self.get[2](self.bodies[i]), 3 * sizeof(double))
+            memcpy(s + 10, self.get[3](self.bodies[i]), 3 * sizeof(double))
+
+    def restore(self):
+        cdef int i
+        cdef double *s
+        for i in range(self.n):
+            s = self.state[i]
+            self.set_position(self.bodies[i], s[0], s[1], s[2])
+            self.set_quaternion(self.bodies[i], s + 3)
+            self.set_linear(self.bodies[i], s[7], s[8], s[9])
+            self.set_angular(self.bodies[i], s[10], s[11], s[12])

@@ -128,6 +128,10 @@ _SIGNATURES = {
     "dBodyGetPosition": (P(dReal), [ID]),
     "dBodyGetRotation": (P(dReal), [ID]),
     "dBodyGetLinearVel": (P(dReal), [ID]),
+    "dBodyGetQuaternion": (P(dReal), [ID]),
+    "dBodyGetAngularVel": (P(dReal), [ID]),
+    "dBodySetQuaternion": (None, [ID, P(dReal)]),
+    "dBodySetAngularVel": (None, [ID, dReal, dReal, dReal]),
     "dBodyAddForce": (None, [ID, dReal, dReal, dReal]),
     "dBodyGetForce": (P(dReal), [ID]),
     "dBodySetLinearVel": (None, [ID, dReal, dReal, dReal]),
@@ -181,6 +185,8 @@ def _formatter():
 
 
 message_log = None  # a path: ODE's messages are appended there too (the sweep reads it)
+LCP_ERROR = 3  # ODE's d_ERR_LCP: its LCP solver stopped before it had solved every row
+lcp_errors = 0  # how many this process has had (world.py redoes such a step)
 
 
 def _message(kind):
@@ -188,6 +194,9 @@ def _message(kind):
     vsnprintf = _formatter()
 
     def handler(num, msg, ap):
+        global lcp_errors
+        if kind == "message" and num == LCP_ERROR:
+            lcp_errors += 1
         text = msg.decode(errors="replace")
         if vsnprintf is not None and ap:
             buf = C.create_string_buffer(512)

@@ -27,11 +27,12 @@ from .robot import BACKBONE_LIMIT, HIP_Y, RobotModel, leg_points
 from .terrain import WALL, Terrain
 
 try:
-    from ._contacts import Contacts, near_address  # the near callback in C
+    from ._contacts import Bodies, Contacts, near_address  # the near callback in C
 except ImportError:  # a source tree never built: the same contacts from Python, slower
-    Contacts = None
+    Bodies = Contacts = None
 
 MAX_CONTACTS = 4
+BODY_STATE = ("Position", "Quaternion", "LinearVel", "AngularVel")
 MESH_FLOOR = 0.05  # m: the plane's depth below a smooth terrain's mesh (beyond its edges)
 
 
@@ -122,6 +123,25 @@ def rpy_from_rotation(R):
     return np.array([roll, pitch, yaw])
 
 
+class _PyBodies:
+    """_contacts.Bodies through ctypes, where the extension was never built."""
+
+    def __init__(self, L, bodies):
+        self.L, self.bodies, self.state = L, bodies, []
+
+    def save(self):
+        get = [getattr(self.L, f"dBodyGet{k}") for k in BODY_STATE]
+        self.state = [[f(b)[: 4 if i == 1 else 3] for i, f in enumerate(get)] for b in self.bodies]
+
+    def restore(self):
+        L = self.L
+        for b, (p, q, v, w) in zip(self.bodies, self.state):
+            L.dBodySetPosition(b, *p)
+            L.dBodySetQuaternion(b, (ode.dReal * 4)(*q))
+            L.dBodySetLinearVel(b, *v)
+            L.dBodySetAngularVel(b, *w)
+
+
 class SimRobot(Robot):
     """The simulated robot standing at the origin on `terrain`."""
 
@@ -203,6 +223,14 @@ class SimRobot(Robot):
             link_space=self.link_space,
         )
         self.joints = [j for leg in self.model.legs for j in leg.hinges] + [self.model.backbone]
+        bodies = [*self.model.halves, *(b for leg in self.model.legs for b in leg.bodies)]
+        if Bodies is not None:
+            names = [f"dBody{how}{k}" for how in ("Get", "Set") for k in BODY_STATE]
+            fns = [C.cast(getattr(L.dll, n), C.c_void_p).value for n in names]
+            self._bodies = Bodies(fns, bodies)
+        else:
+            self._bodies = _PyBodies(L, bodies)
+        self.steps_redone = 0  # physics steps redone after the LCP solver gave up on them
         self.offset = np.concatenate([self.q_build.ravel(), [0.0]])
         self._anchor = (ode.dReal * 4)()  # dJointGetHingeAnchor writes here (skeleton)
         lo = [self.par.tc_min, self.par.ctr_min, self.par.fti_min] * NLEGS + [-BACKBONE_LIMIT]
@@ -397,9 +425,14 @@ class SimRobot(Robot):
         self._servo()
         if self._drag:
             self._grass_drag()
-        step = L.dWorldStep if self.cfg.stepper == "world" else L.dWorldQuickStep
-        if not step(self.world, self.h):
-            raise ode.OdeError("ODE could not step the world (out of memory?)")
+        if self.cfg.stepper == "world":
+            self._bodies.save()
+            errors = ode.lcp_errors
+            self._step(L.dWorldStep)
+            if ode.lcp_errors != errors:
+                self._redo()
+        else:
+            self._step(L.dWorldQuickStep)
         L.dJointGroupEmpty(self.contacts)
         if self.battery is not None or self.cfg.energy:
             torques = self._joint_torques()
@@ -408,6 +441,23 @@ class SimRobot(Robot):
                 rate = L.dJointGetHingeAngleRate
                 power = sum(max(0.0, t * rate(j)) for t, j in zip(torques, self.joints))
                 self.work += power * self.h
+
+    def _step(self, step):
+        if not step(self.world, self.h):
+            raise ode.OdeError("ODE could not step the world (out of memory?)")
+
+    def _redo(self):
+        """The step again from the state before it, by QuickStep: ODE's Dantzig solver
+        had stopped on a singular pivot ("LCP internal error, s <= 0") and left rows
+        unsolved, a few times in 10,000 steps on the ramps and tiles; a foot so left
+        without its contact sank through the ramp and tipped the robot over
+        (docs/simulation.md, "When ODE's solver gives up"). QuickStep's iterations
+        cannot stop so. The contacts are the same: still in their group."""
+        self.steps_redone += 1
+        self._bodies.restore()
+        if self._drag:  # the forces added before the step, which it cleared
+            self._grass_drag()
+        self._step(self.L.dWorldQuickStep)
 
     def _grass_drag(self):
         """The blades' drag on each foot below their height over the ground: against

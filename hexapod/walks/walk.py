@@ -259,6 +259,7 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
                 ground_gait=ground_gait(w.terrain, w.ground_gaits) if w.ground_gaits else None,
                 linger=round(LINGER_S / par.dt) if w.end_with_route else None,
             )
+        redone = robot.steps_redone
     metrics = walk_metrics(
         log,
         par,
@@ -267,6 +268,8 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
         gait_period=gait_period(w.period),
         route=w.route,
     )
+    if redone:  # ODE's LCP solver gave up on these physics steps: redone (world.py)
+        metrics["solver_steps_redone"] = redone
     for k in ("bus", "firmware"):
         if k in log:
             metrics[k] = log.pop(k)

@@ -1,7 +1,7 @@
 /* The soft-float comparisons the compiler calls for doubles on the ARM boards
  * (__aeabi_dcmpeq/lt/le/ge/gt, the run-time ABI's), on the bit patterns. A comparison's
- * result is exact, so these give what libgcc's give for every pair; they cost about 15
- * instructions where libgcc's, through its three-way compare and flags, cost 40-47
+ * result is exact, so these give what libgcc's give for every pair; they cost about 24
+ * instructions a call where libgcc's, through its three-way compare and flags, cost 37
  * (bench/firmware.py's profile: some 350 comparisons a step with every feature on).
  * Defined here, the linker takes them before libgcc's. tests/test_dcmp.py holds them to
  * the host's comparisons. */
@@ -21,7 +21,10 @@ static uint64_t bits(double x)
 static int64_t key(uint64_t u) { return u >> 63 ? -(int64_t)(u & MAG) : (int64_t)u; }
 
 /* either is a NaN: every comparison but != is false */
-static int unordered(uint64_t a, uint64_t b) { return (a & MAG) > INF_BITS || (b & MAG) > INF_BITS; }
+static int unordered(uint64_t a, uint64_t b)
+{
+    return (a & MAG) > INF_BITS || (b & MAG) > INF_BITS;
+}
 
 int __aeabi_dcmpeq(double a, double b);
 int __aeabi_dcmplt(double a, double b);
