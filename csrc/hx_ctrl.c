@@ -37,7 +37,8 @@ void hx_params_default(hx_params *par)
         .auto_gait = 0, .terrain_tilt = 0.12, .terrain_rough = 0.28, .terrain_bumpy = 0.08,
         .terrain_soft = 1.1, .terrain_calm4 = 0.0031, .terrain_calm5 = 0.0082,
         .terrain_calm6 = 0.0104, .terrain_calm8 = 0.0062, .terrain_calm9 = 0.0068,
-        .terrain_hold = 2, .terrain_settle = 2, .terrain_turn = 0.1, .gait_firm = 4, .gait_gravel = 6, .gait_grass = 5, .gait_slope = 9,
+        .terrain_hold = 2, .terrain_settle = 2, .terrain_turn = 0.1,
+        .gait_firm = 4, .gait_gravel = 6, .gait_grass = 5, .gait_slope = 9,
         .pose = 0,
         .nav = 0, .nav_lookahead = 0.3, .nav_arrive = 0.15, .nav_slow = 0.3, .nav_speed = 0.6,
         .nav_turn = 2.0, .nav_turn_max = 0.4, .nav_heading_full = 0x1.657184ae74487p-2,
@@ -100,11 +101,12 @@ int hx_params_check(const hx_params *par)
         !gain(par->terrain_rough) || !gain(par->terrain_bumpy) || !gain(par->terrain_soft) ||
         !gain(par->terrain_calm4) || !gain(par->terrain_calm5) || !gain(par->terrain_calm6) ||
         !gain(par->terrain_calm8) || !gain(par->terrain_calm9) || !gain(par->terrain_turn) ||
-        par->terrain_hold < 1 ||
-        par->terrain_hold > 1000 || par->terrain_settle < 1 || par->terrain_settle > 1000 ||
+        par->terrain_hold < 1 || par->terrain_hold > 1000 ||
+        par->terrain_settle < 1 || par->terrain_settle > 1000 ||
         par->gait_firm < 1 || par->gait_firm > HX_PMAX ||
-        par->gait_gravel < 1 || par->gait_gravel > HX_PMAX || par->gait_grass < 1 ||
-        par->gait_grass > HX_PMAX || par->gait_slope < 1 || par->gait_slope > HX_PMAX ||
+        par->gait_gravel < 1 || par->gait_gravel > HX_PMAX ||
+        par->gait_grass < 1 || par->gait_grass > HX_PMAX ||
+        par->gait_slope < 1 || par->gait_slope > HX_PMAX ||
         !gain(par->nav_lookahead) || !gain(par->nav_arrive) || !gain(par->nav_slow) ||
         !gain(par->nav_speed) || !gain(par->nav_turn) || !gain(par->nav_turn_max) ||
         !gain(par->nav_heading_full) || !gain(par->stall_window) ||

@@ -104,7 +104,7 @@ static int cycle_end(hx_state *st)
 {
     const hx_params *par = &st->par;
     double tilt = 0.0, rock = 0.0, irr = 0.0;
-    int leg, c, n = st->tr_n, steady;
+    int leg, c, g, n = st->tr_n, steady;
     for (leg = 0; leg < HX_LEGS; leg++) {
         double peak = st->tr_peak[leg] * st->inv_leg_load;
         irr += peak > st->tr_last[leg] ? peak - st->tr_last[leg] : st->tr_last[leg] - peak;
@@ -133,9 +133,10 @@ static int cycle_end(hx_state *st)
     st->tr_class = c;
     st->tr_run = c == st->tr_seen ? st->tr_run + 1 : 1;
     st->tr_seen = c;
+    g = gait_of(par, c);
     if (st->tr_run >= par->terrain_hold && st->nav_state != HX_NAV_BACKING &&
-        st->nav_state != HX_NAV_WAVE && gait_of(par, c) != st->p)
-        return gait_of(par, c);
+        st->nav_state != HX_NAV_WAVE && g != st->p)
+        return g;
     return 0;
 }
 

@@ -54,3 +54,21 @@ def assert_runs_identical(a, b):
             raise AssertionError(
                 f"field {k!r} differs first at step {t}: {a[k][t]!r} vs {b[k][t]!r}"
             )
+
+
+def command_schedule(draw, st, steps, speed, yaw_rate, most):
+    """A hypothesis draw of set_command rows for Controller.run: up to `most` steps each
+    given (vx, vy within +-speed m/s, a yaw rate within +-yaw_rate rad/s), NaN rows
+    (no new command) elsewhere; st: hypothesis.strategies."""
+    cmds = np.full((steps, 3), np.nan)
+    for t, c in draw(
+        st.dictionaries(
+            st.integers(0, steps - 1),
+            st.tuples(
+                st.floats(-speed, speed), st.floats(-speed, speed), st.floats(-yaw_rate, yaw_rate)
+            ),
+            max_size=most,
+        )
+    ).items():
+        cmds[t] = c
+    return cmds

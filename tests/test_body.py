@@ -23,7 +23,7 @@ from hexapod.params import (
 )
 from tests.builds import _core
 
-from .conftest import assert_runs_identical
+from .conftest import assert_runs_identical, command_schedule
 
 P = Params()
 LOAD = P.leg_load
@@ -73,15 +73,7 @@ def case(draw):
         st.dictionaries(st.integers(1, STEPS - 1), st.integers(1, PMAX), max_size=3)
     ).items():
         periods[t:] = p
-    cmds = np.full((STEPS, 3), np.nan)
-    for t, c in draw(
-        st.dictionaries(
-            st.integers(0, STEPS - 1),
-            st.tuples(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3), st.floats(-2.0, 2.0)),
-            max_size=4,
-        )
-    ).items():
-        cmds[t] = c
+    cmds = command_schedule(draw, st, STEPS, 0.3, 2.0, 4)
     seed = draw(st.integers(0, 2**32 - 1))
     rng = np.random.default_rng(seed)
     t = np.arange(STEPS) * P.dt

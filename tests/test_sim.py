@@ -251,12 +251,11 @@ def _walk_with(fail, bodies=True, monkeypatch=None):
             s = robot.read_sensors()
             robot.write_targets(ctl.step(s.forces).joints)
             if k == 20:
-                once = [True]
+                calls = []
 
-                def stand_in(w, h):
-                    if once.pop() if once else False:
-                        return fail(robot.L, step, w, h)
-                    return step(w, h)
+                def stand_in(w, h):  # the first step from here is the one given up on
+                    calls.append(h)
+                    return fail(robot.L, step, w, h) if len(calls) == 1 else step(w, h)
 
                 robot.L.dWorldStep = stand_in
             robot.advance()

@@ -19,7 +19,7 @@ from hexapod.params import (
 )
 from tests.builds import _core
 
-from .conftest import assert_runs_identical
+from .conftest import assert_runs_identical, command_schedule
 
 P = Params()
 AUTO = P.replace(auto_gait=True)
@@ -151,16 +151,7 @@ def case(draw):
     imu[:, 1] += 0.01 * np.sin(np.arange(n) / 3.0)
     for i in draw(st.lists(st.integers(0, n - 1), max_size=5)):
         imu[i, 1] = np.nan
-    cmds = np.full((n, 3), np.nan)
-    for t, c in draw(
-        st.dictionaries(
-            st.integers(0, n - 1),
-            st.tuples(st.floats(-0.2, 0.2), st.floats(-0.2, 0.2), st.floats(-1.0, 1.0)),
-            max_size=3,
-        )
-    ).items():
-        cmds[t] = c
-    return par, p0, f, imu, cmds
+    return par, p0, f, imu, command_schedule(draw, st, n, 0.2, 1.0, 3)
 
 
 @pytest.mark.needs_c

@@ -94,9 +94,9 @@ def _cycle_end(st):
     st.tr_class = c
     st.tr_run = st.tr_run + 1 if c == st.tr_seen else 1
     st.tr_seen = c
-    if (st.tr_run >= par.terrain_hold and st.nav_state not in (NAV_BACKING, NAV_WAVE)
-            and _gait_of(par, c) != st.p):
-        return _gait_of(par, c)
+    g = _gait_of(par, c)
+    if st.tr_run >= par.terrain_hold and st.nav_state not in (NAV_BACKING, NAV_WAVE) and g != st.p:
+        return g
     return 0
 
 
