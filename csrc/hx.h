@@ -100,6 +100,7 @@ typedef struct {
     int gait_firm, gait_gravel, gait_grass, gait_slope; /* each class's period */
     /* pose estimate (ours, docs/spec.md section 14; off by default) */
     int pose;                        /* 1: dead reckoning from the feet and the IMU's yaw */
+    double pose_stride_x, pose_stride_y; /* share of the stride the ground takes, body x, y */
     /* navigator (ours, docs/spec.md section 14; off by default; needs pose) */
     int nav;                         /* 1: walk the route of hx_set_route */
     double nav_lookahead, nav_arrive, nav_slow; /* m */

@@ -39,7 +39,7 @@ void hx_params_default(hx_params *par)
         .terrain_calm6 = 0.0104, .terrain_calm8 = 0.0062, .terrain_calm9 = 0.0068,
         .terrain_hold = 2, .terrain_settle = 2, .terrain_turn = 0.1,
         .gait_firm = 4, .gait_gravel = 6, .gait_grass = 5, .gait_slope = 9,
-        .pose = 0,
+        .pose = 0, .pose_stride_x = 1.0, .pose_stride_y = 1.0,
         .nav = 0, .nav_lookahead = 0.3, .nav_arrive = 0.15, .nav_slow = 0.3, .nav_speed = 0.6,
         .nav_turn = 2.0, .nav_turn_max = 0.4, .nav_heading_full = 0x1.657184ae74487p-2,
         .nav_crab = 0,
@@ -57,6 +57,8 @@ static int nonneg(double v) { return v >= 0.0 && hx_isfinite(v); }
 static int length(double v) { return v >= -HX_MAX_LENGTH && v <= HX_MAX_LENGTH; }
 /* a body-feedback gain or limit: beyond HX_MAX_GAIN its products could overflow */
 static int gain(double v) { return v >= 0.0 && v <= HX_MAX_GAIN; }
+/* an odometry scale: the ground takes some of the stride, never none, never twice it */
+static int share(double v) { return v > 0.0 && v <= 2.0; }
 
 int hx_params_check(const hx_params *par)
 {
@@ -107,6 +109,7 @@ int hx_params_check(const hx_params *par)
         par->gait_gravel < 1 || par->gait_gravel > HX_PMAX ||
         par->gait_grass < 1 || par->gait_grass > HX_PMAX ||
         par->gait_slope < 1 || par->gait_slope > HX_PMAX ||
+        !share(par->pose_stride_x) || !share(par->pose_stride_y) ||
         !gain(par->nav_lookahead) || !gain(par->nav_arrive) || !gain(par->nav_slow) ||
         !gain(par->nav_speed) || !gain(par->nav_turn) || !gain(par->nav_turn_max) ||
         !gain(par->nav_heading_full) || !gain(par->stall_window) ||

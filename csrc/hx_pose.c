@@ -96,6 +96,8 @@ void hx_pose_step(hx_state *st, const hx_inputs *in, const hx_outputs *out)
         down[leg] = !out->swing[leg] && hx_isfinite(f) && f * st->inv_leg_load > par->f_low;
     }
     dth = odometry(st, down, b, t);
+    t[0] *= par->pose_stride_x; /* what the ground takes of the stride (calibrated) */
+    t[1] *= par->pose_stride_y;
     if (dth > 1.0 || dth < -1.0) /* more than a radian a step is no walk: feet targets */
         dth = dth > 0.0 ? 1.0 : -1.0; /* that jumped; and hx_wrap takes one turn */
     hx_sincos(st->pose[2], &s, &c);

@@ -625,6 +625,13 @@ int main(void)
     par.pose = par.nav = HX_NAV; /* the navigator walks routes on the pose estimate */
     par.avoid = HX_NAV && HX_AVOID;
     par.nav_crab = HX_NAV && HX_NAV_CRAB;
+#ifdef HX_POSE_STRIDE /* the odometry's calibration x, y (ours, section 14), C99 hex floats */
+    {
+        static const double stride[2] = {HX_POSE_STRIDE};
+        par.pose_stride_x = stride[0];
+        par.pose_stride_y = stride[1];
+    }
+#endif
     if (hx_init(&st, &par, HX_PERIOD) != HX_OK)
         board_exit(2);
 #ifdef HX_COMMAND

@@ -71,6 +71,7 @@ cdef extern from "hx.h":
         double terrain_turn
         int gait_firm, gait_gravel, gait_grass, gait_slope
         int pose
+        double pose_stride_x, pose_stride_y
         int nav
         double nav_lookahead, nav_arrive, nav_slow
         double nav_speed

@@ -234,6 +234,10 @@ class Params:
     gait_slope: int = _p(9, "", "auto gait: the period on a slope (the paper: wave)")
     # pose estimate: ours, beyond the paper, off by default (section 14)
     pose: bool = _p(False, "", "estimate the pose: dead reckoning from the feet and the IMU yaw")
+    pose_stride_x: float = _p(
+        1.0, "", "pose estimate: the share of the commanded stride the ground takes, body x"
+    )
+    pose_stride_y: float = _p(1.0, "", "pose estimate: the same along body y (forward)")
     # navigator: ours, off by default, needs pose (section 14)
     nav: bool = _p(False, "", "walk the route given to set_route (needs pose)")
     nav_lookahead: float = _p(0.3, "m", "navigator: pure pursuit's look-ahead")
@@ -344,6 +348,9 @@ class Params:
             raise ValueError("level counts in lifts: it needs lift > 0")
         if self.incline and self.model != MODEL_IK:
             raise ValueError("incline moves the feet's targets: it needs model=Model.IK")
+        for name in ("pose_stride_x", "pose_stride_y"):
+            if not 0 < getattr(self, name) <= 2:
+                raise ValueError(f"{name} must be in (0, 2]")
         if not 0 <= self.stall_tries <= 1000:
             raise ValueError("stall_tries must be in 0..1000")
         for name in ("terrain_hold", "terrain_settle"):

@@ -293,3 +293,18 @@ def test_the_program_ends_with_its_status_whatever_signal_comes_after(monkeypatc
     finally:
         for s, h in old.items():
             signal.signal(s, h)
+
+
+def test_walk_takes_the_odometrys_calibration(capsys):
+    """--pose-stride X,Y: the Params' pose_stride_x, _y; anything but two numbers in
+    (0, 2] is a usage error naming the option."""
+    from hexapod.cli import build_parser
+    from hexapod.cli.walk import walk_from_args
+
+    argv = ["walk", "--route", "0,1", "--pose-stride", "0.95,0.9", "--out", ""]
+    par = walk_from_args(build_parser().parse_args(argv)).params
+    assert (par.pose_stride_x, par.pose_stride_y) == (0.95, 0.9)
+    for bad in ("0,1", "1,2.5", "1", "a,b", "nan,1"):
+        with pytest.raises(SystemExit):
+            main(["walk", "--pose-stride", bad])
+        assert "--pose-stride" in capsys.readouterr().err

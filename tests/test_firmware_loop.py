@@ -138,9 +138,10 @@ def test_the_firmware_walks_a_route_around_posts_as_the_host_over_the_bus():
 
 
 def test_the_firmware_crabs_a_route_as_the_host_over_the_bus():
-    """nav_crab built in (HX_NAV_CRAB): on blocks, to a waypoint at the right and one
-    behind it, the same goals tick by tick; the first reached walking sideways."""
-    par = Params(pose=True, nav=True, nav_crab=True)
+    """nav_crab and the odometry's calibration built in (HX_NAV_CRAB, HX_POSE_STRIDE as
+    exact hex floats): on blocks, to a waypoint at the right and one behind it, the same
+    goals tick by tick; the first reached walking sideways."""
+    par = Params(pose=True, nav=True, nav_crab=True, pose_stride_x=0.95, pose_stride_y=0.93)
     runs = bus_and_firmware(
         period=5,
         seconds=10,

@@ -24,6 +24,7 @@ from hexapod.params import (
     PMAX,
 )
 from hexapod.sim import Terrain
+from hexapod.sim.metrics import body_velocity, stride_fit
 from hexapod.walks import Walk
 from tests.builds import _core
 
@@ -43,6 +44,8 @@ def case(draw):
         heading_hold=draw(st.booleans()),
         level=draw(st.booleans()),
         feedback=draw(st.booleans()),
+        pose_stride_x=draw(st.floats(0.5, 1.5)),
+        pose_stride_y=draw(st.floats(0.5, 1.5)),
     )
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     forces = rng.uniform(0.0, 2.5 * LOAD, (STEPS, NLEGS))
@@ -127,15 +130,18 @@ def test_off_it_is_zeros(core):
     assert not run["pose"].any()
 
 
-def static_run(core, command, imu=None, steps=1500, period=5):
+POSE = P.replace(pose=True)
+
+
+def static_run(core, command, imu=None, steps=1500, period=5, par=POSE):
     """The estimate on static loads (every stance foot down) with one command (None: the
-    paper's stride)."""
+    paper's stride), with `par`."""
     cmds = None
     if command is not None:
         cmds = np.full((steps, 3), np.nan)
         cmds[0] = command
     imu = np.full((steps, 3), np.nan) if imu is None else imu
-    ctl = core.Controller(P.replace(pose=True), period)
+    ctl = core.Controller(par, period)
     return ctl.run(np.full((steps, NLEGS), LOAD), None, cmds, imu)
 
 
@@ -149,10 +155,56 @@ def test_on_static_loads_it_inverts_the_stride(core, period):
     dt = P.dt
     yaw_rate = np.diff(np.unwrap(pose[:, 2])).mean() / dt
     assert yaw_rate == pytest.approx(v[:, 2].mean(), rel=0.05)
-    step = np.diff(pose[:, :2], axis=0)  # world motion per step, back into the body frame
-    c, s = np.cos(pose[:-1, 2]), np.sin(pose[:-1, 2])
-    body = np.stack([c * step[:, 0] + s * step[:, 1], -s * step[:, 0] + c * step[:, 1]], 1)
-    assert body.mean(axis=0) / dt == pytest.approx(v[:, :2].mean(axis=0), rel=0.05)
+    assert body_steps(pose).mean(axis=0) / dt == pytest.approx(v[:, :2].mean(axis=0), rel=0.05)
+
+
+def body_steps(pose):
+    """Each step's motion of an estimate in the body frame it was taken in."""
+    return body_velocity(pose, pose[:, 2], 1.0)[:, :2]
+
+
+def test_the_calibration_scales_the_stride_counted_on_each_axis(core):
+    """pose_stride_x, _y: the estimate counts that share of the commanded stride
+    sideways and forwards, its heading untouched; the default 1 counts it all, to the
+    bit (the paper's walks and the golden records do not move)."""
+    command, imu = (0.02, 0.04, 0.15), np.zeros((1500, 3))
+    imu[:, 2] = np.linspace(0.0, 2.0, 1500)
+    base = static_run(core, command, imu)
+    same = static_run(core, command, imu, par=POSE.replace(pose_stride_x=1.0))
+    assert np.array_equal(base["pose"], same["pose"])
+    part = static_run(core, command, imu, par=POSE.replace(pose_stride_x=0.9, pose_stride_y=0.8))
+    assert np.array_equal(part["pose"][:, 2], base["pose"][:, 2])
+    ratio = body_steps(part["pose"][500:]).sum(axis=0) / body_steps(base["pose"][500:]).sum(axis=0)
+    assert ratio == pytest.approx([0.9, 0.8], rel=1e-9)
+
+
+def test_the_calibration_is_fitted_back_from_the_truth():
+    """stride_fit on an estimate whose truth took (0.9, 0.8) of each step's body-frame
+    motion: those shares, whatever stride the estimate was made with."""
+    t = np.arange(2000) * P.dt
+    yaw = 0.7 * np.sin(0.3 * t)
+    vel = np.stack([0.03 * np.cos(0.2 * t), 0.05 + 0.0 * t], axis=1) * P.dt  # body frame
+
+    def world(v):
+        c, s = np.cos(yaw), np.sin(yaw)
+        step = np.stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]], axis=1)
+        return np.vstack([[0.0, 0.0], np.cumsum(step[:-1], axis=0)])
+
+    pose = np.column_stack([world(vel), yaw])
+    truth = world(vel * [0.9, 0.8]) + [4.0, -2.0]  # the body's true start is anywhere
+    log = {"pose": pose, "body": np.column_stack([truth, np.zeros(2000)])}
+    assert stride_fit([log]) == pytest.approx((0.9, 0.8), rel=1e-9)
+    assert stride_fit([log], stride=(0.5, 2.0)) == pytest.approx((0.45, 1.6), rel=1e-9)
+
+
+@pytest.mark.parametrize("stride", [(0.0, 1.0), (1.0, 2.5), (math.nan, 1.0), (1.0, -0.5)])
+def test_a_bad_calibration_is_refused(core, stride):
+    from hexapod.reference.hx_ctrl import hx_params_check
+
+    par = P.replace(pose=True, pose_stride_x=stride[0], pose_stride_y=stride[1])
+    with pytest.raises(ValueError, match="pose_stride"):
+        core.Controller(par, 5)
+    assert not hx_params_check(par)  # the core's own check, behind Params.validate
 
 
 def test_the_heading_is_the_imus_from_its_first_reading(core):

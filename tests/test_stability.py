@@ -204,3 +204,7 @@ def test_sensing_metrics_of_a_made_up_walk():
     assert m["classification_accuracy"] == pytest.approx(1 - wrong / len(ends))
     assert m["switch_latency_cycles"] == pytest.approx(int(1.5 * L) / L)
     assert m["switches_missed"] == 0 and sum(m["confusion"]["gravel"].values()) > 0
+    # switched a cycle before the body got there: on time, 0 (such entries were left out)
+    log["period"] = np.where(np.arange(n) >= onto - L, P.gait_gravel, 4)
+    early = sensing_metrics(log, [course.segment_at(x, y) for x, y in body[:, :2]], P)
+    assert early["switch_latency_cycles"] == 0.0

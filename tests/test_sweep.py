@@ -53,6 +53,7 @@ def test_a_run_has_one_key_however_it_is_spelt():
     )
     assert config_key({"period": 5}) != config_key({"period": 5, "seconds": 10})
     assert normalized_config({"period": 5})["seconds"] == 20.0
+    assert config_key({"pose_stride": "1:0.95"}) == config_key({"pose_stride": "1.0:0.950"})
 
 
 def start_cluster(tmp_path):
@@ -282,6 +283,9 @@ def test_sweep_usage_errors(capsys):
         (["model=forward", "vx=0.05"], "forward model takes no velocity command"),
         (["controller=firmware", "feedback=0"], "image's parameters"),
         (["seed=1..1000000"], "1,000,000 runs, more than --max-runs 10,000"),
+        (["pose_stride=0.9"], "X:Y expected"),
+        (["pose_stride=0.9:0.9", "pose_stride_x=1"], "give one or the other"),
+        (["pose_stride=3:1", "pose=1"], "pose_stride_x must be in (0, 2]"),
     ],
 )
 def test_every_run_is_checked_before_any_work(capsys, monkeypatch, grid, says):

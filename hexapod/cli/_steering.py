@@ -1,5 +1,6 @@
 """The walk's command, course and route options (`hexapod walk`), in the API's units."""
 
+import argparse
 import math
 
 from ._args import MAX_SECONDS, UsageError, bounded_number
@@ -41,6 +42,26 @@ def route_args(w):
         help="every S s the pose estimate gets the simulation's truth as an outside fix "
         "(as motion capture would give it)",
     )
+    w.add_argument(
+        "--pose-stride",
+        type=stride_pair,
+        default=(1.0, 1.0),
+        metavar="X,Y",
+        help="the odometry's calibration: the share of the commanded stride the ground "
+        "takes sideways and forwards, each in (0, 2] (default 1,1; tools/fit_odometry.py "
+        "fits it: docs/simulation.md)",
+    )
+
+
+def stride_pair(text):
+    """--pose-stride's X,Y: two numbers in (0, 2]."""
+    try:
+        x, y = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: two numbers X,Y expected") from None
+    if not (0.0 < x <= 2.0 and 0.0 < y <= 2.0):
+        raise argparse.ArgumentTypeError(f"{text!r}: each must be in (0, 2]")
+    return x, y
 
 
 def walk_route(args):

@@ -166,6 +166,8 @@ def walk_from_args(args):
             pose=args.pose,
             avoid=args.avoid,
             nav_crab=args.crab,
+            pose_stride_x=args.pose_stride[0],
+            pose_stride_y=args.pose_stride[1],
         )
         return Walk(
             period=period_of(args),

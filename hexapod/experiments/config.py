@@ -5,7 +5,8 @@ process runs it (a Dask worker: ODE is loaded there, nothing ctypes crosses a pr
 Keys: the walk's `period`, `seconds`, `terrain` (flat, rough, smooth), `seed` (the
 terrain's), `controller` (host, bus, firmware), `cell`, `max_height`, `start_patch` (the
 terrain's shape), a velocity command `vx`, `vy` (m/s), `yaw_rate_deg_s`; a `route`
-("X:Y;X:Y", m: the navigator's, docs/spec.md section 14) and `pose_fix_s`; `power_guard`
+("X:Y;X:Y", m: the navigator's, docs/spec.md section 14), `pose_fix_s` and
+`pose_stride` ("X:Y": Params.pose_stride_x and _y together); `power_guard`
 (docs/power.md); `body` (paper,
 heading, level, both: the body-level feedback's switches, ours); any `Params` field by
 name (`feedback`, `r_fast`...);
@@ -46,6 +47,7 @@ WALK = {
     "body": str,
     "route": str,
     "pose_fix_s": float,
+    "pose_stride": str,
     "power_guard": bool,
     "ground_gaits": str,
     "end_with_route": bool,
@@ -124,12 +126,25 @@ def normalized_config(config):
         except ValueError as e:
             raise ValueError(f"route={out['route']!r}: {e}") from None
         out["route"] = ";".join(f"{x!r}:{y!r}" for x, y in points)
+    if "pose_stride" in out:  # one spelling: the two numbers
+        if "pose_stride_x" in out or "pose_stride_y" in out:
+            raise ValueError("pose_stride sets pose_stride_x and _y: give one or the other")
+        out["pose_stride"] = ":".join(f"{v!r}" for v in pose_stride(out["pose_stride"]))
     if "body" in out:
         if out["body"] not in BODY:
             raise ValueError(f"body={out['body']!r}: one of {', '.join(BODY)}")
         if "heading_hold" in out or "level" in out:
             raise ValueError("body sets heading_hold and level: give one or the other")
     return out
+
+
+def pose_stride(text):
+    """pose_stride's "X:Y" as two floats; ValueError naming the key."""
+    try:
+        x, y = (float(v) for v in str(text).split(":"))
+    except ValueError:
+        raise ValueError(f"pose_stride={text!r}: X:Y expected") from None
+    return x, y
 
 
 def config_key(config):
@@ -155,6 +170,9 @@ def walk_from_config(config):
     if "body" in c:
         hold, level = BODY[c["body"]]
         params = params.replace(heading_hold=hold, level=level)
+    if "pose_stride" in c:
+        x, y = pose_stride(c["pose_stride"])
+        params = params.replace(pose_stride_x=x, pose_stride_y=y)
     sim = SimConfig(**{("seed" if k == "sim_seed" else k): c[k] for k in SIM if k in c})
     command = None
     if any(k in c for k in ("vx", "vy", "yaw_rate_deg_s")):

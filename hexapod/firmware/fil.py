@@ -63,6 +63,7 @@ def image(
     dt=0.02,
     incline=False,
     auto_gait=False,
+    pose_stride=(1.0, 1.0),
 ):
     """The FIL image of a walk (built once per setting, then reused). command: integer
     mm/s, mm/s, mrad/s; heading_hold, level: the body-level feedback's switches
@@ -71,7 +72,8 @@ def image(
     integer mm x0, y0, x1, ... for the navigator, with avoid its obstacle avoidance
     (section 14); nav: the pose estimate and the navigator without a route, for routes
     given on the command channel; guard: the power guard's PowerLimits
-    (hexapod.power), for control steps of dt."""
+    (hexapod.power), for control steps of dt; pose_stride: the odometry's calibration
+    (Params.pose_stride_x, _y), passed as exact hex floats."""
     defs = f"-DHX_WARMUP={warmup} -DHX_BLEND={blend} -DHX_PERIOD={period} -DFIL=1"
     variant = f"fil-p{period}-w{warmup}-b{blend}"
     if nav and route is None:
@@ -94,6 +96,10 @@ def image(
         defs += f" -DHX_ROUTE={text} -DHX_AVOID={int(avoid)} -DHX_NAV_CRAB={int(crab)}"
         digest = hashlib.sha256(text.encode()).hexdigest()[:10]
         variant += f"-r{digest}a{int(avoid)}" + ("c" if crab else "")
+    if pose_stride != (1.0, 1.0):
+        text = ",".join(float(v).hex() for v in pose_stride)
+        defs += f" -DHX_POSE_STRIDE={text}"
+        variant += "-s" + hashlib.sha256(text.encode()).hexdigest()[:10]
     if guard is not None:
         g = guard_defs(guard, dt)
         defs += " -DHX_GUARD=1" + "".join(f" -D{k}={v}" for k, v in g.items())

@@ -109,6 +109,7 @@ def hx_params_check(par):
             and par.avoid in (0, 1) and not (par.avoid and not par.nav)
             and par.avoid_stop < par.avoid_near <= par.avoid_clear
             and 0 <= par.stall_tries <= 1000
+            and all(0.0 < v <= 2.0 for v in (par.pose_stride_x, par.pose_stride_y))
             and par.model in (MODEL_IK, MODEL_FORWARD)
             and par.swing_profile in (SWING_TENT, SWING_SEMICIRCLE))
 

@@ -71,6 +71,7 @@ def hx_pose_step(st, force, yaw, foot, swing):
         for leg in range(NLEGS)
     ]
     dth, t = _odometry(st, down, b)
+    t = (t[0] * par.pose_stride_x, t[1] * par.pose_stride_y)
     if dth > 1.0 or dth < -1.0:
         dth = 1.0 if dth > 0.0 else -1.0
     s, c = hx_sincos(st.pose[2])

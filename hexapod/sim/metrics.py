@@ -74,6 +74,27 @@ def pose_metrics(log):
     }
 
 
+def stride_fit(logs, stride=(1.0, 1.0), every=100):
+    """The odometry's calibration (Params.pose_stride_x, _y) that fits walks' pose
+    estimates, made with `stride`, best to the truth: each step's estimated motion is
+    split into its body-x and body-y parts (turned into the world by the heading it was
+    estimated at, as the core does), and the two scales are the least-squares fit of
+    their running sums, every `every` steps, to the true path from the start."""
+    rows, truth = [], []
+    for log in logs:
+        body, _ = true_path(log)
+        pose = log["pose"]
+        bx, by, _ = body_velocity(pose, pose[:, 2], 1.0).T  # each step in its body frame
+        c, s = np.cos(pose[:-1, 2]), np.sin(pose[:-1, 2])
+        part_x = np.cumsum(np.stack([c * bx, s * bx], axis=1), axis=0)
+        part_y = np.cumsum(np.stack([-s * by, c * by], axis=1), axis=0)
+        k = np.arange(every - 1, len(bx), every)
+        rows.append(np.stack([part_x[k], part_y[k]], axis=2).reshape(-1, 2))
+        truth.append((body[k + 1] - body[0]).reshape(-1))
+    scale = np.linalg.lstsq(np.concatenate(rows), np.concatenate(truth), rcond=None)[0]
+    return float(scale[0] * stride[0]), float(scale[1] * stride[1])
+
+
 ROUTE_TOLERANCE = 0.15  # m: a waypoint reached, by the truth (docs/spec.md section 14)
 
 
@@ -244,7 +265,8 @@ def sensing_metrics(log, segments, params):
     `classification_accuracy` over its classified cycles, their `confusion` (segment ->
     sensed -> cycles), and `switch_latency_cycles`, the median over the body's entries
     onto ground of another class (where the gait should change) of the gait cycles until
-    the period is that ground's (`switches_missed`: entries it never switched for)."""
+    the period is that ground's, 0 where it already was (`switches_missed`: entries it
+    never switched for)."""
     feat, period, sensed = log["terrain_features"], log["period"], log["terrain"]
     ends = np.flatnonzero(np.any(np.diff(feat, axis=0) != 0, axis=1)) + 1
     confusion: dict = {}
@@ -268,9 +290,9 @@ def sensing_metrics(log, segments, params):
     want = [gait.get(SENSED.get(seg or "", ""), 0) for seg in segments]
     latencies, missed = [], 0
     for i in range(1, len(want)):
-        if not want[i] or want[i] == want[i - 1] or period[i] == want[i]:
+        if not want[i] or want[i] == want[i - 1]:
             continue
-        j = i
+        j = i  # an entry made in the ground's gait already (switched early) counts 0
         while j < len(want) and want[j] == want[i] and period[j] != want[i]:
             j += 1
         if j < len(want) and want[j] == want[i]:

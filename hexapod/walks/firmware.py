@@ -269,6 +269,7 @@ def run_firmware(
         dt=par.dt,
         incline=par.incline,
         auto_gait=par.auto_gait,
+        pose_stride=(par.pose_stride_x, par.pose_stride_y),
     )
     sim = SimServos(robot, wire="fil", faults=fault_set(faults)).start()
     try:

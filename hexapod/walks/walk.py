@@ -124,14 +124,16 @@ class Walk:
             "nav",
             "avoid",
             "nav_crab",
+            "pose_stride_x",
+            "pose_stride_y",
         )
         if self.controller == "firmware" and self.params != Params().replace(
             **{k: getattr(self.params, k) for k in builds}
         ):
             raise ValueError(
                 "the firmware walk runs the image's parameters (the defaults); "
-                "only heading_hold, level, incline, auto_gait, a route, avoid and nav_crab "
-                "are build options"
+                "only heading_hold, level, incline, auto_gait, a route, avoid, nav_crab "
+                "and pose_stride_x, _y are build options"
             )
         if self.controller == "firmware" and self.params.pose and self.route is None:
             raise ValueError("the firmware estimates its pose only with a route")

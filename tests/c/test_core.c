@@ -61,6 +61,14 @@ int main(void)
     bad = par;
     bad.f_low = 0.0 * (1.0 / 0.0); /* NaN */
     CHECK(hx_init(&copy, &bad, 4) == HX_EINVAL);
+    bad = par; /* the odometry's calibration: in (0, 2] */
+    bad.pose_stride_x = 2.0;
+    CHECK(hx_params_check(&bad) == HX_OK);
+    bad.pose_stride_x = 0.0;
+    CHECK(hx_params_check(&bad) == HX_EINVAL);
+    bad.pose_stride_x = 1.0;
+    bad.pose_stride_y = 0.0 * (1.0 / 0.0);
+    CHECK(hx_params_check(&bad) == HX_EINVAL);
 
     /* every period, both models, sensor readings good and bad */
     for (t = 0; t < 24000; t++) {
