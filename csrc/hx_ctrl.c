@@ -5,7 +5,7 @@
 
 void hx_params_default(hx_params *par)
 {
-    hx_params d = {
+    static const hx_params d = { /* in flash, not 850 bytes of the M3's stack */
         .dt = 0.02,
         .w11 = -22.0, .w12 = 5.9, .w21 = -6.6, .w22 = 0.0,
         .theta1 = -3.4, .theta2 = 3.8,
