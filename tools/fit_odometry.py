@@ -4,7 +4,9 @@ against the simulation's truth (hexapod.sim.metrics.stride_fit). Prints each wal
 fit, the fit of all of them, and each walk's end error before and after it (the after is
 on the fitting walks: judge it on other seeds, e.g. with `hexapod sweep`). On a robot the
 truth would be a measured route or motion capture. Run by hand, e.g.
-`python tools/fit_odometry.py --terrain smooth --seeds 401..405` (a minute on 2 cores)."""
+`python tools/fit_odometry.py --terrain smooth --seeds 401..405` (a minute on 2 cores);
+the outdoor course as `hexapod course` walks it: `--terrain course --turning --period 4
+--auto-gait --seconds 600`."""
 
 import argparse
 import math
@@ -15,6 +17,7 @@ import numpy as np
 from hexapod import Params
 from hexapod.sim import Terrain
 from hexapod.sim.metrics import body_velocity, stride_fit, true_path
+from hexapod.sim.regions import course_route
 from hexapod.walks import Walk, parse_route, run_walk
 
 ROUTE = "0,1.5;1.5,1.5;1.5,3"  # issue 22's three waypoints
@@ -22,8 +25,8 @@ ROUTE = "0,1.5;1.5,1.5;1.5,3"  # issue 22's three waypoints
 
 def walk(job):
     """The log of one route walk on its own pose estimate."""
-    terrain, seed, period, route, crab, level, seconds = job
-    par = Params(pose=True, nav=True, nav_crab=crab, level=level)
+    terrain, seed, period, route, crab, level, auto_gait, seconds = job
+    par = Params(pose=True, nav=True, nav_crab=crab, level=level, auto_gait=auto_gait)
     w = Walk(
         period=period,
         seconds=seconds,
@@ -56,14 +59,28 @@ def main():
     ap.add_argument("--terrain", default="smooth")
     ap.add_argument("--seeds", type=seeds, default=seeds("401..405"), help="A..B")
     ap.add_argument("--period", type=int, default=5)
-    ap.add_argument("--route", default=ROUTE)
+    ap.add_argument("--route", help=f"X,Y;X,Y (default {ROUTE}; on the course its own)")
     ap.add_argument("--turning", action="store_true", help="the turning navigator, not crabbing")
     ap.add_argument("--level", action="store_true")
+    ap.add_argument("--auto-gait", action="store_true", help="the gait chosen by the ground")
     ap.add_argument("--seconds", type=float, default=150.0)
     args = ap.parse_args()
+    if args.route is None:
+        args.route = (
+            ";".join(f"{x},{y}" for x, y in course_route()) if args.terrain == "course" else ROUTE
+        )
     route = parse_route(args.route)
     jobs = [
-        (args.terrain, s, args.period, route, not args.turning, args.level, args.seconds)
+        (
+            args.terrain,
+            s,
+            args.period,
+            route,
+            not args.turning,
+            args.level,
+            args.auto_gait,
+            args.seconds,
+        )
         for s in args.seeds
     ]
     with ProcessPoolExecutor() as ex:
