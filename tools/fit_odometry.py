@@ -11,26 +11,27 @@ the outdoor course as `hexapod course` walks it: `--terrain course --turning --p
 import argparse
 import math
 from concurrent.futures import ProcessPoolExecutor
-
-import numpy as np
+from functools import partial
 
 from hexapod import Params
+from hexapod.experiments.sweep import parse_grid
 from hexapod.sim import Terrain
-from hexapod.sim.metrics import body_velocity, stride_fit, true_path
+from hexapod.sim.metrics import stride_fit, stride_parts
 from hexapod.sim.regions import course_route
 from hexapod.walks import Walk, parse_route, run_walk
 
 ROUTE = "0,1.5;1.5,1.5;1.5,3"  # issue 22's three waypoints
 
 
-def walk(job):
+def walk(seed, args, route):
     """The log of one route walk on its own pose estimate."""
-    terrain, seed, period, route, crab, level, auto_gait, seconds = job
-    par = Params(pose=True, nav=True, nav_crab=crab, level=level, auto_gait=auto_gait)
+    par = Params(
+        pose=True, nav=True, nav_crab=not args.turning, level=args.level, auto_gait=args.auto_gait
+    )
     w = Walk(
-        period=period,
-        seconds=seconds,
-        terrain=Terrain(terrain, seed),
+        period=args.period,
+        seconds=args.seconds,
+        terrain=Terrain(args.terrain, seed),
         params=par,
         route=route,
         end_with_route=True,
@@ -42,16 +43,12 @@ def walk(job):
 def end_error(log, stride):
     """The end's position error (m) had the walk been estimated with `stride`: its steps
     rescaled in the body frame (the path walked stays the one walked)."""
-    pose, (body, _) = log["pose"], true_path(log)
-    bx, by = (body_velocity(pose, pose[:, 2], 1.0)[:, :2] * stride).T
-    c, s = np.cos(pose[:-1, 2]), np.sin(pose[:-1, 2])
-    end = np.array([np.sum(c * bx - s * by), np.sum(s * bx + c * by)])
-    return math.hypot(*(end - body[-1]))
+    part_x, part_y, body = stride_parts(log)
+    return math.hypot(*(stride[0] * part_x[-1] + stride[1] * part_y[-1] - body[-1]))
 
 
 def seeds(text):
-    lo, _, hi = text.partition("..")
-    return list(range(int(lo), int(hi or lo) + 1))
+    return parse_grid([f"seed={text}"])["seed"]
 
 
 def main():
@@ -65,28 +62,14 @@ def main():
     ap.add_argument("--auto-gait", action="store_true", help="the gait chosen by the ground")
     ap.add_argument("--seconds", type=float, default=150.0)
     args = ap.parse_args()
-    if args.route is None:
-        args.route = (
-            ";".join(f"{x},{y}" for x, y in course_route()) if args.terrain == "course" else ROUTE
-        )
-    route = parse_route(args.route)
-    jobs = [
-        (
-            args.terrain,
-            s,
-            args.period,
-            route,
-            not args.turning,
-            args.level,
-            args.auto_gait,
-            args.seconds,
-        )
-        for s in args.seeds
-    ]
+    if args.route is None and args.terrain == "course":
+        route = course_route()
+    else:
+        route = parse_route(args.route or ROUTE)
     with ProcessPoolExecutor() as ex:
-        logs = list(ex.map(walk, jobs))
+        logs = list(ex.map(partial(walk, args=args, route=route), args.seeds))
     both = stride_fit(logs)
-    print(f"{args.terrain}, p = {args.period}, route {args.route}, seeds {args.seeds}")
+    print(f"{args.terrain}, p = {args.period}, route {route}, seeds {args.seeds}")
     print("seed   own fit x, y    end error: as walked -> with the fit of all")
     for s, log in zip(args.seeds, logs):
         x, y = stride_fit([log])

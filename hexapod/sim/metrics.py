@@ -74,23 +74,29 @@ def pose_metrics(log):
     }
 
 
+def stride_parts(log):
+    """A walk's pose estimate split by body axis: the running sums (world frame, per step)
+    of each step's body-x and body-y motion, turned into the world by the heading it was
+    estimated at (as the core does), and the true path from the start (a row more)."""
+    body, _ = true_path(log)
+    pose = log["pose"]
+    bx, by, _ = body_velocity(pose, pose[:, 2], 1.0).T  # each step in its body frame
+    c, s = np.cos(pose[:-1, 2]), np.sin(pose[:-1, 2])
+    part_x = np.cumsum(np.stack([c * bx, s * bx], axis=1), axis=0)
+    part_y = np.cumsum(np.stack([-s * by, c * by], axis=1), axis=0)
+    return part_x, part_y, body
+
+
 def stride_fit(logs, stride=(1.0, 1.0), every=100):
     """The odometry's calibration (Params.pose_stride_x, _y) that fits walks' pose
-    estimates, made with `stride`, best to the truth: each step's estimated motion is
-    split into its body-x and body-y parts (turned into the world by the heading it was
-    estimated at, as the core does), and the two scales are the least-squares fit of
-    their running sums, every `every` steps, to the true path from the start."""
+    estimates, made with `stride`, best to the truth: the least-squares scales of their
+    stride_parts, every `every` steps, against the true path."""
     rows, truth = [], []
     for log in logs:
-        body, _ = true_path(log)
-        pose = log["pose"]
-        bx, by, _ = body_velocity(pose, pose[:, 2], 1.0).T  # each step in its body frame
-        c, s = np.cos(pose[:-1, 2]), np.sin(pose[:-1, 2])
-        part_x = np.cumsum(np.stack([c * bx, s * bx], axis=1), axis=0)
-        part_y = np.cumsum(np.stack([-s * by, c * by], axis=1), axis=0)
-        k = np.arange(every - 1, len(bx), every)
+        part_x, part_y, body = stride_parts(log)
+        k = np.arange(every - 1, len(part_x), every)
         rows.append(np.stack([part_x[k], part_y[k]], axis=2).reshape(-1, 2))
-        truth.append((body[k + 1] - body[0]).reshape(-1))
+        truth.append(body[k + 1].reshape(-1))
     scale = np.linalg.lstsq(np.concatenate(rows), np.concatenate(truth), rcond=None)[0]
     return float(scale[0] * stride[0]), float(scale[1] * stride[1])
 
