@@ -27,6 +27,7 @@
 #define HX_MAX_GAIN 1000.0 /* the largest body-feedback gain or limit (hx_params_check) */
 #define HX_MAX_POSITION 1.0e6 /* m: the largest pose fix or waypoint coordinate */
 #define HX_ROUTE_MAX 16       /* waypoints in a route (hx_set_route) */
+#define HX_OBST_MAX 32        /* IR hits the avoidance remembers (par.avoid_memory) */
 
 enum { HX_OK = 0, HX_EINVAL = -1 };
 enum { HX_MODEL_IK = 0, HX_MODEL_FORWARD = 1 };
@@ -118,6 +119,9 @@ typedef struct {
     double avoid_near, avoid_clear;  /* m: near below the one, clear again beyond the other */
     double avoid_stop;               /* m: no forward speed at or below it */
     double avoid_turn;               /* the yaw rate away, in the gait's yaw limits */
+    int avoid_memory;                /* 1: remember what they saw, steer clear of it */
+    double avoid_radius;             /* m: a remembered hit kept this far off the way */
+    double avoid_look;               /* m: a way is free this far ahead */
 } hx_params;
 
 typedef struct {
@@ -223,12 +227,17 @@ typedef struct {
     int nav_state;                   /* HX_NAV_* */
     int nav_t, nav_tw;               /* steps in the state; in the progress window */
     double nav_d0;                   /* distance to the waypoint as the window began, m */
+    double nav_p0[3];                /* and the pose estimate then: x, y (m), yaw (rad) */
+    int nav_avoided;                 /* it avoided within the window (avoid_memory) */
     int nav_turn_sat;                /* steps with the turn at its limit */
     int nav_tries, nav_period;       /* recoveries so far; the period to return to */
     int nav_switch;                  /* a gait period the navigator asks for, or 0 */
     double nav_turn_k;               /* turn authority: 1, halved after a stall */
     double nav_back[2];              /* the way it walked as it stalled (body frame, unit) */
     int avoid_near[2];               /* the right, left side is near (hysteresis) */
+    double obst[HX_OBST_MAX][2];     /* remembered IR hits, world frame, m */
+    int obst_n, obst_next;           /* how many; the slot written next (a ring) */
+    int obst_side;                   /* the side of the last detour: 1 left, -1 right */
 } hx_state;
 
 void hx_params_default(hx_params *par);

@@ -46,6 +46,7 @@ void hx_params_default(hx_params *par)
         .stall_window = 3.0, .stall_progress = 0.1, .stall_turn_s = 6.0, .stall_back = 0.1,
         .stall_tries = 3,
         .avoid = 0, .avoid_near = 0.2, .avoid_clear = 0.26, .avoid_stop = 0.08, .avoid_turn = 0.4,
+        .avoid_memory = 0, .avoid_radius = 0.32, .avoid_look = 0.5,
     };
     *par = d;
 }
@@ -116,12 +117,13 @@ int hx_params_check(const hx_params *par)
         !gain(par->stall_progress) || !gain(par->stall_turn_s) || !gain(par->stall_back) ||
         par->stall_tries < 0 || par->stall_tries > 1000 || !gain(par->avoid_near) ||
         !gain(par->avoid_clear) || !gain(par->avoid_stop) || !gain(par->avoid_turn) ||
-        !(par->avoid_stop < par->avoid_near && par->avoid_near <= par->avoid_clear))
+        !(par->avoid_stop < par->avoid_near && par->avoid_near <= par->avoid_clear) ||
+        !gain(par->avoid_radius) || !gain(par->avoid_look))
         return HX_EINVAL;
     if (par->nav && (!par->pose || par->model != HX_MODEL_IK))
         return HX_EINVAL; /* the navigator steers by the pose estimate */
-    if (par->avoid && !par->nav)
-        return HX_EINVAL; /* avoidance steers the navigator's command */
+    if ((par->avoid && !par->nav) || (par->avoid_memory && !par->avoid))
+        return HX_EINVAL; /* avoidance steers the navigator's command; memory is avoidance's */
     if ((par->heading_hold && par->model != HX_MODEL_IK) || (par->level && !pos(par->lift)))
         return HX_EINVAL; /* heading hold steers; levelling counts in lifts */
     if (par->incline && par->model != HX_MODEL_IK)
@@ -132,6 +134,7 @@ int hx_params_check(const hx_params *par)
         (par->level != 0 && par->level != 1) || (par->pose != 0 && par->pose != 1) ||
         (par->nav != 0 && par->nav != 1) || (par->avoid != 0 && par->avoid != 1) ||
         (par->nav_crab != 0 && par->nav_crab != 1) ||
+        (par->avoid_memory != 0 && par->avoid_memory != 1) ||
         (par->incline != 0 && par->incline != 1) ||
         (par->auto_gait != 0 && par->auto_gait != 1) ||
         (par->model != HX_MODEL_IK && par->model != HX_MODEL_FORWARD) ||

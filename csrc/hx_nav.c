@@ -29,11 +29,23 @@
  * a side is near (HX_FLAG_AVOID), the turn is avoid_turn of the gait's yaw-rate limit away
  * from the nearer side, and the forward speed falls linearly to 0 at avoid_stop; stall
  * judging pauses. Once both are clear the pursuit takes the robot back to its route.
- * Crabbing, it keeps its heading and speed and steps aside instead (sidestep()). */
+ * Crabbing, it keeps its heading and speed and steps aside instead (sidestep()).
+ *
+ * Memory (par.avoid_memory, on top of the reflex): each IR reading within avoid_clear is
+ * a point on something, put into the world by the pose estimate from its sensor's mount
+ * (the leg's TC joint) along its direction, and kept (HX_OBST_MAX of them, the oldest
+ * written over first; none kept within OBST_MERGE of another). The pursuit then walks
+ * the way nearest the look-ahead point's, in steps of 15 deg up to 90 deg either side
+ * (the last detour's side first), along whose first avoid_look (at most the waypoint's
+ * distance) no kept point lies within avoid_radius (HX_FLAG_AVOID while it detours; if none is free, the way blocked
+ * furthest ahead): the robot goes round what it has seen, where the reflex alone lets go of it
+ * as soon as the sensors do and the pursuit turns back into it. */
 #include "hx_math.h"
 #include "hx_stages.h"
 
 static double clampd(double v, double lo, double hi) { return v < lo ? lo : v > hi ? hi : v; }
+
+#define OBST_MERGE 0.04 /* m */
 
 static void nav_reset(hx_state *st)
 {
@@ -41,6 +53,8 @@ static void nav_reset(hx_state *st)
     st->nav_switch = 0;
     st->nav_period = st->p;
     st->nav_d0 = 0.0;
+    st->nav_p0[0] = st->nav_p0[1] = st->nav_p0[2] = 0.0;
+    st->nav_avoided = 0;
     st->nav_turn_k = 1.0;
     st->nav_back[0] = 0.0;
     st->nav_back[1] = 1.0;
@@ -49,6 +63,8 @@ static void nav_reset(hx_state *st)
 void hx_nav_init(hx_state *st)
 {
     st->avoid_near[0] = st->avoid_near[1] = 0;
+    st->obst_n = st->obst_next = 0;
+    st->obst_side = 1;
     st->route_n = 0;
     st->nav_state = HX_NAV_OFF;
     st->route_x0 = st->route_y0 = st->route_yaw0 = 0.0;
@@ -79,6 +95,9 @@ int hx_set_route(hx_state *st, const double *xy, int n)
     }
     st->nav_d0 = hx_sqrt((xy[0] - st->route_x0) * (xy[0] - st->route_x0) +
                          (xy[1] - st->route_y0) * (xy[1] - st->route_y0));
+    st->nav_p0[0] = st->route_x0;
+    st->nav_p0[1] = st->route_y0;
+    st->nav_p0[2] = st->route_yaw0;
     st->nav_state = HX_NAV_GOING;
     return HX_OK;
 }
@@ -202,19 +221,109 @@ static void sidestep(const hx_params *par, const hx_inputs *in, double v[2])
     }
 }
 
+/* every IR reading within avoid_clear, into the world and kept (the memory) */
+static void remember(hx_state *st, const hx_inputs *in)
+{
+    const hx_params *par = &st->par;
+    double sn, cs;
+    int leg, j;
+    hx_sincos(st->pose[2], &sn, &cs);
+    for (leg = 0; leg < HX_LEGS; leg++) {
+        double d = in->ir[leg], bx, by, wx, wy;
+        if (!(d > 0.0 && hx_isfinite(d) && d < par->avoid_clear))
+            continue;
+        bx = (leg < 3 ? par->hip_x : -par->hip_x) + d * ir_dir[leg][0];
+        by = par->hip_y * (double)(1 - leg % 3) + d * ir_dir[leg][1];
+        wx = st->pose[0] + cs * bx - sn * by;
+        wy = st->pose[1] + sn * bx + cs * by;
+        for (j = 0; j < st->obst_n; j++) {
+            double ex = st->obst[j][0] - wx, ey = st->obst[j][1] - wy;
+            if (ex * ex + ey * ey < OBST_MERGE * OBST_MERGE)
+                break;
+        }
+        if (j < st->obst_n)
+            continue;
+        st->obst[st->obst_next][0] = wx;
+        st->obst[st->obst_next][1] = wy;
+        st->obst_next = (st->obst_next + 1) % HX_OBST_MAX;
+        if (st->obst_n < HX_OBST_MAX)
+            st->obst_n++;
+    }
+}
+
+/* cos, sin of the detours' 15 deg steps, 0..90 deg */
+static const double turn_cs[7][2] = {
+    {1.0, 0.0}, {0x1.ee8dd4748bf15p-1, 0x1.0907dc1930690p-2}, {0x1.bb67ae8584caap-1, 0.5},
+    {SQRT_HALF, SQRT_HALF}, {0.5, 0x1.bb67ae8584caap-1},
+    {0x1.0907dc1930690p-2, 0x1.ee8dd4748bf15p-1}, {0.0, 1.0}};
+
+/* the detour from the way (ux, uy; body frame, unit) in 15 deg steps, + to the left:
+ * the first, nearest first, whose first avoid_look (or d, the waypoint's distance, if
+ * nearer) passes no kept point within avoid_radius; if none is free, the one blocked
+ * furthest ahead */
+static int detour(hx_state *st, double ux, double uy, double d)
+{
+    const hx_params *par = &st->par;
+    double look = d < par->avoid_look ? d : par->avoid_look, reach = look + par->avoid_radius;
+    double q[HX_OBST_MAX][2], sn, cs, most = -1.0;
+    int i, j, side, n = 0, best = 0;
+    hx_sincos(st->pose[2], &sn, &cs);
+    for (i = 0; i < st->obst_n; i++) { /* the points in reach, into the body frame */
+        double wx = st->obst[i][0] - st->pose[0], wy = st->obst[i][1] - st->pose[1];
+        if (wx * wx + wy * wy < reach * reach) {
+            q[n][0] = cs * wx + sn * wy;
+            q[n][1] = cs * wy - sn * wx;
+            n++;
+        }
+    }
+    for (j = 0; j < 7; j++)
+        for (side = 0; side < (j ? 2 : 1); side++) {
+            int sg = side ? -st->obst_side : st->obst_side;
+            double s = (double)sg * turn_cs[j][1], free = look;
+            double vx = ux * turn_cs[j][0] - uy * s, vy = ux * s + uy * turn_cs[j][0];
+            for (i = 0; i < n; i++) {
+                double a = q[i][0] * vx + q[i][1] * vy, c = q[i][0] * vy - q[i][1] * vx;
+                if (a > 0.0 && a < free && c < par->avoid_radius && c > -par->avoid_radius)
+                    free = a;
+            }
+            if (free >= look) {
+                if (j)
+                    st->obst_side = sg;
+                return sg * j;
+            }
+            if (free > most) {
+                most = free;
+                best = sg * j;
+            }
+        }
+    if (best)
+        st->obst_side = best > 0 ? 1 : -1;
+    return best;
+}
+
 /* pure pursuit towards the waypoint at distance d, with avoidance; HX_FLAG_AVOID while
  * avoiding, else 1 if the turn is at its limit, else 0 */
 static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
 {
     const hx_params *par = &st->par;
     double sn, cs, t[2], wx, wy, bx, by, e, k, lim, wz, v, n, vel[2];
-    int avoiding;
+    int avoiding, j = 0;
     look_ahead(st, t);
     hx_sincos(st->pose[2], &sn, &cs);
     wx = t[0] - st->pose[0];
     wy = t[1] - st->pose[1];
     bx = cs * wx + sn * wy; /* into the body frame: x right, y forward */
     by = cs * wy - sn * wx;
+    if (par->avoid_memory) { /* the way round what it has seen: (bx, by) turned */
+        n = hx_sqrt(bx * bx + by * by);
+        j = n > 0.0 ? detour(st, hx_div(bx, n), hx_div(by, n), d) : 0;
+        if (j) {
+            double c = turn_cs[j < 0 ? -j : j][0], s = j < 0 ? -turn_cs[-j][1] : turn_cs[j][1];
+            wx = bx * c - by * s;
+            by = bx * s + by * c;
+            bx = wx;
+        }
+    }
     k = 1.0;
     if (par->nav_crab) /* the heading the route began with, whichever way the point lies */
         e = hx_wrap(st->route_yaw0 - st->pose[2]);
@@ -227,7 +336,7 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
         k *= clampd(hx_div(d, par->nav_slow), 0.25, 1.0);
     lim = st->nav_turn_k * par->nav_turn_max * st->yaw_lim;
     wz = clampd(par->nav_turn * st->yaw_lim * e, -lim, lim);
-    avoiding = par->avoid && avoid(st, in, &wz, &k);
+    avoiding = (par->avoid && avoid(st, in, &wz, &k)) || j;
     v = par->nav_speed * gait_speed(st) * k;
     if (par->nav_crab) { /* that speed towards the point, in the body frame */
         n = hx_sqrt(bx * bx + by * by);
@@ -249,6 +358,10 @@ static void progress_window(hx_state *st, double d)
     st->nav_tw = 0;
     st->nav_d0 = d;
     st->nav_turn_sat = 0;
+    st->nav_p0[0] = st->pose[0];
+    st->nav_p0[1] = st->pose[1];
+    st->nav_p0[2] = st->pose[2];
+    st->nav_avoided = 0;
 }
 
 /* a stall: recover (back off, then the wave gait with half the turn), or give up */
@@ -273,6 +386,9 @@ unsigned hx_nav_step(hx_state *st, const hx_inputs *in)
     const hx_params *par = &st->par;
     double d, v;
     unsigned flags = 0u, how;
+    if (par->avoid_memory && (st->nav_state == HX_NAV_GOING || st->nav_state == HX_NAV_WAVE ||
+                              st->nav_state == HX_NAV_BACKING))
+        remember(st, in);
     if (st->nav_state == HX_NAV_BACKING) { /* back and aside, right and left by turns */
         double ux = st->nav_back[0], uy = st->nav_back[1], a = (st->nav_tries & 1) ? 1.0 : -1.0;
         v = 0.5 * par->nav_speed * gait_speed(st);
@@ -315,14 +431,22 @@ unsigned hx_nav_step(hx_state *st, const hx_inputs *in)
         }
         return flags;
     }
+    if (flags && !par->avoid_memory)
+        return flags; /* no stall is judged while the reflex alone avoids */
     if (flags)
-        return flags; /* no stall is judged while it avoids */
+        st->nav_avoided = 1;
     if (st->nav_turn_sat >= steps_of(st, par->stall_turn_s))
-        flags = stalled(st);
+        flags |= stalled(st);
     else if (++st->nav_tw >= steps_of(st, par->stall_window)) {
-        if (st->nav_d0 - d < par->stall_progress * par->nav_speed * gait_speed(st) *
-                                 par->stall_window)
-            flags = stalled(st);
+        /* going round something, any way walked or turned is progress (a turn by the
+           arc of the furthest foot); pinned, none is */
+        double ex = st->pose[0] - st->nav_p0[0], ey = st->pose[1] - st->nav_p0[1];
+        double dth = hx_wrap(st->pose[2] - st->nav_p0[2]);
+        double got = st->nav_avoided
+                         ? hx_sqrt(ex * ex + ey * ey) + (dth < 0.0 ? -dth : dth) * st->foot_r
+                         : st->nav_d0 - d;
+        if (got < par->stall_progress * par->nav_speed * gait_speed(st) * par->stall_window)
+            flags |= stalled(st);
         progress_window(st, d);
     }
     return flags;

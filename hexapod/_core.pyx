@@ -88,6 +88,9 @@ cdef extern from "hx.h":
         double avoid_clear
         double avoid_stop
         double avoid_turn
+        int avoid_memory
+        double avoid_radius
+        double avoid_look
 
     ctypedef struct hx_inputs:
         double force[6]

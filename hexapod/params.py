@@ -59,6 +59,8 @@ BODY_GAINS = (
     "avoid_clear",
     "avoid_stop",
     "avoid_turn",
+    "avoid_radius",
+    "avoid_look",
 )
 
 FLAG_IK_CLAMPED, FLAG_SENSOR_REJECTED, FLAG_CPG_RESTART, FLAG_CMD_SATURATED = 1, 2, 4, 8
@@ -267,6 +269,11 @@ class Params:
     avoid_clear: float = _p(0.26, "m", "avoidance: and clear again beyond it")
     avoid_stop: float = _p(0.08, "m", "avoidance: no forward speed at or below it")
     avoid_turn: float = _p(0.4, "", "avoidance: the yaw rate away, in the gait's yaw limits")
+    avoid_memory: bool = _p(
+        False, "", "avoidance: remember what the IR saw and walk round it (needs avoid)"
+    )
+    avoid_radius: float = _p(0.32, "m", "avoidance memory: a hit kept this far off the way")
+    avoid_look: float = _p(0.5, "m", "avoidance memory: a way is free this far ahead")
 
     @classmethod
     def describe(cls):
@@ -363,6 +370,8 @@ class Params:
             raise ValueError("nav steers by the pose estimate: it needs pose and model=Model.IK")
         if self.avoid and not self.nav:
             raise ValueError("avoid steers the navigator's command: it needs nav")
+        if self.avoid_memory and not self.avoid:
+            raise ValueError("avoid_memory is the avoidance's: it needs avoid")
         if not self.avoid_stop < self.avoid_near <= self.avoid_clear:
             raise ValueError("avoid_stop < avoid_near <= avoid_clear required")
         for name, allowed in (
@@ -376,6 +385,7 @@ class Params:
             ("nav", (0, 1)),
             ("nav_crab", (0, 1)),
             ("avoid", (0, 1)),
+            ("avoid_memory", (0, 1)),
             ("model", (MODEL_IK, MODEL_FORWARD)),
             ("swing_profile", (SWING_TENT, SWING_SEMICIRCLE)),
         ):

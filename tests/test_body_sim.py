@@ -50,7 +50,7 @@ def test_usage_errors(argv, msg, capsys):
 def test_a_firmware_walk_refuses_other_parameters():
     with pytest.raises(
         ValueError,
-        match="only heading_hold, level, incline, auto_gait, a route, avoid, nav_crab",
+        match="only heading_hold, level, incline, auto_gait, a route, avoid, avoid_memory",
     ):
         Walk(controller="firmware", params=Params(level=True, level_kp=1.0))
     Walk(controller="firmware", params=Params(level=True, heading_hold=True))

@@ -164,13 +164,13 @@ reading = st.one_of(
 
 @pytest.mark.needs_c
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.integers(0, 2**32 - 1), st.integers(1, PMAX), st.booleans())
-def test_avoidance_c_equals_reference(seed, period, crab):
+@given(st.integers(0, 2**32 - 1), st.integers(1, PMAX), st.booleans(), st.booleans())
+def test_avoidance_c_equals_reference(seed, period, crab, memory):
     rng = np.random.default_rng(seed)
     rows = rng.uniform(0.0, 0.4, (300, NLEGS))
     rows[rng.random(rows.shape) < 0.5] = np.nan
     rows[rng.random(rows.shape) < 0.05] = -1.0
-    par = AVOID.replace(nav_crab=crab)
+    par = AVOID.replace(nav_crab=crab, avoid_memory=memory)
     a = navigate(_core.Controller(par, period), 300, rows)
     b = navigate(reference.Controller(par, period), 300, rows)
     assert a == b
@@ -241,8 +241,48 @@ def test_off_it_ignores_the_ir(core):
     assert a == b and not any(o.flags & FLAG_AVOID for o in a)
 
 
+def test_with_memory_it_walks_round_a_post_after_the_sensors_lose_it(core):
+    """The right front sensor sees a post at 0.2 m for 20 steps, then nothing: the reflex
+    alone lets go as the reading does and walks straight on into it; with the memory it
+    keeps away from the remembered point (a detour to the left, HX_FLAG_AVOID) and walks
+    the route's way again only once the point is behind it."""
+    n = 120
+    rows = np.full((n, NLEGS), np.nan)
+    rows[:20, 0] = 0.2
+    reflex = navigate(core.Controller(AVOID, 5), n, rows)
+    memory = navigate(core.Controller(AVOID.replace(avoid_memory=True), 5), n, rows)
+    assert not any(o.flags & FLAG_AVOID for o in reflex[30:])
+    assert abs(reflex[40].command[2]) < 1e-3
+    assert all(o.flags & FLAG_AVOID for o in memory[:40]) and memory[40].command[2] > 0.05
+    ctl = core.Controller(AVOID.replace(avoid_memory=True), 5)
+    out = navigate(ctl, 2000, np.vstack([rows, np.full((1880, NLEGS), np.nan)]))
+    assert not out[-1].flags & FLAG_AVOID  # past it: the route's way
+    assert abs(out[-1].pose[0]) < 0.3 and out[-1].pose[1] > 1.0  # and back on the route
+
+
+def test_the_memory_keeps_its_last_hits_and_merges_near_ones():
+    """The reference's ring: HX_OBST_MAX points at most, the oldest written over;
+    a hit within 4 cm of a kept one is not kept again."""
+    from hexapod.reference import hx_nav
+
+    ctl = reference.Controller(AVOID.replace(avoid_memory=True), 5)
+    s = ctl._st  # the state itself: the ring is not an output
+    for k in range(hx_nav.OBST_MAX + 5):
+        s.pose = [0.1 * k, 0.0, 0.0]
+        hx_nav._remember(s, [0.2, math.nan, math.nan, math.nan, math.nan, math.nan])
+    assert len(s.obst) == hx_nav.OBST_MAX and s.obst_next == 5
+    assert s.obst[0][0] == pytest.approx(0.1 * hx_nav.OBST_MAX + 0.07 + 0.2 * math.sqrt(0.5))
+    s.pose[0] += 0.02
+    hx_nav._remember(s, [0.2, math.nan, math.nan, math.nan, math.nan, math.nan])
+    assert s.obst_next == 5
+
+
 def test_avoidance_needs_the_navigator():
     with pytest.raises(ValueError, match="needs nav"):
         P.replace(avoid=True).validate()
     with pytest.raises(ValueError, match="avoid_stop < avoid_near <= avoid_clear"):
         AVOID.replace(avoid_near=0.3, avoid_clear=0.25).validate()
+    with pytest.raises(ValueError, match="needs avoid"):
+        P.replace(pose=True, nav=True, avoid_memory=True).validate()
+    with pytest.raises(ValueError, match="avoid_radius"):
+        AVOID.replace(avoid_radius=-0.1).validate()

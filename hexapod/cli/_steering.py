@@ -30,6 +30,12 @@ def route_args(w):
         "section 14)",
     )
     w.add_argument(
+        "--avoid-memory",
+        action="store_true",
+        help="with --avoid: remember where the IR sensors saw something and walk round it "
+        "(ours: docs/spec.md section 14)",
+    )
+    w.add_argument(
         "--crab",
         action="store_true",
         help="with a route: keep the heading it began with and walk to each waypoint "

@@ -165,6 +165,7 @@ def walk_from_args(args):
             auto_gait=args.auto_gait,
             pose=args.pose,
             avoid=args.avoid,
+            avoid_memory=args.avoid_memory,
             nav_crab=args.crab,
             pose_stride_x=args.pose_stride[0],
             pose_stride_y=args.pose_stride[1],

@@ -7,7 +7,10 @@ course` walks them all over seeds, side by side.
 
 Ours, and stated: the course's surfaces and sizes (docs/spec.md section 15); the pose
 estimate gets the simulation's truth every POSE_FIX_S (the robot's own odometry does
-not finish a route: docs/simulation.md, "Routes and the pose estimate"); the walk ends
+not finish a route: docs/simulation.md, "Routes and the pose estimate"); the navigator
+moves on within ARRIVE_M of a waypoint, less than the 0.15 m a waypoint is judged by, so
+that a waypoint the navigator counts as reached is inside that tolerance, not on its
+edge (at 0.15 m, 3 of 60 fixed-gait courses ended 0.150-0.16 m short); the walk ends
 at COURSE_SECONDS, the paper's ten minutes, or a second after the navigator arrives or
 gives up."""
 
@@ -21,6 +24,7 @@ from .runs import run_walks
 
 COURSE_SECONDS = 600.0
 POSE_FIX_S = 1.0
+ARRIVE_M = 0.10  # Params.nav_arrive on the course: docs/simulation.md, "The course"
 PAPER = "paper"  # the paper's hand schedule
 AUTO = "auto"  # the gait by the ground the robot senses (Params.auto_gait)
 # variant -> its config's keys: the oracle starts in the granite's gait
@@ -48,6 +52,7 @@ def config(variant, seed, slope_deg=15.0, seconds=COURSE_SECONDS, **params):
         "seconds": float(seconds),
         "route": route_text(),
         "pose_fix_s": POSE_FIX_S,
+        "nav_arrive": ARRIVE_M,
         "energy": True,
         "end_with_route": True,
         **VARIANTS[variant],

@@ -64,16 +64,17 @@ def image(
     incline=False,
     auto_gait=False,
     pose_stride=(1.0, 1.0),
+    avoid_memory=False,
 ):
     """The FIL image of a walk (built once per setting, then reused). command: integer
     mm/s, mm/s, mrad/s; heading_hold, level: the body-level feedback's switches
     (docs/spec.md section 11), incline the inclination posture's and auto_gait the gait
     by the sensed ground's (section 15); route:
     integer mm x0, y0, x1, ... for the navigator, with avoid its obstacle avoidance
-    (section 14); nav: the pose estimate and the navigator without a route, for routes
-    given on the command channel; guard: the power guard's PowerLimits
-    (hexapod.power), for control steps of dt; pose_stride: the odometry's calibration
-    (Params.pose_stride_x, _y), passed as exact hex floats."""
+    (section 14) and avoid_memory the avoidance's memory; nav: the pose estimate and the
+    navigator without a route, for routes given on the command channel; guard: the power
+    guard's PowerLimits (hexapod.power), for control steps of dt; pose_stride: the
+    odometry's calibration (Params.pose_stride_x, _y), passed as exact hex floats."""
     defs = f"-DHX_WARMUP={warmup} -DHX_BLEND={blend} -DHX_PERIOD={period} -DFIL=1"
     variant = f"fil-p{period}-w{warmup}-b{blend}"
     if nav and route is None:
@@ -94,8 +95,10 @@ def image(
     if route is not None:
         text = ",".join(map(str, route))
         defs += f" -DHX_ROUTE={text} -DHX_AVOID={int(avoid)} -DHX_NAV_CRAB={int(crab)}"
+        defs += f" -DHX_AVOID_MEMORY={int(avoid_memory)}"
         digest = hashlib.sha256(text.encode()).hexdigest()[:10]
-        variant += f"-r{digest}a{int(avoid)}" + ("c" if crab else "")
+        variant += f"-r{digest}a{int(avoid)}" + ("m" if avoid_memory else "")
+        variant += "c" if crab else ""
     if pose_stride != (1.0, 1.0):
         text = ",".join(float(v).hex() for v in pose_stride)
         defs += f" -DHX_POSE_STRIDE={text}"

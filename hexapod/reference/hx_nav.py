@@ -28,12 +28,17 @@ def _nav_reset(st):
     st.nav_switch = 0
     st.nav_period = st.p
     st.nav_d0 = 0.0
+    st.nav_p0 = [0.0, 0.0, 0.0]
+    st.nav_avoided = False
     st.nav_turn_k = 1.0
     st.nav_back = [0.0, 1.0]
 
 
 def hx_nav_init(st):
     st.avoid_near = [False, False]
+    st.obst = []  # remembered IR hits, world frame: a ring of OBST_MAX
+    st.obst_next = 0
+    st.obst_side = 1
     st.route = []
     st.route_n = 0
     st.nav_state = NAV_OFF
@@ -57,6 +62,7 @@ def hx_set_route(st, xy):
         st.nav_switch = st.nav_period = back
     dx, dy = xy[0] - st.route_x0, xy[1] - st.route_y0
     st.nav_d0 = math.sqrt(dx * dx + dy * dy)
+    st.nav_p0 = [st.route_x0, st.route_y0, st.route_yaw0]
     st.nav_state = NAV_GOING
     return True
 
@@ -148,6 +154,74 @@ def _sidestep(par, ir, vx, vy):
     return vx, vy
 
 
+OBST_MAX = 32  # HX_OBST_MAX
+_OBST_MERGE = 0.04
+
+
+def _remember(st, ir):
+    """Every IR reading within avoid_clear, into the world and kept (the memory)."""
+    par = st.par
+    sn, cs = hx_sincos(st.pose[2])
+    for leg in range(6):
+        d = ir[leg]
+        if not (d > 0.0 and math.isfinite(d) and d < par.avoid_clear):
+            continue
+        bx = (par.hip_x if leg < 3 else -par.hip_x) + d * _IR_DIRS[leg][0]
+        by = par.hip_y * float(1 - leg % 3) + d * _IR_DIRS[leg][1]
+        wx = st.pose[0] + cs * bx - sn * by
+        wy = st.pose[1] + sn * bx + cs * by
+        if any((ox - wx) * (ox - wx) + (oy - wy) * (oy - wy) < _OBST_MERGE * _OBST_MERGE
+               for ox, oy in st.obst):
+            continue
+        if len(st.obst) < OBST_MAX:
+            st.obst.append((wx, wy))
+        else:
+            st.obst[st.obst_next] = (wx, wy)
+        st.obst_next = (st.obst_next + 1) % OBST_MAX
+
+
+_C30 = 0.8660254037844386  # the detours' 15 deg steps: cos, sin of 0..90 deg
+_S15, _C15 = 0.25881904510252074, 0.9659258262890683
+_TURN_CS = ((1.0, 0.0), (_C15, _S15), (_C30, 0.5), (_H, _H), (0.5, _C30), (_S15, _C15),
+            (0.0, 1.0))
+
+
+def _detour(st, ux, uy, d):
+    """The detour from the way (ux, uy) in 15 deg steps, + to the left: the first, nearest
+    first, free of kept points within avoid_radius over avoid_look (at most d, the
+    waypoint's distance); if none is, the one blocked furthest ahead."""
+    par = st.par
+    look = d if d < par.avoid_look else par.avoid_look
+    reach = look + par.avoid_radius
+    sn, cs = hx_sincos(st.pose[2])
+    q = []
+    for ox, oy in st.obst:
+        wx, wy = ox - st.pose[0], oy - st.pose[1]
+        if wx * wx + wy * wy < reach * reach:
+            q.append((cs * wx + sn * wy, cs * wy - sn * wx))
+    most, best = -1.0, 0
+    for j in range(7):
+        for side in range(2 if j else 1):
+            sg = -st.obst_side if side else st.obst_side
+            c0, s0 = _TURN_CS[j]
+            s = float(sg) * s0
+            vx, vy = ux * c0 - uy * s, ux * s + uy * c0
+            free = look
+            for qx, qy in q:
+                a, c = qx * vx + qy * vy, qx * vy - qy * vx
+                if a > 0.0 and a < free and c < par.avoid_radius and c > -par.avoid_radius:
+                    free = a
+            if free >= look:
+                if j:
+                    st.obst_side = sg
+                return sg * j
+            if free > most:
+                most, best = free, sg * j
+    if best:
+        st.obst_side = 1 if best > 0 else -1
+    return best
+
+
 def _pursue(st, ir, d):
     par = st.par
     tx, ty = _look_ahead(st)
@@ -155,6 +229,14 @@ def _pursue(st, ir, d):
     wx, wy = tx - st.pose[0], ty - st.pose[1]
     bx = cs * wx + sn * wy
     by = cs * wy - sn * wx
+    j = 0
+    if par.avoid_memory:  # the way round what it has seen: (bx, by) turned
+        n = math.sqrt(bx * bx + by * by)
+        j = _detour(st, bx / n, by / n, d) if n > 0.0 else 0
+        if j:
+            c = _TURN_CS[abs(j)][0]
+            s = -_TURN_CS[-j][1] if j < 0 else _TURN_CS[j][1]
+            bx, by = bx * c - by * s, bx * s + by * c
     k = 1.0
     e = wrap(st.route_yaw0 - st.pose[2]) if par.nav_crab else hx_atan2(-bx, by)
     full = par.nav_heading_full
@@ -167,6 +249,7 @@ def _pursue(st, ir, d):
     avoiding = False
     if par.avoid:
         avoiding, wz, k = _avoid(st, ir, wz, k)
+    avoiding = avoiding or j != 0
     v = par.nav_speed * _gait_speed(st) * k
     if par.nav_crab:  # that speed towards the point, in the body frame
         n = math.sqrt(bx * bx + by * by)
@@ -186,6 +269,8 @@ def _progress_window(st, d):
     st.nav_tw = 0
     st.nav_d0 = d
     st.nav_turn_sat = 0
+    st.nav_p0 = list(st.pose)
+    st.nav_avoided = False
 
 
 def _stalled(st):
@@ -204,6 +289,8 @@ def _stalled(st):
 
 def hx_nav_step(st, ir):
     par = st.par
+    if par.avoid_memory and st.nav_state in (NAV_GOING, NAV_WAVE, NAV_BACKING):
+        _remember(st, ir)
     if st.nav_state == NAV_BACKING:
         ux, uy = st.nav_back
         a = 1.0 if st.nav_tries & 1 else -1.0
@@ -244,15 +331,23 @@ def hx_nav_step(st, ir):
             st.nav_state = NAV_GOING
             _progress_window(st, d)
         return flags
+    if flags and not par.avoid_memory:
+        return flags  # no stall is judged while the reflex alone avoids
     if flags:
-        return flags  # no stall is judged while it avoids
+        st.nav_avoided = True
     if st.nav_turn_sat >= _steps_of(st, par.stall_turn_s):
-        flags = _stalled(st)
+        flags |= _stalled(st)
     else:
         st.nav_tw += 1
         if st.nav_tw >= _steps_of(st, par.stall_window):
             want = par.stall_progress * par.nav_speed * _gait_speed(st) * par.stall_window
-            if st.nav_d0 - d < want:
-                flags = _stalled(st)
+            if st.nav_avoided:  # going round something: any way walked or turned
+                ex, ey = st.pose[0] - st.nav_p0[0], st.pose[1] - st.nav_p0[1]
+                dth = wrap(st.pose[2] - st.nav_p0[2])
+                got = math.sqrt(ex * ex + ey * ey) + (-dth if dth < 0.0 else dth) * st.foot_r
+            else:
+                got = st.nav_d0 - d
+            if got < want:
+                flags |= _stalled(st)
             _progress_window(st, d)
     return flags

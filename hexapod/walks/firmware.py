@@ -270,6 +270,7 @@ def run_firmware(
         incline=par.incline,
         auto_gait=par.auto_gait,
         pose_stride=(par.pose_stride_x, par.pose_stride_y),
+        avoid_memory=par.avoid_memory,
     )
     sim = SimServos(robot, wire="fil", faults=fault_set(faults)).start()
     try:

@@ -123,6 +123,7 @@ class Walk:
             "pose",
             "nav",
             "avoid",
+            "avoid_memory",
             "nav_crab",
             "pose_stride_x",
             "pose_stride_y",
@@ -132,8 +133,8 @@ class Walk:
         ):
             raise ValueError(
                 "the firmware walk runs the image's parameters (the defaults); "
-                "only heading_hold, level, incline, auto_gait, a route, avoid, nav_crab "
-                "and pose_stride_x, _y are build options"
+                "only heading_hold, level, incline, auto_gait, a route, avoid, avoid_memory, "
+                "nav_crab and pose_stride_x, _y are build options"
             )
         if self.controller == "firmware" and self.params.pose and self.route is None:
             raise ValueError("the firmware estimates its pose only with a route")
