@@ -10,9 +10,9 @@ estimate gets the simulation's truth every POSE_FIX_S (the robot's own odometry 
 not finish a route: docs/simulation.md, "Routes and the pose estimate"); the navigator
 moves on within ARRIVE_M of a waypoint, less than the 0.15 m a waypoint is judged by, so
 that a waypoint the navigator counts as reached is inside that tolerance, not on its
-edge (at 0.15 m, 3 of 60 fixed-gait courses ended 0.150-0.16 m short); the walk ends
-at COURSE_SECONDS, the paper's ten minutes, or a second after the navigator arrives or
-gives up."""
+edge (at 0.15 m courses were lost by a millimetre: docs/simulation.md, "Every way of
+choosing the gait"); the walk ends at COURSE_SECONDS, the paper's ten minutes, or a
+second after the navigator arrives or gives up."""
 
 import os
 
@@ -24,7 +24,7 @@ from .runs import run_walks
 
 COURSE_SECONDS = 600.0
 POSE_FIX_S = 1.0
-ARRIVE_M = 0.10  # Params.nav_arrive on the course: docs/simulation.md, "The course"
+ARRIVE_M = 0.10  # Params.nav_arrive on the course
 PAPER = "paper"  # the paper's hand schedule
 AUTO = "auto"  # the gait by the ground the robot senses (Params.auto_gait)
 # variant -> its config's keys: the oracle starts in the granite's gait
