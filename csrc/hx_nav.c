@@ -237,7 +237,10 @@ static void remember(hx_state *st, const hx_inputs *in)
         wx = st->pose[0] + cs * bx - sn * by;
         wy = st->pose[1] + sn * bx + cs * by;
         for (j = 0; j < st->obst_n; j++) {
-            double ex = st->obst[j][0] - wx, ey = st->obst[j][1] - wy;
+            double ex = st->obst[j][0] - wx, ey;
+            if (!(ex < OBST_MERGE && ex > -OBST_MERGE)) /* the cheap test first */
+                continue;
+            ey = st->obst[j][1] - wy;
             if (ex * ex + ey * ey < OBST_MERGE * OBST_MERGE)
                 break;
         }
@@ -281,9 +284,12 @@ static int detour(hx_state *st, double ux, double uy, double d)
             int sg = side ? -st->obst_side : st->obst_side;
             double s = (double)sg * turn_cs[j][1], free = look;
             double vx = ux * turn_cs[j][0] - uy * s, vy = ux * s + uy * turn_cs[j][0];
-            for (i = 0; i < n; i++) {
-                double a = q[i][0] * vx + q[i][1] * vy, c = q[i][0] * vy - q[i][1] * vx;
-                if (a > 0.0 && a < free && c < par->avoid_radius && c > -par->avoid_radius)
+            for (i = 0; i < n && free > most; i++) { /* past most: neither free nor best */
+                double a = q[i][0] * vx + q[i][1] * vy, c;
+                if (!(a > 0.0 && a < free))
+                    continue;
+                c = q[i][0] * vy - q[i][1] * vx;
+                if (c < par->avoid_radius && c > -par->avoid_radius)
                     free = a;
             }
             if (free >= look) {

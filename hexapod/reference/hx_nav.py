@@ -208,9 +208,13 @@ def _detour(st, ux, uy, d):
             vx, vy = ux * c0 - uy * s, ux * s + uy * c0
             free = look
             for qx, qy in q:
-                a, c = qx * vx + qy * vy, qx * vy - qy * vx
-                if a > 0.0 and a < free and c < par.avoid_radius and c > -par.avoid_radius:
-                    free = a
+                if not free > most:  # neither free nor the best: as the C stops here
+                    break
+                a = qx * vx + qy * vy
+                if a > 0.0 and a < free:
+                    c = qx * vy - qy * vx
+                    if c < par.avoid_radius and c > -par.avoid_radius:
+                        free = a
             if free >= look:
                 if j:
                     st.obst_side = sg
