@@ -37,9 +37,12 @@
  * written over first; none kept within OBST_MERGE of another). The pursuit then walks
  * the way nearest the look-ahead point's, in steps of 15 deg up to 90 deg either side
  * (the last detour's side first), along whose first avoid_look (at most the waypoint's
- * distance) no kept point lies within avoid_radius (HX_FLAG_AVOID while it detours; if none is free, the way blocked
- * furthest ahead): the robot goes round what it has seen, where the reflex alone lets go of it
- * as soon as the sensors do and the pursuit turns back into it. */
+ * distance) no kept point lies within avoid_radius; if none is free, the way blocked
+ * furthest ahead (HX_FLAG_AVOID while it detours). The robot so goes round what it has
+ * seen, where the reflex alone lets go of it as soon as the sensors do and the pursuit
+ * turns back into it. With the memory a stall is judged while avoiding too, by the way
+ * walked or turned instead of the progress to the waypoint: a detour is no stall, a
+ * robot pinned against something is. */
 #include "hx_math.h"
 #include "hx_stages.h"
 
