@@ -15,7 +15,7 @@ from hexapod.experiments.course import VARIANTS, config
 from hexapod.gaits import gait_period
 from hexapod.params import TERRAIN_FIRM, TERRAIN_GRAVEL
 from hexapod.sim import SimConfig, SimRobot, Terrain, ode
-from hexapod.sim.metrics import sensing_metrics
+from hexapod.sim.metrics import ROUTE_TOLERANCE, sensing_metrics
 from hexapod.sim.regions import PAPER_GAITS, SLOPE_RUN_IN
 from hexapod.sim.stability import centre_of_mass, nesm, slope_metrics
 from hexapod.walks import Walk, run_walk
@@ -144,6 +144,7 @@ def test_course_configs_name_every_way_of_choosing_the_gait():
     w = walk_from_config(config("paper", 7, heading_hold=True))
     assert w.terrain.kind == "course" and w.route is not None and w.ground_gaits
     assert w.params.heading_hold and w.pose_fix_s == 1.0 and w.config.energy
+    assert w.params.nav_arrive < ROUTE_TOLERANCE  # it arrives inside what it is judged by
     assert walk_from_config(config("wave-slow", 7)).period == 9 and len(VARIANTS) == 7
     assert walk_from_config(config("auto", 7)).params.auto_gait
     with pytest.raises(ValueError, match="gait choice"):
