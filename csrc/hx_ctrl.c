@@ -46,7 +46,7 @@ void hx_params_default(hx_params *par)
         .stall_window = 3.0, .stall_progress = 0.1, .stall_turn_s = 6.0, .stall_back = 0.1,
         .stall_tries = 3,
         .avoid = 0, .avoid_near = 0.2, .avoid_clear = 0.26, .avoid_stop = 0.08, .avoid_turn = 0.4,
-        .avoid_memory = 0, .avoid_radius = 0.32, .avoid_look = 0.5,
+        .avoid_memory = 0, .avoid_radius = 0.32, .avoid_look = 0.5, .avoid_plan = 0,
     };
     *par = d;
 }
@@ -122,8 +122,10 @@ int hx_params_check(const hx_params *par)
         return HX_EINVAL;
     if (par->nav && (!par->pose || par->model != HX_MODEL_IK))
         return HX_EINVAL; /* the navigator steers by the pose estimate */
-    if ((par->avoid && !par->nav) || (par->avoid_memory && !par->avoid))
-        return HX_EINVAL; /* avoidance steers the navigator's command; memory is avoidance's */
+    if ((par->avoid && !par->nav) || (par->avoid_memory && !par->avoid) ||
+        (par->avoid_plan && !par->avoid_memory))
+        return HX_EINVAL; /* avoidance steers the navigator's command; memory is avoidance's,
+                             the plan the memory's */
     if ((par->heading_hold && par->model != HX_MODEL_IK) || (par->level && !pos(par->lift)))
         return HX_EINVAL; /* heading hold steers; levelling counts in lifts */
     if (par->incline && par->model != HX_MODEL_IK)
@@ -135,6 +137,7 @@ int hx_params_check(const hx_params *par)
         (par->nav != 0 && par->nav != 1) || (par->avoid != 0 && par->avoid != 1) ||
         (par->nav_crab != 0 && par->nav_crab != 1) ||
         (par->avoid_memory != 0 && par->avoid_memory != 1) ||
+        (par->avoid_plan != 0 && par->avoid_plan != 1) ||
         (par->incline != 0 && par->incline != 1) ||
         (par->auto_gait != 0 && par->auto_gait != 1) ||
         (par->model != HX_MODEL_IK && par->model != HX_MODEL_FORWARD) ||

@@ -42,13 +42,30 @@
  * seen, where the reflex alone lets go of it as soon as the sensors do and the pursuit
  * turns back into it. With the memory a stall is judged while avoiding too, by the way
  * walked or turned instead of the progress to the waypoint: a detour is no stall, a
- * robot pinned against something is. */
+ * robot pinned against something is.
+ *
+ * Plan (par.avoid_plan, on top of the memory): every PLAN_EVERY steps, and as a waypoint
+ * is reached, the steps from each cell of a HX_PLAN_N x HX_PLAN_N grid of PLAN_CELL
+ * squares (round the robot and its waypoint) to the waypoint's cell, moving to any of the
+ * eight neighbours and through no cell whose centre lies within avoid_radius of a kept
+ * point: a breadth-first search from the waypoint, in integers (the points in quarter
+ * cells), so every build gets the same steps. The detour then weighs its ways by them:
+ * of the ways 0..180 deg either side whose first avoid_look is free, the one whose end is
+ * fewest steps from the waypoint (on a tie the nearest turn, the last side first); if
+ * none is free and reached, the memory's choice. So it goes round a wall, or back out of
+ * a gap too narrow for it, however far off the look-ahead point's way the way round
+ * lies; what it has not seen the plan takes to be free. */
 #include "hx_math.h"
 #include "hx_stages.h"
 
 static double clampd(double v, double lo, double hi) { return v < lo ? lo : v > hi ? hi : v; }
 
 #define OBST_MERGE 0.04 /* m */
+#define PLAN_Q 40.0     /* quarter cells a metre: PLAN_CELL is 0.1 m */
+#define PLAN_EVERY 10   /* steps from one plan to the next */
+#define PLAN_MARGIN 4   /* cells: the robot's cell at least this far inside the grid */
+#define PLAN_WALL 254   /* a cell within avoid_radius of a kept point */
+#define PLAN_FAR 255    /* a cell the search did not reach */
 
 static void nav_reset(hx_state *st)
 {
@@ -61,6 +78,8 @@ static void nav_reset(hx_state *st)
     st->nav_turn_k = 1.0;
     st->nav_back[0] = 0.0;
     st->nav_back[1] = 1.0;
+    st->plan_ok = st->plan_t = 0;
+    st->plan_wp = -1;
 }
 
 void hx_nav_init(hx_state *st)
@@ -257,16 +276,156 @@ static void remember(hx_state *st, const hx_inputs *in)
     }
 }
 
-/* cos, sin of the detours' 15 deg steps, 0..90 deg */
-static const double turn_cs[7][2] = {
+/* cos, sin of the detours' 15 deg steps, 0..180 deg (the memory turns up to 90, the
+ * plan to 180) */
+static const double turn_cs[13][2] = {
     {1.0, 0.0}, {0x1.ee8dd4748bf15p-1, 0x1.0907dc1930690p-2}, {0x1.bb67ae8584caap-1, 0.5},
     {SQRT_HALF, SQRT_HALF}, {0.5, 0x1.bb67ae8584caap-1},
-    {0x1.0907dc1930690p-2, 0x1.ee8dd4748bf15p-1}, {0.0, 1.0}};
+    {0x1.0907dc1930690p-2, 0x1.ee8dd4748bf15p-1}, {0.0, 1.0},
+    {-0x1.0907dc1930690p-2, 0x1.ee8dd4748bf15p-1}, {-0.5, 0x1.bb67ae8584caap-1},
+    {-SQRT_HALF, SQRT_HALF}, {-0x1.bb67ae8584caap-1, 0.5},
+    {-0x1.ee8dd4748bf15p-1, 0x1.0907dc1930690p-2}, {-1.0, 0.0}};
 
-/* the detour from the way (ux, uy; body frame, unit) in 15 deg steps, + to the left:
- * the first, nearest first, whose first avoid_look (or d, the waypoint's distance, if
- * nearer) passes no kept point within avoid_radius; if none is free, the one blocked
- * furthest ahead */
+/* world coordinate v in quarter cells from -HX_MAX_POSITION; -1 beyond +-it or NaN */
+static int quarters(double v)
+{
+    return v >= -HX_MAX_POSITION && v <= HX_MAX_POSITION
+               ? (int)((v + HX_MAX_POSITION) * PLAN_Q)
+               : -1;
+}
+
+/* the plan: st->plan_d, steps from each cell to the waypoint's (PLAN_WALL, PLAN_FAR:
+ * none); plan_ok 0 if the waypoint's cell is a wall or the pose out of range */
+static void plan(hx_state *st)
+{
+    unsigned char *d = st->plan_d;
+    unsigned short *q = st->plan_q;
+    const int n = HX_PLAN_N, far = 4 * n, off = 4 * far; /* + off: a floor by truncation */
+    int r[2], g[2], a, i, k, head = 0, tail = 0;
+    int rq = st->par.avoid_radius < 3.2 ? (int)(st->par.avoid_radius * PLAN_Q) : far;
+    r[0] = quarters(st->pose[0]);
+    r[1] = quarters(st->pose[1]);
+    g[0] = quarters(st->route[2 * st->route_i]);
+    g[1] = quarters(st->route[2 * st->route_i + 1]);
+    st->plan_ok = 0;
+    if (r[0] < 0 || r[1] < 0)
+        return;
+    for (a = 0; a < 2; a++) { /* the grid between the two, the robot well inside it */
+        int rc = r[a] / 4, gc = g[a] / 4, o = (rc + gc) / 2 - n / 2;
+        int lo = rc - (n - 1 - PLAN_MARGIN), hi = rc - PLAN_MARGIN;
+        o = o < lo ? lo : o > hi ? hi : o;
+        st->plan_o[a] = o;
+        g[a] = gc - o < 0 ? 0 : gc - o >= n ? n - 1 : gc - o; /* beyond it: its edge */
+    }
+    for (i = 0; i < n * n; i++)
+        d[i] = PLAN_FAR;
+    for (k = 0; k < st->obst_n; k++) { /* the walls: cells whose centre is within reach */
+        int px = quarters(st->obst[k][0]), py = quarters(st->obst[k][1]), x, y, x0, x1, y0, y1;
+        if (px < 0 || py < 0)
+            continue;
+        px -= 4 * st->plan_o[0];
+        py -= 4 * st->plan_o[1];
+        if (px <= -rq - 4 || py <= -rq - 4 || px >= far + rq + 4 || py >= far + rq + 4)
+            continue;
+        x0 = (px - rq + off) / 4 - off / 4;
+        y0 = (py - rq + off) / 4 - off / 4;
+        x1 = (px + rq + off) / 4 - off / 4;
+        y1 = (py + rq + off) / 4 - off / 4;
+        for (y = y0 < 0 ? 0 : y0; y <= y1 && y < n; y++)
+            for (x = x0 < 0 ? 0 : x0; x <= x1 && x < n; x++) {
+                int dx = 4 * x + 2 - px, dy = 4 * y + 2 - py;
+                if (dx * dx + dy * dy < rq * rq)
+                    d[y * n + x] = PLAN_WALL;
+            }
+    }
+    i = g[1] * n + g[0];
+    if (d[i] == PLAN_WALL)
+        return;
+    d[i] = 0;
+    q[tail++] = (unsigned short)i;
+    while (head < tail) { /* breadth first from the waypoint */
+        int c = q[head++], cx = c % n, cy = c / n, dx, dy;
+        if (d[c] + 1 >= PLAN_WALL)
+            continue;
+        for (dy = -1; dy <= 1; dy++)
+            for (dx = -1; dx <= 1; dx++) {
+                int x = cx + dx, y = cy + dy;
+                if (x < 0 || y < 0 || x >= n || y >= n || d[y * n + x] != PLAN_FAR)
+                    continue;
+                d[y * n + x] = (unsigned char)(d[c] + 1);
+                q[tail++] = (unsigned short)(y * n + x);
+            }
+    }
+    st->plan_ok = 1;
+}
+
+/* the plan's steps from the world point (x, y); PLAN_WALL or more for none */
+static int plan_steps(const hx_state *st, double x, double y)
+{
+    int qx = quarters(x), qy = quarters(y), cx, cy;
+    if (qx < 0 || qy < 0)
+        return PLAN_FAR;
+    cx = qx / 4 - st->plan_o[0];
+    cy = qy / 4 - st->plan_o[1];
+    if (cx < 0 || cy < 0 || cx >= HX_PLAN_N || cy >= HX_PLAN_N)
+        return PLAN_FAR;
+    return st->plan_d[cy * HX_PLAN_N + cx];
+}
+
+/* how far along (vx, vy) (body frame, unit), up to look, no point of q lies within
+ * avoid_radius of the way; it stops looking once that is no more than most */
+static double free_along(const hx_state *st, const double (*q)[2], int n, double vx,
+                         double vy, double look, double most)
+{
+    double free = look;
+    int i;
+    for (i = 0; i < n && free > most; i++) {
+        double a = q[i][0] * vx + q[i][1] * vy, c;
+        if (!(a > 0.0 && a < free))
+            continue;
+        c = q[i][0] * vy - q[i][1] * vx;
+        if (c < st->par.avoid_radius && c > -st->par.avoid_radius)
+            free = a;
+    }
+    return free;
+}
+
+/* the way turned by j 15 deg steps (+ to the left) from (ux, uy) */
+static void turned(int j, double ux, double uy, double v[2])
+{
+    double c = turn_cs[j < 0 ? -j : j][0], s = j < 0 ? -turn_cs[-j][1] : turn_cs[j][1];
+    v[0] = ux * c - uy * s;
+    v[1] = ux * s + uy * c;
+}
+
+/* the plan's choice (see the header); 0 with *ok 0 if no way is free and reached */
+static int planned(hx_state *st, const double (*q)[2], int n, double ux, double uy,
+                   double look, double sn, double cs, int *ok)
+{
+    int j, side, best = 0, fewest = PLAN_WALL;
+    for (j = 0; j < 13; j++)
+        for (side = 0; side < (j && j < 12 ? 2 : 1); side++) {
+            int sg = side ? -st->obst_side : st->obst_side, steps;
+            double v[2], ex, ey;
+            turned(sg * j, ux, uy, v);
+            ex = look * v[0];
+            ey = look * v[1];
+            steps = plan_steps(st, st->pose[0] + cs * ex - sn * ey, st->pose[1] + sn * ex + cs * ey);
+            if (steps >= fewest || free_along(st, q, n, v[0], v[1], look, -1.0) < look)
+                continue;
+            fewest = steps;
+            best = sg * j;
+        }
+    *ok = fewest < PLAN_WALL;
+    if (best)
+        st->obst_side = best > 0 ? 1 : -1;
+    return best;
+}
+
+/* the detour from the way (ux, uy; body frame, unit) in 15 deg steps, + to the left: the
+ * plan's choice if it has one; else the first, nearest first, whose first avoid_look (or
+ * d, the waypoint's distance, if nearer) passes no kept point within avoid_radius; if
+ * none is free, the one blocked furthest ahead */
 static int detour(hx_state *st, double ux, double uy, double d)
 {
     const hx_params *par = &st->par;
@@ -282,25 +441,24 @@ static int detour(hx_state *st, double ux, double uy, double d)
             n++;
         }
     }
+    if (par->avoid_plan && st->plan_ok) {
+        int ok;
+        j = planned(st, (const double (*)[2])q, n, ux, uy, look, sn, cs, &ok);
+        if (ok)
+            return j;
+    }
     for (j = 0; j < 7; j++)
         for (side = 0; side < (j ? 2 : 1); side++) {
             int sg = side ? -st->obst_side : st->obst_side;
-            double s = (double)sg * turn_cs[j][1], free = look;
-            double vx = ux * turn_cs[j][0] - uy * s, vy = ux * s + uy * turn_cs[j][0];
-            for (i = 0; i < n && free > most; i++) { /* past most: neither free nor best */
-                double a = q[i][0] * vx + q[i][1] * vy, c;
-                if (!(a > 0.0 && a < free))
-                    continue;
-                c = q[i][0] * vy - q[i][1] * vx;
-                if (c < par->avoid_radius && c > -par->avoid_radius)
-                    free = a;
-            }
+            double v[2], free;
+            turned(sg * j, ux, uy, v);
+            free = free_along(st, (const double (*)[2])q, n, v[0], v[1], look, most);
             if (free >= look) {
                 if (j)
                     st->obst_side = sg;
                 return sg * j;
             }
-            if (free > most) {
+            if (free > most) { /* past most it is neither free nor the best */
                 most = free;
                 best = sg * j;
             }
@@ -327,10 +485,9 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
         n = hx_sqrt(bx * bx + by * by);
         j = n > 0.0 ? detour(st, hx_div(bx, n), hx_div(by, n), d) : 0;
         if (j) {
-            double c = turn_cs[j < 0 ? -j : j][0], s = j < 0 ? -turn_cs[-j][1] : turn_cs[j][1];
-            wx = bx * c - by * s;
-            by = bx * s + by * c;
-            bx = wx;
+            turned(j, bx, by, vel);
+            bx = vel[0];
+            by = vel[1];
         }
     }
     k = 1.0;
@@ -426,6 +583,15 @@ unsigned hx_nav_step(hx_state *st, const hx_inputs *in)
         progress_window(st, to_waypoint(st));
         return HX_FLAG_WAYPOINT;
     }
+    if (par->avoid_plan && (st->plan_t <= 0 || st->plan_wp != st->route_i)) {
+        st->plan_t = PLAN_EVERY;
+        st->plan_wp = st->route_i;
+        if (st->obst_n)
+            plan(st);
+        else
+            st->plan_ok = 0; /* nothing seen: every way is free */
+    }
+    st->plan_t--;
     how = pursue(st, in, d);
     if (how == 1u)
         st->nav_turn_sat++;

@@ -55,6 +55,9 @@ static const int32_t route_mm[] = {HX_ROUTE};
 #ifndef HX_AVOID_MEMORY
 #define HX_AVOID_MEMORY 0 /* with HX_AVOID: remember the IR's hits, walk round them (ours) */
 #endif
+#ifndef HX_AVOID_PLAN
+#define HX_AVOID_PLAN 0 /* with HX_AVOID_MEMORY: the way round by a plan (ours) */
+#endif
 #ifndef HX_NAV_CRAB
 #define HX_NAV_CRAB 0 /* with HX_NAV: routes walked keeping the first heading (ours) */
 #endif
@@ -628,6 +631,7 @@ int main(void)
     par.pose = par.nav = HX_NAV; /* the navigator walks routes on the pose estimate */
     par.avoid = HX_NAV && HX_AVOID;
     par.avoid_memory = HX_NAV && HX_AVOID && HX_AVOID_MEMORY;
+    par.avoid_plan = par.avoid_memory && HX_AVOID_PLAN;
     par.nav_crab = HX_NAV && HX_NAV_CRAB;
 #ifdef HX_POSE_STRIDE /* the odometry's calibration x, y (ours, section 14), C99 hex floats */
     {

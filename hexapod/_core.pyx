@@ -91,6 +91,7 @@ cdef extern from "hx.h":
         int avoid_memory
         double avoid_radius
         double avoid_look
+        int avoid_plan
 
     ctypedef struct hx_inputs:
         double force[6]

@@ -274,6 +274,9 @@ class Params:
     )
     avoid_radius: float = _p(0.32, "m", "avoidance memory: a hit kept this far off the way")
     avoid_look: float = _p(0.5, "m", "avoidance memory: a way is free this far ahead")
+    avoid_plan: bool = _p(
+        False, "", "avoidance memory: weigh the ways by a plan round what it saw (needs memory)"
+    )
 
     @classmethod
     def describe(cls):
@@ -372,6 +375,8 @@ class Params:
             raise ValueError("avoid steers the navigator's command: it needs nav")
         if self.avoid_memory and not self.avoid:
             raise ValueError("avoid_memory is the avoidance's: it needs avoid")
+        if self.avoid_plan and not self.avoid_memory:
+            raise ValueError("avoid_plan plans round the memory's points: it needs avoid_memory")
         if not self.avoid_stop < self.avoid_near <= self.avoid_clear:
             raise ValueError("avoid_stop < avoid_near <= avoid_clear required")
         for name, allowed in (
@@ -386,6 +391,7 @@ class Params:
             ("nav_crab", (0, 1)),
             ("avoid", (0, 1)),
             ("avoid_memory", (0, 1)),
+            ("avoid_plan", (0, 1)),
             ("model", (MODEL_IK, MODEL_FORWARD)),
             ("swing_profile", (SWING_TENT, SWING_SEMICIRCLE)),
         ):

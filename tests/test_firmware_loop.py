@@ -117,13 +117,13 @@ def test_the_auto_gait_in_the_loop_matches_the_bus():
 
 def test_the_firmware_walks_a_route_around_posts_as_the_host_over_the_bus():
     """A route in whole mm, the pose estimate, the navigator and avoidance built in; the
-    IR distances read from the node, and remembered (HX_AVOID_MEMORY): the firmware sends
-    the goals the host controller sends over the bus, tick by tick, while it avoids
-    (FLAG_AVOID) and reaches the route's first waypoint."""
+    IR distances read from the node, remembered and planned round (HX_AVOID_MEMORY,
+    HX_AVOID_PLAN): the firmware sends the goals the host controller sends over the bus,
+    tick by tick, while it avoids (FLAG_AVOID) and reaches the route's first waypoint."""
     posts = tuple(
         Obstacle("post", x, y, 0.03, 0.03, 0.3, 0.0) for x, y in ((0.3, 0.35), (-0.33, 0.3))
     )
-    par = Params(pose=True, nav=True, avoid=True, avoid_memory=True)
+    par = Params(pose=True, nav=True, avoid=True, avoid_memory=True, avoid_plan=True)
     runs = bus_and_firmware(
         period=5,
         seconds=8,

@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hexapod import Params, reference
-from hexapod.params import FLAG_AVOID, NLEGS, PMAX
+from hexapod.params import FLAG_AVOID, NAV_ARRIVED, NLEGS, PMAX
 from hexapod.sim import SimRobot, Terrain, ir
 from hexapod.sim.terrain import OBSTACLE_CLEAR, Obstacle
 from hexapod.walks import Walk
@@ -164,13 +164,14 @@ reading = st.one_of(
 
 @pytest.mark.needs_c
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.integers(0, 2**32 - 1), st.integers(1, PMAX), st.booleans(), st.booleans())
+@given(st.integers(0, 2**32 - 1), st.integers(1, PMAX), st.booleans(), st.integers(0, 2))
 def test_avoidance_c_equals_reference(seed, period, crab, memory):
+    """memory: 0 the reflex alone, 1 with the memory, 2 and the plan."""
     rng = np.random.default_rng(seed)
     rows = rng.uniform(0.0, 0.4, (300, NLEGS))
     rows[rng.random(rows.shape) < 0.5] = np.nan
     rows[rng.random(rows.shape) < 0.05] = -1.0
-    par = AVOID.replace(nav_crab=crab, avoid_memory=memory)
+    par = AVOID.replace(nav_crab=crab, avoid_memory=memory > 0, avoid_plan=memory == 2)
     a = navigate(_core.Controller(par, period), 300, rows)
     b = navigate(reference.Controller(par, period), 300, rows)
     assert a == b
@@ -260,6 +261,39 @@ def test_with_memory_it_walks_round_a_post_after_the_sensors_lose_it(core):
     assert abs(out[-1].pose[0]) < 0.3 and out[-1].pose[1] > 1.0  # and back on the route
 
 
+def walk_to_a_cup(plan, steps=6000):
+    """The reference's navigator, on its own estimate, to (0, 2.5) past a cup of kept
+    points across its way (its bottom 1.2 m ahead, 1.2 m wide, its sides 0.7 m long,
+    open towards the robot), the IR seeing nothing: (arrived, least distance to a point)."""
+    ctl = reference.Controller(AVOID.replace(avoid_memory=True, avoid_plan=plan), 5)
+    for _ in range(600):
+        ctl.step([LOAD] * 6, 0, 0, math.nan)
+    ctl.set_pose_fix(0.0, 0.0, 0.0)
+    ctl.set_route([(0.0, 2.5)])
+    s = ctl._st  # the points written in as if seen: the ring is not an input
+    s.obst = [(x / 10, 1.2) for x in range(-6, 7)]
+    s.obst += [(sx * 0.6, y / 10) for sx in (-1, 1) for y in range(5, 12)]
+    s.obst_next = len(s.obst)
+    pts, least = np.array(s.obst), math.inf
+    for _ in range(steps):
+        o = ctl.step([LOAD] * 6, 0, 0, math.nan, ir=[math.nan] * 6)
+        least = min(least, float(np.min(np.hypot(*(pts - o.pose[:2]).T))))
+        if s.nav_state == NAV_ARRIVED:
+            return True, least
+    return False, least
+
+
+def test_with_the_plan_it_walks_round_a_cup_the_memory_walks_through():
+    """The memory's ways turn at most 90 deg, and inside the cup none is free: it takes
+    the one blocked furthest ahead, through the points (at 0.03 m of one, 2026-12-25).
+    The plan goes round the cup's side and keeps avoid_radius off every point but for the
+    grid's coarseness (0.34 m)."""
+    arrived, least = walk_to_a_cup(plan=True)
+    assert arrived and least > AVOID.avoid_radius - 0.05
+    arrived, least = walk_to_a_cup(plan=False)
+    assert least < 0.1
+
+
 def test_the_memory_keeps_its_last_hits_and_merges_near_ones():
     """The reference's ring: HX_OBST_MAX points at most, the oldest written over;
     a hit within 4 cm of a kept one is not kept again."""
@@ -284,5 +318,7 @@ def test_avoidance_needs_the_navigator():
         AVOID.replace(avoid_near=0.3, avoid_clear=0.25).validate()
     with pytest.raises(ValueError, match="needs avoid"):
         P.replace(pose=True, nav=True, avoid_memory=True).validate()
+    with pytest.raises(ValueError, match="needs avoid_memory"):
+        AVOID.replace(avoid_plan=True).validate()
     with pytest.raises(ValueError, match="avoid_radius"):
         AVOID.replace(avoid_radius=-0.1).validate()

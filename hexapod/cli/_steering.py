@@ -36,6 +36,12 @@ def route_args(w):
         "(ours: docs/spec.md section 14)",
     )
     w.add_argument(
+        "--avoid-plan",
+        action="store_true",
+        help="with --avoid-memory: choose the way round by a plan over what the IR sensors "
+        "saw (ours: docs/spec.md section 14)",
+    )
+    w.add_argument(
         "--crab",
         action="store_true",
         help="with a route: keep the heading it began with and walk to each waypoint "

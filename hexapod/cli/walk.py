@@ -166,6 +166,7 @@ def walk_from_args(args):
             pose=args.pose,
             avoid=args.avoid,
             avoid_memory=args.avoid_memory,
+            avoid_plan=args.avoid_plan,
             nav_crab=args.crab,
             pose_stride_x=args.pose_stride[0],
             pose_stride_y=args.pose_stride[1],

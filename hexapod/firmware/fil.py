@@ -65,13 +65,14 @@ def image(
     auto_gait=False,
     pose_stride=(1.0, 1.0),
     avoid_memory=False,
+    avoid_plan=False,
 ):
     """The FIL image of a walk (built once per setting, then reused). command: integer
     mm/s, mm/s, mrad/s; heading_hold, level: the body-level feedback's switches
     (docs/spec.md section 11), incline the inclination posture's and auto_gait the gait
     by the sensed ground's (section 15); route:
     integer mm x0, y0, x1, ... for the navigator, with avoid its obstacle avoidance
-    (section 14) and avoid_memory the avoidance's memory; nav: the pose estimate and the
+    (section 14), avoid_memory the avoidance's memory and avoid_plan its plan; nav: the pose estimate and the
     navigator without a route, for routes given on the command channel; guard: the power
     guard's PowerLimits (hexapod.power), for control steps of dt; pose_stride: the
     odometry's calibration (Params.pose_stride_x, _y), passed as exact hex floats."""
@@ -95,9 +96,10 @@ def image(
     if route is not None:
         text = ",".join(map(str, route))
         defs += f" -DHX_ROUTE={text} -DHX_AVOID={int(avoid)} -DHX_NAV_CRAB={int(crab)}"
-        defs += f" -DHX_AVOID_MEMORY={int(avoid_memory)}"
+        defs += f" -DHX_AVOID_MEMORY={int(avoid_memory)} -DHX_AVOID_PLAN={int(avoid_plan)}"
         digest = hashlib.sha256(text.encode()).hexdigest()[:10]
         variant += f"-r{digest}a{int(avoid)}" + ("m" if avoid_memory else "")
+        variant += "p" if avoid_plan else ""
         variant += "c" if crab else ""
     if pose_stride != (1.0, 1.0):
         text = ",".join(float(v).hex() for v in pose_stride)

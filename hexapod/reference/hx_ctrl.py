@@ -108,6 +108,7 @@ def hx_params_check(par):
             and par.nav in (0, 1) and not (par.nav and (not par.pose or par.model != MODEL_IK))
             and par.avoid in (0, 1) and not (par.avoid and not par.nav)
             and par.avoid_memory in (0, 1) and not (par.avoid_memory and not par.avoid)
+            and par.avoid_plan in (0, 1) and not (par.avoid_plan and not par.avoid_memory)
             and par.avoid_stop < par.avoid_near <= par.avoid_clear
             and 0 <= par.stall_tries <= 1000
             and all(0.0 < v <= 2.0 for v in (par.pose_stride_x, par.pose_stride_y))

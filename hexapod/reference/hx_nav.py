@@ -32,6 +32,7 @@ def _nav_reset(st):
     st.nav_avoided = False
     st.nav_turn_k = 1.0
     st.nav_back = [0.0, 1.0]
+    st.plan_ok, st.plan_t, st.plan_wp = False, 0, -1
 
 
 def hx_nav_init(st):
@@ -39,6 +40,7 @@ def hx_nav_init(st):
     st.obst = []  # remembered IR hits, world frame: a ring of OBST_MAX
     st.obst_next = 0
     st.obst_side = 1
+    st.plan_d, st.plan_o = [_PLAN_FAR] * (PLAN_N * PLAN_N), [0, 0]
     st.route = []
     st.route_n = 0
     st.nav_state = NAV_OFF
@@ -180,16 +182,127 @@ def _remember(st, ir):
         st.obst_next = (st.obst_next + 1) % OBST_MAX
 
 
-_C30 = 0.8660254037844386  # the detours' 15 deg steps: cos, sin of 0..90 deg
+_C30 = 0.8660254037844386  # the detours' 15 deg steps: cos, sin of 0..180 deg
 _S15, _C15 = 0.25881904510252074, 0.9659258262890683
 _TURN_CS = ((1.0, 0.0), (_C15, _S15), (_C30, 0.5), (_H, _H), (0.5, _C30), (_S15, _C15),
-            (0.0, 1.0))
+            (0.0, 1.0), (-_S15, _C15), (-0.5, _C30), (-_H, _H), (-_C30, 0.5), (-_C15, _S15),
+            (-1.0, 0.0))
+
+PLAN_N = 32  # HX_PLAN_N
+_PLAN_Q, _PLAN_EVERY, _PLAN_MARGIN, _PLAN_WALL, _PLAN_FAR = 40.0, 10, 4, 254, 255
+
+
+def _quarters(v):
+    """World coordinate v in quarter cells from -MAX_POSITION; -1 beyond +-it or NaN."""
+    return int((v + MAX_POSITION) * _PLAN_Q) if -MAX_POSITION <= v <= MAX_POSITION else -1
+
+
+def _plan(st):
+    """The plan: st.plan_d, steps from each cell to the waypoint's (_PLAN_WALL, _PLAN_FAR:
+    none); plan_ok False if the waypoint's cell is a wall or the pose out of range."""
+    n, far = PLAN_N, 4 * PLAN_N
+    rad = st.par.avoid_radius
+    rq = int(rad * _PLAN_Q) if rad < 3.2 else far
+    r = [_quarters(st.pose[0]), _quarters(st.pose[1])]
+    g = [_quarters(st.route[2 * st.route_i]), _quarters(st.route[2 * st.route_i + 1])]
+    st.plan_ok = False
+    if r[0] < 0 or r[1] < 0:
+        return
+    for a in range(2):  # the grid between the two, the robot well inside it
+        rc, gc = r[a] // 4, g[a] // 4
+        o = _clamp((rc + gc) // 2 - n // 2, rc - (n - 1 - _PLAN_MARGIN), rc - _PLAN_MARGIN)
+        st.plan_o[a] = o
+        g[a] = _clamp(gc - o, 0, n - 1)
+    d = st.plan_d = [_PLAN_FAR] * (n * n)
+    for ox, oy in st.obst:  # the walls: cells whose centre is within reach
+        px, py = _quarters(ox), _quarters(oy)
+        if px < 0 or py < 0:
+            continue
+        px -= 4 * st.plan_o[0]
+        py -= 4 * st.plan_o[1]
+        if not (-rq - 4 < px < far + rq + 4 and -rq - 4 < py < far + rq + 4):
+            continue
+        x0, x1 = max(0, (px - rq) // 4), min(n - 1, (px + rq) // 4)
+        for y in range(max(0, (py - rq) // 4), min(n - 1, (py + rq) // 4) + 1):
+            for x in range(x0, x1 + 1):
+                dx, dy = 4 * x + 2 - px, 4 * y + 2 - py
+                if dx * dx + dy * dy < rq * rq:
+                    d[y * n + x] = _PLAN_WALL
+    i = g[1] * n + g[0]
+    if d[i] == _PLAN_WALL:
+        return
+    d[i] = 0
+    queue, head = [i], 0
+    while head < len(queue):  # breadth first from the waypoint
+        c = queue[head]
+        head += 1
+        if d[c] + 1 >= _PLAN_WALL:
+            continue
+        cx, cy = c % n, c // n
+        for y in (cy - 1, cy, cy + 1):
+            for x in (cx - 1, cx, cx + 1):
+                if 0 <= x < n and 0 <= y < n and d[y * n + x] == _PLAN_FAR:
+                    d[y * n + x] = d[c] + 1
+                    queue.append(y * n + x)
+    st.plan_ok = True
+
+
+def _plan_steps(st, x, y):
+    """The plan's steps from the world point (x, y); _PLAN_WALL or more for none."""
+    qx, qy = _quarters(x), _quarters(y)
+    if qx < 0 or qy < 0:
+        return _PLAN_FAR
+    cx, cy = qx // 4 - st.plan_o[0], qy // 4 - st.plan_o[1]
+    if not (0 <= cx < PLAN_N and 0 <= cy < PLAN_N):
+        return _PLAN_FAR
+    return st.plan_d[cy * PLAN_N + cx]
+
+
+def _free_along(par, q, vx, vy, look, most):
+    """How far along (vx, vy), up to look, no point of q lies within avoid_radius of the
+    way; it stops looking once that is no more than most (as the C does)."""
+    free = look
+    for qx, qy in q:
+        if not free > most:
+            break
+        a = qx * vx + qy * vy
+        if a > 0.0 and a < free:
+            c = qx * vy - qy * vx
+            if c < par.avoid_radius and c > -par.avoid_radius:
+                free = a
+    return free
+
+
+def _turned(j, ux, uy):
+    """The way turned by j 15 deg steps (+ to the left) from (ux, uy)."""
+    c = _TURN_CS[abs(j)][0]
+    s = -_TURN_CS[-j][1] if j < 0 else _TURN_CS[j][1]
+    return ux * c - uy * s, ux * s + uy * c
+
+
+def _planned(st, q, ux, uy, look, sn, cs):
+    """The plan's choice, and whether a way is free and reached."""
+    best, fewest = 0, _PLAN_WALL
+    for j in range(13):
+        for side in range(2 if 0 < j < 12 else 1):
+            sg = -st.obst_side if side else st.obst_side
+            vx, vy = _turned(sg * j, ux, uy)
+            ex, ey = look * vx, look * vy
+            steps = _plan_steps(st, st.pose[0] + cs * ex - sn * ey,
+                                st.pose[1] + sn * ex + cs * ey)
+            if steps >= fewest or _free_along(st.par, q, vx, vy, look, -1.0) < look:
+                continue
+            fewest, best = steps, sg * j
+    if best:
+        st.obst_side = 1 if best > 0 else -1
+    return best, fewest < _PLAN_WALL
 
 
 def _detour(st, ux, uy, d):
-    """The detour from the way (ux, uy) in 15 deg steps, + to the left: the first, nearest
-    first, free of kept points within avoid_radius over avoid_look (at most d, the
-    waypoint's distance); if none is, the one blocked furthest ahead."""
+    """The detour from the way (ux, uy) in 15 deg steps, + to the left: the plan's choice
+    if it has one; else the first, nearest first, free of kept points within avoid_radius
+    over avoid_look (at most d, the waypoint's distance); if none is, the one blocked
+    furthest ahead."""
     par = st.par
     look = d if d < par.avoid_look else par.avoid_look
     reach = look + par.avoid_radius
@@ -199,27 +312,21 @@ def _detour(st, ux, uy, d):
         wx, wy = ox - st.pose[0], oy - st.pose[1]
         if wx * wx + wy * wy < reach * reach:
             q.append((cs * wx + sn * wy, cs * wy - sn * wx))
+    if par.avoid_plan and st.plan_ok:
+        j, ok = _planned(st, q, ux, uy, look, sn, cs)
+        if ok:
+            return j
     most, best = -1.0, 0
     for j in range(7):
         for side in range(2 if j else 1):
             sg = -st.obst_side if side else st.obst_side
-            c0, s0 = _TURN_CS[j]
-            s = float(sg) * s0
-            vx, vy = ux * c0 - uy * s, ux * s + uy * c0
-            free = look
-            for qx, qy in q:
-                if not free > most:  # neither free nor the best: as the C stops here
-                    break
-                a = qx * vx + qy * vy
-                if a > 0.0 and a < free:
-                    c = qx * vy - qy * vx
-                    if c < par.avoid_radius and c > -par.avoid_radius:
-                        free = a
+            vx, vy = _turned(sg * j, ux, uy)
+            free = _free_along(par, q, vx, vy, look, most)
             if free >= look:
                 if j:
                     st.obst_side = sg
                 return sg * j
-            if free > most:
+            if free > most:  # past most it is neither free nor the best
                 most, best = free, sg * j
     if best:
         st.obst_side = 1 if best > 0 else -1
@@ -238,9 +345,7 @@ def _pursue(st, ir, d):
         n = math.sqrt(bx * bx + by * by)
         j = _detour(st, bx / n, by / n, d) if n > 0.0 else 0
         if j:
-            c = _TURN_CS[abs(j)][0]
-            s = -_TURN_CS[-j][1] if j < 0 else _TURN_CS[j][1]
-            bx, by = bx * c - by * s, bx * s + by * c
+            bx, by = _turned(j, bx, by)
     k = 1.0
     e = wrap(st.route_yaw0 - st.pose[2]) if par.nav_crab else hx_atan2(-bx, by)
     full = par.nav_heading_full
@@ -322,6 +427,13 @@ def hx_nav_step(st, ir):
             return FLAG_WAYPOINT
         _progress_window(st, _to_waypoint(st))
         return FLAG_WAYPOINT
+    if par.avoid_plan and (st.plan_t <= 0 or st.plan_wp != st.route_i):
+        st.plan_t, st.plan_wp = _PLAN_EVERY, st.route_i
+        if st.obst:
+            _plan(st)
+        else:
+            st.plan_ok = False  # nothing seen: every way is free
+    st.plan_t -= 1
     how = _pursue(st, ir, d)
     if how == 1:
         st.nav_turn_sat += 1

@@ -271,6 +271,7 @@ def run_firmware(
         auto_gait=par.auto_gait,
         pose_stride=(par.pose_stride_x, par.pose_stride_y),
         avoid_memory=par.avoid_memory,
+        avoid_plan=par.avoid_plan,
     )
     sim = SimServos(robot, wire="fil", faults=fault_set(faults)).start()
     try:

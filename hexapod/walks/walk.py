@@ -124,6 +124,7 @@ class Walk:
             "nav",
             "avoid",
             "avoid_memory",
+            "avoid_plan",
             "nav_crab",
             "pose_stride_x",
             "pose_stride_y",
@@ -134,7 +135,7 @@ class Walk:
             raise ValueError(
                 "the firmware walk runs the image's parameters (the defaults); "
                 "only heading_hold, level, incline, auto_gait, a route, avoid, avoid_memory, "
-                "nav_crab and pose_stride_x, _y are build options"
+                "avoid_plan, nav_crab and pose_stride_x, _y are build options"
             )
         if self.controller == "firmware" and self.params.pose and self.route is None:
             raise ValueError("the firmware estimates its pose only with a route")

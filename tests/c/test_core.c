@@ -69,6 +69,13 @@ int main(void)
     bad.pose_stride_x = 1.0;
     bad.pose_stride_y = 0.0 * (1.0 / 0.0);
     CHECK(hx_params_check(&bad) == HX_EINVAL);
+    bad = par; /* the avoidance's plan is its memory's */
+    bad.pose = bad.nav = bad.avoid = bad.avoid_plan = 1;
+    CHECK(hx_params_check(&bad) == HX_EINVAL);
+    bad.avoid_memory = 1;
+    CHECK(hx_params_check(&bad) == HX_OK);
+    bad.avoid_plan = 2;
+    CHECK(hx_params_check(&bad) == HX_EINVAL);
 
     /* every period, both models, sensor readings good and bad */
     for (t = 0; t < 24000; t++) {
