@@ -9,7 +9,8 @@ the command channel, IR readings near and far), and with all of those at once (t
 body-level feedback, the inclination posture, the pose estimate, the navigator,
 avoidance and the auto gait: HX_INCLINE=1 HX_AUTO_GAIT=1), turning and crabbing
 (HX_NAV_CRAB=1); the navigation image again with avoidance's memory (HX_AVOID_MEMORY=1,
-the same readings); flash and RAM of the LPC1752 image; the stack high-water mark.
+the same readings), and with its plan too (HX_AVOID_PLAN=1); flash and RAM of the
+LPC1752 image; the stack high-water mark.
 
 Then where a step's instructions go, for the paper's controller and with every feature
 on: QEMU traces every block of code it runs (-d in_asm,exec,nochain), each block's
@@ -198,6 +199,12 @@ def main():
         variant="nav-memory",
         make_vars=["DEFS=-DHX_NAV=1 -DHX_AVOID=1 -DHX_AVOID_MEMORY=1"],
     )
+    navp = fw.build(
+        "mps2_an385",
+        ticks=n,
+        variant="nav-plan",
+        make_vars=["DEFS=-DHX_NAV=1 -DHX_AVOID=1 -DHX_AVOID_MEMORY=1 -DHX_AVOID_PLAN=1"],
+    )
     alls = [
         fw.build("mps2_an385", ticks=n, variant=name, make_vars=[f"DEFS={EVERY}{crab}"])
         for name, crab in (("all", ""), ("all-crab", " -DHX_NAV_CRAB=1"))
@@ -211,6 +218,7 @@ def main():
         fw.run_qemu(nav, script(forces, ir=ir), ROUTE + gaits),
         *(fw.run_qemu(elf_all, script(forces, rpy, ir=ir), ROUTE + gaits) for elf_all in alls),
         fw.run_qemu(navm, script(forces, ir=ir), ROUTE + gaits),
+        fw.run_qemu(navp, script(forces, ir=ir), ROUTE + gaits),
     ]
     for run in runs:
         if run.returncode != 0:
@@ -226,6 +234,7 @@ def main():
     run = runs[0]
     costs, steered, held, navd = run.costs(), runs[1].costs(), runs[2].costs(), runs[3].costs()
     every_on, crabbing, remembered = runs[4].costs(), runs[5].costs(), runs[6].costs()
+    planned = runs[7].costs()
 
     def per_gait(c):
         return {
@@ -239,6 +248,7 @@ def main():
         "with_body_feedback": {"instructions_per_step": per_gait(held)},
         "with_navigation": {"route": ROUTE, "instructions_per_step": per_gait(navd)},
         "with_avoidance_memory": {"route": ROUTE, "instructions_per_step": per_gait(remembered)},
+        "with_avoidance_plan": {"route": ROUTE, "instructions_per_step": per_gait(planned)},
         "with_all_features": {
             "features": "heading hold, levelling, inclination posture, pose estimate, "
             "navigation, avoidance, auto gait",
@@ -284,14 +294,15 @@ def main():
     )
     print(
         f"\n{'':>10} {'all features, turning':>22}   {'ratio':>13}   {'all, crabbing':>22}"
-        f"   {'nav with memory':>22}   {'to nav':>13}"
+        f"   {'nav with memory':>22}   {'to nav':>13}   {'and plan':>22}   {'to memory':>13}"
     )
     for q, c in sorted(costs.items()):
-        a, b, m, v = every_on[q], crabbing[q], remembered[q], navd[q]
+        a, b, m, v, w = every_on[q], crabbing[q], remembered[q], navd[q], planned[q]
         print(
             f"{q:>3} {c[0]:>6} {a[1]:>11,} {a[2]:>10,}   {a[1] / c[1]:>6.3f} {a[2] / c[2]:>6.3f}"
             f"   {b[1]:>11,} {b[2]:>10,}   {m[1]:>11,} {m[2]:>10,}"
-            f"   {m[1] / v[1]:>6.3f} {m[2] / v[2]:>6.3f}"
+            f"   {m[1] / v[1]:>6.3f} {m[2] / v[2]:>6.3f}   {w[1]:>11,} {w[2]:>10,}"
+            f"   {w[1] / m[1]:>6.3f} {w[2] / m[2]:>6.3f}"
         )
     worst = max(c[2] for c in costs.values())
     print(

@@ -29,6 +29,7 @@
 #define HX_ROUTE_MAX 16       /* waypoints in a route (hx_set_route) */
 #define HX_OBST_MAX 32        /* IR hits the avoidance remembers (par.avoid_memory) */
 #define HX_PLAN_N 32          /* cells a side of the avoidance's plan (par.avoid_plan) */
+#define HX_PLAN_W (HX_PLAN_N + 2) /* a row of its grid, with a border of walls */
 
 enum { HX_OK = 0, HX_EINVAL = -1 };
 enum { HX_MODEL_IK = 0, HX_MODEL_FORWARD = 1 };
@@ -240,7 +241,7 @@ typedef struct {
     double obst[HX_OBST_MAX][2];     /* remembered IR hits, world frame, m */
     int obst_n, obst_next;           /* how many; the slot written next (a ring) */
     int obst_side;                   /* the side of the last detour: 1 left, -1 right */
-    unsigned char plan_d[HX_PLAN_N * HX_PLAN_N]; /* the plan: steps to the waypoint a cell */
+    unsigned char plan_d[HX_PLAN_W * HX_PLAN_W]; /* the plan: steps to the waypoint a cell */
     unsigned short plan_q[HX_PLAN_N * HX_PLAN_N]; /* its search's queue */
     int plan_o[2];                   /* its first cell, in cells from -HX_MAX_POSITION */
     int plan_ok, plan_t, plan_wp;    /* it holds; steps to the next; for which waypoint */

@@ -295,12 +295,16 @@ static int quarters(double v)
 }
 
 /* the plan: st->plan_d, steps from each cell to the waypoint's (PLAN_WALL, PLAN_FAR:
- * none); plan_ok 0 if the waypoint's cell is a wall or the pose out of range */
+ * none), cell (x, y) at (y + 1) * HX_PLAN_W + x + 1 inside a border of walls (so that
+ * the search needs no bounds); plan_ok 0 if the waypoint's cell is a wall or the pose out
+ * of range */
 static void plan(hx_state *st)
 {
+    static const int next[8] = {-HX_PLAN_W - 1, -HX_PLAN_W, -HX_PLAN_W + 1, -1, 1,
+                                HX_PLAN_W - 1,  HX_PLAN_W,  HX_PLAN_W + 1};
     unsigned char *d = st->plan_d;
     unsigned short *q = st->plan_q;
-    const int n = HX_PLAN_N, far = 4 * n, off = 4 * far; /* + off: a floor by truncation */
+    const int n = HX_PLAN_N, w = HX_PLAN_W, far = 4 * n, off = 4 * far; /* + off: a floor */
     int r[2], g[2], a, i, k, head = 0, tail = 0;
     int rq = st->par.avoid_radius < 3.2 ? (int)(st->par.avoid_radius * PLAN_Q) : far;
     r[0] = quarters(st->pose[0]);
@@ -317,8 +321,10 @@ static void plan(hx_state *st)
         st->plan_o[a] = o;
         g[a] = gc - o < 0 ? 0 : gc - o >= n ? n - 1 : gc - o; /* beyond it: its edge */
     }
-    for (i = 0; i < n * n; i++)
+    for (i = 0; i < w * w; i++)
         d[i] = PLAN_FAR;
+    for (i = 0; i < w; i++) /* the border */
+        d[i] = d[w * (w - 1) + i] = d[w * i] = d[w * i + w - 1] = PLAN_WALL;
     for (k = 0; k < st->obst_n; k++) { /* the walls: cells whose centre is within reach */
         int px = quarters(st->obst[k][0]), py = quarters(st->obst[k][1]), x, y, x0, x1, y0, y1;
         if (px < 0 || py < 0)
@@ -335,25 +341,22 @@ static void plan(hx_state *st)
             for (x = x0 < 0 ? 0 : x0; x <= x1 && x < n; x++) {
                 int dx = 4 * x + 2 - px, dy = 4 * y + 2 - py;
                 if (dx * dx + dy * dy < rq * rq)
-                    d[y * n + x] = PLAN_WALL;
+                    d[(y + 1) * w + x + 1] = PLAN_WALL;
             }
     }
-    i = g[1] * n + g[0];
+    i = (g[1] + 1) * w + g[0] + 1;
     if (d[i] == PLAN_WALL)
         return;
     d[i] = 0;
     q[tail++] = (unsigned short)i;
-    while (head < tail) { /* breadth first from the waypoint */
-        int c = q[head++], cx = c % n, cy = c / n, dx, dy;
-        if (d[c] + 1 >= PLAN_WALL)
+    while (head < tail) { /* breadth first from the waypoint: each cell once */
+        int c = q[head++], steps = d[c] + 1;
+        if (steps >= PLAN_WALL)
             continue;
-        for (dy = -1; dy <= 1; dy++)
-            for (dx = -1; dx <= 1; dx++) {
-                int x = cx + dx, y = cy + dy;
-                if (x < 0 || y < 0 || x >= n || y >= n || d[y * n + x] != PLAN_FAR)
-                    continue;
-                d[y * n + x] = (unsigned char)(d[c] + 1);
-                q[tail++] = (unsigned short)(y * n + x);
+        for (k = 0; k < 8; k++)
+            if (d[c + next[k]] == PLAN_FAR) {
+                d[c + next[k]] = (unsigned char)steps;
+                q[tail++] = (unsigned short)(c + next[k]);
             }
     }
     st->plan_ok = 1;
@@ -369,7 +372,7 @@ static int plan_steps(const hx_state *st, double x, double y)
     cy = qy / 4 - st->plan_o[1];
     if (cx < 0 || cy < 0 || cx >= HX_PLAN_N || cy >= HX_PLAN_N)
         return PLAN_FAR;
-    return st->plan_d[cy * HX_PLAN_N + cx];
+    return st->plan_d[(cy + 1) * HX_PLAN_W + cx + 1];
 }
 
 /* how far along (vx, vy) (body frame, unit), up to look, no point of q lies within
@@ -388,6 +391,23 @@ static double free_along(const hx_state *st, const double (*q)[2], int n, double
             free = a;
     }
     return free;
+}
+
+/* 1 if along (vx, vy) (body frame, unit), up to look, no point of q lies within
+ * avoid_radius of the way: free_along's free >= look, without finding how far */
+static int way_free(const hx_state *st, const double (*q)[2], int n, double vx, double vy,
+                    double look)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        double a = q[i][0] * vx + q[i][1] * vy, c;
+        if (!(a > 0.0 && a < look))
+            continue;
+        c = q[i][0] * vy - q[i][1] * vx;
+        if (c < st->par.avoid_radius && c > -st->par.avoid_radius)
+            return 0;
+    }
+    return 1;
 }
 
 /* the way turned by j 15 deg steps (+ to the left) from (ux, uy) */
@@ -411,7 +431,7 @@ static int planned(hx_state *st, const double (*q)[2], int n, double ux, double 
             ex = look * v[0];
             ey = look * v[1];
             steps = plan_steps(st, st->pose[0] + cs * ex - sn * ey, st->pose[1] + sn * ex + cs * ey);
-            if (steps >= fewest || free_along(st, q, n, v[0], v[1], look, -1.0) < look)
+            if (steps >= fewest || !way_free(st, q, n, v[0], v[1], look))
                 continue;
             fewest = steps;
             best = sg * j;

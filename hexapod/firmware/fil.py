@@ -70,12 +70,12 @@ def image(
     """The FIL image of a walk (built once per setting, then reused). command: integer
     mm/s, mm/s, mrad/s; heading_hold, level: the body-level feedback's switches
     (docs/spec.md section 11), incline the inclination posture's and auto_gait the gait
-    by the sensed ground's (section 15); route:
-    integer mm x0, y0, x1, ... for the navigator, with avoid its obstacle avoidance
-    (section 14), avoid_memory the avoidance's memory and avoid_plan its plan; nav: the pose estimate and the
-    navigator without a route, for routes given on the command channel; guard: the power
-    guard's PowerLimits (hexapod.power), for control steps of dt; pose_stride: the
-    odometry's calibration (Params.pose_stride_x, _y), passed as exact hex floats."""
+    by the sensed ground's (section 15); route: integer mm x0, y0, x1, ... for the
+    navigator, with avoid its obstacle avoidance (section 14), avoid_memory the
+    avoidance's memory and avoid_plan its plan; nav: the pose estimate and the navigator
+    without a route, for routes given on the command channel; guard: the power guard's
+    PowerLimits (hexapod.power), for control steps of dt; pose_stride: the odometry's
+    calibration (Params.pose_stride_x, _y), passed as exact hex floats."""
     defs = f"-DHX_WARMUP={warmup} -DHX_BLEND={blend} -DHX_PERIOD={period} -DFIL=1"
     variant = f"fil-p{period}-w{warmup}-b{blend}"
     if nav and route is None:

@@ -76,8 +76,9 @@ class Firmware:
 
     def __init__(self, params=None, guard=None):
         """params: Params() or, for an image built with HX_HEADING_HOLD / HX_LEVEL /
-        HX_NAV / HX_AVOID / HX_AVOID_MEMORY / HX_AVOID_PLAN / HX_NAV_CRAB, those switches on it; guard:
-        the PowerLimits of an image built with HX_GUARD (hexapod.firmware.fil.guard_defs)."""
+        HX_NAV / HX_AVOID / HX_AVOID_MEMORY / HX_AVOID_PLAN / HX_NAV_CRAB, those switches
+        on it; guard: the PowerLimits of an image built with HX_GUARD
+        (hexapod.firmware.fil.guard_defs)."""
         self.par = Params() if params is None else params
         self.guard = guard
         self.st = hx_init(self.par, 4)

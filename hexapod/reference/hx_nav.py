@@ -273,6 +273,18 @@ def _free_along(par, q, vx, vy, look, most):
     return free
 
 
+def _way_free(par, q, vx, vy, look):
+    """Whether along (vx, vy), up to look, no point of q lies within avoid_radius of the
+    way: _free_along's free >= look, without finding how far."""
+    for qx, qy in q:
+        a = qx * vx + qy * vy
+        if a > 0.0 and a < look:
+            c = qx * vy - qy * vx
+            if c < par.avoid_radius and c > -par.avoid_radius:
+                return False
+    return True
+
+
 def _turned(j, ux, uy):
     """The way turned by j 15 deg steps (+ to the left) from (ux, uy)."""
     c = _TURN_CS[abs(j)][0]
@@ -290,7 +302,7 @@ def _planned(st, q, ux, uy, look, sn, cs):
             ex, ey = look * vx, look * vy
             steps = _plan_steps(st, st.pose[0] + cs * ex - sn * ey,
                                 st.pose[1] + sn * ex + cs * ey)
-            if steps >= fewest or _free_along(st.par, q, vx, vy, look, -1.0) < look:
+            if steps >= fewest or not _way_free(st.par, q, vx, vy, look):
                 continue
             fewest, best = steps, sg * j
     if best:
