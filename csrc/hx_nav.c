@@ -428,9 +428,10 @@ static int planned(hx_state *st, const double (*q)[2], int n, double ux, double 
             int sg = side ? -st->obst_side : st->obst_side, steps;
             double v[2], ex, ey;
             turned(sg * j, ux, uy, v);
-            ex = look * v[0];
+            ex = look * v[0]; /* the way's end, body frame, then the world's */
             ey = look * v[1];
-            steps = plan_steps(st, st->pose[0] + cs * ex - sn * ey, st->pose[1] + sn * ex + cs * ey);
+            steps = plan_steps(st, st->pose[0] + cs * ex - sn * ey,
+                               st->pose[1] + sn * ex + cs * ey);
             if (steps >= fewest || !way_free(st, q, n, v[0], v[1], look))
                 continue;
             fewest = steps;

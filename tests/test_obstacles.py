@@ -294,6 +294,33 @@ def test_with_the_plan_it_walks_round_a_cup_the_memory_walks_through():
     assert least < 0.1
 
 
+def test_the_plan_counts_king_moves_to_the_waypoint_round_its_walls():
+    """The reference's search, the robot 2 m before its waypoint and a kept point half
+    way: each cell's steps are the king's-move distance to the waypoint's cell, the cells
+    whose centre lies within 0.30 m of the point (avoid_radius 0.32 m in whole quarter
+    cells) are walls, and a cell right behind them, seen from the waypoint, takes the
+    step round."""
+    from hexapod.reference import hx_nav
+
+    ctl = reference.Controller(AVOID.replace(avoid_memory=True, avoid_plan=True), 5)
+    s = ctl._st
+    s.pose, s.route, s.route_i = [0.05, 0.05, 0.0], [0.05, 2.05], 0
+    s.obst = [(0.0, 1.0)]  # a cell's corner
+    hx_nav._plan(s)
+    n = hx_nav.PLAN_N
+    d = np.array(s.plan_d).reshape(n, n)  # [y, x]
+
+    def cell(v, axis):
+        return hx_nav._quarters(v) // 4 - s.plan_o[axis]
+
+    gx, gy, ry = cell(0.05, 0), cell(2.05, 1), cell(0.05, 1)
+    assert s.plan_ok and gy - ry == 20 and d[gy, gx] == 0
+    assert (d == hx_nav._PLAN_WALL).sum() == 32
+    assert d[ry, gx] == 20 and d[0, 0] == max(gx, gy)  # round the wall, or free
+    wall = cell(1.0, 1)
+    assert d[wall - 4, gx] == gy - (wall - 4) + 1  # just behind it: one step more
+
+
 def test_the_memory_keeps_its_last_hits_and_merges_near_ones():
     """The reference's ring: HX_OBST_MAX points at most, the oldest written over;
     a hit within 4 cm of a kept one is not kept again."""

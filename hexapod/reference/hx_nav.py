@@ -199,7 +199,9 @@ def _quarters(v):
 
 def _plan(st):
     """The plan: st.plan_d, steps from each cell to the waypoint's (_PLAN_WALL, _PLAN_FAR:
-    none); plan_ok False if the waypoint's cell is a wall or the pose out of range."""
+    none); plan_ok False if the waypoint's cell is a wall or the pose out of range. (The C
+    keeps its grid inside a border of walls, to search without bounds tests: the same
+    steps.)"""
     n, far = PLAN_N, 4 * PLAN_N
     rad = st.par.avoid_radius
     rq = int(rad * _PLAN_Q) if rad < 3.2 else far
