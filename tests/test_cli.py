@@ -146,6 +146,15 @@ def test_walk_rejects_bad_commands(tmp_path, capsys):
             main(["walk", "--vy", bad])
 
 
+def test_walk_refuses_avoidance_out_of_order(capsys):
+    """Each layer of the avoidance needs the one below: a line, exit 2, before the walk."""
+    route = ["walk", "--seconds", "2", "--route", "0,1", "--out", ""]
+    assert main([*route, "--avoid-memory"]) == 2
+    assert main([*route, "--avoid", "--avoid-plan"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 2 and "needs avoid" in err[0] and "needs avoid_memory" in err[1]
+
+
 def test_walk_rejects_bad_switch(capsys):
     assert main(["walk", "--seconds", "2", "--switch-to", "8"]) == 2
     assert main(["walk", "--seconds", "2", "--switch-to", "8", "--at", "5"]) == 2
