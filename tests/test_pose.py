@@ -405,6 +405,19 @@ def test_a_stall_is_recovered_from_three_times_then_given_up(core):
     assert out[-1].command == (0.0, 0.0, 0.0)
 
 
+@pytest.mark.xfail(strict=True, reason="known fault (docs/spec.md section 14, Stalls)")
+def test_a_turn_held_at_its_limit_is_a_stall_after_stall_turn_s(core):
+    """The turn test alone (no progress asked): a robot held while it turns to a waypoint
+    at its right has its turn at the limit throughout, and stall_turn_s (6 s) later that
+    is a stall. Today each progress window's end (3 s) restarts the count, so it never
+    is; with a window longer than 6 s it is, at 6 s. Strict: fixing the rule fails this
+    until the mark goes."""
+    par = NAV.replace(stall_progress=0.0)
+    out = held_in_place(core.Controller(par, 5), 1000, [(1.0, 0.0), (1.0, 1.0)])
+    stalls = [k for k, o in enumerate(out) if o.flags & FLAG_STALL]
+    assert stalls and stalls[0] < round(1.5 * par.stall_turn_s / par.dt)
+
+
 def test_backing_off_goes_backwards_and_aside_by_turns(core):
     out = held_in_place(core.Controller(NAV, 5), 3000, [(0.0, 2.0)])
     backing = [o.command for o in out if o.nav_state == NAV_BACKING]
