@@ -393,23 +393,6 @@ static double free_along(const hx_state *st, const double (*q)[2], int n, double
     return free;
 }
 
-/* 1 if along (vx, vy) (body frame, unit), up to look, no point of q lies within
- * avoid_radius of the way: free_along's free >= look, without finding how far */
-static int way_free(const hx_state *st, const double (*q)[2], int n, double vx, double vy,
-                    double look)
-{
-    int i;
-    for (i = 0; i < n; i++) {
-        double a = q[i][0] * vx + q[i][1] * vy, c;
-        if (!(a > 0.0 && a < look))
-            continue;
-        c = q[i][0] * vy - q[i][1] * vx;
-        if (c < st->par.avoid_radius && c > -st->par.avoid_radius)
-            return 0;
-    }
-    return 1;
-}
-
 /* the way turned by j 15 deg steps (+ to the left) from (ux, uy) */
 static void turned(int j, double ux, double uy, double v[2])
 {
@@ -432,7 +415,7 @@ static int planned(hx_state *st, const double (*q)[2], int n, double ux, double 
             ey = look * v[1];
             steps = plan_steps(st, st->pose[0] + cs * ex - sn * ey,
                                st->pose[1] + sn * ex + cs * ey);
-            if (steps >= fewest || !way_free(st, q, n, v[0], v[1], look))
+            if (steps >= fewest || free_along(st, q, n, v[0], v[1], look, -1.0) < look)
                 continue;
             fewest = steps;
             best = sg * j;
@@ -604,15 +587,14 @@ unsigned hx_nav_step(hx_state *st, const hx_inputs *in)
         progress_window(st, to_waypoint(st));
         return HX_FLAG_WAYPOINT;
     }
-    if (par->avoid_plan && (st->plan_t <= 0 || st->plan_wp != st->route_i)) {
-        st->plan_t = PLAN_EVERY;
+    if (par->avoid_plan && (--st->plan_t < 0 || st->plan_wp != st->route_i)) {
+        st->plan_t = PLAN_EVERY - 1;
         st->plan_wp = st->route_i;
         if (st->obst_n)
             plan(st);
         else
             st->plan_ok = 0; /* nothing seen: every way is free */
     }
-    st->plan_t--;
     how = pursue(st, in, d);
     if (how == 1u)
         st->nav_turn_sat++;

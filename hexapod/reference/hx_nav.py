@@ -275,18 +275,6 @@ def _free_along(par, q, vx, vy, look, most):
     return free
 
 
-def _way_free(par, q, vx, vy, look):
-    """Whether along (vx, vy), up to look, no point of q lies within avoid_radius of the
-    way: _free_along's free >= look, without finding how far."""
-    for qx, qy in q:
-        a = qx * vx + qy * vy
-        if a > 0.0 and a < look:
-            c = qx * vy - qy * vx
-            if c < par.avoid_radius and c > -par.avoid_radius:
-                return False
-    return True
-
-
 def _turned(j, ux, uy):
     """The way turned by j 15 deg steps (+ to the left) from (ux, uy)."""
     c = _TURN_CS[abs(j)][0]
@@ -304,7 +292,7 @@ def _planned(st, q, ux, uy, look, sn, cs):
             ex, ey = look * vx, look * vy
             steps = _plan_steps(st, st.pose[0] + cs * ex - sn * ey,
                                 st.pose[1] + sn * ex + cs * ey)
-            if steps >= fewest or not _way_free(st.par, q, vx, vy, look):
+            if steps >= fewest or _free_along(st.par, q, vx, vy, look, -1.0) < look:
                 continue
             fewest, best = steps, sg * j
     if best:
@@ -441,13 +429,14 @@ def hx_nav_step(st, ir):
             return FLAG_WAYPOINT
         _progress_window(st, _to_waypoint(st))
         return FLAG_WAYPOINT
-    if par.avoid_plan and (st.plan_t <= 0 or st.plan_wp != st.route_i):
-        st.plan_t, st.plan_wp = _PLAN_EVERY, st.route_i
-        if st.obst:
-            _plan(st)
-        else:
-            st.plan_ok = False  # nothing seen: every way is free
-    st.plan_t -= 1
+    if par.avoid_plan:
+        st.plan_t -= 1
+        if st.plan_t < 0 or st.plan_wp != st.route_i:
+            st.plan_t, st.plan_wp = _PLAN_EVERY - 1, st.route_i
+            if st.obst:
+                _plan(st)
+            else:
+                st.plan_ok = False  # nothing seen: every way is free
     how = _pursue(st, ir, d)
     if how == 1:
         st.nav_turn_sat += 1
