@@ -111,9 +111,9 @@ typedef struct {
     double nav_turn, nav_turn_max;   /* yaw rate per rad of error; at most: gait's limits */
     double nav_heading_full;         /* rad: full speed within it, none beyond 3 times */
     int nav_crab;                    /* 1: keep the route's first heading, walk any way */
-    double stall_window;             /* s: progress is judged over it */
+    double stall_window;             /* s of full speed asked: progress judged over it */
     double stall_progress;           /* a stall: less progress than this share of it */
-    double stall_turn_s;             /* or the turn at its limit for this long, s */
+    double stall_turn_s;             /* or the turn at its limit this long, s (turning less) */
     double stall_back;               /* m: recovery steps back (and aside) this far */
     int stall_tries;                 /* recoveries before it gives up */
     /* obstacle avoidance (ours, docs/spec.md section 14; off by default; needs nav) */
@@ -228,11 +228,14 @@ typedef struct {
     double route_x0, route_y0;       /* where the route began */
     double route_yaw0;               /* the heading it began with (nav_crab) */
     int nav_state;                   /* HX_NAV_* */
-    int nav_t, nav_tw;               /* steps in the state; in the progress window */
+    int nav_t;                       /* steps in the state */
+    double nav_tw;                   /* the progress window: steps of full speed asked */
     double nav_d0;                   /* distance to the waypoint as the window began, m */
     double nav_p0[3];                /* and the pose estimate then: x, y (m), yaw (rad) */
     int nav_avoided;                 /* it avoided within the window (avoid_memory) */
-    int nav_turn_sat;                /* steps with the turn at its limit */
+    int nav_turn_sat;                /* steps with the turn at its limit, one way */
+    unsigned nav_sat_how;            /* that way: pursue()'s 1 left, 2 right; or 0 */
+    double nav_sat_yaw, nav_sat_turned; /* the heading last step; turned that way so, rad */
     int nav_tries, nav_period;       /* recoveries so far; the period to return to */
     int nav_switch;                  /* a gait period the navigator asks for, or 0 */
     double nav_turn_k;               /* turn authority: 1, halved after a stall */

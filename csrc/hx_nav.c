@@ -14,9 +14,11 @@
  * Crabbing (nav_crab): e is the error to the heading the route began with instead, and
  * the speed (not cut by e) points at the look-ahead point: forwards, sideways, backwards.
  *
- * A stall: over stall_window the distance to the waypoint shrank by less than
- * stall_progress of what the commanded speed would cover, or the turn has been at its
- * limit for stall_turn_s. Recovery (HX_FLAG_STALL that step): back off stall_back,
+ * A stall: the distance to the waypoint shrank by less than stall_progress of the way
+ * asked, judged each time the speed asked adds up to stall_window at full speed (so a
+ * robot slowed near a waypoint is judged over a longer window, one turning on the spot
+ * not by it), or the turn has been at its limit, one way, for stall_turn_s and the
+ * heading has turned that way by less than stall_progress of the turn asked. Recovery (HX_FLAG_STALL that step): back off stall_back,
  * backwards and aside (right, then left, by turns; crabbing, against the way it walked
  * and across it), at half the speed; two cycles of the
  * wave gait (p = 8) walking on; then the gait again, with half the turn authority until
@@ -69,7 +71,9 @@ static double clampd(double v, double lo, double hi) { return v < lo ? lo : v > 
 
 static void nav_reset(hx_state *st)
 {
-    st->route_i = st->nav_t = st->nav_tw = st->nav_turn_sat = st->nav_tries = 0;
+    st->route_i = st->nav_t = st->nav_turn_sat = st->nav_tries = 0;
+    st->nav_sat_how = 0u;
+    st->nav_tw = st->nav_sat_yaw = st->nav_sat_turned = 0.0;
     st->nav_switch = 0;
     st->nav_period = st->p;
     st->nav_d0 = 0.0;
@@ -473,8 +477,9 @@ static int detour(hx_state *st, double ux, double uy, double d)
 }
 
 /* pure pursuit towards the waypoint at distance d, with avoidance; HX_FLAG_AVOID while
- * avoiding, else 1 if the turn is at its limit, else 0 */
-static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
+ * avoiding, else 1 if the turn is at its limit, else 0; *asked: the speed asked, as a
+ * share of the full nav_speed */
+static unsigned pursue(hx_state *st, const hx_inputs *in, double d, double *asked)
 {
     const hx_params *par = &st->par;
     double sn, cs, t[2], wx, wy, bx, by, e, k, lim, wz, v, n, vel[2];
@@ -508,6 +513,7 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
     wz = clampd(par->nav_turn * st->yaw_lim * e, -lim, lim);
     avoiding = (par->avoid && avoid(st, in, &wz, &k)) || j;
     v = par->nav_speed * gait_speed(st) * k;
+    *asked = k;
     if (par->nav_crab) { /* that speed towards the point, in the body frame */
         n = hx_sqrt(bx * bx + by * by);
         v = n > 0.0 ? hx_div(v, n) : 0.0;
@@ -520,14 +526,29 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d)
         command(st, 0.0, v, wz);
     if (avoiding)
         return HX_FLAG_AVOID;
-    return lim > 0.0 && (wz >= lim || wz <= -lim);
+    return lim <= 0.0 ? 0u : wz >= lim ? 1u : wz <= -lim ? 2u : 0u;
+}
+
+/* a run of steps with the turn at its limit, the same way (how: pursue's 1 left, 2 right),
+ * and how far the heading has turned that way in it */
+static void turn_held(hx_state *st, unsigned how)
+{
+    int held = how == 1u || how == 2u;
+    if (!held || how != st->nav_sat_how)
+        st->nav_turn_sat = 0;
+    if (held && st->nav_turn_sat++) {
+        double dth = hx_wrap(st->pose[2] - st->nav_sat_yaw);
+        st->nav_sat_turned += how == 1u ? dth : -dth;
+    } else if (held)
+        st->nav_sat_turned = 0.0; /* a run's first step */
+    st->nav_sat_how = how;
+    st->nav_sat_yaw = st->pose[2];
 }
 
 static void progress_window(hx_state *st, double d)
 {
-    st->nav_tw = 0;
+    st->nav_tw = 0.0;
     st->nav_d0 = d;
-    st->nav_turn_sat = 0;
     st->nav_p0[0] = st->pose[0];
     st->nav_p0[1] = st->pose[1];
     st->nav_p0[2] = st->pose[2];
@@ -537,6 +558,7 @@ static void progress_window(hx_state *st, double d)
 /* a stall: recover (back off, then the wave gait with half the turn), or give up */
 static unsigned stalled(hx_state *st)
 {
+    st->nav_turn_sat = 0;
     if (++st->nav_tries > st->par.stall_tries) {
         st->nav_state = HX_NAV_GAVE_UP;
         command(st, 0.0, 0.0, 0.0);
@@ -554,7 +576,7 @@ static unsigned stalled(hx_state *st)
 unsigned hx_nav_step(hx_state *st, const hx_inputs *in)
 {
     const hx_params *par = &st->par;
-    double d, v;
+    double d, v, asked;
     unsigned flags = 0u, how;
     if (par->avoid_memory && (st->nav_state == HX_NAV_GOING || st->nav_state == HX_NAV_WAVE ||
                               st->nav_state == HX_NAV_BACKING))
@@ -579,6 +601,7 @@ unsigned hx_nav_step(hx_state *st, const hx_inputs *in)
     d = to_waypoint(st);
     if (d <= par->nav_arrive) {
         st->nav_turn_k = 1.0; /* the next leg of the route with all of it */
+        st->nav_turn_sat = 0;
         if (++st->route_i == st->route_n) {
             st->nav_state = HX_NAV_ARRIVED;
             command(st, 0.0, 0.0, 0.0);
@@ -595,16 +618,14 @@ unsigned hx_nav_step(hx_state *st, const hx_inputs *in)
         else
             st->plan_ok = 0; /* nothing seen: every way is free */
     }
-    how = pursue(st, in, d);
-    if (how == 1u)
-        st->nav_turn_sat++;
-    else
-        st->nav_turn_sat = 0;
+    how = pursue(st, in, d, &asked);
+    turn_held(st, how);
     flags = how & HX_FLAG_AVOID;
     if (st->nav_state == HX_NAV_WAVE) { /* two cycles of p = 8, then the gait again */
         if (++st->nav_t >= 2 * 8 * 17) {
             st->nav_switch = st->nav_period;
             st->nav_state = HX_NAV_GOING;
+            st->nav_turn_sat = 0;
             progress_window(st, d);
         }
         return flags;
@@ -613,9 +634,14 @@ unsigned hx_nav_step(hx_state *st, const hx_inputs *in)
         return flags; /* no stall is judged while the reflex alone avoids */
     if (flags)
         st->nav_avoided = 1;
-    if (st->nav_turn_sat >= steps_of(st, par->stall_turn_s))
-        flags |= stalled(st);
-    else if (++st->nav_tw >= steps_of(st, par->stall_window)) {
+    if (st->nav_turn_sat >= steps_of(st, par->stall_turn_s)) {
+        /* held at its limit: it must have turned stall_progress of the turn asked */
+        double lim = st->nav_turn_k * par->nav_turn_max * st->yaw_lim;
+        if (st->nav_sat_turned < par->stall_progress * lim * par->stall_turn_s)
+            return flags | stalled(st);
+        st->nav_turn_sat = 0;
+    }
+    if ((st->nav_tw += asked) >= steps_of(st, par->stall_window)) {
         /* going round something, any way walked or turned is progress (a turn by the
            arc of the furthest foot); pinned, none is */
         double ex = st->pose[0] - st->nav_p0[0], ey = st->pose[1] - st->nav_p0[1];

@@ -256,11 +256,13 @@ class Params:
     nav_crab: bool = _p(
         False, "", "navigator: keep the route's first heading, walk any way to the point"
     )
-    stall_window: float = _p(3.0, "s", "stall: progress to the waypoint judged over it")
-    stall_progress: float = _p(
-        0.1, "", "stall: less progress than this share of the commanded speed's"
+    stall_window: float = _p(
+        3.0, "s", "stall: progress judged each time this much full speed has been asked"
     )
-    stall_turn_s: float = _p(6.0, "s", "stall: or the navigator's turn at its limit this long")
+    stall_progress: float = _p(0.1, "", "stall: less progress than this share of the way asked")
+    stall_turn_s: float = _p(
+        6.0, "s", "stall: or the turn at its limit this long, turning less than that share"
+    )
     stall_back: float = _p(0.1, "m", "stall recovery: back off this far, backwards and aside")
     stall_tries: int = _p(3, "", "stall recoveries before the navigator gives up and stands")
     # obstacle avoidance by the IR sensors: ours, off by default, needs nav (section 14)

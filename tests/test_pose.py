@@ -253,6 +253,7 @@ def navigate(ctl, route, steps, forces=None):
     for _ in range(600):
         ctl.step(load, 0, 0, math.nan)
     ctl.set_pose_fix(0.0, 0.0, 0.0)
+    ctl.step(load, 0, 0, math.nan)  # the fix is taken at a step: before the route starts
     ctl.set_route(route)
     f = np.full((steps, NLEGS), LOAD) if forces is None else forces
     return [ctl.step(f[k], 0, 0, math.nan) for k in range(steps)]
@@ -370,6 +371,7 @@ def held_in_place(ctl, steps, route):
     for _ in range(600):
         ctl.step(load, 0, 0, math.nan)
     ctl.set_pose_fix(0.0, 0.0, 0.0)
+    ctl.step(load, 0, 0, math.nan)  # the fix is taken at a step: before the route starts
     ctl.set_route(route)
     out = []
     for _ in range(steps):
@@ -405,17 +407,34 @@ def test_a_stall_is_recovered_from_three_times_then_given_up(core):
     assert out[-1].command == (0.0, 0.0, 0.0)
 
 
-@pytest.mark.xfail(strict=True, reason="known fault (docs/spec.md section 14, Stalls)")
 def test_a_turn_held_at_its_limit_is_a_stall_after_stall_turn_s(core):
-    """The turn test alone (no progress asked): a robot held while it turns to a waypoint
-    at its right has its turn at the limit throughout, and stall_turn_s (6 s) later that
-    is a stall. Today each progress window's end (3 s) restarts the count, so it never
-    is; with a window longer than 6 s it is, at 6 s. Strict: fixing the rule fails this
-    until the mark goes."""
-    par = NAV.replace(stall_progress=0.0)
-    out = held_in_place(core.Controller(par, 5), 1000, [(1.0, 0.0), (1.0, 1.0)])
+    """A robot held while it turns on the spot to a waypoint at its right: the turn is at
+    its limit throughout, no speed is asked (so no progress window ends), the heading
+    does not move, and stall_turn_s (6 s) later that is a stall. Before the fix each
+    window's end restarted the turn's count, and it never was."""
+    out = held_in_place(core.Controller(NAV, 5), 1000, [(1.0, 0.0), (1.0, 1.0)])
     stalls = [k for k, o in enumerate(out) if o.flags & FLAG_STALL]
-    assert stalls and stalls[0] < round(1.5 * par.stall_turn_s / par.dt)
+    assert stalls and stalls[0] == round(NAV.stall_turn_s / NAV.dt) - 1
+    # turning, not walking, once the rate limit has brought the standing walk's stride down
+    assert all(o.command[1] == 0.0 and o.command[2] < 0.0 for o in out[100 : stalls[0]])
+
+
+def test_a_turn_at_its_limit_that_turns_is_no_stall(core):
+    """The same turn with the robot free (feet that never slip): 90 deg at the limit take
+    longer than stall_turn_s, but the heading turns as asked, so no stall."""
+    out = navigate(core.Controller(NAV, 5), [(0.0, 0.6), (0.6, 0.6)], 1500)
+    assert not any(o.flags & FLAG_STALL for o in out)
+    assert out[-1].nav_state == NAV_ARRIVED
+
+
+def test_a_robot_slowed_as_told_is_judged_over_a_longer_window(core):
+    """Progress is asked of the speed the navigator asked for, not of its full speed: a
+    robot held 0.2 m short of its waypoint, slowed there to a quarter (nav_slow), is
+    judged once a full window's way has been asked: four windows, not one."""
+    par = NAV.replace(nav_slow=0.8)
+    out = held_in_place(core.Controller(par, 5), 3000, [(0.0, 0.2)])
+    stalls = [k for k, o in enumerate(out) if o.flags & FLAG_STALL]
+    assert stalls[0] == round(4 * par.stall_window / par.dt) - 1
 
 
 def test_backing_off_goes_backwards_and_aside_by_turns(core):

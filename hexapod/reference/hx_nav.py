@@ -24,7 +24,9 @@ def _clamp(v, lo, hi):
 
 
 def _nav_reset(st):
-    st.route_i = st.nav_t = st.nav_tw = st.nav_turn_sat = st.nav_tries = 0
+    st.route_i = st.nav_t = st.nav_turn_sat = st.nav_tries = 0
+    st.nav_tw = 0.0  # the progress window: steps of full speed asked
+    st.nav_sat_how, st.nav_sat_yaw, st.nav_sat_turned = 0, 0.0, 0.0
     st.nav_switch = 0
     st.nav_period = st.p
     st.nav_d0 = 0.0
@@ -372,19 +374,34 @@ def _pursue(st, ir, d):
     else:
         _command(st, 0.0, v, wz)
     if avoiding:
-        return FLAG_AVOID
-    return 1 if lim > 0.0 and (wz >= lim or wz <= -lim) else 0
+        return FLAG_AVOID, k
+    return (0 if lim <= 0.0 else 1 if wz >= lim else 2 if wz <= -lim else 0), k
+
+
+def _turn_held(st, how):
+    held = how in (1, 2)
+    if not held or how != st.nav_sat_how:
+        st.nav_turn_sat = 0
+    if held:
+        if st.nav_turn_sat:
+            dth = wrap(st.pose[2] - st.nav_sat_yaw)
+            st.nav_sat_turned += dth if how == 1 else -dth
+        else:
+            st.nav_sat_turned = 0.0  # a run's first step
+        st.nav_turn_sat += 1
+    st.nav_sat_how = how
+    st.nav_sat_yaw = st.pose[2]
 
 
 def _progress_window(st, d):
-    st.nav_tw = 0
+    st.nav_tw = 0.0
     st.nav_d0 = d
-    st.nav_turn_sat = 0
     st.nav_p0 = list(st.pose)
     st.nav_avoided = False
 
 
 def _stalled(st):
+    st.nav_turn_sat = 0
     st.nav_tries += 1
     if st.nav_tries > st.par.stall_tries:
         st.nav_state = NAV_GAVE_UP
@@ -422,6 +439,7 @@ def hx_nav_step(st, ir):
     d = _to_waypoint(st)
     if d <= par.nav_arrive:
         st.nav_turn_k = 1.0
+        st.nav_turn_sat = 0
         st.route_i += 1
         if st.route_i == st.route_n:
             st.nav_state = NAV_ARRIVED
@@ -437,17 +455,15 @@ def hx_nav_step(st, ir):
                 _plan(st)
             else:
                 st.plan_ok = False  # nothing seen: every way is free
-    how = _pursue(st, ir, d)
-    if how == 1:
-        st.nav_turn_sat += 1
-    else:
-        st.nav_turn_sat = 0
+    how, asked = _pursue(st, ir, d)
+    _turn_held(st, how)
     flags = how & FLAG_AVOID
     if st.nav_state == NAV_WAVE:
         st.nav_t += 1
         if st.nav_t >= 2 * 8 * 17:
             st.nav_switch = st.nav_period
             st.nav_state = NAV_GOING
+            st.nav_turn_sat = 0
             _progress_window(st, d)
         return flags
     if flags and not par.avoid_memory:
@@ -455,18 +471,21 @@ def hx_nav_step(st, ir):
     if flags:
         st.nav_avoided = True
     if st.nav_turn_sat >= _steps_of(st, par.stall_turn_s):
-        flags |= _stalled(st)
-    else:
-        st.nav_tw += 1
-        if st.nav_tw >= _steps_of(st, par.stall_window):
-            want = par.stall_progress * par.nav_speed * _gait_speed(st) * par.stall_window
-            if st.nav_avoided:  # going round something: any way walked or turned
-                ex, ey = st.pose[0] - st.nav_p0[0], st.pose[1] - st.nav_p0[1]
-                dth = wrap(st.pose[2] - st.nav_p0[2])
-                got = math.sqrt(ex * ex + ey * ey) + (-dth if dth < 0.0 else dth) * st.foot_r
-            else:
-                got = st.nav_d0 - d
-            if got < want:
-                flags |= _stalled(st)
-            _progress_window(st, d)
+        # held at its limit: it must have turned stall_progress of the turn asked
+        lim = st.nav_turn_k * par.nav_turn_max * st.yaw_lim
+        if st.nav_sat_turned < par.stall_progress * lim * par.stall_turn_s:
+            return flags | _stalled(st)
+        st.nav_turn_sat = 0
+    st.nav_tw += asked
+    if st.nav_tw >= _steps_of(st, par.stall_window):
+        want = par.stall_progress * par.nav_speed * _gait_speed(st) * par.stall_window
+        if st.nav_avoided:  # going round something: any way walked or turned
+            ex, ey = st.pose[0] - st.nav_p0[0], st.pose[1] - st.nav_p0[1]
+            dth = wrap(st.pose[2] - st.nav_p0[2])
+            got = math.sqrt(ex * ex + ey * ey) + (-dth if dth < 0.0 else dth) * st.foot_r
+        else:
+            got = st.nav_d0 - d
+        if got < want:
+            flags |= _stalled(st)
+        _progress_window(st, d)
     return flags
