@@ -105,7 +105,8 @@ def test_the_scene_holds_the_ground_the_obstacles_the_route_and_the_robot(walked
     [(t_ns, scene, name)] = messages(walked / "walk.mcap", "/scene")
     assert (t_ns, name) == (0, "foxglove.SceneUpdate")
     by_id = {e["id"]: e for e in scene["entities"]}
-    terrain = Terrain("rough", 4, obstacles=3, along=((0.0, 1.0), (0.5, 1.5)))
+    route = ((0.0, 1.0), (0.5, 1.5))
+    terrain = Terrain("rough", 4, obstacles=3, along=route).covering(route)  # as walked
     assert len(by_id["ground"]["cubes"]) == 1 + len(terrain.cells())
     obstacles = by_id["obstacles"]
     assert len(obstacles["cubes"]) + len(obstacles["cylinders"]) == 3

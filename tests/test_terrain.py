@@ -55,3 +55,25 @@ def test_no_foot_sinks_in_a_walk():
     sink = surface + RobotModel.FOOT_RADIUS - feet[..., 2]
     assert sink.max() < 0.005 and not m["fell"]  # the sphere itself: 3.2 mm measured
     assert m["forward_distance_m"] > 2.0
+
+
+ROUTE = ((0.0, 1.5), (1.5, 1.5), (1.5, 3.0))
+
+
+@pytest.mark.parametrize("kind", ["rough", "smooth"])
+def test_a_routes_terrain_covers_the_route(kind):
+    """The default ranges are 2 m wide: a route to x = 1.5 m would walk its far side on the
+    bare plane (and, off the smooth surface, 5 cm or more below it). A route's walk grows
+    the terrain to ROUTE_MARGIN beyond every waypoint, in whole cells; a straight walk
+    keeps it (the golden walks' ground)."""
+    from hexapod.sim.terrain import ROUTE_MARGIN
+
+    t = Walk(period=5, seconds=5, terrain=Terrain(kind, 3), route=ROUTE).terrain
+    assert t.x_range[0] == -1.0 and t.x_range[1] >= 1.5 + ROUTE_MARGIN
+    assert t.y_range == Terrain(kind, 3).y_range  # long enough already
+    span = (t.x_range[1] - t.x_range[0]) / t.cell
+    assert abs(span - round(span)) < 1e-9
+    raised = t.cells()[:, 0] if kind == "rough" else t.grid()[0][t.grid()[2].max(axis=1) > 0]
+    assert raised.max() > 1.5 + ROUTE_MARGIN - 2 * t.cell  # ground under the last leg
+    assert Walk(period=5, seconds=5, terrain=Terrain(kind, 3)).terrain == Terrain(kind, 3)
+    assert t.covering(ROUTE) is t and Terrain("flat").covering(ROUTE) == Terrain("flat")

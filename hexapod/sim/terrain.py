@@ -6,7 +6,7 @@ paper's course, docs/spec.md section 15) are regions of surfaces (regions.py). A
 may carry seeded obstacles along the robot's route (ours, docs/spec.md section 14)."""
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from typing import NamedTuple
 
@@ -22,6 +22,7 @@ OBSTACLE_CLEAR = 0.3  # m: no obstacle's edge nearer the start or a waypoint
 OBSTACLE_SPREAD = 0.35  # m: centres at most this far to either side of the route
 BOX_SIDES, BOX_HEIGHTS = (0.05, 0.20), (0.05, 0.30)  # m, uniform
 POST_RADII, POST_HEIGHT = (0.02, 0.05), 0.30  # m
+ROUTE_MARGIN = 0.6  # m of blocks or surface kept beyond a route's every point
 
 
 class Obstacle(NamedTuple):
@@ -85,6 +86,31 @@ class Terrain:
         # one spelling (and hashable) however given: a saved log's JSON gives lists
         object.__setattr__(self, "along", tuple((float(x), float(y)) for x, y in self.along))
         object.__setattr__(self, "placed", tuple(Obstacle(*o) for o in self.placed))
+
+    def covering(self, route):
+        """This terrain, its blocks or surface grown (whole cells) to reach ROUTE_MARGIN
+        beyond every waypoint of `route` and the start: the default 2 m width would leave
+        a route's far side on the bare plane (and the smooth surface's edge a drop of 5
+        cm or more). Grown, the seed draws other heights; a terrain that covers the route
+        already, and any other kind, is returned as it is."""
+        if self.kind not in ("rough", "smooth"):
+            return self
+        pts = [(0.0, 0.0), *route]
+        m, c = ROUTE_MARGIN, self.cell
+
+        def edge(v, grow):  # a whole number of cells from the range's own end
+            return round(grow(v / c) * c, 9)
+
+        lo_x = min(x for x, _ in pts) - m
+        hi_x = max(x for x, _ in pts) + m
+        lo_y = min(y for _, y in pts) - m
+        hi_y = max(y for _, y in pts) + m
+        (x0, x1), (y0, y1) = self.x_range, self.y_range
+        xr = (min(x0, edge(lo_x, math.floor)), max(x1, edge(hi_x, math.ceil)))
+        yr = (min(y0, edge(lo_y, math.floor)), max(y1, edge(hi_y, math.ceil)))
+        if (xr, yr) == ((x0, x1), (y0, y1)):
+            return self
+        return replace(self, x_range=xr, y_range=yr)
 
     def obstacle_list(self):
         """The obstacles (Obstacle): those placed by hand, then the seed's (docs/spec.md

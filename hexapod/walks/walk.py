@@ -173,6 +173,7 @@ class Walk:
                 self.route = firmware_route(self.route)[1]
             if self.terrain.obstacles and not self.terrain.along:  # they line the route
                 self.terrain = replace(self.terrain, along=self.route)
+            self.terrain = self.terrain.covering(self.route)
         if self.power_guard and not self.config.battery:
             raise ValueError(
                 "the power guard watches the battery: it needs one (--battery; "
