@@ -43,8 +43,9 @@
  * furthest ahead (HX_FLAG_AVOID while it detours). The robot so goes round what it has
  * seen, where the reflex alone lets go of it as soon as the sensors do and the pursuit
  * turns back into it. With the memory a stall is judged while avoiding too, by the way
- * walked or turned instead of the progress to the waypoint: a detour is no stall, a
- * robot pinned against something is.
+ * walked or turned instead of the progress to the waypoint, over windows of
+ * stall_window whatever speed is asked: a detour is no stall, a robot pinned against
+ * something is.
  *
  * Plan (par.avoid_plan, on top of the memory): every PLAN_EVERY steps, and as a waypoint
  * is reached, the steps from each cell of a HX_PLAN_N x HX_PLAN_N grid of PLAN_CELL
@@ -477,8 +478,9 @@ static int detour(hx_state *st, double ux, double uy, double d)
 }
 
 /* pure pursuit towards the waypoint at distance d, with avoidance; HX_FLAG_AVOID while
- * avoiding, else 1 if the turn is at its limit, else 0; *asked: the speed asked, as a
- * share of the full nav_speed */
+ * avoiding, with 1 if the turn is at its limit to the left, 2 to the right; *asked: the
+ * speed asked, as a share of the full nav_speed (avoiding, 1: going round something, a
+ * window is stall_window long, and any way walked or turned is progress) */
 static unsigned pursue(hx_state *st, const hx_inputs *in, double d, double *asked)
 {
     const hx_params *par = &st->par;
@@ -513,7 +515,7 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d, double *aske
     wz = clampd(par->nav_turn * st->yaw_lim * e, -lim, lim);
     avoiding = (par->avoid && avoid(st, in, &wz, &k)) || j;
     v = par->nav_speed * gait_speed(st) * k;
-    *asked = k;
+    *asked = avoiding ? 1.0 : k;
     if (par->nav_crab) { /* that speed towards the point, in the body frame */
         n = hx_sqrt(bx * bx + by * by);
         v = n > 0.0 ? hx_div(v, n) : 0.0;
@@ -524,9 +526,8 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d, double *aske
         command(st, vel[0], vel[1], wz);
     } else
         command(st, 0.0, v, wz);
-    if (avoiding)
-        return HX_FLAG_AVOID;
-    return lim <= 0.0 ? 0u : wz >= lim ? 1u : wz <= -lim ? 2u : 0u;
+    return (avoiding ? HX_FLAG_AVOID : 0u) |
+           (lim <= 0.0 ? 0u : wz >= lim ? 1u : wz <= -lim ? 2u : 0u);
 }
 
 /* a run of steps with the turn at its limit, the same way (how: pursue's 1 left, 2 right),
@@ -619,7 +620,7 @@ unsigned hx_nav_step(hx_state *st, const hx_inputs *in)
             st->plan_ok = 0; /* nothing seen: every way is free */
     }
     how = pursue(st, in, d, &asked);
-    turn_held(st, how);
+    turn_held(st, how & 3u);
     flags = how & HX_FLAG_AVOID;
     if (st->nav_state == HX_NAV_WAVE) { /* two cycles of p = 8, then the gait again */
         if (++st->nav_t >= 2 * 8 * 17) {

@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hexapod import Params, reference
-from hexapod.params import FLAG_AVOID, NAV_ARRIVED, NLEGS, PMAX
+from hexapod.params import FLAG_AVOID, FLAG_STALL, NAV_ARRIVED, NLEGS, PMAX
 from hexapod.sim import SimRobot, Terrain, ir
 from hexapod.sim.terrain import OBSTACLE_CLEAR, Obstacle
 from hexapod.walks import Walk
@@ -259,6 +259,28 @@ def test_with_memory_it_walks_round_a_post_after_the_sensors_lose_it(core):
     out = navigate(ctl, 2000, np.vstack([rows, np.full((1880, NLEGS), np.nan)]))
     assert not out[-1].flags & FLAG_AVOID  # past it: the route's way
     assert abs(out[-1].pose[0]) < 0.3 and out[-1].pose[1] > 1.0  # and back on the route
+
+
+def test_with_memory_a_robot_stopped_by_what_it_sees_and_held_is_a_stall(core):
+    """Both sides nearer than avoid_stop: no speed asked, a turn away; held where it is
+    (the fix says every step that it has neither moved nor turned). While it avoids, a
+    window is stall_window long whatever speed it asks (a detour is judged by the way
+    walked or turned), so the first window's end is a stall, not never."""
+    par = AVOID.replace(avoid_memory=True)
+    ctl = core.Controller(par, 5)
+    load = [LOAD] * 6
+    for _ in range(600):
+        ctl.step(load, 0, 0, math.nan)
+    ctl.set_pose_fix(0.0, 0.0, 0.0)
+    ctl.step(load, 0, 0, math.nan)
+    ctl.set_route([(0.0, 5.0)])
+    out = []
+    for row in rows_of(*[(0.05, 0.06)] * 400):
+        ctl.set_pose_fix(0.0, 0.0, 0.0)
+        out.append(ctl.step(load, 0, 0, math.nan, ir=row))
+    assert out[100].flags & FLAG_AVOID and out[100].command[1] == 0.0
+    stalls = [k for k, o in enumerate(out) if o.flags & FLAG_STALL]
+    assert stalls and stalls[0] == round(par.stall_window / par.dt) - 1
 
 
 def walk_to_a_cup(plan, steps=6000):

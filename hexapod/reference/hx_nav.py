@@ -373,9 +373,8 @@ def _pursue(st, ir, d):
         _command(st, vx, vy, wz)
     else:
         _command(st, 0.0, v, wz)
-    if avoiding:
-        return FLAG_AVOID, k
-    return (0 if lim <= 0.0 else 1 if wz >= lim else 2 if wz <= -lim else 0), k
+    held = 0 if lim <= 0.0 else 1 if wz >= lim else 2 if wz <= -lim else 0
+    return (FLAG_AVOID if avoiding else 0) | held, 1.0 if avoiding else k
 
 
 def _turn_held(st, how):
@@ -456,7 +455,7 @@ def hx_nav_step(st, ir):
             else:
                 st.plan_ok = False  # nothing seen: every way is free
     how, asked = _pursue(st, ir, d)
-    _turn_held(st, how)
+    _turn_held(st, how & 3)
     flags = how & FLAG_AVOID
     if st.nav_state == NAV_WAVE:
         st.nav_t += 1
