@@ -18,12 +18,12 @@
  * asked, judged each time the speed asked adds up to stall_window at full speed (so a
  * robot slowed near a waypoint is judged over a longer window, one turning on the spot
  * not by it), or the turn has been at its limit, one way, for stall_turn_s and the
- * heading has turned that way by less than stall_progress of the turn asked. Recovery (HX_FLAG_STALL that step): back off stall_back,
- * backwards and aside (right, then left, by turns; crabbing, against the way it walked
- * and across it), at half the speed; two cycles of the
- * wave gait (p = 8) walking on; then the gait again, with half the turn authority until
- * the next waypoint. After stall_tries recoveries, the next stall gives up: the command
- * goes to 0 and the robot stands (HX_NAV_GAVE_UP).
+ * heading has turned that way by less than stall_progress of the turn asked. Recovery
+ * (HX_FLAG_STALL that step): back off stall_back, backwards and aside (right, then left,
+ * by turns; crabbing, against the way it walked and across it), at half the speed; two
+ * cycles of the wave gait (p = 8) walking on; then the gait again, with half the turn
+ * authority until the next waypoint. After stall_tries recoveries, the next stall gives
+ * up: the command goes to 0 and the robot stands (HX_NAV_GAVE_UP).
  *
  * Avoidance (par.avoid), a reflex on the pursuit's command: a side (the right legs' three
  * IR sensors, the left's) is near once its nearest reading falls below avoid_near, and

@@ -98,7 +98,7 @@ class Terrain:
         pts = [(0.0, 0.0), *route]
         m, c = ROUTE_MARGIN, self.cell
 
-        def edge(v, grow):  # a whole number of cells from the range's own end
+        def edge(v, grow):  # outwards to a whole number of cells from 0
             return round(grow(v / c) * c, 9)
 
         lo_x = min(x for x, _ in pts) - m
