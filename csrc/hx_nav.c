@@ -152,6 +152,12 @@ static double gait_speed(const hx_state *st)
     return hx_div(st->par.stride, (double)hx_stance_steps(st) * st->par.dt);
 }
 
+/* the navigator's turn at most, rad/s: its share of the gait's limit, halved after a stall */
+static double turn_limit(const hx_state *st)
+{
+    return st->nav_turn_k * st->par.nav_turn_max * st->yaw_lim;
+}
+
 /* the look-ahead point on the leg a -> b of the route, from where the estimate stands */
 static void look_ahead(const hx_state *st, double t[2])
 {
@@ -511,7 +517,7 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d, double *aske
                           2.0 * par->nav_heading_full), 0.0, 1.0);
     if (par->nav_slow > 0.0 && d < par->nav_slow)
         k *= clampd(hx_div(d, par->nav_slow), 0.25, 1.0);
-    lim = st->nav_turn_k * par->nav_turn_max * st->yaw_lim;
+    lim = turn_limit(st);
     wz = clampd(par->nav_turn * st->yaw_lim * e, -lim, lim);
     avoiding = (par->avoid && avoid(st, in, &wz, &k)) || j;
     v = par->nav_speed * gait_speed(st) * k;
@@ -559,7 +565,6 @@ static void progress_window(hx_state *st, double d)
 /* a stall: recover (back off, then the wave gait with half the turn), or give up */
 static unsigned stalled(hx_state *st)
 {
-    st->nav_turn_sat = 0;
     if (++st->nav_tries > st->par.stall_tries) {
         st->nav_state = HX_NAV_GAVE_UP;
         command(st, 0.0, 0.0, 0.0);
@@ -637,7 +642,7 @@ unsigned hx_nav_step(hx_state *st, const hx_inputs *in)
         st->nav_avoided = 1;
     if (st->nav_turn_sat >= steps_of(st, par->stall_turn_s)) {
         /* held at its limit: it must have turned stall_progress of the turn asked */
-        double lim = st->nav_turn_k * par->nav_turn_max * st->yaw_lim;
+        double lim = turn_limit(st);
         if (st->nav_sat_turned < par->stall_progress * lim * par->stall_turn_s)
             return flags | stalled(st);
         st->nav_turn_sat = 0;

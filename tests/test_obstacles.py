@@ -148,13 +148,22 @@ def test_a_post_in_the_path_is_a_collision_and_a_low_board_under_the_feet_is_not
 
 
 # --- avoidance in the core ---------------------------------------------------------------
-def navigate(ctl, steps, ir_rows):
+def navigate(ctl, steps, ir_rows, held=False):
+    """The route 5 m ahead with these IR rows; held: the fix says every step that the
+    robot has neither moved nor turned (taken at a step before the route begins)."""
     load = [LOAD] * 6
     for _ in range(600):
         ctl.step(load, 0, 0, math.nan)
     ctl.set_pose_fix(0.0, 0.0, 0.0)
+    if held:
+        ctl.step(load, 0, 0, math.nan)
     ctl.set_route([(0.0, 5.0)])
-    return [ctl.step(load, 0, 0, math.nan, ir=ir_rows[k]) for k in range(steps)]
+    out = []
+    for k in range(steps):
+        if held:
+            ctl.set_pose_fix(0.0, 0.0, 0.0)
+        out.append(ctl.step(load, 0, 0, math.nan, ir=ir_rows[k]))
+    return out
 
 
 reading = st.one_of(
@@ -267,17 +276,7 @@ def test_with_memory_a_robot_stopped_by_what_it_sees_and_held_is_a_stall(core):
     window is stall_window long whatever speed it asks (a detour is judged by the way
     walked or turned), so the first window's end is a stall, not never."""
     par = AVOID.replace(avoid_memory=True)
-    ctl = core.Controller(par, 5)
-    load = [LOAD] * 6
-    for _ in range(600):
-        ctl.step(load, 0, 0, math.nan)
-    ctl.set_pose_fix(0.0, 0.0, 0.0)
-    ctl.step(load, 0, 0, math.nan)
-    ctl.set_route([(0.0, 5.0)])
-    out = []
-    for row in rows_of(*[(0.05, 0.06)] * 400):
-        ctl.set_pose_fix(0.0, 0.0, 0.0)
-        out.append(ctl.step(load, 0, 0, math.nan, ir=row))
+    out = navigate(core.Controller(par, 5), 400, rows_of(*[(0.05, 0.06)] * 400), held=True)
     assert out[100].flags & FLAG_AVOID and out[100].command[1] == 0.0
     stalls = [k for k, o in enumerate(out) if o.flags & FLAG_STALL]
     assert stalls and stalls[0] == round(par.stall_window / par.dt) - 1

@@ -87,6 +87,10 @@ def _gait_speed(st):
     return st.par.stride / (float(hx_stance_steps(st)) * st.par.dt)
 
 
+def _turn_limit(st):
+    return st.nav_turn_k * st.par.nav_turn_max * st.yaw_lim
+
+
 def _look_ahead(st):
     x, y = st.pose[0], st.pose[1]
     i = st.route_i
@@ -357,7 +361,7 @@ def _pursue(st, ir, d):
         k = _clamp((3.0 * full - (-e if e < 0.0 else e)) / (2.0 * full), 0.0, 1.0)
     if par.nav_slow > 0.0 and d < par.nav_slow:
         k *= _clamp(d / par.nav_slow, 0.25, 1.0)
-    lim = st.nav_turn_k * par.nav_turn_max * st.yaw_lim
+    lim = _turn_limit(st)
     wz = _clamp(par.nav_turn * st.yaw_lim * e, -lim, lim)
     avoiding = False
     if par.avoid:
@@ -400,7 +404,6 @@ def _progress_window(st, d):
 
 
 def _stalled(st):
-    st.nav_turn_sat = 0
     st.nav_tries += 1
     if st.nav_tries > st.par.stall_tries:
         st.nav_state = NAV_GAVE_UP
@@ -471,7 +474,7 @@ def hx_nav_step(st, ir):
         st.nav_avoided = True
     if st.nav_turn_sat >= _steps_of(st, par.stall_turn_s):
         # held at its limit: it must have turned stall_progress of the turn asked
-        lim = st.nav_turn_k * par.nav_turn_max * st.yaw_lim
+        lim = _turn_limit(st)
         if st.nav_sat_turned < par.stall_progress * lim * par.stall_turn_s:
             return flags | _stalled(st)
         st.nav_turn_sat = 0
