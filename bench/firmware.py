@@ -53,9 +53,13 @@ STAGES = (  # (label, the core's function; its inclusive cost)
     ("auto gait", "hx_terrain_step"),
 )
 KINDS = (  # (label, name prefixes of the functions whose own code it counts)
-    ("soft float: add, subtract", ("__aeabi_dadd", "__aeabi_dsub", "__aeabi_drsub")),
-    ("soft float: multiply", ("__aeabi_dmul",)),
-    ("soft float: compare", ("__aeabi_cd", "__aeabi_dcmp", "__eqdf2", "__cmpdf2")),
+    (
+        "soft float: add, subtract",  # the boards' own (darith.S), and libgcc's behind them
+        ("__wrap___aeabi_dadd", "__wrap___aeabi_dsub", "__aeabi_dadd", "__aeabi_dsub")
+        + ("__aeabi_drsub",),
+    ),
+    ("soft float: multiply", ("__wrap___aeabi_dmul", "__aeabi_dmul")),
+    ("soft float: compare", ("__wrap___aeabi_dcmp", "__aeabi_cd", "__aeabi_dcmp", "__eqdf2")),
     ("soft float: divide, convert", ("__aeabi_ddiv", "__aeabi_i2d", "__aeabi_ui2d", "__aeabi_d2")),
     ("own atan2", ("hx_atan2", "atan_ratio", "atan_kernel")),
     ("own sin, cos", ("hx_sincos", "sin_kernel", "cos_kernel")),

@@ -6,13 +6,17 @@
 #   make OPT=-O3 ...          another optimisation level (same bits: -ffp-contract=off)
 #   make DEFS="-DHX_WARMUP=1000 -DHX_BLEND=25 -DHX_PERIOD=5 -DFIL=1" ...   the image of a
 #                             firmware-in-the-loop walk (docs/firmware.md)
+#   make BOARD=mps2_an385 MAIN=check/darith_check.c BUILD=...   the soft-float check
+#                             (tests/test_darith.py)
 #   make size | run | clean
 BOARD ?= lpc1752
+comma := ,
 TICKS ?= 0
 OPT ?= -O2
 BUILD ?= build/$(BOARD)$(if $(filter-out 0,$(TICKS)),-t$(TICKS))
+MAIN ?= main.c
 CORE := $(wildcard ../csrc/hx_*.c) ../csrc/dxl.c
-SRC := main.c $(CORE) boards/$(BOARD)/board.c
+SRC := $(MAIN) $(CORE) boards/$(BOARD)/board.c
 WARN := -Wall -Wextra -Werror
 CFLAGS_COMMON := -std=c99 $(OPT) -ffp-contract=off -fno-math-errno $(WARN) \
 	-I../csrc -Iboards/common -DTICKS=$(TICKS) -MMD -MP $(DEFS)
@@ -30,22 +34,29 @@ SIZE := arm-none-eabi-size
 CPU := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
 CFLAGS := $(CFLAGS_COMMON) $(CPU) -ffunction-sections -fdata-sections -ffreestanding \
 	-fstack-usage
-LDFLAGS := $(CPU) -nostartfiles -Wl,--gc-sections -Wl,-Map=$(BUILD)/hexapod.map \
+# the add, subtract, multiply and compares of boards/common/darith.S before libgcc's,
+# which they call for the cases they leave to it (__real_*)
+WRAP := $(patsubst %,-Wl$(comma)--wrap=__aeabi_d%,add sub mul cmpeq cmplt cmple cmpge cmpgt)
+LDFLAGS := $(CPU) -nostartfiles -Wl,--gc-sections -Wl,-Map=$(BUILD)/hexapod.map $(WRAP) \
 	-Lboards/common -T boards/$(BOARD)/$(BOARD).ld
 # sqrt and the soft-float routines from newlib/libgcc; nothing else from libm
 LDLIBS := -lm -lc -lgcc
-SRC += boards/common/startup.c boards/common/dcmp.c
+SRC += boards/common/startup.c boards/common/darith.S
 OUT := $(BUILD)/hexapod.elf
 endif
 
-OBJ := $(patsubst %.c,$(BUILD)/%.o,$(notdir $(SRC)))
+OBJ := $(patsubst %,$(BUILD)/%.o,$(basename $(notdir $(SRC))))
 vpath %.c $(sort $(dir $(SRC)))
+vpath %.S $(sort $(dir $(SRC)))
 
 .PHONY: all size run clean
 all: $(OUT)$(if $(filter lpc1752,$(BOARD)), $(BUILD)/hexapod.bin)
 
 $(BUILD)/%.o: %.c | $(BUILD)
 	$(CC) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/%.o: %.S | $(BUILD)
+	$(CC) $(CPU) -c $< -o $@
 
 $(BUILD):
 	mkdir -p $@

@@ -1,0 +1,218 @@
+/* The boards' own add, subtract, multiply and compares (boards/common/darith.S) against
+ * libgcc's, on the Cortex-M3 in QEMU: every pair of edge values, then N pairs from each of
+ * eleven draws (any bit pattern; a number and its neighbours; a number and its negative;
+ * exponents near 1 and near each other; near-cancelling differences; short mantissas,
+ * whose sums and products are often exact or ties; the edges of the fast paths' exponent
+ * ranges; and three built to reach the roundings' rare corners, below). Bit patterns
+ * compared, NaNs included. The image's own code is all integer: the routines are called
+ * by name. Prints "darith pairs=P mismatches=M" (and the first mismatches) on the command
+ * channel, exits with 1 if any. Built with `make BOARD=mps2_an385
+ * MAIN=check/darith_check.c` (tests/test_darith.py). */
+#include <stdint.h>
+
+#include "board.h"
+
+#ifndef N
+#define N 200000
+#endif
+
+double __wrap___aeabi_dadd(double, double), __real___aeabi_dadd(double, double);
+double __wrap___aeabi_dsub(double, double), __real___aeabi_dsub(double, double);
+double __wrap___aeabi_dmul(double, double), __real___aeabi_dmul(double, double);
+
+#define CMP(op) int __wrap___aeabi_dcmp##op(double, double), __real___aeabi_dcmp##op(double, double)
+CMP(eq);
+CMP(lt);
+CMP(le);
+CMP(ge);
+CMP(gt);
+
+typedef double (*op)(double, double);
+static const struct {
+    char name;
+    op ours, libgcc;
+} OPS[3] = {
+    {'+', __wrap___aeabi_dadd, __real___aeabi_dadd},
+    {'-', __wrap___aeabi_dsub, __real___aeabi_dsub},
+    {'*', __wrap___aeabi_dmul, __real___aeabi_dmul},
+};
+typedef int (*cmp)(double, double);
+static const struct {
+    char name;
+    cmp ours, libgcc;
+} CMPS[5] = {
+    {'=', __wrap___aeabi_dcmpeq, __real___aeabi_dcmpeq},
+    {'<', __wrap___aeabi_dcmplt, __real___aeabi_dcmplt},
+    {'l', __wrap___aeabi_dcmple, __real___aeabi_dcmple},
+    {'g', __wrap___aeabi_dcmpge, __real___aeabi_dcmpge},
+    {'>', __wrap___aeabi_dcmpgt, __real___aeabi_dcmpgt},
+};
+
+static const uint64_t EDGES[] = {
+    0x0000000000000000ull, /* 0 */
+    0x0000000000000001ull, /* the least subnormal */
+    0x000FFFFFFFFFFFFFull, /* the greatest subnormal */
+    0x0010000000000000ull, /* the least normal */
+    0x03F0000000000000ull, /* the add's fast range starts at field 64 */
+    0x03FFFFFFFFFFFFFFull,
+    0x3000000000000000ull, /* the multiply's at 0x300 */
+    0x2FFFFFFFFFFFFFFFull,
+    0x3FF0000000000000ull, /* 1 */
+    0x3FF0000000000001ull,
+    0x3FEFFFFFFFFFFFFFull,
+    0x3FF8000000000000ull, /* 1.5 */
+    0x4000000000000000ull, /* 2 */
+    0x4FFFFFFFFFFFFFFFull, /* the multiply's ends below 0x500 */
+    0x5000000000000000ull,
+    0x7EFFFFFFFFFFFFFFull, /* the add's below 0x7F0 */
+    0x7F00000000000000ull,
+    0x7FEFFFFFFFFFFFFFull, /* the greatest finite */
+    0x7FF0000000000000ull, /* inf */
+    0x7FF0000000000001ull, /* a signalling NaN */
+    0x7FF8000000000000ull, /* a quiet NaN */
+    0x7FFFFFFFFFFFFFFFull,
+    0x00000000FFFFFFFFull, /* a low word only */
+    0x0000000100000000ull, /* a high word only */
+    0x400921FB54442D18ull, /* pi */
+    0x3CA0000000000000ull, /* 2^-53 */
+};
+#define N_EDGES (sizeof EDGES / sizeof EDGES[0])
+
+static uint64_t state = 0x9E3779B97F4A7C15ull;
+
+static uint64_t next(void) /* xorshift64* */
+{
+    state ^= state >> 12;
+    state ^= state << 25;
+    state ^= state >> 27;
+    return state * 0x2545F4914F6CDD1Dull;
+}
+
+static uint64_t bits(double x)
+{
+    union { double d; uint64_t u; } v;
+    v.d = x;
+    return v.u;
+}
+
+static double value(uint64_t u)
+{
+    union { double d; uint64_t u; } v;
+    v.u = u;
+    return v.d;
+}
+
+static uint32_t pairs, mismatches;
+
+static void put(const char *s)
+{
+    uint32_t n = 0;
+    while (s[n])
+        n++;
+    board_cmd_write(s, n);
+}
+
+static void put_hex(uint64_t u)
+{
+    char s[18];
+    s[0] = ' ';
+    for (int i = 0; i < 16; i++)
+        s[1 + i] = "0123456789abcdef"[(u >> (60 - 4 * i)) & 15u];
+    s[17] = 0;
+    put(s);
+}
+
+static void put_u(uint32_t u)
+{
+    char s[11];
+    int i = 10;
+    s[i] = 0;
+    do
+        s[--i] = (char)('0' + u % 10u);
+    while (u /= 10u);
+    put(s + i);
+}
+
+static void mismatch(char name, uint64_t a, uint64_t b, uint64_t ours, uint64_t ref)
+{
+    if (mismatches++ >= 20)
+        return;
+    char s[3] = {'X', name, 0};
+    put(s);
+    put_hex(a);
+    put_hex(b);
+    put_hex(ours);
+    put_hex(ref);
+    put("\n");
+}
+
+static void check(uint64_t a, uint64_t b)
+{
+    for (int k = 0; k < 3; k++) {
+        uint64_t ours = bits(OPS[k].ours(value(a), value(b)));
+        uint64_t ref = bits(OPS[k].libgcc(value(a), value(b)));
+        if (ours != ref)
+            mismatch(OPS[k].name, a, b, ours, ref);
+    }
+    for (int k = 0; k < 5; k++) {
+        int ours = CMPS[k].ours(value(a), value(b)), ref = CMPS[k].libgcc(value(a), value(b));
+        if (ours != ref)
+            mismatch(CMPS[k].name, a, b, (uint64_t)ours, (uint64_t)ref);
+    }
+    pairs++;
+}
+
+static uint64_t sign(void) { return next() & 0x8000000000000000ull; }
+
+/* a normal number of exponent field e and a random mantissa of `keep` top bits */
+static uint64_t with(uint32_t e, int keep)
+{
+    uint64_t m = next() & 0x000FFFFFFFFFFFFFull;
+    if (keep < 52)
+        m &= ~((1ull << (52 - keep)) - 1);
+    return (uint64_t)e << 52 | m;
+}
+
+int main(void)
+{
+    board_init();
+    for (uint32_t i = 0; i < 2 * N_EDGES; i++)
+        for (uint32_t j = 0; j < 2 * N_EDGES; j++)
+            check(EDGES[i / 2] | (uint64_t)(i & 1) << 63, EDGES[j / 2] | (uint64_t)(j & 1) << 63);
+    for (uint32_t i = 0; i < N; i++) {
+        uint32_t e = 0x3F0u + (uint32_t)(next() % 32u), d = (uint32_t)(next() % 64u);
+        uint64_t x = with(e, 52) | sign();
+        /* near-cancelling: the same number a few last places off, the other sign */
+        uint64_t c = (x ^ 0x8000000000000000ull) + (next() % 5u) - 2u;
+        uint32_t k = 1u + (uint32_t)(next() % 30u);
+        uint32_t lo = (uint32_t)(next() % 2u) ? 0x40u + (uint32_t)(next() % 3u)
+                                              : 0x7EEu + (uint32_t)(next() % 3u);
+        check(next(), next());
+        check(x, x + (next() % 3u) - 1u); /* the same or a neighbour: the compares' corners */
+        check(x, x ^ 0x8000000000000000ull);
+        check(x, with(e > d ? e - d : 1u, 52) | sign());
+        check(x, c);
+        check(with(e, (int)k) | sign(), with(0x3F0u + (uint32_t)(next() % 32u), (int)k) | sign());
+        check(with(lo, 52) | sign(), with(lo - (uint32_t)(next() % 3u), 52) | sign());
+        check(with(0x2FEu + (uint32_t)(next() % 4u), 52) | sign(),
+              with(0x4FEu + (uint32_t)(next() % 4u), 52) | sign());
+        /* a power of two and one 50-56 places below: the gap under it is half its last place */
+        d = 50u + (uint32_t)(next() % 7u);
+        check(with(e, 0) | sign(), with(e - d, 52) | sign());
+        /* y shifted 32-52 places: g's top bit alone, and one bit below g */
+        d = 32u + (uint32_t)(next() % 21u);
+        check(with(e, 52) | sign(),
+              ((uint64_t)(e - d) << 52 | 1ull << (d - 1) | 1ull << (next() % (d - 32u))) | sign());
+        /* (1 + 2^-52)(1.5 + t 2^-52): the rounding bit set, the next 19 clear, t below */
+        check((uint64_t)e << 52 | 1u | sign(),
+              ((uint64_t)(0x3F0u + (uint32_t)(next() % 32u)) << 52 | 1ull << 51 |
+               (next() & 0xFFFFFFFFu)) | sign());
+    }
+    put("darith pairs=");
+    put_u(pairs);
+    put(" mismatches=");
+    put_u(mismatches);
+    put("\n");
+    board_exit(mismatches != 0);
+    return 0;
+}

@@ -1,0 +1,51 @@
+"""The ARM boards' own double add, subtract, multiply and compares
+(firmware/boards/common/darith.S) against libgcc's, on the Cortex-M3 in QEMU:
+firmware/check/darith_check.c compares them bit for bit on every pair of 52 edge values
+and on 200,000 pairs from each of its eleven draws (the check image prints what it
+compared and the first mismatches). The core's calls reach them in every ARM image, so
+the firmware's bit-identity tests run through them too."""
+
+import re
+import shutil
+import subprocess
+
+import pytest
+
+from hexapod import firmware as fw
+from hexapod.firmware.qemu import run_qemu
+
+pytestmark = pytest.mark.skipif(
+    shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None,
+    reason="needs gcc-arm-none-eabi and qemu-system-arm (.ci/run installs them)",
+)
+
+
+def test_add_subtract_multiply_compare_match_libgcc_bit_for_bit():
+    elf = fw.build("mps2_an385", variant="darith-check", make_vars=["MAIN=check/darith_check.c"])
+    run = run_qemu(elf, b"", timeout=300)
+    assert "darith pairs=" in run.telemetry, run.telemetry
+    pairs = int(run.telemetry.split("pairs=")[1].split()[0])
+    assert pairs == 52 * 52 + 11 * 200_000
+    assert "mismatches=0" in run.telemetry, run.telemetry
+    assert run.returncode == 0
+
+
+def test_the_images_link_ours_before_libgcc():
+    """The robot's image: the core's calls go to the wrappers, and libgcc's routines stay
+    for what the wrappers leave to them."""
+    elf = fw.build("lpc1752")
+    syms = subprocess.run(
+        ["arm-none-eabi-nm", str(elf)], capture_output=True, text=True, check=True
+    ).stdout
+    names = [f"__aeabi_d{op}" for op in ("add", "sub", "mul", "cmpeq", "cmplt", "cmple")]
+    names += ["__aeabi_dcmpge", "__aeabi_dcmpgt"]
+    for name in names:
+        assert f" __wrap_{name}\n" in syms and f" {name}\n" in syms
+    dis = subprocess.run(
+        ["arm-none-eabi-objdump", "-d", str(elf)], capture_output=True, text=True, check=True
+    ).stdout
+    calls = re.findall(r"\s(bl|b\.w)\s+[0-9a-f]+ <(\w+)>", dis)
+    for name in names:
+        assert ("bl", f"__wrap_{name}") in calls
+        # libgcc's own only from the wrapper's way out to it
+        assert {c for c in calls if c[1] == name} <= {("b.w", name)}
