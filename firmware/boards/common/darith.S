@@ -1,15 +1,16 @@
-@ The soft-float add, subtract and multiply the compiler calls for doubles on the ARM
-@ boards (__aeabi_dadd, __aeabi_dsub, __aeabi_dmul), for the operands the controller
-@ almost always has: both normal, of moderate exponent. IEEE 754 defines one correctly
-@ rounded result (to nearest, ties to even), so these give libgcc's bits for every pair;
-@ anything else (a zero or a subnormal among the multiplied, an exponent near either end
-@ of the range, an infinity or a NaN) goes to libgcc's own routine with the arguments as
-@ they came. Linked in with -Wl,--wrap (firmware/Makefile): the core's calls reach
-@ __wrap_*, and __real_* is libgcc's. Why by hand: add and multiply are 70 % of a step's
-@ instructions (docs/firmware.md), libgcc's cover every case on every ARM and cost 69
-@ and 54 a call; in C the compiler's 64-bit shifts cost more than libgcc's whole add.
-@ tests/test_darith.py runs firmware/check/darith.c in QEMU: these against libgcc's on
-@ edge values and millions of random pairs.
+@ The soft-float add, subtract, multiply and compares the compiler calls for doubles on
+@ the ARM boards (__aeabi_dadd, _dsub, _dmul, _dcmpeq/lt/le/ge/gt), for the operands the
+@ controller almost always has: finite, mostly normal, of moderate exponent. IEEE 754
+@ defines one correctly rounded result (to nearest, ties to even) and one answer to a
+@ comparison, so these give libgcc's for every pair; what they leave (subnormals, an
+@ exponent near either end of the range, an infinity or a NaN) goes to libgcc's own
+@ routine with the arguments as they came. Linked in with -Wl,--wrap (firmware/Makefile):
+@ the core's calls reach __wrap_*, and __real_* is libgcc's. Why by hand: these are
+@ three quarters of a step's instructions (docs/firmware.md, "The boards' own soft
+@ float"); libgcc's cover every case on every ARM, and in C the compiler's 64-bit
+@ shifts cost more than libgcc's whole add. tests/test_darith.py runs
+@ firmware/check/darith_check.c in QEMU: these against libgcc's on every pair of edge
+@ values and millions of drawn pairs.
 @
 @ A double's high word: sign (bit 31), exponent field (30-20), the mantissa's top 20
 @ bits; the low word its other 32. Mantissas here are 53-bit integers, the hidden bit at
@@ -144,7 +145,12 @@ __wrap___aeabi_dadd:
     SUM r2, r3, r0, r1, _b
 .Ladd_libgcc:
     pop {r0-r7, lr}
-    b.w __real___aeabi_dadd
+    orr ip, r0, r1, lsl #1
+    orr ip, ip, r2
+    orrs ip, ip, r3, lsl #1
+    bne.w __real___aeabi_dadd
+    and r1, r1, r3                  @ 0 + 0: -0 only if both are (the low word is 0)
+    bx lr
     .size __wrap___aeabi_dadd, . - __wrap___aeabi_dadd
 
 @ ---- multiply: a * b in r1:r0 * r3:r2 -> r1:r0 ----
