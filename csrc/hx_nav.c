@@ -136,7 +136,8 @@ static void command(hx_state *st, double vx, double vy, double wz)
     st->cmd[1] = vy;
     st->cmd[2] = wz;
     st->cmd_on = 1;
-    hx_cmd_goal(st);
+    if (!st->par.heading_hold) /* else heading hold recomputes the goal this step */
+        hx_cmd_goal(st);
 }
 
 /* steps in s seconds (at least 1; bounded, so that the cast is defined) */

@@ -75,7 +75,8 @@ def _command(st, vx, vy, wz):
     st.cmd_clamped = False
     st.cmd = [vx, vy, wz]
     st.cmd_on = True
-    hx_cmd_goal(st)
+    if not st.par.heading_hold:  # else heading hold recomputes the goal this step
+        hx_cmd_goal(st)
 
 
 def _steps_of(st, s):
