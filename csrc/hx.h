@@ -222,6 +222,7 @@ typedef struct {
     double pose_yaw_off;             /* estimate's yaw minus the IMU's, rad */
     int pose_fix_pending;            /* a fix waits for the next step */
     double pose_fix[3];
+    double pose_sc[2], pose_sc_at;   /* sin, cos of the yaw pose_sc_at: the last asked */
     /* navigator (hx_nav.c) */
     double route[2 * HX_ROUTE_MAX];  /* waypoints x, y, world frame, m */
     int route_n, route_i;            /* waypoints; the one walked to */

@@ -14,6 +14,7 @@ double hx_atan2(double y, double x);
 double hx_asin(double x); /* arguments outside [-1, 1] are clamped */
 double hx_acos(double x); /* arguments outside [-1, 1] are clamped */
 void hx_sincos(double x, double *s, double *c);
+int hx_same(double a, double b); /* the same bit pattern */
 int hx_isfinite(double x);
 double hx_sqrt(double x);       /* = sqrt(x), bit for bit */
 double hx_div(double a, double b); /* = a / b, bit for bit */

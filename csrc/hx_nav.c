@@ -261,7 +261,7 @@ static void remember(hx_state *st, const hx_inputs *in)
     const hx_params *par = &st->par;
     double sn, cs;
     int leg, j;
-    hx_sincos(st->pose[2], &sn, &cs);
+    hx_pose_sincos(st, &sn, &cs);
     for (leg = 0; leg < HX_LEGS; leg++) {
         double d = in->ir[leg], bx, by, wx, wy;
         if (!(d > 0.0 && hx_isfinite(d) && d < par->avoid_clear))
@@ -448,7 +448,7 @@ static int detour(hx_state *st, double ux, double uy, double d)
     double look = d < par->avoid_look ? d : par->avoid_look, reach = look + par->avoid_radius;
     double q[HX_OBST_MAX][2], sn, cs, most = -1.0;
     int i, j, side, n = 0, best = 0;
-    hx_sincos(st->pose[2], &sn, &cs);
+    hx_pose_sincos(st, &sn, &cs);
     for (i = 0; i < st->obst_n; i++) { /* the points in reach, into the body frame */
         double wx = st->obst[i][0] - st->pose[0], wy = st->obst[i][1] - st->pose[1];
         if (wx * wx + wy * wy < reach * reach) {
@@ -494,7 +494,7 @@ static unsigned pursue(hx_state *st, const hx_inputs *in, double d, double *aske
     double sn, cs, t[2], wx, wy, bx, by, e, k, lim, wz, v, n, vel[2];
     int avoiding, j = 0;
     look_ahead(st, t);
-    hx_sincos(st->pose[2], &sn, &cs);
+    hx_pose_sincos(st, &sn, &cs);
     wx = t[0] - st->pose[0];
     wy = t[1] - st->pose[1];
     bx = cs * wx + sn * wy; /* into the body frame: x right, y forward */

@@ -23,6 +23,21 @@ void hx_pose_init(hx_state *st)
     st->pose_imu = st->pose_fix_pending = 0;
     for (leg = 0; leg < HX_LEGS; leg++)
         st->pose_down[leg] = 0;
+    st->pose_sc_at = 0.0;
+    hx_sincos(0.0, &st->pose_sc[0], &st->pose_sc[1]);
+}
+
+/* sin and cos of the estimate's yaw. The navigator and the estimate ask them of the same
+ * yaw in a step (the estimate moves it after), so the last pair is kept: the same bits,
+ * one sincos fewer a step (docs/firmware.md, "Cost") */
+void hx_pose_sincos(hx_state *st, double *s, double *c)
+{
+    if (!hx_same(st->pose[2], st->pose_sc_at)) {
+        st->pose_sc_at = st->pose[2];
+        hx_sincos(st->pose_sc_at, &st->pose_sc[0], &st->pose_sc[1]);
+    }
+    *s = st->pose_sc[0];
+    *c = st->pose_sc[1];
 }
 
 static int position_ok(double v) { return v >= -HX_MAX_POSITION && v <= HX_MAX_POSITION; }
@@ -100,7 +115,7 @@ void hx_pose_step(hx_state *st, const hx_inputs *in, const hx_outputs *out)
     t[1] *= par->pose_stride_y;
     if (dth > 1.0 || dth < -1.0) /* more than a radian a step is no walk: feet targets */
         dth = dth > 0.0 ? 1.0 : -1.0; /* that jumped; and hx_wrap takes one turn */
-    hx_sincos(st->pose[2], &s, &c);
+    hx_pose_sincos(st, &s, &c);
     st->pose[0] += c * t[0] - s * t[1];
     st->pose[1] += s * t[0] + c * t[1];
     if (imu && !st->pose_imu) { /* the first valid yaw: the heading the estimate began in */

@@ -36,6 +36,7 @@ int hx_terrain_step(hx_state *st, const hx_inputs *in, const int swing[HX_LEGS])
 
 void hx_pose_init(hx_state *st);
 void hx_pose_step(hx_state *st, const hx_inputs *in, const hx_outputs *out);
+void hx_pose_sincos(hx_state *st, double *s, double *c);
 
 void hx_ik_geom_init(const hx_params *par, hx_ik_geom *g);
 unsigned hx_ik_solve(const hx_params *par, const hx_ik_geom *g, const double foot[3], double q[3]);

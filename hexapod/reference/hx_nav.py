@@ -16,7 +16,8 @@ from ..params import (
     ROUTE_MAX,
 )
 from .hx_cmd import hx_cmd_goal, hx_stance_steps
-from .hx_math import hx_atan2, hx_sincos, wrap
+from .hx_math import hx_atan2, wrap
+from .hx_pose import hx_pose_sincos
 
 
 def _clamp(v, lo, hi):
@@ -170,7 +171,7 @@ _OBST_MERGE = 0.04
 def _remember(st, ir):
     """Every IR reading within avoid_clear, into the world and kept (the memory)."""
     par = st.par
-    sn, cs = hx_sincos(st.pose[2])
+    sn, cs = hx_pose_sincos(st)
     for leg in range(6):
         d = ir[leg]
         if not (d > 0.0 and math.isfinite(d) and d < par.avoid_clear):
@@ -315,7 +316,7 @@ def _detour(st, ux, uy, d):
     par = st.par
     look = d if d < par.avoid_look else par.avoid_look
     reach = look + par.avoid_radius
-    sn, cs = hx_sincos(st.pose[2])
+    sn, cs = hx_pose_sincos(st)
     q = []
     for ox, oy in st.obst:
         wx, wy = ox - st.pose[0], oy - st.pose[1]
@@ -345,7 +346,7 @@ def _detour(st, ux, uy, d):
 def _pursue(st, ir, d):
     par = st.par
     tx, ty = _look_ahead(st)
-    sn, cs = hx_sincos(st.pose[2])
+    sn, cs = hx_pose_sincos(st)
     wx, wy = tx - st.pose[0], ty - st.pose[1]
     bx = cs * wx + sn * wy
     by = cs * wy - sn * wx

@@ -13,6 +13,11 @@ def hx_pose_init(st):
     st.pose_down = [False] * NLEGS
 
 
+def hx_pose_sincos(st):
+    """sin and cos of the estimate's yaw (the C keeps the last pair asked: the same bits)."""
+    return hx_sincos(st.pose[2])
+
+
 def _position_ok(v):
     return -MAX_POSITION <= v <= MAX_POSITION
 
@@ -74,7 +79,7 @@ def hx_pose_step(st, force, yaw, foot, swing):
     t = (t[0] * par.pose_stride_x, t[1] * par.pose_stride_y)
     if dth > 1.0 or dth < -1.0:
         dth = 1.0 if dth > 0.0 else -1.0
-    s, c = hx_sincos(st.pose[2])
+    s, c = hx_pose_sincos(st)
     st.pose[0] += c * t[0] - s * t[1]
     st.pose[1] += s * t[0] + c * t[1]
     if imu and not st.pose_imu:
