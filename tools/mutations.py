@@ -125,6 +125,34 @@ MUTATIONS = [
         [("csrc/hx_math.c", "(rem != 0 || (q & 2))", "(q & 2)")],
         ["tests/test_math.py", "tests/test_identity.py"],
     ),
+    # --- the ARM boards' soft float (firmware/boards/common/darith.S) ---------------
+    M(
+        "darith-add-tie-up-c",
+        "C",
+        "the add rounds a tie up, not to even (the boards' assembly)",
+        [
+            (
+                "firmware/boards/common/darith.S",
+                "    tst \\xl, #1                     @ a tie: to even\n    beq .Lpack\\sfx\n.Lup",
+                "    b .Lup\\sfx\n.Lup",
+            )
+        ],
+        ["tests/test_darith.py"],
+    ),
+    M(
+        "darith-mul-sticky-c",
+        "C",
+        "the multiply's low word left out of the sticky bit (the boards' assembly)",
+        [("firmware/boards/common/darith.S", "    cbnz r1, 3f                     @ or in the low word\n", "")],
+        ["tests/test_darith.py"],
+    ),
+    M(
+        "darith-cmp-zeros-c",
+        "C",
+        "-0 and +0 compared as different numbers (the boards' assembly)",
+        [("firmware/boards/common/darith.S", "    moveq r0, #\\zeros", "    moveq r0, #0")],
+        ["tests/test_darith.py"],
+    ),
     # --- post-processing and delay line (section 3) ---------------------------------
     M(
         "post-offset-both",
@@ -1041,6 +1069,32 @@ MUTATIONS = [
             "num += qy * dx - qx * dy",
             "num += qx * dy - qy * dx",
         ),
+        ["tests/test_pose.py"],
+    ),
+    M(
+        "pose-sincos-stale-c",
+        "C",
+        "the estimate's yaw's sine and cosine kept for ever (C only)",
+        [
+            (
+                "csrc/hx_pose.c",
+                "if (!hx_same(st->pose[2], st->pose_sc_at)) {",
+                "if (!hx_same(st->pose_sc_at, st->pose_sc_at)) {",
+            )
+        ],
+        ["tests/test_pose.py"],
+    ),
+    M(
+        "nav-goal-left-c",
+        "C",
+        "the navigator's command never recomputes the stride's goal (C only)",
+        [
+            (
+                "csrc/hx_nav.c",
+                "if (!st->par.heading_hold) /* else",
+                "if (0) /* else",
+            )
+        ],
         ["tests/test_pose.py"],
     ),
     M(
