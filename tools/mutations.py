@@ -143,7 +143,13 @@ MUTATIONS = [
         "darith-mul-sticky-c",
         "C",
         "the multiply's low word left out of the sticky bit (the boards' assembly)",
-        [("firmware/boards/common/darith.S", "    cbnz r1, 3f                     @ or in the low word\n", "")],
+        [
+            (
+                "firmware/boards/common/darith.S",
+                "    cbnz r1, 3f                     @ or in the low word\n",
+                "",
+            )
+        ],
         ["tests/test_darith.py"],
     ),
     M(
