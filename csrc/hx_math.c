@@ -197,9 +197,9 @@ static double horner(const double *c, int n, double v)
 
 int hx_isfinite(double x) { return (bits(x) & INF_BITS) != INF_BITS; }
 
-/* the bound also keeps hx_wrap to one turn (1e300 - 2 pi is 1e300) */
 int hx_same(double a, double b) { return bits(a) == bits(b); }
 
+/* the bound also keeps hx_wrap to one turn (1e300 - 2 pi is 1e300) */
 int hx_angle_ok(double a) { return hx_isfinite(a) && a >= -2.0 * HX_PI && a <= 2.0 * HX_PI; }
 
 double hx_wrap(double a)
