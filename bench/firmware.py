@@ -4,8 +4,8 @@ controller step, mean and max over at least one gait cycle for each p, without a
 body velocity command (an arc, set before the first step: each gait change then ramps the
 stride too), and with the body-level feedback on (heading hold and levelling, ours: an
 image built with HX_HEADING_HOLD=1 HX_LEVEL=1, the IMU swaying and turning), and with
-the pose estimate, the navigator and avoidance on (ours: HX_NAV=1 HX_AVOID=1, a route by
-the command channel, IR readings near and far), and with all of those at once (the
+the pose estimate, the navigator and avoidance on (ours: HX_NAV=1 HX_AVOID=1, a route built
+into the image, IR readings near and far), and with all of those at once (the
 body-level feedback, the inclination posture, the pose estimate, the navigator,
 avoidance and the auto gait: HX_INCLINE=1 HX_AUTO_GAIT=1), turning and crabbing
 (HX_NAV_CRAB=1); the navigation image again with avoidance's memory (HX_AVOID_MEMORY=1,
@@ -36,8 +36,12 @@ from hexapod.params import Params
 PERIODS = (4, 5, 6, 8, 9)
 GOAL = 60_000
 COMMAND = "v 20 30 150"  # mm/s, mm/s, mrad/s: within every gait's reach but p = 9's
-ROUTE = "@0 w 0 3000\n@0 w 2000 3000\n@0 n\n"  # mm: far enough to walk on throughout
-EVERY = "-DHX_HEADING_HOLD=1 -DHX_LEVEL=1 -DHX_INCLINE=1 -DHX_NAV=1 -DHX_AVOID=1 -DHX_AUTO_GAIT=1"
+# mm, far enough to walk on throughout; built in, so that it starts at tick 0 (by the
+# command channel it would start when QEMU has served it, at the host's pace, and the
+# images whose navigator stalls, and recovers in another gait, would vary run to run)
+ROUTE = "0,3000;2000,3000"
+NAV = f"-DHX_NAV=1 -DHX_AVOID=1 -DHX_ROUTE={ROUTE.replace(';', ',')}"
+EVERY = f"-DHX_HEADING_HOLD=1 -DHX_LEVEL=1 -DHX_INCLINE=1 {NAV} -DHX_AUTO_GAIT=1"
 PROFILE_TICKS, PROFILE_P = 50, 5  # the trace: ~3 MB a tick with every feature
 STAGES = (  # (label, the core's function; its inclusive cost)
     ("CPG", "hx_cpg_step"),
@@ -132,12 +136,10 @@ def where_it_goes(n, forces, rpy, ir):
     so that every tick profiled runs them (the command channel takes a byte or so a
     tick)."""
     at_p = f"-DHX_PERIOD={PROFILE_P}"
-    route = "-DHX_ROUTE=0,3000,2000,3000 -DHX_AVOID=1"
-    every = EVERY.replace("-DHX_NAV=1 -DHX_AVOID=1", route)
     out = {}
     for key, defs, bus in (
         ("paper", at_p, script(forces)),
-        ("all_features", f"{at_p} {every}", script(forces, rpy, ir=ir)),
+        ("all_features", f"{at_p} {EVERY}", script(forces, rpy, ir=ir)),
     ):
         elf = fw.build("mps2_an385", ticks=n, variant=f"profile-{key}", make_vars=[f"DEFS={defs}"])
         steps, own, incl = profile(elf, bus)
@@ -196,18 +198,18 @@ def main():
     body = fw.build(
         "mps2_an385", ticks=n, variant="body", make_vars=["DEFS=-DHX_HEADING_HOLD=1 -DHX_LEVEL=1"]
     )
-    nav = fw.build("mps2_an385", ticks=n, variant="nav", make_vars=["DEFS=-DHX_NAV=1 -DHX_AVOID=1"])
+    nav = fw.build("mps2_an385", ticks=n, variant="nav", make_vars=[f"DEFS={NAV}"])
     navm = fw.build(
         "mps2_an385",
         ticks=n,
         variant="nav-memory",
-        make_vars=["DEFS=-DHX_NAV=1 -DHX_AVOID=1 -DHX_AVOID_MEMORY=1"],
+        make_vars=[f"DEFS={NAV} -DHX_AVOID_MEMORY=1"],
     )
     navp = fw.build(
         "mps2_an385",
         ticks=n,
         variant="nav-plan",
-        make_vars=["DEFS=-DHX_NAV=1 -DHX_AVOID=1 -DHX_AVOID_MEMORY=1 -DHX_AVOID_PLAN=1"],
+        make_vars=[f"DEFS={NAV} -DHX_AVOID_MEMORY=1 -DHX_AVOID_PLAN=1"],
     )
     alls = [
         fw.build("mps2_an385", ticks=n, variant=name, make_vars=[f"DEFS={EVERY}{crab}"])
@@ -219,19 +221,16 @@ def main():
         fw.run_qemu(elf, script(forces), gaits),
         fw.run_qemu(elf, script(forces), f"@0 {COMMAND}\n" + gaits),
         fw.run_qemu(body, script(forces, rpy), gaits),
-        fw.run_qemu(nav, script(forces, ir=ir), ROUTE + gaits),
-        *(fw.run_qemu(elf_all, script(forces, rpy, ir=ir), ROUTE + gaits) for elf_all in alls),
-        fw.run_qemu(navm, script(forces, ir=ir), ROUTE + gaits),
-        fw.run_qemu(navp, script(forces, ir=ir), ROUTE + gaits),
+        fw.run_qemu(nav, script(forces, ir=ir), gaits),
+        *(fw.run_qemu(elf_all, script(forces, rpy, ir=ir), gaits) for elf_all in alls),
+        fw.run_qemu(navm, script(forces, ir=ir), gaits),
+        fw.run_qemu(navp, script(forces, ir=ir), gaits),
     ]
-    for run in runs:
+    for run in runs:  # a route the navigator refuses ends the image with status 2
         if run.returncode != 0:
             raise SystemExit(f"QEMU exit status {run.returncode}:\n{run.telemetry}")
     if "ok v" not in runs[1].telemetry:
         raise SystemExit(f"the command was not taken:\n{runs[1].telemetry}")
-    for r in runs[3:]:
-        if "ok n" not in r.telemetry:
-            raise SystemExit(f"the route was not taken:\n{r.telemetry}")
     k = PROFILE_TICKS
     prof = where_it_goes(k, forces[:k], rpy[:k], ir[:k])
     sizes = fw.size(fw.build("lpc1752"))

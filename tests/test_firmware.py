@@ -319,6 +319,15 @@ def first_difference(a, b):
     return f"first difference at byte {k} of {len(a)} / {len(b)}"
 
 
+def test_a_build_with_other_variables_is_built_again():
+    """make sees the sources' times, not DEFS: fw.build must not hand back the image of
+    the variables a directory was last built with."""
+    a = fw.build("host", variant="vars-check", make_vars=["DEFS=-DHX_PERIOD=4"]).read_bytes()
+    b = fw.build("host", variant="vars-check", make_vars=["DEFS=-DHX_PERIOD=6"]).read_bytes()
+    c = fw.build("host", variant="vars-check", make_vars=["DEFS=-DHX_PERIOD=4"]).read_bytes()
+    assert a != b and a == c
+
+
 def test_ubsan_host_run(tmp_path):
     """The loop with undefined-behaviour checks, float-to-int overflow included, on
     inputs at the edges (huge and NaN forces, every error bit)."""

@@ -36,8 +36,10 @@ def source_tree():
 def build(board="lpc1752", ticks=0, variant="", make_vars=()):
     """make BOARD=board TICKS=ticks into build/<board>[-t<ticks>][-<variant>] with extra
     make variables, one make at a time per build directory (the workers of a sweep, or
-    of a test run, may ask for the same image at once). Returns the path of the image
-    (ELF, or the host program)."""
+    of a test run, may ask for the same image at once). make sees the sources' times,
+    not its variables: a directory last built with other variables (DEFS=...) is built
+    again whole (make -B), so that an image is never a stale one. Returns the path of
+    the image (ELF, or the host program)."""
     sub = board + (f"-t{ticks}" if ticks else "") + (f"-{variant}" if variant else "")
     fw = source_tree() / "firmware"
     cmd = [
@@ -52,11 +54,18 @@ def build(board="lpc1752", ticks=0, variant="", make_vars=()):
         *make_vars,
     ]
     lock = fw / "build" / f".{sub}.lock"
+    stamp = fw / "build" / f".{sub}.vars"  # the variables it was last built with
+    wanted = "\n".join(make_vars)
     try:
         lock.parent.mkdir(parents=True, exist_ok=True)
         with open(lock, "w") as f:
             fcntl.flock(f, fcntl.LOCK_EX)
-            r = subprocess.run(cmd, capture_output=True, text=True)
+            same = stamp.is_file() and stamp.read_text() == wanted
+            if not same:  # until this build succeeds, whatever is there is of neither
+                stamp.unlink(missing_ok=True)
+            r = subprocess.run(cmd + ([] if same else ["-B"]), capture_output=True, text=True)
+            if r.returncode == 0:
+                stamp.write_text(wanted)
     except FileNotFoundError:
         raise FirmwareError(
             "`make` not found: install make (and gcc-arm-none-eabi for the boards)"
