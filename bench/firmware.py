@@ -10,7 +10,8 @@ body-level feedback, the inclination posture, the pose estimate, the navigator,
 avoidance and the auto gait: HX_INCLINE=1 HX_AUTO_GAIT=1), turning and crabbing
 (HX_NAV_CRAB=1); the navigation image again with avoidance's memory (HX_AVOID_MEMORY=1,
 the same readings), and with its plan too (HX_AVOID_PLAN=1); flash and RAM of the
-LPC1752 image; the stack high-water mark.
+LPC1752 image; the stack high-water mark; the boards' own soft float's cost a call beside
+libgcc's (firmware/check/darith_check.c).
 
 Then where a step's instructions go, for the paper's controller and with every feature
 on: QEMU traces every block of code it runs (-d in_asm,exec,nochain), each block's
@@ -22,6 +23,7 @@ maths, the rest). `--json` for one JSON object."""
 import argparse
 import bisect
 import json
+import re
 import subprocess
 import tempfile
 from collections import Counter
@@ -157,6 +159,22 @@ def where_it_goes(n, forces, rpy, ir):
     return out
 
 
+def soft_float_per_call():
+    """{op: {"ours", "libgcc"}}: instructions a call of the boards' own soft float
+    (firmware/boards/common/darith.S) and of libgcc's, beyond the call itself, side by
+    side in one run of the check image (firmware/check/darith_check.c: SysTick over
+    10,000 pairs of magnitudes 2^-8 to 2^8, either sign)."""
+    elf = fw.build("mps2_an385", variant="darith-check", make_vars=["MAIN=check/darith_check.c"])
+    run = fw.run_qemu(elf, b"", timeout=300)
+    if run.returncode != 0:
+        raise SystemExit(f"the soft-float check failed:\n{run.telemetry}")
+    names = {"+": "add", "-": "subtract", "*": "multiply", "<": "compare"}
+    return {
+        names[m[1]]: {"ours": int(m[2]) / 10, "libgcc": int(m[3]) / 10}
+        for m in re.finditer(r"cost (\S) ours=(\d+) libgcc=(\d+)", run.telemetry)
+    }
+
+
 def print_profile(prof):
     a, b = prof["paper"], prof["all_features"]
     print(
@@ -233,6 +251,7 @@ def main():
         raise SystemExit(f"the command was not taken:\n{runs[1].telemetry}")
     k = PROFILE_TICKS
     prof = where_it_goes(k, forces[:k], rpy[:k], ir[:k])
+    per_call = soft_float_per_call()
     sizes = fw.size(fw.build("lpc1752"))
     run = runs[0]
     costs, steered, held, navd = run.costs(), runs[1].costs(), runs[2].costs(), runs[3].costs()
@@ -265,6 +284,7 @@ def main():
         "stack_high_water_bytes": run.stack(),
         "ms_per_step_at_100MHz_cpi_1": max(c[2] for c in costs.values()) / 1e5,
         "profile": prof,
+        "soft_float_per_call": per_call,
     }
     if args.json:
         print(json.dumps(out, indent=1))
@@ -317,6 +337,12 @@ def main():
         f"LPC1752 image: flash {sizes.flash:,} B of 65,536; RAM {sizes.ram:,} B of 16,352 "
         f"(+ stack); stack high-water {run.stack()} B"
     )
+    print(
+        "soft float, instructions a call beyond the call (the boards' own vs libgcc's, "
+        "10,000 pairs of magnitudes 2^-8 to 2^8):"
+    )
+    for op, c in per_call.items():
+        print(f"  {op:<9} {c['ours']:6.1f} {c['libgcc']:6.1f}  {c['ours'] / c['libgcc']:.2f}x")
     print_profile(prof)
 
 

@@ -6,8 +6,9 @@
  * ranges; and three built to reach the roundings' rare corners, below). Bit patterns
  * compared, NaNs included. The image's own code is all integer: the routines are called
  * by name. Prints "darith pairs=P mismatches=M" (and the first mismatches) on the command
- * channel, exits with 1 if any. Built with `make BOARD=mps2_an385
- * MAIN=check/darith_check.c` (tests/test_darith.py). */
+ * channel, exits with 1 if any; before it, each routine's cost beside libgcc's, timed by
+ * SysTick on 10,000 pairs of the controller's range (bench/firmware.py prints them).
+ * Built with `make BOARD=mps2_an385 MAIN=check/darith_check.c` (tests/test_darith.py). */
 #include <stdint.h>
 
 #include "board.h"
@@ -173,6 +174,88 @@ static uint64_t with(uint32_t e, int keep)
     return (uint64_t)e << 52 | m;
 }
 
+/* a call that does nothing: what the timing loop costs without the routine */
+__attribute__((noinline)) static double first(double a, double b)
+{
+    (void)b;
+    return a;
+}
+
+__attribute__((noinline)) static int neither(double a, double b)
+{
+    (void)a;
+    (void)b;
+    return 0;
+}
+
+#define TIMED 10000
+static volatile uint64_t sink; /* the timed results, so that no call is left out */
+
+/* the next pair of the timing's operands: the controller's range (magnitudes 2^-8 to 2^8,
+ * either sign, any mantissa) */
+static void operands(double *a, double *b)
+{
+    *a = value(with(0x3F7u + (uint32_t)(next() % 16u), 52) | sign());
+    *b = value(with(0x3F7u + (uint32_t)(next() % 16u), 52) | sign());
+}
+
+/* instructions a call of f costs beyond one of `first`, on TIMED pairs, times 10 (the
+ * same pairs for both: the draw restarted) */
+static uint32_t cost10(op f)
+{
+    op volatile g;
+    uint32_t t[2];
+    for (int k = 0; k < 2; k++) {
+        g = k ? f : first;
+        state = 0x2545F4914F6CDD1Dull;
+        uint32_t t0 = board_cycles();
+        for (int i = 0; i < TIMED; i++) {
+            double a, b;
+            operands(&a, &b);
+            sink = bits(g(a, b));
+        }
+        t[k] = board_cycles() - t0;
+    }
+    return (t[1] - t[0]) * board_cycles_scale() * 10u / TIMED;
+}
+
+static uint32_t cost10_cmp(cmp f)
+{
+    cmp volatile g;
+    uint32_t t[2];
+    for (int k = 0; k < 2; k++) {
+        g = k ? f : neither;
+        state = 0x2545F4914F6CDD1Dull;
+        uint32_t t0 = board_cycles();
+        for (int i = 0; i < TIMED; i++) {
+            double a, b;
+            operands(&a, &b);
+            sink = (uint64_t)g(a, b);
+        }
+        t[k] = board_cycles() - t0;
+    }
+    return (t[1] - t[0]) * board_cycles_scale() * 10u / TIMED;
+}
+
+/* "cost <op> ours=<x10> libgcc=<x10>": instructions a call, beyond the call itself */
+static void costs(void)
+{
+    for (int k = 0; k < 3; k++) {
+        char s[8] = {'c', 'o', 's', 't', ' ', OPS[k].name, 0};
+        put(s);
+        put(" ours=");
+        put_u(cost10(OPS[k].ours));
+        put(" libgcc=");
+        put_u(cost10(OPS[k].libgcc));
+        put("\n");
+    }
+    put("cost < ours=");
+    put_u(cost10_cmp(CMPS[1].ours));
+    put(" libgcc=");
+    put_u(cost10_cmp(CMPS[1].libgcc));
+    put("\n");
+}
+
 int main(void)
 {
     board_init();
@@ -208,6 +291,7 @@ int main(void)
               ((uint64_t)(0x3F0u + (uint32_t)(next() % 32u)) << 52 | 1ull << 51 |
                (next() & 0xFFFFFFFFu)) | sign());
     }
+    costs();
     put("darith pairs=");
     put_u(pairs);
     put(" mismatches=");
