@@ -199,38 +199,23 @@ static void operands(double *a, double *b)
     *b = value(with(0x3F7u + (uint32_t)(next() % 16u), 52) | sign());
 }
 
-/* instructions a call of f costs beyond one of `first`, on TIMED pairs, times 10 (the
- * same pairs for both: the draw restarted) */
-static uint32_t cost10(op f)
+/* instructions a call of f (or of the compare c, f = 0) costs beyond one of `first` (or
+ * `neither`), on TIMED pairs, times 10: the same loop and pairs for both, the draw
+ * restarted */
+static uint32_t cost10(op f, cmp c)
 {
     op volatile g;
+    cmp volatile h;
     uint32_t t[2];
     for (int k = 0; k < 2; k++) {
         g = k ? f : first;
+        h = k ? c : neither;
         state = 0x2545F4914F6CDD1Dull;
         uint32_t t0 = board_cycles();
         for (int i = 0; i < TIMED; i++) {
             double a, b;
             operands(&a, &b);
-            sink = bits(g(a, b));
-        }
-        t[k] = board_cycles() - t0;
-    }
-    return (t[1] - t[0]) * board_cycles_scale() * 10u / TIMED;
-}
-
-static uint32_t cost10_cmp(cmp f)
-{
-    cmp volatile g;
-    uint32_t t[2];
-    for (int k = 0; k < 2; k++) {
-        g = k ? f : neither;
-        state = 0x2545F4914F6CDD1Dull;
-        uint32_t t0 = board_cycles();
-        for (int i = 0; i < TIMED; i++) {
-            double a, b;
-            operands(&a, &b);
-            sink = (uint64_t)g(a, b);
+            sink = f ? bits(g(a, b)) : (uint64_t)h(a, b);
         }
         t[k] = board_cycles() - t0;
     }
@@ -244,15 +229,15 @@ static void costs(void)
         char s[8] = {'c', 'o', 's', 't', ' ', OPS[k].name, 0};
         put(s);
         put(" ours=");
-        put_u(cost10(OPS[k].ours));
+        put_u(cost10(OPS[k].ours, 0));
         put(" libgcc=");
-        put_u(cost10(OPS[k].libgcc));
+        put_u(cost10(OPS[k].libgcc, 0));
         put("\n");
     }
     put("cost < ours=");
-    put_u(cost10_cmp(CMPS[1].ours));
+    put_u(cost10(0, CMPS[1].ours));
     put(" libgcc=");
-    put_u(cost10_cmp(CMPS[1].libgcc));
+    put_u(cost10(0, CMPS[1].libgcc));
     put("\n");
 }
 
