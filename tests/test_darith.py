@@ -32,20 +32,23 @@ def test_add_subtract_multiply_compare_match_libgcc_bit_for_bit():
 
 def test_the_images_link_ours_before_libgcc():
     """The robot's image: the core's calls go to the wrappers, and libgcc's routines stay
-    for what the wrappers leave to them."""
+    only for the wrappers' branches out to them (by address: objdump may name a routine
+    by any of its aliases, __adddf3 for __aeabi_dadd)."""
     elf = fw.build("lpc1752")
     syms = subprocess.run(
         ["arm-none-eabi-nm", str(elf)], capture_output=True, text=True, check=True
     ).stdout
+    addr = {
+        f[2]: int(f[0], 16) for f in (line.split() for line in syms.splitlines()) if len(f) == 3
+    }
     names = [f"__aeabi_d{op}" for op in ("add", "sub", "mul", "cmpeq", "cmplt", "cmple")]
     names += ["__aeabi_dcmpge", "__aeabi_dcmpgt"]
-    for name in names:
-        assert f" __wrap_{name}\n" in syms and f" {name}\n" in syms
     dis = subprocess.run(
         ["arm-none-eabi-objdump", "-d", str(elf)], capture_output=True, text=True, check=True
     ).stdout
-    calls = re.findall(r"\s(bl|b\.w)\s+[0-9a-f]+ <(\w+)>", dis)
+    branches = [(op, int(a, 16)) for op, a in re.findall(r"\s(b\S*)\s+([0-9a-f]+) <", dis)]
+    libgcc = {addr[name] for name in names}
     for name in names:
-        assert ("bl", f"__wrap_{name}") in calls
-        # libgcc's own only from the wrapper's way out to it
-        assert {c for c in calls if c[1] == name} <= {("b.w", name)}
+        assert ("bl", addr[f"__wrap_{name}"]) in branches
+    assert not [op for op, a in branches if a in libgcc and op == "bl"]
+    assert [op for op, a in branches if a in libgcc]  # the wrappers' ways out are there
