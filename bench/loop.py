@@ -12,7 +12,6 @@ added to the host loop's cycle. `--json` for one JSON object."""
 import argparse
 import json
 import os
-import pty
 import select
 import statistics
 import threading
