@@ -185,16 +185,6 @@ double hx_div(double a, double b)
     return from_bits(((bits(a) ^ bits(b)) & SIGN) | (((uint64_t)e << 52) + q - IMPLICIT));
 }
 
-/* c[0] + c[1] v + ... evaluated from the highest power down */
-static double horner(const double *c, int n, double v)
-{
-    double acc = c[n - 1];
-    int i;
-    for (i = n - 2; i >= 0; i--)
-        acc = acc * v + c[i];
-    return acc;
-}
-
 int hx_isfinite(double x) { return (bits(x) & INF_BITS) != INF_BITS; }
 
 int hx_same(double a, double b) { return bits(a) == bits(b); }
@@ -228,7 +218,7 @@ static double scale2(double x, int k)
 }
 
 /* exp(r) - 1 for |r| <= ln2/2 */
-static double expm1_kernel(double r) { return r + r * r * horner(EXPM1_P, 10, r); }
+static double expm1_kernel(double r) { return r + r * r * hx_horner(EXPM1_P, 10, r); }
 
 double hx_exp(double x)
 {
@@ -249,7 +239,7 @@ double hx_exp(double x)
 static double tanh_kernel(double x)
 {
     double v = x * x;
-    return x + x * v * horner(TANH_P, 11, v);
+    return x + x * v * hx_horner(TANH_P, 11, v);
 }
 
 double hx_tanh(double x)
@@ -273,7 +263,7 @@ double hx_sigmoid(double a) { return hx_div(1.0, 1.0 + hx_exp(-a)); }
 static double atan_kernel(double u)
 {
     double v = u * u;
-    return u + u * v * horner(ATAN_P, 8, v);
+    return u + u * v * hx_horner(ATAN_P, 8, v);
 }
 
 /* atan(n / d) for 0 <= n <= d, d > 0: three intervals, each reduced with one division
@@ -312,7 +302,7 @@ double hx_atan2(double y, double x)
 static double asin_kernel(double x)
 {
     double v = x * x;
-    return x + x * v * horner(ASIN_P, 13, v);
+    return x + x * v * hx_horner(ASIN_P, 13, v);
 }
 
 double hx_asin(double x)
@@ -353,13 +343,13 @@ double hx_acos(double x)
 static double sin_kernel(double r)
 {
     double v = r * r;
-    return r + r * v * horner(SIN_P, 7, v);
+    return r + r * v * hx_horner(SIN_P, 7, v);
 }
 
 static double cos_kernel(double r)
 {
     double v = r * r;
-    return (1.0 - 0.5 * v) + v * v * horner(COS_P, 7, v);
+    return (1.0 - 0.5 * v) + v * v * hx_horner(COS_P, 7, v);
 }
 
 void hx_sincos(double x, double *s, double *c)

@@ -18,6 +18,8 @@ int hx_same(double a, double b); /* the same bit pattern */
 int hx_isfinite(double x);
 double hx_sqrt(double x);       /* = sqrt(x), bit for bit */
 double hx_div(double a, double b); /* = a / b, bit for bit */
+/* c[0] + c[1] v + ... + c[n-1] v^(n-1), from the highest power down (hx_poly.c) */
+double hx_horner(const double *c, int n, double v);
 /* an angle a sensor may give: finite, within +-2 pi (so that hx_wrap takes one turn) */
 int hx_angle_ok(double a);
 double hx_wrap(double a); /* into (-pi, pi], for |a| <= 4 pi */

@@ -35,13 +35,15 @@ CPU := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
 CFLAGS := $(CFLAGS_COMMON) $(CPU) -ffunction-sections -fdata-sections -ffreestanding \
 	-fstack-usage
 # the add, subtract, multiply and compares of boards/common/darith.S before libgcc's,
-# which they call for the cases they leave to it (__real_*)
-WRAP := $(patsubst %,-Wl$(comma)--wrap=__aeabi_d%,add sub mul cmpeq cmplt cmple cmpge cmpgt)
+# which they call for the cases they leave to it (__real_*); boards/common/dpoly.S's
+# polynomials before ../csrc/hx_poly.c's
+WRAP := $(patsubst %,-Wl$(comma)--wrap=__aeabi_d%,add sub mul cmpeq cmplt cmple cmpge cmpgt) \
+	-Wl,--wrap=hx_horner
 LDFLAGS := $(CPU) -nostartfiles -Wl,--gc-sections -Wl,-Map=$(BUILD)/hexapod.map $(WRAP) \
 	-Lboards/common -T boards/$(BOARD)/$(BOARD).ld
 # sqrt and the soft-float routines from newlib/libgcc; nothing else from libm
 LDLIBS := -lm -lc -lgcc
-SRC += boards/common/startup.c boards/common/darith.S
+SRC += boards/common/startup.c boards/common/darith.S boards/common/dpoly.S
 OUT := $(BUILD)/hexapod.elf
 endif
 

@@ -159,6 +159,27 @@ MUTATIONS = [
         [("firmware/boards/common/darith.S", "    moveq r0, #\\zeros", "    moveq r0, #0")],
         ["tests/test_darith.py"],
     ),
+    # --- the ARM boards' polynomials (firmware/boards/common/dpoly.S) -----------------
+    M(
+        "dpoly-sticky-c",
+        "C",
+        "the sum's bits shifted past g left out of the sticky bit (the boards' assembly)",
+        [("firmware/boards/common/dpoly.S", "    orr r4, r4, #1\n6:", "    nop\n6:")],
+        ["tests/test_darith.py"],
+    ),
+    M(
+        "dpoly-minus-exponent-c",
+        "C",
+        "a difference moved a place up without its exponent lowered (the boards' assembly)",
+        [
+            (
+                "firmware/boards/common/dpoly.S",
+                "    sub r3, r3, #0x100000\n.Lround:",
+                "    nop\n.Lround:",
+            )
+        ],
+        ["tests/test_darith.py"],
+    ),
     # --- post-processing and delay line (section 3) ---------------------------------
     M(
         "post-offset-both",

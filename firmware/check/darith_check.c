@@ -1,13 +1,17 @@
 /* The boards' own add, subtract, multiply and compares (boards/common/darith.S) against
- * libgcc's, on the Cortex-M3 in QEMU: every pair of edge values, then N pairs from each of
+ * libgcc's, and their polynomials (boards/common/dpoly.S) against the C's loop
+ * (csrc/hx_poly.c, by the former), on the Cortex-M3 in QEMU: every pair of edge values,
+ * then N pairs from each of
  * eleven draws (any bit pattern; a number and its neighbours; a number and its negative;
  * exponents near 1 and near each other; near-cancelling differences; short mantissas,
  * whose sums and products are often exact or ties; the edges of the fast paths' exponent
  * ranges; and three built to reach the roundings' rare corners, below). Bit patterns
  * compared, NaNs included. The image's own code is all integer: the routines are called
- * by name. Prints "darith pairs=P mismatches=M" (and the first mismatches) on the command
- * channel, exits with 1 if any; before it, each routine's cost beside libgcc's, timed by
- * SysTick on 10,000 pairs of the controller's range (bench/firmware.py prints them).
+ * by name. Then N / 4 polynomials from each of five draws (below). Prints "darith
+ * pairs=P polynomials=Q mismatches=M" (and the first mismatches) on the command channel,
+ * exits with 1 if any; before it, each routine's cost beside libgcc's (the polynomial's
+ * beside the C loop's), timed by SysTick on 10,000 operands of the controller's range
+ * (bench/firmware.py prints them).
  * Built with `make BOARD=mps2_an385 MAIN=check/darith_check.c` (tests/test_darith.py). */
 #include <stdint.h>
 
@@ -27,6 +31,8 @@ CMP(lt);
 CMP(le);
 CMP(ge);
 CMP(gt);
+
+double __wrap_hx_horner(const double *, int, double), __real_hx_horner(const double *, int, double);
 
 typedef double (*op)(double, double);
 static const struct {
@@ -165,6 +171,18 @@ static void check(uint64_t a, uint64_t b)
 
 static uint64_t sign(void) { return next() & 0x8000000000000000ull; }
 
+#define MAX_TERMS 14
+static uint32_t polys;
+
+/* the boards' polynomial against the C loop's: c[0..n-1], v */
+static void check_poly(const double *c, int n, double v)
+{
+    uint64_t ours = bits(__wrap_hx_horner(c, n, v)), ref = bits(__real_hx_horner(c, n, v));
+    if (ours != ref)
+        mismatch('h', bits(v), bits(c[n - 1]) ^ (uint64_t)n, ours, ref);
+    polys++;
+}
+
 /* a normal number of exponent field e and a random mantissa of `keep` top bits */
 static uint64_t with(uint32_t e, int keep)
 {
@@ -186,6 +204,67 @@ __attribute__((noinline)) static int neither(double a, double b)
     (void)a;
     (void)b;
     return 0;
+}
+
+/* the kernels' shape: c[0] the largest, each next 0-7 binades smaller, random signs and
+ * mantissas of `keep` bits; n terms */
+static void kernel_like(double *c, int n, int keep)
+{
+    uint32_t e = 0x3F0u + (uint32_t)(next() % 16u);
+    for (int k = 0; k < n; k++, e -= (uint32_t)(next() % 8u))
+        c[k] = value(with(e, keep) | sign());
+}
+
+/* eight draws of polynomials: the kernels' shape with v under 1 (the fast path's own
+ * ground), any exponents near the fast ranges' edges, each step's sum near cancelling
+ * (c[i] built from the product, 0-3 binades above it: the minus path and the generic
+ * sum), an edge value for v or among the terms, products that round up to 2^53; and
+ * three of two terms for the rare roundings: v = +-1 (the product exact) with the pairs'
+ * two sums (a power of two and a term 50-56 places below; g's top bit alone and one bit
+ * below g), and the pairs' product with the rounding bit set, the next 19 clear and t
+ * below, a term 2-4 binades above it */
+static void polynomials(void)
+{
+    double c[MAX_TERMS], acc, p;
+    int n = 2 + (int)(next() % (MAX_TERMS - 1u)), k;
+    uint64_t v = with(0x3E8u + (uint32_t)(next() % 24u), 52) | sign(), u;
+    uint32_t e = 0x3F0u + (uint32_t)(next() % 32u), d = 50u + (uint32_t)(next() % 7u);
+    double one = value(0x3FF0000000000000ull | sign());
+    kernel_like(c, n, 1 + (int)(next() % 52u));
+    check_poly(c, n, value(v));
+    for (k = 0; k < n; k++)
+        c[k] = value(with(0x2F0u + (uint32_t)(next() % 0x220u), 52) | sign());
+    check_poly(c, n, value(with(0x2F0u + (uint32_t)(next() % 0x220u), 52) | sign()));
+    kernel_like(c, n, 52);
+    acc = c[n - 1];
+    for (k = n - 2; k >= 0; k--) {
+        p = __real___aeabi_dmul(acc, value(v));
+        u = (bits(p) ^ (next() % 2u ? 0x8000000000000000ull : 0)) + (next() % 5u) - 2u;
+        c[k] = value(u + ((uint64_t)(next() % 4u) << 52));
+        acc = __real___aeabi_dadd(p, c[k]);
+    }
+    check_poly(c, n, value(v));
+    kernel_like(c, n, 52);
+    u = EDGES[next() % N_EDGES] | sign();
+    if (next() % 2u)
+        c[next() % (uint32_t)n] = value(u);
+    else
+        v = u;
+    check_poly(c, n, value(v));
+    kernel_like(c, n, 52);
+    c[n - 1] = value(0x3FFFFFFFFFFFFFFFull | sign()); /* all ones, times 1 + a few last places */
+    c[n - 2] = value(with(0x402u + (uint32_t)(next() % 8u), 52) | sign());
+    check_poly(c, n, value(0x3FF0000000000000ull + (next() % 8u)));
+    c[0] = value(with(e, 0) | sign());
+    c[1] = value(with(e - d, 52) | sign());
+    check_poly(c, 2, one);
+    d = 32u + (uint32_t)(next() % 21u);
+    c[0] = value(with(e, 52) | sign());
+    c[1] = value(((uint64_t)(e - d) << 52 | 1ull << (d - 1) | 1ull << (next() % (d - 32u))) | sign());
+    check_poly(c, 2, one);
+    c[0] = value(with(e + 2u + (uint32_t)(next() % 3u), 52) | sign());
+    c[1] = value((uint64_t)e << 52 | 1u | sign());
+    check_poly(c, 2, value((0x3FF0000000000000ull | 1ull << 51 | (next() & 0xFFFFFFFFu)) | sign()));
 }
 
 #define TIMED 10000
@@ -222,9 +301,38 @@ static uint32_t cost10(op f, cmp c)
     return (t[1] - t[0]) * board_cycles_scale() * 10u / TIMED;
 }
 
+/* the timing's polynomial: 8 terms of the atan kernel's shape (+-1/(2k + 3)), v the
+ * operand's mantissa and sign in [1/32, 1/4) (integer work, the same for both) */
+static double timed_terms[8];
+
+static double timed_v(double a)
+{
+    uint64_t u = bits(a);
+    return value((u & 0x800FFFFFFFFFFFFFull) | (0x3FAull + (u >> 52 & 2u)) << 52);
+}
+
+__attribute__((noinline)) static double poly_ours(double a, double b)
+{
+    (void)b;
+    return __wrap_hx_horner(timed_terms, 8, timed_v(a));
+}
+
+__attribute__((noinline)) static double poly_c(double a, double b)
+{
+    (void)b;
+    return __real_hx_horner(timed_terms, 8, timed_v(a));
+}
+
 /* "cost <op> ours=<x10> libgcc=<x10>": instructions a call, beyond the call itself */
 static void costs(void)
 {
+    for (int k = 0; k < 8; k++)
+        timed_terms[k] = (k & 1 ? -1.0 : 1.0) / (2 * k + 3);
+    put("cost horner8 ours=");
+    put_u(cost10(poly_ours, 0));
+    put(" c=");
+    put_u(cost10(poly_c, 0));
+    put("\n");
     for (int k = 0; k < 3; k++) {
         char s[8] = {'c', 'o', 's', 't', ' ', OPS[k].name, 0};
         put(s);
@@ -276,9 +384,13 @@ int main(void)
               ((uint64_t)(0x3F0u + (uint32_t)(next() % 32u)) << 52 | 1ull << 51 |
                (next() & 0xFFFFFFFFu)) | sign());
     }
+    for (uint32_t i = 0; i < N / 4; i++)
+        polynomials();
     costs();
     put("darith pairs=");
     put_u(pairs);
+    put(" polynomials=");
+    put_u(polys);
     put(" mismatches=");
     put_u(mismatches);
     put("\n");
