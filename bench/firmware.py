@@ -67,6 +67,7 @@ KINDS = (  # (label, name prefixes of the functions whose own code it counts)
     ("soft float: multiply", ("__wrap___aeabi_dmul", "__aeabi_dmul")),
     ("soft float: compare", ("__wrap___aeabi_dcmp", "__aeabi_cd", "__aeabi_dcmp", "__eqdf2")),
     ("soft float: divide, convert", ("__aeabi_ddiv", "__aeabi_i2d", "__aeabi_ui2d", "__aeabi_d2")),
+    ("own polynomials (dpoly.S)", ("__wrap_hx_horner", "hx_horner")),
     ("own atan2", ("hx_atan2", "atan_ratio", "atan_kernel")),
     ("own sin, cos", ("hx_sincos", "sin_kernel", "cos_kernel")),
     ("own exp, tanh, sigmoid", ("hx_exp", "hx_tanh", "hx_sigmoid", "expm1_kernel", "tanh_kernel")),
@@ -163,15 +164,17 @@ def soft_float_per_call():
     """{op: {"ours", "libgcc"}}: instructions a call of the boards' own soft float
     (firmware/boards/common/darith.S) and of libgcc's, beyond the call itself, side by
     side in one run of the check image (firmware/check/darith_check.c: SysTick over
-    10,000 pairs of magnitudes 2^-8 to 2^8, either sign)."""
+    10,000 pairs of magnitudes 2^-8 to 2^8, either sign); and "polynomial": 8 terms by
+    the boards' Horner (dpoly.S), under "libgcc" by the C's loop (on the boards' ops)."""
     elf = fw.build("mps2_an385", variant="darith-check", make_vars=["MAIN=check/darith_check.c"])
     run = fw.run_qemu(elf, b"", timeout=300)
     if run.returncode != 0:
         raise SystemExit(f"the soft-float check failed:\n{run.telemetry}")
     names = {"+": "add", "-": "subtract", "*": "multiply", "<": "compare"}
+    names["horner8"] = "polynomial"
     return {
         names[m[1]]: {"ours": int(m[2]) / 10, "libgcc": int(m[3]) / 10}
-        for m in re.finditer(r"cost (\S) ours=(\d+) libgcc=(\d+)", run.telemetry)
+        for m in re.finditer(r"cost (\S+) ours=(\d+) (?:libgcc|c)=(\d+)", run.telemetry)
     }
 
 
@@ -339,10 +342,10 @@ def main():
     )
     print(
         "soft float, instructions a call beyond the call (the boards' own vs libgcc's, "
-        "10,000 pairs of magnitudes 2^-8 to 2^8):"
+        "10,000 pairs of magnitudes 2^-8 to 2^8; a polynomial of 8 terms vs the C's loop):"
     )
     for op, c in per_call.items():
-        print(f"  {op:<9} {c['ours']:6.1f} {c['libgcc']:6.1f}  {c['ours'] / c['libgcc']:.2f}x")
+        print(f"  {op:<10} {c['ours']:6.1f} {c['libgcc']:6.1f}  {c['ours'] / c['libgcc']:.2f}x")
     print_profile(prof)
 
 
