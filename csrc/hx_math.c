@@ -266,14 +266,26 @@ static double atan_kernel(double u)
     return u + u * v * hx_horner(ATAN_P, 8, v);
 }
 
+/* x 2^-k for k = 1, 2: by the exponent alone where that is exact (x normal, its exponent
+ * field above k), else the multiply; the same bits as 0.5 x and 0.25 x, for a few
+ * instructions where a soft-float multiply takes 36 */
+static double down(double x, int k)
+{
+    uint64_t e = bits(x) & INF_BITS, step = (uint64_t)k << 52;
+    if (e > step && e != INF_BITS)
+        return from_bits(bits(x) - step);
+    return x * (k == 1 ? 0.5 : 0.25);
+}
+
 /* atan(n / d) for 0 <= n <= d, d > 0: three intervals, each reduced with one division
- * to |u| <= 0.25 */
+ * to |u| <= 0.25; n < d / 4 compared as bit patterns (non-negative doubles order as
+ * those do) */
 static double atan_ratio(double n, double d)
 {
-    if (n < 0.25 * d)
+    if (bits(n) < bits(down(d, 2)))
         return atan_kernel(hx_div(n, d));
     if (n < 0.75 * d) /* arctan t = arctan 1/2 + arctan((t - 1/2) / (1 + t/2)) */
-        return ATAN_HALF + (atan_kernel(hx_div(n - 0.5 * d, d + 0.5 * n)) + ATAN_HALF_LO);
+        return ATAN_HALF + (atan_kernel(hx_div(n - down(d, 1), d + down(n, 1))) + ATAN_HALF_LO);
     return PIO4 + (atan_kernel(hx_div(n - d, n + d)) + PIO4_LO); /* pi/4 + arctan((t-1)/(t+1)) */
 }
 
