@@ -7,6 +7,8 @@ Only + - * / and sqrt are used: those are correctly rounded in both languages.
 """
 import math
 
+from .hx_poly import hx_horner
+
 H = float.fromhex
 
 INF = math.inf
@@ -62,14 +64,6 @@ COS_P = tuple(map(H, (
     "0x1.128af8e4c9156p-43")))
 
 
-def horner(c, v):
-    """c[0] + c[1] v + ... evaluated from the highest power down."""
-    acc = c[-1]
-    for i in range(len(c) - 2, -1, -1):
-        acc = acc * v + c[i]
-    return acc
-
-
 def is_finite(x):
     return x - x == 0.0
 
@@ -107,7 +101,7 @@ def scale2(x, k):
 
 def expm1_kernel(r):
     """exp(r) - 1 for |r| <= ln2/2."""
-    return r + r * r * horner(EXPM1_P, r)
+    return r + r * r * hx_horner(EXPM1_P, r)
 
 
 def reduce_ln2(x):
@@ -130,7 +124,7 @@ def hx_exp(x):
 def tanh_kernel(x):
     """tanh(x) for |x| <= 0.55."""
     v = x * x
-    return x + x * v * horner(TANH_P, v)
+    return x + x * v * hx_horner(TANH_P, v)
 
 
 def hx_tanh(x):
@@ -154,7 +148,7 @@ def hx_sigmoid(a):
 def atan_kernel(u):
     """atan(u) for |u| <= 0.25."""
     v = u * u
-    return u + u * v * horner(ATAN_P, v)
+    return u + u * v * hx_horner(ATAN_P, v)
 
 
 def atan_ratio(n, d):
@@ -191,7 +185,7 @@ def hx_atan2(y, x):
 def asin_kernel(x):
     """asin(x) for |x| <= 0.56."""
     v = x * x
-    return x + x * v * horner(ASIN_P, v)
+    return x + x * v * hx_horner(ASIN_P, v)
 
 
 def hx_asin(x):
@@ -228,12 +222,12 @@ def hx_acos(x):
 
 def sin_kernel(r):
     v = r * r
-    return r + r * v * horner(SIN_P, v)
+    return r + r * v * hx_horner(SIN_P, v)
 
 
 def cos_kernel(r):
     v = r * r
-    return (1.0 - 0.5 * v) + v * v * horner(COS_P, v)
+    return (1.0 - 0.5 * v) + v * v * hx_horner(COS_P, v)
 
 
 def hx_sincos(x):
