@@ -1,16 +1,16 @@
 /* The boards' own add, subtract, multiply and compares (boards/common/darith.S) against
  * libgcc's, and their polynomials (boards/common/dpoly.S) against the C's loop
- * (csrc/hx_poly.c, by the former), on the Cortex-M3 in QEMU: every pair of edge values,
- * then N pairs from each of
- * eleven draws (any bit pattern; a number and its neighbours; a number and its negative;
- * exponents near 1 and near each other; near-cancelling differences; short mantissas,
- * whose sums and products are often exact or ties; the edges of the fast paths' exponent
- * ranges; and three built to reach the roundings' rare corners, below). Bit patterns
- * compared, NaNs included. The image's own code is all integer: the routines are called
- * by name. Then N / 4 polynomials from each of five draws (below). Prints "darith
- * pairs=P polynomials=Q mismatches=M" (and the first mismatches) on the command channel,
- * exits with 1 if any; before it, each routine's cost beside libgcc's (the polynomial's
- * beside the C loop's), timed by SysTick on 10,000 operands of the controller's range
+ * (csrc/hx_poly.c, on the former), on the Cortex-M3 in QEMU: every pair of edge values,
+ * then N pairs from each of eleven draws (any bit pattern; a number and its neighbours;
+ * a number and its negative; exponents near 1 and near each other; near-cancelling
+ * differences; short mantissas, whose sums and products are often exact or ties; the
+ * edges of the fast paths' exponent ranges; and three built to reach the roundings' rare
+ * corners, below), then N / 4 polynomials from each of eight draws (below). Bit patterns
+ * compared, NaNs included. The routines are called by name (the image's one float
+ * expression, the timing's terms, is libgcc's division). Prints "darith pairs=P
+ * polynomials=Q mismatches=M" (and the first mismatches) on the command channel, exits
+ * with 1 if any; before it, each routine's cost beside libgcc's (the polynomial's beside
+ * the C loop's), timed by SysTick on 10,000 operands of the controller's range
  * (bench/firmware.py prints them).
  * Built with `make BOARD=mps2_an385 MAIN=check/darith_check.c` (tests/test_darith.py). */
 #include <stdint.h>

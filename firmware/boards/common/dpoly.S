@@ -10,7 +10,7 @@
 @ overflow in the product), c[i] in [64, 0x7F0) and at least two places above the
 @ product (so the sum moves the leading bit by one place at most); anything else is
 @ that step by the boards' own routines (darith.S), whose own edges go on to libgcc's.
-@ firmware/check/darith_check.c holds it to the C's loop on millions of polynomials.
+@ firmware/check/darith_check.c holds it to the C's loop on 400,000 drawn polynomials.
 @
 @ Registers through the loop: r0:r1 acc (lo:hi), r7 v's high word, r8 v's low word,
 @ r9 v's mantissa high (the hidden bit at 20), r10 the next c[i] (down to c[0]), r11 c.
