@@ -58,7 +58,7 @@ $(BUILD)/%.o: %.c | $(BUILD)
 	$(CC) $(CFLAGS) -c $< -o $@
 
 $(BUILD)/%.o: %.S | $(BUILD)
-	$(CC) $(CPU) -c $< -o $@
+	$(CC) $(CPU) -MMD -MP -c $< -o $@
 
 $(BUILD):
 	mkdir -p $@

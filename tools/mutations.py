@@ -145,7 +145,7 @@ MUTATIONS = [
         "the multiply's low word left out of the sticky bit (the boards' assembly)",
         [
             (
-                "firmware/boards/common/darith.S",
+                "firmware/boards/common/dmul53.inc",
                 "    cbnz r1, 3f                     @ or in the low word\n",
                 "",
             )

@@ -21,6 +21,8 @@
     .thumb
     .text
 
+#include "dmul53.inc"
+
 @ ---- add, subtract: a + b in r1:r0 + r3:r2 -> r1:r0 ----
 @ x the operand of the larger exponent (ex; a if they are equal), y the other; y's
 @ mantissa shifted right by the exponents' difference d, what falls off kept in g (a
@@ -178,35 +180,9 @@ __wrap___aeabi_dmul:
     orr r4, r4, #0x100000           @ a's mantissa r4:r0
     ubfx r5, r3, #0, #20
     orr r5, r5, #0x100000           @ b's mantissa r5:r2
-    umull r1, r3, r0, r2            @ P = lr:ip:r3:r1
-    mov ip, #0
-    umlal r3, ip, r0, r5
-    umlal r3, ip, r4, r2            @ < 2^55: no carry lost
-    mov lr, #0
-    umlal ip, lr, r4, r5
-    tst lr, #0x200
-    beq 1f
-    add r6, r6, #1                  @ P >= 2^105: its top 53 bits are P >> 53
-    lsl lr, lr, #11
-    orr lr, lr, ip, lsr #21
-    lsl ip, ip, #11
-    orr ip, ip, r3, lsr #21
-    lsls r3, r3, #12                @ C: the rounding bit (P's bit 52), Z: none below in r3
-    b 2f
-1:  lsl lr, lr, #12                 @ P >> 52
-    orr lr, lr, ip, lsr #20
-    lsl ip, ip, #12
-    orr ip, ip, r3, lsr #20
-    lsls r3, r3, #13                @ C: P's bit 51
-2:  orr r7, r7, r6, lsl #20         @ (the flags kept)
-    bcc 4f
-    bne 3f
-    cbnz r1, 3f                     @ or in the low word
-    tst ip, #1                      @ a tie: to even
-    beq 4f
-3:  adds ip, ip, #1
-    adc lr, lr, #0                  @ 2^53 carries on into the exponent
-4:  mov r0, ip
+    MUL53 r0, r4, r2, r5, r6
+    orr r7, r7, r6, lsl #20
+    mov r0, ip
     add r1, r7, lr
     add sp, #16
     pop {r4-r7, pc}

@@ -20,6 +20,8 @@
     .thumb
     .text
 
+#include "dmul53.inc"
+
     .global __wrap_hx_horner
     .type __wrap_hx_horner, %function
     .thumb_func
@@ -52,34 +54,7 @@ __wrap_hx_horner:                   @ r0 = c, r1 = n, r3:r2 = v
     and r6, r6, #0x80000000
     ubfx r2, r1, #0, #20
     orr r2, r2, #0x100000           @ acc's mantissa r2:r0
-    umull r1, r3, r0, r8            @ P = lr:ip:r3:r1
-    mov ip, #0
-    umlal r3, ip, r0, r9
-    umlal r3, ip, r2, r8            @ < 2^55: no carry lost
-    mov lr, #0
-    umlal ip, lr, r2, r9
-    tst lr, #0x200
-    beq 1f
-    add r4, r4, #1                  @ P >= 2^105: its top 53 bits are P >> 53
-    lsl lr, lr, #11
-    orr lr, lr, ip, lsr #21
-    lsl ip, ip, #11
-    orr ip, ip, r3, lsr #21
-    lsls r3, r3, #12                @ C: the rounding bit, Z: none below in r3
-    b 2f
-1:  lsl lr, lr, #12                 @ P >> 52
-    orr lr, lr, ip, lsr #20
-    lsl ip, ip, #12
-    orr ip, ip, r3, lsr #20
-    lsls r3, r3, #13
-2:  bcc 4f
-    bne 3f
-    cbnz r1, 3f                     @ or in the low word
-    tst ip, #1                      @ a tie: to even
-    beq 4f
-3:  adds ip, ip, #1
-    adc lr, lr, #0                  @ may reach 2^53: the same number, a place up
-4:
+    MUL53 r0, r2, r8, r9, r4
     @ ---- acc = c[i] + p: x = c[i] (r2:r3), y = p shifted right by d = ex - ep >= 2
     ldrd r2, r3, [r10], #-8
     ubfx r5, r3, #20, #11           @ ex
