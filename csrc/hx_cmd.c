@@ -16,28 +16,44 @@ int hx_stance_steps(const hx_state *st)
     return n < 1 ? 1 : n;
 }
 
+/* The neutral feet are mirrored (hx_cmd_init): leg i and leg i + 3 share their y, and
+ * their x are x0 and -x0. So d_i = (D0 - D2 y_i, D1 + D2 x_i) has three x parts (one a
+ * leg pair) and two y parts (one a side; D1 + D2 (-x0) is D1 - D2 x0, the negation
+ * exact): each is computed once, the same bits as leg by leg for half the arithmetic. */
+
 /* the largest |d_i|^2 for the stride-per-stance D */
 static double max_leg_sq(const hx_state *st, const double D[3])
 {
-    double m = 0.0;
-    int leg;
-    for (leg = 0; leg < HX_LEGS; leg++) {
-        double dx = D[0] - D[2] * st->foot_y[leg], dy = D[1] + D[2] * st->foot_x[leg];
-        double q = dx * dx + dy * dy;
-        if (q > m)
-            m = q;
+    double m = 0.0, dx2[3], dy2[2], r = D[2] * st->foot_x[0];
+    int i, side;
+    for (i = 0; i < 3; i++) {
+        double dx = D[0] - D[2] * st->foot_y[i];
+        dx2[i] = dx * dx;
     }
+    dy2[0] = (D[1] + r) * (D[1] + r); /* the right legs (0-2), the left (3-5) */
+    dy2[1] = (D[1] - r) * (D[1] - r);
+    for (side = 0; side < 2; side++)
+        for (i = 0; i < 3; i++) {
+            double q = dx2[i] + dy2[side];
+            if (q > m)
+                m = q;
+        }
     return m;
 }
 
 static void leg_strides(hx_state *st)
 {
     const double *D = st->cmd_stride;
-    int leg;
-    for (leg = 0; leg < HX_LEGS; leg++) {
-        double dx = D[0] - D[2] * st->foot_y[leg], dy = D[1] + D[2] * st->foot_x[leg];
-        st->half_stride[leg][0] = 0.5 * (leg < 3 ? dx : -dx); /* leg frame: x mirrored */
-        st->half_stride[leg][1] = 0.5 * dy;
+    double r = D[2] * st->foot_x[0], hy[2];
+    int i;
+    hy[0] = 0.5 * (D[1] + r);
+    hy[1] = 0.5 * (D[1] - r);
+    for (i = 0; i < 3; i++) {
+        double hx = 0.5 * (D[0] - D[2] * st->foot_y[i]);
+        st->half_stride[i][0] = hx;
+        st->half_stride[i + 3][0] = -hx; /* leg frame: x mirrored (0.5 (-dx), exactly) */
+        st->half_stride[i][1] = hy[0];
+        st->half_stride[i + 3][1] = hy[1];
     }
 }
 

@@ -10,25 +10,30 @@ def hx_stance_steps(st):
     return 1 if n < 1 else n
 
 
+# The neutral feet are mirrored: leg i and leg i + 3 share their y, their x are x0 and
+# -x0, so the three x parts and two y parts of d_i are each computed once (as the C).
+
+
 def _max_leg_sq(st, D):
     m = 0.0
-    for leg in range(NLEGS):
-        dx = D[0] - D[2] * st.foot_y[leg]
-        dy = D[1] + D[2] * st.foot_x[leg]
-        q = dx * dx + dy * dy
-        if q > m:
-            m = q
+    r = D[2] * st.foot_x[0]
+    dx2 = [(D[0] - D[2] * st.foot_y[i]) * (D[0] - D[2] * st.foot_y[i]) for i in range(3)]
+    dy2 = [(D[1] + r) * (D[1] + r), (D[1] - r) * (D[1] - r)]  # the right legs, the left
+    for side in range(2):
+        for i in range(3):
+            q = dx2[i] + dy2[side]
+            if q > m:
+                m = q
     return m
 
 
 def _leg_strides(st):
     D = st.cmd_stride
-    half = []
-    for leg in range(NLEGS):
-        dx = D[0] - D[2] * st.foot_y[leg]
-        dy = D[1] + D[2] * st.foot_x[leg]
-        half.append((0.5 * (dx if leg < 3 else -dx), 0.5 * dy))  # leg frame: x mirrored
-    st.half_stride = half
+    r = D[2] * st.foot_x[0]
+    hy = (0.5 * (D[1] + r), 0.5 * (D[1] - r))
+    hx = [0.5 * (D[0] - D[2] * st.foot_y[i]) for i in range(3)]
+    # leg frame: x mirrored on the left (0.5 (-dx), exactly)
+    st.half_stride = [(hx[i], hy[0]) for i in range(3)] + [(-hx[i], hy[1]) for i in range(3)]
 
 
 def _velocity(st):
