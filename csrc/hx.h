@@ -188,6 +188,7 @@ typedef struct {
     double foot_x[HX_LEGS], foot_y[HX_LEGS]; /* neutral feet in the body frame, m */
     int cmd_on;                      /* a command was set: else the paper's stride */
     int cmd_clamped, cmd_sat;        /* clamped to HX_MAX_SPEED; clamped or scaled */
+    int cmd_stale;                   /* the goal's inputs changed: hx_cmd_step redoes it */
     double cmd[3];                   /* the command as set (clamped) */
     double cmd_goal[3];              /* its stride per stance (Dx, Dy, Dth), m, m, rad */
     double cmd_stride[3];            /* the stride per stance in effect, rate-limited */

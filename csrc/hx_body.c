@@ -72,7 +72,7 @@ static unsigned heading(hx_state *st, double yaw)
         st->yaw_corr = clampd(par->heading_gain * st->yaw_lim * hx_wrap(st->hh_target - hx_wrap(yaw)),
                               par->heading_max * st->yaw_lim);
     }
-    hx_cmd_goal(st);
+    st->cmd_stale = 1; /* the goal follows the correction (hx_cmd_step) */
     return rejected;
 }
 

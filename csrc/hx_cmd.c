@@ -83,8 +83,10 @@ static int fit(hx_state *st, double lim)
  * correction on top: the reach is split, the stride gets 1 - h of it and the correction
  * h = min(heading_max, 1) (its clamp, heading_max times the gait's yaw-rate limit,
  * moves the furthest foot by at most heading_max strides), so that a correction never
- * takes the stride's share (docs/spec.md section 11). */
-void hx_cmd_goal(hx_state *st)
+ * takes the stride's share (docs/spec.md section 11). Computed once a step at most, in
+ * hx_cmd_step, after whatever changed its inputs (a command, the navigator's, heading
+ * hold's correction, a period) marked it stale. */
+static void cmd_goal(hx_state *st)
 {
     double t = (double)hx_stance_steps(st) * st->par.dt, r = st->par.stride, lim = r;
     int i, scaled;
@@ -116,7 +118,7 @@ void hx_cmd_init(hx_state *st)
         st->foot_x[leg] = leg < 3 ? x : -x;
         st->foot_y[leg] = par->hip_y * (double)(1 - leg % 3) + par->neutral_y;
     }
-    st->cmd_on = st->cmd_clamped = st->cmd_sat = 0;
+    st->cmd_on = st->cmd_clamped = st->cmd_sat = st->cmd_stale = 0;
     for (i = 0; i < 3; i++)
         st->cmd[i] = 0.0;
     st->cmd_stride[0] = 0.0;
@@ -131,7 +133,7 @@ void hx_cmd_init(hx_state *st)
 void hx_cmd_set_period(hx_state *st)
 {
     if (st->cmd_on)
-        hx_cmd_goal(st);
+        st->cmd_stale = 1;
     velocity(st);
 }
 
@@ -154,7 +156,7 @@ int hx_set_command(hx_state *st, double vx, double vy, double wz)
         st->cmd[i] = c[i];
     }
     st->cmd_on = 1;
-    hx_cmd_goal(st);
+    st->cmd_stale = 1;
     return HX_OK;
 }
 
@@ -162,6 +164,10 @@ void hx_cmd_step(hx_state *st)
 {
     double e[3], lim, m;
     int i;
+    if (st->cmd_stale) {
+        st->cmd_stale = 0;
+        cmd_goal(st);
+    }
     for (i = 0; i < 3; i++)
         e[i] = st->cmd_goal[i] - st->cmd_stride[i];
     if (e[0] == 0.0 && e[1] == 0.0 && e[2] == 0.0)

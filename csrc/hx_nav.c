@@ -136,8 +136,7 @@ static void command(hx_state *st, double vx, double vy, double wz)
     st->cmd[1] = vy;
     st->cmd[2] = wz;
     st->cmd_on = 1;
-    if (!st->par.heading_hold) /* else heading hold recomputes the goal this step */
-        hx_cmd_goal(st);
+    st->cmd_stale = 1;
 }
 
 /* steps in s seconds (at least 1; bounded, so that the cast is defined) */

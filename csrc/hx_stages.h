@@ -18,7 +18,6 @@ int hx_stance_steps(const hx_state *st); /* stance steps per gait cycle, at leas
 void hx_cmd_init(hx_state *st);
 void hx_cmd_set_period(hx_state *st);
 void hx_cmd_step(hx_state *st);
-void hx_cmd_goal(hx_state *st);
 
 void hx_body_init(hx_state *st);
 void hx_body_set_period(hx_state *st);

@@ -1114,12 +1114,12 @@ MUTATIONS = [
     M(
         "nav-goal-left-c",
         "C",
-        "the navigator's command never recomputes the stride's goal (C only)",
+        "the navigator's command never marks the stride's goal stale (C only)",
         [
             (
                 "csrc/hx_nav.c",
-                "if (!st->par.heading_hold) /* else",
-                "if (0) /* else",
+                "    st->cmd_on = 1;\n    st->cmd_stale = 1;\n}",
+                "    st->cmd_on = 1;\n}",
             )
         ],
         ["tests/test_pose.py"],

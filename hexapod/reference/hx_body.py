@@ -3,7 +3,7 @@ docs/spec.md sections 11 and 15): mirror of csrc/hx_body.c."""
 import math
 
 from ..params import FLAG_IMU_REJECTED, NLEGS
-from .hx_cmd import hx_cmd_goal, hx_stance_steps
+from .hx_cmd import hx_stance_steps
 from .hx_math import angle_ok, hx_sincos, wrap
 
 
@@ -53,7 +53,7 @@ def _heading(st, yaw):
             st.hh_latched = True
         st.yaw_corr = _clamp(par.heading_gain * st.yaw_lim * wrap(st.hh_target - wrap(yaw)),
                              par.heading_max * st.yaw_lim)
-    hx_cmd_goal(st)
+    st.cmd_stale = True  # the goal follows the correction (hx_cmd_step)
     return rejected
 
 

@@ -50,10 +50,11 @@ def _fit(st, lim):
     return True
 
 
-def hx_cmd_goal(st):
+def _cmd_goal(st):
     """The stride the command asks for at the current period (the paper's stride if no
     command is set), scaled to the legs' reach; with heading hold the stride gets
-    1 - min(heading_max, 1) of the reach and the yaw-rate correction the rest."""
+    1 - min(heading_max, 1) of the reach and the yaw-rate correction the rest. Computed
+    once a step at most, in hx_cmd_step, after its inputs changed (cmd_stale)."""
     par = st.par
     t = float(hx_stance_steps(st)) * par.dt
     r = par.stride
@@ -72,7 +73,7 @@ def hx_cmd_init(st):
     x = par.hip_x + par.neutral_x
     st.foot_x = [x if leg < 3 else -x for leg in range(NLEGS)]
     st.foot_y = [par.hip_y * float(1 - leg % 3) + par.neutral_y for leg in range(NLEGS)]
-    st.cmd_on = st.cmd_clamped = st.cmd_sat = False
+    st.cmd_on = st.cmd_clamped = st.cmd_sat = st.cmd_stale = False
     st.cmd = [0.0, 0.0, 0.0]
     st.cmd_stride = [0.0, par.stride, 0.0]
     st.cmd_goal = list(st.cmd_stride)
@@ -82,7 +83,7 @@ def hx_cmd_init(st):
 
 def hx_cmd_set_period(st):
     if st.cmd_on:
-        hx_cmd_goal(st)
+        st.cmd_stale = True
     _velocity(st)
 
 
@@ -98,11 +99,14 @@ def hx_set_command(st, vx, vy, wz):
             st.cmd_clamped = True
     st.cmd = c
     st.cmd_on = True
-    hx_cmd_goal(st)
+    st.cmd_stale = True
     return True
 
 
 def hx_cmd_step(st):
+    if st.cmd_stale:
+        st.cmd_stale = False
+        _cmd_goal(st)
     e = [g - s for g, s in zip(st.cmd_goal, st.cmd_stride)]
     if e[0] == 0.0 and e[1] == 0.0 and e[2] == 0.0:
         return

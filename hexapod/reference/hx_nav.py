@@ -15,7 +15,7 @@ from ..params import (
     NAV_WAVE,
     ROUTE_MAX,
 )
-from .hx_cmd import hx_cmd_goal, hx_stance_steps
+from .hx_cmd import hx_stance_steps
 from .hx_math import hx_atan2, wrap
 from .hx_pose import hx_pose_sincos
 
@@ -76,8 +76,7 @@ def _command(st, vx, vy, wz):
     st.cmd_clamped = False
     st.cmd = [vx, vy, wz]
     st.cmd_on = True
-    if not st.par.heading_hold:  # else heading hold recomputes the goal this step
-        hx_cmd_goal(st)
+    st.cmd_stale = True
 
 
 def _steps_of(st, s):
