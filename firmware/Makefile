@@ -16,7 +16,7 @@ OPT ?= -O2
 BUILD ?= build/$(BOARD)$(if $(filter-out 0,$(TICKS)),-t$(TICKS))
 MAIN ?= main.c
 CORE := $(wildcard ../csrc/hx_*.c) ../csrc/dxl.c
-SRC := $(MAIN) $(CORE) boards/$(BOARD)/board.c
+SRC := $(MAIN) $(CORE) boards/$(BOARD)/board.c boards/common/cmd_text.c
 WARN := -Wall -Wextra -Werror
 CFLAGS_COMMON := -std=c99 $(OPT) -ffp-contract=off -fno-math-errno $(WARN) \
 	-I../csrc -Iboards/common -DTICKS=$(TICKS) -MMD -MP $(DEFS)

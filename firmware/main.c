@@ -12,6 +12,7 @@
 #include <stdint.h>
 
 #include "board.h"
+#include "cmd_text.h"
 #include "dxl.h"
 #include "footnode.h"
 #include "hx.h"
@@ -98,27 +99,6 @@ static int lost_new;                   /* a servo was lost this tick */
 static int all_off;                    /* the guard cut every servo's torque */
 static int running = 1, telemetry;
 static uint32_t cost_sum[HX_PMAX + 1], cost_max[HX_PMAX + 1], cost_n[HX_PMAX + 1];
-
-/* --- small text output (no printf: it would pull in most of newlib) ------------------ */
-static void put(const char *s)
-{
-    size_t n = 0;
-    while (s[n])
-        n++;
-    board_cmd_write(s, n);
-}
-
-static void put_u(uint32_t v)
-{
-    char b[11];
-    int i = 10;
-    b[i] = 0;
-    do {
-        b[--i] = (char)('0' + v % 10);
-        v /= 10;
-    } while (v);
-    put(b + i);
-}
 
 /* --- the bus ----------------------------------------------------------------------------- */
 /* send a request and wait for the status of `id`; 1 if it came. The decoder's clock

@@ -16,6 +16,7 @@
 #include <stdint.h>
 
 #include "board.h"
+#include "cmd_text.h"
 
 #ifndef N
 #define N 200000
@@ -111,14 +112,6 @@ static double value(uint64_t u)
 
 static uint32_t pairs, mismatches;
 
-static void put(const char *s)
-{
-    uint32_t n = 0;
-    while (s[n])
-        n++;
-    board_cmd_write(s, n);
-}
-
 static void put_hex(uint64_t u)
 {
     char s[18];
@@ -127,17 +120,6 @@ static void put_hex(uint64_t u)
         s[1 + i] = "0123456789abcdef"[(u >> (60 - 4 * i)) & 15u];
     s[17] = 0;
     put(s);
-}
-
-static void put_u(uint32_t u)
-{
-    char s[11];
-    int i = 10;
-    s[i] = 0;
-    do
-        s[--i] = (char)('0' + u % 10u);
-    while (u /= 10u);
-    put(s + i);
 }
 
 static void mismatch(char name, uint64_t a, uint64_t b, uint64_t ours, uint64_t ref)
