@@ -149,6 +149,20 @@ def _servos(missing=None):
 
 
 @pytest.mark.serial  # the servos are pinged with a 20 ms timeout
+def _settled(emu, item, quiet_s=0.1, within_s=3.0):
+    """The 19 servos' item once it has not changed for quiet_s (the emulator's thread
+    takes a packet a little after it is written); fails if it keeps changing."""
+    end = time.monotonic() + within_s
+    last = [emu.devices[i].get(item) for i in range(1, 20)]
+    while time.monotonic() < end:
+        time.sleep(quiet_s)
+        now = [emu.devices[i].get(item) for i in range(1, 20)]
+        if now == last:
+            return now
+        last = now
+    raise AssertionError(f"still changing after {within_s} s")
+
+
 def test_on_servos_it_walks_stands_when_not_stepped_and_ends_with_the_torque_off():
     from hexapod.bus import tables
 
@@ -159,7 +173,7 @@ def test_on_servos_it_walks_stands_when_not_stepped_and_ends_with_the_torque_off
         torque = tables.RX28.torque_enable
         assert [emu.devices[i].get(torque) for i in range(1, 20)] == [1] * 19
         walk(s, 0.5)
-        moved = [emu.devices[i].get(goal) for i in range(1, 20)]
+        moved = _settled(emu, goal)  # the last SYNC_WRITE may still be on its way in
         time.sleep(0.3)  # no browser: no steps, so no goals: the robot stands
         assert [emu.devices[i].get(goal) for i in range(1, 20)] == moved
         with pytest.raises(ValueError, match="needs the simulation"):
