@@ -28,6 +28,7 @@
 #define HX_MAX_POSITION 1.0e6 /* m: the largest pose fix or waypoint coordinate */
 #define HX_ROUTE_MAX 16       /* waypoints in a route (hx_set_route) */
 #define HX_OBST_MAX 32        /* IR hits the avoidance remembers (par.avoid_memory) */
+#define HX_MAP_MAX 32         /* points of a map it is given (hx_set_obstacles) */
 #define HX_PLAN_N 32          /* cells a side of the avoidance's plan (par.avoid_plan) */
 #define HX_PLAN_W (HX_PLAN_N + 2) /* a row of its grid, with a border of walls */
 
@@ -245,6 +246,8 @@ typedef struct {
     int avoid_near[2];               /* the right, left side is near (hysteresis) */
     double obst[HX_OBST_MAX][2];     /* remembered IR hits, world frame, m */
     int obst_n, obst_next;           /* how many; the slot written next (a ring) */
+    double map[HX_MAP_MAX][2];       /* points of the map given, world frame, m */
+    int map_n;                       /* how many */
     int obst_side;                   /* the side of the last detour: 1 left, -1 right */
     unsigned char plan_d[HX_PLAN_W * HX_PLAN_W]; /* the plan: steps to the waypoint a cell */
     unsigned short plan_q[HX_PLAN_N * HX_PLAN_N]; /* its search's queue */
@@ -268,6 +271,12 @@ int hx_set_pose_fix(hx_state *st, double x, double y, double yaw);
  * with par.nav off, n outside 1..HX_ROUTE_MAX, or a coordinate NaN or beyond
  * +-HX_MAX_POSITION. */
 int hx_set_route(hx_state *st, const double *xy, int n);
+/* avoidance's map (docs/spec.md section 14): n points xy[2 i], xy[2 i + 1] (world frame,
+ * m) on obstacles known in advance (walls, furniture), kept beside what the IR sensors
+ * see and never written over; n = 0 forgets them. HX_EINVAL (nothing changed) with
+ * par.avoid_memory off, n outside 0..HX_MAP_MAX, or a coordinate NaN or beyond
+ * +-HX_MAX_POSITION. */
+int hx_set_obstacles(hx_state *st, const double *xy, int n);
 void hx_step(hx_state *st, const hx_inputs *in, hx_outputs *out);
 
 /* kinematics in one leg's frame; also used by tests and the simulation */

@@ -36,7 +36,8 @@
  * Memory (par.avoid_memory, on top of the reflex): each IR reading within avoid_clear is
  * a point on something, put into the world by the pose estimate from its sensor's mount
  * (the leg's TC joint) along its direction, and kept (HX_OBST_MAX of them, the oldest
- * written over first; none kept within OBST_MERGE of another). The pursuit then walks
+ * written over first; none kept within OBST_MERGE of another), beside the points of a map
+ * given in advance (hx_set_obstacles; never written over). The pursuit then walks
  * the way nearest the look-ahead point's, in steps of 15 deg up to 90 deg either side
  * (the last detour's side first), along whose first avoid_look (at most the waypoint's
  * distance) no kept point lies within avoid_radius; if none is free, the way blocked
@@ -90,7 +91,7 @@ static void nav_reset(hx_state *st)
 void hx_nav_init(hx_state *st)
 {
     st->avoid_near[0] = st->avoid_near[1] = 0;
-    st->obst_n = st->obst_next = 0;
+    st->obst_n = st->obst_next = st->map_n = 0;
     st->obst_side = 1;
     st->route_n = 0;
     st->nav_state = HX_NAV_OFF;
@@ -127,6 +128,29 @@ int hx_set_route(hx_state *st, const double *xy, int n)
     st->nav_p0[2] = st->route_yaw0;
     st->nav_state = HX_NAV_GOING;
     return HX_OK;
+}
+
+int hx_set_obstacles(hx_state *st, const double *xy, int n)
+{
+    int i;
+    if (n < 0 || n > HX_MAP_MAX || !st->par.avoid_memory)
+        return HX_EINVAL;
+    for (i = 0; i < 2 * n; i++)
+        if (!(xy[i] >= -HX_MAX_POSITION && xy[i] <= HX_MAX_POSITION)) /* NaN fails too */
+            return HX_EINVAL;
+    for (i = 0; i < n; i++) {
+        st->map[i][0] = xy[2 * i];
+        st->map[i][1] = xy[2 * i + 1];
+    }
+    st->map_n = n;
+    st->plan_t = 0; /* planned again at the next step */
+    return HX_OK;
+}
+
+/* kept point k of the memory's and the map's, the memory's first */
+static const double *kept(const hx_state *st, int k)
+{
+    return k < st->obst_n ? st->obst[k] : st->map[k - st->obst_n];
 }
 
 static void command(hx_state *st, double vx, double vy, double wz)
@@ -336,8 +360,8 @@ static void plan(hx_state *st)
         d[i] = PLAN_FAR;
     for (i = 0; i < w; i++) /* the border */
         d[i] = d[w * (w - 1) + i] = d[w * i] = d[w * i + w - 1] = PLAN_WALL;
-    for (k = 0; k < st->obst_n; k++) { /* the walls: cells whose centre is within reach */
-        int px = quarters(st->obst[k][0]), py = quarters(st->obst[k][1]), x, y, x0, x1, y0, y1;
+    for (k = 0; k < st->obst_n + st->map_n; k++) { /* the walls: cells within reach */
+        int px = quarters(kept(st, k)[0]), py = quarters(kept(st, k)[1]), x, y, x0, x1, y0, y1;
         if (px < 0 || py < 0)
             continue;
         px -= 4 * st->plan_o[0];
@@ -445,11 +469,11 @@ static int detour(hx_state *st, double ux, double uy, double d)
 {
     const hx_params *par = &st->par;
     double look = d < par->avoid_look ? d : par->avoid_look, reach = look + par->avoid_radius;
-    double q[HX_OBST_MAX][2], sn, cs, most = -1.0;
+    double q[HX_OBST_MAX + HX_MAP_MAX][2], sn, cs, most = -1.0;
     int i, j, side, n = 0, best = 0;
     hx_pose_sincos(st, &sn, &cs);
-    for (i = 0; i < st->obst_n; i++) { /* the points in reach, into the body frame */
-        double wx = st->obst[i][0] - st->pose[0], wy = st->obst[i][1] - st->pose[1];
+    for (i = 0; i < st->obst_n + st->map_n; i++) { /* the points in reach, body frame */
+        double wx = kept(st, i)[0] - st->pose[0], wy = kept(st, i)[1] - st->pose[1];
         if (wx * wx + wy * wy < reach * reach) {
             q[n][0] = cs * wx + sn * wy;
             q[n][1] = cs * wy - sn * wx;
@@ -619,7 +643,7 @@ unsigned hx_nav_step(hx_state *st, const hx_inputs *in)
     if (par->avoid_plan && (--st->plan_t < 0 || st->plan_wp != st->route_i)) {
         st->plan_t = PLAN_EVERY - 1;
         st->plan_wp = st->route_i;
-        if (st->obst_n)
+        if (st->obst_n || st->map_n)
             plan(st);
         else
             st->plan_ok = 0; /* nothing seen: every way is free */

@@ -59,6 +59,10 @@ static const int32_t route_mm[] = {HX_ROUTE};
 #ifndef HX_AVOID_PLAN
 #define HX_AVOID_PLAN 0 /* with HX_AVOID_MEMORY: the way round by a plan (ours) */
 #endif
+#ifdef HX_MAP /* with HX_AVOID_MEMORY: obstacles known in advance, x0,y0,... in mm (ours) */
+static const int32_t map_mm[] = {HX_MAP};
+static double map[2 * HX_MAP_MAX];
+#endif
 #ifndef HX_NAV_CRAB
 #define HX_NAV_CRAB 0 /* with HX_NAV: routes walked keeping the first heading (ours) */
 #endif
@@ -651,6 +655,15 @@ int main(void)
         for (i = 0; i < n && i < 2 * HX_ROUTE_MAX; i++)
             route[i] = route_mm[i] / 1000.0;
         if (hx_set_route(&st, route, n / 2) != HX_OK)
+            board_exit(2);
+    }
+#endif
+#ifdef HX_MAP
+    {
+        int n = (int)(sizeof map_mm / sizeof map_mm[0]);
+        for (i = 0; i < n && i < 2 * HX_MAP_MAX; i++)
+            map[i] = map_mm[i] / 1000.0;
+        if (hx_set_obstacles(&st, map, n / 2) != HX_OK)
             board_exit(2);
     }
 #endif

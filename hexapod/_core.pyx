@@ -3,7 +3,8 @@
 from libc.math cimport isnan
 
 from .controller_io import (NO_COMMAND_FORWARD, StepOutput, check_commands, check_forces,
-                      check_imu, check_ir, check_periods, check_route, empty_run)
+                      check_imu, check_ir, check_obstacles, check_periods, check_route,
+                      empty_run)
 from .params import Params, check_period
 
 IMPLEMENTATION = "c"
@@ -126,6 +127,7 @@ cdef extern from "hx.h":
     int hx_set_command(hx_state *st, double vx, double vy, double wz) nogil
     int hx_set_pose_fix(hx_state *st, double x, double y, double yaw) nogil
     int hx_set_route(hx_state *st, const double *xy, int n) nogil
+    int hx_set_obstacles(hx_state *st, const double *xy, int n) nogil
     void hx_step(hx_state *st, const hx_inputs *inp, hx_outputs *out) nogil
     unsigned hx_ik(const hx_params *par, const double foot[3], double q[3])
     void hx_fk(const hx_params *par, const double q[3], double foot[3])
@@ -197,6 +199,19 @@ cdef class Controller:
             buf[i] = xy[i]
         if hx_set_route(&self.st, buf, len(xy) // 2) != HX_OK:
             raise ValueError("route refused by the core")
+
+    def set_obstacles(self, points):
+        """Points (x, y) on obstacles known in advance (m, world frame: walls, furniture),
+        kept by the avoidance beside what its IR sensors see, for good; [] forgets them
+        (docs/spec.md section 14). Needs Params(avoid_memory=True). ValueError (nothing
+        changed) for more than 32 points, or a coordinate NaN or beyond 1e6 m."""
+        xy = check_obstacles(points, self.params)
+        cdef double buf[64]
+        cdef int i
+        for i in range(len(xy)):
+            buf[i] = xy[i]
+        if hx_set_obstacles(&self.st, buf, len(xy) // 2) != HX_OK:
+            raise ValueError("map refused by the core")
 
     def step(self, forces, roll=0.0, pitch=0.0, yaw=0.0, ir=None):
         """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading),

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import MAX_POSITION, MODEL_IK, NJOINTS, NLEGS, ROUTE_MAX, check_period
+from .params import MAP_MAX, MAX_POSITION, MODEL_IK, NJOINTS, NLEGS, ROUTE_MAX, check_period
 
 NO_COMMAND_FORWARD = (
     "the forward model takes no velocity command: it has no Cartesian "
@@ -113,6 +113,24 @@ def check_route(waypoints, params):
         raise ValueError(f"a route is 1 to {ROUTE_MAX} (x, y) waypoints, got shape {xy.shape}")
     if not (np.abs(xy) <= MAX_POSITION).all():  # NaN fails too
         raise ValueError(f"waypoints must be finite and within {MAX_POSITION:g} m")
+    return xy.ravel().tolist()
+
+
+def check_obstacles(points, params):
+    """A map's points as the flat [x0, y0, x1, y1, ...] both builds give the core, or a
+    ValueError saying what is wrong with them."""
+    if not params.avoid_memory:
+        raise ValueError("a map is kept by the avoidance's memory: Params(avoid_memory=True)")
+    try:
+        xy = np.asarray(points, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError("a map is a sequence of (x, y) points in metres") from None
+    if xy.size == 0:
+        xy = xy.reshape(0, 2)  # no points: the map forgotten
+    if xy.ndim != 2 or xy.shape[1] != 2 or len(xy) > MAP_MAX:
+        raise ValueError(f"a map is 0 to {MAP_MAX} (x, y) points, got shape {xy.shape}")
+    if not (np.abs(xy) <= MAX_POSITION).all():  # NaN fails too
+        raise ValueError(f"a map's points must be finite and within {MAX_POSITION:g} m")
     return xy.ravel().tolist()
 
 

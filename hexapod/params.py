@@ -21,6 +21,7 @@ MAX_SPEED = 10.0  # m/s and rad/s: a command component beyond it is clamped (hx_
 MAX_GAIN = 1000.0  # the largest body-feedback gain or limit (hx_params_check)
 MAX_POSITION = 1.0e6  # m: the largest pose fix or waypoint coordinate
 ROUTE_MAX = 16  # waypoints in a route (hx_set_route)
+MAP_MAX = 32  # points of the avoidance's map (hx_set_obstacles)
 # the body-feedback and navigator fields bounded to [0, MAX_GAIN]
 BODY_GAINS = (
     "heading_gain",

@@ -276,6 +276,7 @@ def describe(w, course_file=None):
         + (", pose estimate" if w.params.pose else "")
         + (f", route {route_text(w.route)}" if w.route else "")
         + (f", pose fix every {w.pose_fix_s:g} s" if w.pose_fix_s else "")
+        + (", the obstacles given as a map" if w.known_obstacles else "")
         + (f", switch to p = {w.switch_to} at {w.switch_at:g} s" if w.switch_to else "")
         + (f", command {command_text(w.command)}" if w.command else "")
         + (

@@ -137,6 +137,25 @@ def test_the_firmware_walks_a_route_around_posts_as_the_host_over_the_bus():
     assert m["waypoints_reached"] >= 1
 
 
+def test_the_firmware_walks_round_a_map_as_the_host_over_the_bus():
+    """The terrain's obstacles built in as a map (HX_MAP, whole mm): a box under the
+    rays on the way, seen by no sensor; the same goals tick by tick, going round it
+    (FLAG_AVOID with nothing in range)."""
+    box = Obstacle("box", 0.0, 0.5, 0.16, 0.16, 0.06, 0.0)
+    par = Params(pose=True, nav=True, avoid=True, avoid_memory=True, avoid_plan=True)
+    runs = bus_and_firmware(
+        period=5,
+        seconds=6,
+        route=((0.0, 1.0),),
+        terrain=Terrain(placed=(box,)),
+        params=par,
+        known_obstacles=True,
+    )
+    (bus, _), (fw, _) = runs
+    assert np.array_equal(bus["goals"], fw["goals"])
+    assert (fw["flags"] & FLAG_AVOID).any() and "ir" not in fw  # nothing ever in range
+
+
 def test_the_firmware_crabs_a_route_as_the_host_over_the_bus():
     """nav_crab and the odometry's calibration built in (HX_NAV_CRAB, HX_POSE_STRIDE as
     exact hex floats): on blocks, to a waypoint at the right and one behind it, the same

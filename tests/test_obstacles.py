@@ -100,6 +100,14 @@ def test_obstacles_are_seeded_and_keep_clear_of_the_start_and_the_waypoints(seed
     assert np.array_equal(t.cells(), Terrain("rough", seed).cells())
 
 
+def test_an_outline_is_a_boxs_corners_or_four_points_round_a_post():
+    box = Obstacle("box", 1.0, 2.0, 0.2, 0.1, 0.1, math.pi / 2)  # turned: 0.1 across, 0.2 along y
+    xs, ys = np.array(box.outline()).T
+    assert np.allclose(sorted(xs), [0.95, 0.95, 1.05, 1.05])
+    assert np.allclose(sorted(ys), [1.9, 1.9, 2.1, 2.1])
+    assert np.allclose(np.hypot(*(np.array(post(1.0, 2.0, 0.04).outline()) - (1.0, 2.0)).T), 0.04)
+
+
 def test_a_repeated_waypoint_places_obstacles_like_none():
     twice = Terrain(obstacles=4, along=((0.0, 1.5), (0.0, 1.5), (1.5, 1.5)))
     once = Terrain(obstacles=4, along=((0.0, 1.5), (1.5, 1.5)))
@@ -116,6 +124,47 @@ def test_too_many_obstacles_or_too_short_a_route_is_refused():
 def test_a_walk_lines_its_route_with_the_obstacles():
     w = Walk(terrain=Terrain(obstacles=3), route=ROUTE)
     assert w.terrain.along == ROUTE
+
+
+def test_with_the_map_it_walks_round_a_box_under_its_sensors_it_walks_over_without(walked):
+    """A 6 cm box on the way, under the rays (at the hips, 11 cm): no sensor sees it.
+    Without the map the body passes over it; with the terrain's obstacles given as a
+    map it goes round, the body kept avoid_radius off the box, and arrives."""
+    box = Obstacle("box", 0.0, 0.7, 0.16, 0.16, 0.06, 0.0)
+    par = AVOID.replace(avoid_memory=True, avoid_plan=True)
+    least = {}
+    for known in (False, True):
+        w = Walk(
+            period=4,
+            seconds=30,
+            terrain=Terrain(placed=(box,)),
+            params=par,
+            route=((0.0, 1.4),),
+            pose_fix_s=1.0,
+            known_obstacles=known,
+            end_with_route=True,
+        )
+        log, m = walked(w)
+        assert m["route_reached"] and not np.isfinite(log["ir"]).any()
+        least[known] = np.hypot(log["body"][:, 0] - box.x, log["body"][:, 1] - box.y).min()
+    assert least[False] < 0.05 and least[True] > par.avoid_radius
+
+
+def test_a_map_of_the_obstacles_needs_the_memory_fits_in_32_points_and_is_whole_mm_on_the_m3():
+    par = AVOID.replace(avoid_memory=True)
+    with pytest.raises(ValueError, match="needs avoid_memory"):
+        Walk(params=AVOID, route=ROUTE, terrain=Terrain(obstacles=2), known_obstacles=True)
+    with pytest.raises(ValueError, match="8 obstacles at most"):
+        Walk(params=par, route=ROUTE, terrain=Terrain(obstacles=9), known_obstacles=True)
+    w = Walk(params=par, route=ROUTE, terrain=Terrain(obstacles=8), known_obstacles=True)
+    assert len(w.obstacle_map()) == 32
+    fw = Walk(
+        params=par, route=ROUTE, terrain=w.terrain, known_obstacles=True, controller="firmware"
+    )
+    mm = np.array(fw.obstacle_map()) * 1000.0
+    assert np.array_equal(mm, np.round(mm)) and np.allclose(
+        mm / 1000.0, w.obstacle_map(), atol=5e-4
+    )
 
 
 def test_avoidance_without_a_route_is_refused():
@@ -148,9 +197,10 @@ def test_a_post_in_the_path_is_a_collision_and_a_low_board_under_the_feet_is_not
 
 
 # --- avoidance in the core ---------------------------------------------------------------
-def navigate(ctl, steps, ir_rows, held=False):
+def navigate(ctl, steps, ir_rows, held=False, points=None):
     """The route 5 m ahead with these IR rows; held: the fix says every step that the
-    robot has neither moved nor turned (taken at a step before the route begins)."""
+    robot has neither moved nor turned (taken at a step before the route begins);
+    points: a map given as the route begins."""
     load = [LOAD] * 6
     for _ in range(600):
         ctl.step(load, 0, 0, math.nan)
@@ -158,6 +208,8 @@ def navigate(ctl, steps, ir_rows, held=False):
     if held:
         ctl.step(load, 0, 0, math.nan)
     ctl.set_route([(0.0, 5.0)])
+    if points is not None:
+        ctl.set_obstacles(points)
     out = []
     for k in range(steps):
         if held:
@@ -184,6 +236,66 @@ def test_avoidance_c_equals_reference(seed, period, crab, memory):
     a = navigate(_core.Controller(par, period), 300, rows)
     b = navigate(reference.Controller(par, period), 300, rows)
     assert a == b
+
+
+@pytest.mark.needs_c
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**32 - 1), st.integers(1, PMAX), st.booleans(), st.integers(0, 32))
+def test_a_map_c_equals_reference(seed, period, crab, n):
+    """The plan and the memory over a map of n points on and beside the way, and what
+    the IR sees besides."""
+    rng = np.random.default_rng(seed)
+    rows = rng.uniform(0.0, 0.4, (300, NLEGS))
+    rows[rng.random(rows.shape) < 0.7] = np.nan
+    points = np.column_stack([rng.uniform(-1.0, 1.0, n), rng.uniform(0.0, 3.0, n)])
+    par = AVOID.replace(nav_crab=crab, avoid_memory=True, avoid_plan=True)
+    a = navigate(_core.Controller(par, period), 300, rows, points=points)
+    b = navigate(reference.Controller(par, period), 300, rows, points=points)
+    assert a == b
+
+
+def test_a_map_is_refused_without_the_memory_or_past_its_size_and_changes_nothing(core):
+    par = AVOID.replace(avoid_memory=True, avoid_plan=True)
+    with pytest.raises(ValueError, match="avoid_memory"):
+        core.Controller(AVOID, 5).set_obstacles([(0.0, 1.0)])
+    ctl = core.Controller(par, 5)
+    for bad, why in (
+        ([(0.0, 1.0)] * 33, "0 to 32"),
+        ([(math.nan, 1.0)], "finite"),
+        ([(0.0, 2e6)], "finite"),
+        ([(0.0, 1.0, 2.0)], r"\(x, y\)"),
+        ("a", "points in metres"),
+    ):
+        with pytest.raises(ValueError, match=why):
+            ctl.set_obstacles(bad)
+    rows = np.full((200, NLEGS), np.nan)
+    assert navigate(ctl, 200, rows) == navigate(core.Controller(par, 5), 200, rows)
+
+
+def test_with_a_map_it_turns_round_a_post_it_has_not_seen_and_forgets_it_on_an_empty_one(core):
+    """A post's outline 1 m ahead, the IR seeing nothing: it detours (HX_FLAG_AVOID, to
+    the left, the first side); given [] after the map, it walks as with none."""
+    par = AVOID.replace(avoid_memory=True, avoid_plan=True)
+    outline = [(0.03, 1.0), (0.0, 1.03), (-0.03, 1.0), (0.0, 0.97)]
+    nothing = np.full((400, NLEGS), np.nan)
+    out = navigate(core.Controller(par, 5), 400, nothing, points=outline)
+    assert all(o.flags & FLAG_AVOID for o in out[100:]) and out[-1].pose[2] > 0.1
+    ctl = core.Controller(par, 5)
+    ctl.set_obstacles(outline)
+    assert navigate(ctl, 400, nothing, points=[]) == navigate(core.Controller(par, 5), 400, nothing)
+
+
+def test_the_map_is_kept_beside_the_ring_never_written_over():
+    """The reference's state: hits at every sensor, more than the ring holds; the map
+    is as it was given (C: test_a_map_c_equals_reference)."""
+    from hexapod.reference import hx_nav
+
+    ctl = reference.Controller(AVOID.replace(avoid_memory=True, avoid_plan=True), 5)
+    outline = [(0.03, 1.0), (0.0, 1.03), (-0.03, 1.0), (0.0, 0.97)]
+    hits = np.random.default_rng(1).uniform(0.05, 0.25, (200, NLEGS))
+    navigate(ctl, 200, hits, points=outline)
+    s = ctl._st
+    assert len(s.obst) == hx_nav.OBST_MAX and s.map == outline
 
 
 def rows_of(*readings):
@@ -282,36 +394,35 @@ def test_with_memory_a_robot_stopped_by_what_it_sees_and_held_is_a_stall(core):
     assert stalls and stalls[0] == round(par.stall_window / par.dt) - 1
 
 
-def walk_to_a_cup(plan, steps=6000):
-    """The reference's navigator, on its own estimate, to (0, 2.5) past a cup of kept
-    points across its way (its bottom 1.2 m ahead, 1.2 m wide, its sides 0.7 m long,
-    open towards the robot), the IR seeing nothing: (arrived, least distance to a point)."""
-    ctl = reference.Controller(AVOID.replace(avoid_memory=True, avoid_plan=plan), 5)
+def walk_to_a_cup(core, plan, steps=6000):
+    """The navigator, on its own estimate, to (0, 2.5) past a cup given as a map across
+    its way (its bottom 1.2 m ahead, 1.2 m wide, its sides 0.7 m long, open towards the
+    robot), the IR seeing nothing: (arrived, least distance to a point)."""
+    ctl = core.Controller(AVOID.replace(avoid_memory=True, avoid_plan=plan), 5)
     for _ in range(600):
         ctl.step([LOAD] * 6, 0, 0, math.nan)
     ctl.set_pose_fix(0.0, 0.0, 0.0)
     ctl.set_route([(0.0, 2.5)])
-    s = ctl._st  # the points written in as if seen: the ring is not an input
-    s.obst = [(x / 10, 1.2) for x in range(-6, 7)]
-    s.obst += [(sx * 0.6, y / 10) for sx in (-1, 1) for y in range(5, 12)]
-    s.obst_next = len(s.obst)
-    pts, least = np.array(s.obst), math.inf
+    cup = [(x / 10, 1.2) for x in range(-6, 7)]
+    cup += [(sx * 0.6, y / 10) for sx in (-1, 1) for y in range(5, 12)]
+    ctl.set_obstacles(cup)
+    pts, least = np.array(cup), math.inf
     for _ in range(steps):
         o = ctl.step([LOAD] * 6, 0, 0, math.nan, ir=[math.nan] * 6)
         least = min(least, float(np.min(np.hypot(*(pts - o.pose[:2]).T))))
-        if s.nav_state == NAV_ARRIVED:
+        if o.nav_state == NAV_ARRIVED:
             return True, least
     return False, least
 
 
-def test_with_the_plan_it_walks_round_a_cup_the_memory_walks_through():
+def test_with_the_plan_it_walks_round_a_cup_the_memory_walks_through(core):
     """The memory's ways turn at most 90 deg, and inside the cup none is free: it takes
     the one blocked furthest ahead, through the points (at 0.03 m of one, 2026-12-25).
     The plan goes round the cup's side and keeps avoid_radius off every point but for the
     grid's coarseness (0.34 m)."""
-    arrived, least = walk_to_a_cup(plan=True)
+    arrived, least = walk_to_a_cup(core, plan=True)
     assert arrived and least > AVOID.avoid_radius - 0.05
-    arrived, least = walk_to_a_cup(plan=False)
+    arrived, least = walk_to_a_cup(core, plan=False)
     assert least < 0.1
 
 

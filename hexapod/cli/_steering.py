@@ -42,6 +42,12 @@ def route_args(w):
         "saw (ours: docs/spec.md section 14)",
     )
     w.add_argument(
+        "--known-obstacles",
+        action="store_true",
+        help="with --avoid-memory: give it the obstacles' outlines as a map before the walk, "
+        "as a floor plan would (ours: docs/spec.md section 14)",
+    )
+    w.add_argument(
         "--crab",
         action="store_true",
         help="with a route: keep the heading it began with and walk to each waypoint "

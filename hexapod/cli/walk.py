@@ -188,6 +188,7 @@ def walk_from_args(args):
             route=walk_route(args),
             pose_fix_s=args.pose_fix,
             power_guard=args.power_guard,
+            known_obstacles=args.known_obstacles,
         )
     except ValueError as e:
         raise UsageError(str(e)) from None

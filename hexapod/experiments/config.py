@@ -5,7 +5,8 @@ process runs it (a Dask worker: ODE is loaded there, nothing ctypes crosses a pr
 Keys: the walk's `period`, `seconds`, `terrain` (flat, rough, smooth), `seed` (the
 terrain's), `controller` (host, bus, firmware), `cell`, `max_height`, `start_patch` (the
 terrain's shape), a velocity command `vx`, `vy` (m/s), `yaw_rate_deg_s`; a `route`
-("X:Y;X:Y", m: the navigator's, docs/spec.md section 14), `pose_fix_s` and
+("X:Y;X:Y", m: the navigator's, docs/spec.md section 14), `pose_fix_s`,
+`known_obstacles` (the terrain's obstacles given as a map) and
 `pose_stride` ("X:Y": Params.pose_stride_x and _y together); `power_guard`
 (docs/power.md); `body` (paper,
 heading, level, both: the body-level feedback's switches, ours); any `Params` field by
@@ -51,6 +52,7 @@ WALK = {
     "power_guard": bool,
     "ground_gaits": str,
     "end_with_route": bool,
+    "known_obstacles": bool,
 }
 TERRAIN = {
     "cell": float,
@@ -190,6 +192,7 @@ def walk_from_config(config):
         power_guard=c.get("power_guard", False),
         ground_gaits=tuple(PAPER_GAITS.items()) if "ground_gaits" in c else None,
         end_with_route=c.get("end_with_route", False),
+        known_obstacles=c.get("known_obstacles", False),
     )
 
 

@@ -21,8 +21,8 @@ def firmware_command(command):
 
 
 def firmware_route(route):
-    """A route ((x, y), ... m) as the firmware takes it: (ints, floats), the integer mm
-    it is built with and those back in metres, the route the firmware walks."""
+    """A route ((x, y), ... m), or a map's points, as the firmware takes it: (ints,
+    floats), the integer mm it is built with and those back in metres, what it walks."""
     ints = tuple(int(round(v * 1000.0)) for xy in route for v in xy)
     back = tuple(v / 1000.0 for v in ints)
     return ints, tuple(zip(back[::2], back[1::2]))
@@ -66,16 +66,18 @@ def image(
     pose_stride=(1.0, 1.0),
     avoid_memory=False,
     avoid_plan=False,
+    obstacle_map=None,
 ):
     """The FIL image of a walk (built once per setting, then reused). command: integer
     mm/s, mm/s, mrad/s; heading_hold, level: the body-level feedback's switches
     (docs/spec.md section 11), incline the inclination posture's and auto_gait the gait
     by the sensed ground's (section 15); route: integer mm x0, y0, x1, ... for the
     navigator, with avoid its obstacle avoidance (section 14), avoid_memory the
-    avoidance's memory and avoid_plan its plan; nav: the pose estimate and the navigator
-    without a route, for routes given on the command channel; guard: the power guard's
-    PowerLimits (hexapod.power), for control steps of dt; pose_stride: the odometry's
-    calibration (Params.pose_stride_x, _y), passed as exact hex floats."""
+    avoidance's memory, avoid_plan its plan and obstacle_map the points of a map given
+    to it (integer mm x0, y0, ..., as firmware_route makes them); nav: the pose estimate
+    and the navigator without a route, for routes given on the command channel; guard:
+    the power guard's PowerLimits (hexapod.power), for control steps of dt; pose_stride:
+    the odometry's calibration (Params.pose_stride_x, _y), passed as exact hex floats."""
     defs = f"-DHX_WARMUP={warmup} -DHX_BLEND={blend} -DHX_PERIOD={period} -DFIL=1"
     variant = f"fil-p{period}-w{warmup}-b{blend}"
     if nav and route is None:
@@ -101,6 +103,10 @@ def image(
         variant += f"-r{digest}a{int(avoid)}" + ("m" if avoid_memory else "")
         variant += "p" if avoid_plan else ""
         variant += "c" if crab else ""
+    if obstacle_map is not None:
+        text = ",".join(map(str, obstacle_map))
+        defs += f" -DHX_MAP={text}"
+        variant += "-k" + hashlib.sha256(text.encode()).hexdigest()[:10]
     if pose_stride != (1.0, 1.0):
         text = ",".join(float(v).hex() for v in pose_stride)
         defs += f" -DHX_POSE_STRIDE={text}"

@@ -12,6 +12,7 @@ from ..controller_io import (
     check_forces,
     check_imu,
     check_ir,
+    check_obstacles,
     check_periods,
     check_route,
     empty_run,
@@ -21,7 +22,7 @@ from . import hx_ik as _ik
 from . import hx_math as _m
 from .hx_cmd import hx_set_command
 from .hx_ctrl import NLEGS, hx_init, hx_params_default, hx_set_period, hx_step
-from .hx_nav import hx_set_route
+from .hx_nav import hx_set_obstacles, hx_set_route
 from .hx_pose import hx_set_pose_fix
 
 IMPLEMENTATION = "reference"
@@ -84,6 +85,14 @@ class Controller:
         1e6 m."""
         if not hx_set_route(self._st, check_route(waypoints, self.params)):
             raise ValueError("route refused by the core")
+
+    def set_obstacles(self, points):
+        """Points (x, y) on obstacles known in advance (m, world frame: walls, furniture),
+        kept by the avoidance beside what its IR sensors see, for good; [] forgets them
+        (docs/spec.md section 14). Needs Params(avoid_memory=True). ValueError (nothing
+        changed) for more than 32 points, or a coordinate NaN or beyond 1e6 m."""
+        if not hx_set_obstacles(self._st, check_obstacles(points, self.params)):
+            raise ValueError("map refused by the core")
 
     def step(self, forces, roll=0.0, pitch=0.0, yaw=0.0, ir=None):
         """One 20 ms step: six foot forces (N; NaN, infinite or negative = no reading),

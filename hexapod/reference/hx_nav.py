@@ -42,6 +42,7 @@ def hx_nav_init(st):
     st.avoid_near = [False, False]
     st.obst = []  # remembered IR hits, world frame: a ring of OBST_MAX
     st.obst_next = 0
+    st.map = []  # the points of a map given in advance (hx_set_obstacles)
     st.obst_side = 1
     st.plan_d, st.plan_o = [_PLAN_FAR] * (PLAN_N * PLAN_N), [0, 0]
     st.route = []
@@ -69,6 +70,21 @@ def hx_set_route(st, xy):
     st.nav_d0 = math.sqrt(dx * dx + dy * dy)
     st.nav_p0 = [st.route_x0, st.route_y0, st.route_yaw0]
     st.nav_state = NAV_GOING
+    return True
+
+
+MAP_MAX = 32  # HX_MAP_MAX
+
+
+def hx_set_obstacles(st, xy):
+    """False (nothing changed) where the C core returns HX_EINVAL; xy: [x0, y0, x1, ...]."""
+    n = len(xy) // 2
+    if not 0 <= n <= MAP_MAX or not st.par.avoid_memory:
+        return False
+    if not all(-MAX_POSITION <= v <= MAX_POSITION for v in xy):
+        return False
+    st.map = [(xy[2 * i], xy[2 * i + 1]) for i in range(n)]
+    st.plan_t = 0  # planned again at the next step
     return True
 
 
@@ -223,7 +239,7 @@ def _plan(st):
         st.plan_o[a] = o
         g[a] = _clamp(gc - o, 0, n - 1)
     d = st.plan_d = [_PLAN_FAR] * (n * n)
-    for ox, oy in st.obst:  # the walls: cells whose centre is within reach
+    for ox, oy in st.obst + st.map:  # the walls: cells whose centre is within reach
         px, py = _quarters(ox), _quarters(oy)
         if px < 0 or py < 0:
             continue
@@ -317,7 +333,7 @@ def _detour(st, ux, uy, d):
     reach = look + par.avoid_radius
     sn, cs = hx_pose_sincos(st)
     q = []
-    for ox, oy in st.obst:
+    for ox, oy in st.obst + st.map:
         wx, wy = ox - st.pose[0], oy - st.pose[1]
         if wx * wx + wy * wy < reach * reach:
             q.append((cs * wx + sn * wy, cs * wy - sn * wx))
@@ -454,7 +470,7 @@ def hx_nav_step(st, ir):
         st.plan_t -= 1
         if st.plan_t < 0 or st.plan_wp != st.route_i:
             st.plan_t, st.plan_wp = _PLAN_EVERY - 1, st.route_i
-            if st.obst:
+            if st.obst or st.map:
                 _plan(st)
             else:
                 st.plan_ok = False  # nothing seen: every way is free

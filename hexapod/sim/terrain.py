@@ -42,6 +42,24 @@ class Obstacle(NamedTuple):
         """Of the circle around its footprint, m."""
         return math.hypot(self.sx, self.sy) / 2 if self.kind == "box" else self.sx
 
+    def outline(self):
+        """Four points on its footprint's edge, world frame (m): a box's corners, or a
+        post's circle a quarter turn apart; what a map gives the avoidance of it."""
+        if self.kind == "box":
+            c, s = math.cos(self.yaw), math.sin(self.yaw)
+            half = ((1, 1), (-1, 1), (-1, -1), (1, -1))
+            return [
+                (
+                    self.x + (c * a * self.sx - s * b * self.sy) / 2,
+                    self.y + (s * a * self.sx + c * b * self.sy) / 2,
+                )
+                for a, b in half
+            ]
+        return [
+            (self.x + self.sx * a, self.y + self.sx * b)
+            for a, b in ((1, 0), (0, 1), (-1, 0), (0, -1))
+        ]
+
 
 @dataclass(frozen=True)
 class Terrain:

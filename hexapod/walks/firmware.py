@@ -246,13 +246,15 @@ def run_firmware(
     progress=False,
     label="walk",
     guard=None,
+    obstacle_map=None,
 ):
     """The walk under the firmware. Returns control_loop's log (see the module docstring),
     with the bus counts under "bus" and the firmware's telemetry lines under "firmware".
     command: the integer (mm/s, mm/s, mrad/s) one the controller was given
     (hexapod.firmware.fil.firmware_command); route: the controller's route in integer mm
-    (hexapod.firmware.fil.firmware_route); guard: a PowerGuard, built into the image
-    (HX_GUARD) and replayed on the supply the firmware read."""
+    (hexapod.firmware.fil.firmware_route), obstacle_map its map's points so; guard: a
+    PowerGuard, built into the image (HX_GUARD) and replayed on the supply the firmware
+    read."""
     par = controller.params
     elf = image(
         period,
@@ -272,6 +274,7 @@ def run_firmware(
         pose_stride=(par.pose_stride_x, par.pose_stride_y),
         avoid_memory=par.avoid_memory,
         avoid_plan=par.avoid_plan,
+        obstacle_map=obstacle_map,
     )
     sim = SimServos(robot, wire="fil", faults=fault_set(faults)).start()
     try:

@@ -25,7 +25,7 @@ from ..firmware.fil import firmware_command, firmware_route
 from ..gaits import gait_period
 from ..loop import save_log
 from ..mcap_log import McapLog, nanoseconds
-from ..params import NLEGS, Params, check_period
+from ..params import MAP_MAX, NLEGS, Params, check_period
 from ..power import PowerGuard, PowerLimits
 from ..sim import scene
 from ..sim.isolated import call_isolated
@@ -67,7 +67,10 @@ class Walk:
     needs config.battery). ground_gaits: ((surface, period), ...), the gait set by the
     true surface under the body as it changes (an oracle: the paper chose its gaits by
     hand so, regions.PAPER_GAITS; host walks on an outdoor terrain only). end_with_route:
-    the walk ends LINGER_S after the navigator arrives or gives up (host walks)."""
+    the walk ends LINGER_S after the navigator arrives or gives up (host walks).
+    known_obstacles: the terrain's obstacles given to the avoidance as a map before the
+    walk (Obstacle.outline: four points each, in whole mm under the firmware; needs
+    Params.avoid_memory; docs/spec.md section 14)."""
 
     period: int = 4
     seconds: float = 10.0
@@ -86,6 +89,7 @@ class Walk:
     power_guard: bool = False
     ground_gaits: tuple | None = None
     end_with_route: bool = False
+    known_obstacles: bool = False
 
     def __post_init__(self):
         """Every rule of a walk, checked before anything runs (a sweep checks each of its
@@ -179,11 +183,24 @@ class Walk:
                 "the power guard watches the battery: it needs one (--battery; "
                 "SimConfig(battery=True))"
             )
+        if self.known_obstacles:
+            if not self.params.avoid_memory:
+                raise ValueError(
+                    "a map of the obstacles is kept by the memory: it needs avoid_memory"
+                )
+            if len(self.obstacle_map()) > MAP_MAX:
+                raise ValueError(f"a map holds {MAP_MAX} points: {MAP_MAX // 4} obstacles at most")
         if self.pose_fix_s is not None:
             if not (self.params.pose and self.controller == "host"):
                 raise ValueError("pose fixes need the pose estimate (pose or a route), host walks")
             if not self.params.dt <= self.pose_fix_s <= self.seconds:
                 raise ValueError(f"pose_fix_s {self.pose_fix_s:g}: from one step to the walk")
+
+    def obstacle_map(self) -> list:
+        """The terrain's obstacles as a map: their outlines' points (x, y), m, world frame
+        (in whole mm under the firmware, as its image is built)."""
+        points = [p for o in self.terrain.obstacle_list() for p in o.outline()]
+        return list(firmware_route(points)[1]) if self.controller == "firmware" else points
 
     def command_steps(self) -> dict:
         """{step: (vx, vy, yaw_rate)} of the walk; step 0's is set before the warm-up."""
@@ -214,6 +231,8 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
     ctl = settled_controller(par, w.period, w.warmup, commands.pop(0, None))
     if w.route is not None:
         ctl.set_route(w.route)
+    if w.known_obstacles:
+        ctl.set_obstacles(w.obstacle_map())
     steps = int(round(w.seconds / par.dt))
     schedule = {}
     if w.switch_to is not None and w.switch_at is not None:  # both or neither (Walk)
@@ -244,6 +263,7 @@ def run_walk(w: Walk, progress: bool | None = False, label: str = "walk"):
                 w.faults,
                 fw_command,
                 route=firmware_route(w.route)[0] if w.route is not None else None,
+                obstacle_map=firmware_route(w.obstacle_map())[0] if w.known_obstacles else None,
                 progress=progress,
                 label=label,
                 guard=guard,
