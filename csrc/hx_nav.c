@@ -55,8 +55,9 @@
  * point: a breadth-first search from the waypoint, in integers (the points in quarter
  * cells), so every build gets the same steps. The detour then weighs its ways by them:
  * of the ways 0..180 deg either side whose first avoid_look is free, the one whose end is
- * fewest steps from the waypoint (on a tie the nearest turn, the last side first); if
- * none is free and reached, the memory's choice. So it goes round a wall, or back out of
+ * fewest steps from the waypoint (on a tie the nearest turn, the last side first; the
+ * other side only PLAN_SWITCH steps fewer); if none is free and reached, the memory's
+ * choice. So it goes round a wall, or back out of
  * a gap too narrow for it, however far off the look-ahead point's way the way round
  * lies; what it has not seen the plan takes to be free. */
 #include "hx_math.h"
@@ -70,6 +71,8 @@ static double clampd(double v, double lo, double hi) { return v < lo ? lo : v > 
 #define PLAN_MARGIN 4   /* cells: the robot's cell at least this far inside the grid */
 #define PLAN_WALL 254   /* a cell within avoid_radius of a kept point */
 #define PLAN_FAR 255    /* a cell the search did not reach */
+#define PLAN_SWITCH 2   /* steps: a way on the other side than the last detour's is taken
+                           only if that many fewer (hysteresis: no dithering between two) */
 
 static void nav_reset(hx_state *st)
 {
@@ -440,7 +443,7 @@ static void turned(int j, double ux, double uy, double v[2])
 static int planned(hx_state *st, const double (*q)[2], int n, double ux, double uy,
                    double look, double sn, double cs, int *ok)
 {
-    int j, side, best = 0, fewest = PLAN_WALL;
+    int j, side, best = 0, fewest = PLAN_WALL + PLAN_SWITCH;
     for (j = 0; j < 13; j++)
         for (side = 0; side < (j && j < 12 ? 2 : 1); side++) {
             int sg = side ? -st->obst_side : st->obst_side, steps;
@@ -450,12 +453,15 @@ static int planned(hx_state *st, const double (*q)[2], int n, double ux, double 
             ey = look * v[1];
             steps = plan_steps(st, st->pose[0] + cs * ex - sn * ey,
                                st->pose[1] + sn * ex + cs * ey);
+            if (steps >= PLAN_WALL)
+                continue;
+            steps += side ? PLAN_SWITCH : 0; /* the other side must be that much better */
             if (steps >= fewest || free_along(st, q, n, v[0], v[1], look, -1.0) < look)
                 continue;
             fewest = steps;
             best = sg * j;
         }
-    *ok = fewest < PLAN_WALL;
+    *ok = fewest < PLAN_WALL + PLAN_SWITCH;
     if (best)
         st->obst_side = best > 0 ? 1 : -1;
     return best;

@@ -254,6 +254,20 @@ def test_a_map_c_equals_reference(seed, period, crab, n):
     assert a == b
 
 
+@pytest.mark.needs_c
+@pytest.mark.parametrize("crab", [False, True])
+@pytest.mark.parametrize("ahead", [0.6, 0.9])
+def test_round_a_post_dead_ahead_c_equals_reference(ahead, crab):
+    """A post's outline on the way: the two sides tie, then each turns the better by a
+    step or two as the robot moves (where the plan's hysteresis decides)."""
+    points = [(0.03, ahead), (0.0, ahead + 0.03), (-0.03, ahead), (0.0, ahead - 0.03)]
+    par = AVOID.replace(nav_crab=crab, avoid_memory=True, avoid_plan=True)
+    nothing = np.full((900, NLEGS), np.nan)
+    a = navigate(_core.Controller(par, 5), 900, nothing, points=points)
+    b = navigate(reference.Controller(par, 5), 900, nothing, points=points)
+    assert a == b
+
+
 def test_a_map_is_refused_without_the_memory_or_past_its_size_and_changes_nothing(core):
     par = AVOID.replace(avoid_memory=True, avoid_plan=True)
     with pytest.raises(ValueError, match="avoid_memory"):
@@ -451,6 +465,33 @@ def test_the_plan_counts_king_moves_to_the_waypoint_round_its_walls():
     assert d[ry, gx] == 20 and d[0, 0] == max(gx, gy)  # round the wall, or free
     wall = cell(1.0, 1)
     assert d[wall - 4, gx] == gy - (wall - 4) + 1  # just behind it: one step more
+
+
+@pytest.mark.parametrize("right_steps, side", [(39, 1), (38, 1), (37, -1)])
+def test_the_plan_takes_the_other_side_only_if_it_is_two_steps_better(right_steps, side):
+    """The reference's choice between the two ways square to the look-ahead's, the last
+    detour to the left: the left way's end 40 steps from the waypoint, the right's
+    right_steps, every other cell 60. The right is taken only at PLAN_SWITCH (2) fewer
+    steps, so that two near ties do not make it dither from side to side."""
+    from hexapod.reference import hx_nav
+
+    ctl = reference.Controller(AVOID.replace(avoid_memory=True, avoid_plan=True), 5)
+    s = ctl._st
+    s.pose, s.obst_side = [0.05, 0.05, 0.0], 1
+    n = hx_nav.PLAN_N
+    s.plan_o = [hx_nav._quarters(0.05) // 4 - n // 2] * 2
+    s.plan_d = [60] * (n * n)
+
+    def put(x, y, steps):
+        cx = hx_nav._quarters(x) // 4 - s.plan_o[0]
+        cy = hx_nav._quarters(y) // 4 - s.plan_o[1]
+        s.plan_d[cy * n + cx] = steps
+
+    look = AVOID.avoid_look
+    put(0.05 - look, 0.05, 40)  # ahead is +y: the left way ends at -x
+    put(0.05 + look, 0.05, right_steps)
+    j, ok = hx_nav._planned(s, [], 0.0, 1.0, look, 0.0, 1.0)
+    assert ok and j == 6 * side and s.obst_side == side
 
 
 def test_the_memory_keeps_its_last_hits_and_merges_near_ones():

@@ -1125,6 +1125,33 @@ MUTATIONS = [
         ["tests/test_pose.py"],
     ),
     M(
+        "plan-switch-c",
+        "C",
+        "the plan takes the other side on any step fewer: no hysteresis (C only)",
+        [
+            (
+                "csrc/hx_nav.c",
+                "steps += side ? PLAN_SWITCH : 0;",
+                "steps += 0;",
+            )
+        ],
+        ["tests/test_obstacles.py"],
+    ),
+    M(
+        "map-forgotten-both",
+        "both",
+        "the plan's walls leave out the map's points",
+        both(
+            "csrc/hx_nav.c",
+            "for (k = 0; k < st->obst_n + st->map_n; k++) { /* the walls",
+            "for (k = 0; k < st->obst_n; k++) { /* the walls",
+            "hexapod/reference/hx_nav.py",
+            "for ox, oy in st.obst + st.map:  # the walls",
+            "for ox, oy in st.obst:  # the walls",
+        ),
+        ["tests/test_obstacles.py"],
+    ),
+    M(
         "nav-turn-sign-both",
         "both",
         "the navigator turns away from its look-ahead point",

@@ -213,6 +213,7 @@ _TURN_CS = ((1.0, 0.0), (_C15, _S15), (_C30, 0.5), (_H, _H), (0.5, _C30), (_S15,
 
 PLAN_N = 32  # HX_PLAN_N
 _PLAN_Q, _PLAN_EVERY, _PLAN_MARGIN, _PLAN_WALL, _PLAN_FAR = 40.0, 10, 4, 254, 255
+_PLAN_SWITCH = 2  # steps: the other side than the last detour's must be that many fewer
 
 
 def _quarters(v):
@@ -307,7 +308,7 @@ def _turned(j, ux, uy):
 
 def _planned(st, q, ux, uy, look, sn, cs):
     """The plan's choice, and whether a way is free and reached."""
-    best, fewest = 0, _PLAN_WALL
+    best, fewest = 0, _PLAN_WALL + _PLAN_SWITCH
     for j in range(13):
         for side in range(2 if 0 < j < 12 else 1):
             sg = -st.obst_side if side else st.obst_side
@@ -315,12 +316,15 @@ def _planned(st, q, ux, uy, look, sn, cs):
             ex, ey = look * vx, look * vy
             steps = _plan_steps(st, st.pose[0] + cs * ex - sn * ey,
                                 st.pose[1] + sn * ex + cs * ey)
+            if steps >= _PLAN_WALL:
+                continue
+            steps += _PLAN_SWITCH if side else 0  # the other side: that much better
             if steps >= fewest or _free_along(st.par, q, vx, vy, look, -1.0) < look:
                 continue
             fewest, best = steps, sg * j
     if best:
         st.obst_side = 1 if best > 0 else -1
-    return best, fewest < _PLAN_WALL
+    return best, fewest < _PLAN_WALL + _PLAN_SWITCH
 
 
 def _detour(st, ux, uy, d):
