@@ -103,7 +103,7 @@ def image(
         variant += f"-r{digest}a{int(avoid)}" + ("m" if avoid_memory else "")
         variant += "p" if avoid_plan else ""
         variant += "c" if crab else ""
-    if obstacle_map is not None:
+    if obstacle_map:  # none given, or no obstacles: no map (C has no empty array)
         text = ",".join(map(str, obstacle_map))
         defs += f" -DHX_MAP={text}"
         variant += "-k" + hashlib.sha256(text.encode()).hexdigest()[:10]
