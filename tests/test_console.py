@@ -148,7 +148,6 @@ def _servos(missing=None):
     return emu, (ServoBus(emu.path, protocol=1, timeout=0.02), calibration.default(1), 0.0)
 
 
-@pytest.mark.serial  # the servos are pinged with a 20 ms timeout
 def _settled(emu, item, quiet_s=0.1, within_s=3.0):
     """The 19 servos' item once it has not changed for quiet_s (the emulator's thread
     takes a packet a little after it is written); fails if it keeps changing."""
@@ -163,6 +162,7 @@ def _settled(emu, item, quiet_s=0.1, within_s=3.0):
     raise AssertionError(f"still changing after {within_s} s")
 
 
+@pytest.mark.serial  # the servos are pinged with a 20 ms timeout
 def test_on_servos_it_walks_stands_when_not_stepped_and_ends_with_the_torque_off():
     from hexapod.bus import tables
 
