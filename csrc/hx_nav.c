@@ -102,14 +102,21 @@ void hx_nav_init(hx_state *st)
     nav_reset(st);
 }
 
+/* every one of the n coordinates xy[] within +-HX_MAX_POSITION (NaN is not) */
+static int in_range(const double *xy, int n)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (!(xy[i] >= -HX_MAX_POSITION && xy[i] <= HX_MAX_POSITION))
+            return 0;
+    return 1;
+}
+
 int hx_set_route(hx_state *st, const double *xy, int n)
 {
     int i, wave = st->nav_state == HX_NAV_WAVE; /* a recovery's gait: back to the walk's */
-    if (n < 1 || n > HX_ROUTE_MAX || !st->par.nav)
+    if (n < 1 || n > HX_ROUTE_MAX || !st->par.nav || !in_range(xy, 2 * n))
         return HX_EINVAL;
-    for (i = 0; i < 2 * n; i++)
-        if (!(xy[i] >= -HX_MAX_POSITION && xy[i] <= HX_MAX_POSITION)) /* NaN fails too */
-            return HX_EINVAL;
     for (i = 0; i < 2 * n; i++)
         st->route[i] = xy[i];
     st->route_n = n;
@@ -136,11 +143,8 @@ int hx_set_route(hx_state *st, const double *xy, int n)
 int hx_set_obstacles(hx_state *st, const double *xy, int n)
 {
     int i;
-    if (n < 0 || n > HX_MAP_MAX || !st->par.avoid_memory)
+    if (n < 0 || n > HX_MAP_MAX || !st->par.avoid_memory || !in_range(xy, 2 * n))
         return HX_EINVAL;
-    for (i = 0; i < 2 * n; i++)
-        if (!(xy[i] >= -HX_MAX_POSITION && xy[i] <= HX_MAX_POSITION)) /* NaN fails too */
-            return HX_EINVAL;
     for (i = 0; i < n; i++) {
         st->map[i][0] = xy[2 * i];
         st->map[i][1] = xy[2 * i + 1];
@@ -364,7 +368,8 @@ static void plan(hx_state *st)
     for (i = 0; i < w; i++) /* the border */
         d[i] = d[w * (w - 1) + i] = d[w * i] = d[w * i + w - 1] = PLAN_WALL;
     for (k = 0; k < st->obst_n + st->map_n; k++) { /* the walls: cells within reach */
-        int px = quarters(kept(st, k)[0]), py = quarters(kept(st, k)[1]), x, y, x0, x1, y0, y1;
+        const double *p = kept(st, k);
+        int px = quarters(p[0]), py = quarters(p[1]), x, y, x0, x1, y0, y1;
         if (px < 0 || py < 0)
             continue;
         px -= 4 * st->plan_o[0];
@@ -479,7 +484,8 @@ static int detour(hx_state *st, double ux, double uy, double d)
     int i, j, side, n = 0, best = 0;
     hx_pose_sincos(st, &sn, &cs);
     for (i = 0; i < st->obst_n + st->map_n; i++) { /* the points in reach, body frame */
-        double wx = kept(st, i)[0] - st->pose[0], wy = kept(st, i)[1] - st->pose[1];
+        const double *p = kept(st, i);
+        double wx = p[0] - st->pose[0], wy = p[1] - st->pose[1];
         if (wx * wx + wy * wy < reach * reach) {
             q[n][0] = cs * wx + sn * wy;
             q[n][1] = cs * wy - sn * wx;

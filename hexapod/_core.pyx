@@ -133,6 +133,13 @@ cdef extern from "hx.h":
     void hx_fk(const hx_params *par, const double q[3], double foot[3])
 
 
+cdef void flat_into(double *buf, list xy):
+    """A checked flat list of coordinates into the C buffer (sized for it by the caller)."""
+    cdef Py_ssize_t i
+    for i in range(len(xy)):
+        buf[i] = xy[i]
+
+
 cdef hx_params to_c(params) except *:
     cdef hx_params par = params.validate().as_dict()
     return par
@@ -194,9 +201,7 @@ cdef class Controller:
         1e6 m."""
         xy = check_route(waypoints, self.params)
         cdef double buf[32]
-        cdef int i
-        for i in range(len(xy)):
-            buf[i] = xy[i]
+        flat_into(buf, xy)
         if hx_set_route(&self.st, buf, len(xy) // 2) != HX_OK:
             raise ValueError("route refused by the core")
 
@@ -207,9 +212,7 @@ cdef class Controller:
         changed) for more than 32 points, or a coordinate NaN or beyond 1e6 m."""
         xy = check_obstacles(points, self.params)
         cdef double buf[64]
-        cdef int i
-        for i in range(len(xy)):
-            buf[i] = xy[i]
+        flat_into(buf, xy)
         if hx_set_obstacles(&self.st, buf, len(xy) // 2) != HX_OK:
             raise ValueError("map refused by the core")
 

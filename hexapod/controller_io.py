@@ -100,20 +100,29 @@ def check_commands(commands, n, model):
     return a
 
 
+def _check_points(points, lo, hi, noun, what):
+    """(x, y) points as the flat [x0, y0, x1, y1, ...] both builds give the core: lo to
+    hi of them, each coordinate finite and within MAX_POSITION; or a ValueError naming
+    the noun ("a route") and what its points are ("waypoints")."""
+    try:
+        xy = np.asarray(points, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{noun} is a sequence of (x, y) {what} in metres") from None
+    if xy.size == 0:
+        xy = xy.reshape(0, 2)  # none: the count below says whether that may be
+    if xy.ndim != 2 or xy.shape[1] != 2 or not lo <= len(xy) <= hi:
+        raise ValueError(f"{noun} is {lo} to {hi} (x, y) {what}, got shape {xy.shape}")
+    if not (np.abs(xy) <= MAX_POSITION).all():  # NaN fails too
+        raise ValueError(f"{noun}'s {what} must be finite and within {MAX_POSITION:g} m")
+    return xy.ravel().tolist()
+
+
 def check_route(waypoints, params):
     """A route as the flat [x0, y0, x1, y1, ...] both builds give the core, or a
     ValueError saying what is wrong with it."""
     if not params.nav:
         raise ValueError("a route needs the navigator: Params(nav=True, pose=True)")
-    try:
-        xy = np.asarray(waypoints, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError("a route is a sequence of (x, y) waypoints in metres") from None
-    if xy.ndim != 2 or xy.shape[1] != 2 or not 1 <= len(xy) <= ROUTE_MAX:
-        raise ValueError(f"a route is 1 to {ROUTE_MAX} (x, y) waypoints, got shape {xy.shape}")
-    if not (np.abs(xy) <= MAX_POSITION).all():  # NaN fails too
-        raise ValueError(f"waypoints must be finite and within {MAX_POSITION:g} m")
-    return xy.ravel().tolist()
+    return _check_points(waypoints, 1, ROUTE_MAX, "a route", "waypoints")
 
 
 def check_obstacles(points, params):
@@ -121,17 +130,7 @@ def check_obstacles(points, params):
     ValueError saying what is wrong with them."""
     if not params.avoid_memory:
         raise ValueError("a map is kept by the avoidance's memory: Params(avoid_memory=True)")
-    try:
-        xy = np.asarray(points, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError("a map is a sequence of (x, y) points in metres") from None
-    if xy.size == 0:
-        xy = xy.reshape(0, 2)  # no points: the map forgotten
-    if xy.ndim != 2 or xy.shape[1] != 2 or len(xy) > MAP_MAX:
-        raise ValueError(f"a map is 0 to {MAP_MAX} (x, y) points, got shape {xy.shape}")
-    if not (np.abs(xy) <= MAX_POSITION).all():  # NaN fails too
-        raise ValueError(f"a map's points must be finite and within {MAX_POSITION:g} m")
-    return xy.ravel().tolist()
+    return _check_points(points, 0, MAP_MAX, "a map", "points")
 
 
 def check_imu(imu, n):

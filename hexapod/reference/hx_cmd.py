@@ -17,7 +17,8 @@ def hx_stance_steps(st):
 def _max_leg_sq(st, D):
     m = 0.0
     r = D[2] * st.foot_x[0]
-    dx2 = [(D[0] - D[2] * st.foot_y[i]) * (D[0] - D[2] * st.foot_y[i]) for i in range(3)]
+    dx = [D[0] - D[2] * st.foot_y[i] for i in range(3)]
+    dx2 = [d * d for d in dx]
     dy2 = [(D[1] + r) * (D[1] + r), (D[1] - r) * (D[1] - r)]  # the right legs, the left
     for side in range(2):
         for i in range(3):

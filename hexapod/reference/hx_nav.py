@@ -52,12 +52,15 @@ def hx_nav_init(st):
     _nav_reset(st)
 
 
+def _in_range(xy):
+    """Every coordinate within +-MAX_POSITION (NaN is not)."""
+    return all(-MAX_POSITION <= v <= MAX_POSITION for v in xy)
+
+
 def hx_set_route(st, xy):
     """False (nothing changed) where the C core returns HX_EINVAL; xy: [x0, y0, x1, ...]."""
     n = len(xy) // 2
-    if not 1 <= n <= ROUTE_MAX or not st.par.nav:
-        return False
-    if not all(-MAX_POSITION <= v <= MAX_POSITION for v in xy):
+    if not 1 <= n <= ROUTE_MAX or not st.par.nav or not _in_range(xy):
         return False
     st.route = list(xy)
     st.route_n = n
@@ -79,9 +82,7 @@ MAP_MAX = 32  # HX_MAP_MAX
 def hx_set_obstacles(st, xy):
     """False (nothing changed) where the C core returns HX_EINVAL; xy: [x0, y0, x1, ...]."""
     n = len(xy) // 2
-    if not 0 <= n <= MAP_MAX or not st.par.avoid_memory:
-        return False
-    if not all(-MAX_POSITION <= v <= MAX_POSITION for v in xy):
+    if not 0 <= n <= MAP_MAX or not st.par.avoid_memory or not _in_range(xy):
         return False
     st.map = [(xy[2 * i], xy[2 * i + 1]) for i in range(n)]
     st.plan_t = 0  # planned again at the next step
